@@ -1,0 +1,51 @@
+"""The ``exeplan`` command: one subcommand per job (``exeplan --help`` lists them).
+
+Each job lives in its own module under :mod:`exeplan.commands`, which adds its parser with
+``register(subparsers)`` and sets ``func``; this module only assembles them and reports errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from exeplan import __version__
+from exeplan.commands import UserError
+
+#: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
+COMMAND_MODULES: tuple[str, ...] = (
+    "collection",
+    "export",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="exeplan",
+        description="Turn crowd-collected natural-language robot instructions into machine-executable plans.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"exeplan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"exeplan.commands.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except UserError as e:
+        print(f"exeplan: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("exeplan: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Collection: HIT design, AMT ingest, quality control, the corpus store, the simulated crowd, export."""

@@ -1,0 +1,1 @@
+"""Evaluation: the paper's metrics and tables, baselines, ``exeplan reproduce``."""

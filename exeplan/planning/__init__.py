@@ -1,0 +1,1 @@
+"""Planning: disambiguation, interpretation, the Markov-logic plan model, executability, the LI baseline."""

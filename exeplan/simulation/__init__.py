@@ -1,0 +1,1 @@
+"""Simulation: a MuJoCo workcell in which plans are executed and validated."""

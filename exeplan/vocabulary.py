@@ -1,0 +1,271 @@
+"""The canonical vocabulary of the task (DESIGN section 2) and the synonym lexicon.
+
+This is the one place that spells sub-goals, formulas, tasks, spots, MES types, tools, requirements,
+action sequences and preconditions. Every other module imports these names instead of writing the
+strings again, and every stage maps free text onto them through :data:`LEXICON`.
+
+Examples
+--------
+>>> transition("DrillHole", "InstallScrew")
+'tranDI'
+>>> LEXICON.find("spot", "drill at the lower right corner")[0].value
+'bottom-right'
+>>> [m.value for m in LEXICON.find("tool", "use a drilling machine, then a screw driver")]
+['driller', 'screwdriver']
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Final, Literal
+
+# --- sub-goals, formulas, tasks -------------------------------------------------------------------
+
+CLEAN: Final = "CleanSpot"
+DRILL: Final = "DrillHole"
+INSTALL: Final = "InstallScrew"
+OTHER: Final = "Other"
+
+#: The basic formulas of Table 1, in the paper's order.
+SUBGOALS: Final[tuple[str, ...]] = (CLEAN, DRILL, INSTALL)
+#: The labels of the sentence classifier (Algorithm 1): the sub-goals and ``Other``.
+LABELS: Final[tuple[str, ...]] = (*SUBGOALS, OTHER)
+
+_LETTER: Final = {CLEAN: "C", DRILL: "D", INSTALL: "I"}
+_SUBGOAL_OF_LETTER: Final = {v: k for k, v in _LETTER.items()}
+
+#: The transition formulas of Table 1, in the paper's order.
+TRANSITIONS: Final[tuple[str, ...]] = ("tranCD", "tranDC", "tranCI", "tranIC", "tranDI", "tranID")
+#: All 9 formulas of Table 1 (the columns of the MLN weight table, the paper's Fig. 9).
+FORMULAS: Final[tuple[str, ...]] = (*SUBGOALS, *TRANSITIONS)
+
+TASKS: Final[tuple[str, ...]] = ("drill", "clean", "install")
+TASK_OF_SUBGOAL: Final[Mapping[str, str]] = {DRILL: "drill", CLEAN: "clean", INSTALL: "install"}
+SUBGOAL_OF_TASK: Final[Mapping[str, str]] = {v: k for k, v in TASK_OF_SUBGOAL.items()}
+
+SubgoalName = Literal["CleanSpot", "DrillHole", "InstallScrew"]
+LabelName = Literal["CleanSpot", "DrillHole", "InstallScrew", "Other"]
+TaskName = Literal["drill", "clean", "install"]
+
+
+def transition(first: str, second: str) -> str:
+    """Name of the transition formula for sub-goal ``first`` directly followed by ``second``.
+
+    >>> transition("CleanSpot", "DrillHole")
+    'tranCD'
+    """
+    if first == second:
+        raise ValueError(f"no transition formula from {first} to itself")
+    return f"tran{_LETTER[first]}{_LETTER[second]}"
+
+
+def transition_ends(name: str) -> tuple[str, str]:
+    """The (first, second) sub-goals of a transition formula name.
+
+    >>> transition_ends("tranIC")
+    ('InstallScrew', 'CleanSpot')
+    """
+    if name not in TRANSITIONS:
+        raise ValueError(f"unknown transition formula {name!r}")
+    return _SUBGOAL_OF_LETTER[name[4]], _SUBGOAL_OF_LETTER[name[5]]
+
+
+def formulas_of(subgoals: Iterable[str]) -> list[str]:
+    """The formulas an ordered sequence of sub-goals grounds, each once, in Table 1 order.
+
+    Sub-goals count once however often they repeat; transitions are consecutive distinct pairs.
+
+    >>> formulas_of(["DrillHole", "InstallScrew", "CleanSpot"])
+    ['CleanSpot', 'DrillHole', 'InstallScrew', 'tranDI', 'tranIC']
+    """
+    seq = list(subgoals)
+    grounded = set(seq)
+    grounded.update(transition(a, b) for a, b in zip(seq, seq[1:], strict=False) if a != b)
+    return [f for f in FORMULAS if f in grounded]
+
+
+# --- the board and the MES ---------------------------------------------------------------------------
+
+SPOTS: Final[tuple[str, ...]] = ("center", "upper-right", "bottom-right")
+MES_TYPES: Final[tuple[str, ...]] = ("precon", "loc", "act", "tool", "req")
+#: The MES types whose values a text states and the Table 5 metric scores.
+MENTIONED_MES_TYPES: Final[tuple[str, ...]] = ("loc", "tool", "req")
+
+TOOLS_FOR: Final[Mapping[str, tuple[str, ...]]] = {
+    CLEAN: ("brush", "air hose", "cloth", "rag", "broom", "sweeper"),
+    DRILL: ("driller",),
+    INSTALL: ("screwdriver",),
+}
+TOOLS: Final[tuple[str, ...]] = tuple(t for s in SUBGOALS for t in TOOLS_FOR[s])
+REQUIREMENTS: Final[tuple[str, ...]] = ("slowly", "precisely", "firmly", "keep tools away")
+ACTIONS_FOR: Final[Mapping[str, tuple[str, ...]]] = {
+    CLEAN: ("place", "sweep", "leave"),
+    DRILL: ("place", "drill", "leave"),
+    INSTALL: ("take screw", "place", "install", "leave"),
+}
+PRECONDITIONS_FOR: Final[Mapping[str, tuple[str, ...]]] = {
+    CLEAN: ("spot dirty", "after drilling"),
+    DRILL: ("point is clean", "no hole exists"),
+    INSTALL: ("hole exists", "no screw in hole", "no unnecessary tool"),
+}
+
+
+# --- the synonym lexicon ----------------------------------------------------------------------------
+#
+# Each category maps a canonical value onto the expressions that name it. Matching is on lower-cased
+# words with punctuation removed, so "lower-right" and "lower right" are one expression, and the
+# longest expression wins where two overlap ("drilling machine" is a tool, not the verb "drill").
+# The hand-written core lives here; the knowledge base learned from the MES-level crowd answers adds
+# the variants workers used (see ``Lexicon.extended``).
+
+_CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
+    # Sub-goal keywords: the words that trigger task-centered analysis (the paper's "local database").
+    "subgoal": {
+        DRILL: ("drill", "drills", "drilled", "drilling", "bore", "bores", "bored", "boring", "perforate",
+                "perforated", "perforating", "make a hole", "punch a hole", "punch", "hole"),
+        CLEAN: ("clean", "cleans", "cleaned", "cleaning", "sweep", "sweeps", "swept", "sweeping", "wipe",
+                "wipes", "wiped", "wiping", "remove", "removes", "removed", "removing", "dust", "dusting",
+                "brush off", "blow", "blow off", "tidy", "clear", "clear away", "rub", "rubbing", "scrub",
+                "wash", "vacuum", "dirt", "debris", "chips", "shavings"),
+        INSTALL: ("install", "installs", "installed", "installing", "screw", "screws", "screwed", "screwing",
+                  "fasten", "fastens", "fastened", "fastening", "fix", "mount", "insert", "tighten",
+                  "drive in", "put in", "bolt"),
+    },
+    "spot": {
+        "center": ("center", "centre", "middle", "central", "the center spot", "centre point", "midpoint",
+                   "center point", "middle point", "middle of the board", "centre of the board"),
+        "upper-right": ("upper right", "upper-right", "top right", "top-right", "upper right corner",
+                        "top right corner", "upper right hand corner", "northeast", "north east",
+                        "up right", "right top", "right upper"),
+        "bottom-right": ("bottom right", "bottom-right", "lower right", "lower-right", "lower right corner",
+                         "bottom right corner", "bottom right hand corner", "southeast", "south east",
+                         "down right", "right bottom", "right lower"),
+    },
+    "tool": {
+        "brush": ("brush", "brushes", "paint brush", "bristle brush", "hand brush", "brsh"),
+        "air hose": ("air hose", "airhose", "air gun", "compressed air", "air blower", "blower", "air hoze"),
+        "cloth": ("cloth", "cloths", "towel", "microfiber", "cleaning cloth", "wipe cloth"),
+        "rag": ("rag", "rags", "shop rag", "old rag"),
+        "broom": ("broom", "brooms", "small broom", "hand broom"),
+        "sweeper": ("sweeper", "sweepers", "dust sweeper", "vacuum", "vacuum cleaner", "dustpan"),
+        "driller": ("driller", "drillers", "drilling arm", "drilling machine", "drill machine", "power drill",
+                    "drill press", "electric drill", "drill gun", "drilling tool", "drill bit", "the drill",
+                    "a drill", "your drill", "drill tool"),
+        "screwdriver": ("screwdriver", "screwdrivers", "screw driver", "screw drive", "screw gun",
+                        "install machine", "electric screwdriver", "power screwdriver", "drill driver",
+                        "screwdiver", "skrewdriver"),
+    },
+    "req": {
+        "slowly": ("slowly", "slow", "gently", "carefully", "gradually", "take your time", "not too fast",
+                   "at low speed", "low speed", "steadily", "with care"),
+        "precisely": ("precisely", "precise", "accurately", "accurate", "exactly", "exact", "precision",
+                      "carefully aligned", "perfectly", "straight"),
+        "firmly": ("firmly", "firm", "tightly", "tight", "securely", "secure", "snugly", "all the way"),
+        "keep tools away": ("keep tools away", "keep the tools away", "keep the unneeded tools away",
+                            "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",
+                            "clear the tools", "no tools in the way", "put other tools away",
+                            "keep unnecessary tools away", "tools out of the way"),
+    },
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Mention:
+    """One lexicon match in a text: the canonical value, the words that matched, and where."""
+
+    category: str
+    value: str
+    expression: str
+    start: int  # first word index (in :func:`words` of the text)
+    end: int  # one past the last word index
+
+
+_WORD = re.compile(r"[a-z0-9]+")
+
+
+def words(text: str) -> list[str]:
+    """Lower-cased words of ``text`` without punctuation; the unit the lexicon matches on.
+
+    >>> words("Drill a hole at the lower-right corner!")
+    ['drill', 'a', 'hole', 'at', 'the', 'lower', 'right', 'corner']
+    """
+    return _WORD.findall(text.lower())
+
+
+class Lexicon:
+    """Maps expressions onto canonical values, by category, with longest-match-first phrase matching.
+
+    Parameters
+    ----------
+    entries : mapping
+        ``{category: {canonical value: (expression, ...)}}``.
+    """
+
+    def __init__(self, entries: Mapping[str, Mapping[str, Iterable[str]]]) -> None:
+        self.entries: dict[str, dict[str, tuple[str, ...]]] = {
+            cat: {value: tuple(dict.fromkeys(exprs)) for value, exprs in values.items()}
+            for cat, values in entries.items()
+        }
+        # Per category, phrase (as a word tuple) -> canonical value; longest phrases first.
+        self._phrases: dict[str, list[tuple[tuple[str, ...], str, str]]] = {}
+        for cat, values in self.entries.items():
+            table = {}
+            for value, exprs in values.items():
+                for expr in (value, *exprs):
+                    key = tuple(words(expr))
+                    if key:
+                        table.setdefault(key, (value, expr))
+            self._phrases[cat] = sorted(((k, v, e) for k, (v, e) in table.items()), key=lambda t: -len(t[0]))
+
+    @property
+    def categories(self) -> tuple[str, ...]:
+        return tuple(self.entries)
+
+    def values(self, category: str) -> tuple[str, ...]:
+        """The canonical values of ``category``."""
+        return tuple(self.entries[category])
+
+    def expressions(self, category: str, value: str) -> tuple[str, ...]:
+        """All expressions of one canonical value (the value itself first)."""
+        return (value, *self.entries[category].get(value, ()))
+
+    def find(self, category: str, text: str | list[str]) -> list[Mention]:
+        """All non-overlapping mentions of ``category`` in ``text``, in text order, longest match first."""
+        toks = words(text) if isinstance(text, str) else text
+        taken = [False] * len(toks)
+        found: list[Mention] = []
+        for phrase, value, expr in self._phrases[category]:
+            n = len(phrase)
+            for i in range(len(toks) - n + 1):
+                if tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
+                    taken[i : i + n] = [True] * n
+                    found.append(Mention(category, value, expr, i, i + n))
+        return sorted(found, key=lambda m: m.start)
+
+    def canonical(self, category: str, expression: str) -> str | None:
+        """The canonical value an expression names exactly, or None.
+
+        >>> LEXICON.canonical("tool", "Drilling Machine")
+        'driller'
+        """
+        key = tuple(words(expression))
+        for phrase, value, _ in self._phrases[category]:
+            if phrase == key:
+                return value
+        return None
+
+    def extended(self, variants: Mapping[str, Mapping[str, Iterable[str]]]) -> Lexicon:
+        """A new lexicon with extra expressions (e.g. learned from the MES-level crowd answers)."""
+        merged: dict[str, dict[str, list[str]]] = {
+            cat: {v: list(e) for v, e in vals.items()} for cat, vals in self.entries.items()
+        }
+        for cat, vals in variants.items():
+            for value, exprs in vals.items():
+                merged.setdefault(cat, {}).setdefault(value, []).extend(exprs)
+        return Lexicon(merged)
+
+
+#: The hand-written core lexicon; the single source of synonyms for every stage.
+LEXICON: Final[Lexicon] = Lexicon(_CORE_LEXICON)

@@ -1,0 +1,209 @@
+"""The workspace: one folder that holds everything a run makes, atomic writes, and stage caching.
+
+Layout (documented in the README too)::
+
+    WORKSPACE/
+      crowd/        what the simulated crowd wrote: AMT batch-results CSVs, its gold, the lab set
+      hits/         HIT designs (HTML templates, batch input CSVs, HTMLQuestion XML)
+      store/        the corpus store: Parquet tables (assignments, workers, instructions, sentences, ...)
+      cache/        parse cache and stage cache markers
+      models/       trained classifiers and MLN weights (JSON / skops, never pickles)
+      reports/      tables.json, tables.md, figures
+      export/       default target of ``exeplan export``
+      mlflow.db     the MLflow tracking store (SQLite), artifacts in mlartifacts/
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> ws = Workspace(pathlib.Path(tempfile.mkdtemp()))
+>>> p = atomic_write_text(ws.reports / "hello.txt", "hi")
+>>> p.read_text()
+'hi'
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+ENV_VAR = "EXEPLAN_WORKSPACE"
+DEFAULT_DIR = "workspace"
+
+
+@dataclass(frozen=True, slots=True)
+class Workspace:
+    """Paths of one workspace. Folders are created on first use of their property."""
+
+    root: Path
+
+    @classmethod
+    def resolve(cls, path: str | os.PathLike[str] | None = None) -> Workspace:
+        """The workspace at ``path``, else ``$EXEPLAN_WORKSPACE``, else ``./workspace``."""
+        chosen = path if path is not None else os.environ.get(ENV_VAR) or DEFAULT_DIR
+        return cls(Path(chosen).expanduser().resolve())
+
+    def _dir(self, name: str) -> Path:
+        p = self.root / name
+        p.mkdir(parents=True, exist_ok=True)
+        return p
+
+    @property
+    def crowd(self) -> Path:
+        return self._dir("crowd")
+
+    @property
+    def hits(self) -> Path:
+        return self._dir("hits")
+
+    @property
+    def store(self) -> Path:
+        return self._dir("store")
+
+    @property
+    def cache(self) -> Path:
+        return self._dir("cache")
+
+    @property
+    def models(self) -> Path:
+        return self._dir("models")
+
+    @property
+    def reports(self) -> Path:
+        return self._dir("reports")
+
+    @property
+    def export(self) -> Path:
+        return self._dir("export")
+
+    @property
+    def mlflow_uri(self) -> str:
+        """The tracking URI: ``$MLFLOW_TRACKING_URI`` if set, else the SQLite file in the workspace."""
+        env = os.environ.get("MLFLOW_TRACKING_URI")
+        if env:
+            return env
+        self.root.mkdir(parents=True, exist_ok=True)
+        return f"sqlite:///{self.root / 'mlflow.db'}"
+
+    @property
+    def mlflow_artifacts(self) -> Path:
+        return self._dir("mlartifacts")
+
+    def inside(self, path: str | os.PathLike[str]) -> Path:
+        """``path`` resolved under the workspace; raises ValueError if it would leave it."""
+        p = (self.root / path).resolve()
+        if p != self.root and self.root not in p.parents:
+            raise ValueError(f"{path} is outside the workspace {self.root}")
+        return p
+
+
+# --- atomic writes ----------------------------------------------------------------------------------
+
+@contextmanager
+def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path beside ``target``; on success it replaces ``target`` in one rename.
+
+    A failure leaves ``target`` as it was, so nothing already stored is lost.
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+def atomic_write_bytes(target: str | os.PathLike[str], data: bytes) -> Path:
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(data)
+    return Path(target)
+
+
+def atomic_write_text(target: str | os.PathLike[str], text: str) -> Path:
+    return atomic_write_bytes(target, text.encode("utf-8"))
+
+
+def atomic_write_json(target: str | os.PathLike[str], obj: Any) -> Path:
+    """Write JSON deterministically (sorted keys are not forced; key order is the caller's)."""
+    return atomic_write_text(target, json.dumps(obj, indent=2, ensure_ascii=False) + "\n")
+
+
+def atomic_write_with(target: str | os.PathLike[str], write: Callable[[Path], None]) -> Path:
+    """Call ``write(tmp_path)`` and move the result onto ``target`` atomically (e.g. for Parquet)."""
+    with atomic_path(target) as tmp:
+        write(tmp)
+    return Path(target)
+
+
+@contextmanager
+def atomic_open(target: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
+    """``open`` for writing, made atomic."""
+    if "b" not in mode:
+        kwargs.setdefault("encoding", "utf-8")
+    with atomic_path(target) as tmp, open(tmp, mode, **kwargs) as fh:
+        yield fh
+
+
+# --- content hashing and stage caching ------------------------------------------------------------------
+
+def content_hash(*parts: Any) -> str:
+    """A stable SHA-256 of JSON-serialisable parts and of files (``Path`` parts are hashed by content)."""
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, Path):
+            h.update(b"file:")
+            if part.is_dir():
+                for f in sorted(p for p in part.rglob("*") if p.is_file()):
+                    h.update(str(f.relative_to(part)).encode())
+                    h.update(f.read_bytes())
+            elif part.exists():
+                h.update(part.read_bytes())
+        else:
+            h.update(json.dumps(part, sort_keys=True, default=str).encode())
+        h.update(b"\x00")
+    return h.hexdigest()
+
+
+@dataclass(frozen=True, slots=True)
+class StageCache:
+    """Remembers which stages ran with which input hash, so that an unchanged stage is reused.
+
+    >>> import tempfile, pathlib
+    >>> cache = StageCache(Workspace(pathlib.Path(tempfile.mkdtemp())))
+    >>> cache.is_fresh("parse", "abc")
+    False
+    >>> cache.mark("parse", "abc"); cache.is_fresh("parse", "abc")
+    True
+    """
+
+    workspace: Workspace
+
+    def _marker(self, stage: str) -> Path:
+        return self.workspace.cache / "stages" / f"{stage}.json"
+
+    def is_fresh(self, stage: str, key: str) -> bool:
+        p = self._marker(stage)
+        if not p.exists():
+            return False
+        try:
+            return json.loads(p.read_text())["key"] == key
+        except (ValueError, KeyError):
+            return False
+
+    def mark(self, stage: str, key: str, **info: Any) -> None:
+        atomic_write_json(self._marker(stage), {"key": key, **info})
+
+    def info(self, stage: str) -> dict[str, Any]:
+        p = self._marker(stage)
+        return json.loads(p.read_text()) if p.exists() else {}
