@@ -19,6 +19,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Final, Literal
 
 # --- sub-goals, formulas, tasks -------------------------------------------------------------------
@@ -78,11 +79,11 @@ def formulas_of(subgoals: Iterable[str]) -> list[str]:
     Sub-goals count once however often they repeat; transitions are consecutive distinct pairs.
 
     >>> formulas_of(["DrillHole", "InstallScrew", "CleanSpot"])
-    ['CleanSpot', 'DrillHole', 'InstallScrew', 'tranDI', 'tranIC']
+    ['CleanSpot', 'DrillHole', 'InstallScrew', 'tranIC', 'tranDI']
     """
     seq = list(subgoals)
     grounded = set(seq)
-    grounded.update(transition(a, b) for a, b in zip(seq, seq[1:], strict=False) if a != b)
+    grounded.update(transition(a, b) for a, b in pairwise(seq) if a != b)
     return [f for f in FORMULAS if f in grounded]
 
 

@@ -64,7 +64,8 @@ class World:
         return hash((tuple(self.spots.items()), self.tools))
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, World) and dict(self.spots) == dict(other.spots) and self.tools == other.tools
+        return (isinstance(other, World) and dict(self.spots) == dict(other.spots)
+                and self.tools == other.tools)
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any] | None) -> World:
