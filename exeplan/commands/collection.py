@@ -1,0 +1,130 @@
+"""``exeplan collection``: the collection stage's jobs (HIT design, crowd simulation, ingest, review).
+
+Each subcommand is added by one small ``_add_<name>(group)`` function listed in :data:`SUBCOMMANDS`;
+``register`` builds the ``collection`` group and calls them in pipeline order. To add a subcommand,
+write its ``_add_...`` function in its own section below and list it in :data:`SUBCOMMANDS`.
+Handlers import their stage lazily so that ``exeplan --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+
+from exeplan.commands import UserError, add_workspace_argument, workspace_of
+
+
+def _parser(group: argparse._SubParsersAction, name: str, summary: str, description: str,
+            ) -> argparse.ArgumentParser:
+    """A subcommand parser with the shared formatting and the ``--workspace`` option."""
+    p = group.add_parser(name, help=summary, description=description,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_workspace_argument(p)
+    return p
+
+
+# --- hits -------------------------------------------------------------------------------------------
+
+def _add_hits(group: argparse._SubParsersAction) -> None:
+    p = _parser(group, "hits", "write the HIT designs (HTML templates, batch input CSVs, HTMLQuestion XML)",
+                "Write the two HIT designs of the paper (plan level and MES level) for Amazon Mechanical\n"
+                "Turk: a crowd-html-elements template with ${variable} placeholders for the requester\n"
+                "website, the batch input CSV that fills them, and one HTMLQuestion XML per batch row\n"
+                "that boto3's mturk create_hit(Question=...) accepts. Nothing is sent anywhere.")
+    p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: WORKSPACE/hits)")
+    p.set_defaults(func=_run_hits)
+
+
+def _run_hits(args: argparse.Namespace) -> int:
+    from exeplan.collection.hits import write_hit_designs
+
+    out = Path(args.out) if args.out else workspace_of(args).hits
+    written = write_hit_designs(out)
+    for path in written:
+        print(path)
+    print(f"wrote {len(written)} files to {out}")
+    return 0
+
+
+# --- simulate (exeplan.collection.crowd) ------------------------------------------------------------
+# The simulated crowd's subcommand lives here: define ``_add_simulate(group)`` in this section and
+# list it in SUBCOMMANDS between _add_hits and _add_ingest.
+
+
+# --- ingest -----------------------------------------------------------------------------------------
+
+def _add_ingest(group: argparse._SubParsersAction) -> None:
+    p = _parser(group, "ingest", "read AMT batch-results CSVs into the corpus store",
+                "Read Amazon Mechanical Turk batch-results CSV files (as downloaded from the requester\n"
+                "website, or written by the simulated crowd) into the corpus store WORKSPACE/store/.\n"
+                "Assignments are keyed by AssignmentId: ingesting a file again adds nothing, and a file\n"
+                "whose assignments changed status (Submitted -> Approved/Rejected) updates them.\n"
+                "Every file is validated completely before anything is written; a malformed file is\n"
+                "rejected with its file name, line and column, and the store is left as it was.\n"
+                "Quality-control flags and the per-worker summary are recomputed after each ingest.")
+    p.add_argument("files", nargs="+", metavar="FILE.csv", help="batch-results CSV files")
+    p.add_argument("--skip-bad", action="store_true",
+                   help="ingest the valid files and report the malformed ones (default: reject all)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_ingest)
+
+
+def _run_ingest(args: argparse.Namespace) -> int:
+    from exeplan.collection.ingest import IngestError
+    from exeplan.collection.store import CorpusStore
+
+    store = CorpusStore(workspace_of(args))
+    try:
+        report = store.ingest([Path(f) for f in args.files], on_error="skip" if args.skip_bad else "raise",
+                              progress=not args.quiet)
+    except IngestError as e:
+        raise UserError(f"{e}\nnothing was written; the store is unchanged") from e
+    print(report.summary())
+    return 1 if report.errors else 0
+
+
+# --- review -----------------------------------------------------------------------------------------
+
+def _add_review(group: argparse._SubParsersAction) -> None:
+    p = _parser(group, "review", "write the approve/reject CSV to upload to AMT",
+                "Write the review decisions in AMT's own re-upload format: the batch-results columns,\n"
+                "with an X under Approve for assignments without a rejecting quality-control flag and\n"
+                "the reasons under Reject for flagged ones (exactly one of the two per row). Only\n"
+                "assignments still Submitted are listed, since AMT refuses to review others twice.\n"
+                "Upload the file on the batch's 'Review results' page.")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="output CSV (default: WORKSPACE/reports/review.csv)")
+    p.add_argument("--batch", metavar="NAME", default=None,
+                   help="only the assignments ingested from this batch file (its file name)")
+    p.set_defaults(func=_run_review)
+
+
+def _run_review(args: argparse.Namespace) -> int:
+    from exeplan.collection.review import write_review
+    from exeplan.collection.store import CorpusStore
+
+    ws = workspace_of(args)
+    out = Path(args.out) if args.out else ws.reports / "review.csv"
+    store = CorpusStore(ws)
+    if store.is_empty():
+        raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
+    counts = write_review(store, out, batch=args.batch)
+    print(f"wrote {out}: {counts['approve']} to approve, {counts['reject']} to reject")
+    return 0
+
+
+#: The subcommands of ``exeplan collection``, in the order ``--help`` lists them (the pipeline's order).
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_hits, _add_ingest, _add_review]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``exeplan collection`` and its subcommands to the top-level parser."""
+    parser = subparsers.add_parser(
+        "collection", help="crowd collection: HIT designs, AMT ingest, quality control, review",
+        description="The collection stage: design the crowd tasks (HITs), simulate or ingest the\n"
+                    "crowd's answers, check their quality, and write the approve/reject decisions.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = parser.add_subparsers(dest="collection_command", metavar="SUBCOMMAND", required=True)
+    for add in SUBCOMMANDS:
+        add(group)
