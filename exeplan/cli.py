@@ -18,6 +18,7 @@ from exeplan.commands import UserError
 COMMAND_MODULES: tuple[str, ...] = (
     "collection",
     "export",
+    "evaluate",
 )
 
 

@@ -1,0 +1,150 @@
+"""The paper's metrics (DESIGN section 6), over instructions, with bootstrap confidence intervals.
+
+- Formula detection (Table 3): per formula, precision = |predicted and gold| / |predicted| and
+  recall = |predicted and gold| / |gold|, counted over instructions; ``Average`` is the mean over the
+  formulas that occur (in gold or in predictions).
+- Plan identification (Table 4): per task, precision = correct / predicted as that task, recall =
+  correct / gold of that task; ``Average`` is the mean over tasks.
+- MES mapping (Table 5): ``(subgoal, type, value)`` triples of ``mentioned_mes`` against gold, micro
+  precision and recall over the instructions of each gold task; executable proportion = the share of
+  those instructions' plans with ``executable: true``; ``Average`` is the mean over tasks.
+
+A ratio with an empty denominator is 0.0 (as scikit-learn's ``zero_division=0``), and a formula that
+occurs in neither gold nor predictions is left out of Table 3 rather than scored.
+
+Examples
+--------
+>>> t = plan_identification(["drill", "clean", "install"], ["drill", "drill", "install"])
+>>> t["drill"], t["clean"]["recall"]
+({'precision': 0.5, 'recall': 1.0}, 0.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from exeplan.vocabulary import FORMULAS, TASKS
+
+Nested = dict[str, Any]
+
+
+def _ratio(num: int, den: int) -> float:
+    return num / den if den else 0.0
+
+
+def _mean(values: Iterable[float]) -> float:
+    vals = list(values)
+    return float(np.mean(vals)) if vals else 0.0
+
+
+def formula_detection(gold: Sequence[Iterable[str]], predicted: Sequence[Iterable[str]]) -> Nested:
+    """Table 3 for one detector: per formula precision and recall over instructions, and ``Average``."""
+    if len(gold) != len(predicted):
+        raise ValueError(f"{len(gold)} gold instructions but {len(predicted)} predictions")
+    gold_sets = [set(g) for g in gold]
+    pred_sets = [set(p) for p in predicted]
+    table: Nested = {}
+    for f in FORMULAS:
+        n_gold = sum(f in g for g in gold_sets)
+        n_pred = sum(f in p for p in pred_sets)
+        if n_gold == 0 and n_pred == 0:
+            continue
+        hit = sum(f in g and f in p for g, p in zip(gold_sets, pred_sets, strict=True))
+        table[f] = {"precision": _ratio(hit, n_pred), "recall": _ratio(hit, n_gold)}
+    table["Average"] = {k: _mean(v[k] for v in table.values()) for k in ("precision", "recall")}
+    return table
+
+
+def plan_identification(gold_tasks: Sequence[str], predicted_tasks: Sequence[str | None]) -> Nested:
+    """Table 4 for one method: per task precision and recall, and ``Average``."""
+    if len(gold_tasks) != len(predicted_tasks):
+        raise ValueError(f"{len(gold_tasks)} gold tasks but {len(predicted_tasks)} predictions")
+    table: Nested = {}
+    for t in TASKS:
+        correct = sum(g == t and p == t for g, p in zip(gold_tasks, predicted_tasks, strict=True))
+        table[t] = {"precision": _ratio(correct, sum(p == t for p in predicted_tasks)),
+                    "recall": _ratio(correct, sum(g == t for g in gold_tasks))}
+    table["Average"] = {k: _mean(table[t][k] for t in TASKS) for k in ("precision", "recall")}
+    return table
+
+
+def mes_mapping(gold_tasks: Sequence[str], gold_mes: Sequence[Iterable[Sequence[str]]],
+                predicted_mes: Sequence[Iterable[Sequence[str]]], executable: Sequence[bool]) -> Nested:
+    """Table 5 for one method: per gold task MES precision/recall and executable proportion, ``Average``."""
+    n = len(gold_tasks)
+    if not (len(gold_mes) == len(predicted_mes) == len(executable) == n):
+        raise ValueError("gold tasks, gold MES, predicted MES and executability differ in length")
+    table: Nested = {}
+    for t in TASKS:
+        idx = [i for i in range(n) if gold_tasks[i] == t]
+        hit = n_pred = n_gold = 0
+        for i in idx:
+            g = {tuple(x) for x in gold_mes[i]}
+            p = {tuple(x) for x in predicted_mes[i]}
+            hit += len(g & p)
+            n_pred += len(p)
+            n_gold += len(g)
+        table[t] = {"mes_precision": _ratio(hit, n_pred), "mes_recall": _ratio(hit, n_gold),
+                    "executable_proportion": _ratio(sum(bool(executable[i]) for i in idx), len(idx))}
+    keys = ("mes_precision", "mes_recall", "executable_proportion")
+    table["Average"] = {k: _mean(table[t][k] for t in TASKS) for k in keys}
+    return table
+
+
+# --- flattening and bootstrap -----------------------------------------------------------------------
+
+def flatten(tree: Mapping[str, Any], prefix: tuple[str, ...] = ()) -> dict[tuple[str, ...], float]:
+    """``{"a": {"b": 1.0}}`` -> ``{("a", "b"): 1.0}`` (numbers only).
+
+    >>> flatten({"t": {"x": {"p": 1.0}, "n": 3}})
+    {('t', 'x', 'p'): 1.0, ('t', 'n'): 3.0}
+    """
+    out: dict[tuple[str, ...], float] = {}
+    for k, v in tree.items():
+        if isinstance(v, Mapping):
+            out.update(flatten(v, (*prefix, k)))
+        elif isinstance(v, int | float) and not isinstance(v, bool):
+            out[(*prefix, k)] = float(v)
+    return out
+
+
+def metric_name(path: tuple[str, ...]) -> str:
+    """A stable MLflow metric name for a table cell: ``table4.exeplan.drill.precision``."""
+    return ".".join(p.replace(" ", "_") for p in path)
+
+
+def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, Any]], *,
+                 rng: np.random.Generator, n_resamples: int = 1000,
+                 level: float = 0.95) -> dict[tuple[str, ...], tuple[float, float]]:
+    """Percentile bootstrap intervals of every number ``statistic`` returns, resampling items.
+
+    Parameters
+    ----------
+    n_items : int
+        Number of instructions; each resample draws ``n_items`` indices with replacement.
+    statistic : callable
+        Maps an index array to a nested dict of numbers (e.g. a table).
+    rng : numpy.random.Generator
+        The source of randomness (a seed reproduces the intervals exactly).
+
+    Examples
+    --------
+    >>> x = np.array([0.0, 1.0, 1.0, 1.0])
+    >>> ci = bootstrap_ci(4, lambda idx: {"mean": float(x[idx].mean())}, rng=np.random.default_rng(0))
+    >>> lo, hi = ci[("mean",)]
+    >>> 0.0 <= lo <= 0.75 <= hi <= 1.0
+    True
+    """
+    if n_items == 0:
+        return {}
+    samples: dict[tuple[str, ...], list[float]] = {}
+    for _ in range(n_resamples):
+        idx = rng.integers(0, n_items, size=n_items)
+        for path, value in flatten(statistic(idx)).items():
+            samples.setdefault(path, []).append(value)
+    alpha = (1.0 - level) / 2.0
+    return {path: (float(np.quantile(vals, alpha)), float(np.quantile(vals, 1.0 - alpha)))
+            for path, vals in samples.items()}

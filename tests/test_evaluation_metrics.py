@@ -1,0 +1,113 @@
+"""Metrics of DESIGN section 6, the gold file reader and ``exeplan evaluate``."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exeplan.evaluation.evaluate import EvaluationInputError, evaluate, parse_gold, reaches_goal, read_gold
+from exeplan.evaluation.metrics import bootstrap_ci, formula_detection, mes_mapping, metric_name
+from exeplan.evaluation.paper import PAPER, paper_value
+from exeplan.plans import MES, Plan, Step
+from exeplan.world import World
+
+
+def test_formula_detection_counts_per_instruction() -> None:
+    gold = [["DrillHole", "CleanSpot", "tranDC"], ["DrillHole"], ["InstallScrew"]]
+    pred = [["DrillHole", "CleanSpot"], ["DrillHole", "InstallScrew"], ["InstallScrew"]]
+    t = formula_detection(gold, pred)
+    assert t["DrillHole"] == {"precision": 1.0, "recall": 1.0}
+    assert t["InstallScrew"] == {"precision": 0.5, "recall": 1.0}
+    assert t["tranDC"] == {"precision": 0.0, "recall": 0.0}
+    assert "tranID" not in t  # neither in gold nor predicted: not scored
+    assert t["Average"]["precision"] == pytest.approx((1 + 1 + 0.5 + 0) / 4)
+
+
+def test_mes_mapping_is_micro_within_task() -> None:
+    t = mes_mapping(["drill", "drill", "clean"],
+                    [[("DrillHole", "loc", "center")], [("DrillHole", "tool", "driller")], []],
+                    [[("DrillHole", "loc", "center"), ("DrillHole", "req", "slowly")], [], []],
+                    [True, False, True])
+    assert t["drill"] == {"mes_precision": 0.5, "mes_recall": 0.5, "executable_proportion": 0.5}
+    assert t["clean"]["executable_proportion"] == 1.0
+    assert t["install"]["executable_proportion"] == 0.0
+
+
+def test_bootstrap_is_seeded_and_brackets_the_estimate() -> None:
+    x = np.r_[np.zeros(20), np.ones(80)]
+    stat = lambda idx: {"m": float(x[idx].mean())}  # noqa: E731
+    a = bootstrap_ci(100, stat, rng=np.random.default_rng(1), n_resamples=300)
+    b = bootstrap_ci(100, stat, rng=np.random.default_rng(1), n_resamples=300)
+    assert a == b
+    lo, hi = a[("m",)]
+    assert lo < 0.8 < hi and hi - lo < 0.25
+
+
+def test_paper_numbers_and_metric_names() -> None:
+    assert paper_value(("table3", "NB", "nonTC", "InstallScrew", "recall")) == 0.76
+    assert PAPER["executability"] == {"literal": 0.03, "exeplan": 0.95}
+    assert metric_name(("table4", "exeplan", "drill", "precision")) == "table4.exeplan.drill.precision"
+
+
+def _gold_line(**over: object) -> dict:
+    line = {"id": "g1", "text": "Drill a hole in the middle.", "world": {},
+            "gold": {"task": "drill", "subgoals": ["DrillHole"], "mes": [["DrillHole", "loc", "center"]],
+                     "goal": {"spots": {"center": {"hole": True}}}}}
+    line.update(over)
+    return line
+
+
+def _drill_plan(loc: str = "center", world: World | None = None) -> Plan:
+    step = Step("DrillHole", "instructed", MES(precon=("point is clean",), loc=loc,
+                                                act=("place", "drill", "leave"), tool="driller"))
+    return Plan(id="g1", method="exeplan", task="drill", subgoals=("DrillHole",), formulas=("DrillHole",),
+                mentioned_mes=(("DrillHole", "loc", "center"),), steps=(step,), executability=0.9,
+                executable=True, notice=None, world=world or World())
+
+
+def test_reaches_goal_checks_rules_and_goal() -> None:
+    gold = parse_gold(_gold_line())
+    assert reaches_goal(_drill_plan(), gold)
+    assert not reaches_goal(_drill_plan(loc="upper-right"), gold)  # wrong spot: goal not reached
+    dirty = World.from_json({"spots": {"center": {"dirty": True}}})
+    assert not reaches_goal(_drill_plan(world=dirty), gold)  # precondition violated
+
+
+@pytest.mark.parametrize(("line", "field"), [
+    ({"id": "x", "text": "t"}, "'gold' is missing"),
+    (_gold_line(gold={"task": "paint"}), "gold.task"),
+    (_gold_line(world={"spots": {"left": {}}}), "'world'"),
+])
+def test_bad_gold_names_the_field(line: dict, field: str) -> None:
+    with pytest.raises(EvaluationInputError, match=field):
+        parse_gold(line, "f.jsonl:3")
+
+
+def test_read_gold_names_file_and_line(tmp_path: Path) -> None:
+    f = tmp_path / "gold.jsonl"
+    f.write_text(json.dumps(_gold_line()) + "\n{not json\n")
+    with pytest.raises(EvaluationInputError, match=r"gold.jsonl:2: not JSON"):
+        read_gold(f)
+
+
+def test_evaluate_cli(tmp_path: Path) -> None:
+    gold = tmp_path / "gold.jsonl"
+    plans = tmp_path / "plans.jsonl"
+    gold.write_text(json.dumps(_gold_line()) + "\n" + json.dumps(_gold_line(id="g2")) + "\n")
+    plans.write_text(json.dumps(_drill_plan().to_json()) + "\n" + json.dumps({"id": "g2", "error": "no text"}) + "\n")
+    out = tmp_path / "r.json"
+    proc = subprocess.run([sys.executable, "-m", "exeplan.cli", "evaluate", "--gold", str(gold), "--plans",
+                           str(plans), "--out", str(out)], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "Plan identification" in proc.stdout
+    result = json.loads(out.read_text())
+    assert result["n"] == 2 and result["missing"] == 1
+    assert result["plan_identification"]["drill"] == {"precision": 1.0, "recall": 0.5}
+    assert result["correct_executable_proportion"] == 0.5
+    direct = evaluate(read_gold(gold), {})
+    assert direct["executable_proportion"] == 0.0
