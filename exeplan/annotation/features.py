@@ -1,0 +1,419 @@
+"""The task-centered (TC) and keyword-only (nonTC) feature spaces of the paper (section 3.1).
+
+A unit (a clause, :class:`exeplan.annotation.parsing.Unit`) is projected onto named binary features
+``"<feature>=<value>"``; :class:`UnitVectorizer` turns them into sparse vectors with scikit-learn's
+``DictVectorizer``. Keywords are the lexicon's sub-goal expressions (``LEXICON`` category
+``"subgoal"``); the *candidate* sub-goal of a keyword is the sub-goal its lexicon entry names.
+
+Basic linguistic features (every token of the unit)
+--------------------------------------------------
+``w``
+    word: the normalised word (lemma; keywords reduced to their base form), e.g. ``w=drill``.
+``pos``
+    Penn PoS tag, e.g. ``pos=VB``.
+``wd``
+    word dependency: ``<head word>+<dependent word>`` for each dependency inside the unit,
+    e.g. ``wd=clean+dust``.
+``posd``
+    general PoS dependency: ``<label>(<head tag>+<dependent tag>)``, e.g. ``posd=dobj(VB+NN)``.
+
+Task-related semantic features (around the unit's task keywords)
+---------------------------------------------------------------
+``KW``
+    task-related keyword (normalised), e.g. ``KW=clean``; ``KWpos`` its tag (``KWpos=clean/VB``).
+``preSubg`` / ``nextSubg``
+    the keyword-candidate sub-goal (task name ``drill|clean|install``, or ``none``) of the previous /
+    next unit of the same instruction. Candidates come from the lexicon, not from the classifier's
+    predictions, so that a unit's features never depend on the classifier itself (no circularity).
+``preN`` / ``nextN``
+    the nearest noun before / after the main keyword in the unit (``none`` if there is none).
+``preW`` / ``nextW``
+    the word just before / after the main keyword (``BOS`` / ``EOS`` at the unit's edges).
+``KWD``
+    keyword dependency: ``<head>+<dependent>`` for each dependency that touches a keyword (function
+    words excluded), e.g. ``KWD=clean+dust``, ``KWD=miss+drill``, ``KWD=make+hole``.
+``posD``
+    the same dependencies as PoS patterns, e.g. ``posD=dobj(VB+NN)``, ``posD=nsubj(VBG+NN)``.
+``NND``
+    noun dependency: for each noun, its governor with prepositions collapsed,
+    ``<governor>+<prep>+<noun>`` or ``<governor>+<noun>``, e.g. ``NND=tool+on+surface``,
+    ``NND=install+drill``.
+``context``
+    task context: the nouns of the unit (``context=dust``, ``context=brush``) and the canonical tools
+    it names (``context=tool:air hose``).
+``KWrole``
+    what the keyword does in the clause: ``verb`` (a verb, the clause's predicate), ``object`` (the
+    direct object of the predicate), ``subject`` (a grammatical subject: "the drill is missing"),
+    ``oblique`` (inside a prepositional phrase), ``modifier``.
+``KWneg``
+    the keyword's verb is negated ("don't clean"): ``KWneg=clean``.
+``KWmodal``
+    a modal or first-person future on the keyword's verb ("I will install", "you should drill"):
+    ``KWmodal=will``, ``KWmodal=i+will``.
+``KWpast``
+    the keyword's verb is in past tense / perfect ("I drilled", "have drilled"): ``KWpast=drill``.
+``KWafter``
+    the keyword is inside a temporal ``after/once/when/before/until`` phrase or clause, e.g.
+    ``KWafter=after+drill`` for "after drilling" (a precondition, not a new step).
+``KWsubj``
+    the subject of the keyword's verb, e.g. ``KWsubj=i`` ("I will install a drill") or ``KWsubj=you``.
+
+The keyword-only (nonTC) space of the paper's baseline has ``KW`` and ``KWpos`` only.
+
+Examples
+--------
+>>> from exeplan.annotation.parsing import Parser
+>>> units = list(Parser(progress=False).parse_instructions(
+...     ["Drill a hole at the board center. Then clean the dust with the brush."])[0].units)
+>>> f = tc_features(units[1], units, 1)
+>>> [k for k in ("KW=clean", "KWD=clean+dust", "posD=dobj(VB+NN)", "preSubg=drill",
+...              "context=dust", "context=brush") if k in f]
+['KW=clean', 'KWD=clean+dust', 'posD=dobj(VB+NN)', 'preSubg=drill', 'context=dust', 'context=brush']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cache
+
+import numpy as np
+import scipy.sparse as sp
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.feature_extraction import DictVectorizer
+
+from exeplan.annotation.parsing import Unit
+from exeplan.vocabulary import LEXICON, TASK_OF_SUBGOAL
+
+#: Readable names of the feature types (the paper's Fig. 7 shows these).
+FEATURE_NAMES: dict[str, str] = {
+    "w": "keyword / word",
+    "pos": "PoS",
+    "wd": "word dependency",
+    "posd": "general PoS dependency",
+    "KW": "task-related keyword",
+    "KWpos": "keyword PoS",
+    "preSubg": "previous sub-goal",
+    "nextSubg": "next sub-goal",
+    "preN": "previous noun of the task entity",
+    "nextN": "next noun of the task entity",
+    "preW": "previous word",
+    "nextW": "next word",
+    "KWD": "keyword dependency",
+    "posD": "keyword PoS dependency",
+    "NND": "noun dependency",
+    "context": "task context",
+    "KWrole": "keyword role",
+    "KWneg": "negated keyword",
+    "KWmodal": "keyword under a modal",
+    "KWpast": "keyword in past tense",
+    "KWafter": "keyword in a temporal phrase",
+    "KWsubj": "subject of the keyword",
+}
+
+_FUNCTION_DEPS = frozenset({"det", "punct", "cc", "case", "aux", "auxpass", "mark", "prt", "intj"})
+_TEMPORAL = frozenset({"after", "once", "when", "before", "until", "while", "as"})
+_MODALS = frozenset({"will", "would", "shall", "should", "can", "could", "may", "might", "must", "'ll", "wo",
+                     "ca", "gonna", "going"})
+_NOUN_TAGS = ("NN", "NNS", "NNP", "NNPS")
+
+
+@cache
+def _keyword_table() -> dict[tuple[str, ...], str]:
+    """Keyword phrase (normalised words) -> candidate sub-goal."""
+    from exeplan.annotation.parsing import normalise_word
+
+    table: dict[tuple[str, ...], str] = {}
+    for value in LEXICON.values("subgoal"):
+        for expr in LEXICON.expressions("subgoal", value):
+            key = tuple(normalise_word(w, w) for w in expr.lower().split())
+            table.setdefault(key, value)
+    return table
+
+
+def keyword_spans(unit: Unit) -> list[tuple[int, int, str]]:
+    """Keyword matches in a unit: ``(first token, one past last, candidate sub-goal)``, longest first.
+
+    Matching is on normalised words, so "drilling", "drilled" and "drill" are one keyword.
+    """
+    norms = [t.norm.lower() for t in unit.tokens]
+    table = _keyword_table()
+    taken = [False] * len(norms)
+    found = []
+    for phrase in sorted(table, key=len, reverse=True):
+        n = len(phrase)
+        for i in range(len(norms) - n + 1):
+            if tuple(norms[i:i + n]) == phrase and not any(taken[i:i + n]):
+                taken[i:i + n] = [True] * n
+                found.append((i, i + n, table[phrase]))
+    return sorted(found)
+
+
+def _main_keyword(unit: Unit, spans: list[tuple[int, int, str]]) -> tuple[int, str] | None:
+    """The keyword token closest to the unit's root in the tree (ties: the verb, then the first)."""
+    if not spans:
+        return None
+
+    def depth(i: int) -> int:
+        d = 0
+        while unit.tokens[i].head != i and d < 50:
+            i, d = unit.tokens[i].head, d + 1
+        return d
+
+    best = []
+    for s, e, value in spans:
+        for i in range(s, e):
+            tok = unit.tokens[i]
+            best.append((depth(i), 0 if tok.tag.startswith("VB") else 1, i, value))
+    _, _, i, value = min(best)
+    return i, value
+
+
+def candidate_subgoal(unit: Unit) -> str | None:
+    """The keyword-candidate sub-goal of a unit (its main keyword's lexicon sub-goal), or None.
+
+    >>> from exeplan.annotation.parsing import Parser
+    >>> u = Parser(progress=False).parse_instructions(["Then clean the dust."])[0].units[0]
+    >>> candidate_subgoal(u)
+    'CleanSpot'
+    """
+    m = _main_keyword(unit, keyword_spans(unit))
+    return None if m is None else m[1]
+
+
+def _task(subgoal: str | None) -> str:
+    return "none" if subgoal is None else TASK_OF_SUBGOAL[subgoal]
+
+
+def _children(unit: Unit) -> list[list[int]]:
+    ch: list[list[int]] = [[] for _ in unit.tokens]
+    for t in unit.tokens:
+        if t.head != t.i:
+            ch[t.head].append(t.i)
+    return ch
+
+
+def basic_features(unit: Unit) -> dict[str, float]:
+    """``w``, ``pos``, ``wd``, ``posd`` of a unit (see the module docstring)."""
+    f: dict[str, float] = {}
+    toks = unit.tokens
+    for t in toks:
+        if t.dep == "punct":
+            continue
+        f[f"w={t.norm}"] = 1.0
+        f[f"pos={t.tag}"] = 1.0
+        if t.head != t.i:
+            h = toks[t.head]
+            f[f"wd={h.norm}+{t.norm}"] = 1.0
+            f[f"posd={t.dep}({h.tag}+{t.tag})"] = 1.0
+    return f
+
+
+def _verb_of(unit: Unit, i: int) -> int:
+    """The verb a keyword token belongs to: itself if a verb, else its nearest verbal ancestor."""
+    toks = unit.tokens
+    j, n = i, 0
+    while not toks[j].tag.startswith("VB") and toks[j].head != j and n < 50:
+        j, n = toks[j].head, n + 1
+    return j
+
+
+def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str, float]:
+    """``KW``, ``KWpos``, ``KWD``, ``posD`` and the keyword modifiers (negation, modality, tense, ...)."""
+    f: dict[str, float] = {}
+    toks = unit.tokens
+    ch = _children(unit)
+    kw_tokens = [i for s, e, _ in spans for i in range(s, e)]
+    kw_set = set(kw_tokens)
+    for s, e, _ in spans:
+        phrase = " ".join(toks[i].norm for i in range(s, e))
+        f[f"KW={phrase}"] = 1.0
+        f[f"KWpos={phrase}/{toks[s].tag[:2]}"] = 1.0
+    for i in kw_tokens:
+        t = toks[i]
+        # Dependencies touching a keyword, function words left out.
+        edges = [(t.head, i)] if t.head != i else []
+        edges += [(i, c) for c in ch[i]]
+        for h, d in edges:
+            if toks[d].dep in _FUNCTION_DEPS or toks[h].dep == "punct":
+                continue
+            f[f"KWD={toks[h].norm}+{toks[d].norm}"] = 1.0
+            f[f"posD={toks[d].dep}({toks[h].tag}+{toks[d].tag})"] = 1.0
+        # The keyword's role in the clause.
+        if t.tag.startswith("VB"):
+            role = "verb"
+        elif t.dep in ("dobj", "obj"):
+            role = "object"
+        elif t.dep in ("nsubj", "nsubjpass"):
+            role = "subject"
+        elif t.dep == "pobj":
+            role = "oblique"
+        else:
+            role = "modifier"
+        f[f"KWrole={role}"] = 1.0
+        # Negation, modality, tense, subject: read off the verb the keyword belongs to.
+        v = _verb_of(unit, i)
+        vt = toks[v]
+        for c in ch[v]:
+            ct = toks[c]
+            if ct.dep == "neg" or ct.norm in ("not", "never", "n't"):
+                f[f"KWneg={t.norm}"] = 1.0
+            if ct.dep in ("aux", "auxpass") and (ct.tag == "MD" or ct.norm in _MODALS):
+                f[f"KWmodal={ct.norm}"] = 1.0
+                subj = [toks[s].norm for s in ch[v] if toks[s].dep in ("nsubj", "nsubjpass")]
+                if subj:
+                    f[f"KWmodal={subj[0]}+{ct.norm}"] = 1.0
+            if ct.dep in ("nsubj", "nsubjpass"):
+                f[f"KWsubj={ct.norm}"] = 1.0
+            if ct.dep == "aux" and ct.norm in ("have", "has", "had"):
+                f[f"KWpast={t.norm}"] = 1.0
+        if vt.tag in ("VBD", "VBN") and v == i:
+            f[f"KWpast={t.norm}"] = 1.0
+        # Inside "after drilling" / "once you drill": a temporal phrase or clause.
+        j, n = i, 0
+        while n < 50:
+            marks = [toks[c].norm for c in ch[j] if toks[c].dep in ("mark", "prep", "case")
+                     and toks[c].norm in _TEMPORAL]
+            if toks[j].norm in _TEMPORAL and toks[j].dep in ("prep", "mark"):
+                marks.append(toks[j].norm)
+            if marks:
+                f[f"KWafter={marks[0]}+{t.norm}"] = 1.0
+                break
+            if toks[j].head == j or (toks[j].tag.startswith("VB") and j != i):
+                break
+            j, n = toks[j].head, n + 1
+    if not kw_set:
+        f["KW=none"] = 1.0
+    return f
+
+
+def _collapsed_governor(unit: Unit, i: int) -> str:
+    """A noun's governor with a preposition folded in: ``tool+on`` for "surface" in "tools on the surface"."""
+    toks = unit.tokens
+    t = toks[i]
+    if t.head == i:
+        return "ROOT"
+    h = toks[t.head]
+    if h.dep == "prep" and h.head != h.i:
+        return f"{toks[h.head].norm}+{h.norm}"
+    return h.norm
+
+
+def tc_features(unit: Unit, units: Sequence[Unit] | None = None, index: int | None = None) -> dict[str, float]:
+    """All task-centered features of ``unit``; ``units``/``index`` place it in its instruction.
+
+    Parameters
+    ----------
+    unit : Unit
+    units : sequence of Unit, optional
+        The instruction's units in order (for ``preSubg``/``nextSubg``); default: the unit alone.
+    index : int, optional
+        Position of ``unit`` in ``units``.
+    """
+    if units is None:
+        units, index = [unit], 0
+    elif index is None:
+        index = list(units).index(unit)
+    toks = unit.tokens
+    spans = keyword_spans(unit)
+    f = basic_features(unit)
+    f.update(keyword_features(unit, spans))
+    prev_sg = candidate_subgoal(units[index - 1]) if index > 0 else None
+    next_sg = candidate_subgoal(units[index + 1]) if index + 1 < len(units) else None
+    f[f"preSubg={_task(prev_sg)}"] = 1.0
+    f[f"nextSubg={_task(next_sg)}"] = 1.0
+    main = _main_keyword(unit, spans)
+    content = [t for t in toks if t.dep != "punct"]
+    if main is not None:
+        i = main[0]
+        nouns_before = [t for t in toks[:i] if t.tag in _NOUN_TAGS]
+        nouns_after = [t for t in toks[i + 1:] if t.tag in _NOUN_TAGS]
+        f[f"preN={nouns_before[-1].norm if nouns_before else 'none'}"] = 1.0
+        f[f"nextN={nouns_after[0].norm if nouns_after else 'none'}"] = 1.0
+        pos_in_content = [k for k, t in enumerate(content) if t.i == i]
+        if pos_in_content:
+            k = pos_in_content[0]
+            f[f"preW={content[k - 1].norm if k > 0 else 'BOS'}"] = 1.0
+            f[f"nextW={content[k + 1].norm if k + 1 < len(content) else 'EOS'}"] = 1.0
+    for t in toks:
+        if t.tag in _NOUN_TAGS:
+            f[f"context={t.norm}"] = 1.0
+            if t.dep not in ("compound",):
+                f[f"NND={_collapsed_governor(unit, t.i)}+{t.norm}"] = 1.0
+    for m in LEXICON.find("tool", [t.text.lower() for t in toks]):
+        f[f"context=tool:{m.value}"] = 1.0
+    return f
+
+
+def nontc_features(unit: Unit, units: Sequence[Unit] | None = None, index: int | None = None) -> dict[str, float]:
+    """The keyword-only (nonTC) baseline: the unit's keywords and their PoS (``KW``, ``KWpos``)."""
+    f: dict[str, float] = {}
+    toks = unit.tokens
+    spans = keyword_spans(unit)
+    for s, e, _ in spans:
+        phrase = " ".join(toks[i].norm for i in range(s, e))
+        f[f"KW={phrase}"] = 1.0
+        f[f"KWpos={phrase}/{toks[s].tag[:2]}"] = 1.0
+    if not spans:
+        f["KW=none"] = 1.0
+    return f
+
+
+FEATURE_SPACES = {"tc": tc_features, "nontc": nontc_features}
+
+
+def with_context(units: Sequence[Unit]) -> list[tuple[Unit, list[Unit], int]]:
+    """Each unit with its instruction's units (those of ``units`` sharing its ``instruction_id``,
+    ordered by sentence and unit index) and its position among them."""
+    groups: dict[str, list[Unit]] = {}
+    for u in units:
+        groups.setdefault(u.instruction_id, []).append(u)
+    order = {iid: sorted(g, key=lambda u: (u.sentence_index, u.unit_index)) for iid, g in groups.items()}
+    pos = {iid: {id(u): k for k, u in enumerate(g)} for iid, g in order.items()}
+    return [(u, order[u.instruction_id], pos[u.instruction_id][id(u)]) for u in units]
+
+
+class UnitVectorizer(BaseEstimator, TransformerMixin):
+    """Sparse vectors of units in the TC or nonTC space (scikit-learn transformer).
+
+    Input is a sequence of :class:`Unit`; the previous/next unit of a unit are the units of the same
+    ``instruction_id`` in the input (ordered by sentence and unit index), so pass whole instructions.
+
+    Parameters
+    ----------
+    features : {"tc", "nontc"}
+
+    Attributes
+    ----------
+    vectorizer_ : DictVectorizer
+
+    Examples
+    --------
+    >>> from exeplan.annotation.parsing import Parser
+    >>> units = Parser(progress=False).parse_instructions(["Drill a hole."])[0].units
+    >>> v = UnitVectorizer("nontc").fit(units)
+    >>> list(v.get_feature_names_out())
+    ['KW=drill', 'KW=hole', 'KWpos=drill/VB', 'KWpos=hole/NN']
+    """
+
+    def __init__(self, features: str = "tc") -> None:
+        self.features = features
+
+    def _dicts(self, items: Sequence[Unit]) -> list[dict[str, float]]:
+        if self.features not in FEATURE_SPACES:
+            raise ValueError(f"features must be one of {sorted(FEATURE_SPACES)}, not {self.features!r}")
+        fn = FEATURE_SPACES[self.features]
+        return [fn(u, us, k) for u, us, k in with_context(items)]
+
+    def fit(self, items: Sequence[Unit], y: object = None) -> UnitVectorizer:
+        self.vectorizer_ = DictVectorizer(dtype=np.float64, sort=True).fit(self._dicts(items))
+        return self
+
+    def transform(self, items: Sequence[Unit]) -> sp.csr_matrix:
+        X = self.vectorizer_.transform(self._dicts(items)).tocsr()
+        # liblinear accepts 32-bit indices only.
+        X.indices = X.indices.astype(np.int32, copy=False)
+        X.indptr = X.indptr.astype(np.int32, copy=False)
+        return X
+
+    def get_feature_names_out(self, input_features: object = None) -> np.ndarray:
+        return self.vectorizer_.get_feature_names_out()
