@@ -1,0 +1,278 @@
+"""The task knowledge base learned from the MES-level crowd answers (paper section 4.1, Table 2).
+
+For each sub-goal and MES type the knowledge base holds the canonical values workers gave and the
+ways they expressed them, with counts. The planner fills missing MES from it (the most frequent
+fitting value), and the lexicon's learned variants come from it (:meth:`KnowledgeBase.lexicon`:
+the hand-written core of :data:`exeplan.vocabulary.LEXICON`, extended with the expressions workers
+used that the core does not know, e.g. misspellings, found by close matching).
+
+It is saved as ``WORKSPACE/models/knowledge.json``::
+
+    {"format": "exeplan.knowledge/1", "n_answers": {"CleanSpot": {"tool": 812, ...}, ...},
+     "values": {"CleanSpot": {"tool": {"brush": {"count": 301, "expressions": {"brush": 250, ...}}}}}}
+
+Examples
+--------
+>>> kb = KnowledgeBase.from_answers([("CleanSpot", "tool", "use a brsuh"), ("CleanSpot", "tool", "brush"),
+...                                  ("CleanSpot", "tool", "a rag"), ("DrillHole", "act", "put it, drill, go back")])
+>>> kb.most_frequent("CleanSpot", "tool")
+'brush'
+>>> kb.most_frequent("CleanSpot", "tool", allowed=["rag", "cloth"])
+'rag'
+>>> kb.lexicon().find("tool", "take the brsuh")[0].value
+'brush'
+>>> kb.actions("DrillHole")
+('place', 'drill', 'leave')
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import os
+from collections import Counter
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from exeplan.vocabulary import (
+    ACTIONS_FOR,
+    CLEAN,
+    DRILL,
+    INSTALL,
+    LEXICON,
+    MES_TYPES,
+    PRECONDITIONS_FOR,
+    SUBGOALS,
+    TOOLS_FOR,
+    Lexicon,
+    Mention,
+    words,
+)
+from exeplan.workspace import Workspace, atomic_write_json
+
+FORMAT = "exeplan.knowledge/1"
+
+#: The lexicon category of each MES type whose values the core lexicon spells.
+CATEGORY_OF_TYPE: Mapping[str, str] = {"loc": "spot", "tool": "tool", "req": "req", "act": "act",
+                                       "precon": "precon"}
+
+# Action and precondition expressions (the core lexicon has no such categories; they are the planner's
+# own, since only planning reads act/precon). Values are the canonical ones of DESIGN section 2.
+_ACT_PRECON: dict[str, dict[str, tuple[str, ...]]] = {
+    "act": {
+        "take screw": ("take a screw", "take the screw", "pick up a screw", "pick a screw", "grab a screw",
+                       "get a screw", "fetch a screw", "take screw", "pick up the screw", "grab the screw"),
+        "place": ("place", "put", "position", "move to", "go to", "move the", "bring", "set", "locate",
+                  "align", "approach", "placed", "positioned", "put it", "place it", "move"),
+        "sweep": ("sweep", "clean", "rub", "wipe", "brush", "scrub", "dust", "blow", "swept", "wiped",
+                  "cleaned", "remove the dust", "sweeping", "wiping", "rubbing"),
+        "drill": ("drill", "bore", "drilling", "make the hole", "make a hole", "perforate", "punch"),
+        "install": ("install", "screw in", "screw it in", "drive", "tighten", "fasten", "insert",
+                    "installing", "screw"),
+        "leave": ("leave", "left", "retract", "withdraw", "move away", "go back", "return", "back off",
+                  "lift", "go away", "step back", "pull back", "leaves"),
+    },
+    "precon": {
+        "spot dirty": ("spot dirty", "dirty", "dust", "dusty", "debris", "chips", "not clean", "messy"),
+        "after drilling": ("after drilling", "after drill", "drilled", "after the hole", "once drilled",
+                           "after a hole is drilled", "hole is drilled"),
+        "point is clean": ("point is clean", "clean", "is clean", "spot clean", "no dust", "clear",
+                           "cleaned"),
+        "no hole exists": ("no hole exists", "no hole", "without a hole", "not drilled", "no existing hole",
+                           "hole does not exist"),
+        "hole exists": ("hole exists", "a hole", "there is a hole", "hole is there", "drilled hole",
+                        "existing hole", "hole ready", "hole present"),
+        "no screw in hole": ("no screw in hole", "no screw", "empty hole", "without a screw",
+                             "hole is empty", "not screwed"),
+        "no unnecessary tool": ("no unnecessary tool", "no unnecessary tools", "no other tools",
+                                "no unneeded tools", "no tools in the way", "tools removed",
+                                "nothing in the way", "clear of tools"),
+    },
+}
+
+#: Lexicon of the act and precon categories (see :data:`exeplan.vocabulary.LEXICON` for the rest).
+PLANNING_LEXICON: Lexicon = LEXICON.extended(_ACT_PRECON)
+
+#: Word sequence order of canonical values per sub-goal: act and precon lists are reported in this order.
+_CANONICAL_ORDER: Mapping[str, Mapping[str, tuple[str, ...]]] = {
+    sg: {"act": ACTIONS_FOR[sg], "precon": PRECONDITIONS_FOR[sg], "tool": TOOLS_FOR[sg]} for sg in SUBGOALS
+}
+
+
+def fitting_values(subgoal: str, mes_type: str) -> tuple[str, ...]:
+    """The canonical values of ``mes_type`` that make sense for ``subgoal`` (DESIGN section 2)."""
+    if mes_type == "loc":
+        return PLANNING_LEXICON.values("spot")
+    if mes_type == "req":
+        return PLANNING_LEXICON.values("req")
+    return _CANONICAL_ORDER[subgoal][mes_type]
+
+
+def extract(subgoal: str, mes_type: str, text: str | Sequence[str],
+            lexicon: Lexicon = PLANNING_LEXICON) -> list[Mention]:
+    """Mentions in ``text`` of ``mes_type`` values that fit ``subgoal``, in text order, one per value."""
+    cat = CATEGORY_OF_TYPE[mes_type]
+    toks = words(text) if isinstance(text, str) else list(text)
+    allowed = set(fitting_values(subgoal, mes_type))
+    seen: set[str] = set()
+    out = []
+    for m in lexicon.find(cat, toks):
+        if m.value in allowed and m.value not in seen:
+            seen.add(m.value)
+            out.append(m)
+    return out
+
+
+def _fuzzy(subgoal: str, mes_type: str, toks: list[str], lexicon: Lexicon) -> list[Mention]:
+    """Close matches (misspellings) of single-word expressions, for words no expression matched."""
+    cat = CATEGORY_OF_TYPE[mes_type]
+    allowed = fitting_values(subgoal, mes_type)
+    table = {}
+    for v in allowed:
+        for e in lexicon.expressions(cat, v):
+            ws = words(e)
+            if len(ws) == 1 and len(ws[0]) >= 4:
+                table.setdefault(ws[0], v)
+    out = []
+    for i, w in enumerate(toks):
+        if len(w) < 4 or w in table:
+            continue
+        close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
+        if close:
+            out.append(Mention(cat, table[close[0]], w, i, i + 1))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class KnowledgeBase:
+    """Counts of canonical values and of their expressions, per sub-goal and MES type.
+
+    ``values[subgoal][mes_type][value]`` is ``(count, {expression: count})``; ``n_answers`` counts the
+    answers per sub-goal and type (the denominator of a value's share).
+    """
+
+    values: Mapping[str, Mapping[str, Mapping[str, tuple[int, Mapping[str, int]]]]] = field(default_factory=dict)
+    n_answers: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
+
+    @classmethod
+    def from_answers(cls, answers: Iterable[tuple[str, str, str]],
+                     lexicon: Lexicon = PLANNING_LEXICON) -> KnowledgeBase:
+        """Learn from ``(subgoal, mes_type, free text)`` answers of the MES-level HIT."""
+        counts: dict[str, dict[str, Counter[str]]] = {}
+        exprs: dict[str, dict[str, dict[str, Counter[str]]]] = {}
+        n: dict[str, Counter[str]] = {}
+        for subgoal, mes_type, text in answers:
+            if subgoal not in SUBGOALS or mes_type not in MES_TYPES or not isinstance(text, str):
+                continue
+            toks = words(text)
+            if not toks:
+                continue
+            n.setdefault(subgoal, Counter())[mes_type] += 1
+            found = extract(subgoal, mes_type, toks, lexicon)
+            if mes_type in ("tool", "loc", "req"):
+                taken = {i for m in found for i in range(m.start, m.end)}
+                found += [m for m in _fuzzy(subgoal, mes_type, toks, lexicon) if m.start not in taken]
+            for m in {m.value: m for m in found}.values():
+                counts.setdefault(subgoal, {}).setdefault(mes_type, Counter())[m.value] += 1
+                phrase = " ".join(toks[m.start:m.end])
+                exprs.setdefault(subgoal, {}).setdefault(mes_type, {}).setdefault(m.value, Counter())[phrase] += 1
+        values = {
+            sg: {t: {v: (c, dict(exprs[sg][t][v].most_common())) for v, c in ctr.most_common()}
+                 for t, ctr in by_type.items()}
+            for sg, by_type in counts.items()
+        }
+        return cls(values=values, n_answers={sg: dict(c) for sg, c in n.items()})
+
+    # -- queries ---------------------------------------------------------------------------------------
+    def count(self, subgoal: str, mes_type: str, value: str) -> int:
+        return self.values.get(subgoal, {}).get(mes_type, {}).get(value, (0, {}))[0]
+
+    def share(self, subgoal: str, mes_type: str, value: str) -> float:
+        """Share of the (sub-goal, type) answers that gave ``value``."""
+        total = self.n_answers.get(subgoal, {}).get(mes_type, 0)
+        return self.count(subgoal, mes_type, value) / total if total else 0.0
+
+    def most_frequent(self, subgoal: str, mes_type: str, allowed: Iterable[str] | None = None) -> str | None:
+        """The most frequent value (ties: canonical order), among ``allowed`` when given; else the first
+        fitting value of DESIGN section 2 that is allowed (the hand-written prior)."""
+        fit = fitting_values(subgoal, mes_type)
+        ok = [v for v in fit if allowed is None or v in set(allowed)]
+        if not ok:
+            return None
+        return max(ok, key=lambda v: (self.count(subgoal, mes_type, v), -ok.index(v)))
+
+    def frequent(self, subgoal: str, mes_type: str, min_share: float = 0.5) -> tuple[str, ...]:
+        """Values given by at least ``min_share`` of the answers, in canonical order."""
+        return tuple(v for v in fitting_values(subgoal, mes_type) if self.share(subgoal, mes_type, v) >= min_share)
+
+    def actions(self, subgoal: str) -> tuple[str, ...]:
+        """The action sequence: the actions at least half the answers name, in canonical order.
+
+        The sub-goal's core action (sweep, drill, install) is always in it; with no answers, the whole
+        Table 2 sequence.
+        """
+        if not self.n_answers.get(subgoal, {}).get("act"):
+            return ACTIONS_FOR[subgoal]
+        core = {CLEAN: "sweep", DRILL: "drill", INSTALL: "install"}[subgoal]
+        chosen = set(self.frequent(subgoal, "act", 0.5)) | {core}
+        return tuple(a for a in ACTIONS_FOR[subgoal] if a in chosen)
+
+    def lexicon(self, base: Lexicon = PLANNING_LEXICON) -> Lexicon:
+        """``base`` extended with every expression the workers used (:meth:`Lexicon.extended`)."""
+        variants: dict[str, dict[str, list[str]]] = {}
+        for by_type in self.values.values():
+            for mes_type, by_value in by_type.items():
+                cat = CATEGORY_OF_TYPE[mes_type]
+                for value, (_, exprs) in by_value.items():
+                    variants.setdefault(cat, {}).setdefault(value, []).extend(exprs)
+        return base.extended(variants)
+
+    # -- persistence -------------------------------------------------------------------------------------
+    def to_json(self) -> dict[str, Any]:
+        return {"format": FORMAT,
+                "n_answers": {sg: dict(v) for sg, v in self.n_answers.items()},
+                "values": {sg: {t: {v: {"count": c, "expressions": dict(e)} for v, (c, e) in bv.items()}
+                                for t, bv in bt.items()} for sg, bt in self.values.items()}}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> KnowledgeBase:
+        if data.get("format") != FORMAT:
+            raise ValueError(f"not a knowledge base file (format {data.get('format')!r})")
+        values = {sg: {t: {v: (int(d["count"]), dict(d["expressions"])) for v, d in bv.items()}
+                       for t, bv in bt.items()} for sg, bt in data["values"].items()}
+        return cls(values=values, n_answers={sg: dict(v) for sg, v in data["n_answers"].items()})
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        return atomic_write_json(path, self.to_json())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> KnowledgeBase:
+        return cls.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def knowledge_path(workspace: Workspace) -> Path:
+    """``WORKSPACE/models/knowledge.json``."""
+    return workspace.models / "knowledge.json"
+
+
+def read_mes_answers(workspace: Workspace) -> list[tuple[str, str, str]]:
+    """The MES-level answers as ``(subgoal, mes_type, text)``: the store's table if there is one, else
+    the simulated crowd's ``mes_batch_*.csv`` files read directly."""
+    import pandas as pd
+
+    table = workspace.root / "store" / "mes_answers.parquet"
+    if table.exists():
+        df = pd.read_parquet(table, columns=["subgoal", "mes_type", "text"])
+        return [(str(a), str(b), str(c)) for a, b, c in df.itertuples(index=False) if isinstance(c, str)]
+    rows: list[tuple[str, str, str]] = []
+    for csv in sorted((workspace.root / "crowd").glob("mes_batch_*.csv")):
+        df = pd.read_csv(csv, dtype=str, keep_default_na=False)
+        for _, r in df.iterrows():
+            sg = r.get("Input.subgoal", "")
+            for t in MES_TYPES:
+                text = r.get(f"Answer.{t}", "")
+                if text:
+                    rows.append((sg, t, text))
+    return rows
