@@ -15,7 +15,8 @@ Public API (stable; the planning stage builds on it)
   text order).
 - :class:`Unit` -- one clause: ``instruction_id``, ``sentence_index`` (index in
   :func:`exeplan.collection.sentences.split_sentences` of the text, as in the store), ``unit_index``
-  (index of the clause within its sentence), ``text`` (a substring of the sentence), ``tokens``;
+  (index of the clause within its sentence), ``text`` (a substring of the sentence), ``tokens``,
+  ``start`` (character offset of ``text`` in the sentence);
   ``key`` is ``"{instruction_id}:{sentence_index}:{unit_index}"``.
 - :class:`Token` -- ``i`` (index in the unit), ``text``, ``lemma``, ``norm`` (normalised word, see
   :func:`normalise_word`), ``tag`` (Penn), ``pos`` (universal), ``dep`` (label towards its head, as
@@ -106,6 +107,7 @@ class Unit:
     unit_index: int
     text: str
     tokens: tuple[Token, ...]
+    start: int = 0  # character offset of ``text`` in its sentence
 
     @property
     def key(self) -> str:
@@ -445,7 +447,7 @@ def units_of_sentence(instruction_id: str, sentence_index: int, sentence: str,
             text, lemma, tag, upos, dep, head, idx, _ = rows[g]
             h = pos_in.get(int(head), k)  # a head outside the clause makes this token the unit's root
             tokens.append(Token(k, text, lemma, normalise_word(text, lemma), tag, upos, dep, h, int(idx) - start))
-        units.append(Unit(instruction_id, sentence_index, ui, sentence[start:end], tuple(tokens)))
+        units.append(Unit(instruction_id, sentence_index, ui, sentence[start:end], tuple(tokens), int(start)))
     return units
 
 
