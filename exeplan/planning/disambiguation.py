@@ -1,0 +1,224 @@
+"""Disambiguation into a plan skeleton (paper section 3.1; DESIGN 4.1).
+
+From the sub-goal detector's label for each clause unit, the instructed sub-goals in execution
+order: mention order, corrected by temporal cues; repeated sub-goals are kept, negated ones dropped;
+the formulas are the sub-goals and the consecutive transitions (:func:`exeplan.vocabulary.formulas_of`).
+
+Order rules, applied in this order:
+
+1. A subordinate clause that *starts* with "before" ("Before you drill, wipe the spot") happens after
+   its main clause, the neighbouring unit of the same sentence; one that starts with "after", "once",
+   "when", "as soon as" happens before it ("Fix a screw after drilling a hole" -> drill, install).
+   When that neighbour has the same sub-goal, the subordinate clause only refers to the step ("Drill a
+   hole. Once the hole is drilled, ...") and is merged into it.
+2. "before that", "before doing so", "prior to that", "but first": the step goes before the previous
+   step.
+3. "first", "to begin", "start by" put a step before every step without such a cue; "finally",
+   "lastly", "in the end", "at last" after every step without one (a stable sort, so mention order
+   decides the rest).
+
+A unit is negated ("do not clean afterwards", "no need to drill") when it has a negation before its
+sub-goal keyword and is not a reminder ("don't forget to clean").
+
+Examples
+--------
+>>> sk = skeleton_from_labels(["Before you drill, ", "wipe the spot.", "Then install a screw."],
+...                           ["DrillHole", "CleanSpot", "InstallScrew"], sentences=[0, 0, 1])
+>>> sk.subgoals
+('CleanSpot', 'DrillHole', 'InstallScrew')
+>>> sk.formulas
+('CleanSpot', 'DrillHole', 'InstallScrew', 'tranCD', 'tranDI')
+>>> skeleton_from_labels(["Drill a hole.", "Do not clean afterwards."], ["DrillHole", "CleanSpot"]).subgoals
+('DrillHole',)
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from exeplan.vocabulary import LEXICON, SUBGOALS, formulas_of, words
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """One instructed sub-goal: its label, the unit texts that state it (the first is its own clause),
+    and where it was mentioned."""
+
+    subgoal: str
+    texts: tuple[str, ...]
+    sentence: int
+    position: int  # index of its unit among the instruction's units (mention order)
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.texts)
+
+
+@dataclass(frozen=True, slots=True)
+class Skeleton:
+    """What disambiguation found: the instructed sub-goals in execution order and their formulas."""
+
+    events: tuple[Event, ...]
+    dropped: tuple[Event, ...] = ()  # negated sub-goal units
+
+    @property
+    def subgoals(self) -> tuple[str, ...]:
+        return tuple(e.subgoal for e in self.events)
+
+    @property
+    def formulas(self) -> tuple[str, ...]:
+        return tuple(formulas_of(self.subgoals))
+
+
+# --- cues ------------------------------------------------------------------------------------------------
+
+_LEAD = r"^\W*(?:and\s+|but\s+|then\s+|so\s+)?(?:just\s+|only\s+|right\s+)?"
+_BEFORE_START = re.compile(_LEAD + r"(?:before|prior to|until)\b"
+                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that)\b)")
+_AFTER_START = re.compile(_LEAD + r"(?:after|once|when|whenever|as soon as|having|following)\b"
+                          r"(?!\s+(?:that|this|it)\b)")
+_BEFORE_THAT = re.compile(r"\b(?:before (?:that|this|it|doing so|you do that|doing that)|prior to (?:that|this)"
+                          r"|but first|first of all,? though)\b")
+_FIRST = re.compile(r"\b(?:first|firstly|first of all|to begin|to start|begin by|start by|start with"
+                    r"|begin with)\b")
+_FINALLY = re.compile(r"\b(?:finally|lastly|last of all|in the end|at the end|at last|to finish"
+                      r"|as a last step|last step)\b")
+# Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
+_NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|needn'?t|not necessary to|"
+                       r"should not|shouldn'?t|must not|mustn'?t|not)\b")
+_REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b")
+
+
+def _norm(text: str) -> str:
+    return " ".join(text.lower().replace("’", "'").split())
+
+
+def is_negated(text: str) -> bool:
+    """Whether the clause negates its sub-goal: a negation word before the first sub-goal keyword.
+
+    >>> is_negated("do not clean afterwards"), is_negated("don't forget to clean"), is_negated("clean it")
+    (True, False, False)
+    >>> is_negated("make sure no dust remains after you clean")
+    False
+    """
+    t = _norm(text)
+    if _REMINDER.search(t):
+        return False
+    kw = LEXICON.find("subgoal", t)
+    toks = words(t)
+    if not kw:
+        return False
+    # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
+    head = " ".join(toks[max(0, kw[0].start - 4): kw[0].start])
+    head = head.replace("don t", "don't").replace("doesn t", "doesn't").replace("shouldn t", "shouldn't")
+    return bool(_NEGATION.search(head))
+
+
+def _cue(text: str) -> str | None:
+    t = _norm(text)
+    if _BEFORE_THAT.search(t):
+        return "before-that"
+    if _BEFORE_START.search(t):
+        return "before"
+    if _AFTER_START.search(t):
+        return "after"
+    return None
+
+
+def _rank(text: str) -> int:
+    t = _norm(text)
+    if _FINALLY.search(t):
+        return 2
+    if _FIRST.search(t):
+        return 0
+    return 1
+
+
+# --- the skeleton ------------------------------------------------------------------------------------------
+
+def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
+                         sentences: Sequence[int] | None = None) -> Skeleton:
+    """The plan skeleton from the units' texts and labels, in text order (module docstring).
+
+    Parameters
+    ----------
+    texts : sequence of str
+        The clause units of one instruction, in text order.
+    labels : sequence of str
+        The detector's label of each unit (a sub-goal or ``Other``).
+    sentences : sequence of int, optional
+        The sentence index of each unit (the "same sentence" of rule 1); default: one sentence each.
+    """
+    if len(texts) != len(labels):
+        raise ValueError("one label per unit")
+    sent = list(sentences) if sentences is not None else list(range(len(texts)))
+    events: list[Event] = []
+    dropped: list[Event] = []
+    for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
+        if label not in SUBGOALS:
+            continue
+        ev = Event(label, (text,), sent[pos], pos)
+        (dropped if is_negated(text) else events).append(ev)
+
+    # Rule 1: subordinate clauses within a sentence.
+    order = list(events)
+    i = 0
+    while i < len(order):
+        ev = order[i]
+        cue = _cue(ev.texts[0])
+        moved = False
+        if cue in ("before", "after"):
+            j = i + 1 if i + 1 < len(order) and order[i + 1].sentence == ev.sentence else None
+            k = i - 1 if i > 0 and order[i - 1].sentence == ev.sentence else None
+            main = j if j is not None else k
+            if main is not None:
+                other = order[main]
+                if other.subgoal == ev.subgoal:
+                    # A reference to the same step: merge the texts (its MES still counts).
+                    order[main] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
+                    del order[i]
+                    i = min(i, main)
+                    continue
+                if cue == "before" and main == j:
+                    order[i], order[j] = order[j], order[i]
+                    moved = True
+                elif cue == "after" and main == k:
+                    order[i], order[k] = order[k], order[i]
+                    moved = True
+        i += 2 if moved else 1
+
+    # A subordinate clause next to a step of its own sub-goal (in execution order) refers to that step:
+    # "Drill a hole. Once the hole is drilled, install ..." or "Before you drill, wipe. Then drill ...".
+    i = 0
+    while i < len(order):
+        ev = order[i]
+        if _cue(ev.texts[0]) in ("before", "after"):
+            for k in (i - 1, i + 1):
+                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal and _cue(order[k].texts[0]) is None:
+                    other = order[k]
+                    order[k] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
+                    del order[i]
+                    break
+            else:
+                i += 1
+            continue
+        i += 1
+
+    # Rule 2: "before that" moves a step before the step mentioned just before it.
+    i = 1
+    while i < len(order):
+        if _cue(order[i].texts[0]) == "before-that" and order[i - 1].position < order[i].position:
+            order[i - 1], order[i] = order[i], order[i - 1]
+        i += 1
+
+    # Rule 3: "first" / "finally" (stable).
+    order = [e for _, e in sorted(enumerate(order), key=lambda t: (_rank(t[1].texts[0]), t[0]))]
+    return Skeleton(events=tuple(order), dropped=tuple(dropped))
+
+
+def skeleton_from_units(units: Sequence[object], labels: Sequence[str]) -> Skeleton:
+    """:func:`skeleton_from_labels` for parsed units (anything with ``text`` and ``sentence_index``)."""
+    return skeleton_from_labels([u.text for u in units], labels,  # type: ignore[attr-defined]
+                                [u.sentence_index for u in units])  # type: ignore[attr-defined]
