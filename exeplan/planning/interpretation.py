@@ -1,0 +1,311 @@
+"""Interpretation: MES extraction per sub-goal, filling what is missing, inferred steps (paper 3.2 (1); DESIGN 4.2).
+
+Extraction (what the text states)
+    For each instructed sub-goal, its unit's text is searched with the lexicon (core + the variants the
+    knowledge base learned; misspellings by close matching): ``loc`` (a spot), ``tool`` (a tool that fits
+    the sub-goal), ``req`` (requirements); ``act`` when the unit names at least two of the sub-goal's
+    actions; ``precon`` when a conditional ("if", "make sure", "only when") states one. The stated
+    loc/tool/req give ``mentioned_mes``.
+Filling (what is missing)
+    ``loc``: co-reference ("there", "it", "the created hole", or no place at all: the previous step's
+    spot), else the instruction's single spot, else the spot whose state needs the sub-goal in the world
+    (the dirty one for a clean, the one with a hole and no screw for an install, ...), when unique.
+    A spot the board does not have ("upper left") is never replaced: the step stays without a location
+    and the notice says so. ``tool``: the knowledge base's most frequent fitting tool among the world's
+    tools. ``act``: the knowledge base's action sequence. ``precon``: the fitting preconditions the
+    knowledge base knows ("after drilling" for a clean right after a drill, else "spot dirty").
+    ``req``: the requirements at least half the MES answers give for the sub-goal (none by default).
+Inferred steps
+    Walking the plan through the world (:func:`exeplan.world.violations` / :func:`exeplan.world.apply`):
+    an install at a spot with no hole gets a DrillHole first, a drill at a dirty spot a CleanSpot
+    first; both marked ``origin: "inferred"``.
+
+Examples
+--------
+>>> from exeplan.planning.disambiguation import skeleton_from_labels
+>>> from exeplan.world import World
+>>> sk = skeleton_from_labels(["Install a screw at the center."], ["InstallScrew"])
+>>> interp = Interpreter()
+>>> stated = interp.extract(sk)
+>>> stated.mentioned_mes
+(('InstallScrew', 'loc', 'center'),)
+>>> steps = interp.fill(stated, World())
+>>> [(s.subgoal, s.origin, s.mes.loc, s.mes.tool) for s in steps]
+[('DrillHole', 'inferred', 'center', 'driller'), ('InstallScrew', 'instructed', 'center', 'screwdriver')]
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+from exeplan.planning.disambiguation import Skeleton
+from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract
+from exeplan.plans import MES, Step, Triple
+from exeplan.vocabulary import (
+    ACTIONS_FOR,
+    CLEAN,
+    DRILL,
+    INSTALL,
+    PRECONDITIONS_FOR,
+    SPOTS,
+    TOOLS_FOR,
+    Lexicon,
+    words,
+)
+from exeplan.world import World, apply, violations
+
+# Spot-like phrases the board does not have (checked only where no known spot matched).
+_UNKNOWN_SPOT = re.compile(
+    r"\b(?:(?:upper|top|lower|bottom|up|down)[\s-]+left|left[\s-]+(?:upper|top|lower|bottom)"
+    r"|(?:north|south)[\s-]?west|left(?:[\s-]+hand)?\s+(?:corner|spot|side|edge|point)"
+    r"|(?:upper|top|lower|bottom)[\s-]+(?:middle|centre|center)|far\s+left|leftmost)\b")
+# Words that point back at an earlier place.
+_COREF = re.compile(r"\b(?:there|it|same (?:spot|place|point|location)|that (?:spot|place|point|hole|location)"
+                    r"|this (?:spot|place|point|hole)|the (?:created|new|drilled|fresh|same|resulting) hole"
+                    r"|the hole|the spot|the area|the surface|the place|where)\b")
+_CONDITIONAL = re.compile(r"\b(?:if|only when|only if|make sure|ensure|check that|check whether|as long as"
+                          r"|provided|unless)\b")
+
+
+@dataclass(frozen=True, slots=True)
+class StatedStep:
+    """One instructed sub-goal with the MES its text states."""
+
+    subgoal: str
+    text: str
+    mes: MES
+    stated: tuple[str, ...]
+    unknown_spot: str | None = None
+    coref: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Stated:
+    """The extraction result for one instruction."""
+
+    steps: tuple[StatedStep, ...]
+    mentioned_mes: tuple[Triple, ...]
+    spots_in_text: tuple[str, ...]
+    unknown_spots: tuple[str, ...] = ()
+
+    def literal_steps(self) -> tuple[Step, ...]:
+        """The steps with only what the text states (no filling): the plan before interpretation."""
+        return tuple(Step(s.subgoal, "instructed", s.mes, stated=s.stated) for s in self.steps)
+
+
+def _fuzzy_mentions(category: str, values: Sequence[str], toks: list[str], lexicon: Lexicon,
+                    taken: set[int]) -> list[tuple[int, str]]:
+    """(word index, value) for misspelled single-word expressions of ``values`` among ``toks``."""
+    table: dict[str, str] = {}
+    for v in values:
+        for e in lexicon.expressions(category, v):
+            ws = words(e)
+            if len(ws) == 1 and len(ws[0]) >= 5:
+                table.setdefault(ws[0], v)
+    out = []
+    for i, w in enumerate(toks):
+        if i in taken or len(w) < 5 or w in _KNOWN_WORDS:
+            continue
+        close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
+        if close:
+            out.append((i, table[close[0]]))
+    return out
+
+
+def _all_lexicon_words() -> frozenset[str]:
+    out: set[str] = set()
+    for cat in PLANNING_LEXICON.categories:
+        for v in PLANNING_LEXICON.values(cat):
+            for e in PLANNING_LEXICON.expressions(cat, v):
+                out.update(words(e))
+    # Common words close to tool/spot words that are not misspellings of them.
+    out.update({"drilled", "drills", "driller", "screws", "screwed", "centered", "cleaner", "brushed",
+                "cloths", "brushes", "clothes", "clean", "close", "closer", "below", "rights", "slower",
+                "slowest", "bright", "lights", "corner", "center", "entire", "enter", "after", "later",
+                "rather", "other", "others", "tools", "brushing", "there", "where", "their", "these"})
+    return frozenset(out)
+
+
+_KNOWN_WORDS = _all_lexicon_words()
+
+
+@dataclass
+class Interpreter:
+    """Extracts and fills MES for a plan skeleton.
+
+    Parameters
+    ----------
+    knowledge : KnowledgeBase, optional
+        The learned knowledge base (empty: the hand-written Table 2 values are used).
+    req_share : float
+        Filled requirements: those at least this share of the MES answers give (1.01: never fill).
+    substitute_missing_tools : bool
+        When the stated tool is not on the rack, use the most frequent fitting tool that is (True),
+        or keep the stated one so that the notice tells the instructor (False).
+    """
+
+    knowledge: KnowledgeBase = field(default_factory=KnowledgeBase)
+    req_share: float = 0.5
+    substitute_missing_tools: bool = False
+
+    @cached_property
+    def lexicon(self) -> Lexicon:
+        return self.knowledge.lexicon()
+
+    # -- extraction ---------------------------------------------------------------------------------------
+    def stated_mes(self, subgoal: str, text: str) -> tuple[MES, tuple[str, ...], str | None]:
+        """The MES ``text`` states for ``subgoal``, the stated types, and an unknown spot phrase if any."""
+        toks = words(text)
+        lex = self.lexicon
+        spots = [m for m in lex.find("spot", toks)]
+        taken = {i for m in spots for i in range(m.start, m.end)}
+        loc = spots[0].value if spots else None
+        unknown = None
+        if loc is None:
+            fz = _fuzzy_mentions("spot", SPOTS, toks, lex, taken)
+            if fz:
+                loc = fz[0][1]
+            else:
+                hit = _UNKNOWN_SPOT.search(" ".join(toks))
+                unknown = hit.group(0) if hit else None
+        tools = extract(subgoal, "tool", toks, lex)
+        tool = tools[0].value if tools else None
+        if tool is None:
+            taken_t = {i for m in lex.find("tool", toks) for i in range(m.start, m.end)}
+            fz = _fuzzy_mentions("tool", TOOLS_FOR[subgoal], toks, lex, taken_t | taken)
+            tool = fz[0][1] if fz else None
+        reqs = [m.value for m in extract(subgoal, "req", toks, lex)]
+        if not reqs:
+            taken_r = {i for m in lex.find("req", toks) for i in range(m.start, m.end)}
+            reqs = list(dict.fromkeys(v for _, v in _fuzzy_mentions(
+                "req", lex.values("req"), toks, lex, taken_r | taken)))
+        acts = [m.value for m in extract(subgoal, "act", toks, lex)]
+        act = tuple(a for a in ACTIONS_FOR[subgoal] if a in acts) if len(acts) >= 2 else ()
+        precon: tuple[str, ...] = ()
+        if _CONDITIONAL.search(" ".join(toks)):
+            pv = {m.value for m in extract(subgoal, "precon", toks, lex)}
+            precon = tuple(p for p in PRECONDITIONS_FOR[subgoal] if p in pv)
+        mes = MES(precon=precon, loc=loc, act=act, tool=tool, req=tuple(reqs))
+        stated = tuple(t for t, ok in (("precon", precon), ("loc", loc), ("act", act), ("tool", tool),
+                                       ("req", reqs)) if ok)
+        return mes, stated, unknown
+
+    def extract(self, skeleton: Skeleton, full_text: str | None = None) -> Stated:
+        """What the text states for each instructed sub-goal, and the ``mentioned_mes`` triples."""
+        steps = []
+        triples: list[Triple] = []
+        for ev in skeleton.events:
+            mes, stated, unknown = self.stated_mes(ev.subgoal, ev.text)
+            coref = bool(_COREF.search(" ".join(words(ev.text))))
+            steps.append(StatedStep(ev.subgoal, ev.text, mes, stated, unknown, coref))
+            if mes.loc:
+                triples.append((ev.subgoal, "loc", mes.loc))
+            if mes.tool:
+                triples.append((ev.subgoal, "tool", mes.tool))
+            triples.extend((ev.subgoal, "req", r) for r in mes.req)
+        text = full_text if full_text is not None else " ".join(e.text for e in skeleton.events)
+        toks = words(text)
+        spots_in_text = tuple(dict.fromkeys(m.value for m in self.lexicon.find("spot", toks)))
+        hit = _UNKNOWN_SPOT.search(" ".join(toks))
+        return Stated(steps=tuple(steps), mentioned_mes=tuple(dict.fromkeys(triples)),
+                      spots_in_text=spots_in_text, unknown_spots=(hit.group(0),) if hit else ())
+
+    # -- filling --------------------------------------------------------------------------------------------
+    def _needing_spots(self, subgoal: str, world: World) -> list[str]:
+        """Spots whose state needs ``subgoal`` (DESIGN section 3)."""
+        st = world.spots
+        if subgoal == CLEAN:
+            return [s for s in SPOTS if st[s].dirty]
+        if subgoal == DRILL:
+            return [s for s in SPOTS if not st[s].hole]
+        return [s for s in SPOTS if st[s].hole and not st[s].screw]
+
+    def _tool(self, subgoal: str, stated: str | None, world: World) -> str | None:
+        if stated is not None and (world.has_tool(stated) or not self.substitute_missing_tools):
+            return stated
+        allowed = [t for t in TOOLS_FOR[subgoal] if world.has_tool(t)]
+        if not allowed:
+            return stated if stated is not None else TOOLS_FOR[subgoal][0]  # the notice names it
+        return self.knowledge.most_frequent(subgoal, "tool", allowed=allowed)
+
+    def _precon(self, subgoal: str, previous: Step | None, loc: str | None) -> tuple[str, ...]:
+        known = [p for p in PRECONDITIONS_FOR[subgoal] if self.knowledge.count(subgoal, "precon", p) > 0]
+        known = known or list(PRECONDITIONS_FOR[subgoal])
+        if subgoal == CLEAN:
+            after_drill = previous is not None and previous.subgoal == DRILL and previous.mes.loc == loc
+            return ("after drilling",) if after_drill else ("spot dirty",)
+        return tuple(known)
+
+    def complete(self, subgoal: str, mes: MES, world: World, previous: Step | None,
+                 loc: str | None) -> MES:
+        """``mes`` with tool, act, precon and req filled from the knowledge base, at ``loc``."""
+        req = mes.req or self.knowledge.frequent(subgoal, "req", self.req_share)
+        return MES(precon=mes.precon or self._precon(subgoal, previous, loc), loc=loc,
+                   act=mes.act or self.knowledge.actions(subgoal),
+                   tool=self._tool(subgoal, mes.tool, world), req=tuple(req))
+
+    def _location(self, i: int, stated: Stated, previous: Step | None, world: World) -> str | None:
+        s = stated.steps[i]
+        if s.mes.loc is not None:
+            return s.mes.loc
+        if s.unknown_spot is not None:
+            return None  # never move a step to a spot the instructor did not name
+        if previous is not None and previous.mes.loc is not None:
+            return previous.mes.loc  # "there", "it", "the created hole", or simply the same spot
+        if len(stated.spots_in_text) == 1:
+            return stated.spots_in_text[0]
+        later = [t.mes.loc for t in stated.steps[i + 1:] if t.mes.loc is not None]
+        if later:
+            return later[0]
+        if stated.unknown_spots:
+            return None
+        need = self._needing_spots(s.subgoal, world)
+        return need[0] if len(need) == 1 else None
+
+    def fill(self, stated: Stated, world: World) -> tuple[Step, ...]:
+        """The interpreted plan: filled MES and inferred steps, in execution order."""
+        out: list[Step] = []
+        state = world
+        for i, s in enumerate(stated.steps):
+            previous = out[-1] if out else None
+            loc = self._location(i, stated, previous, world)
+            mes = self.complete(s.subgoal, s.mes, world, previous, loc)
+            step = Step(s.subgoal, "instructed", mes, stated=s.stated)
+            if loc is not None:
+                for pre in self._prerequisites(step, state, world, previous):
+                    out.append(pre)
+                    if not violations(pre.subgoal, loc, pre.mes.tool, state):
+                        state = apply(pre.subgoal, loc, state)
+                    previous = pre
+                # The clean's precondition text follows its real predecessor (inferred or not).
+                step = replace(step, mes=replace(mes, precon=mes.precon if s.mes.precon else
+                                                 self._precon(s.subgoal, previous, loc)))
+                if not violations(step.subgoal, loc, step.mes.tool, state):
+                    state = apply(step.subgoal, loc, state)
+            out.append(step)
+        return tuple(out)
+
+    def _prerequisites(self, step: Step, state: World, world: World, previous: Step | None) -> list[Step]:
+        """Inferred steps that the hard preconditions of ``step`` need in ``state`` (recursively)."""
+        loc = step.mes.loc
+        assert loc is not None
+        spot = state.spots[loc]
+        needed: list[str] = []
+        if step.subgoal == INSTALL and not spot.hole:
+            if spot.dirty:
+                needed.append(CLEAN)
+            needed.append(DRILL)
+        elif step.subgoal == DRILL and spot.dirty:
+            needed.append(CLEAN)
+        steps: list[Step] = []
+        prev = previous
+        for sg in needed:
+            mes = self.complete(sg, MES(), world, prev, loc)
+            pre = Step(sg, "inferred", mes)
+            steps.append(pre)
+            prev = pre
+        return steps
