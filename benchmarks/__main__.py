@@ -1,0 +1,75 @@
+"""Run the benchmarks, print a readable table, write machine-readable results (see the package doc)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import platform
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+#: In the order they run (cheap first).
+BENCHMARKS: tuple[str, ...] = ("parse", "selftrain", "ssvm", "plan", "simulate", "scale", "reproduce")
+_LIBRARIES = ("numpy", "scipy", "scikit-learn", "spacy", "cvxpy", "mujoco", "mlflow", "pandas", "pyarrow")
+
+
+def machine() -> dict[str, Any]:
+    """The machine the figures were measured on."""
+    versions = {}
+    for lib in _LIBRARIES:
+        try:
+            versions[lib] = metadata.version(lib)
+        except metadata.PackageNotFoundError:
+            versions[lib] = None
+    return {"cores": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform(),
+            "processor": platform.processor() or platform.machine(), "libraries": versions}
+
+
+def _print_row(name: str, result: dict[str, Any]) -> None:
+    figures = {k: v for k, v in result.items() if isinstance(v, int | float) and not isinstance(v, bool)}
+    shown = ", ".join(f"{k}={v:.4g}" for k, v in list(figures.items())[:8])
+    targets = result.get("targets", {})
+    met = " ".join(f"[{t}: {'met' if ok['met'] else 'MISSED'}]" for t, ok in targets.items())
+    print(f"{name:<10} {result.get('seconds', 0):7.1f}s  {shown} {met}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    parser.add_argument("names", nargs="*", metavar="NAME", help=f"benchmarks to run (default: all of "
+                        f"{', '.join(BENCHMARKS)})")
+    parser.add_argument("--quick", action="store_true", help="the smallest sizes (what CI runs)")
+    parser.add_argument("--out", default="results.json", help="where to write the JSON results")
+    args = parser.parse_args(argv)
+    names = args.names or list(BENCHMARKS)
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        parser.error(f"unknown benchmark(s): {', '.join(unknown)}")
+    results: dict[str, Any] = {"machine": machine(), "quick": args.quick, "benchmarks": {}}
+    failed = 0
+    for name in names:
+        module = importlib.import_module(f"benchmarks.bench_{name}")
+        start = time.perf_counter()
+        try:
+            result = module.run(quick=args.quick)
+        except Exception as e:  # a broken benchmark is reported and fails the run, but the others still run
+            result = {"error": f"{type(e).__name__}: {e}"}
+            failed += 1
+        result["seconds"] = time.perf_counter() - start
+        results["benchmarks"][name] = result
+        _print_row(name, result)
+        if "error" in result:
+            print(f"           error: {result['error']}", file=sys.stderr)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"results written to {out}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
