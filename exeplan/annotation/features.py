@@ -31,7 +31,8 @@ Task-related semantic features (around the unit's task keywords)
     the word just before / after the main keyword (``BOS`` / ``EOS`` at the unit's edges).
 ``KWD``
     keyword dependency: ``<head>+<dependent>`` for each dependency that touches a keyword (function
-    words excluded), e.g. ``KWD=clean+dust``, ``KWD=miss+drill``, ``KWD=make+hole``.
+    words excluded), e.g. ``KWD=clean+dust``, ``KWD=make+hole``; a copula hands the keyword on to its
+    predicate: "the drill is missing" gives ``KWD=be+drill`` and ``KWD=miss+drill``.
 ``posD``
     the same dependencies as PoS patterns, e.g. ``posD=dobj(VB+NN)``, ``posD=nsubj(VBG+NN)``.
 ``NND``
@@ -238,6 +239,12 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
                 continue
             f[f"KWD={toks[h].norm}+{toks[d].norm}"] = 1.0
             f[f"posD={toks[d].dep}({toks[h].tag}+{toks[d].tag})"] = 1.0
+            if toks[h].norm == "be" and d == i:
+                # A copula passes the keyword on to its predicate: "the drill is missing" -> miss+drill.
+                for c in ch[h]:
+                    if toks[c].dep in ("acomp", "attr", "oprd"):
+                        f[f"KWD={toks[c].norm}+{t.norm}"] = 1.0
+                        f[f"posD={t.dep}({toks[c].tag}+{t.tag})"] = 1.0
         # The keyword's role in the clause.
         if t.tag.startswith("VB"):
             role = "verb"
