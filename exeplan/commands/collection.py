@@ -92,7 +92,8 @@ def _add_review(group: argparse._SubParsersAction) -> None:
                 "with an X under Approve for assignments without a rejecting quality-control flag and\n"
                 "the reasons under Reject for flagged ones (exactly one of the two per row). Only\n"
                 "assignments still Submitted are listed, since AMT refuses to review others twice.\n"
-                "Upload the file on the batch's 'Review results' page.")
+                "Upload the file on the batch's 'Review results' page; with several batches, write one\n"
+                "file per batch with --batch.")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output CSV (default: WORKSPACE/reports/review.csv)")
     p.add_argument("--batch", metavar="NAME", default=None,

@@ -1,0 +1,98 @@
+"""The approve/reject decisions, in the CSV format AMT takes back on a batch's "Review results" page.
+
+AMT's re-upload format is the batch-results file itself with the two last columns filled: ``Approve``
+holds an ``X`` for an assignment to approve, ``Reject`` holds the reason (shown to the worker) for
+one to reject, and exactly one of them is filled per row. The columns are those of the downloaded
+file (the fixed AMT columns, ``Input.*``, ``Answer.*``), rebuilt from the rows the store kept.
+Only assignments still ``Submitted`` are listed: AMT refuses to review an assignment twice.
+
+An assignment is rejected when quality control gave it a rejecting flag
+(:data:`~exeplan.collection.quality.REJECT_FLAGS`); warnings such as a low approval rate alone
+never reject work, since they say nothing about this piece of work.
+
+Examples
+--------
+>>> reject_reason(["too_fast", "gibberish"])
+'Rejected: the answer is not readable English instructions; the work time was far below what the task needs.'
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, Final
+
+from exeplan.collection.amt_format import ANSWER_PREFIX, HEADER_END, HEADER_START, INPUT_PREFIX
+from exeplan.collection.quality import REJECT_FLAGS
+from exeplan.workspace import atomic_open
+
+if TYPE_CHECKING:
+    from exeplan.collection.store import CorpusStore
+
+#: What the worker reads for each rejecting flag (polite, specific, no internal jargon).
+REASONS: Final = {
+    "empty": "the answer is empty or has only a word or two",
+    "gibberish": "the answer is not readable English instructions",
+    "off_topic": "the answer does not describe how to do the task",
+    "copied_prompt": "the answer repeats the question instead of giving instructions",
+    "duplicate": "the answer is a copy of another worker's answer",
+    "oversized": "the answer is a paste far longer than any instructions",
+    "too_fast": "the work time was far below what the task needs",
+}
+#: AMT limits the requester feedback to 1024 characters.
+MAX_FEEDBACK: Final = 1024
+
+
+def reject_reason(flags: Iterable[str]) -> str:
+    """The text under ``Reject`` for an assignment with these flags (content reasons first)."""
+    order = list(REASONS)
+    chosen = sorted({f for f in flags if f in REASONS}, key=order.index)
+    text = "Rejected: " + "; ".join(REASONS[f] for f in chosen) + "."
+    return text[:MAX_FEEDBACK]
+
+
+def review_rows(store: CorpusStore, batch: str | None = None) -> tuple[list[str], list[dict[str, str]]]:
+    """(columns, rows) of the review file: the Submitted assignments with ``Approve`` or ``Reject``."""
+    assignments = store.table("assignments")
+    if batch is not None:
+        assignments = assignments[assignments["batch_file"] == Path(batch).name]
+    assignments = assignments[assignments["status"] == "Submitted"]
+    flags = store.table("qc_flags")
+    rejecting = flags[flags["flag"].isin(REJECT_FLAGS)].groupby("assignment_id")["flag"].agg(list).to_dict()
+    raws = [json.loads(r) for r in assignments["raw_json"]]
+    extra: dict[str, None] = {}
+    for raw in raws:
+        extra.update(dict.fromkeys(c for c in raw if c not in HEADER_START))
+    # AMT's order: the fixed columns, then inputs, then answers, then the two review columns.
+    inputs = [c for c in extra if c.startswith(INPUT_PREFIX)]
+    answers = [c for c in extra if c.startswith(ANSWER_PREFIX)]
+    others = [c for c in extra if c not in inputs and c not in answers]
+    columns = [*HEADER_START, *others, *inputs, *answers, *HEADER_END]
+    rows = []
+    for aid, raw in zip(assignments["assignment_id"], raws, strict=True):
+        row = {c: raw.get(c, "") for c in columns}
+        if aid in rejecting:
+            row["Approve"], row["Reject"] = "", reject_reason(rejecting[aid])
+        else:
+            row["Approve"], row["Reject"] = "X", ""
+        rows.append(row)
+    return columns, rows
+
+
+def write_review(store: CorpusStore, out: str | Path, batch: str | None = None) -> dict[str, int]:
+    """Write the review CSV (UTF-8, every field quoted, as AMT writes it); returns the counts.
+
+    Returns
+    -------
+    dict
+        ``{"approve": n, "reject": m}``.
+    """
+    columns, rows = review_rows(store, batch)
+    with atomic_open(out, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns, quoting=csv.QUOTE_ALL, lineterminator="\r\n")
+        writer.writeheader()
+        writer.writerows(rows)
+    n_reject = sum(1 for r in rows if r["Reject"])
+    return {"approve": len(rows) - n_reject, "reject": n_reject}
