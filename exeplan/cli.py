@@ -17,6 +17,7 @@ from exeplan.commands import UserError
 #: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
 COMMAND_MODULES: tuple[str, ...] = (
     "collection",
+    "train", "plan",
     "export",
     "evaluate",
 )

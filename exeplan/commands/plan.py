@@ -1,0 +1,119 @@
+"""``exeplan plan``: instructions (JSONL) -> plans (JSONL), exactly as DESIGN section 5.1 fixes it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Iterator
+from typing import Any
+
+from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.planning.literal import LiteralPlanner
+from exeplan.planning.planner import Planner, models_present
+from exeplan.plans import error_line
+from exeplan.workspace import atomic_open
+from exeplan.world import World, WorldError
+
+#: Instructions planned per batch (parsing and detection run once per batch).
+BATCH = 256
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "plan", help="turn instructions into machine-executable plans",
+        description="Read one instruction per line ({\"id\", \"text\", \"world\"}) and write one plan per line, "
+                    "in input order (DESIGN section 5.1). A bad line gets {\"id\", \"error\"} and the run goes "
+                    "on. Without a trained model in the workspace, the default one is trained first from "
+                    "the simulated crowd.")
+    p.add_argument("--in", dest="inp", required=True, metavar="instructions.jsonl")
+    p.add_argument("--out", required=True, metavar="plans.jsonl")
+    p.add_argument("--method", choices=("exeplan", "literal"), default="exeplan",
+                   help="exePlan (default) or the Literal Interpretation baseline")
+    add_workspace_argument(p)
+    p.set_defaults(func=run)
+
+
+def _read(path: str) -> list[str]:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read().splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise UserError(f"cannot read {path}: {e}") from None
+
+
+def parse_line(line: str, number: int) -> tuple[str | None, str | None, World | None, str | None]:
+    """``(id, text, world, error)`` of one input line; ``error`` says what is wrong with a bad line."""
+    try:
+        obj = json.loads(line)
+    except json.JSONDecodeError as e:
+        return None, None, None, f"line {number} is not JSON: {e.msg}"
+    if not isinstance(obj, dict):
+        return None, None, None, f"line {number} is not a JSON object"
+    line_id = obj.get("id")
+    line_id = str(line_id) if line_id is not None else str(number)
+    text = obj.get("text")
+    if not isinstance(text, str) or not text.strip():
+        return line_id, None, None, "no text (the line needs a non-empty string \"text\")"
+    try:
+        world = World.from_json(obj.get("world"))
+    except WorldError as e:
+        return line_id, None, None, f"bad world: {e}"
+    return line_id, text, world, None
+
+
+def _chunks(items: list[Any], n: int) -> Iterator[list[Any]]:
+    for i in range(0, len(items), n):
+        yield items[i:i + n]
+
+
+def run(args: argparse.Namespace) -> int:
+    lines = _read(args.inp)
+    ws = workspace_of(args)
+    if args.method == "literal":
+        planner: Any = LiteralPlanner()
+    else:
+        if not models_present(ws):
+            print(f"exeplan plan: no trained model in {ws.models}; training the default one from the "
+                  "simulated crowd first (exeplan train)", file=sys.stderr)
+            from exeplan.training.pipeline import train
+
+            train(ws, log=lambda m: print(f"  {m}", file=sys.stderr))
+        planner = Planner.load(ws)
+
+    rows: list[dict[str, Any] | None] = []
+    todo: list[tuple[int, str, str, World]] = []
+    for n, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        line_id, text, world, error = parse_line(line, n)
+        if error is not None:
+            rows.append(error_line(line_id, error))
+        else:
+            rows.append(None)
+            todo.append((len(rows) - 1, line_id, text, world))  # type: ignore[arg-type]
+
+    for chunk in _chunks(todo, BATCH):
+        items = [(i, t, w) for _, i, t, w in chunk]
+        try:
+            plans = planner.plan_many(items) if hasattr(planner, "plan_many") else \
+                [planner.plan(t, w, id=i) for i, t, w in items]
+            for (pos, *_), plan in zip(chunk, plans, strict=True):
+                rows[pos] = plan.to_json()
+        except Exception:  # one bad instruction must not lose the batch: retry one by one
+            for pos, i, t, w in chunk:
+                try:
+                    rows[pos] = planner.plan(t, w, id=i).to_json()
+                except Exception as e:  # reported in the line; the run goes on
+                    rows[pos] = error_line(i, f"planning failed: {type(e).__name__}: {e}")
+
+    try:
+        with atomic_open(args.out) as fh:
+            for row in rows:
+                fh.write(json.dumps(row, ensure_ascii=False) + "\n")
+    except OSError as e:
+        raise UserError(f"cannot write {args.out}: {e}") from None
+    n_err = sum(1 for r in rows if r is not None and "error" in r)
+    n_exec = sum(1 for r in rows if r is not None and r.get("executable"))
+    print(f"{len(rows)} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
+    return 0

@@ -1,0 +1,37 @@
+"""``exeplan train``: the sub-goal detector, the MLN weights (SSVM) and the knowledge base."""
+
+from __future__ import annotations
+
+import argparse
+
+from exeplan.commands import UserError, add_workspace_argument, workspace_of
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "train", help="train the sub-goal detector, the MLN weights and the knowledge base",
+        description="Train the classifiers and the plan model on the workspace's corpus (the simulated crowd "
+                    "when there is none yet), save them in WORKSPACE/models and log the run to MLflow.")
+    p.add_argument("--C", type=float, default=1.0, help="SSVM trade-off C (default 1.0)")
+    p.add_argument("--tol", type=float, default=1e-4, help="cutting-plane tolerance (default 1e-4)")
+    p.add_argument("--max-iter", type=int, default=200, help="most cutting-plane iterations (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--labels", choices=("gold", "selftrain"), default="gold",
+                   help="detector labels: the crowd's gold units, or 50 seeds + self-training (Algorithm 1)")
+    p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_workspace_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from exeplan.training.pipeline import TrainConfig, train
+
+    config = TrainConfig(C=args.C, tol=args.tol, max_iter=args.max_iter, seed=args.seed, labels=args.labels)
+    try:
+        result = train(workspace_of(args), config, track=not args.no_track)
+    except (FileNotFoundError, RuntimeError, ValueError) as e:
+        raise UserError(str(e)) from None
+    print(result.summary())
+    if result.run_id:
+        print(f"MLflow run {result.run_id}")
+    return 0
