@@ -1,0 +1,98 @@
+"""What every dashboard page shares: the workspace, cache keys, safe text, and "not produced yet" notes.
+
+The app is started as ``streamlit run app.py -- --workspace DIR`` (``exeplan dashboard`` does this);
+``--workspace`` wins, else ``$EXEPLAN_WORKSPACE``, else ``./workspace`` (:meth:`Workspace.resolve`).
+
+Caching: loaders are ``st.cache_data`` / ``st.cache_resource`` functions whose arguments include
+:func:`mtimes` of the files they read, so an edit on disk (a new ingest, a new training run) is seen on
+the next rerun without a stale cache, and an unchanged file is read once.
+
+Safety: text that came from workers or from the person at the keyboard is shown through
+:func:`md_escape` (Markdown with every special character escaped) or widgets that never interpret it
+(``st.text``, ``st.code``, dataframes); no page passes such text with ``unsafe_allow_html``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+
+import streamlit as st
+
+from exeplan.workspace import ENV_VAR, Workspace
+
+#: Colours of the sub-goal labels (Streamlit's Markdown background colours), one place for every page.
+LABEL_COLOURS: dict[str, str] = {"CleanSpot": "blue", "DrillHole": "orange", "InstallScrew": "green",
+                                 "Other": "gray"}
+
+
+def workspace_argument(argv: Iterable[str] | None = None) -> str | None:
+    """The ``--workspace`` value among the script's arguments, if any (unknown arguments are ignored)."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--workspace", default=None)
+    known, _ = parser.parse_known_args(list(sys.argv[1:] if argv is None else argv))
+    return known.workspace
+
+
+def current_workspace() -> Workspace:
+    """The workspace the app was started on (see the module docstring)."""
+    chosen = workspace_argument() or os.environ.get(ENV_VAR)
+    return Workspace.resolve(chosen)
+
+
+def mtimes(*paths: Path) -> tuple[tuple[str, int], ...]:
+    """``((path, mtime_ns), ...)`` with ``-1`` for a missing file: the cache key of a loader.
+
+    >>> mtimes(Path("/nonexistent/file"))
+    (('/nonexistent/file', -1),)
+    """
+    out = []
+    for p in paths:
+        try:
+            out.append((str(p), p.stat().st_mtime_ns))
+        except OSError:
+            out.append((str(p), -1))
+    return tuple(out)
+
+
+def tree_mtimes(folder: Path, pattern: str = "*") -> tuple[tuple[str, int], ...]:
+    """:func:`mtimes` of every file matching ``pattern`` under ``folder`` (empty when it is missing)."""
+    if not folder.exists():
+        return ()
+    return mtimes(*sorted(p for p in folder.rglob(pattern) if p.is_file()))
+
+
+_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]()#+\-.!|~<>$:=&\"'])")
+
+
+def md_escape(text: str) -> str:
+    """``text`` with every Markdown special character escaped, so that Markdown shows it literally.
+
+    Streamlit already shows HTML tags in Markdown as text; escaping also stops emphasis, links,
+    images (which would fetch a URL), colour directives and LaTeX in crowd or user text.
+
+    >>> print(md_escape("*a* :red[b]"))
+    \\*a\\* \\:red\\[b\\]
+    """
+    return _MD_SPECIAL.sub(r"\\\1", text).replace("\n", "  \n")
+
+
+def highlight(text: str, label: str) -> str:
+    """Markdown that shows escaped ``text`` on the background colour of sub-goal ``label``."""
+    colour = LABEL_COLOURS.get(label, "gray")
+    return f":{colour}-background[{md_escape(text)}]"
+
+
+def not_yet(what: str, how: str) -> None:
+    """Say plainly that something has not been produced yet and which command produces it."""
+    st.info(f"{what} has not been produced yet: run `{how}` first.", icon=":material/hourglass_empty:")
+
+
+def stage_missing(what: str, error: BaseException) -> None:
+    """Say that a stage's function is not available in this installation (e.g. still being built)."""
+    st.warning(f"{what} is not available in this installation ({type(error).__name__}: {error}).",
+               icon=":material/construction:")

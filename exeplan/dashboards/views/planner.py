@@ -1,0 +1,223 @@
+"""Planner: type an instruction, set the world, and see what the planner makes of it.
+
+Shows the detected sub-goals (each clause highlighted with its label), the plan step by step with every
+MES parameter and whether the text stated it or interpretation filled it in, the executability broken
+down by formula (the learned weights of the plan's task, grounded and satisfied formulas, the hard
+checks per step), the notice when the plan is not executable, and, on request, the plan validated in
+the MuJoCo workcell with its rendered frames.
+
+Everything is the planning stage's own work (:class:`exeplan.planning.planner.Planner`: parser,
+detector, disambiguation, interpretation, :func:`exeplan.planning.executability.assess`); this page
+only lays it out.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import streamlit as st
+
+from exeplan.collection.sentences import split_sentences
+from exeplan.dashboards.common import (
+    LABEL_COLOURS,
+    current_workspace,
+    highlight,
+    md_escape,
+    mtimes,
+    not_yet,
+    stage_missing,
+)
+from exeplan.plans import Plan
+from exeplan.vocabulary import MES_TYPES, SPOTS, TOOLS
+from exeplan.workspace import Workspace
+from exeplan.world import World
+
+PLAN_ID = "dashboard"
+EXAMPLE = "Drill a hole at the upper right corner, then clean the dust with a brush."
+
+
+@st.cache_resource(show_spinner="Loading the planner's models ...", max_entries=2)
+def _planner(root: str, key: tuple[tuple[str, int], ...]) -> Any:
+    """The planner of the workspace; ``key`` (the model files' mtimes) reloads it after training."""
+    from exeplan.planning.planner import Planner
+
+    return Planner.load(Workspace(Path(root)))
+
+
+def load_planner(ws: Workspace) -> Any | None:
+    """The workspace's planner, or None (after saying why) when it cannot be loaded."""
+    try:
+        from exeplan.planning.knowledge import knowledge_path
+        from exeplan.planning.planner import detector_path, models_present, weights_path
+    except ImportError as e:  # the planning stage is not installed in full
+        stage_missing("The planner", e)
+        return None
+    if not models_present(ws):
+        not_yet("The trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
+        return None
+    return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
+
+
+def world_editor() -> World:
+    """Widgets for each spot's dirt, hole and screw and the tools on the rack; returns the world."""
+    st.subheader("World")
+    cols = st.columns(len(SPOTS))
+    spots: dict[str, dict[str, bool]] = {}
+    for col, spot in zip(cols, SPOTS, strict=True):
+        with col:
+            st.markdown(f"**{spot}**")
+            spots[spot] = {attr: st.checkbox(attr, key=f"world.{spot}.{attr}")
+                           for attr in ("dirty", "hole", "screw")}
+    tools = st.multiselect("Tools on the rack", TOOLS, default=list(TOOLS), key="world.tools")
+    return World.from_json({"spots": spots, "tools": list(tools)})
+
+
+def show_subgoals(text: str, parsed: Any, labels: list[str], skeleton: Any) -> None:
+    """The instruction with each clause on its label's colour, and the sub-goals in execution order."""
+    st.subheader("Detected sub-goals")
+    st.markdown("  ".join(highlight(lab, lab) for lab in LABEL_COLOURS))
+    by_sentence: dict[int, list[tuple[Any, str]]] = {}
+    for unit, label in zip(parsed.units, labels, strict=True):
+        by_sentence.setdefault(unit.sentence_index, []).append((unit, label))
+    lines = []
+    for si, sentence in enumerate(split_sentences(text)):
+        pieces, pos = [], 0
+        for unit, label in sorted(by_sentence.get(si, []), key=lambda ul: ul[0].start):
+            pieces.append(md_escape(sentence[pos:unit.start]))
+            pieces.append(highlight(unit.text, label) if label != "Other" else md_escape(unit.text))
+            pos = unit.start + len(unit.text)
+        pieces.append(md_escape(sentence[pos:]))
+        lines.append("".join(pieces))
+    st.markdown("\n\n".join(lines) or "_(no sentences)_")
+    order = " → ".join(f"**{e.subgoal}**" for e in skeleton.events) or "_none_"
+    st.markdown(f"Execution order: {order}")
+    rows = [{"#": i + 1, "sub-goal": e.subgoal, "stated by": e.text} for i, e in enumerate(skeleton.events)]
+    rows += [{"#": "dropped (negated)", "sub-goal": e.subgoal, "stated by": e.text} for e in skeleton.dropped]
+    if rows:
+        st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, tuple | list):
+        return ", ".join(v) if v else "(none)"
+    return "(none)" if v is None else str(v)
+
+
+def show_steps(plan: Plan) -> None:
+    """Each step with every MES parameter and whether the text stated it or it was filled in."""
+    st.subheader(f"Plan: task {plan.task or '(none)'}, {len(plan.steps)} step(s)")
+    if not plan.steps:
+        st.write("The plan has no steps.")
+    for i, step in enumerate(plan.steps, 1):
+        mes = step.mes.to_json()
+        origin = "inferred by interpretation" if step.origin == "inferred" else "instructed"
+        st.markdown(f"**Step {i}: {step.subgoal}** ({origin})")
+        rows = []
+        for t in MES_TYPES:
+            empty = mes[t] in (None, [], ())
+            source = ("stated" if t in step.stated else
+                      "—" if empty else "filled in (inferred step)" if step.origin == "inferred" else "filled in")
+            rows.append({"MES": t, "value": _value(mes[t]), "source": source})
+        st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch", key=f"step.{i}")
+
+
+def show_executability(plan: Plan, planner: Any) -> None:
+    """The score, the formulas behind it (weights of the task's block) and the hard checks."""
+    from exeplan.planning.executability import THRESHOLD, assess
+
+    st.subheader("Executability")
+    a = assess(plan.task, plan.steps, plan.world, planner.weights)
+    c1, c2, c3 = st.columns(3)
+    c1.metric("executability", f"{plan.executability:.2f}", help=f"executable when ≥ {THRESHOLD}")
+    c2.metric("executable", "yes" if plan.executable else "no")
+    c3.metric("hard constraints", "hold" if a.hard_ok else "violated")
+    if plan.notice:
+        st.warning(f"Not executable: {md_escape(plan.notice)}", icon=":material/report:")
+    else:
+        st.success("The plan is executable.", icon=":material/check_circle:")
+    row = planner.weights.row(plan.task) if plan.task else {}
+    formulas = [{"formula": f, f"weight ({plan.task})": row.get(f), "grounded": f in a.grounded,
+                 "satisfied": f in a.satisfied} for f in a.grounded]
+    if formulas:
+        st.dataframe(pd.DataFrame(formulas), hide_index=True, width="stretch", key="formulas")
+    checks = [{"step": c.index + 1, "sub-goal": c.subgoal, "at": c.loc or "(no spot)",
+               "hard checks": "; ".join(c.problems) or "ok"} for c in a.checks]
+    if checks:
+        st.dataframe(pd.DataFrame(checks), hide_index=True, width="stretch", key="checks")
+    if a.goal_problem:
+        st.caption(f"Goal: {md_escape(a.goal_problem)}")
+
+
+def show_simulation(ws: Workspace, plan: Plan) -> None:
+    """A button that validates the plan in the workcell; the result and frames stay until the plan changes."""
+    st.subheader("Simulation")
+    line = json.dumps(plan.to_json(), sort_keys=True)
+    digest = hashlib.sha256(line.encode()).hexdigest()[:16]
+    # Frames go under the workspace's cache, in a folder named by the plan's hash (never a typed path).
+    render_dir = ws.inside(Path("cache") / "dashboard" / "frames" / digest)
+    results: dict[str, Any] = st.session_state.setdefault("sim_results", {})
+    if st.button("Validate the plan in simulation", key="simulate", disabled=not plan.steps):
+        try:
+            from exeplan.simulation.validate import validate_plan
+        except ImportError as e:
+            stage_missing("The simulation", e)
+            return
+        with st.spinner("Executing the plan in the MuJoCo workcell ..."):
+            results[digest] = validate_plan(plan, render_dir=render_dir)
+    result = results.get(digest)
+    if result is None:
+        st.caption("Runs the plan in the MuJoCo workcell from the world above and renders key frames.")
+        return
+    if result.success:
+        st.success(f"Validated: the plan reached its goal in {result.sim_seconds:.1f} simulated seconds.")
+    else:
+        st.error(f"Failed: {md_escape(str(result.failure))}")
+    if result.events:
+        st.dataframe(pd.DataFrame(list(result.events)), hide_index=True, width="stretch", key="events")
+    frames = sorted(render_dir.glob("*.png")) if render_dir.exists() else []
+    gifs = sorted(render_dir.glob("*.gif")) if render_dir.exists() else []
+    if gifs:
+        st.image(str(gifs[0]), caption="the run")
+    if frames:
+        cols = st.columns(3)
+        for k, frame in enumerate(frames):
+            cols[k % 3].image(str(frame), caption=frame.stem.split("_", 1)[-1])
+    elif not gifs:
+        st.caption("No frames were rendered (off-screen rendering needs EGL or OSMesa).")
+
+
+def main() -> None:
+    ws = current_workspace()
+    st.title("Planner")
+    planner = load_planner(ws)
+    text = st.text_area("Instruction", key="instruction", placeholder=EXAMPLE, height=100,
+                        help="Press Ctrl+Enter or click outside the box to plan.")
+    world = world_editor()
+    if planner is None:
+        return
+    if not text.strip():
+        st.info("Type an instruction to see its plan.")
+        return
+    assert planner.parser is not None
+    parsed = planner.parser.parse_instructions([text], ids=[PLAN_ID])[0]
+    labels = planner.detector.predict(list(parsed.units)) if parsed.units else []
+    skeleton = planner.skeletons([parsed])[0]
+    plan = planner.plan_skeleton(skeleton, text, world, id=PLAN_ID)
+    left, right = st.columns(2)
+    with left:
+        show_subgoals(text, parsed, labels, skeleton)
+        show_executability(plan, planner)
+    with right:
+        show_steps(plan)
+    show_simulation(ws, plan)
+    with st.expander("The plan as `exeplan plan` writes it"):
+        st.json(plan.to_json())
+        st.download_button("Download plan (JSON)", json.dumps(plan.to_json(), indent=2), file_name="plan.json",
+                           mime="application/json", key="download_plan")
+
+
+main()
