@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "train", "plan",
     "export",
     "evaluate",
+    "dashboard",
 )
 
 

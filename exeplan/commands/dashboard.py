@@ -1,0 +1,58 @@
+"""``exeplan dashboard``: the Streamlit dashboards over every stage, on localhost."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.workspace import ENV_VAR
+
+DEFAULT_PORT = 8501
+
+
+def app_path() -> Path:
+    """The Streamlit script of the dashboards (``exeplan/dashboards/app.py``)."""
+    import exeplan.dashboards
+
+    return Path(exeplan.dashboards.__file__).resolve().parent / "app.py"
+
+
+def streamlit_command(workspace: Path, port: int) -> list[str]:
+    """The ``streamlit run`` command line: headless, bound to 127.0.0.1, no usage statistics."""
+    return [sys.executable, "-m", "streamlit", "run", str(app_path()),
+            "--server.headless", "true", "--server.address", "127.0.0.1", "--server.port", str(port),
+            "--browser.gatherUsageStats", "false",
+            "--", "--workspace", str(workspace)]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "dashboard", help="start the dashboards (Streamlit) on localhost",
+        description="Start the Streamlit dashboards over every stage of the workspace on\n"
+                    "http://127.0.0.1:PORT: collection (batches, workers, quality flags, review), annotation\n"
+                    "(labelling with dependency trees, self-training curve, crowd agreement), training (MLflow\n"
+                    "runs, MLN weights, top features), evaluation (Tables 3-5 beside the paper, confusion\n"
+                    "matrices, error browser), the planner (type an instruction, set the world, validate the\n"
+                    "plan in simulation) and export. Stop it with Ctrl+C.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_workspace_argument(p)
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, metavar="N",
+                   help=f"port on 127.0.0.1 (default: {DEFAULT_PORT})")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    if not 0 < args.port < 65536:
+        raise UserError(f"--port must be between 1 and 65535, not {args.port}")
+    ws = workspace_of(args)
+    if not ws.root.is_dir():
+        raise UserError(f"the workspace {ws.root} does not exist: run `exeplan reproduce` (or a stage) first")
+    # The workspace goes both as the script's argument and in the environment, so that every page
+    # (and any child process) finds it.
+    env = dict(os.environ, **{ENV_VAR: str(ws.root)})
+    print(f"exeplan dashboard on http://127.0.0.1:{args.port} (workspace {ws.root}); stop with Ctrl+C")
+    return subprocess.run(streamlit_command(ws.root, args.port), env=env, check=False).returncode
