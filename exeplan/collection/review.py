@@ -90,9 +90,32 @@ def write_review(store: CorpusStore, out: str | Path, batch: str | None = None) 
         ``{"approve": n, "reject": m}``.
     """
     columns, rows = review_rows(store, batch)
+    return write_review_rows(out, columns, rows)
+
+
+def write_review_rows(out: str | Path, columns: list[str], rows: list[dict[str, str]]) -> dict[str, int]:
+    """Write rows of :func:`review_rows`, possibly edited by a person, as the review CSV.
+
+    Added for the dashboards' review editor (a person overrides decisions before the upload); the
+    collection stage's intent is kept: exactly one of ``Approve`` (``X``) and ``Reject`` (the reason the
+    worker reads, at most :data:`MAX_FEEDBACK` characters) per row, else ``ValueError``.
+
+    Returns
+    -------
+    dict
+        ``{"approve": n, "reject": m}``.
+    """
+    for r in rows:
+        approve, reject = (r.get("Approve") or "").strip(), (r.get("Reject") or "").strip()
+        if bool(approve) == bool(reject) or approve not in ("", "X"):
+            raise ValueError(f"assignment {r.get('AssignmentId')}: exactly one of Approve (X) and Reject "
+                             "(a reason) must be filled")
+        if len(reject) > MAX_FEEDBACK:
+            raise ValueError(f"assignment {r.get('AssignmentId')}: the reject reason is longer than "
+                             f"{MAX_FEEDBACK} characters (AMT's limit)")
     with atomic_open(out, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns, quoting=csv.QUOTE_ALL, lineterminator="\r\n")
         writer.writeheader()
         writer.writerows(rows)
-    n_reject = sum(1 for r in rows if r["Reject"])
+    n_reject = sum(1 for r in rows if (r.get("Reject") or "").strip())
     return {"approve": len(rows) - n_reject, "reject": n_reject}
