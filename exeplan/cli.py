@@ -19,6 +19,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "collection",
     "train", "plan",
     "export",
+    "annotate",
     "evaluate",
     "dashboard",
 )

@@ -1,0 +1,296 @@
+"""The annotation stage end to end: corpus units, self-training runs, the lab-set Table 3, HuRIC.
+
+- :func:`labelled_corpus` -- the store's units with their labels (the simulated crowd's gold, or the
+  labels people made in ``store/labels.parquet``).
+- :func:`split_for_selftrain` -- stratified seeds and test units, and the unlabelled pool (the paper's
+  50 / 4000 / 50).
+- :func:`run_selftrain` -- Algorithm 1 for one classifier and feature space; returns the detector (the
+  final model, with the pool's self-assigned labels) and the learning curve, logged to MLflow.
+- :func:`lab_table` -- formula detection on the lab set (``crowd/lab.jsonl``), per formula over
+  instructions, transitions from consecutive predicted sub-goals in mention order.
+- :func:`table3` -- the four columns of the paper's Table 3 (SVM / NB x TC / nonTC).
+- :func:`huric_report` -- parser accuracy and false detections on HuRIC.
+
+Examples
+--------
+>>> sorted(PAPER_TABLE3["SVM"]["TC"]["Average"].items())
+[('precision', 0.99), ('recall', 0.98)]
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from exeplan.annotation.data import (
+    current_labels,
+    formula_table,
+    formulas_in_mention_order,
+    match_gold,
+    read_gold_units,
+    store_instructions,
+)
+from exeplan.annotation.detector import SubgoalDetector
+from exeplan.annotation.features import UnitVectorizer
+from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit
+from exeplan.annotation.selftrain import SelfTrainResult, self_train, stratified_sample
+from exeplan.vocabulary import LABELS, formulas_of
+from exeplan.workspace import Workspace, atomic_write_json
+
+Log = Callable[[str], None]
+
+#: The paper's Table 3 (precision, recall), for the side-by-side report.
+PAPER_TABLE3: dict[str, dict[str, dict[str, dict[str, float]]]] = {
+    "SVM": {
+        "TC": {"CleanSpot": {"precision": 0.95, "recall": 1.00}, "DrillHole": {"precision": 1.00, "recall": 0.93},
+               "InstallScrew": {"precision": 0.98, "recall": 0.98}, "tranCD": {"precision": 0.98, "recall": 0.97},
+               "tranDC": {"precision": 1.00, "recall": 0.93}, "tranCI": {"precision": 1.00, "recall": 1.00},
+               "tranIC": {"precision": 1.00, "recall": 1.00}, "tranDI": {"precision": 1.00, "recall": 1.00},
+               "Average": {"precision": 0.99, "recall": 0.98}},
+        "nonTC": {"CleanSpot": {"precision": 0.90, "recall": 1.00}, "DrillHole": {"precision": 1.00, "recall": 0.90},
+                  "InstallScrew": {"precision": 0.97, "recall": 0.98},
+                  "tranCD": {"precision": 0.95, "recall": 0.95}, "tranDC": {"precision": 1.00, "recall": 0.88},
+                  "tranCI": {"precision": 1.00, "recall": 1.00}, "tranIC": {"precision": 0.94, "recall": 1.00},
+                  "tranDI": {"precision": 0.93, "recall": 1.00}, "Average": {"precision": 0.96, "recall": 0.96}},
+    },
+    "NB": {
+        "TC": {"CleanSpot": {"precision": 0.94, "recall": 1.00}, "DrillHole": {"precision": 0.88, "recall": 1.00},
+               "InstallScrew": {"precision": 1.00, "recall": 0.85}, "tranCD": {"precision": 0.97, "recall": 1.00},
+               "tranDC": {"precision": 0.97, "recall": 1.00}, "tranCI": {"precision": 0.97, "recall": 0.93},
+               "tranIC": {"precision": 0.97, "recall": 1.00}, "tranDI": {"precision": 1.00, "recall": 1.00},
+               "Average": {"precision": 0.96, "recall": 0.97}},
+        "nonTC": {"CleanSpot": {"precision": 0.85, "recall": 1.00}, "DrillHole": {"precision": 0.83, "recall": 0.89},
+                  "InstallScrew": {"precision": 0.92, "recall": 0.76},
+                  "tranCD": {"precision": 0.89, "recall": 0.95}, "tranDC": {"precision": 0.88, "recall": 0.95},
+                  "tranCI": {"precision": 0.89, "recall": 0.88}, "tranIC": {"precision": 0.89, "recall": 0.88},
+                  "tranDI": {"precision": 1.00, "recall": 0.83}, "Average": {"precision": 0.89, "recall": 0.89}},
+    },
+}
+
+CLASSIFIER_NAMES = {"svm": "SVM", "nb": "NB"}
+FEATURE_SPACE_NAMES = {"tc": "TC", "nontc": "nonTC"}
+
+
+@dataclass(frozen=True)
+class LabelledCorpus:
+    """The store's parsed instructions, all their units, and labels for the units that have one."""
+
+    instructions: list[ParsedInstruction]
+    units: list[Unit]
+    labels: dict[str, str]  # unit key -> label
+    source: str  # "gold" or "file"
+
+
+def labelled_corpus(workspace: Workspace, parser: Parser | None = None, source: str = "gold",
+                    log: Log = print) -> LabelledCorpus:
+    """The store's units with labels from the crowd's gold (``source="gold"``) or ``store/labels.parquet``."""
+    parser = parser or Parser(workspace)
+    instructions = store_instructions(workspace, parser)
+    units = [u for ins in instructions for u in ins.units]
+    if source == "gold":
+        labels = match_gold(instructions, read_gold_units(workspace))
+    elif source == "file":
+        labels = {k: v for k, v in current_labels(workspace).items()}
+        labels = {u.key: labels[u.key] for u in units if u.key in labels}
+    else:
+        raise ValueError(f"source must be 'gold' or 'file', not {source!r}")
+    log(f"{len(instructions)} instructions, {len(units)} units, {len(labels)} labelled ({source})")
+    return LabelledCorpus(instructions, units, labels, source)
+
+
+@dataclass(frozen=True)
+class Split:
+    """Indices into ``LabelledCorpus.units``: seeds and test (labelled, stratified) and the pool."""
+
+    seed: np.ndarray
+    test: np.ndarray
+    pool: np.ndarray
+
+
+def split_for_selftrain(corpus: LabelledCorpus, rng: np.random.Generator, n_seed: int = 50,
+                        n_unlabelled: int = 4000, n_test: int = 50) -> Split:
+    """Stratified test and seed units from the labelled ones; ``n_unlabelled`` random others as the pool."""
+    labelled = np.array([i for i, u in enumerate(corpus.units) if u.key in corpus.labels])
+    labs = [corpus.labels[corpus.units[i].key] for i in labelled]
+    missing = sorted(set(LABELS) - set(labs))
+    if missing:
+        raise ValueError(f"no labelled unit has the label(s) {missing}: seeds must represent all four labels")
+    test = labelled[stratified_sample(labs, n_test, rng)]
+    taken = set(test.tolist())
+    keep = np.array([k for k, i in enumerate(labelled) if i not in taken])
+    seed = labelled[keep[stratified_sample([labs[k] for k in keep], n_seed, rng)]]
+    taken |= set(seed.tolist())
+    rest = np.array([i for i in range(len(corpus.units)) if i not in taken])
+    pool = rng.permutation(rest)[: min(n_unlabelled, len(rest))]
+    return Split(seed=seed, test=test, pool=pool)
+
+
+@dataclass(frozen=True)
+class SelfTrainRun:
+    detector: SubgoalDetector
+    result: SelfTrainResult
+    pool_gold_agreement: float  # share of self-assigned pool labels equal to gold (where gold is known)
+    info: dict[str, Any]
+
+
+def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "svm", features: str = "tc",
+                  mode: str = "fast", C: float = 1.0, alpha: float = 0.1, eval_every: int = 100,
+                  workspace: Workspace | None = None, track: bool = False, log: Log = print) -> SelfTrainRun:
+    """Algorithm 1 for one classifier / feature space (see :mod:`exeplan.annotation.selftrain`).
+
+    With ``track``, the learning curve is logged to MLflow (``workspace``'s store) as the metric series
+    ``selftrain_test_precision`` (and ``selftrain_test_macro_precision``) over the number of additions.
+    """
+    units = corpus.units
+    vec = UnitVectorizer(features).fit([units[i] for i in (*split.seed, *split.pool)])
+    X = vec.transform(units)  # all at once: neighbours give preSubg/nextSubg
+    y = np.array([corpus.labels.get(u.key, "") for u in units], dtype=object)
+    params = {"classifier": classifier, "features": features, "mode": mode, "C": C, "alpha": alpha,
+              "n_seed": len(split.seed), "n_unlabelled": len(split.pool), "n_test": len(split.test),
+              "eval_every": eval_every, "labels": corpus.source}
+
+    def go(on_point: Callable[[int, float, float], None] | None) -> SelfTrainResult:
+        return self_train(X[split.seed], y[split.seed], X[split.pool], X[split.test], y[split.test],
+                          classifier=classifier, C=C, alpha=alpha, mode=mode, eval_every=eval_every,
+                          on_point=on_point)
+
+    if track and workspace is not None:
+        from exeplan import tracking
+
+        with tracking.run(workspace, f"selftrain-{classifier}-{features}-{mode}", params=params, nested=True):
+            res = go(lambda n, p, m: tracking.log_metrics(
+                {"selftrain_test_precision": p, "selftrain_test_macro_precision": m}, step=n))
+            tracking.log_metrics({"selftrain_seconds": res.seconds, "selftrain_fits": res.n_fits})
+    else:
+        res = go(None)
+    known = [k for k, i in enumerate(split.pool) if y[i]]
+    agree = float(np.mean([res.labels[k] == y[split.pool[k]] for k in known])) if known else float("nan")
+    det = SubgoalDetector(classifier, features, C=C, alpha=alpha)
+    det.vectorizer_ = vec
+    det.classes_ = np.asarray(res.classes, dtype=object)
+    det.coef_, det.intercept_ = np.asarray(res.coef), np.asarray(res.intercept)
+    det.feature_names_ = np.asarray(vec.get_feature_names_out(), dtype=object)
+    log(f"self-training {classifier}/{features} ({mode}): test precision {res.final_precision:.3f}, "
+        f"pool labels = gold on {agree:.3f}, {res.n_fits} fits, {res.seconds:.1f} s")
+    return SelfTrainRun(det, res, agree, params)
+
+
+# --- the lab set ------------------------------------------------------------------------------------
+
+def read_lab(workspace: Workspace) -> list[dict[str, Any]]:
+    p = workspace.crowd / "lab.jsonl"
+    if not p.exists():
+        raise FileNotFoundError(f"{p} does not exist: run the simulated crowd first")
+    return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def lab_predictions(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser
+                    ) -> list[list[tuple[str, str]]]:
+    """Per lab instruction, ``[(unit text, predicted label)]`` in text order."""
+    parsed = parser.parse_instructions([str(r["text"]) for r in records], ids=[str(r["id"]) for r in records])
+    units = [u for ins in parsed for u in ins.units]
+    labels = detector.predict(units) if units else []
+    out: dict[str, list[tuple[str, str]]] = {str(r["id"]): [] for r in records}
+    for u, lab in zip(units, labels, strict=True):
+        out[u.instruction_id].append((u.text, lab))
+    return [out[str(r["id"])] for r in records]
+
+
+def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser) -> dict[str, Any]:
+    """Table 3 for one detector on the lab set (formula detection per instruction)."""
+    preds = lab_predictions(records, detector, parser)
+    gold = [formulas_of(r["gold"]["subgoals"]) for r in records]
+    predicted = [formulas_in_mention_order([lab for _, lab in p]) for p in preds]
+    return formula_table(gold, predicted)
+
+
+def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0, n_seed: int = 50,
+           n_unlabelled: int = 4000, n_test: int = 50, mode: str = "fast", source: str = "gold",
+           eval_every: int = 100, C: float = 1.0, alpha: float = 0.1, track: bool = True,
+           log: Log = print) -> dict[str, Any]:
+    """The paper's Table 3 on the simulated lab set: SVM / NB x TC / nonTC, each self-trained.
+
+    The same seeds, pool and test units serve all four detectors. Detectors are saved as
+    ``models/annotation/detector-<clf>-<features>.json``; the tables as
+    ``reports/annotation_table3.json``.
+    """
+    parser = parser or Parser(workspace)
+    corpus = labelled_corpus(workspace, parser, source, log)
+    rng = np.random.default_rng(seed)
+    split = split_for_selftrain(corpus, rng, n_seed, n_unlabelled, n_test)
+    records = read_lab(workspace)
+    out: dict[str, Any] = {"SVM": {}, "NB": {}}
+    curves: dict[str, Any] = {}
+
+    def body() -> None:
+        for clf in ("svm", "nb"):
+            for feats in ("tc", "nontc"):
+                run = run_selftrain(corpus, split, classifier=clf, features=feats, mode=mode, C=C, alpha=alpha,
+                                    eval_every=eval_every, workspace=workspace, track=track, log=log)
+                run.detector.save(workspace.models / "annotation" / f"detector-{clf}-{feats}.json")
+                table = lab_table(records, run.detector, parser)
+                out[CLASSIFIER_NAMES[clf]][FEATURE_SPACE_NAMES[feats]] = table
+                curves[f"{clf}-{feats}"] = {"curve": run.result.curve, "fits": run.result.n_fits,
+                                            "seconds": run.result.seconds,
+                                            "pool_gold_agreement": run.pool_gold_agreement}
+                if track:
+                    from exeplan import tracking
+
+                    tracking.log_metrics({f"lab_{clf}_{feats}_{f}_{m}": v[m] for f, v in table.items()
+                                          for m in ("precision", "recall")})
+
+    t0 = time.perf_counter()
+    if track:
+        from exeplan import tracking
+
+        with tracking.run(workspace, "annotation-table3", params={"seed": seed, "n_seed": n_seed,
+                                                                  "n_unlabelled": n_unlabelled, "n_test": n_test,
+                                                                  "mode": mode, "labels": source}):
+            body()
+    else:
+        body()
+    report = {"table3": out, "selftrain": curves, "seconds": time.perf_counter() - t0,
+              "n_lab_instructions": len(records), "split": {"seed": len(split.seed), "pool": len(split.pool),
+                                                            "test": len(split.test)}}
+    atomic_write_json(workspace.reports / "annotation_table3.json", report)
+    return report
+
+
+def format_table3(table: dict[str, Any], paper: dict[str, Any] = PAPER_TABLE3) -> str:
+    """Table 3 as text, each cell ``ours (paper)``."""
+    cols = [(c, f) for c in ("SVM", "NB") for f in ("TC", "nonTC")]
+    rows = [r for r in ("CleanSpot", "DrillHole", "InstallScrew", "tranCD", "tranDC", "tranCI", "tranIC",
+                        "tranDI", "tranID", "Average")
+            if any(r in table.get(c, {}).get(f, {}) for c, f in cols)]
+    head = f"{'':14}" + "".join(f"{c + ' ' + f:>30}" for c, f in cols)
+    sub = f"{'':14}" + "".join(f"{'precision':>15}{'recall':>15}" for _ in cols)
+    lines = [head, sub]
+    for r in rows:
+        cells = []
+        for c, f in cols:
+            ours = table.get(c, {}).get(f, {}).get(r)
+            ref = paper.get(c, {}).get(f, {}).get(r)
+            for m in ("precision", "recall"):
+                o = "  -  " if ours is None else f"{ours[m]:.2f}"
+                p = "  -  " if ref is None else f"{ref[m]:.2f}"
+                cells.append(f"{o + ' (' + p + ')':>15}")
+        lines.append(f"{r:14}" + "".join(cells))
+    lines.append("cells: ours (paper's Table 3), on the simulated lab set")
+    return "\n".join(lines)
+
+
+def huric_report(detector: SubgoalDetector, parser: Parser, folder: Any = None) -> dict[str, Any] | None:
+    """Parser accuracy and false detections on HuRIC; None when the corpus is absent."""
+    from exeplan.annotation.huric import false_detections, huric_folder, parser_accuracy, read_huric
+
+    root = huric_folder(folder)
+    if root is None:
+        return None
+    commands = read_huric(root)
+    return {"parser": parser_accuracy(commands, parser.model), "detections": false_detections(commands, detector,
+                                                                                              parser)}

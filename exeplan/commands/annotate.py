@@ -1,0 +1,274 @@
+"""``exeplan annotate``: parse, self-train the sub-goal detectors, label by hand, crowd-label, evaluate."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from exeplan.commands import UserError, add_workspace_argument, workspace_of
+
+DEFAULT_DETECTOR = Path("models") / "annotation" / "detector-svm-tc.json"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "annotate", help="annotation: parse, self-train detectors, label units, evaluate",
+        description="The annotation stage: parse the store's instructions into clause units (cached), self-train\n"
+                    "the sub-goal detectors (the paper's Algorithm 1), label units by hand or through the\n"
+                    "(simulated) crowd, and evaluate on the lab set and on HuRIC.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="annotate_command", metavar="JOB", required=True)
+
+    q = sub.add_parser("parse", help="parse the store's instructions into units (only new sentences are parsed)")
+    add_workspace_argument(q)
+    q.add_argument("--show", type=int, default=0, metavar="N", help="print the units of the first N instructions")
+    q.set_defaults(func=_parse)
+
+    q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
+                       description="Self-train detectors from stratified seeds (default: the simulated crowd's\n"
+                                   "gold; --labels file: store/labels.parquet) and print the lab-set Table 3.\n"
+                                   "With --compare, run the faithful and the fast mode and report their agreement.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_workspace_argument(q)
+    q.add_argument("--classifier", choices=("svm", "nb", "all"), default="all")
+    q.add_argument("--features", choices=("tc", "nontc", "all"), default="all")
+    q.add_argument("--mode", choices=("faithful", "fast", "batch"), default="fast")
+    q.add_argument("--compare", action="store_true",
+                   help="run faithful and fast (SVM, TC) on the same split; report time and label agreement")
+    q.add_argument("--labels", choices=("gold", "file"), default="gold", help="where seed and test labels come from")
+    q.add_argument("--n-seed", type=int, default=50)
+    q.add_argument("--n-unlabelled", type=int, default=4000)
+    q.add_argument("--n-test", type=int, default=50)
+    q.add_argument("--eval-every", type=int, default=100, metavar="K", help="test precision every K additions")
+    q.add_argument("--C", type=float, default=1.0, help="SVM trade-off C")
+    q.add_argument("--alpha", type=float, default=0.1, help="NB smoothing")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    q.set_defaults(func=_selftrain)
+
+    q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
+    add_workspace_argument(q)
+    q.add_argument("--annotator", default="annotator", help="your name or id, stored with each answer")
+    q.add_argument("--detector", default=None,
+                   help=f"detector JSON for the order (default: WORKSPACE/{DEFAULT_DETECTOR})")
+    q.add_argument("--limit", type=int, default=None, help="stop after N answers")
+    q.set_defaults(func=_label)
+
+    q = sub.add_parser("crowdlabel", help="annotation HIT + simulated crowd answers, aggregated with crowd-kit")
+    add_workspace_argument(q)
+    q.add_argument("--n-units", type=int, default=500, help="units to send (drawn from those with gold)")
+    q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool")
+    q.add_argument("--seed", type=int, default=0)
+    q.set_defaults(func=_crowdlabel)
+
+    q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
+    add_workspace_argument(q)
+    q.add_argument("--detector", default=None, help=f"detector JSON (default: WORKSPACE/{DEFAULT_DETECTOR})")
+    q.add_argument("--huric", default=None, metavar="DIR", help="HuRIC folder (default: ../shared/corpora/huric)")
+    q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    q.set_defaults(func=_evaluate)
+
+
+def _require_store(ws: Any) -> None:
+    if not (ws.store / "instructions.parquet").exists():
+        raise UserError(f"{ws.store / 'instructions.parquet'} does not exist: simulate/ingest the corpus first "
+                        "(`exeplan collection ...`)")
+
+
+def _parse(args: argparse.Namespace) -> int:
+    from exeplan.annotation.data import store_instructions
+    from exeplan.annotation.parsing import Parser
+
+    ws = workspace_of(args)
+    _require_store(ws)
+    parser = Parser(ws)
+    parsed = store_instructions(ws, parser, drop_flagged=False)
+    n_units = sum(len(p.units) for p in parsed)
+    print(f"{len(parsed)} instructions, {n_units} units; {parser.n_parsed_} sentences parsed now, "
+          f"the rest from the cache ({ws.cache / 'parse'})")
+    for p in parsed[: args.show]:
+        print(f"{p.instruction_id}: " + " | ".join(u.text for u in p.units))
+    return 0
+
+
+def _selftrain(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from exeplan.annotation import stage
+    from exeplan.annotation.parsing import Parser
+    from exeplan.workspace import atomic_write_json
+
+    ws = workspace_of(args)
+    _require_store(ws)
+    parser = Parser(ws)
+    try:
+        if args.compare:
+            corpus = stage.labelled_corpus(ws, parser, args.labels)
+            split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
+                                              args.n_unlabelled, args.n_test)
+            runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
+                                           workspace=ws, track=not args.no_track)
+                    for m in ("faithful", "fast", "batch")}
+            base = runs["faithful"].result
+            summary = {}
+            for m, r in runs.items():
+                agree = float(np.mean(r.result.labels == base.labels)) if m != "faithful" else 1.0
+                summary[m] = {"seconds": r.result.seconds, "fits": r.result.n_fits, "agreement_with_faithful": agree,
+                              "final_test_precision": r.result.final_precision,
+                              "pool_gold_agreement": r.pool_gold_agreement}
+                print(f"{m:9}: {r.result.seconds:8.1f} s, {r.result.n_fits:5d} fits, labels = faithful on "
+                      f"{agree:.4f}, final test precision {r.result.final_precision:.3f}")
+            atomic_write_json(ws.reports / "annotation_selftrain_modes.json", summary)
+            return 0
+        if args.classifier == "all" and args.features == "all":
+            report = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
+                                  n_unlabelled=args.n_unlabelled, n_test=args.n_test, mode=args.mode,
+                                  source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
+                                  track=not args.no_track)
+            print(stage.format_table3(report["table3"]))
+            print(f"wrote {ws.reports / 'annotation_table3.json'} and {ws.models / 'annotation'}")
+            return 0
+        corpus = stage.labelled_corpus(ws, parser, args.labels)
+        split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
+                                          args.n_unlabelled, args.n_test)
+        records = stage.read_lab(ws) if (ws.crowd / "lab.jsonl").exists() else None
+        clfs = ("svm", "nb") if args.classifier == "all" else (args.classifier,)
+        feats = ("tc", "nontc") if args.features == "all" else (args.features,)
+        for c in clfs:
+            for f in feats:
+                run = stage.run_selftrain(corpus, split, classifier=c, features=f, mode=args.mode, C=args.C,
+                                          alpha=args.alpha, eval_every=args.eval_every, workspace=ws,
+                                          track=not args.no_track)
+                path = run.detector.save(ws.models / "annotation" / f"detector-{c}-{f}.json")
+                print(f"saved {path}")
+                if records is not None:
+                    avg = stage.lab_table(records, run.detector, parser)["Average"]
+                    print(f"lab set {c}/{f}: precision {avg['precision']:.3f}, recall {avg['recall']:.3f}")
+    except (FileNotFoundError, ValueError) as e:
+        raise UserError(str(e)) from e
+    return 0
+
+
+def _load_detector(ws: Any, path: str | None) -> Any:
+    from exeplan.annotation.detector import SubgoalDetector
+
+    p = Path(path) if path else ws.root / DEFAULT_DETECTOR
+    if not p.exists():
+        raise UserError(f"no detector at {p}: run `exeplan annotate selftrain` first (or pass --detector)")
+    return SubgoalDetector.load(p)
+
+
+def _label(args: argparse.Namespace) -> int:
+    from exeplan.annotation.data import store_instructions
+    from exeplan.annotation.labelling import label_session
+    from exeplan.annotation.parsing import Parser
+
+    ws = workspace_of(args)
+    _require_store(ws)
+    det_path = Path(args.detector) if args.detector else ws.root / DEFAULT_DETECTOR
+    detector = _load_detector(ws, str(det_path)) if det_path.exists() else None
+    units = [u for ins in store_instructions(ws, Parser(ws)) for u in ins.units]
+    res = label_session(ws, units, detector=detector, annotator=args.annotator, limit=args.limit)
+    print(f"{res.answered} answers saved to {ws.store / 'labels.parquet'} ({res.skipped} skipped, {res.undone} undone)")
+    return 0
+
+
+def _crowdlabel(args: argparse.Namespace) -> int:
+    import numpy as np
+    import pandas as pd
+
+    from exeplan.annotation import crowd_labels as cl
+    from exeplan.annotation import stage
+    from exeplan.annotation.parsing import Parser
+    from exeplan.collection.sentences import split_sentences
+    from exeplan.workspace import atomic_write_with
+
+    ws = workspace_of(args)
+    _require_store(ws)
+    try:
+        corpus = stage.labelled_corpus(ws, Parser(ws), "gold")
+    except FileNotFoundError as e:
+        raise UserError(str(e)) from e
+    rng = np.random.default_rng(args.seed)
+    labelled = [u for u in corpus.units if u.key in corpus.labels]
+    pick = rng.choice(len(labelled), size=min(args.n_units, len(labelled)), replace=False)
+    units = [labelled[int(i)] for i in sorted(pick)]
+    sentences = {(ins.instruction_id, k): s for ins in corpus.instructions
+                 for k, s in enumerate(split_sentences(ins.text))}
+    paths = cl.write_label_hit(units, ws.hits, sentences=sentences)
+    truth = [corpus.labels[u.key] for u in units]
+    answers = cl.simulate_answers([u.key for u in units], truth, rng, cl.sample_labellers(rng, args.workers))
+    atomic_write_with(ws.crowd / "label_answers.parquet", lambda p: answers.to_parquet(p, index=False))
+    report = cl.crowd_label_report(answers, dict(zip([u.key for u in units], truth, strict=True)))
+    agg = pd.DataFrame({"unit_key": report["ds"]["labels"].index, "label": report["ds"]["labels"].to_numpy(),
+                        "mv_label": report["mv"]["labels"].reindex(report["ds"]["labels"].index).to_numpy()})
+    atomic_write_with(ws.store / "crowd_labels.parquet", lambda p: agg.to_parquet(p, index=False))
+    ag = report["agreement"]
+    acc = ag["worker_accuracy"]
+    print(f"HIT design: {paths[0].parent} ({len(units)} units)")
+    print(f"{ag['n_answers']} answers from {len(acc)} workers on {ag['n_tasks']} units")
+    print(f"Krippendorff's alpha: {ag['alpha']:.3f}")
+    print(f"accuracy vs gold: majority vote {report['mv']['accuracy']:.3f}, Dawid-Skene {report['ds']['accuracy']:.3f}")
+    vals = sorted(acc.values())
+    print(f"worker accuracy vs the aggregate: min {vals[0]:.2f}, median {vals[len(vals) // 2]:.2f}, max {vals[-1]:.2f}")
+    print(f"wrote {ws.crowd / 'label_answers.parquet'} and {ws.store / 'crowd_labels.parquet'}")
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from exeplan.annotation import stage
+    from exeplan.annotation.parsing import Parser
+    from exeplan.workspace import atomic_write_json
+
+    ws = workspace_of(args)
+    parser = Parser(ws, progress=False)
+    detector = _load_detector(ws, args.detector)
+    report: dict[str, Any] = {}
+    if (ws.crowd / "lab.jsonl").exists():
+        records = stage.read_lab(ws)
+        tables: dict[str, Any] = {"SVM": {}, "NB": {}}
+        for path in sorted((ws.models / "annotation").glob("detector-*-*.json")):
+            _, clf, feats = path.stem.split("-")
+            from exeplan.annotation.detector import SubgoalDetector
+
+            tables[stage.CLASSIFIER_NAMES[clf]][stage.FEATURE_SPACE_NAMES[feats]] = stage.lab_table(
+                records, SubgoalDetector.load(path), parser)
+        if args.detector:
+            tables = {"SVM": {"TC": stage.lab_table(records, detector, parser)}, "NB": {}}
+        report["lab_table3"] = tables
+        print(f"Lab set ({len(records)} instructions), formula detection per instruction:")
+        print(stage.format_table3(tables))
+    else:
+        print(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
+    hur = stage.huric_report(detector, parser, args.huric)
+    if hur is None:
+        print("HuRIC not found (pass --huric DIR): skipping the HuRIC numbers")
+    else:
+        p, d = hur["parser"], hur["detections"]
+        report["huric"] = hur
+        print(f"\nHuRIC ({int(p['commands'])} commands, {int(p['tokens'])} gold tokens):")
+        print(f"  parser PoS accuracy {p['pos_accuracy']:.4f}, UAS {p['uas']:.4f} "
+              f"(without punctuation {p['uas_no_punct']:.4f})")
+        print(f"  commands with a detected sub-goal: {d['n_detected']} / {d['n_commands']} = {d['share']:.2%}")
+        for item in d["detected"]:
+            found = ", ".join(f"{lab}: {t!r}" for t, lab in item["units"])
+            print(f"    {item['id']}: {item['sentence']!r} -> {found}")
+    atomic_write_json(ws.reports / "annotation_evaluation.json", report)
+    if not args.no_track:
+        from exeplan import tracking
+
+        with tracking.run(ws, "annotation-evaluate", params={"detector": args.detector or str(DEFAULT_DETECTOR)}):
+            metrics = {}
+            if "huric" in report:
+                metrics.update({"huric_pos_accuracy": report["huric"]["parser"]["pos_accuracy"],
+                                "huric_uas": report["huric"]["parser"]["uas"],
+                                "huric_false_detection_share": report["huric"]["detections"]["share"]})
+            for clf, cols in report.get("lab_table3", {}).items():
+                for feats, table in cols.items():
+                    for f, v in table.items():
+                        for m in ("precision", "recall"):
+                            metrics[f"lab_{clf}_{feats}_{f}_{m}"] = v[m]
+            tracking.log_metrics(metrics)
+    print(f"wrote {ws.reports / 'annotation_evaluation.json'}")
+    return 0
