@@ -48,8 +48,39 @@ def _run_hits(args: argparse.Namespace) -> int:
 
 
 # --- simulate (exeplan.collection.crowd) ------------------------------------------------------------
-# The simulated crowd's subcommand lives here: define ``_add_simulate(group)`` in this section and
-# list it in SUBCOMMANDS between _add_hits and _add_ingest.
+
+def _add_simulate(group: argparse._SubParsersAction) -> None:
+    p = _parser(group, "simulate", "write the simulated crowd: AMT batch CSVs, gold tables, the lab set",
+                "Simulate the paper's crowd (800 workers, 2400 plan-level instructions, MES-level answers)\n"
+                "and write genuine AMT batch-results CSVs with their gold tables into WORKSPACE/crowd/,\n"
+                "plus the lab evaluation set lab.jsonl (20 volunteers x 3 tasks, phrased with templates\n"
+                "the crowd never uses). The same seed writes byte-identical files. Ingest the result\n"
+                "with `exeplan collection ingest WORKSPACE/crowd/*.csv`.")
+    p.add_argument("--workers", type=int, default=800, metavar="N", help="crowd size (default: 800)")
+    p.add_argument("--instructions", type=int, default=None, metavar="N",
+                   help="plan-level instructions (default: 3 per worker, 2400 for 800 workers)")
+    p.add_argument("--volunteers", type=int, default=20, metavar="N",
+                   help="lab volunteers, 3 instructions each (default: 20; 0: no lab set)")
+    p.add_argument("--seed", type=int, default=7, metavar="N", help="random seed (default: 7)")
+    p.set_defaults(func=_run_simulate)
+
+
+def _run_simulate(args: argparse.Namespace) -> int:
+    from exeplan.collection.crowd import simulate_crowd
+
+    if args.workers < 1:
+        raise UserError("--workers must be at least 1")
+    if args.instructions is not None and args.instructions < args.workers:
+        raise UserError("--instructions must be at least --workers (every worker answers at least once)")
+    if args.volunteers < 0:
+        raise UserError("--volunteers must not be negative")
+    report = simulate_crowd(workspace_of(args), workers=args.workers, instructions=args.instructions,
+                            seed=args.seed, volunteers=args.volunteers)
+    for name in report.files:
+        print(report.directory / name)
+    print(report.summary())
+    return 0
+
 
 
 # --- ingest -----------------------------------------------------------------------------------------
@@ -116,7 +147,8 @@ def _run_review(args: argparse.Namespace) -> int:
 
 
 #: The subcommands of ``exeplan collection``, in the order ``--help`` lists them (the pipeline's order).
-SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_hits, _add_ingest, _add_review]
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_hits, _add_simulate, _add_ingest,
+                                                                   _add_review]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
