@@ -153,7 +153,7 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
         "sweeper": ("sweeper", "sweepers", "dust sweeper", "vacuum", "vacuum cleaner", "dustpan"),
         "driller": ("driller", "drillers", "drilling arm", "drilling machine", "drill machine", "power drill",
                     "drill press", "electric drill", "drill gun", "drilling tool", "drill bit", "the drill",
-                    "a drill", "your drill", "drill tool"),
+                    "a drill", "your drill", "drill tool", "cordless drill"),
         "screwdriver": ("screwdriver", "screwdrivers", "screw driver", "screw drive", "screw gun",
                         "install machine", "electric screwdriver", "power screwdriver", "drill driver",
                         "screwdiver", "skrewdriver"),
@@ -167,7 +167,7 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
         "keep tools away": ("keep tools away", "keep the tools away", "keep the unneeded tools away",
                             "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",
                             "clear the tools", "no tools in the way", "put other tools away",
-                            "keep unnecessary tools away", "tools out of the way"),
+                            "keep unnecessary tools away", "tools out of the way", "keep unneeded tools away"),
     },
 }
 

@@ -49,9 +49,9 @@ _HOLE_OBJECTS: Final = ("a hole", "one hole", "a small hole", "a new hole", "a s
 VERBS: Final[dict[str, tuple[Verb, ...]]] = {
     DRILL: (
         Verb("drill", "drilling", "drilled", (*_HOLE_OBJECTS, "into the board", "the board", "a neat hole")),
-        Verb("make", "making", "made", ("a hole", "a small hole", "one hole", "a drill hole",
+        Verb("make", "making", "made", ("a hole", "a small hole", "one hole", "a drilled hole",
                                         "a hole for the screw", "a new hole", "a hole in the board")),
-        Verb("create", "creating", "created", ("a hole", "a small hole", "a drill hole", "one hole")),
+        Verb("create", "creating", "created", ("a hole", "a small hole", "a drilled hole", "one hole")),
         Verb("punch", "punching", "punched", ("a hole", "a small hole", "a hole into the board")),
         Verb("cut", "cutting", "cut", ("a hole", "a small hole", "a round hole")),
         Verb("put", "putting", "put", ("a hole", "a hole in the board", "a small hole")),
