@@ -136,6 +136,28 @@ def _rank(text: str) -> int:
     return 1
 
 
+# "Fix a screw after drilling a hole": a gerund after a temporal preposition inside one clause.
+_EMBEDDED = re.compile(r"\b(after|before|once|prior to)\s+(?:you\s+|we\s+)?(?:have\s+|are\s+)?(\w+ing|\w+ed)\b"
+                       r"[^,.;]*")
+
+
+def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
+    """``(cue, fragment, sub-goal)`` of a step named inside a clause by "after/before + gerund", if any.
+
+    >>> _embedded("Fix a screw after drilling a hole.", "InstallScrew")
+    ('after', 'after drilling a hole', 'DrillHole')
+    """
+    t = _norm(text)
+    m = _EMBEDDED.search(t)
+    if m is None:
+        return None
+    kws = LEXICON.find("subgoal", words(m.group(2)))
+    if not kws or kws[0].value == label:
+        return None
+    cue = "before" if m.group(1) in ("before", "prior to") else "after"
+    return cue, m.group(0).strip(), kws[0].value
+
+
 # --- the skeleton ------------------------------------------------------------------------------------------
 
 def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
@@ -160,7 +182,20 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         if label not in SUBGOALS:
             continue
         ev = Event(label, (text,), sent[pos], pos)
-        (dropped if is_negated(text) else events).append(ev)
+        if is_negated(text):
+            dropped.append(ev)
+            continue
+        embedded = _embedded(text, label)
+        if embedded is None:
+            events.append(ev)
+            continue
+        cue, fragment, other = embedded
+        sub = Event(other, (fragment,), sent[pos], pos)
+        # The clause without the fragment: its own cue and MES are what is left.
+        k = _norm(text).find(fragment)
+        rest = (text[:k] + text[k + len(fragment):]).strip(" ,;") if k >= 0 else text
+        ev = Event(label, (rest or text,), sent[pos], pos)
+        events.extend([sub, ev] if cue == "after" else [ev, sub])
 
     # Rule 1: subordinate clauses within a sentence.
     order = list(events)
@@ -196,7 +231,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         ev = order[i]
         if _cue(ev.texts[0]) in ("before", "after"):
             for k in (i - 1, i + 1):
-                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal and _cue(order[k].texts[0]) is None:
+                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal:
                     other = order[k]
                     order[k] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
                     del order[i]

@@ -1,0 +1,42 @@
+"""Disambiguation: execution order from temporal cues, repeated and negated sub-goals, transitions."""
+
+from __future__ import annotations
+
+import pytest
+
+from exeplan.planning.disambiguation import is_negated, skeleton_from_labels
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's letters)
+
+
+@pytest.mark.parametrize(("texts", "labels", "sentences", "expected"), [
+    (["Before you drill", "wipe the spot."], [D, C], [0, 0], (C, D)),
+    (["After drilling a hole", "fix a screw."], [D, I], [0, 0], (D, I)),
+    (["Fix a screw", "after drilling a hole."], [I, D], [0, 0], (D, I)),
+    (["Wipe the spot", "before you drill."], [C, D], [0, 0], (C, D)),
+    (["Install a screw at the center.", "But first, drill a hole there."], [I, D], [0, 1], (D, I)),
+    (["Install a screw.", "Before that, drill a hole."], [I, D], [0, 1], (D, I)),
+    (["Finally sweep the dust.", "First drill a hole", "then install a screw."], [C, D, I], [0, 1, 1], (D, I, C)),
+    (["Drill a hole.", "Once the hole is done", "install a screw."], [D, D, I], [0, 1, 1], (D, I)),
+    (["Clean the spot", "drill a hole", "and clean it again."], [C, D, C], [0, 0, 0], (C, D, C)),
+])
+def test_order(texts: list[str], labels: list[str], sentences: list[int], expected: tuple[str, ...]) -> None:
+    assert skeleton_from_labels(texts, labels, sentences).subgoals == expected
+
+
+def test_negated_subgoals_are_dropped_and_reminders_kept() -> None:
+    sk = skeleton_from_labels(["Drill a hole at the center.", "Do not clean afterwards."], [D, C])
+    assert sk.subgoals == (D,) and [e.subgoal for e in sk.dropped] == [C]
+    assert skeleton_from_labels(["Drill a hole.", "Don't forget to clean the spot."], [D, C]).subgoals == (D, C)
+    assert not is_negated("make sure no dust remains after you clean")
+    assert is_negated("there is no need to drill")
+
+
+def test_transitions_are_consecutive_pairs() -> None:
+    sk = skeleton_from_labels(["Drill a hole", "install a screw", "keep the surface clean"], [D, I, C])
+    assert sk.formulas == (C, D, I, "tranIC", "tranDI")
+
+
+def test_other_units_are_ignored() -> None:
+    sk = skeleton_from_labels(["Hello robot.", "Eh, the drill is missing.", "Drill a hole."], ["Other", "Other", D])
+    assert sk.subgoals == (D,)
