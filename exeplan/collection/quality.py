@@ -15,7 +15,7 @@ flag               severity   when
 ``empty``          reject     no answer, or fewer than two words
 ``gibberish``      reject     few English-like or known words
 ``off_topic``      reject     names no sub-goal, spot, tool or requirement of the task lexicon
-``duplicate``      reject     (near) the same text as another worker's answer (TF-IDF cosine)
+``duplicate``      reject     the (nearly) same text as another worker's answer (TF-IDF cosine)
 ``oversized``      reject     longer than any instruction could be (a paste)
 ``low_approval``   warn       the worker's lifetime approval rate is below ``min_rate``
 ``html_markup``    warn       the answer contains HTML tags (stored as plain text)
@@ -307,15 +307,18 @@ class OffTopic:
 
 @dataclass
 class NearDuplicate:
-    """Flags answers (near) identical to another worker's answer to the same question type.
+    """Flags answers identical or nearly identical to another worker's answer to the same question type.
 
-    Texts are compared by TF-IDF cosine (word 1- and 2-grams, scikit-learn); both sides of a pair
-    whose cosine is at least ``threshold`` are flagged. Short answers are left out (``min_words``):
-    two honest workers may well both write "Drill a hole at the center."
+    Exact copies (the same words, ignoring case and punctuation) count from ``min_words_exact`` words
+    on; near copies (TF-IDF cosine of word 1- and 2-grams at least ``threshold``, scikit-learn) from
+    ``min_words_near`` words on, since short instructions differ in a word or two by nature: two
+    honest workers may well write "Drill a hole in the middle with the driller." and "Make a hole in
+    the middle with the driller." Both sides of a pair are flagged.
     """
 
     threshold: float = 0.9
-    min_words: int = 8
+    min_words_exact: int = 8
+    min_words_near: int = 15
     chunk: int = 2000
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
@@ -323,27 +326,32 @@ class NearDuplicate:
 
         out = []
         for _, group in data.groupby("question_type", sort=True):
-            texts = [t[:MAX_TEXT_CHARS] for t in group["text"]]
-            keep = np.array([len(words(t)) >= self.min_words for t in texts], dtype=bool)
+            toks = [words(t[:MAX_TEXT_CHARS]) for t in group["text"]]
+            keep = np.array([len(w) >= self.min_words_exact for w in toks], dtype=bool)
             g = group[keep]
             if len(g) < 2:
                 continue
-            x = TfidfVectorizer(ngram_range=(1, 2), sublinear_tf=True).fit_transform(
-                [t for t, k in zip(texts, keep, strict=True) if k])
+            toks = [w for w, k in zip(toks, keep, strict=True) if k]
+            long_enough = np.array([len(w) >= self.min_words_near for w in toks], dtype=bool)
+            x = TfidfVectorizer(ngram_range=(1, 2), sublinear_tf=True).fit_transform([" ".join(w) for w in toks])
             workers = g["worker_id"].to_numpy()
             ids = g["assignment_id"].to_numpy()
-            best: dict[int, tuple[float, int]] = {}
+            best: dict[int, tuple[float, int, bool]] = {}
             for start in range(0, x.shape[0], self.chunk):
                 sims = (x[start:start + self.chunk] @ x.T).tocoo()
                 for i, j, s in zip(sims.row + start, sims.col, sims.data, strict=True):
+                    if workers[i] == workers[j]:
+                        continue
+                    exact = toks[i] == toks[j]
+                    near = s >= self.threshold - 1e-9 and long_enough[i] and long_enough[j]
                     better = i not in best or s > best[i][0] or (s == best[i][0] and j < best[i][1])
-                    if s >= self.threshold - 1e-9 and workers[i] != workers[j] and better:
-                        best[i] = (float(s), int(j))
+                    if (exact or near) and better:
+                        best[i] = (float(s), int(j), exact)
             if best:
                 rows = sorted(best)
                 out.append(_flags(g.iloc[rows], "duplicate", (
-                    f"cosine {best[i][0]:.2f} with assignment {ids[best[i][1]]} of worker "
-                    f"{workers[best[i][1]]}" for i in rows)))
+                    ("the same text as" if best[i][2] else f"cosine {best[i][0]:.2f} with")
+                    + f" assignment {ids[best[i][1]]} of worker {workers[best[i][1]]}" for i in rows)))
         return pd.concat(out, ignore_index=True) if out else _no_flags()
 
 
