@@ -32,7 +32,7 @@ from exeplan.simulation.workcell import HOME_Q, JOINT_LIMITS, JOINTS, REST_Q, Wo
 #: The controller updates the actuator set-points at 100 Hz (5 physics steps of 2 ms).
 CONTROL_DT: float = 0.01
 #: Cartesian trajectories are solved by IK at this spacing and interpolated in joint space in between.
-IK_SAMPLE: float = 0.04
+IK_SAMPLE: float = 0.05
 #: IK tolerances: a pose the solver cannot reach within these is out of the arm's reach.
 POS_TOL: float = 0.003
 ROT_TOL: float = 0.03
@@ -96,9 +96,11 @@ def solve_ik(pos: np.ndarray, quat: np.ndarray, q0: np.ndarray | None = None, *,
     jacr = np.zeros((3, m.nv))
     cur = np.zeros(4)
     dv = np.zeros(3)
-    lam2 = damping**2
+    reg = damping**2 * np.eye(6)
+    w = np.array([1.0, 1.0, 1.0, 0.3, 0.3, 0.3])  # orientation weighted like 0.3 m of lever arm
+    jac = np.empty((6, 7))
     pe = re = math.inf
-    for _ in range(max_iter):
+    for it in range(max_iter):
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
@@ -107,15 +109,18 @@ def solve_ik(pos: np.ndarray, quat: np.ndarray, q0: np.ndarray | None = None, *,
         mujoco.mju_mat2Quat(cur, mat)
         mujoco.mju_subQuat(dv, quat, cur)  # rotation taking cur to quat, in the flange's frame
         er = mat.reshape(3, 3) @ dv  # the same in the world frame, as the Jacobian is
-        pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
-        if pe < 2e-4 and re < 2e-3:
+        pe, re = math.sqrt(ep @ ep), math.sqrt(er @ er)
+        if pe < 5e-4 and re < 5e-3:
             break
         mujoco.mj_jacSite(m, d, jacp, jacr, site)
-        jac = np.vstack([jacp, 0.3 * jacr])  # orientation weighted like 0.3 m of lever arm
-        err = np.concatenate([ep, 0.3 * er])
-        jjt = jac @ jac.T + lam2 * np.eye(6)
-        jpinv = jac.T @ np.linalg.solve(jjt, np.eye(6))
-        dq = jpinv @ err + (np.eye(7) - jpinv @ jac) @ (0.05 * (rest - q))
+        jac[:3], jac[3:] = jacp, jacr
+        jac *= w[:, None]
+        err = np.concatenate([ep, er]) * w
+        # The posture pull leaks into the task error through the damping: stop it once close.
+        null = 0.05 * (rest - q) if it < 8 else np.zeros(7)
+        # dq = J+ e + (I - J+ J) null, with J+ = J^T (J J^T + lambda^2 I)^-1: one solve, two right sides.
+        y = np.linalg.solve(jac @ jac.T + reg, np.column_stack([err, jac @ null]))
+        dq = jac.T @ (y[:, 0] - y[:, 1]) + null
         step = float(np.abs(dq).max())
         if step > 0.3:  # limit the step so that the linearisation stays valid
             dq *= 0.3 / step
@@ -181,9 +186,9 @@ class Arm:
             if not sol.ok:
                 sol = solve_ik(p0 + s * (goal - p0), down_quat(yaw0 + s * dyaw), q, max_iter=300)
             if not sol.ok:
-                raise StepFailure("unreachable", f"{what}: the arm cannot reach "
-                                  f"({', '.join(f'{v:.3f}' for v in goal)}) - IK residual "
-                                  f"{sol.pos_err * 1000:.0f} mm, {math.degrees(sol.rot_err):.0f} deg")
+                raise StepFailure("unreachable", f"{what}: out of the arm's reach (the IK leaves "
+                                  f"{sol.pos_err * 1000:.0f} mm, {math.degrees(sol.rot_err):.1f} deg at "
+                                  f"({', '.join(f'{v:.3f}' for v in goal)}))")
             q = sol.q
             qs.append(q)
         return np.array(qs)
@@ -234,7 +239,7 @@ class Arm:
             try:
                 legs = self._plan_travel(goal, yaw, height, slow, what)
             except StepFailure as f:
-                failure = failure or f
+                failure = f  # the lowest height's, the closest the arm came
                 continue
             for wp, t in legs:
                 self.run(wp, t)
@@ -249,11 +254,11 @@ class Arm:
         for h in heights:
             if h <= p0[2] + 0.005:
                 return
-            t = max(0.2, (h - p0[2]) * 2.2) * slow
+            t = max(0.2, (h - p0[2]) * 1.8) * slow
             try:
                 wp = self.plan_line(np.array([p0[0], p0[1], h]), yaw, t, what)
             except StepFailure as f:
-                failure = failure or f
+                failure = f
                 continue
             self.run(wp, t)
             return
@@ -267,17 +272,17 @@ class Arm:
         plan: list[tuple[np.ndarray, float]] = []
         try:
             if abs(height - p0[2]) > 0.005:
-                t = max(0.15, abs(height - p0[2]) * 2.2) * slow
+                t = max(0.15, abs(height - p0[2]) * 1.8) * slow
                 wp = self.plan_line(np.array([p0[0], p0[1], height]), yaw0, t, what)
                 plan.append((wp, t))
                 self.q_cmd = wp[-1]
             above = np.array([goal[0], goal[1], height])
-            t = max(0.25, float(np.linalg.norm(above - self.pose()[0])) * 1.6) * slow
+            t = max(0.25, float(np.linalg.norm(above - self.pose()[0])) * 1.25) * slow
             wp = self.plan_line(above, yaw, t, what)
             plan.append((wp, t))
             self.q_cmd = wp[-1]
             if abs(goal[2] - height) > 0.005:
-                t = max(0.15, abs(height - goal[2]) * 2.2) * slow
+                t = max(0.15, abs(height - goal[2]) * 1.8) * slow
                 plan.append((self.plan_line(goal, yaw, t, what), t))
         finally:
             self.q_cmd = q_save

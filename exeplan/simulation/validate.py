@@ -69,6 +69,7 @@ from exeplan.simulation.workcell import (
     SWEEP_DIRECTION,
     TOOL_SPECS,
     CellConfig,
+    Usage,
     Workcell,
     down_quat,
     tool_slot,
@@ -117,6 +118,14 @@ class SimResult:
                 "sim_seconds": round(self.sim_seconds, 3)}
 
 
+def usage_of(plan: Plan) -> Usage:
+    """What executing ``plan`` can move: its steps' tools, drilled spots and screws (for a smaller model)."""
+    tools = frozenset(s.mes.tool for s in plan.steps if s.mes.tool is not None)
+    return Usage(tools=tools, drill_spots=frozenset(s.mes.loc for s in plan.steps
+                                                    if s.subgoal == DRILL and s.mes.loc is not None),
+                 screws=sum(1 for s in plan.steps if s.subgoal == INSTALL))
+
+
 def goal_spot(plan: Plan) -> str | None:
     """The spot where the plan's task goal is checked: its last instructed step of the task's sub-goal.
 
@@ -143,7 +152,7 @@ class _Execution:
                  on_tick: Callable[[Workcell], None] | None,
                  on_key: Callable[[Workcell, str], None] | None) -> None:
         self.plan = plan
-        self.cell = Workcell(plan.world, config)
+        self.cell = Workcell(plan.world, config, usage_of(plan))
         self.arm = Arm(self.cell, on_tick)
         self.check_preconditions = check_preconditions
         self.on_key = on_key
@@ -507,8 +516,11 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
             recorder.close()
 
 
-def validate_json(data: Mapping[str, Any] | str, render_dir: str | Path | None = None, **kw: Any) -> SimResult:
+def validate_json(data: Mapping[str, Any] | str, render_dir: str | Path | None = None, *,
+                  where: str = "", **kw: Any) -> SimResult:
     """Validate one plan line (a JSON object or its text); a malformed line becomes a failure result.
+
+    ``where`` (e.g. ``"line 3: "``) prefixes the messages of lines that are not plans.
 
     >>> validate_json("{not json").failure
     'bad plan: the line is not JSON (Expecting property name enclosed in double quotes)'
@@ -519,21 +531,21 @@ def validate_json(data: Mapping[str, Any] | str, render_dir: str | Path | None =
             try:
                 data = json.loads(data)
             except json.JSONDecodeError as e:
-                return SimResult(None, False, None, f"bad plan: the line is not JSON ({e.msg})",
+                return SimResult(None, False, None, f"bad plan: {where}the line is not JSON ({e.msg})",
                                  failure_kind="bad plan")
         if isinstance(data, Mapping) and data.get("id") is not None:
             line_id = str(data["id"])
         plan = Plan.from_json(data)
     except (PlanFormatError, ValueError, TypeError) as e:
-        return SimResult(line_id, False, None, f"bad plan: {e}", failure_kind="bad plan")
+        return SimResult(line_id, False, None, f"bad plan: {where}{e}", failure_kind="bad plan")
     return validate_plan(plan, render_dir, **kw)
 
 
 def validate_lines(lines: Iterable[str], render_dir: str | Path | None = None, **kw: Any) -> Iterator[SimResult]:
     """Validate JSON Lines one by one (blank lines are skipped); for ``exeplan simulate``."""
-    for line in lines:
+    for number, line in enumerate(lines, 1):
         if line.strip():
-            yield validate_json(line, render_dir, **kw)
+            yield validate_json(line, render_dir, where=f"line {number}: ", **kw)
 
 
 def simulate_plans(plans: Iterable[Plan | Mapping[str, Any]], render_dir: str | Path | None = None,

@@ -255,12 +255,12 @@ def _tool_geoms(spec: ToolSpec) -> str:
     return "\n        ".join(out)
 
 
-def _screw_body(name: str, pos: np.ndarray, *, visible: bool = True) -> str:
+def _screw_body(name: str, pos: np.ndarray, *, visible: bool = True, fixed: bool = False) -> str:
     """A screw: frame at the head's top centre, z up along the screw; a round tip so it cannot stand."""
     col = _col(_SCREW)
     return f"""
     <body name="{name}" pos="{_f(pos)}">
-      <freejoint name="{name}_free"/>
+      {"" if fixed else f'<freejoint name="{name}_free"/>'}
       <geom name="{name}_head" type="cylinder" size="0.008 {SCREW_HEAD / 2}" pos="0 0 {-SCREW_HEAD / 2}"
             mass="0.004" {col} rgba="0.75 0.75 0.8 {1 if visible else 0}"/>
       <geom name="{name}_shaft" type="capsule" fromto="0 0 {-SCREW_HEAD} 0 0 {-(SCREW_LENGTH - 0.003)}"
@@ -284,6 +284,33 @@ class CellConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class Usage:
+    """What a run will move: the tools it takes, the spots it drills, the screws it installs.
+
+    Everything else is built fixed (no joint, no weld), which keeps the dynamics small: a typical plan
+    moves one to three tools, and a fixed tool still hangs on the rack and still counts as there.
+    ``None`` means "anything may move".
+
+    >>> Usage(tools=frozenset({"brush"})).moves_tool("driller")
+    False
+    """
+
+    tools: frozenset[str] | None = None
+    drill_spots: frozenset[str] | None = None
+    screws: int | None = None
+
+    def moves_tool(self, tool: str) -> bool:
+        return self.tools is None or tool in self.tools
+
+    def drills(self, spot: str) -> bool:
+        return self.drill_spots is None or spot in self.drill_spots
+
+    @property
+    def n_screws(self) -> int:
+        return SCREWS_ON_RACK if self.screws is None else min(SCREWS_ON_RACK, self.screws)
+
+
+@dataclass(frozen=True, slots=True)
 class _Particle:
     body: int
     qadr: int
@@ -293,11 +320,12 @@ class _Particle:
     chip: bool
 
 
-def build_mjcf(world: World, config: CellConfig = CellConfig()) -> str:
+def build_mjcf(world: World, config: CellConfig = CellConfig(), usage: Usage = Usage()) -> str:
     """The MJCF of the workcell for ``world``: its tools on the rack, its dust, holes and screws.
 
-    Dust is spawned only on dirty spots; every spot gets parked chips (used when it is drilled); holes
-    are pre-allocated and shown where the world has them; a spot with a screw gets a seated screw.
+    Dust is spawned only on dirty spots; spots that may be drilled get parked chips; holes are
+    pre-allocated and shown where the world has them; a spot with a screw gets a seated screw. Tools
+    and tray screws that ``usage`` says will not move are built fixed in place.
 
     >>> xml = build_mjcf(World.from_json({"tools": ["driller"]}))
     >>> "tool_driller" in xml, "tool_brush" in xml
@@ -338,14 +366,16 @@ def build_mjcf(world: World, config: CellConfig = CellConfig()) -> str:
         spec = TOOL_SPECS[tool]
         pos, yaw = tool_slot(tool)
         n = tool.replace(" ", "_")
+        joint = f'<freejoint name="tool_{n}_free"/>' if usage.moves_tool(tool) else ""
         parts.append(f"""
     <body name="tool_{n}" pos="{_f(pos)}" quat="{_f(down_quat(yaw))}" gravcomp="1">
-      <freejoint name="tool_{n}_free"/>
+      {joint}
       <inertial pos="0 0 0.05" mass="0.3" diaginertia="0.001 0.001 0.0005"/>
         {_tool_geoms(spec)}
     </body>""")
     for i in range(SCREWS_ON_RACK):
-        parts.append(_screw_body(f"screw_rack{i}", screw_slot(i) + np.array([0, 0, 0.003])))
+        parts.append(_screw_body(f"screw_rack{i}", screw_slot(i) + np.array([0, 0, 0.003]),
+                                 fixed=i >= usage.n_screws))
     for spot in SPOTS:
         if world.spots[spot].screw:
             p = spot_position(spot, config.board_offset) + np.array([0, 0, SCREW_HEAD])
@@ -361,7 +391,7 @@ def build_mjcf(world: World, config: CellConfig = CellConfig()) -> str:
                 p = c + np.array([r * math.cos(a), r * math.sin(a), PARTICLE_HALF + 0.0005])
                 parts.append(_particle(f"dust_{n}_{k}", p, _PARTICLE, gravcomp=0.0,
                                        rgba="0.35 0.3 0.25 1"))
-        for k in range(CHIPS_PER_SPOT):
+        for k in range(CHIPS_PER_SPOT if usage.drills(spot) else 0):
             p = np.array([-0.6 - 0.03 * k, -0.6 + 0.1 * si, 0.05])
             parts.append(_particle(f"chip_{n}_{k}", p, _OFF, gravcomp=1.0, rgba="0.95 0.85 0.55 0"))
     return f"""<mujoco model="exeplan_workcell">
@@ -384,8 +414,8 @@ def build_mjcf(world: World, config: CellConfig = CellConfig()) -> str:
     <material name="floor" texture="grid" texrepeat="6 6"/>
   </asset>
   <worldbody>
-    <light pos="0.4 0.2 2.5" dir="0 0 -1" diffuse="0.6 0.6 0.6" castshadow="true"/>
-    <camera name="overview" {_look((1.55, -1.0, 1.55), (0.42, 0.08, 0.85))} fovy="45"/>
+    <light pos="0.4 0.2 2.5" dir="0 0 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
+    <camera name="overview" {_look((1.3, -0.8, 1.42), (0.45, 0.06, 0.86))} fovy="45"/>
     <camera name="board" {_look((bx + 0.42, by - 0.42, btop + 0.5), (bx, by, btop))} fovy="40"/>
     <geom name="floor" type="plane" size="3 3 0.1" material="floor" {_col(_ENV)}/>
     <body name="table" pos="0.55 0.05 {TABLE_TOP / 2}">
@@ -399,7 +429,7 @@ def build_mjcf(world: World, config: CellConfig = CellConfig()) -> str:
              JOINT_LIMITS.items())}
   </actuator>
   <equality>
-    {_welds(world)}
+    {_welds(world, usage)}
   </equality>
 </mujoco>"""
 
@@ -414,21 +444,21 @@ def _particle(name: str, pos: np.ndarray, bits: tuple[int, int], *, gravcomp: fl
     </body>"""
 
 
-def _welds(world: World) -> str:
+def _welds(world: World, usage: Usage) -> str:
     """One rack weld and one flange weld per tool; tray, carry and seat welds per screw.
 
     All relative poses are set at run time (:meth:`Workcell.attach`), so the XML only names the pairs.
     """
     out = []
-    for tool in world.tools:
+    for tool in filter(usage.moves_tool, world.tools):
         n = tool.replace(" ", "_")
         out.append(f'<weld name="rack_{n}" body1="rack" body2="tool_{n}" active="true"/>')
         out.append(f'<weld name="hold_{n}" body1="w2_link" body2="tool_{n}" active="false"/>')
-    screws = [f"screw_rack{i}" for i in range(SCREWS_ON_RACK)]
+    screws = [f"screw_rack{i}" for i in range(usage.n_screws)]
     screws += [f"screw_{s.replace('-', '_')}" for s in SPOTS if world.spots[s].screw]
     for s in screws:
         out.append(f'<weld name="tray_{s}" body1="rack" body2="{s}" active="{str("rack" in s).lower()}"/>')
-        if "screwdriver" in world.tools:
+        if "screwdriver" in world.tools and usage.moves_tool("screwdriver"):
             out.append(f'<weld name="carry_{s}" body1="tool_screwdriver" body2="{s}" active="false"/>')
         out.append(f'<weld name="seat_{s}" body1="board" body2="{s}" active="{str("rack" not in s).lower()}"/>')
     return "\n    ".join(out)
@@ -445,6 +475,8 @@ class Workcell:
         The state to start from: which tools hang on the rack, which spots are dirty, drilled, screwed.
     config : CellConfig
         Physical settings; ``config.board_offset`` moves the board (e.g. out of the arm's reach).
+    usage : Usage
+        What the run will move (the rest is built fixed, for speed); by default anything may move.
 
     Examples
     --------
@@ -453,10 +485,11 @@ class Workcell:
     (True, False)
     """
 
-    def __init__(self, world: World, config: CellConfig = CellConfig()) -> None:
+    def __init__(self, world: World, config: CellConfig = CellConfig(), usage: Usage = Usage()) -> None:
         self.world0 = world
         self.config = config
-        self.xml = build_mjcf(world, config)
+        self.usage = usage
+        self.xml = build_mjcf(world, config, usage)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -471,6 +504,11 @@ class Workcell:
         self.arm_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in arm_bodies])
         env_bodies = {self.board_body, self.rack_body, m.body("table").id}
         self.env_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in env_bodies])
+        # Masks over geom ids make the per-tick contact scan a pair of lookups.
+        self._arm_mask = np.zeros(m.ngeom, dtype=bool)
+        self._arm_mask[self.arm_geoms] = True
+        self._env_mask = np.zeros(m.ngeom, dtype=bool)
+        self._env_mask[self.env_geoms] = True
         self.tool_bodies = {t: m.body(f"tool_{t.replace(' ', '_')}").id for t in world.tools}
         self.tool_geoms = {t: np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] == b])
                            for t, b in self.tool_bodies.items()}
@@ -572,6 +610,8 @@ class Workcell:
         """Whether ``tool`` hangs in its rack slot (within 2 cm, held by the rack and not by the arm)."""
         if tool not in self.tool_bodies:
             return False
+        if not self.usage.moves_tool(tool):
+            return True  # built fixed in its slot
         n = tool.replace(" ", "_")
         pos = self.data.xpos[self.tool_bodies[tool]]
         return (bool(np.linalg.norm(pos - tool_slot(tool)[0]) < 0.02) and self.weld_active(f"rack_{n}")
@@ -597,11 +637,14 @@ class Workcell:
                 continue
             r = rng.uniform(0.012, 0.028)
             a = rng.uniform(0, 2 * math.pi)
+            # Chips do not collide with each other (see the collision bits), so all can lie on the board.
             self.data.qpos[p.qadr:p.qadr + 3] = c + np.array([r * math.cos(a), r * math.sin(a),
-                                                               PARTICLE_HALF + 0.001 + 0.009 * k])
+                                                               PARTICLE_HALF + 0.0005])
             self.data.qpos[p.qadr + 3:p.qadr + 7] = (1, 0, 0, 0)
             self.data.qvel[p.dadr:p.dadr + 6] = 0
             self.model.geom_contype[p.geom], self.model.geom_conaffinity[p.geom] = _PARTICLE
+            # MuJoCo's broad phase filters by the body's union of its geoms' bits: update it too.
+            self.model.body_contype[p.body], self.model.body_conaffinity[p.body] = _PARTICLE
             self.model.geom_rgba[p.geom, 3] = 1.0
             self.model.body_gravcomp[p.body] = 0.0
             k += 1
@@ -612,6 +655,7 @@ class Workcell:
         b = self.model.body(screw).id
         for g in range(self.model.body_geomadr[b], self.model.body_geomadr[b] + self.model.body_geomnum[b]):
             self.model.geom_contype[g], self.model.geom_conaffinity[g] = _SCREW if on else _OFF
+        self.model.body_contype[b], self.model.body_conaffinity[b] = _SCREW if on else _OFF
 
     def free_rack_screw(self) -> str | None:
         """A screw still standing in the tray, if any."""
@@ -629,8 +673,8 @@ class Workcell:
         if d.ncon == 0:
             return []
         pairs = d.contact.geom[: d.ncon]
-        a_in = np.isin(pairs, self.arm_geoms)
-        e_in = np.isin(pairs, self.env_geoms)
+        a_in = self._arm_mask[pairs]
+        e_in = self._env_mask[pairs]
         hit = (a_in[:, 0] & e_in[:, 1]) | (a_in[:, 1] & e_in[:, 0])
         out = []
         for g1, g2 in pairs[hit]:

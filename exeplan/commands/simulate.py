@@ -1,0 +1,67 @@
+"""``exeplan simulate``: execute plans in the MuJoCo workcell and report what happened (DESIGN 5.3).
+
+Each input line is an output line of ``exeplan plan``; each output line, in input order, is
+``{"id", "success", "final_world", "failure", "events", "sim_seconds"}``. A line that is not a plan
+gets a failure line and the run goes on; the exit status is non-zero only when the files themselves
+cannot be read or written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from exeplan.commands import UserError
+from exeplan.workspace import atomic_open
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "simulate", help="execute plans in the simulated workcell and check that they reach their goal",
+        description="Execute each plan (the output of 'exeplan plan') in a MuJoCo workcell - a board with "
+                    "three spots, a tool rack and a Baxter-like arm - starting from the plan's world, and "
+                    "write one result line per plan: success, the final world read from the simulation, "
+                    "the failure (unreachable, collision, missing tool, precondition violated, effect not "
+                    "achieved, goal not reached, bad plan) and the events.")
+    p.add_argument("--in", dest="inp", required=True, metavar="PLANS.jsonl", help="output of 'exeplan plan'")
+    p.add_argument("--out", required=True, metavar="RESULTS.jsonl", help="one result line per plan")
+    p.add_argument("--render", metavar="DIR", default=None,
+                   help="write key frames (PNG) and an animated GIF per plan into DIR (headless: EGL or OSMesa)")
+    p.add_argument("--viewer", action="store_true", help="show the runs in the MuJoCo viewer (needs a display)")
+    p.add_argument("--no-preconditions", action="store_true",
+                   help="do not check hard preconditions before each step; let the physics show what happens")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    # The GL backend must be chosen before mujoco is imported, so the simulation is imported here.
+    from exeplan.simulation.render import rendering_problem, select_gl_backend
+
+    if args.render:
+        backend = select_gl_backend(probe=True)
+        problem = rendering_problem()
+        if problem:
+            raise UserError(f"--render: {problem}")
+        print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
+    from exeplan.simulation.validate import validate_lines
+
+    try:
+        lines = Path(args.inp).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise UserError(f"cannot read {args.inp}: {e}") from None
+    n = ok = 0
+    try:
+        with atomic_open(args.out) as fh:
+            for result in validate_lines(lines, args.render, viewer=args.viewer,
+                                         check_preconditions=not args.no_preconditions):
+                fh.write(json.dumps(result.to_json(), ensure_ascii=False) + "\n")
+                n += 1
+                ok += result.success
+                status = "ok" if result.success else result.failure
+                print(f"{result.id}: {status}", file=sys.stderr)
+    except OSError as e:
+        raise UserError(f"cannot write {args.out}: {e}") from None
+    print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
+    return 0
