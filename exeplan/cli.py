@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "export",
     "annotate",
     "evaluate",
+    "simulate",
     "dashboard",
 )
 
