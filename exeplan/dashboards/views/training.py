@@ -1,0 +1,184 @@
+"""Training: the workspace's MLflow runs, the MLN weight table (Fig. 9), top features per classifier (Fig. 7).
+
+Runs are read from the workspace's tracking store (:attr:`exeplan.workspace.Workspace.mlflow_uri`, the
+one :mod:`exeplan.tracking` writes) with MLflow's client. The weights are
+``models/mln_weights.json`` (:class:`exeplan.planning.mln.FormulaWeights`); the features are the
+detectors' own :meth:`~exeplan.annotation.detector.SubgoalDetector.top_features`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import altair as alt
+import pandas as pd
+import streamlit as st
+
+from exeplan.dashboards.common import current_workspace, mtimes, not_yet, stage_missing
+from exeplan.tracking import EXPERIMENT
+from exeplan.workspace import Workspace
+
+
+def _store_file(ws: Workspace) -> Path | None:
+    """The SQLite file of the default tracking store; None when ``MLFLOW_TRACKING_URI`` points elsewhere."""
+    return None if os.environ.get("MLFLOW_TRACKING_URI") else ws.root / "mlflow.db"
+
+
+@st.cache_data(show_spinner="Reading MLflow runs ...", max_entries=4)
+def mlflow_runs(uri: str, key: tuple[tuple[str, int], ...]) -> pd.DataFrame:
+    """Every run of the ``exeplan`` experiment: name, status, times, parameters and latest metrics."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(tracking_uri=uri)
+    exp = client.get_experiment_by_name(EXPERIMENT)
+    if exp is None:
+        return pd.DataFrame()
+    rows = []
+    for run in client.search_runs([exp.experiment_id], max_results=500, order_by=["attributes.start_time DESC"]):
+        row: dict[str, Any] = {"run_id": run.info.run_id, "name": run.info.run_name, "status": run.info.status,
+                               "start": pd.to_datetime(run.info.start_time, unit="ms", utc=True),
+                               "parent": run.data.tags.get("mlflow.parentRunId", "")}
+        row.update({f"param.{k}": v for k, v in run.data.params.items()})
+        row.update({f"metric.{k}": v for k, v in run.data.metrics.items()})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def metric_history(uri: str, run_id: str, metric: str, key: tuple[tuple[str, int], ...]) -> pd.DataFrame:
+    from mlflow.tracking import MlflowClient
+
+    history = MlflowClient(tracking_uri=uri).get_metric_history(run_id, metric)
+    return pd.DataFrame({"step": [m.step for m in history], metric: [m.value for m in history]})
+
+
+def runs_section(ws: Workspace) -> None:
+    st.subheader("MLflow runs")
+    db = _store_file(ws)
+    if db is not None and not db.exists():
+        not_yet("The MLflow tracking store (mlflow.db)", "exeplan train")
+        return
+    uri = ws.mlflow_uri
+    key = mtimes(db) if db is not None else ()
+    runs = mlflow_runs(uri, key)
+    if runs.empty:
+        not_yet(f"An MLflow run in experiment '{EXPERIMENT}'", "exeplan train")
+    else:
+        base = ["name", "status", "start"]
+        params = sorted(c for c in runs.columns if c.startswith("param."))
+        metrics = sorted(c for c in runs.columns if c.startswith("metric."))
+        st.dataframe(runs[base + metrics + params], hide_index=True, width="stretch", key="runs")
+        labels = {r.run_id: f"{r.name} ({r.start:%Y-%m-%d %H:%M}, {r.run_id[:8]})" for r in runs.itertuples()}
+        run_id = st.selectbox("Run", list(labels), format_func=labels.get, key="runs.run")
+        run = runs.set_index("run_id").loc[run_id]
+        c1, c2 = st.columns(2)
+        with c1:
+            st.markdown("**Parameters**")
+            st.dataframe(run[params].dropna().rename(lambda c: c[6:]).to_frame("value"), key="runs.params")
+        with c2:
+            st.markdown("**Metrics (latest value)**")
+            st.dataframe(run[metrics].dropna().rename(lambda c: c[7:]).to_frame("value"), key="runs.metrics")
+        names = [c[7:] for c in metrics if pd.notna(run[c])]
+        if names:
+            metric = st.selectbox("Metric history", names, key="runs.metric")
+            hist = metric_history(uri, run_id, metric, key)
+            if len(hist) > 1:
+                st.line_chart(hist, x="step", y=metric, height=250)
+            else:
+                st.caption("This metric has a single value.")
+    backend = uri if db is None else f"sqlite:///{db}"
+    st.markdown("**MLflow UI**: run the command below, then open "
+                "[http://127.0.0.1:5000](http://127.0.0.1:5000).")
+    st.code(f"mlflow ui --backend-store-uri {backend} --host 127.0.0.1 --port 5000", language="bash")
+
+
+def weights_section(ws: Workspace) -> None:
+    st.subheader("MLN formula weights per task (paper Fig. 9)")
+    path = ws.models / "mln_weights.json"
+    if not path.exists():
+        not_yet("The MLN weights (models/mln_weights.json)", "exeplan train")
+        return
+    try:
+        from exeplan.planning.mln import FormulaWeights
+    except ImportError as e:
+        stage_missing("The plan model", e)
+        return
+    weights = FormulaWeights.from_json(json.loads(path.read_text(encoding="utf-8")))
+    table = pd.DataFrame(weights.matrix, index=list(weights.tasks), columns=list(weights.formulas))
+    long = table.reset_index(names="task").melt(id_vars="task", var_name="formula", value_name="weight")
+    lim = float(max(abs(long["weight"]).max(), 1e-9))
+    base = alt.Chart(long).encode(x=alt.X("formula:N", sort=list(weights.formulas)), y=alt.Y("task:N",
+                                                                                           sort=list(weights.tasks)))
+    heat = base.mark_rect().encode(color=alt.Color("weight:Q", scale=alt.Scale(scheme="redblue", domain=[lim, -lim])),
+                                   tooltip=["task", "formula", alt.Tooltip("weight:Q", format=".3f")])
+    labels = base.mark_text(fontSize=11).encode(text=alt.Text("weight:Q", format=".2f"))
+    st.altair_chart((heat + labels).properties(height=200), width="stretch")
+    st.dataframe(table.style.format("{:.3f}"), key="weights")
+    info_path = ws.models / "training.json"
+    if info_path.exists():
+        with st.expander("What the weights were trained on (models/training.json)"):
+            st.json(json.loads(info_path.read_text(encoding="utf-8")))
+    fig = ws.reports / "fig9_mln_weights.png"
+    if fig.exists():
+        with st.expander("The report figure (reports/fig9_mln_weights.png)"):
+            st.image(str(fig))
+
+
+@st.cache_resource(show_spinner=False, max_entries=8)
+def _detector(path: str, key: tuple[tuple[str, int], ...]) -> Any:
+    from exeplan.annotation.detector import SubgoalDetector
+
+    return SubgoalDetector.load(path)
+
+
+def detector_files(ws: Workspace) -> list[Path]:
+    """The planner's detector and the annotation stage's four Table 3 detectors, where they exist."""
+    files = [ws.models / "detector.json", *sorted((ws.models / "annotation").glob("detector-*.json"))]
+    return [f for f in files if f.exists()]
+
+
+def features_section(ws: Workspace) -> None:
+    st.subheader("Top influential features per classifier (paper Fig. 7)")
+    files = detector_files(ws)
+    if not files:
+        not_yet("A trained sub-goal detector (models/detector.json)", "exeplan train")
+        return
+    names = {str(f): str(f.relative_to(ws.models)) for f in files}
+    c1, c2 = st.columns([3, 1])
+    chosen = c1.selectbox("Detector", list(names), format_func=names.get, key="features.detector")
+    k = c2.slider("Features per label", 5, 30, 10, key="features.k")
+    det = _detector(chosen, mtimes(Path(chosen)))
+    st.caption(f"classifier {det.classifier}, feature space {det.features}, {len(det.feature_names_)} features")
+    rows = [{"label": str(label), "feature": name, "weight": w, "type": det.feature_type(name)}
+            for label in det.classes_ for name, w in det.top_features(str(label), k)]
+    df = pd.DataFrame(rows)
+    cols = st.columns(2)
+    for i, label in enumerate(det.classes_):
+        part = df[df["label"] == str(label)]
+        chart = (alt.Chart(part).mark_bar().encode(
+            x=alt.X("weight:Q"), y=alt.Y("feature:N", sort="-x", title=None), color=alt.Color("type:N"),
+            tooltip=["feature", "type", alt.Tooltip("weight:Q", format=".3f")])
+            .properties(title=str(label), height=22 * len(part) + 40))
+        cols[i % 2].altair_chart(chart, width="stretch")
+    figs = sorted(p for p in ws.reports.glob("*.png") if "fig7" in p.name or "feature" in p.name)
+    for fig in figs:
+        with st.expander(f"The report figure (reports/{fig.name})"):
+            st.image(str(fig))
+
+
+def main() -> None:
+    ws = current_workspace()
+    st.title("Training")
+    tabs = st.tabs(["MLflow runs", "MLN weights (Fig. 9)", "Top features (Fig. 7)"])
+    with tabs[0]:
+        runs_section(ws)
+    with tabs[1]:
+        weights_section(ws)
+    with tabs[2]:
+        features_section(ws)
+
+
+main()
