@@ -17,6 +17,7 @@ from exeplan.collection.quality import (
     NearDuplicate,
     OffTopic,
     QualityControl,
+    Rushed,
     TooFast,
     WorkerSummary,
     english_like,
@@ -49,6 +50,14 @@ def test_too_fast_is_relative_to_the_batch_median() -> None:
     # The same times in a batch whose median is low are not too fast.
     slow = frame(["x"] * 3, work_time_s=[30, 31, 29])
     assert flagged(TooFast(), slow) == []
+
+
+def test_rushed_needs_both_signals() -> None:
+    data = frame(["x"] * 6, work_time_s=[120, 130, 140, 10, 10, 150], lifetime_approval_rate=[0.99, 0.5, 0.99,
+                                                                                            0.99, 0.5, None])
+    flags = Rushed().fit_predict(data)
+    assert list(flags["assignment_id"]) == ["A4"]
+    assert "worked 10 s" in flags["reason"][0] and "approval rate 50%" in flags["reason"][0]
 
 
 def test_low_approval_ignores_workers_without_history() -> None:
@@ -100,7 +109,7 @@ def test_worker_summary_and_pay() -> None:
     data = frame(["a", "b", "c"], worker_id=["W1", "W1", "W2"], work_time_s=[100, 200, 60],
                  reward_usd=[0.1, 0.2, 0.05])
     flags = pd.DataFrame({"assignment_id": ["A0", "A2"], "worker_id": ["W1", "W2"],
-                          "flag": ["too_fast", "low_approval"], "reason": ["", ""]})
+                          "flag": ["rushed", "low_approval"], "reason": ["", ""]})
     s = WorkerSummary(spam_rate=0.5).fit(data, flags).summary_
     assert s.loc["W1", "n_flagged"] == 1 and s.loc["W1", "flag_rate"] == 0.5
     assert s.loc["W2", "n_flagged"] == 0  # a warning is not flagged work
@@ -149,9 +158,11 @@ def test_spam_detection_on_the_simulated_crowd(tmp_path: Path) -> None:
 
 
 def test_quality_control_orders_flags_by_assignment() -> None:
-    data = frame(["asdf qwer zxcv", "Drill a hole at the center.", "do the task"], work_time_s=[5, 120, 130])
+    data = frame(["asdf qwer zxcv", "Drill a hole at the center.", "do the task"], work_time_s=[5, 120, 130],
+                 lifetime_approval_rate=[0.5, 0.99, 0.99])
     flags = QualityControl().fit_predict(data)
     assert list(flags.columns) == ["assignment_id", "worker_id", "flag", "reason"]
     assert list(flags["assignment_id"]) == sorted(flags["assignment_id"])
-    assert set(flags.loc[flags["assignment_id"] == "A0", "flag"]) == {"too_fast", "gibberish", "off_topic"}
+    assert set(flags.loc[flags["assignment_id"] == "A0", "flag"]) == {"too_fast", "low_approval", "rushed",
+                                                                     "gibberish", "off_topic"}
     assert "A1" not in set(flags["assignment_id"])

@@ -10,19 +10,22 @@ Flags and what they mean:
 =================  =========  ===================================================================
 flag               severity   when
 =================  =========  ===================================================================
-``too_fast``       reject     work time below ``ratio`` x the median of its batch
+``rushed``         reject     ``too_fast`` and ``low_approval`` together
 ``copied_prompt``  reject     the answer mostly repeats the question, title or description
 ``empty``          reject     no answer, or fewer than two words
 ``gibberish``      reject     few English-like or known words
 ``off_topic``      reject     names no sub-goal, spot, tool or requirement of the task lexicon
 ``duplicate``      reject     the (nearly) same text as another worker's answer (TF-IDF cosine)
 ``oversized``      reject     longer than any instruction could be (a paste)
+``too_fast``       warn       work time below ``ratio`` x the median of its batch
 ``low_approval``   warn       the worker's lifetime approval rate is below ``min_rate``
 ``html_markup``    warn       the answer contains HTML tags (stored as plain text)
 =================  =========  ===================================================================
 
 Only ``reject`` flags count as flagged work (review rejects them, the worker's flag rate counts
-them); ``warn`` flags are for people to look at, since they say nothing about this piece of work.
+them). ``warn`` flags are for people to look at: each is weak evidence on its own (an honest, quick
+worker; an honest worker with an old rejection), but work that is both far too fast and from a worker
+with a poor record is ``rushed``.
 
 Examples
 --------
@@ -58,9 +61,9 @@ from exeplan.collection.ingest import MAX_TEXT_CHARS, has_markup, plain_text
 from exeplan.vocabulary import LEXICON, words
 
 FLAG_COLUMNS: Final[tuple[str, ...]] = ("assignment_id", "worker_id", "flag", "reason")
-REJECT_FLAGS: Final[frozenset[str]] = frozenset({"too_fast", "copied_prompt", "empty", "gibberish",
+REJECT_FLAGS: Final[frozenset[str]] = frozenset({"rushed", "copied_prompt", "empty", "gibberish",
                                                  "off_topic", "duplicate", "oversized"})
-WARN_FLAGS: Final[frozenset[str]] = frozenset({"low_approval", "html_markup"})
+WARN_FLAGS: Final[frozenset[str]] = frozenset({"too_fast", "low_approval", "html_markup"})
 
 
 def _no_flags() -> pd.DataFrame:
@@ -147,6 +150,25 @@ class LowApproval:
         hit = data[rate < self.min_rate]
         return _flags(hit, "low_approval", (f"lifetime approval rate {r:.0%} is below {self.min_rate:.0%}"
                                             for r in hit["lifetime_approval_rate"]))
+
+
+@dataclass
+class Rushed:
+    """Flags work that is both too fast (:class:`TooFast`) and from a worker with a low approval rate.
+
+    Either signal alone is weak evidence; together they are the habit of spammers.
+    """
+
+    too_fast: TooFast = field(default_factory=TooFast)
+    low_approval: LowApproval = field(default_factory=LowApproval)
+
+    def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
+        fast = self.too_fast.fit_predict(data).set_index("assignment_id")
+        low = self.low_approval.fit_predict(data).set_index("assignment_id")
+        both = [a for a in fast.index if a in low.index]
+        hit = data[data["assignment_id"].isin(both)]
+        return _flags(hit, "rushed", (f"{fast.loc[a, 'reason']}; {low.loc[a, 'reason']}"
+                                      for a in hit["assignment_id"]))
 
 
 def _ngrams(toks: Sequence[str], n: int) -> set[tuple[str, ...]]:
@@ -380,8 +402,8 @@ class HtmlMarkup:
 
 def default_checks() -> list[Check]:
     """The checks :class:`QualityControl` runs unless told otherwise."""
-    return [TooFast(), LowApproval(), CopiedPrompt(), Gibberish(), OffTopic(), NearDuplicate(), Oversized(),
-            HtmlMarkup()]
+    return [TooFast(), LowApproval(), Rushed(), CopiedPrompt(), Gibberish(), OffTopic(), NearDuplicate(),
+            Oversized(), HtmlMarkup()]
 
 
 @dataclass

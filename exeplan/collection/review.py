@@ -8,11 +8,11 @@ Only assignments still ``Submitted`` are listed: AMT refuses to review an assign
 
 An assignment is rejected when quality control gave it a rejecting flag
 (:data:`~exeplan.collection.quality.REJECT_FLAGS`); warnings such as a low approval rate alone
-never reject work, since they say nothing about this piece of work.
+never reject work alone, since it says nothing about this piece of work.
 
 Examples
 --------
->>> reject_reason(["too_fast", "gibberish"])
+>>> reject_reason(["rushed", "gibberish"])
 'Rejected: the answer is not readable English instructions; the work time was far below what the task needs.'
 """
 
@@ -39,7 +39,7 @@ REASONS: Final = {
     "copied_prompt": "the answer repeats the question instead of giving instructions",
     "duplicate": "the answer is a copy of another worker's answer",
     "oversized": "the answer is a paste far longer than any instructions",
-    "too_fast": "the work time was far below what the task needs",
+    "rushed": "the work time was far below what the task needs",
 }
 #: AMT limits the requester feedback to 1024 characters.
 MAX_FEEDBACK: Final = 1024
