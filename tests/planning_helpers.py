@@ -26,7 +26,7 @@ class KeywordDetector:
 
 #: A weight table in the spirit of Fig. 9: each task's own sub-goal weighs most.
 WEIGHTS = FormulaWeights(table=(
-    (0.05, 0.9, -0.3, 0.3, 0.2, 0.0, 0.0, -0.2, 0.0),   # drill
+    (0.05, 0.9, -0.3, 0.3, 0.4, 0.0, 0.0, -0.2, 0.0),   # drill
     (0.9, 0.1, -0.1, 0.0, 0.2, 0.0, 0.1, -0.1, 0.0),    # clean
     (0.05, 0.3, 1.0, 0.1, 0.1, 0.2, 0.2, 0.3, 0.0),     # install
 ))
