@@ -62,7 +62,6 @@ import numpy as np
 from exeplan.plans import Plan, PlanFormatError, Step
 from exeplan.simulation.control import Arm, StepFailure
 from exeplan.simulation.workcell import (
-    BOARD_TOP,
     HOME_Q,
     SCREW_LENGTH,
     SPOT_RADIUS,
@@ -75,7 +74,7 @@ from exeplan.simulation.workcell import (
     tool_slot,
 )
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, SPOTS, SUBGOAL_OF_TASK, TASKS
-from exeplan.world import World, apply, goal_holds, violations
+from exeplan.world import apply, goal_holds, violations
 
 KINDS: tuple[str, ...] = ("bad plan", "unreachable", "collision", "missing tool", "precondition violated",
                           "effect not achieved", "goal not reached", "error")
@@ -130,6 +129,7 @@ def goal_spot(plan: Plan) -> str | None:
     """The spot where the plan's task goal is checked: its last instructed step of the task's sub-goal.
 
     >>> from exeplan.plans import MES
+    >>> from exeplan.world import World
     >>> s1 = Step("DrillHole", "inferred", MES(loc="center"))
     >>> s2 = Step("InstallScrew", "instructed", MES(loc="center"))
     >>> goal_spot(Plan("x", "exeplan", "drill", (), (), (), (s1, s2), 1.0, True, None, World()))
@@ -461,7 +461,7 @@ def _home_flange() -> np.ndarray:
     return np.array([p[0], p[1], TRAVEL_Z])
 
 
-def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: CellConfig = CellConfig(),
+def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: CellConfig | None = None,
                   check_preconditions: bool = True, viewer: bool = False) -> SimResult:
     """Execute ``plan`` in a fresh workcell built from its world and report what happened.
 
@@ -493,7 +493,8 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
 
             recorder = Recorder(Path(render_dir), plan.id)
             on_tick, on_key = recorder.tick, recorder.key
-        run = _Execution(plan, config, check_preconditions=check_preconditions, on_tick=on_tick, on_key=on_key)
+        run = _Execution(plan, config or CellConfig(), check_preconditions=check_preconditions,
+                         on_tick=on_tick, on_key=on_key)
         if recorder is not None:
             recorder.attach(run.cell)
         if viewer:
