@@ -129,7 +129,8 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
         CLEAN: ("clean", "cleans", "cleaned", "cleaning", "sweep", "sweeps", "swept", "sweeping", "wipe",
                 "wipes", "wiped", "wiping", "remove", "removes", "removed", "removing", "dust", "dusting",
                 "brush off", "blow", "blow off", "tidy", "clear", "clear away", "rub", "rubbing", "scrub",
-                "wash", "vacuum", "dirt", "debris", "chips", "shavings"),
+                "wash", "vacuum", "dirt", "debris", "chips", "shavings", "get rid of", "getting rid of",
+                "got rid of", "gotten rid of"),
         INSTALL: ("install", "installs", "installed", "installing", "screw", "screws", "screwed", "screwing",
                   "fasten", "fastens", "fastened", "fastening", "fix", "mount", "insert", "tighten",
                   "drive in", "put in", "bolt"),
@@ -167,7 +168,8 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
         "keep tools away": ("keep tools away", "keep the tools away", "keep the unneeded tools away",
                             "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",
                             "clear the tools", "no tools in the way", "put other tools away",
-                            "keep unnecessary tools away", "tools out of the way", "keep unneeded tools away"),
+                            "keep unnecessary tools away", "tools out of the way", "keep unneeded tools away",
+                            "keep the other tools away"),
     },
 }
 

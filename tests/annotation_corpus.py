@@ -45,7 +45,7 @@ CORPUS: list[tuple[str, list[str]]] = [
     ("Don't touch the brush.", [O]),
     ("The hole is too small.", [O]),
     ("Pick up the drill from the shelf.", [O]),
-    ("Hold on, the screws are missing.", [O, O]),
+    ("Hold on, the screws are missing.", [O]),
     ("I will attach a new drill bit to the arm.", [O]),
     ("Let me remove the cables first.", [O]),
     ("The cloth is dirty.", [O]),

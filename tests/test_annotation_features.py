@@ -65,7 +65,7 @@ def test_keyword_modifiers(parser: Parser) -> None:
     assert "KWafter=after+drill" in after
     past = tc_features(units_of(parser, "I have drilled the hole.")[0])
     assert "KWpast=drill" in past
-    tools = tc_features(units_of(parser, "Wait, I need to remove the tools on the surface.")[1])
+    tools = tc_features(units_of(parser, "Wait, I need to remove the tools on the surface.")[-1])
     assert {"KW=remove", "KWD=remove+tool", "context=tool", "context=surface"} <= set(tools)
     # The parser attaches "on the surface" to "remove" or to "tools"; the noun dependency follows it.
     assert {"NND=tool+on+surface", "NND=remove+on+surface"} & set(tools)

@@ -235,31 +235,84 @@ def _is_verb(tag: str) -> bool:
     return tag.startswith("VB")
 
 
-def clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]) -> list[bool]:
-    """Which tokens start a clause (see the module docstring), from tags, deps and sentence heads."""
+_TEMPORAL_PREPS = frozenset({"before", "after", "once", "until", "upon"})
+
+
+def _subtree(children: Sequence[Sequence[int]], i: int) -> list[int]:
+    out, stack = [], [i]
+    while stack:
+        j = stack.pop()
+        out.append(j)
+        stack.extend(children[j])
+    return sorted(out)
+
+
+def clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int],
+                 norms: Sequence[str] | None = None) -> list[bool]:
+    """Which tokens head a clause (see the module docstring), from tags, deps and sentence heads.
+
+    ``norms`` (normalised words) lets the rule keep a coordinated clause without any task keyword
+    ("... and keep the tools away") with its neighbour: it cannot carry a second sub-goal.
+    """
     n = len(tags)
     children: list[list[int]] = [[] for _ in range(n)]
     for i, h in enumerate(heads):
         if h != i:
             children[h].append(i)
+    kws = _keyword_words()
+
+    def has_keyword(i: int) -> bool:
+        return norms is None or any(norms[j] in kws for j in _subtree(children, i))
+
+    def head_part_has_keyword(h: int, i: int) -> bool:
+        # The head clause without the conjunct's subtree.
+        if norms is None:
+            return True
+        cut = set(_subtree(children, i))
+        return any(norms[j] in kws for j in _subtree(children, h) if j not in cut)
+
+    def own_args(i: int, before: int | None = None) -> bool:
+        return any(deps[c] in _OWN_ARGS and (before is None or c < before) for c in children[i])
+
     starts = [False] * n
     for i in range(n):
+        if heads[i] == i:
+            starts[i] = True
+            continue
         verb = _is_verb(tags[i])
-        subordinate = verb and deps[i] in _CLAUSE_DEPS
-        # The tagger sometimes reads an imperative as an adjective ("Clean/JJ the spot and then drill"),
-        # so a conjunct of the sentence root counts as coordinated with a verb too. Both conjuncts need
-        # their own arguments: "clean and dry the spot" is one step.
-        h = heads[i]
-        head_is_predicate = _is_verb(tags[h]) or deps[h] == "ROOT"
-        coordinated = (verb and deps[i] in ("conj", "dep") and head_is_predicate
-                       and any(deps[c] in _OWN_ARGS for c in children[i])
-                       and any(deps[c] in _OWN_ARGS and c < i for c in children[h]))
-        starts[i] = heads[i] == i or subordinate or coordinated
+        kids = children[i]
+        if verb and deps[i] == "advcl":
+            # A subordinate clause with a conjunction or subject of its own ("before you drill", "once
+            # drilled"), or a bare imperative ("drill a hole at the middle, install a screw"); not a
+            # participle or infinitive adjunct ("using a cloth", "to begin with", "to clean it").
+            marked = any(deps[c] in ("mark", "nsubj", "nsubjpass") for c in kids)
+            infinitive = any(deps[c] == "aux" and norms is not None and norms[c] == "to" for c in kids) or (
+                norms is None and any(tags[c] == "TO" for c in kids))
+            starts[i] = has_keyword(i) and (marked or (tags[i] == "VB" and not infinitive and own_args(i)))
+        elif verb and deps[i] == "parataxis":
+            starts[i] = own_args(i) and has_keyword(i)
+        elif verb and deps[i] in ("conj", "dep"):
+            # The tagger sometimes reads an imperative as an adjective ("Clean/JJ the spot and then
+            # drill"), so a conjunct of the sentence root counts as coordinated with a verb too. Both
+            # conjuncts need their own arguments: "clean and dry the spot" is one step.
+            h = heads[i]
+            head_is_predicate = _is_verb(tags[h]) or deps[h] == "ROOT"
+            starts[i] = (head_is_predicate and own_args(i) and own_args(h, before=i) and has_keyword(i)
+                         and head_part_has_keyword(h, i))
+        elif (deps[i] == "prep" and norms is not None and norms[i] in _TEMPORAL_PREPS and has_keyword(i)
+              and any(deps[c] in ("pcomp", "pobj") and _is_verb(tags[c]) and own_args(c) for c in kids)):
+            # "after putting a hole there", "before drilling out a hole": a clause inside a phrase.
+            starts[i] = True
     return starts
 
 
-def segment_clauses(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]) -> list[list[int]]:
-    """Token indices of each clause, clauses ordered by their first token.
+def segment_clauses(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int],
+                    norms: Sequence[str] | None = None) -> list[list[int]]:
+    """Token indices of each clause: contiguous runs of the sentence, in order.
+
+    A clause head's subtree is cut out of the sentence; what follows it belongs to the enclosing
+    clause again, unless that rest holds no clause head of its own, in which case it stays with the
+    clause before it ("... after that create a hole with a drill | precisely please" is one unit).
 
     >>> # "Drill a hole and then install a screw ." (spaCy's parse)
     >>> segment_clauses(["VB", "DT", "NN", "CC", "RB", "VB", "DT", "NN", "."],
@@ -267,33 +320,92 @@ def segment_clauses(tags: Sequence[str], deps: Sequence[str], heads: Sequence[in
     ...                 [0, 2, 0, 0, 5, 0, 7, 5, 0])
     [[0, 1, 2], [4, 5, 6, 7, 8]]
     """
-    starts = clause_heads(tags, deps, heads)
-    owner = []
-    for i in range(len(tags)):
-        j, seen = i, 0
-        while not starts[j] and seen < len(tags):
-            j, seen = heads[j], seen + 1
-        owner.append(j)
-    # Final punctuation belongs to the last clause, not to the sentence root far away.
-    if len(tags) > 1 and deps[-1] == "punct":
-        owner[-1] = owner[-2]
-    groups: dict[int, list[int]] = {}
-    for i, o in enumerate(owner):
-        groups.setdefault(o, []).append(i)
-    out = sorted(groups.values(), key=lambda g: g[0])
-    if len(out) > 1:
+    n = len(tags)
+    if n == 0:
+        return []
+    starts = clause_heads(tags, deps, heads, norms)
+    children: list[list[int]] = [[] for _ in range(n)]
+    for i, h in enumerate(heads):
+        if h != i:
+            children[h].append(i)
+    cuts = {0}
+    for i in range(n):
+        if starts[i] and heads[i] != i:
+            sub = _subtree(children, i)
+            cuts.add(sub[0])
+            cuts.add(sub[-1] + 1)
+    if norms is not None:
+        cuts |= _connective_cuts(norms, cuts)
+    bounds = sorted(c for c in cuts if c < n)
+    segs = [list(range(a, b)) for a, b in zip(bounds, [*bounds[1:], n], strict=True)]
+    connective = _connective_cuts(norms, cuts) if norms is not None else set()
+    merged: list[list[int]] = []
+    for seg in segs:
+        if merged and not any(starts[i] for i in seg) and seg[0] not in connective:
+            merged[-1].extend(seg)
+        else:
+            merged.append(seg)
+    if len(merged) > 1 and not any(starts[i] for i in merged[0]) and merged[1][0] not in connective:
+        merged[1] = merged[0] + merged[1]
+        merged.pop(0)
+    out = []
+    for g in merged:
         # Conjunctions and commas at a clause's edges join clauses and belong to neither
         # ("drill a hole | and | then install a screw"); the sentence-final mark stays.
-        trimmed = []
-        for g in out:
-            g = list(g)
-            while len(g) > 1 and deps[g[0]] in _EDGE_DEPS:
-                g.pop(0)
-            while len(g) > 1 and deps[g[-1]] in _EDGE_DEPS and g[-1] != len(tags) - 1:
-                g.pop()
-            trimmed.append(g)
-        out = trimmed
+        while len(merged) > 1 and len(g) > 1 and deps[g[0]] in _EDGE_DEPS:
+            g = g[1:]
+        while len(merged) > 1 and len(g) > 1 and deps[g[-1]] in _EDGE_DEPS and g[-1] != n - 1:
+            g = g[:-1]
+        out.append(g)
     return out
+
+
+#: Sequence connectives that start a new step ("..., then clean", "and after that install").
+_CONNECTIVES: tuple[tuple[str, ...], ...] = (
+    ("after", "that"), ("after", "this"), ("follow", "by"), ("then",), ("afterwards",), ("afterward",),
+    ("next",), ("finally",), ("lastly",), ("subsequently",),
+)
+
+
+def _connective_cuts(norms: Sequence[str], cuts: set[int]) -> set[int]:
+    """Cut points at sequence connectives with a task keyword on both sides (within the current cuts).
+
+    The small parser often misreads a run-on step list ("punch a hole and after that mount a screw"),
+    so a connective between two keyword-bearing stretches cuts the sentence as well.
+    """
+    n = len(norms)
+    kws = _keyword_words()
+    found = set()
+    for j in range(1, n):
+        for conn in _CONNECTIVES:
+            if tuple(norms[j:j + len(conn)]) == conn:
+                if conn == ("next",) and j + 1 < n and norms[j + 1] == "to":
+                    continue
+                found.add(j)
+    out = set()
+    for j in sorted(found):
+        lo = max([c for c in (cuts | out) if c < j], default=0)
+        hi = min([c for c in (cuts | out | found) if c > j], default=n)
+        if any(w in kws for w in norms[lo:j]) and any(w in kws for w in norms[j:hi]):
+            out.add(j)
+    return out
+
+
+def clause_root(group: Sequence[int], heads: Sequence[int], starts: Sequence[bool]) -> int:
+    """The head token of a clause group: its clause head highest in the tree (else its first orphan)."""
+    inside = set(group)
+
+    def depth(i: int) -> int:
+        d = 0
+        while heads[i] != i and d < len(heads):
+            i, d = heads[i], d + 1
+        return d
+
+    heads_in = [i for i in group if starts[i]]
+    if heads_in:
+        return min(heads_in, key=lambda i: (depth(i), i))
+    orphans = [i for i in group if heads[i] not in inside or heads[i] == i]
+    return min(orphans, key=lambda i: (depth(i), i)) if orphans else group[0]
 
 
 # --- the parser --------------------------------------------------------------------------------------
@@ -443,17 +555,21 @@ def units_of_sentence(instruction_id: str, sentence_index: int, sentence: str,
     tags = [r[2] for r in rows]
     deps = [r[4] for r in rows]
     heads = [int(r[5]) for r in rows]
+    norms = [normalise_word(r[0], r[1]) for r in rows]
+    starts = clause_heads(tags, deps, heads, norms)
     units = []
-    for ui, group in enumerate(segment_clauses(tags, deps, heads)):
+    for ui, group in enumerate(segment_clauses(tags, deps, heads, norms)):
         pos_in = {g: k for k, g in enumerate(group)}
+        root = pos_in[clause_root(group, heads, starts)]
         start = rows[group[0]][6]
         last = rows[group[-1]]
         end = last[6] + len(last[0])
         tokens = []
         for k, g in enumerate(group):
             text, lemma, tag, upos, dep, head, idx, _ = rows[g]
-            h = pos_in.get(int(head), k)  # a head outside the clause makes this token the unit's root
-            tokens.append(Token(k, text, lemma, normalise_word(text, lemma), tag, upos, dep, h, int(idx) - start))
+            # A head outside the clause: the token hangs from the clause's root (the root from itself).
+            h = pos_in.get(int(head), root) if k != root else root
+            tokens.append(Token(k, text, lemma, norms[g], tag, upos, dep, h, int(idx) - start))
         units.append(Unit(instruction_id, sentence_index, ui, sentence[start:end], tuple(tokens), int(start)))
     return units
 
