@@ -107,12 +107,13 @@ class Composer:
             return items[index]
         return pick(self.rng, items)
 
-    def _verb(self, subgoal: str, tool: str | None) -> P.Verb:
+    def _verb(self, subgoal: str, tool: str | None, form: str = "imp") -> P.Verb:
         verbs = self.banks.verbs[subgoal]
         for _ in range(10):
             v = self._favourite(verbs, self.h.favourite_verb.get(subgoal))
-            # A verb that names its tool ("brush off") must not contradict a stated tool.
-            if v.tool is None or tool is None or v.tool == tool:
+            # A verb that names its tool ("brush off") must not contradict a stated tool, and names it
+            # only in its base form: "brushing" is not a tool word of the lexicon.
+            if v.tool is None or (tool in (None, v.tool) and form in ("imp", "base", "short")):
                 return v
         return next(v for v in verbs if v.tool is None)
 
@@ -154,7 +155,7 @@ class Composer:
                 step.tool = verb.tool
             return
         tool = self._tool_choice(sg) if chance(rng, h.p_tool) else None
-        verb = self._verb(sg, tool)
+        verb = self._verb(sg, tool, form)
         if verb.tool and tool is None:
             tool = verb.tool
             tool_text = None  # the verb states it
@@ -182,7 +183,7 @@ class Composer:
         # Typos touch the verb and the object, never the MES expressions.
         verb_text = {"imp": verb.base, "base": verb.base, "ing": verb.ing, "pp": verb.pp}[form]
         if h.typo and chance(rng, h.typo * 2):
-            if chance(rng, 0.5):
+            if chance(rng, 0.5) and verb.tool is None:  # "bruhs" would no longer name the brush
                 verb_text = misspell_phrase(verb_text, rng)
             else:
                 obj = misspell_phrase(obj, rng)
@@ -227,6 +228,8 @@ class Composer:
             b.lit(head)
             b.slot("REQ", req_word)
             b.lit(tail)
+        if reqs and reqs[0] == "keep tools away" and form != "imp":
+            reqs.clear()  # "after drilling a hole and keep the tools away" is not English
         if reqs and reqs[0] == "keep tools away":
             b.lit(" ")
             b.slot("REQ", pick(rng, self.banks.keep_tools_away))

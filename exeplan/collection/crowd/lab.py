@@ -33,7 +33,7 @@ import numpy as np
 from exeplan.collection.crowd.compose import Banks, Composer, _Step
 from exeplan.collection.crowd.phrasing import Verb
 from exeplan.collection.crowd.scenarios import goal_of, sample_plan, sample_world
-from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
+from exeplan.collection.crowd.text import Piece, Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Habits, honest_habits
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, OTHER, TASKS
@@ -114,14 +114,14 @@ LAB_BANKS: Final = Banks(
         "driller": (("cordless drill", True), ("power drill", True), ("drill gun", True), ("drill", True)),
         "screwdriver": (("cordless screwdriver", True), ("screw gun", True), ("electric screwdriver", True)),
     },
-    tool_after=(", use {t} for it", " with {t} this time", " with {t} if you can", ", with {t}"),
+    tool_after=(", use {t} for it", " with {t} this time", " with {t} if you can", ", and use {t}"),
     tool_before=("grab {t} and ", "pick up {t} and ", "get {t} and ", "go get {t} and "),
     req_words={
         "slowly": ("nice and slow", "really gently", "super carefully", "take your time", "at a low speed"),
         "precisely": ("really precisely", "as exact as you can", "nice and straight", "super accurately"),
         "firmly": ("nice and tight", "really firmly", "good and tight"),
     },
-    req_after=(" {r}", ", {r} okay", " {r} if you can"),
+    req_after=(" {r} for me", ", {r} okay", " {r} if you can"),
     keep_tools_away=("and move the other tools out of the way", "and get the other tools out of the way"),
 )
 
@@ -140,7 +140,7 @@ LAB_CONNECTIVES: Final = (" and then go ahead and ", ", and once that's done, ",
                           " and after that's done ", ", and next ")
 #: (id, reversed, pieces): as in ``phrasing.PAIR_TEMPLATES``, but none of them is the crowd's.
 LAB_PAIR_TEMPLATES: Final[tuple[tuple[str, bool, tuple[str, ...]], ...]] = (
-    ("make-sure-before", False, ("make sure you ", "{A:imp}", "| ", "before you ", "{B:short}")),
+    ("make-sure-before", False, ("make sure you ", "{A:imp}", "| ", "before you start ", "{B:ing}")),
     ("once-thats-done", False, ("{A:imp}", "| ", "and once that's done ", "{B:imp}")),
     ("after-youve", False, ("after you've ", "{A:pp}", "|, ", "go ahead and ", "{B:imp}")),
     ("rev-first-of-all", True, ("{B:imp}", "|, ", "but first of all ", "{A:imp}")),
@@ -218,7 +218,7 @@ class LabRenderer(Composer):
             b.lit(piece)
         if opening and pieces[0].startswith("{"):
             # The opening goes in front of the first unit.
-            b.pieces.insert(0, type(b.pieces[0])(opening, 0))
+            b.pieces.insert(0, Piece(opening, 0))
         b.sep(".")
         return b.build()
 
@@ -285,6 +285,8 @@ def generate_lab(rng: np.random.Generator, volunteers: int = 20) -> list[dict[st
                 "volunteer": f"V{v + 1:02d}",
                 "gold": {"task": task, "subgoals": list(plan), "mes": [list(t) for t in mes],
                          "goal": goal_of(plan, spot), "spot": spot,
+                         "units": [{"sentence_index": si, "text": u.text, "label": u.label, "step": u.step}
+                                   for si, s in enumerate(sentences) for u in s.units],
                          "templates": [s.template for s in sentences],
                          "patterns": [s.pattern for s in sentences]},
             })

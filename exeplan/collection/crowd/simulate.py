@@ -73,8 +73,9 @@ class CrowdCorpus:
     workers: tuple[Worker, ...]
     plan_batches: tuple[tuple[str, tuple[AssignmentRow, ...], bool], ...]  # (file name, rows, task answers)
     mes_batches: tuple[tuple[str, tuple[AssignmentRow, ...]], ...]
-    instructions: tuple[dict[str, Any], ...]  # gold_instructions rows (+ "text", "sentences")
-    units: tuple[dict[str, Any], ...]
+    #: gold_instructions rows, plus (not written) the answer's "text" and its generated "sentences"
+    instructions: tuple[dict[str, Any], ...]
+    units: tuple[dict[str, Any], ...]  # gold_units rows (plus the sentence's normalised "pattern")
     mes_answers: tuple[dict[str, Any], ...]
 
 
@@ -287,7 +288,8 @@ def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: i
                     short=b in SHORT_ROW_BATCHES and chance(rng, 0.35)))
                 instr_rows.append({"assignment_id": aid, "worker_id": w.worker_id, "task": task, "spot": spot,
                                    "subgoals": list(gold_plan), "mes": [list(t) for t in mes],
-                                   "world_json": _world_json(world), "is_spam": w.is_spammer, "text": text})
+                                   "world_json": _world_json(world), "is_spam": w.is_spammer, "text": text,
+                                   "sentences": sentences})
                 for si, s in enumerate(sentences):
                     for ui, u in enumerate(s.units):
                         unit_rows.append({"assignment_id": aid, "sentence_index": si, "unit_index": ui,

@@ -100,7 +100,7 @@ def honest_habits(rng: np.random.Generator) -> Habits:
     rate = 1.0 - _beta(rng, 1.0, 40.0) if chance(rng, 0.93) else 0.88 + 0.08 * float(rng.random())
     approved = min(total, round(rate * total))
     # Honest workers take their time; a few are fast but still above spammers' times.
-    median = float(np.exp(rng.normal(np.log(140.0), 0.45)))
+    median = max(45.0, float(np.exp(rng.normal(np.log(140.0), 0.45))))
     if chance(rng, 0.04):
         median = float(rng.uniform(45.0, 70.0))
     return Habits(

@@ -1,0 +1,82 @@
+"""The lab set shares no template, framing or sentence with the training crowd (generalisation)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from exeplan.collection.crowd import generate_crowd, generate_lab
+from exeplan.collection.crowd import lab as L
+from exeplan.collection.crowd import phrasing as P
+
+
+def _norm(s: str) -> str:
+    return " ".join(s.lower().replace(",", " ").replace(":", " ").split())
+
+
+@pytest.fixture(scope="module")
+def training():
+    return generate_crowd(np.random.default_rng(np.random.SeedSequence([7, 0])))
+
+
+@pytest.fixture(scope="module")
+def lab():
+    # several lab draws, so that disjointness is not luck of one draw
+    return [x for seed in range(5) for x in generate_lab(np.random.default_rng(seed), volunteers=20)]
+
+
+def test_template_ids_and_normalised_templates_are_disjoint(training, lab):
+    train_ids = {s.template for r in training.instructions for s in r["sentences"]}
+    train_patterns = {s.pattern for r in training.instructions for s in r["sentences"]}
+    lab_ids = {t for x in lab for t in x["gold"]["templates"]}
+    lab_patterns = {p for x in lab for p in x["gold"]["patterns"]}
+    assert train_ids and lab_ids and not train_ids & lab_ids
+    assert not train_patterns & lab_patterns
+    assert all(t.startswith("lab/") for t in lab_ids)
+    # The lab's templates are varied too.
+    assert len(lab_patterns) >= 100
+
+
+def test_no_lab_sentence_appears_in_the_training_corpus(training, lab):
+    train_sentences = {_norm(s.text) for r in training.instructions for s in r["sentences"]}
+    lab_sentences = {_norm(s) for x in lab for s in __import__("exeplan.collection.sentences", fromlist=["x"])
+                     .split_sentences(x["text"])}
+    assert lab_sentences and not lab_sentences & train_sentences
+
+
+def _pair_literals(templates) -> set[str]:
+    return {_norm(p.lstrip("|")) for _, _, pieces in templates for p in pieces
+            if not p.startswith("{") and _norm(p.lstrip("|"))}
+
+
+def test_framing_banks_are_disjoint():
+    train = {_norm(s) for bank in (P.FIRST_WORDS, P.FIRST_GERUND, P.THEN_WORDS, P.LAST_WORDS, P.CONNECTIVES,
+                                   P.FINAL_CONNECTIVES, P.BEFORE_THAT_WORDS, P.GREETINGS, P.LEAD_INS,
+                                   P.PLEASE_PREFIX, P.CLOSINGS, P.TOOL_AFTER, P.TOOL_BEFORE, P.REQ_AFTER,
+                                   P.KEEP_TOOLS_AWAY, P.COREF_LOCATIONS) for s in bank}
+    train |= _pair_literals(P.PAIR_TEMPLATES) - {"and", "then"}
+    lab = {_norm(s) for bank in (L.OPENINGS, L.FIRST_ORDER, L.THEN_ORDER, L.LAST_ORDER, L.LAB_CONNECTIVES,
+                                 L.LAB_CLOSINGS, L.LAB_DISTRACTORS, L.LAB_BANKS.tool_after, L.LAB_BANKS.tool_before,
+                                 L.LAB_BANKS.req_after, L.LAB_BANKS.keep_tools_away, L.LAB_BANKS.coref_locations)
+           for s in bank}
+    lab |= _pair_literals(L.LAB_PAIR_TEMPLATES)
+    assert not train & lab, train & lab
+    # location and requirement phrasings differ as well
+    for spot in P.SPOT_PHRASES:
+        assert not set(P.SPOT_PHRASES[spot]) & set(L.LAB_BANKS.spot_phrases[spot])
+    train_reqs = {w for ws in P.REQ_WORDS.values() for w in ws}
+    lab_reqs = {w for ws in L.LAB_BANKS.req_words.values() for w in ws}
+    assert not train_reqs & lab_reqs
+
+
+def test_lab_uses_verbs_the_crowd_never_uses():
+    train_verbs = {v.base for vs in P.VERBS.values() for v in vs}
+    lab_verbs = {v.base for vs in L.LAB_VERBS.values() for v in vs}
+    assert {"bore", "perforate", "tighten", "bolt", "pop"} <= lab_verbs - train_verbs
+
+
+def test_lab_is_deterministic():
+    a = generate_lab(np.random.default_rng(3), volunteers=4)
+    b = generate_lab(np.random.default_rng(3), volunteers=4)
+    c = generate_lab(np.random.default_rng(4), volunteers=4)
+    assert a == b and a != c
