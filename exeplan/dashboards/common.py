@@ -89,7 +89,7 @@ def highlight(text: str, label: str) -> str:
 
 def not_yet(what: str, how: str) -> None:
     """Say plainly that something has not been produced yet and which command produces it."""
-    st.info(f"{what} has not been produced yet: run `{how}` first.", icon=":material/hourglass_empty:")
+    st.info(f"Not produced yet: {what}. Run `{how}` first.", icon=":material/hourglass_empty:")
 
 
 def stage_missing(what: str, error: BaseException) -> None:

@@ -91,7 +91,7 @@ def _undo(ws: Workspace) -> None:
 def labelling_section(ws: Workspace) -> None:
     st.subheader("Label units")
     if not (ws.store / "instructions.parquet").exists():
-        not_yet("The corpus store", "exeplan collection ingest FILE.csv")
+        not_yet("the corpus store", "exeplan collection ingest FILE.csv")
         return
     st.session_state.setdefault("label.history", [])
     st.session_state.setdefault("label.skipped", [])
@@ -146,7 +146,7 @@ def learning_curve_section(ws: Workspace) -> None:
     st.subheader("Self-training learning curve (Algorithm 1)")
     path = ws.reports / "annotation_table3.json"
     if not path.exists():
-        not_yet("The self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain")
+        not_yet("the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain")
         return
     report = json.loads(path.read_text(encoding="utf-8"))
     rows = [{"model": name, "unlabelled units added": n, "test precision": p}
@@ -184,7 +184,7 @@ def agreement_section(ws: Workspace) -> None:
     st.subheader("Crowd label agreement")
     answers = ws.crowd / "label_answers.parquet"
     if not answers.exists():
-        not_yet("Crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel")
+        not_yet("crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel")
         return
     ag = _agreement(str(ws.root), mtimes(answers, ws.store / "crowd_labels.parquet"))
     c1, c2, c3 = st.columns(3)

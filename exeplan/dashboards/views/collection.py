@@ -170,7 +170,7 @@ def main() -> None:
     st.title("Collection")
     store = CorpusStore(ws)
     if store.is_empty():
-        not_yet("The corpus store", "exeplan collection simulate` and `exeplan collection ingest FILE.csv")
+        not_yet("the corpus store", "exeplan collection simulate` and `exeplan collection ingest WORKSPACE/crowd/*.csv")
         return
     data = answers(str(ws.root), mtimes(store.path("assignments")))
     flags = table(ws, "qc_flags")

@@ -57,7 +57,7 @@ def load_planner(ws: Workspace) -> Any | None:
         stage_missing("The planner", e)
         return None
     if not models_present(ws):
-        not_yet("The trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
+        not_yet("the trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
         return None
     return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
 

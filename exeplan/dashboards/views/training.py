@@ -59,13 +59,13 @@ def runs_section(ws: Workspace) -> None:
     st.subheader("MLflow runs")
     db = _store_file(ws)
     if db is not None and not db.exists():
-        not_yet("The MLflow tracking store (mlflow.db)", "exeplan train")
+        not_yet("the MLflow tracking store (mlflow.db)", "exeplan train")
         return
     uri = ws.mlflow_uri
     key = mtimes(db) if db is not None else ()
     runs = mlflow_runs(uri, key)
     if runs.empty:
-        not_yet(f"An MLflow run in experiment '{EXPERIMENT}'", "exeplan train")
+        not_yet(f"an MLflow run in experiment '{EXPERIMENT}'", "exeplan train")
     else:
         base = ["name", "status", "start"]
         params = sorted(c for c in runs.columns if c.startswith("param."))
@@ -99,7 +99,7 @@ def weights_section(ws: Workspace) -> None:
     st.subheader("MLN formula weights per task (paper Fig. 9)")
     path = ws.models / "mln_weights.json"
     if not path.exists():
-        not_yet("The MLN weights (models/mln_weights.json)", "exeplan train")
+        not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
         return
     try:
         from exeplan.planning.mln import FormulaWeights
@@ -144,7 +144,7 @@ def features_section(ws: Workspace) -> None:
     st.subheader("Top influential features per classifier (paper Fig. 7)")
     files = detector_files(ws)
     if not files:
-        not_yet("A trained sub-goal detector (models/detector.json)", "exeplan train")
+        not_yet("a trained sub-goal detector (models/detector.json)", "exeplan train")
         return
     names = {str(f): str(f.relative_to(ws.models)) for f in files}
     c1, c2 = st.columns([3, 1])

@@ -1,0 +1,331 @@
+"""Evaluation: Tables 3, 4 and 5 beside the paper's numbers, confusion matrices, and an error browser.
+
+The tables are ``reports/tables.json`` as ``exeplan reproduce`` writes it (DESIGN 5.2), with the
+confidence intervals of the reports folder's CI file where there is one; the paper's numbers come from
+:data:`exeplan.evaluation.paper.PAPER`. Before ``reproduce`` has run, Table 3 is taken from the
+annotation stage's report (``reports/annotation_table3.json``) when that exists.
+
+The confusion matrices and the error browser compare the lab set's gold (``crowd/lab.jsonl``, read with
+:func:`exeplan.evaluation.evaluate.read_gold`) with plans: the plan files ``reproduce`` wrote, or, on
+request, plans made now with the workspace's models (:class:`exeplan.planning.planner.Planner` and the
+:class:`~exeplan.planning.literal.LiteralPlanner` baseline).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import altair as alt
+import pandas as pd
+import streamlit as st
+
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
+from exeplan.evaluation.paper import paper_value
+from exeplan.vocabulary import FORMULAS, TASKS
+from exeplan.workspace import Workspace
+
+METHODS = ("literal", "exeplan")
+T3_ROWS = (*FORMULAS, "Average")
+TASK_ROWS = (*TASKS, "Average")
+
+
+# --- reading the reports ---------------------------------------------------------------------------
+
+def read_json(path: Path) -> Any | None:
+    """A JSON report, or None when it does not exist or cannot be read (it may be half-written)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def ci_file(ws: Workspace) -> Path | None:
+    """The confidence-interval file of the reports folder (``ci.json`` or the like), if any."""
+    candidates = sorted(p for p in ws.reports.glob("*.json") if p.stem == "ci" or p.stem.endswith("_ci")
+                        or p.stem.startswith("ci_") or "confidence" in p.stem)
+    return candidates[0] if candidates else None
+
+
+def ci_of(ci: Any, path: tuple[str, ...]) -> tuple[float, float] | None:
+    """The interval at a ``tables.json`` path: a nested tree with ``[lo, hi]`` leaves, or a flat dict keyed
+    by the dotted path (:func:`exeplan.evaluation.metrics.metric_name`)."""
+    if not isinstance(ci, Mapping):
+        return None
+    for key in (".".join(path), ".".join(p.replace(" ", "_") for p in path)):
+        if key in ci:
+            return _interval(ci[key])
+    node: Any = ci.get("intervals", ci) if isinstance(ci.get("intervals"), Mapping) else ci
+    for k in path:
+        if not isinstance(node, Mapping) or k not in node:
+            return None
+        node = node[k]
+    return _interval(node)
+
+
+def _interval(v: Any) -> tuple[float, float] | None:
+    if isinstance(v, list | tuple) and len(v) == 2 and all(isinstance(x, int | float) for x in v):
+        return float(v[0]), float(v[1])
+    if isinstance(v, Mapping):
+        for lo, hi in (("lo", "hi"), ("low", "high"), ("lower", "upper")):
+            if lo in v and hi in v:
+                return float(v[lo]), float(v[hi])
+    return None
+
+
+def side_by_side(ours: Mapping[str, Any], prefix: tuple[str, ...], rows: tuple[str, ...],
+                 metrics: tuple[str, ...], ci: Any = None) -> pd.DataFrame:
+    """One table: per row and metric, our value, its confidence interval and the paper's number."""
+    out = []
+    for r in rows:
+        cells = ours.get(r)
+        if not isinstance(cells, Mapping):
+            continue
+        row: dict[str, Any] = {"": r}
+        for m in metrics:
+            path = (*prefix, r, m)
+            row[m] = cells.get(m)
+            interval = ci_of(ci, path)
+            if ci is not None:
+                row[f"{m} 95% CI"] = f"[{interval[0]:.2f}, {interval[1]:.2f}]" if interval else "–"
+            row[f"{m} (paper)"] = paper_value(path)
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def show_table(df: pd.DataFrame, key: str) -> None:
+    if df.empty:
+        st.caption("(no rows)")
+        return
+    numeric = [c for c in df.columns if c and df[c].dtype.kind == "f"]
+    st.dataframe(df.style.format("{:.2f}", subset=numeric, na_rep="–"), hide_index=True, width="stretch", key=key)
+
+
+def tables_section(ws: Workspace) -> None:
+    tables = read_json(ws.reports / "tables.json")
+    ci_path = ci_file(ws)
+    ci = read_json(ci_path) if ci_path else None
+    if tables is None:
+        not_yet("the reproduced tables (reports/tables.json)", "exeplan reproduce")
+        annotation = read_json(ws.reports / "annotation_table3.json")
+        if annotation and "table3" in annotation:
+            st.caption("Table 3 below is the annotation stage's (reports/annotation_table3.json, on the simulated "
+                       "lab set), without confidence intervals.")
+            tables = {"table3": annotation["table3"]}
+        else:
+            return
+    elif ci is None:
+        st.caption("No confidence-interval file in reports/ yet; intervals are left out.")
+    if isinstance(tables, Mapping) and isinstance(tables.get("executability"), Mapping):
+        ex = tables["executability"]
+        cols = st.columns(len(METHODS))
+        for col, m in zip(cols, METHODS, strict=True):
+            if m in ex:
+                paper = paper_value(("executability", m))
+                col.metric(f"executable plans ({m})", f"{ex[m]:.2f}",
+                           help=f"the paper: {paper:.2f}" if paper is not None else None)
+    t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
+    with t3:
+        table3 = tables.get("table3", {})
+        if not table3:
+            not_yet("Table 3", "exeplan reproduce")
+        for clf in ("SVM", "NB"):
+            for space in ("TC", "nonTC"):
+                ours = table3.get(clf, {}).get(space)
+                if ours:
+                    st.markdown(f"**{clf}, {space} features**")
+                    show_table(side_by_side(ours, ("table3", clf, space), T3_ROWS, ("precision", "recall"), ci),
+                               key=f"t3.{clf}.{space}")
+    with t4:
+        table4 = tables.get("table4", {})
+        if not table4:
+            not_yet("Table 4", "exeplan reproduce")
+        for m in METHODS:
+            if table4.get(m):
+                st.markdown(f"**{m}**")
+                show_table(side_by_side(table4[m], ("table4", m), TASK_ROWS, ("precision", "recall"), ci),
+                           key=f"t4.{m}")
+    with t5:
+        table5 = tables.get("table5", {})
+        if not table5:
+            not_yet("Table 5", "exeplan reproduce")
+        for m in METHODS:
+            if table5.get(m):
+                st.markdown(f"**{m}**")
+                show_table(side_by_side(table5[m], ("table5", m), TASK_ROWS,
+                                        ("mes_precision", "mes_recall", "executable_proportion"), ci), key=f"t5.{m}")
+    st.caption("Our numbers are on the simulated crowd and lab set; the paper's are on its AMT corpus.")
+
+
+# --- plans of the lab set ------------------------------------------------------------------------
+
+def plan_files(ws: Workspace) -> dict[str, Path]:
+    """Plan files ``reproduce`` wrote, by method (``*plans*.jsonl`` under reports/, named by method)."""
+    out: dict[str, Path] = {}
+    for p in sorted(ws.reports.rglob("*plans*.jsonl")):
+        for m in METHODS:
+            if m in p.name and m not in out:
+                out[m] = p
+    return out
+
+
+@st.cache_data(show_spinner="Planning the lab set ...", max_entries=2)
+def plan_lab_now(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, list[dict[str, Any]]]:
+    """Plans (JSON) of the lab set by both methods, made with the workspace's current models."""
+    from exeplan.evaluation.evaluate import read_gold
+    from exeplan.planning.literal import LiteralPlanner
+    from exeplan.planning.planner import Planner
+
+    ws = Workspace(Path(root))
+    golds = read_gold(ws.crowd / "lab.jsonl")
+    items = [(g.id, g.text, g.world) for g in golds]
+    exeplan = Planner.load(ws).plan_many(items)
+    literal = [LiteralPlanner().plan(text, world, id=i) for i, text, world in items]
+    return {"exeplan": [p.to_json() for p in exeplan], "literal": [p.to_json() for p in literal]}
+
+
+def lab_plans(ws: Workspace) -> dict[str, dict[str, Any]] | None:
+    """``{method: {id: Plan or error}}`` from reproduce's files, else from planning now (on request)."""
+    from exeplan.evaluation.evaluate import read_plans
+    from exeplan.plans import Plan
+
+    files = plan_files(ws)
+    if files:
+        st.caption("Plans: " + ", ".join(f"{m} from reports/{p.relative_to(ws.reports)}" for m, p in files.items()))
+        return {m: read_plans(p) for m, p in files.items()}
+    not_yet("plans of the lab set", "exeplan reproduce")
+    from exeplan.planning.planner import detector_path, models_present, weights_path
+
+    if not models_present(ws):
+        return None
+    if not st.toggle("Plan the lab set now with the workspace's models", key="eval.plan_now"):
+        return None
+    from exeplan.planning.knowledge import knowledge_path
+
+    made = plan_lab_now(str(ws.root), mtimes(ws.crowd / "lab.jsonl", detector_path(ws), weights_path(ws),
+                                             knowledge_path(ws)))
+    return {m: {p["id"]: Plan.from_json(p) for p in plans} for m, plans in made.items()}
+
+
+def error_rows(golds: list[Any], plans: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
+    """One row per lab instruction and method: gold against prediction, and what is wrong."""
+    from exeplan.evaluation.evaluate import reaches_goal
+    from exeplan.plans import Plan
+
+    rows = []
+    for method, by_id in plans.items():
+        for g in golds:
+            p = by_id.get(g.id)
+            plan = p if isinstance(p, Plan) else None
+            gold_f, pred_f = set(g.formulas), set(plan.formulas) if plan else set()
+            problems = []
+            if plan is None:
+                problems.append("no plan" if p is None else f"error: {p}")
+            else:
+                if plan.task != g.task:
+                    problems.append("wrong task")
+                if gold_f != pred_f:
+                    problems.append("wrong formulas")
+                if not plan.executable:
+                    problems.append("not executable")
+                elif not reaches_goal(plan, g):
+                    problems.append("goal not reached")
+            rows.append({"method": method, "id": g.id, "gold task": g.task,
+                         "predicted task": plan.task if plan else None,
+                         "gold formulas": ", ".join(f for f in FORMULAS if f in gold_f),
+                         "predicted formulas": ", ".join(f for f in FORMULAS if f in pred_f),
+                         "missed": ", ".join(f for f in FORMULAS if f in gold_f - pred_f),
+                         "extra": ", ".join(f for f in FORMULAS if f in pred_f - gold_f),
+                         "executable": bool(plan and plan.executable), "problems": ", ".join(problems),
+                         "notice": plan.notice if plan else None, "text": g.text,
+                         "_formulas": sorted(gold_f | pred_f)})
+    return pd.DataFrame(rows)
+
+
+def confusion_section(df: pd.DataFrame) -> None:
+    from exeplan.evaluation.figures import confusion_counts
+
+    st.subheader("Confusion matrices (plan identification, lab set)")
+    classes = [*TASKS, "none"]
+    cols = st.columns(max(1, df["method"].nunique()))
+    for col, (method, part) in zip(cols, df.groupby("method", sort=False), strict=False):
+        pred = [t if t in TASKS else "none" for t in part["predicted task"]]
+        counts = confusion_counts(list(part["gold task"]), pred, classes)
+        long = pd.DataFrame([{"gold": g, "predicted": p, "n": int(counts[i, j])}
+                             for i, g in enumerate(classes) for j, p in enumerate(classes)])
+        base = alt.Chart(long).encode(x=alt.X("predicted:N", sort=classes), y=alt.Y("gold:N", sort=classes))
+        chart = (base.mark_rect().encode(color=alt.Color("n:Q", scale=alt.Scale(scheme="blues")))
+                 + base.mark_text().encode(text="n:Q")).properties(title=method, height=220)
+        col.altair_chart(chart, width="stretch")
+
+
+def error_browser(df: pd.DataFrame) -> None:
+    st.subheader("Error browser")
+    c1, c2, c3, c4 = st.columns(4)
+    methods = c1.multiselect("Method", sorted(df["method"].unique()), key="err.method", placeholder="all")
+    tasks = c2.multiselect("Gold task", list(TASKS), key="err.task", placeholder="all")
+    formulas = c3.multiselect("Formula", list(FORMULAS), key="err.formula", placeholder="all",
+                              help="instructions whose gold or predicted formulas include it")
+    only_wrong = c4.toggle("Only errors", value=True, key="err.only")
+    d = df
+    if methods:
+        d = d[d["method"].isin(methods)]
+    if tasks:
+        d = d[d["gold task"].isin(tasks)]
+    if formulas:
+        d = d[[bool(set(f) & set(formulas)) for f in d["_formulas"]]]
+    if only_wrong:
+        d = d[d["problems"] != ""]
+    st.caption(f"{len(d)} of {len(df)} rows")
+    st.dataframe(d.drop(columns="_formulas"), hide_index=True, width="stretch", key="err.table")
+    if len(d):
+        labels = {i: f"{r.method} · {r.id} · {r.problems or 'ok'}" for i, r in d.iterrows()}
+        pick = st.selectbox("Inspect", list(labels), format_func=labels.get, key="err.pick")
+        r = d.loc[pick]
+        st.markdown(f"**{md_escape(str(r['id']))}** ({r['method']}): {md_escape(r['problems'] or 'correct')}")
+        st.text(r["text"])
+        st.markdown(f"gold: task **{r['gold task']}**, formulas {md_escape(r['gold formulas'] or '(none)')}  \n"
+                    f"predicted: task **{r['predicted task']}**, formulas "
+                    f"{md_escape(r['predicted formulas'] or '(none)')}")
+        if isinstance(r["notice"], str) and r["notice"]:
+            st.caption(f"notice: {md_escape(str(r['notice']))}")
+
+
+def lab_section(ws: Workspace) -> None:
+    lab = ws.crowd / "lab.jsonl"
+    if not lab.exists():
+        not_yet("the lab set (crowd/lab.jsonl)", "exeplan collection simulate")
+        return
+    try:
+        from exeplan.evaluation.evaluate import read_gold
+
+        plans = lab_plans(ws)
+    except ImportError as e:
+        stage_missing("The planner", e)
+        return
+    if not plans:
+        return
+    df = error_rows(read_gold(lab), plans)
+    confusion_section(df)
+    error_browser(df)
+
+
+def figures_section(ws: Workspace) -> None:
+    figs = sorted(ws.reports.glob("*.png"))
+    if figs:
+        with st.expander(f"Report figures ({len(figs)} in reports/)"):
+            for f in figs:
+                st.image(str(f), caption=f.name)
+
+
+def main() -> None:
+    ws = current_workspace()
+    st.title("Evaluation")
+    tables_section(ws)
+    lab_section(ws)
+    figures_section(ws)
+
+
+main()
