@@ -138,3 +138,16 @@ def test_plan_from_planner_json_round_trip() -> None:
     r = validate_json(json.dumps(p.to_json()))
     assert r.success, r.failure
     assert Plan.from_json(p.to_json()) == p
+
+
+@pytest.mark.parametrize(("lift", "what"), [(0.30, "the held driller hit the board"), (0.36, "the arm (")])
+def test_board_raised_into_the_arms_path_is_a_collision(lift: float, what: str) -> None:
+    r = validate_plan(plan("drill", [step("DrillHole", "center")]), config=CellConfig(board_offset=(0, 0, lift)))
+    assert r.failure_kind == "collision", r.failure
+    assert what in r.failure and "board" in r.failure
+
+
+def test_runs_are_deterministic() -> None:
+    p = plan("clean", [step("DrillHole", "center"), step("CleanSpot", "center", "rag")])
+    a, b = validate_plan(p), validate_plan(p)
+    assert a == b

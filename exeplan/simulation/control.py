@@ -158,6 +158,9 @@ class Arm:
         self.on_tick = on_tick
         self.steps_per_tick = max(1, round(CONTROL_DT / cell.model.opt.timestep))
         self.monitors: list[Monitor] = []
+        #: The tool in the hand; while crossing at the safe height any contact of it is a collision too.
+        self.held_tool: str | None = None
+        self._guard_tool = False
 
     @property
     def time(self) -> float:
@@ -193,8 +196,19 @@ class Arm:
             qs.append(q)
         return np.array(qs)
 
-    def run(self, waypoints: np.ndarray, duration: float) -> None:
-        """Play joint waypoints (equally spaced in time over ``duration``) through the actuators."""
+    def run(self, waypoints: np.ndarray, duration: float, *, guard_tool: bool = False) -> None:
+        """Play joint waypoints (equally spaced in time over ``duration``) through the actuators.
+
+        With ``guard_tool``, a contact of the held tool with the board, rack or table is a collision
+        (it is not while the tool works on a spot or sits down in its slot).
+        """
+        self._guard_tool = guard_tool
+        try:
+            self._run(waypoints, duration)
+        finally:
+            self._guard_tool = False
+
+    def _run(self, waypoints: np.ndarray, duration: float) -> None:
         n_ticks = max(1, math.ceil(duration / CONTROL_DT))
         seg = len(waypoints) - 1
         for k in range(1, n_ticks + 1):
@@ -217,6 +231,10 @@ class Arm:
         if hits:
             link, body = hits[0]
             raise StepFailure("collision", f"the arm ({link.removeprefix('g_')}) hit the {body}")
+        if self._guard_tool and self.held_tool is not None:
+            body = cell.tool_collision(self.held_tool)
+            if body is not None:
+                raise StepFailure("collision", f"the held {self.held_tool} hit the {body} while crossing")
         for mon in self.monitors:
             mon(cell, CONTROL_DT)
         if self.on_tick is not None:
@@ -241,8 +259,8 @@ class Arm:
             except StepFailure as f:
                 failure = f  # the lowest height's, the closest the arm came
                 continue
-            for wp, t in legs:
-                self.run(wp, t)
+            for wp, t, cross in legs:
+                self.run(wp, t, guard_tool=cross)
             return
         assert failure is not None
         raise failure
@@ -266,24 +284,24 @@ class Arm:
         raise failure
 
     def _plan_travel(self, goal: np.ndarray, yaw: float, height: float, slow: float,
-                     what: str) -> list[tuple[np.ndarray, float]]:
+                     what: str) -> list[tuple[np.ndarray, float, bool]]:
         p0, yaw0 = self.pose()
         q_save = self.q_cmd.copy()
-        plan: list[tuple[np.ndarray, float]] = []
+        plan: list[tuple[np.ndarray, float, bool]] = []
         try:
             if abs(height - p0[2]) > 0.005:
                 t = max(0.15, abs(height - p0[2]) * 1.8) * slow
                 wp = self.plan_line(np.array([p0[0], p0[1], height]), yaw0, t, what)
-                plan.append((wp, t))
+                plan.append((wp, t, False))
                 self.q_cmd = wp[-1]
             above = np.array([goal[0], goal[1], height])
             t = max(0.25, float(np.linalg.norm(above - self.pose()[0])) * 1.25) * slow
             wp = self.plan_line(above, yaw, t, what)
-            plan.append((wp, t))
+            plan.append((wp, t, True))
             self.q_cmd = wp[-1]
             if abs(goal[2] - height) > 0.005:
                 t = max(0.15, abs(height - goal[2]) * 1.8) * slow
-                plan.append((self.plan_line(goal, yaw, t, what), t))
+                plan.append((self.plan_line(goal, yaw, t, what), t, False))
         finally:
             self.q_cmd = q_save
         return plan

@@ -219,7 +219,7 @@ class _Execution:
         n = tool.replace(" ", "_")
         self.cell.switch(f"rack_{n}", False)
         self.cell.switch(f"hold_{n}", True)  # at the current relative pose: a rigid grasp
-        self.held = tool
+        self.held = self.arm.held_tool = tool
         self._measure_tip_offset()
         self.event("take tool", tool=tool)
         self._leave(f"lifting the {tool}")
@@ -237,7 +237,7 @@ class _Execution:
         n = tool.replace(" ", "_")
         self.cell.switch(f"hold_{n}", False)
         self.cell.switch(f"rack_{n}", True)
-        self.held = None
+        self.held = self.arm.held_tool = None
         self.tip_offset = np.zeros(3)
         self.event("return tool", tool=tool)
         self._leave("leaving the rack")

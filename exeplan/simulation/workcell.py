@@ -415,7 +415,7 @@ def build_mjcf(world: World, config: CellConfig = CellConfig(), usage: Usage = U
   </asset>
   <worldbody>
     <light pos="0.4 0.2 2.5" dir="0 0 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
-    <camera name="overview" {_look((1.3, -0.8, 1.42), (0.45, 0.06, 0.86))} fovy="45"/>
+    <camera name="overview" {_look((1.45, -0.85, 1.62), (0.42, 0.06, 0.92))} fovy="45"/>
     <camera name="board" {_look((bx + 0.42, by - 0.42, btop + 0.5), (bx, by, btop))} fovy="40"/>
     <geom name="floor" type="plane" size="3 3 0.1" material="floor" {_col(_ENV)}/>
     <body name="table" pos="0.55 0.05 {TABLE_TOP / 2}">
@@ -512,6 +512,10 @@ class Workcell:
         self.tool_bodies = {t: m.body(f"tool_{t.replace(' ', '_')}").id for t in world.tools}
         self.tool_geoms = {t: np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] == b])
                            for t, b in self.tool_bodies.items()}
+        self._tool_masks = {}
+        for t, geoms in self.tool_geoms.items():
+            self._tool_masks[t] = np.zeros(m.ngeom, dtype=bool)
+            self._tool_masks[t][geoms] = True
         self.screws = [m.body(i).name for i in range(m.nbody) if m.body(i).name.startswith("screw_")]
         self.particles: list[_Particle] = []
         for i in range(m.nbody):
@@ -681,6 +685,21 @@ class Workcell:
             a, b = (g1, g2) if g1 in self.arm_geoms else (g2, g1)
             out.append((self.model.geom(int(a)).name, self.model.body(int(self.model.geom_bodyid[b])).name))
         return out
+
+    def tool_collision(self, tool: str) -> str | None:
+        """The body (board, rack, table) that a held tool touches, if any."""
+        d = self.data
+        if d.ncon == 0:
+            return None
+        mask = self._tool_masks[tool]
+        pairs = d.contact.geom[: d.ncon]
+        t_in, e_in = mask[pairs], self._env_mask[pairs]
+        hit = (t_in[:, 0] & e_in[:, 1]) | (t_in[:, 1] & e_in[:, 0])
+        if not hit.any():
+            return None
+        g1, g2 = pairs[hit][0]
+        other = g2 if mask[g1] else g1
+        return str(self.model.body(int(self.model.geom_bodyid[other])).name)
 
     def tool_touches_board(self, tool: str, geom_suffix: str | None = None) -> bool:
         """Whether a held tool's geoms (optionally only the one named ``..._suffix``) touch the board."""
