@@ -190,10 +190,14 @@ def test_cli_simulate(tmp_path):
     assert manifest["workers"] == 30 and manifest["seed"] == 3
     lab = (tmp_path / "crowd" / "lab.jsonl").read_text().splitlines()
     assert len(lab) == 60
-    bad = subprocess.run([sys.executable, "-m", "exeplan.cli", "collection", "simulate", "--workers", "30",
-                          "--instructions", "5", "--workspace", str(tmp_path)], capture_output=True, text=True,
-                         timeout=120)
-    assert bad.returncode == 2 and "--instructions" in bad.stderr
+
+
+def test_cli_simulate_rejects_bad_sizes(tmp_path, capsys):
+    from exeplan.cli import main
+
+    assert main(["collection", "simulate", "--workers", "30", "--instructions", "5",
+                 "--workspace", str(tmp_path)]) == 2
+    assert "--instructions" in capsys.readouterr().err
 
 
 def test_csv_parses_with_the_ingest(crowd_dir):

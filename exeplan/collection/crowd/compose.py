@@ -34,8 +34,10 @@ import numpy as np
 
 from exeplan.collection.crowd import phrasing as P
 from exeplan.collection.crowd.text import (
+    Piece,
     Sentence,
     SentenceBuilder,
+    Unit,
     chance,
     misspell_phrase,
     pick,
@@ -381,8 +383,28 @@ def negation_text(rng: np.random.Generator, plan: Sequence[str], verbs: dict[str
     else:
         return None
     verb = pick(rng, [v for v in verbs[sg] if v.tool is None])
+    if "{o}" not in tmpl and verb.base not in P.INTRANSITIVE_OK:
+        tmpl = tmpl.replace("{v}", "{v} {o}")  # "don't create twice" is not English; "don't drill twice" is
     obj = pick(rng, verb.objects)
     return tmpl.replace("{v}", verb.base).replace("{o}", obj)
+
+
+def append_unit(sentence: Sentence, connective: str, text: str) -> Sentence:
+    """``sentence`` with one more ``Other`` unit before its final punctuation.
+
+    >>> b = SentenceBuilder("demo"); b.unit("DrillHole", 0); b.slot("VERB", "drill"); b.sep(".")
+    >>> s = append_unit(b.build(), ", but ", "do not clean afterwards")
+    >>> s.text, [u.text for u in s.units]
+    ('Drill, but do not clean afterwards.', ['Drill', 'but do not clean afterwards'])
+    """
+    end = sentence.text[-1] if sentence.text[-1:] in (".", "!", "?") else ""
+    body = sentence.text[:-1] if end else sentence.text
+    sep = connective[: len(connective) - len(connective.lstrip(", "))]
+    unit_text = connective[len(sep):] + text
+    pat_body = sentence.pattern[:-1] if end else sentence.pattern
+    return Sentence(text=body + sep + unit_text + end, units=(*sentence.units, Unit(unit_text.strip(), OTHER)),
+                    template=sentence.template + "+neg", pattern=pat_body + sep + unit_text.lower() + end,
+                    pieces=(*sentence.pieces, Piece(sep, None), Piece(unit_text, None), Piece(end, None)))
 
 
 def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str], spot: str) -> Answer:
@@ -451,7 +473,10 @@ def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str]
             sentences.insert(min(st.index + 1, len(sentences)), b.build(capitalise=cap))
     if chance(rng, h.negate):
         neg = negation_text(rng, plan, P.VERBS)
-        if neg:
+        if neg and chance(rng, 0.4) and sentences[-1].template.startswith("crowd/one"):
+            # In the same sentence: "Drill a hole at the center, but do not clean afterwards."
+            sentences[-1] = append_unit(sentences[-1], pick(rng, P.NEGATION_CONNECTIVES), neg)
+        elif neg:
             sentences.append(_other_sentence(neg + pick(rng, (".", ".", "!")), "crowd/negation", cap))
     if chance(rng, h.distract):
         pos = int(rng.integers(len(sentences) + 1))

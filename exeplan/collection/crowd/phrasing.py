@@ -295,6 +295,10 @@ DISTRACTOR_TEMPLATES: Final = (
 NEGATIONS_ABSENT: Final = ("do not {v} {o}", "don't {v} {o}", "there is no need to {v} {o}",
                            "you don't have to {v} {o}", "no need to {v} {o} afterwards",
                            "do not {v} {o} afterwards", "please don't {v} {o}", "you do not need to {v} {o}")
+#: How a negation joins the step sentence before it ("..., but do not clean afterwards").
+NEGATION_CONNECTIVES: Final = (", but ", " but ", ", and ", "; ")
+#: Verbs that read well without an object in "don't drill twice".
+INTRANSITIVE_OK: Final = frozenset({"drill", "clean", "sweep", "wipe", "install", "scrub", "clean up"})
 #: Negated mentions of a sub-goal the plan has once ("don't drill twice").
 NEGATIONS_PRESENT: Final = ("don't {v} twice", "do not {v} more than once", "don't {v} {o} again",
                             "do not {v} {o} twice")
