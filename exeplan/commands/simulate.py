@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -44,6 +45,9 @@ def run(args: argparse.Namespace) -> int:
         problem = rendering_problem()
         if problem:
             raise UserError(f"--render: {problem}")
+        if not backend and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise UserError("--render: neither EGL nor OSMesa could create an OpenGL context here (tried "
+                            "MUJOCO_GL=egl and MUJOCO_GL=osmesa in a child process)")
         print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
     from exeplan.simulation.validate import validate_lines
 

@@ -51,6 +51,7 @@ import json
 import math
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -454,6 +455,12 @@ class _Execution:
         return None, None
 
 
+def rendering_hint() -> str:
+    """What to do about missing off-screen rendering."""
+    return ("set MUJOCO_GL=egl or MUJOCO_GL=osmesa before mujoco is imported; Debian packages: libegl1 "
+            "libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 (OSMesa)")
+
+
 def _home_flange() -> np.ndarray:
     from exeplan.simulation.control import flange_pose
 
@@ -496,7 +503,12 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
         run = _Execution(plan, config or CellConfig(), check_preconditions=check_preconditions,
                          on_tick=on_tick, on_key=on_key)
         if recorder is not None:
-            recorder.attach(run.cell)
+            try:
+                recorder.attach(run.cell)
+            except Exception as e:  # pictures are a by-product: without OpenGL the validation still counts
+                warnings.warn(f"cannot render ({type(e).__name__}: {e}); {rendering_hint()}", stacklevel=2)
+                recorder = None
+                run.arm.on_tick = run.on_key = None
         if viewer:
             from exeplan.simulation.render import ViewerSync
 
