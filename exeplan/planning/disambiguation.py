@@ -74,7 +74,9 @@ class Skeleton:
 
 # --- cues ------------------------------------------------------------------------------------------------
 
-_LEAD = r"^\W*(?:and\s+|but\s+|then\s+|so\s+)?(?:just\s+|only\s+|right\s+)?"
+# A clause's lead: list markers ("1-", "Step 2:"), connectives, then the cue word.
+_LEAD = (r"^\W*(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+         r"(?:just\s+|only\s+|right\s+)?")
 _BEFORE_START = re.compile(_LEAD + r"(?:before|prior to|until)\b"
                            r"(?!\s+(?:that|this|it|doing so|you do that|doing that)\b)")
 _AFTER_START = re.compile(_LEAD + r"(?:after|once|when|whenever|as soon as|having|following)\b"
@@ -158,6 +160,41 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     return cue, m.group(0).strip(), kws[0].value
 
 
+# Connectives that open a second step inside one parsed clause (the parser left them together).
+_SPLIT = re.compile(r"(?<!\bbut),?\s+(?=(?:but\s+)?(?:before that|before this|first|once you|after you"
+                    r"|before you|when you|as soon as you|after that|afterwards|and then|then)\b)", re.IGNORECASE)
+
+
+def split_clause(text: str) -> list[str]:
+    """Cut a clause where a connective opens a step with a sub-goal keyword different from the previous
+    part's ("tidy up the spot, but before that drill out a hole"); one part when there is none.
+
+    >>> split_clause("Step 1: tidy up the spot in the centre point, but before that drill out a hole.")
+    ['Step 1: tidy up the spot in the centre point', 'but before that drill out a hole.']
+    >>> split_clause("Drill a hole and then drill another one")
+    ['Drill a hole and then drill another one']
+    """
+    cuts = [m.start() for m in _SPLIT.finditer(text) if m.start() > 0]
+    if not cuts:
+        return [text]
+    parts, last = [], 0
+    for c in cuts:
+        parts.append(text[last:c])
+        last = c
+    parts.append(text[last:])
+    parts = [p.strip(" ,") for p in parts if p.strip(" ,")]
+    # Keep a cut only between parts whose first sub-goal keywords differ.
+    out: list[str] = []
+    for part in parts:
+        kw = LEXICON.find("subgoal", part)
+        prev_kw = LEXICON.find("subgoal", out[-1]) if out else []
+        if out and (not kw or not prev_kw or kw[0].value == prev_kw[0].value):
+            out[-1] = f"{out[-1]} {part}" if not part.startswith(",") else out[-1] + part
+        else:
+            out.append(part)
+    return out
+
+
 # --- the skeleton ------------------------------------------------------------------------------------------
 
 def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
@@ -196,6 +233,17 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         rest = (text[:k] + text[k + len(fragment):]).strip(" ,;") if k >= 0 else text
         ev = Event(label, (rest or text,), sent[pos], pos)
         events.extend([sub, ev] if cue == "after" else [ev, sub])
+
+    # A clause without a keyword of its own right after a step of its label continues it ("do it firmly").
+    merged: list[Event] = []
+    for ev in events:
+        prev = merged[-1] if merged else None
+        if (prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence
+                and not LEXICON.find("subgoal", ev.texts[0]) and _cue(ev.texts[0]) is None):
+            merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
+        else:
+            merged.append(ev)
+    events = merged
 
     # Rule 1: subordinate clauses within a sentence.
     order = list(events)

@@ -263,8 +263,38 @@ class Interpreter:
             return later[0]
         if stated.unknown_spots:
             return None
-        need = self._needing_spots(s.subgoal, world)
-        return need[0] if len(need) == 1 else None
+        return self.world_spot([t.subgoal for t in stated.steps], world)
+
+    def world_spot(self, subgoals: Sequence[str], world: World) -> str | None:
+        """The spot whose state needs the instructed steps, for an instruction that names no spot.
+
+        Each spot is scored by whether the steps run there in turn without any inferred step, then by
+        how many of them change something (a clean at a dirty spot, a drill where there is no hole,
+        an install in an empty hole). The best spot wins only when it is the only best one: with two
+        equally fitting spots the robot would guess, so it asks instead (None, and the notice says so).
+        """
+        fits = self.fitting_spots(subgoals, world)
+        return fits[0] if len(fits) == 1 else None
+
+    def fitting_spots(self, subgoals: Sequence[str], world: World) -> list[str]:
+        """The spots that fit the instructed steps best (see :meth:`world_spot`), in board order."""
+        keys: dict[str, tuple[bool, int]] = {}
+        for spot in SPOTS:
+            state, runs, useful = world, True, 0
+            for sg in subgoals:
+                st = state.spots[spot]
+                useful += int((sg == CLEAN and st.dirty) or (sg == DRILL and not st.hole)
+                              or (sg == INSTALL and st.hole and not st.screw))
+                tool = next((t for t in TOOLS_FOR[sg] if state.has_tool(t)), None)
+                if violations(sg, spot, tool, state):
+                    runs = False
+                    break
+                state = apply(sg, spot, state)
+            keys[spot] = (runs, useful)
+        top = max(keys.values())
+        if top[1] == 0:
+            return []
+        return [sp for sp in SPOTS if keys[sp] == top]
 
     def fill(self, stated: Stated, world: World) -> tuple[Step, ...]:
         """The interpreted plan: filled MES and inferred steps, in execution order."""

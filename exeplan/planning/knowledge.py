@@ -33,6 +33,7 @@ import os
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -137,12 +138,31 @@ def _fuzzy(subgoal: str, mes_type: str, toks: list[str], lexicon: Lexicon) -> li
                 table.setdefault(ws[0], v)
     out = []
     for i, w in enumerate(toks):
-        if len(w) < 4 or w in table:
+        # A word the lexicon knows is no misspelling ("drill" is a verb, not a typo of "driller").
+        if len(w) < 4 or w in table or w in _known_words():
             continue
         close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
         if close:
             out.append(Mention(cat, table[close[0]], w, i, i + 1))
     return out
+
+
+@cache
+def _known_words() -> frozenset[str]:
+    """Every word of every expression of the planning lexicon, and common inflections of keywords."""
+    out: set[str] = set()
+    for cat in PLANNING_LEXICON.categories:
+        for v in PLANNING_LEXICON.values(cat):
+            for e in PLANNING_LEXICON.expressions(cat, v):
+                out.update(words(e))
+    out.update({"drilled", "drills", "screws", "screwed", "cleaner", "brushed", "clothes", "centered",
+                "there", "where", "other", "others", "tools", "after", "later", "corner"})
+    return frozenset(out)
+
+
+def _subgoal_words() -> frozenset[str]:
+    return frozenset(w for v in PLANNING_LEXICON.values("subgoal")
+                     for e in PLANNING_LEXICON.expressions("subgoal", v) for w in [e] if " " not in e)
 
 
 @dataclass(frozen=True, slots=True)
@@ -226,7 +246,9 @@ class KnowledgeBase:
             for mes_type, by_value in by_type.items():
                 cat = CATEGORY_OF_TYPE[mes_type]
                 for value, (_, exprs) in by_value.items():
-                    variants.setdefault(cat, {}).setdefault(value, []).extend(exprs)
+                    # A lone sub-goal keyword ("drill", "screw") names the step, not a tool or place.
+                    keep = [e for e in exprs if e not in _subgoal_words()]
+                    variants.setdefault(cat, {}).setdefault(value, []).extend(keep)
         return base.extended(variants)
 
     # -- persistence -------------------------------------------------------------------------------------

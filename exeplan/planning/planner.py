@@ -28,12 +28,13 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser
-from exeplan.planning.disambiguation import Skeleton, skeleton_from_units
+from exeplan.planning.disambiguation import Skeleton, skeleton_from_labels, split_clause
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.plans import Plan
+from exeplan.vocabulary import OTHER, SUBGOALS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -107,15 +108,44 @@ class Planner:
 
     # -- the stages --------------------------------------------------------------------------------------
     def skeletons(self, parsed: Sequence[ParsedInstruction]) -> list[Skeleton]:
-        """Disambiguation for parsed instructions (one detector call for all units)."""
+        """Disambiguation for parsed instructions (one detector call for all units).
+
+        A sub-goal unit that still holds two steps joined by a connective (:func:`split_clause`) is
+        cut, and each part is labelled by the detector on its own.
+        """
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
-        out, k = [], 0
-        for p in parsed:
-            n = len(p.units)
-            out.append(skeleton_from_units(p.units, labels[k:k + n]))
-            k += n
-        return out
+        rows: list[list[tuple[str, str, int]]] = []
+        pending: list[tuple[int, int, str]] = []  # (instruction, row position, part text)
+        k = 0
+        for pi, p in enumerate(parsed):
+            row: list[tuple[str, str, int]] = []
+            for u in p.units:
+                label = labels[k]
+                k += 1
+                parts = split_clause(u.text) if label in SUBGOALS else [u.text]
+                if len(parts) == 1:
+                    row.append((u.text, label, u.sentence_index))
+                    continue
+                for part in parts:
+                    pending.append((pi, len(row), part))
+                    row.append((part, label, u.sentence_index))
+            rows.append(row)
+        if pending:
+            assert self.parser is not None
+            sub = self.parser.parse_instructions([t for _, _, t in pending])
+            sub_units = [list(s.units) for s in sub]
+            flat = [u for us in sub_units for u in us]
+            sub_labels = self.detector.predict(flat) if flat else []
+            j = 0
+            for (pi, pos, text), us in zip(pending, sub_units, strict=True):
+                got = sub_labels[j:j + len(us)]
+                j += len(us)
+                label = next((g for g in got if g in SUBGOALS), OTHER)
+                _, _, sent = rows[pi][pos]
+                rows[pi][pos] = (text, label, sent)
+        return [skeleton_from_labels([t for t, _, _ in r], [lab for _, lab, _ in r], [s for _, _, s in r])
+                for r in rows]
 
     def task_of(self, skeleton: Skeleton) -> str | None:
         """``argmax_y W_y . phi(x)``; None when the instruction grounds no formula."""
@@ -137,6 +167,10 @@ class Planner:
         if notice is not None and stated.unknown_spots:
             notice = (f"unknown spot: the board has no '{stated.unknown_spots[0]}' spot "
                       f"(spots: center, upper-right, bottom-right); {notice}")
+        elif notice is not None and any(s.mes.loc is None for s in steps):
+            fits = self.interpreter.fitting_spots([s.subgoal for s in stated.steps], w)
+            which = f" (spots that fit: {', '.join(fits)})" if len(fits) > 1 else ""
+            notice = f"no spot named: please say where{which}; {notice}"
         return Plan(id=id, method=self.method, task=task, subgoals=skeleton.subgoals,
                     formulas=skeleton.formulas, mentioned_mes=stated.mentioned_mes, steps=tuple(steps),
                     executability=a.score, executable=a.executable, notice=notice, world=w)

@@ -109,12 +109,9 @@ def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print) -> None
     crowd = workspace.root / "crowd"
     if not sorted(crowd.glob("plan_batch_*.csv")):
         log(f"no corpus in {workspace.root}: generating the simulated crowd (seed {seed})")
-        from exeplan.collection import crowd as crowd_module  # the simulated crowd's public entry point
+        from exeplan.collection.crowd import simulate_crowd
 
-        simulate = getattr(crowd_module, "simulate", None)
-        if simulate is None:
-            raise RuntimeError("the simulated crowd is not available (exeplan.collection.crowd.simulate)")
-        simulate(workspace, seed=seed)
+        simulate_crowd(workspace, seed=seed)
     from exeplan.collection.store import CorpusStore
 
     log("ingesting the crowd's batch files into the store")
