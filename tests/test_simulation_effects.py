@@ -74,7 +74,7 @@ def test_drilling_a_dirty_spot_violates_a_precondition() -> None:
 
 def test_unreachable_spot_when_the_board_is_moved_away() -> None:
     p = plan("drill", [step("DrillHole", "center")])
-    r = validate_plan(p, config=CellConfig(board_offset=(0.6, 0.0, 0.0)))
+    r = validate_plan(p, board_offset=(0.6, 0.0, 0.0))
     assert r.failure_kind == "unreachable", r.failure
     assert "out of the arm's reach" in r.failure and "mm" in r.failure
     assert r.final_world["spots"]["center"]["hole"] is False
@@ -151,3 +151,10 @@ def test_runs_are_deterministic() -> None:
     p = plan("clean", [step("DrillHole", "center"), step("CleanSpot", "center", "rag")])
     a, b = validate_plan(p), validate_plan(p)
     assert a == b
+
+
+def test_an_action_sequence_without_place_or_leave_still_works() -> None:
+    r = validate_plan(plan("clean", [step("CleanSpot", "center", "air hose", act=("sweep",))], DIRTY_CENTER))
+    assert r.success, r.failure
+    place = next(e for e in r.events if e["action"] == "place")
+    assert place.get("implied") is True

@@ -31,6 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--render", metavar="DIR", default=None,
                    help="write key frames (PNG) and an animated GIF per plan into DIR (headless: EGL or OSMesa)")
     p.add_argument("--viewer", action="store_true", help="show the runs in the MuJoCo viewer (needs a display)")
+    p.add_argument("--board-offset", nargs=3, type=float, metavar=("DX", "DY", "DZ"), default=None,
+                   help="move the board by this many metres (e.g. 0.6 0 0 puts it out of the arm's reach)")
     p.add_argument("--no-preconditions", action="store_true",
                    help="do not check hard preconditions before each step; let the physics show what happens")
     p.set_defaults(func=run)
@@ -59,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         with atomic_open(args.out) as fh:
             for result in validate_lines(lines, args.render, viewer=args.viewer,
-                                         check_preconditions=not args.no_preconditions):
+                                         check_preconditions=not args.no_preconditions,
+                                         board_offset=args.board_offset):
                 fh.write(json.dumps(result.to_json(), ensure_ascii=False) + "\n")
                 n += 1
                 ok += result.success

@@ -53,7 +53,7 @@ import time
 import traceback
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -248,32 +248,77 @@ class _Execution:
     def _surface(self, spot: str) -> np.ndarray:
         return self.cell.spot_center(spot)
 
-    def clean_place(self, spot: str) -> None:
+    def _sweep_line(self, spot: str) -> tuple[np.ndarray, np.ndarray, float]:
+        """Start and end of the working point's sweep across ``spot``, and the flange yaw for it.
+
+        The head (its wide side across the sweep) starts just outside the spot and ends beyond it, 2 mm
+        above the board, so the grains (8 mm) are pushed, not run over.
+        """
         spec = TOOL_SPECS[self.held or ""]
         d = np.array([*SWEEP_DIRECTION[spot], 0.0])
-        start = self._surface(spot) - d * (SPOT_RADIUS + spec.head[1] + 0.012) + np.array([0, 0, 0.002])
-        yaw = self._near_yaw(math.atan2(d[1], d[0]) - math.pi / 2)  # head across the sweep
+        c = self._surface(spot) + np.array([0, 0, 0.002])
+        start = c - d * (SPOT_RADIUS + spec.head[1] + 0.012)
+        end = c + d * (SPOT_RADIUS + spec.head[1] + 0.03)
+        return start, end, self._near_yaw(math.atan2(d[1], d[0]) - math.pi / 2)
+
+    def _implied_place(self, spot: str, near: np.ndarray, tol: float) -> None:
+        """Run the step's ``place`` when the sequence skipped it (an action needs the tool at its spot)."""
+        if np.linalg.norm(self._tip_now() - near) > tol:
+            place = {"sweep": self.clean_place, "drill": self.drill_place,
+                     "install": self.install_place}[TOOL_SPECS[self.held or ""].kind]
+            place(spot, implied=True)
+
+    def clean_place(self, spot: str, implied: bool = False) -> None:
+        start, _, yaw = self._sweep_line(spot)
         self._goto_tip(start, yaw, f"placing the {self.held} at {spot}")
-        self.event("place", spot=spot)
+        self.event("place", spot=spot, **({"implied": True} if implied else {}))
 
     def sweep(self, spot: str) -> None:
-        spec = TOOL_SPECS[self.held or ""]
-        d = np.array([*SWEEP_DIRECTION[spot], 0.0])
-        c = self._surface(spot)
-        start = c - d * (SPOT_RADIUS + spec.head[1] + 0.012) + np.array([0, 0, 0.002])
-        end = c + d * (SPOT_RADIUS + spec.head[1] + 0.03) + np.array([0, 0, 0.002])
-        yaw = self._near_yaw(math.atan2(d[1], d[0]) - math.pi / 2)
+        start, end, yaw = self._sweep_line(spot)
+        self._implied_place(spot, start, 0.01)
+        blow = self._air_jet(spot, end - start) if self.held == "air hose" else None
+        if blow is not None:
+            self.arm.monitors.append(blow)
         passes = 0
-        for passes in range(1, 4):  # sweep again while grains are left, as a person would
-            if passes > 1:
-                self._line_tip(self._tip_now() + np.array([0, 0, 0.03]), yaw, 0.15, "lifting for a new pass")
-                self._line_tip(start + np.array([0, 0, 0.03]), yaw, 0.35, "back to the sweep's start")
-                self._line_tip(start, yaw, 0.15, "down to the board")
-            self._line_tip(end, yaw, 0.55, f"sweeping {spot}")
-            self.arm.hold(0.1)
-            if self.cell.particles_in(spot) == 0:
-                break
+        try:
+            for passes in range(1, 4):  # sweep again while grains are left, as a person would
+                if passes > 1:
+                    self._line_tip(self._tip_now() + np.array([0, 0, 0.03]), yaw, 0.15, "lifting for a new pass")
+                    self._line_tip(start + np.array([0, 0, 0.03]), yaw, 0.35, "back to the sweep's start")
+                    self._line_tip(start, yaw, 0.15, "down to the board")
+                self._line_tip(end, yaw, 0.55, f"sweeping {spot}")
+                self.arm.hold(0.1)
+                if self.cell.particles_in(spot) == 0:
+                    break
+        finally:
+            if blow is not None:
+                self.arm.monitors.remove(blow)
+                self.cell.data.xfrc_applied[:] = 0
         self.event("sweep", spot=spot, passes=passes, grains_left=self.cell.particles_in(spot))
+
+    def _air_jet(self, spot: str, along: np.ndarray) -> Callable[[Workcell, float], None]:
+        """The air hose blows: grains up to 6 cm ahead of its nozzle are pushed along the sweep.
+
+        The jet is a force on each grain in a box in front of the nozzle (as wide as the nozzle), falling
+        off with distance; the nozzle's flat lip still pushes what the air leaves.
+        """
+        d = along / np.linalg.norm(along)
+        across = np.array([-d[1], d[0], 0.0])
+        half_width = TOOL_SPECS["air hose"].head[0]
+        site = self.cell.model.site("air_hose_tip").id
+        bodies = [p.body for p in self.cell.particles]
+        mass = self.cell.model.body_mass[bodies] if bodies else np.zeros(0)
+
+        def blow(cell: Workcell, dt: float) -> None:
+            if not bodies:
+                return
+            rel = cell.data.xpos[bodies] - cell.data.site_xpos[site]
+            ahead, side, up = rel @ d, np.abs(rel @ across), rel[:, 2]
+            hit = (ahead > 0) & (ahead < 0.06) & (side < half_width) & (up > -0.01) & (up < 0.02)
+            strength = np.where(hit, 6.0 * (1 - ahead / 0.06), 0.0) * mass  # up to 6 m/s^2
+            cell.data.xfrc_applied[bodies, :3] = strength[:, None] * d
+
+        return blow
 
     def _tip_now(self) -> np.ndarray:
         p, yaw = self.arm.pose()
@@ -281,13 +326,14 @@ class _Execution:
         mujoco.mju_quat2Mat(mat, down_quat(yaw))
         return p + mat.reshape(3, 3) @ self.tip_offset
 
-    def drill_place(self, spot: str) -> None:
+    def drill_place(self, spot: str, implied: bool = False) -> None:
         yaw = self._near_yaw(0.0)
         self._goto_tip(self._surface(spot) + np.array([0, 0, 0.03]), yaw, f"placing the driller at {spot}")
-        self.event("place", spot=spot)
+        self.event("place", spot=spot, **({"implied": True} if implied else {}))
 
     def drill(self, spot: str, firm: bool) -> None:
         c = self._surface(spot)
+        self._implied_place(spot, c + np.array([0, 0, 0.03]), 0.015)
         yaw = self.arm.pose()[1]
         press = 0.006 if firm else 0.003  # the set-point goes below the surface so that the bit presses
         self._line_tip(c + np.array([0, 0, 0.01]), yaw, 0.2, f"approaching {spot}")
@@ -327,16 +373,17 @@ class _Execution:
         self.event("take screw", screw=screw)
         self._leave("lifting the screw")
 
-    def install_place(self, spot: str) -> None:
+    def install_place(self, spot: str, implied: bool = False) -> None:
         yaw = self._near_yaw(0.0)
         self._goto_tip(self._surface(spot) + np.array([0, 0, 0.02]), yaw, f"placing the screw at {spot}")
-        self.event("place", spot=spot)
+        self.event("place", spot=spot, **({"implied": True} if implied else {}))
 
     def install(self, spot: str) -> None:
         if self.screw is None:
             raise StepFailure("effect not achieved", f"there is no screw on the screwdriver to install at {spot}"
                               " (the action sequence lacks 'take screw')")
         c = self._surface(spot)
+        self._implied_place(spot, c + np.array([0, 0, 0.02]), 0.015)
         yaw = self.arm.pose()[1]
         self._line_tip(c + np.array([0, 0, 0.0015]), yaw, 0.3, f"lowering the screw onto {spot}")
         self.arm.hold(0.06)
@@ -469,7 +516,8 @@ def _home_flange() -> np.ndarray:
 
 
 def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: CellConfig | None = None,
-                  check_preconditions: bool = True, viewer: bool = False) -> SimResult:
+                  board_offset: tuple[float, float, float] | None = None, check_preconditions: bool = True,
+                  viewer: bool = False) -> SimResult:
     """Execute ``plan`` in a fresh workcell built from its world and report what happened.
 
     Parameters
@@ -479,7 +527,10 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
     render_dir : path, optional
         Write key frames (PNG) and an animated GIF of the run into this folder.
     config : CellConfig
-        Physical settings; ``CellConfig(board_offset=(1.0, 0, 0))`` moves the board out of reach.
+        Physical settings (timestep, seed, board offset).
+    board_offset : (dx, dy, dz), optional
+        Move the board by this much (metres), e.g. ``(0.6, 0, 0)`` puts it out of the arm's reach;
+        overrides ``config.board_offset``.
     check_preconditions : bool
         Check each step's hard preconditions in the simulated state first (the default). Switched off,
         the steps run regardless, and the physics shows what happens (e.g. a screw falls over).
@@ -493,6 +544,9 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
     """
     t0 = time.perf_counter()
     recorder = None
+    config = config or CellConfig()
+    if board_offset is not None:
+        config = replace(config, board_offset=tuple(float(v) for v in board_offset))  # type: ignore[arg-type]
     try:
         on_tick = on_key = None
         if render_dir is not None:
@@ -500,7 +554,7 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
 
             recorder = Recorder(Path(render_dir), plan.id)
             on_tick, on_key = recorder.tick, recorder.key
-        run = _Execution(plan, config or CellConfig(), check_preconditions=check_preconditions,
+        run = _Execution(plan, config, check_preconditions=check_preconditions,
                          on_tick=on_tick, on_key=on_key)
         if recorder is not None:
             try:
