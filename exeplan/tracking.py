@@ -58,11 +58,16 @@ def use_workspace(workspace: Workspace) -> str:
 @contextmanager
 def run(workspace: Workspace, name: str, *, params: Mapping[str, Any] | None = None,
         nested: bool = False, tags: Mapping[str, str] | None = None) -> Iterator[Any]:
-    """An MLflow run (nested under the active one when ``nested``), with params and the code version."""
+    """An MLflow run with params and the code version.
+
+    The run is nested under the active run when there is one (so a stage logs the same way on its
+    own and under ``exeplan reproduce``'s parent run), or when ``nested`` asks for it.
+    """
     import mlflow
 
-    use_workspace(workspace)
-    with mlflow.start_run(run_name=name, nested=nested) as active:
+    if mlflow.active_run() is None:
+        use_workspace(workspace)  # inside an active run the store is already chosen
+    with mlflow.start_run(run_name=name, nested=nested or mlflow.active_run() is not None) as active:
         mlflow.set_tags({"exeplan.code_version": code_version(), **(tags or {})})
         if params:
             mlflow.log_params({k: v for k, v in params.items()})
