@@ -237,6 +237,7 @@ def test_spammers_are_consistently_bad_and_honest_workers_mostly_clean(corpus):
     assert sum(w.habits.median_seconds < 40 for w in honest) == 0
     assert all(w.habits.approved / w.habits.assignments_done < 0.9 for w in spam)
     assert sum(w.habits.approved / w.habits.assignments_done < 0.9 for w in honest) < 0.05 * len(honest)
+    assert {w.habits.spam for w in spam} == {"copy", "gibberish", "lazy", "generic"}
     by_worker = collections.defaultdict(set)
     for r in corpus.instructions:
         by_worker[r["worker_id"]].add(r["is_spam"])

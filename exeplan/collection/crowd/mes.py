@@ -163,6 +163,9 @@ def mes_answer(rng: np.random.Generator, habits: Habits, subgoal: str) -> MesAns
             elif habits.spam == "copy":
                 text = {"precon": "working precondition", "loc": "location", "act": "actions sequence",
                         "tool": "tool usage", "req": "human requirement"}[t]
+            elif habits.spam == "generic":
+                text = {"precon": "none", "loc": "the spot", "act": "do the task", "tool": "the tool",
+                        "req": "be good"}[t]
             else:
                 text = pick(rng, LAZY_ANSWERS)
             out[t] = (text, [])

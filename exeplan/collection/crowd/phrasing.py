@@ -313,5 +313,11 @@ LAZY_ANSWERS: Final = ("do it", "do the task", "just do it", "robot do task", "o
                        "I dont know", "idk", "no idea", "do the job", "work", "task", "go", "done", "N/A",
                        "nothing", "very good task", "great hit")
 
+#: A "generic" spammer pastes one plausible but empty instruction into every HIT, whatever the task.
+GENERIC_ANSWERS: Final = ("Please do the task carefully.", "Do the job at the spot.",
+                          "Use the tool and finish the task.", "Move the arm and do the work.",
+                          "Go to the spot and do it. Then stop.", "Pick up the tool, do the task, put it back.",
+                          "Follow the instructions and complete the task.")
+
 TASK_PHRASES: Final[dict[str, str]] = {"drill": "drill a hole", "clean": "clean the spot",
                                        "install": "install a screw"}

@@ -30,7 +30,13 @@ from exeplan.collection.amt_format import format_approval_rate
 from exeplan.collection.crowd.compose import compose_answer
 from exeplan.collection.crowd.ids import IdFactory
 from exeplan.collection.crowd.mes import mes_answer
-from exeplan.collection.crowd.phrasing import GIBBERISH_WORDS, LAZY_ANSWERS, PROMPT, TASK_PHRASES
+from exeplan.collection.crowd.phrasing import (
+    GENERIC_ANSWERS,
+    GIBBERISH_WORDS,
+    LAZY_ANSWERS,
+    PROMPT,
+    TASK_PHRASES,
+)
 from exeplan.collection.crowd.scenarios import sample_plan, sample_world
 from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Worker, sample_population
@@ -192,7 +198,7 @@ def _status(rng: np.random.Generator, w: Worker, reviewed: bool) -> tuple[str, i
 
 
 def spam_answer(rng: np.random.Generator, w: Worker, task: str, spot: str) -> str:
-    """A spammer's answer: the copied prompt, gibberish or a lazy one-liner."""
+    """A spammer's answer: the copied prompt, gibberish, a lazy one-liner or their generic sentence."""
     kind = w.habits.spam
     if kind == "copy":
         prompt = PROMPT.format(task_phrase=TASK_PHRASES[task], spot=spot)
@@ -207,6 +213,8 @@ def spam_answer(rng: np.random.Generator, w: Worker, task: str, spot: str) -> st
         n = int(rng.integers(1, 7))
         text = " ".join(pick(rng, GIBBERISH_WORDS) for _ in range(n))
         return text if chance(rng, 0.7) else text.replace(" ", "")
+    if kind == "generic":
+        return GENERIC_ANSWERS[w.habits.favourite_prep % len(GENERIC_ANSWERS)]
     return pick(rng, LAZY_ANSWERS)
 
 

@@ -2,8 +2,9 @@
 
 A worker's habits are drawn once and shape every answer the worker gives: how much they write, how
 they split and order steps, which MES they state, which words they prefer, how polite and how
-careless they are. Spammers answer every HIT the same bad way (a copied prompt, gibberish or a lazy
-one-liner), fast, and have low approval rates, so that ordinary quality control can find them.
+careless they are. Spammers answer every HIT the same bad way (a copied prompt, gibberish, a lazy
+one-liner, or one generic sentence pasted everywhere), fast, and have low approval rates, so that
+ordinary quality control can find them.
 
 Examples
 --------
@@ -28,7 +29,7 @@ from exeplan.collection.crowd.phrasing import LOC_PREPOSITIONS, TOOL_WORDS, VERB
 from exeplan.collection.crowd.text import chance, pick
 from exeplan.vocabulary import SUBGOALS, TOOLS_FOR
 
-SPAM_KINDS: Final = ("copy", "gibberish", "lazy")
+SPAM_KINDS: Final = ("copy", "gibberish", "lazy", "generic")
 #: Share of spammers in the population.
 SPAM_SHARE: Final = 0.05
 #: List markers of workers who write one step per line ("1) Drill a hole."); no "1." (a period
