@@ -41,4 +41,5 @@ def main() -> None:
     nav.run()
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

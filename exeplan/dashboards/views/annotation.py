@@ -211,4 +211,5 @@ def main() -> None:
         agreement_section(ws)
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

@@ -197,4 +197,5 @@ def main() -> None:
     st.caption(f"Store tables: {', '.join(SCHEMAS)} in {store.folder}")
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

@@ -328,4 +328,5 @@ def main() -> None:
     figures_section(ws)
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

@@ -95,4 +95,5 @@ def main() -> None:
                        mime="application/zip", key="export.download", type="primary")
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

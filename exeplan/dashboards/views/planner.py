@@ -220,4 +220,5 @@ def main() -> None:
                            mime="application/json", key="download_plan")
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

@@ -181,4 +181,5 @@ def main() -> None:
         features_section(ws)
 
 
-main()
+if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
+    main()

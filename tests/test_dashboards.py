@@ -1,0 +1,190 @@
+"""The dashboards, page by page, with Streamlit's AppTest on a small workspace made by the real stages."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from streamlit.testing.v1 import AppTest
+
+import exeplan.dashboards as dashboards
+from exeplan.annotation.data import read_labels
+from exeplan.cli import main as exeplan
+from exeplan.commands.dashboard import app_path, streamlit_command
+from exeplan.dashboards.app import PAGES
+from exeplan.dashboards.common import md_escape, workspace_argument
+from exeplan.workspace import ENV_VAR, Workspace
+
+APP = Path(dashboards.__file__).resolve().parent / "app.py"
+TIMEOUT = 60  # seconds per script run: the first runs load spaCy and MLflow
+
+
+@pytest.fixture(scope="module")
+def workspace(small_workspace: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A copy of the shared small workspace (these tests write labels, reviews and exports), with a
+    small self-training report for the learning curve."""
+    ws = tmp_path_factory.mktemp("dashboards") / "ws"
+    shutil.copytree(small_workspace, ws)
+    assert exeplan(["annotate", "selftrain", "--n-seed", "20", "--n-unlabelled", "60", "--n-test", "30",
+                    "--eval-every", "20", "--no-track", "--workspace", str(ws)]) == 0
+    return ws
+
+
+def open_page(monkeypatch: pytest.MonkeyPatch, ws: Path, page: str) -> AppTest:
+    """The app on ``ws``, switched to ``views/<page>.py`` and run once."""
+    monkeypatch.setenv(ENV_VAR, str(ws))
+    at = AppTest.from_file(str(APP), default_timeout=TIMEOUT)
+    at.run()
+    at.switch_page(f"views/{page}.py")
+    at.run()
+    assert not at.exception, [e.value for e in at.exception]
+    return at
+
+
+def texts(at: AppTest, kind: str) -> list[str]:
+    return [str(e.value) for e in getattr(at, kind)]
+
+
+def frames(at: AppTest, first_column: str) -> list[pd.DataFrame]:
+    """The dataframes shown whose first column is ``first_column``, in page order."""
+    return [d.value for d in at.dataframe if list(getattr(d.value, "columns", []))[:1] == [first_column]]
+
+
+def mes_tables(at: AppTest) -> list[pd.DataFrame]:
+    return frames(at, "MES")
+
+
+@pytest.mark.parametrize(("script", "title"), [(s, t) for s, t, _ in PAGES])
+def test_every_page_renders(monkeypatch: pytest.MonkeyPatch, workspace: Path, script: str, title: str) -> None:
+    at = open_page(monkeypatch, workspace, Path(script).stem)
+    assert texts(at, "title") == [title]
+
+
+@pytest.mark.parametrize(("script", "title"), [(s, t) for s, t, _ in PAGES])
+def test_pages_say_what_is_missing_in_an_empty_workspace(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                         script: str, title: str) -> None:
+    at = open_page(monkeypatch, tmp_path, Path(script).stem)
+    assert texts(at, "title") == [title]
+    assert any("Not produced yet" in t for t in texts(at, "info")), texts(at, "info")
+
+
+def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "collection")
+    flags = next(f for f in frames(at, "assignment_id") if "flag" in f)
+    assert len(flags) and flags["answer"].notna().all() and flags["reason"].str.len().gt(0).all()
+    workers = frames(at, "worker_id")[0]
+    assert "hourly_pay_usd" in workers and workers["hourly_pay_usd"].notna().any()
+    at.button(key="review.write").click().run()
+    assert not at.exception
+    review = pd.read_csv(workspace / "reports" / "review.csv", dtype=str, keep_default_na=False)
+    assert len(review) and ((review["Approve"] == "X") ^ (review["Reject"] != "")).all()
+    assert any("to approve" in t for t in texts(at, "success"))
+
+
+def test_label_a_unit_skip_and_undo(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "annotation")
+    assert at.get("html"), "the dependency tree is drawn"
+    assert "<svg" in at.get("html")[0].proto.body and "displacy" in at.get("html")[0].proto.body
+    first = texts(at, "caption")[0]
+    at.button(key="label.DrillHole").click().run()
+    assert not at.exception
+    labels = read_labels(Workspace(workspace))
+    assert list(labels["label"]) == ["DrillHole"]
+    assert labels["unit_key"][0] in first
+    assert texts(at, "caption")[0] != first  # the next unit
+    second = texts(at, "caption")[0]
+    at.button(key="label.skip").click().run()
+    assert texts(at, "caption")[0] != second
+    at.button(key="label.undo").click().run()
+    assert not at.exception
+    assert read_labels(Workspace(workspace)).empty
+    assert texts(at, "caption")[0] == first  # the undone unit comes back
+
+
+def test_learning_curve_and_training(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "annotation")
+    assert not any("self-training report" in t for t in texts(at, "info"))
+    at = open_page(monkeypatch, workspace, "training")
+    runs = at.dataframe[0].value
+    assert "train" in set(runs["name"]) or len(runs)
+    weights = frames(at, "CleanSpot")
+    assert weights and weights[0].shape == (3, 9)
+
+
+def test_plan_an_instruction_and_change_the_world(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "planner")
+    at.text_area(key="instruction").input("Drill a hole at the center. Then clean the dust with a brush.").run()
+    assert not at.exception
+    md = texts(at, "markdown")
+    assert "Execution order: **DrillHole** → **CleanSpot**" in md
+    assert [m for m in md if m.startswith("**Step ")] == ["**Step 1: DrillHole** (instructed)",
+                                                         "**Step 2: CleanSpot** (instructed)"]
+    step1 = mes_tables(at)[0].set_index("MES")
+    assert step1.loc["loc", "value"] == "center" and step1.loc["loc", "source"] == "stated"
+    assert step1.loc["tool", "value"] == "driller" and step1.loc["tool", "source"] == "filled in"
+    assert texts(at, "metric")[1] == "yes"
+    # A dirty centre: drilling needs a clean spot first, so interpretation inserts one.
+    at.checkbox(key="world.center.dirty").check().run()
+    md = texts(at, "markdown")
+    assert "**Step 1: CleanSpot** (inferred by interpretation)" in md
+    # No driller on the rack: the plan cannot be executed and the notice says why.
+    tools = at.multiselect(key="world.tools")
+    tools.unselect("driller").run()
+    assert not at.exception
+    assert texts(at, "metric")[1] == "no"
+    assert any("driller" in w for w in texts(at, "warning"))
+
+
+def test_user_text_is_shown_escaped(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "planner")
+    at.text_area(key="instruction").input("Drill a hole **now** ![x](http://example.com/a.png) <b>hi</b>.").run()
+    assert not at.exception
+    shown = [m for m in texts(at, "markdown") if "now" in m]
+    assert shown and all("\\*\\*now\\*\\*" in m and "\\!\\[x\\]" in m and "\\<b\\>" in m for m in shown)
+
+
+def error_table(at: AppTest) -> pd.DataFrame:
+    return frames(at, "method")[0]
+
+
+def test_evaluation_error_browser_filters(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "evaluation")
+    at.toggle(key="eval.plan_now").set_value(True).run()
+    assert not at.exception
+    at.toggle(key="err.only").set_value(False).run()
+    table = error_table(at)
+    assert set(table["method"]) == {"exeplan", "literal"} and len(table) == 2 * 15
+    at.multiselect(key="err.task").select("install").run()
+    table = error_table(at)
+    assert len(table) and set(table["gold task"]) == {"install"}
+    at.multiselect(key="err.formula").select("tranDI").run()
+    table = error_table(at)
+    assert all("tranDI" in (g + ", " + p) for g, p in zip(table["gold formulas"], table["predicted formulas"],
+                                                          strict=True))
+
+
+def test_export_writes_the_dataset_and_card(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "export")
+    at.selectbox(key="export.format").select("jsonl").run()
+    at.button(key="export.run").click().run()
+    assert not at.exception
+    out = workspace / "export" / "jsonl"
+    assert (out / "README.md").exists() and (out / "instructions.jsonl").exists()
+    assert any(m.startswith("# exePlan robot instructions") for m in texts(at, "markdown"))
+    assert at.get("download_button")
+
+
+def test_cli_starts_streamlit_headless_on_localhost(tmp_path: Path) -> None:
+    cmd = streamlit_command(tmp_path, 8765)
+    assert cmd[1:4] == ["-m", "streamlit", "run"] and Path(cmd[4]) == app_path() == APP
+    assert cmd[cmd.index("--server.headless") + 1] == "true"
+    assert cmd[cmd.index("--server.address") + 1] == "127.0.0.1"
+    assert cmd[cmd.index("--server.port") + 1] == "8765"
+    assert cmd[-3:] == ["--", "--workspace", str(tmp_path)]
+    assert workspace_argument(cmd[cmd.index("--") + 1:]) == str(tmp_path)
+
+
+def test_md_escape_neutralises_markdown() -> None:
+    assert md_escape("**a** [l](u) :red[x] $y$") == r"\*\*a\*\* \[l\]\(u\) \:red\[x\] \$y\$"
