@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Final
+from typing import Final, TypeVar
 
 import numpy as np
 
@@ -48,6 +48,7 @@ from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, OTHER, TOOLS_FOR
 
 Triple = tuple[str, str, str]
+T = TypeVar("T")
 
 @dataclass(frozen=True, slots=True)
 class Banks:
@@ -104,7 +105,8 @@ class Composer:
 
     # --- small choices -------------------------------------------------------------------------
 
-    def _favourite(self, items: Sequence, index: int | None):  # type: ignore[no-untyped-def]
+    def _favourite(self, items: Sequence[T], index: int | None) -> T:
+        """The worker's favourite of ``items`` (by index) with their loyalty, else any."""
         if index is not None and index < len(items) and chance(self.rng, self.h.loyalty):
             return items[index]
         return pick(self.rng, items)
@@ -141,6 +143,12 @@ class Composer:
 
     def _loc_phrase(self, spot: str) -> str:
         phrases = self.banks.spot_phrases[spot]
+        if chance(self.rng, self.h.loyalty * 0.7):
+            # Workers keep their preposition ("in the ..." people, "at the ..." people).
+            prep = P.LOC_PREPOSITIONS[self.h.favourite_prep % len(P.LOC_PREPOSITIONS)] + " "
+            mine = [p for p in phrases if p.startswith(prep)]
+            if mine:
+                return pick(self.rng, mine)
         return pick(self.rng, phrases)
 
     # --- one step ------------------------------------------------------------------------------

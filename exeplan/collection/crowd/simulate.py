@@ -415,7 +415,7 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
     seed : int
         Seed of the run; the same seed writes byte-identical files.
     rng : numpy.random.Generator, optional
-        Use this generator instead of ``seed`` (its state advances).
+        Use this generator instead of ``seed`` (the crowd and the lab set use children spawned from it).
     volunteers : int
         Lab volunteers (3 instructions each); 0 writes no lab set.
     mes_hits_per_subgoal : int, optional
