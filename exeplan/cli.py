@@ -17,11 +17,13 @@ from exeplan.commands import UserError
 #: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
 COMMAND_MODULES: tuple[str, ...] = (
     "collection",
-    "train", "plan",
     "export",
     "annotate",
-    "evaluate",
+    "train",
+    "plan",
     "simulate",
+    "evaluate",
+    "reproduce",
     "dashboard",
 )
 

@@ -29,7 +29,7 @@ import io
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -180,18 +180,25 @@ def build_examples(planner_like: Planner, parsed: list[ParsedInstruction],
 
 
 def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = print,
-          track: bool = True) -> TrainResult:
-    """Train the detector, the MLN weights and the knowledge base; save them in the workspace."""
+          track: bool = True, detector: SubgoalDetector | None = None) -> TrainResult:
+    """Train the detector, the MLN weights and the knowledge base; save them in the workspace.
+
+    With ``detector`` (e.g. the SVM-TC detector ``exeplan reproduce``'s self-training stage made), that
+    detector is used as it is instead of being trained again; its accuracy is measured on the gold units.
+    """
     ensure_corpus(workspace, config.seed, log)
     parser = Parser(workspace, progress=False)
     log("parsing the corpus")
     parsed = store_instructions(workspace, parser)
     tasks = _instruction_tasks(workspace)
 
-    units, labels = _unit_labels(parsed, workspace, config, log)
-    if len(set(labels)) < 2:
-        raise RuntimeError("the corpus has too few labelled units to train the detector")
-    detector = SubgoalDetector(C=config.detector_C).fit(units, labels)
+    if detector is None:
+        units, labels = _unit_labels(parsed, workspace, config, log)
+        if len(set(labels)) < 2:
+            raise RuntimeError("the corpus has too few labelled units to train the detector")
+        detector = SubgoalDetector(C=config.detector_C).fit(units, labels)
+    else:
+        units, labels = _unit_labels(parsed, workspace, replace(config, labels="gold"), log)
     det_acc = float(detector.score(units, labels)) if hasattr(detector, "score") else float("nan")
     detector.save(detector_path(workspace))
     log(f"detector: {len(units)} units, training accuracy {det_acc:.3f} -> {detector_path(workspace)}")

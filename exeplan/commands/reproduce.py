@@ -1,0 +1,50 @@
+"""``exeplan reproduce``: the paper's evaluation end to end on the embedded simulated crowd."""
+
+from __future__ import annotations
+
+import argparse
+
+from exeplan.commands import add_workspace_argument, workspace_of
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "reproduce", help="run every stage on the simulated crowd and reproduce the paper's tables",
+        description="Simulate the crowd, ingest it with quality control, parse, self-train the detectors "
+                    "(SVM and NB, TC and nonTC), learn the MLN weights with the structural SVM, plan the lab "
+                    "set with exePlan and the literal baseline, validate the plans in the MuJoCo workcell, and "
+                    "write WORKSPACE/reports (tables.json, tables.md, figures). Stages whose inputs and "
+                    "parameters did not change are reused. Everything is logged to MLflow.")
+    add_workspace_argument(p)
+    p.add_argument("--seed", type=int, default=7, help="the run's one seed (default 7)")
+    p.add_argument("--workers", type=int, default=800, help="simulated crowd size (default 800, the paper's)")
+    p.add_argument("--instructions", type=int, default=None,
+                   help="plan-level instructions (default 3 per worker: 2400)")
+    p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
+    p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
+    p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
+    p.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the intervals")
+    p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
+    p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from exeplan.evaluation.reproduce import ReproduceConfig, reproduce
+    from exeplan.evaluation.tables_md import print_tables
+
+    ws = workspace_of(args)
+    config = ReproduceConfig(seed=args.seed, workers=args.workers, instructions=args.instructions,
+                             volunteers=args.volunteers, n_unlabelled=args.n_unlabelled, C=args.C,
+                             bootstrap=args.bootstrap, simulate=not args.no_simulate)
+    print(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")
+    result = reproduce(ws, config, track=not args.no_track)
+    print()
+    print(print_tables(result.tables))
+    reused = result.reused
+    print(f"\nstages reused: {', '.join(reused) if reused else 'none'}; "
+          f"total {sum(s.seconds for s in result.stages):.1f} s")
+    print(f"reports: {ws.reports / 'tables.md'}")
+    if result.run_id:
+        print(f"MLflow run {result.run_id} (mlflow ui --backend-store-uri {ws.mlflow_uri})")
+    return 0

@@ -1,0 +1,424 @@
+"""``exeplan reproduce``: every stage on the embedded default corpus, the paper's tables and figures.
+
+The pipeline (each a stage with its own cache key)::
+
+    crowd -> ingest -> parse -> selftrain -> train -> plan -> simulate -> report
+
+- ``crowd``: the simulated crowd writes AMT batch-results CSVs, its gold and the lab set.
+- ``ingest``: the CSVs go through the same ingest and quality control as real ones.
+- ``parse``: every stored sentence is parsed once (the parse cache makes later stages cheap).
+- ``selftrain``: Algorithm 1 from 50 seed units for SVM and NB over the TC and nonTC features (the
+  four columns of Table 3), with learning curves.
+- ``train``: the planner's models: the self-trained SVM-TC detector, the knowledge base learned from
+  the MES-level answers, and the MLN weights learned by the 1-slack structural SVM.
+- ``plan``: the lab set planned with exePlan and with the literal (LI) baseline.
+- ``simulate``: the plans executed in the MuJoCo workcell.
+- ``report``: ``tables.json`` (DESIGN section 5.2), ``tables.md`` beside the paper's numbers with
+  bootstrap 95% intervals, the figures, and every table cell logged to MLflow.
+
+Caching: a stage's key is the hash of the code, its parameters and the key of the stage before it; a
+stage whose key and outputs are unchanged is reused, so a changed parameter re-runs only the stages
+from the first one it affects. Everything runs under one MLflow parent run with a nested run per stage.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exeplan.evaluation.evaluate import Gold, parse_gold, reaches_goal
+from exeplan.evaluation.metrics import (
+    bootstrap_ci,
+    flatten,
+    formula_detection,
+    mes_mapping,
+    metric_name,
+    plan_identification,
+)
+from exeplan.plans import Plan
+from exeplan.vocabulary import LABELS, TASKS
+from exeplan.workspace import StageCache, Workspace, atomic_open, atomic_write_json, content_hash
+
+Log = Callable[[str], None]
+
+#: Table 3's columns: (classifier, feature space) as ``tables.json`` names them, and as the stages do.
+DETECTORS: tuple[tuple[str, str, str, str], ...] = (
+    ("SVM", "TC", "svm", "tc"), ("SVM", "nonTC", "svm", "nontc"),
+    ("NB", "TC", "nb", "tc"), ("NB", "nonTC", "nb", "nontc"),
+)
+METHODS: tuple[str, ...] = ("literal", "exeplan")
+
+
+@dataclass(frozen=True, slots=True)
+class ReproduceConfig:
+    """Everything a reproduce run depends on besides the code.
+
+    Parameters
+    ----------
+    seed : int
+        The one seed of the run (the crowd, the seed units, the bootstrap).
+    workers, instructions, volunteers : int
+        Sizes of the simulated crowd (``instructions`` default: 3 per worker) and of the lab set.
+    n_seed, n_unlabelled, n_test : int
+        Algorithm 1's sizes (the paper's 50 / 4000 / 50).
+    selftrain_mode : str
+        ``fast`` (same labels as the faithful mode without the useless refits) or ``faithful``.
+    detector_C, C, tol, max_iter : float, float, float, int
+        The detector SVM's C; the structural SVM's C, tolerance and iteration cap.
+    bootstrap : int
+        Bootstrap resamples for the confidence intervals.
+    simulate : bool
+        Validate the plans in the MuJoCo workcell.
+    """
+
+    seed: int = 7
+    workers: int = 800
+    instructions: int | None = None
+    volunteers: int = 20
+    n_seed: int = 50
+    n_unlabelled: int = 4000
+    n_test: int = 50
+    selftrain_mode: str = "fast"
+    detector_C: float = 1.0
+    C: float = 1.0
+    tol: float = 1e-4
+    max_iter: int = 200
+    bootstrap: int = 1000
+    simulate: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class StageOutcome:
+    name: str
+    reused: bool
+    seconds: float
+    summary: str
+
+
+@dataclass
+class ReproduceResult:
+    tables: dict[str, Any]
+    stages: list[StageOutcome] = field(default_factory=list)
+    run_id: str | None = None
+
+    @property
+    def reused(self) -> list[str]:
+        return [s.name for s in self.stages if s.reused]
+
+
+# --- the stages ---------------------------------------------------------------------------------------
+
+def _code_hash() -> str:
+    """The hash of the package's own source (not its faces): changed code re-runs the stages."""
+    root = Path(__file__).resolve().parents[1]
+    files = sorted(p for p in root.rglob("*.py") if not {"dashboards", "commands"} & set(p.parts))
+    return content_hash(*[p.relative_to(root).as_posix() for p in files], *files)
+
+
+def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def _write_jsonl(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
+    with atomic_open(path) as fh:
+        for row in rows:
+            fh.write(json.dumps(row, ensure_ascii=False) + "\n")
+
+
+class _Run:
+    """One reproduce run: the workspace, the configuration and the stages' functions."""
+
+    def __init__(self, workspace: Workspace, config: ReproduceConfig, log: Log) -> None:
+        self.ws = workspace
+        self.config = config
+        self.log = log
+        self._parser: Any = None
+
+    @property
+    def parser(self) -> Any:
+        from exeplan.annotation.parsing import Parser
+
+        if self._parser is None:
+            self._parser = Parser(self.ws, progress=False)
+        return self._parser
+
+    # Each stage returns a one-line summary.
+
+    def crowd(self) -> str:
+        from exeplan.collection.crowd import simulate_crowd
+
+        c = self.config
+        report = simulate_crowd(self.ws, workers=c.workers, instructions=c.instructions, seed=c.seed,
+                                volunteers=c.volunteers)
+        return (f"{report.workers} workers, {report.instructions} instructions, "
+                f"{c.volunteers * 3} lab instructions")
+
+    def ingest(self) -> str:
+        from exeplan.collection.store import CorpusStore
+
+        store = CorpusStore(self.ws)
+        files = sorted(self.ws.crowd.glob("*_batch_*.csv"))
+        store.ingest(files)
+        n = {name: len(store.table(name)) for name in ("assignments", "instructions", "sentences", "qc_flags")}
+        return (f"{len(files)} batch files: {n['assignments']} assignments, {n['instructions']} instructions, "
+                f"{n['sentences']} sentences, {n['qc_flags']} quality flags")
+
+    def parse(self) -> str:
+        from exeplan.annotation.data import store_instructions
+
+        parsed = store_instructions(self.ws, self.parser)
+        return f"{len(parsed)} instructions, {sum(len(p.units) for p in parsed)} clause units"
+
+    def selftrain(self) -> str:
+        from exeplan.annotation.stage import table3
+
+        c = self.config
+        report = table3(self.ws, parser=self.parser, seed=c.seed, n_seed=c.n_seed, n_unlabelled=c.n_unlabelled,
+                        n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=True, log=lambda _m: None)
+        curves = report["selftrain"]
+        return ", ".join(f"{k} test precision {v['curve'][-1][1]:.2f}" for k, v in curves.items())
+
+    def train(self) -> str:
+        from exeplan.annotation.detector import SubgoalDetector
+        from exeplan.training.pipeline import TrainConfig, train
+
+        c = self.config
+        detector = SubgoalDetector.load(self.ws.models / "annotation" / "detector-svm-tc.json")
+        result = train(self.ws, TrainConfig(C=c.C, tol=c.tol, max_iter=c.max_iter, seed=c.seed,
+                                            labels="selftrain", n_seed=c.n_seed, detector_C=c.detector_C),
+                       log=lambda _m: None, detector=detector)
+        return result.summary()
+
+    def plan(self) -> str:
+        from exeplan.planning.literal import LiteralPlanner
+        from exeplan.planning.planner import Planner
+
+        lab = _read_jsonl(self.ws.crowd / "lab.jsonl")
+        items = [(str(r["id"]), str(r["text"]), r.get("world")) for r in lab]
+        planners = {"exeplan": Planner.load(self.ws), "literal": LiteralPlanner()}
+        out = []
+        for method, planner in planners.items():
+            plans = [planner.plan(text, world, id=pid) for pid, text, world in items]
+            _write_jsonl(self.ws.reports / f"plans_{method}.jsonl", [p.to_json() for p in plans])
+            out.append(f"{method} {sum(p.executable for p in plans)}/{len(plans)} executable")
+        return ", ".join(out)
+
+    def simulate(self) -> str:
+        from exeplan.simulation.validate import validate_plan
+
+        out = []
+        for method in METHODS:
+            plans = [Plan.from_json(d) for d in _read_jsonl(self.ws.reports / f"plans_{method}.jsonl")]
+            # Only plans that claim to be executable go to the robot; the others get a notice instead.
+            results = [validate_plan(p).to_json() if p.executable else
+                       {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
+                        "events": [], "sim_seconds": 0.0} for p in plans]
+            _write_jsonl(self.ws.reports / f"sim_{method}.jsonl", results)
+            out.append(f"{method} {sum(r['success'] for r in results)}/{len(results)} succeeded")
+        return ", ".join(out)
+
+    def report(self) -> str:
+        tables, extras = build_tables(self.ws, self.parser, self.config)
+        from exeplan.evaluation.tables_md import write_reports
+
+        write_reports(self.ws, tables, extras)
+        return (f"exePlan executable {tables['executability']['exeplan']:.2f}, literal "
+                f"{tables['executability']['literal']:.2f}; reports in {self.ws.reports}")
+
+
+def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Path]]:
+    return {
+        "crowd": [ws.crowd / "manifest.json", ws.crowd / "lab.jsonl"],
+        "ingest": [ws.store / "instructions.parquet"],
+        "parse": [ws.cache / "parse"],
+        "selftrain": [ws.models / "annotation" / f"detector-{c}-{f}.json" for _, _, c, f in DETECTORS],
+        "train": [ws.models / "detector.json", ws.models / "mln_weights.json", ws.models / "knowledge.json"],
+        "plan": [ws.reports / f"plans_{m}.jsonl" for m in METHODS],
+        "simulate": [ws.reports / f"sim_{m}.jsonl" for m in METHODS] if config.simulate else [],
+        "report": [ws.reports / "tables.json", ws.reports / "tables.md"],
+    }
+
+
+def _stage_params(config: ReproduceConfig) -> dict[str, dict[str, Any]]:
+    c = asdict(config)
+    pick = lambda *keys: {k: c[k] for k in keys}  # noqa: E731
+    return {
+        "crowd": pick("seed", "workers", "instructions", "volunteers"),
+        "ingest": {},
+        "parse": {},
+        "selftrain": pick("seed", "n_seed", "n_unlabelled", "n_test", "selftrain_mode", "detector_C"),
+        "train": pick("seed", "C", "tol", "max_iter"),
+        "plan": {},
+        "simulate": pick("simulate"),
+        "report": pick("seed", "bootstrap"),
+    }
+
+
+STAGES: tuple[str, ...] = ("crowd", "ingest", "parse", "selftrain", "train", "plan", "simulate", "report")
+
+
+def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(), log: Log = print,
+              track: bool = True) -> ReproduceResult:
+    """Run (or reuse) every stage and write the reports; see the module docstring."""
+    from exeplan import tracking
+
+    run = _Run(workspace, config, log)
+    cache = StageCache(workspace)
+    outputs = _stage_outputs(workspace, config)
+    params = _stage_params(config)
+    result = ReproduceResult(tables={})
+    start = time.perf_counter()
+    key = _code_hash()
+
+    def body() -> None:
+        nonlocal key
+        for i, name in enumerate(STAGES, 1):
+            key = content_hash(key, name, params[name])
+            prefix = f"[{i}/{len(STAGES)}] {name:<9}"
+            if name == "simulate" and not config.simulate:
+                log(f"{prefix} skipped (--no-simulate)")
+                continue
+            t0 = time.perf_counter()
+            fresh = cache.is_fresh(name, key) and all(p.exists() for p in outputs[name])
+            if fresh:
+                summary = cache.info(name).get("summary", "")
+                log(f"{prefix} reused (inputs and parameters unchanged): {summary}")
+            else:
+                log(f"{prefix} running ...")
+                if track:
+                    with tracking.run(workspace, f"reproduce-{name}", params=params[name] or None):
+                        summary = getattr(run, name)()
+                else:
+                    summary = getattr(run, name)()
+                cache.mark(name, key, summary=summary)
+            seconds = time.perf_counter() - t0
+            result.stages.append(StageOutcome(name, fresh, seconds, summary))
+            if not fresh:
+                log(f"{prefix} done in {seconds:.1f} s (elapsed {time.perf_counter() - start:.0f} s): {summary}")
+
+    if track:
+        run_params = {**{k: v for k, v in asdict(config).items()}, "code_hash": _code_hash()[:16]}
+        with tracking.run(workspace, "reproduce", params=run_params) as parent:
+            body()
+            result.tables = json.loads((workspace.reports / "tables.json").read_text(encoding="utf-8"))
+            tracking.log_metrics({metric_name(p): v for p, v in flatten(result.tables).items()})
+            tracking.log_metrics({"reproduce_seconds": time.perf_counter() - start,
+                                  "stages_reused": len(result.reused)})
+            import mlflow
+
+            mlflow.log_artifacts(str(workspace.reports), artifact_path="reports")
+            result.run_id = parent.info.run_id
+    else:
+        body()
+        result.tables = json.loads((workspace.reports / "tables.json").read_text(encoding="utf-8"))
+    return result
+
+
+# --- the tables ---------------------------------------------------------------------------------------
+
+def _round(tree: Any, digits: int = 4) -> Any:
+    if isinstance(tree, dict):
+        return {k: _round(v, digits) for k, v in tree.items()}
+    if isinstance(tree, float):
+        return round(tree, digits)
+    return tree
+
+
+@dataclass(frozen=True)
+class _Evidence:
+    """Per lab instruction, what every number of the tables is computed from (for the bootstrap)."""
+
+    golds: list[Gold]
+    detected: dict[tuple[str, str], list[tuple[str, ...]]]  # Table 3 column -> formulas per instruction
+    plans: dict[str, list[Plan]]
+    validated: dict[str, list[bool]]
+
+    def tables(self, idx: Sequence[int]) -> dict[str, Any]:
+        golds = [self.golds[i] for i in idx]
+        gold_formulas = [g.formulas for g in golds]
+        t3: dict[str, Any] = {"SVM": {}, "NB": {}}
+        for (clf, space), detected in self.detected.items():
+            t3[clf][space] = formula_detection(gold_formulas, [detected[i] for i in idx])
+        t4: dict[str, Any] = {}
+        t5: dict[str, Any] = {}
+        execut: dict[str, float] = {}
+        for m in METHODS:
+            plans = [self.plans[m][i] for i in idx]
+            t4[m] = plan_identification([g.task for g in golds], [p.task for p in plans])
+            t5[m] = mes_mapping([g.task for g in golds], [g.mes for g in golds], [p.mentioned_mes for p in plans],
+                                [p.executable for p in plans])
+            execut[m] = float(np.mean([p.executable for p in plans])) if plans else 0.0
+        return {"table3": t3, "table4": t4, "table5": t5, "executability": execut}
+
+    def beyond(self, idx: Sequence[int]) -> dict[str, Any]:
+        """Numbers beyond the paper: correct executable plans and the validated proportion."""
+        out: dict[str, Any] = {}
+        for m in METHODS:
+            plans = [self.plans[m][i] for i in idx]
+            golds = [self.golds[i] for i in idx]
+            out[m] = {
+                "executable_and_correct": float(np.mean([p.executable and reaches_goal(p, g)
+                                                         for p, g in zip(plans, golds, strict=True)])),
+                "validated_proportion": float(np.mean([self.validated[m][i] for i in idx]))
+                if self.validated.get(m) else None,
+            }
+        return out
+
+
+def _evidence(ws: Workspace, parser: Any) -> _Evidence:
+    from exeplan.annotation.detector import SubgoalDetector
+    from exeplan.planning.planner import Planner
+
+    lab = _read_jsonl(ws.crowd / "lab.jsonl")
+    golds = [parse_gold(r, f"{ws.crowd / 'lab.jsonl'}:{i}") for i, r in enumerate(lab, 1)]
+    parsed = parser.parse_instructions([g.text for g in golds], ids=[g.id for g in golds])
+    base = Planner.load(ws)
+    detected: dict[tuple[str, str], list[tuple[str, ...]]] = {}
+    for clf, space, c, f in DETECTORS:
+        det = SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json")
+        # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
+        planner = Planner(detector=det, weights=base.weights, knowledge=base.knowledge, parser=parser)
+        detected[(clf, space)] = [s.formulas for s in planner.skeletons(parsed)]
+    plans = {m: [Plan.from_json(d) for d in _read_jsonl(ws.reports / f"plans_{m}.jsonl")] for m in METHODS}
+    validated: dict[str, list[bool]] = {}
+    for m in METHODS:
+        sim = ws.reports / f"sim_{m}.jsonl"
+        if sim.exists():
+            by_id = {r["id"]: r for r in _read_jsonl(sim)}
+            validated[m] = [bool(p.executable and by_id.get(p.id, {}).get("success")
+                                 and _final_reaches(by_id[p.id].get("final_world"), g))
+                            for p, g in zip(plans[m], golds, strict=True)]
+    return _Evidence(golds, detected, plans, validated)
+
+
+def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
+    if not final_world:
+        return False
+    spots = final_world.get("spots", {})
+    return all(spots.get(s, {}).get(attr) == want for s, state in gold.goal.items() for attr, want in state.items())
+
+
+def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``tables.json`` (DESIGN 5.2, rounded to 4 places) and the extras: intervals, beyond-paper numbers."""
+    ev = _evidence(ws, parser)
+    n = len(ev.golds)
+    everything = np.arange(n)
+    tables = _round(ev.tables(everything))
+    rng = np.random.default_rng(config.seed)
+    ci = bootstrap_ci(n, ev.tables, rng=rng, n_resamples=config.bootstrap)
+    beyond = _round(ev.beyond(everything))
+    beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
+    confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
+                     "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}
+    extras = {"n_lab_instructions": n,
+              "intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in ci.items()},
+              "beyond": beyond,
+              "beyond_intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in beyond_ci.items()},
+              "confusion": confusion, "labels": list(LABELS)}
+    return tables, extras

@@ -1,0 +1,190 @@
+"""The reports of ``exeplan reproduce``: ``tables.json``, ``tables.md`` beside the paper, the figures.
+
+``tables.md`` shows every cell as ``ours [95% interval] (paper)``, and lists, one line each, the cells
+where the paper's number lies outside our interval, with the reason such a cell differs.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+
+from exeplan.evaluation.figures import confusion_counts, confusion_figure, learning_curve_figure, top_features_figure
+from exeplan.evaluation.metrics import flatten, metric_name
+from exeplan.evaluation.paper import paper_value
+from exeplan.evaluation.report import markdown_table
+from exeplan.vocabulary import LABELS, TASKS
+from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
+
+# Why a cell of ours can differ from the paper's, by the longest matching path prefix.
+_WHY: tuple[tuple[tuple[str, ...], str], ...] = (
+    (("table3",), "our lab set is simulated from phrase banks the crowd never used, not the paper's 20 "
+                  "volunteers' speech; a formula that is rare in it (few instructions) swings by whole steps"),
+    (("table3", "SVM", "nonTC"), "without task-centered features the keyword-only detector takes distractors "
+                                 "('the drill is missing') for sub-goals and misses paraphrases with no keyword"),
+    (("table3", "NB", "nonTC"), "without task-centered features the keyword-only detector takes distractors "
+                                "('the drill is missing') for sub-goals and misses paraphrases with no keyword"),
+    (("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' is read as clean), so its "
+                            "numbers follow how often our lab plans end in another task's sub-goal"),
+    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights; errors concentrate on plans "
+                            "whose formulas two tasks share (e.g. drill -> clean vs clean)"),
+    (("table5", "literal"), "LI's MES are literal keyword matches; our volunteers state MES with the "
+                            "phrasings of the simulated lab set, not the paper's"),
+    (("table5", "literal", "drill", "executable_proportion"),
+     "LI is executable only when every step's MES is stated in full; the share of such texts is a property "
+     "of the lab set"),
+    (("table5", "exeplan"), "exePlan's MES recall depends on the lexicon covering the lab set's phrasings"),
+    (("executability",), "the share of executable plans depends on how many lab instructions leave MES unstated "
+                         "(literal) or ask for something the world cannot give (exePlan)"),
+)
+
+
+def _why(path: tuple[str, ...]) -> str:
+    best = ""
+    best_len = -1
+    for prefix, reason in _WHY:
+        if path[: len(prefix)] == prefix and len(prefix) > best_len:
+            best, best_len = reason, len(prefix)
+    return best
+
+
+def _ci_rows(intervals: Mapping[str, list[float]], prefix: tuple[str, ...]) -> dict[str, dict[str, tuple[float, float]]]:
+    """Intervals of one table as ``{row: {column: (lo, hi)}}``."""
+    out: dict[str, dict[str, tuple[float, float]]] = {}
+    head = metric_name(prefix) + "."
+    for name, (lo, hi) in intervals.items():
+        if name.startswith(head):
+            rest = name[len(head):].split(".")
+            if len(rest) == 2:
+                out.setdefault(rest[0], {})[rest[1]] = (lo, hi)
+    return out
+
+
+def _paper_rows(prefix: tuple[str, ...], rows: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    return {r: {c: paper_value((*prefix, r, c)) for c in cols} for r, cols in rows.items()}
+
+
+def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]]) -> list[str]:
+    """One line per cell whose paper value lies outside our 95% interval, with the reason."""
+    lines = []
+    for path, ours in flatten(tables).items():
+        paper = paper_value(path)
+        ci = intervals.get(metric_name(path))
+        if paper is None or ci is None:
+            continue
+        lo, hi = ci
+        if not lo - 1e-9 <= paper <= hi + 1e-9:
+            lines.append(f"- `{metric_name(path)}`: ours {ours:.2f} [{lo:.2f}, {hi:.2f}], paper {paper:.2f}: "
+                         f"{_why(path)}.")
+    return lines
+
+
+def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str:
+    """``tables.md``: each of the paper's tables beside ours, cell by cell."""
+    iv = extras["intervals"]
+    n = extras["n_lab_instructions"]
+    out = [
+        "# exePlan reproduced on the simulated crowd",
+        "",
+        f"All numbers are on the simulated lab set ({n} instructions from phrasings the training crowd never "
+        "used), with bootstrap 95% intervals over instructions in brackets and the paper's number in "
+        "parentheses. The corpus is the simulated crowd, not the paper's AMT workers: read them as "
+        "\"on the simulated crowd\".",
+        "",
+        "## Table 3: formula detection (instruction disambiguation)",
+    ]
+    for clf in ("SVM", "NB"):
+        for space in ("TC", "nonTC"):
+            rows = tables["table3"][clf][space]
+            prefix = ("table3", clf, space)
+            out += ["", f"### {clf}, {space} features", "",
+                    markdown_table(rows, ("precision", "recall"), paper=_paper_rows(prefix, rows),
+                                   ci=_ci_rows(iv, prefix))]
+    out += ["", "## Table 4: plan identification"]
+    for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
+        rows = tables["table4"][m]
+        out += ["", f"### {title}", "", markdown_table(rows, ("precision", "recall"),
+                                                        paper=_paper_rows(("table4", m), rows),
+                                                        ci=_ci_rows(iv, ("table4", m)))]
+    out += ["", "## Table 5: MES mapping and executable plans"]
+    cols = ("mes_precision", "mes_recall", "executable_proportion")
+    for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
+        rows = tables["table5"][m]
+        out += ["", f"### {title}", "", markdown_table(rows, cols, paper=_paper_rows(("table5", m), rows),
+                                                        ci=_ci_rows(iv, ("table5", m)))]
+    ex = tables["executability"]
+    out += ["", "## Executability (section 4.3)", "",
+            "| | executable plans |", "|---|---|"]
+    for m in ("literal", "exeplan"):
+        lo, hi = iv.get(f"executability.{m}", (float("nan"), float("nan")))
+        out.append(f"| {m} | {ex[m]:.2f} [{lo:.2f}, {hi:.2f}] (paper {paper_value(('executability', m)):.2f}) |")
+    out += ["", "## Beyond the paper", "",
+            "| | executable and reaching the gold goal | validated in simulation |", "|---|---|---|"]
+    biv = extras["beyond_intervals"]
+    for m, b in extras["beyond"].items():
+        cells = []
+        for k in ("executable_and_correct", "validated_proportion"):
+            v = b.get(k)
+            lo, hi = biv.get(f"{m}.{k}", (None, None))
+            cells.append("not run" if v is None else f"{v:.2f} [{lo:.2f}, {hi:.2f}]")
+        out.append(f"| {m} | " + " | ".join(cells) + " |")
+    out += ["", "*Validated*: the plan is executable, ran in the MuJoCo workcell without a failure, and the "
+            "world read back from the simulation has the gold goal.", "",
+            "## Where we differ from the paper", ""]
+    diffs = differences(tables, iv)
+    out += diffs or ["Every paper number lies inside our 95% interval."]
+    out += ["", "## Figures", "",
+            "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
+            "- `fig9_mln_weights.png`: the learned MLN formula weights per task (paper Fig. 9)",
+            "- `selftrain_learning_curve.png`: test precision during self-training (Algorithm 1)",
+            "- `confusion_tasks.png`: plan identification confusion matrices (LI and exePlan)", ""]
+    return "\n".join(out)
+
+
+def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str, Any]) -> None:
+    """Write ``tables.json``, ``intervals.json``, ``tables.md`` and the figures into ``ws.reports``."""
+    from exeplan.annotation.detector import SubgoalDetector
+
+    reports = ws.reports
+    atomic_write_json(reports / "tables.json", tables)
+    atomic_write_json(reports / "intervals.json", {"intervals": extras["intervals"], "beyond": extras["beyond"],
+                                                   "beyond_intervals": extras["beyond_intervals"]})
+    atomic_write_text(reports / "tables.md", render_markdown(tables, extras))
+
+    detector = SubgoalDetector.load(ws.models / "annotation" / "detector-svm-tc.json")
+    top_features_figure({label: detector.top_features(label, k=20) for label in LABELS},
+                        reports / "fig7_top_features.png")
+    selftrain = json.loads((reports / "annotation_table3.json").read_text(encoding="utf-8"))["selftrain"]
+    learning_curve_figure({name: [tuple(p) for p in v["curve"]] for name, v in selftrain.items()},
+                          reports / "selftrain_learning_curve.png")
+    confusion_figure({m: (list(TASKS), confusion_counts(c["gold"], c["predicted"], TASKS))
+                      for m, c in extras["confusion"].items()}, reports / "confusion_tasks.png")
+    # Fig. 9 is drawn by the training stage (reports/fig9_mln_weights.png) from the weights it learned.
+
+
+def print_tables(tables: Mapping[str, Any]) -> str:
+    """A compact text of the main numbers, for the end of ``exeplan reproduce``."""
+    lines = ["Table 3 (Average precision / recall):"]
+    for clf in ("SVM", "NB"):
+        for space in ("TC", "nonTC"):
+            a = tables["table3"][clf][space]["Average"]
+            lines.append(f"  {clf:<4}{space:<6} {a['precision']:.2f} / {a['recall']:.2f}   "
+                         f"(paper {paper_value(('table3', clf, space, 'Average', 'precision')):.2f} / "
+                         f"{paper_value(('table3', clf, space, 'Average', 'recall')):.2f})")
+    for t, cols in (("table4", ("precision", "recall")), ("table5", ("mes_precision", "mes_recall",
+                                                                      "executable_proportion"))):
+        lines.append(f"{'Table 4' if t == 'table4' else 'Table 5'} (Average {' / '.join(cols)}):")
+        for m in ("literal", "exeplan"):
+            a = tables[t][m]["Average"]
+            ours = " / ".join(f"{a[c]:.2f}" for c in cols)
+            paper = " / ".join(f"{paper_value((t, m, 'Average', c)):.2f}" for c in cols)
+            lines.append(f"  {m:<10} {ours}   (paper {paper})")
+    ex = tables["executability"]
+    lines.append(f"Executable plans: literal {ex['literal']:.2f} (paper 0.03), exePlan {ex['exeplan']:.2f} "
+                 f"(paper 0.95)")
+    return "\n".join(lines)
+
+
+__all__ = ["differences", "print_tables", "render_markdown", "write_reports"]
