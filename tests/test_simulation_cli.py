@@ -41,6 +41,14 @@ def test_simulate_writes_a_failure_line_for_a_malformed_plan_and_goes_on(tmp_pat
 
 
 def test_simulate_reports_an_unreadable_input(tmp_path: Path) -> None:
-    proc = _exeplan("simulate", "--in", str(tmp_path / "missing.jsonl"), "--out", str(tmp_path / "o.jsonl"))
-    assert proc.returncode == 2
-    assert "cannot read" in proc.stderr
+    # In-process (the subprocess path is covered above): the command's own error for a missing file.
+    import argparse
+
+    from exeplan.commands import UserError
+    from exeplan.commands.simulate import run
+
+    args = argparse.Namespace(inp=str(tmp_path / "missing.jsonl"), out=str(tmp_path / "o.jsonl"), render=None,
+                              viewer=False, no_preconditions=False, board_offset=None)
+    with pytest.raises(UserError, match="cannot read"):
+        run(args)
+    assert not (tmp_path / "o.jsonl").exists()
