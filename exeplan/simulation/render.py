@@ -23,6 +23,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 _PROBE = """
 import mujoco
 m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><light pos="0 0 2"/><geom size=".1"/></worldbody></mujoco>')
@@ -127,10 +129,11 @@ class Recorder:
     def finish(self) -> None:
         if not self.frames:
             return
-        import imageio.v2 as imageio
+        import imageio.v3 as iio
 
         path = self.folder / f"{self.name}.gif"
-        imageio.mimsave(path, self.frames, duration=self.period, loop=0)
+        # Pillow's GIF writer takes the frame duration in milliseconds: play at simulated speed.
+        iio.imwrite(path, np.stack(self.frames), duration=round(self.period * 1000), loop=0)
         self.files.append(path)
 
     def close(self) -> None:
@@ -154,6 +157,11 @@ class ViewerSync:
             self.viewer = mujoco.viewer.launch_passive(cell.model, cell.data)
         except Exception as e:  # no GLFW, display refused, ...
             print(f"exeplan simulate: cannot open the viewer ({e}); running without it", file=sys.stderr)
+
+    def close(self) -> None:
+        if self.viewer is not None:
+            self.viewer.close()
+            self.viewer = None
 
     def chain(self, inner: Callable[[Any], None] | None) -> Callable[[Any], None]:
         import time

@@ -55,7 +55,7 @@ import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -76,6 +76,9 @@ from exeplan.simulation.workcell import (
 )
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, SPOTS, SUBGOAL_OF_TASK, TASKS
 from exeplan.world import apply, goal_holds, violations
+
+if TYPE_CHECKING:  # rendering is imported only when asked for (it needs OpenGL)
+    from exeplan.simulation.render import Recorder, ViewerSync
 
 KINDS: tuple[str, ...] = ("bad plan", "unreachable", "collision", "missing tool", "precondition violated",
                           "effect not achieved", "goal not reached", "error")
@@ -543,7 +546,8 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
         Never raises for a bad plan: every problem becomes a failure.
     """
     t0 = time.perf_counter()
-    recorder = None
+    recorder: Recorder | None = None
+    sync: ViewerSync | None = None
     config = config or CellConfig()
     if board_offset is not None:
         config = replace(config, board_offset=tuple(float(v) for v in board_offset))  # type: ignore[arg-type]
@@ -581,6 +585,8 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
     finally:
         if recorder is not None:
             recorder.close()
+        if sync is not None:
+            sync.close()
 
 
 def validate_json(data: Mapping[str, Any] | str, render_dir: str | Path | None = None, *,
