@@ -21,8 +21,9 @@ import json, sys
 sys.path.insert(0, {tests!r})
 from sim_plans import plan, step
 from exeplan.simulation import validate_plan
+from exeplan.simulation.render import RenderConfig
 r = validate_plan(plan("clean", [step("CleanSpot", "center", "cloth")], {{"spots": {{"center": {{"dirty": True}}}}}},
-                       pid="render me"), render_dir={out!r})
+                       pid="render me"), render_dir={out!r}, render_config=RenderConfig(fps=3, width=320, height=240))
 print(json.dumps({{"success": r.success, "failure": r.failure}}))
 """
 
@@ -58,7 +59,7 @@ def test_rendered_frames_are_non_blank_pngs(backend: str, tmp_path: Path) -> Non
     for p in (pngs[0], pngs[len(pngs) // 2], pngs[-1]):
         _check_png(p)
     gif = tmp_path / "render_me.gif"
-    assert gif.exists() and gif.stat().st_size > 10_000
+    assert gif.exists() and gif.stat().st_size > 5_000
     import imageio.v3 as iio
 
-    assert iio.improps(gif, index=None).shape[0] > 10  # an animation, many frames
+    assert iio.improps(gif, index=None).shape[0] > 10  # an animation: 3 frames a second of a ~6 s run

@@ -20,6 +20,7 @@ import re
 import subprocess
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -77,6 +78,20 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)[:80] or "plan"
 
 
+@dataclass(frozen=True, slots=True)
+class RenderConfig:
+    """What to record: GIF frames per simulated second, image size (at most 480 x 360), camera.
+
+    Software rendering (Mesa) costs about 50 ms a frame at the default size, so the GIF's rate is low.
+    The cameras are ``overview`` (the whole cell) and ``board`` (a close-up of the board).
+    """
+
+    fps: float = 8.0
+    width: int = 400
+    height: int = 300
+    camera: str = "overview"
+
+
 class Recorder:
     """Records a run: a frame every ``1/fps`` simulated seconds for the GIF, and named key frames.
 
@@ -86,16 +101,17 @@ class Recorder:
         Where ``<plan>_<nn>_<action>.png`` and ``<plan>.gif`` go.
     plan_id : str
         Names the files (made safe for file names).
+    config : RenderConfig
+        Frame rate, size and camera.
     """
 
-    def __init__(self, folder: Path, plan_id: str, *, fps: float = 8.0, camera: str = "overview",
-                 width: int = 400, height: int = 300) -> None:
+    def __init__(self, folder: Path, plan_id: str, config: RenderConfig = RenderConfig()) -> None:
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         self.name = _safe(str(plan_id))
-        self.period = 1.0 / fps
-        self.camera = camera
-        self.size = (height, width)
+        self.period = 1.0 / config.fps
+        self.camera = config.camera
+        self.size = (config.height, config.width)
         self.frames: list[Any] = []
         self.renderer: Any = None
         self.next_t = 0.0

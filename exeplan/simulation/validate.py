@@ -78,7 +78,7 @@ from exeplan.vocabulary import CLEAN, DRILL, INSTALL, SPOTS, SUBGOAL_OF_TASK, TA
 from exeplan.world import apply, goal_holds, violations
 
 if TYPE_CHECKING:  # rendering is imported only when asked for (it needs OpenGL)
-    from exeplan.simulation.render import Recorder, ViewerSync
+    from exeplan.simulation.render import Recorder, RenderConfig, ViewerSync
 
 KINDS: tuple[str, ...] = ("bad plan", "unreachable", "collision", "missing tool", "precondition violated",
                           "effect not achieved", "goal not reached", "error")
@@ -520,7 +520,7 @@ def _home_flange() -> np.ndarray:
 
 def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: CellConfig | None = None,
                   board_offset: tuple[float, float, float] | None = None, check_preconditions: bool = True,
-                  viewer: bool = False) -> SimResult:
+                  viewer: bool = False, render_config: RenderConfig | None = None) -> SimResult:
     """Execute ``plan`` in a fresh workcell built from its world and report what happened.
 
     Parameters
@@ -539,6 +539,8 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
         the steps run regardless, and the physics shows what happens (e.g. a screw falls over).
     viewer : bool
         Show the run in ``mujoco.viewer`` (needs a display).
+    render_config : RenderConfig, optional
+        Frame rate, size and camera of the pictures (with ``render_dir``).
 
     Returns
     -------
@@ -554,9 +556,9 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
     try:
         on_tick = on_key = None
         if render_dir is not None:
-            from exeplan.simulation.render import Recorder
+            from exeplan.simulation.render import Recorder, RenderConfig
 
-            recorder = Recorder(Path(render_dir), plan.id)
+            recorder = Recorder(Path(render_dir), plan.id, render_config or RenderConfig())
             on_tick, on_key = recorder.tick, recorder.key
         run = _Execution(plan, config, check_preconditions=check_preconditions,
                          on_tick=on_tick, on_key=on_key)
