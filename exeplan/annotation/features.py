@@ -42,6 +42,18 @@ Task-related semantic features (around the unit's task keywords)
 ``context``
     task context: the nouns of the unit (``context=dust``, ``context=brush``) and the canonical tools
     it names (``context=tool:air hose``).
+``KWtask``
+    the task category of a keyword in the local database (the lexicon): ``KWtask=drill``,
+    ``KWtask=drill/VB``; it carries what is learned from "drill" over to "perforate" or "bore".
+``KWDtask``
+    ``KWD`` with keywords replaced by their task, e.g. ``KWDtask=make+DRILL`` for "make a hole".
+``KWmain``
+    the task and role of the main keyword (the one closest to the clause root), e.g.
+    ``KWmain=drill/verb``, ``KWmain=drill/nsubj`` ("the drill is missing").
+``mood`` / ``polarity`` / ``KWverb``
+    for units with a keyword: ``mood=question`` (ends with "?" or starts with a wh-word),
+    ``polarity=negative`` (a negation anywhere: "no screw needed", "skip the drilling"),
+    ``KWverb=none`` (no keyword is a verb: the task words are only mentioned).
 ``KWrole``
     what the keyword does in the clause: ``verb`` (a verb, the clause's predicate), ``object`` (the
     direct object of the predicate), ``subject`` (a grammatical subject: "the drill is missing"),
@@ -104,6 +116,12 @@ FEATURE_NAMES: dict[str, str] = {
     "NND": "noun dependency",
     "context": "task context",
     "KWrole": "keyword role",
+    "KWtask": "keyword's task (local database)",
+    "KWDtask": "keyword dependency, task-abstracted",
+    "KWmain": "main keyword's task and role",
+    "mood": "sentence mood",
+    "polarity": "negation in the unit",
+    "KWverb": "keyword verb present",
     "KWneg": "negated keyword",
     "KWmodal": "keyword under a modal",
     "KWpast": "keyword in past tense",
@@ -116,6 +134,7 @@ _TEMPORAL = frozenset({"after", "once", "when", "before", "until", "while", "as"
 _MODALS = frozenset({"will", "would", "shall", "should", "can", "could", "may", "might", "must", "'ll", "wo",
                      "ca", "gonna", "going"})
 _NOUN_TAGS = ("NN", "NNS", "NNP", "NNPS")
+_NEGATORS = frozenset({"not", "n't", "no", "never", "without", "skip", "nothing", "none"})
 
 
 @cache
@@ -225,10 +244,18 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
     ch = _children(unit)
     kw_tokens = [i for s, e, _ in spans for i in range(s, e)]
     kw_set = set(kw_tokens)
-    for s, e, _ in spans:
+    task_of = {i: _task(sg) for s, e, sg in spans for i in range(s, e)}
+    for s, e, sg in spans:
         phrase = " ".join(toks[i].norm for i in range(s, e))
         f[f"KW={phrase}"] = 1.0
         f[f"KWpos={phrase}/{toks[s].tag[:2]}"] = 1.0
+        # The local database's category of the keyword: generalises over synonyms the seeds never used.
+        f[f"KWtask={_task(sg)}"] = 1.0
+        f[f"KWtask={_task(sg)}/{toks[s].tag[:2]}"] = 1.0
+
+    def abstract(j: int) -> str:
+        return task_of[j].upper() if j in task_of else toks[j].norm
+
     for i in kw_tokens:
         t = toks[i]
         # Dependencies touching a keyword, function words left out.
@@ -238,6 +265,7 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
             if toks[d].dep in _FUNCTION_DEPS or toks[h].dep == "punct":
                 continue
             f[f"KWD={toks[h].norm}+{toks[d].norm}"] = 1.0
+            f[f"KWDtask={abstract(h)}+{abstract(d)}"] = 1.0
             f[f"posD={toks[d].dep}({toks[h].tag}+{toks[d].tag})"] = 1.0
             if toks[h].norm == "be" and d == i:
                 # A copula passes the keyword on to its predicate: "the drill is missing" -> miss+drill.
@@ -257,6 +285,7 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
         else:
             role = "modifier"
         f[f"KWrole={role}"] = 1.0
+        f[f"KWrole={task_of[i]}/{role}"] = 1.0
         # Negation, modality, tense, subject: read off the verb the keyword belongs to.
         v = _verb_of(unit, i)
         vt = toks[v]
@@ -332,6 +361,9 @@ def tc_features(unit: Unit, units: Sequence[Unit] | None = None, index: int | No
     content = [t for t in toks if t.dep != "punct"]
     if main is not None:
         i = main[0]
+        mt = toks[i]
+        role = "verb" if mt.tag.startswith("VB") else ("root" if mt.head == mt.i else mt.dep)
+        f[f"KWmain={_task(main[1])}/{role}"] = 1.0
         nouns_before = [t for t in toks[:i] if t.tag in _NOUN_TAGS]
         nouns_after = [t for t in toks[i + 1:] if t.tag in _NOUN_TAGS]
         f[f"preN={nouns_before[-1].norm if nouns_before else 'none'}"] = 1.0
@@ -346,6 +378,15 @@ def tc_features(unit: Unit, units: Sequence[Unit] | None = None, index: int | No
             f[f"context={t.norm}"] = 1.0
             if t.dep not in ("compound",):
                 f[f"NND={_collapsed_governor(unit, t.i)}+{t.norm}"] = 1.0
+    # Sentence mood and polarity around the keywords: questions and negated or absent entities
+    # ("where did the screws go?", "no screw needed", "you can skip the drilling").
+    if spans:
+        if unit.text.rstrip().endswith("?") or (toks and toks[0].tag in ("WRB", "WP", "WDT")):
+            f["mood=question"] = 1.0
+        if any(t.norm in _NEGATORS or t.dep == "neg" for t in toks):
+            f["polarity=negative"] = 1.0
+        if not any(toks[i].tag.startswith("VB") for s, e, _ in spans for i in range(s, e)):
+            f["KWverb=none"] = 1.0
     for m in LEXICON.find("tool", [t.text.lower() for t in toks]):
         f[f"context=tool:{m.value}"] = 1.0
     return f

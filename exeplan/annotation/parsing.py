@@ -363,7 +363,7 @@ def segment_clauses(tags: Sequence[str], deps: Sequence[str], heads: Sequence[in
 #: Sequence connectives that start a new step ("..., then clean", "and after that install").
 _CONNECTIVES: tuple[tuple[str, ...], ...] = (
     ("after", "that"), ("after", "this"), ("follow", "by"), ("then",), ("afterwards",), ("afterward",),
-    ("next",), ("finally",), ("lastly",), ("subsequently",),
+    ("next",), ("finally",), ("lastly",), ("subsequently",), ("once",), ("after",), ("before",),
 )
 
 

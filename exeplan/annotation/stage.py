@@ -190,22 +190,34 @@ def read_lab(workspace: Workspace) -> list[dict[str, Any]]:
 
 
 def lab_predictions(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser
-                    ) -> list[list[tuple[str, str]]]:
-    """Per lab instruction, ``[(unit text, predicted label)]`` in text order."""
+                    ) -> list[list[tuple[Unit, str]]]:
+    """Per lab instruction, ``[(unit, predicted label)]`` in text order."""
     parsed = parser.parse_instructions([str(r["text"]) for r in records], ids=[str(r["id"]) for r in records])
     units = [u for ins in parsed for u in ins.units]
     labels = detector.predict(units) if units else []
-    out: dict[str, list[tuple[str, str]]] = {str(r["id"]): [] for r in records}
+    out: dict[str, list[tuple[Unit, str]]] = {str(r["id"]): [] for r in records}
     for u, lab in zip(units, labels, strict=True):
-        out[u.instruction_id].append((u.text, lab))
+        out[u.instruction_id].append((u, lab))
     return [out[str(r["id"])] for r in records]
 
 
-def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser) -> dict[str, Any]:
-    """Table 3 for one detector on the lab set (formula detection per instruction)."""
+#: ``order(units, labels) -> sub-goals in execution order`` (e.g. the planning stage's temporal cues).
+Order = Callable[[list[Unit], list[str]], list[str]]
+
+
+def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser,
+              order: Order | None = None) -> dict[str, Any]:
+    """Table 3 for one detector on the lab set (formula detection per instruction).
+
+    Without ``order``, transitions come from consecutive predicted sub-goals in mention order; with
+    it, from the sequence ``order`` returns (the planning stage passes its temporal-cue ordering).
+    """
     preds = lab_predictions(records, detector, parser)
     gold = [formulas_of(r["gold"]["subgoals"]) for r in records]
-    predicted = [formulas_in_mention_order([lab for _, lab in p]) for p in preds]
+    if order is None:
+        predicted = [formulas_in_mention_order([lab for _, lab in p]) for p in preds]
+    else:
+        predicted = [formulas_of(order([u for u, _ in p], [lab for _, lab in p])) for p in preds]
     return formula_table(gold, predicted)
 
 
