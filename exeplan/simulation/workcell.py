@@ -409,13 +409,15 @@ def build_mjcf(world: World, config: CellConfig = CellConfig(), usage: Usage = U
     <position kp="1500" kv="60"/>
   </default>
   <asset>
+    <texture type="skybox" builtin="gradient" rgb1="0.62 0.7 0.78" rgb2="0.16 0.18 0.22" width="128"
+             height="128"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.86 0.87 0.88" rgb2="0.78 0.79 0.8"
              width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="6 6"/>
   </asset>
   <worldbody>
     <light pos="0.4 0.2 2.5" dir="0 0 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
-    <camera name="overview" {_look((1.45, -0.85, 1.62), (0.42, 0.06, 0.92))} fovy="45"/>
+    <camera name="overview" {_look((1.62, -0.95, 1.78), (0.36, 0.06, 1.0))} fovy="45"/>
     <camera name="board" {_look((bx + 0.42, by - 0.42, btop + 0.5), (bx, by, btop))} fovy="40"/>
     <geom name="floor" type="plane" size="3 3 0.1" material="floor" {_col(_ENV)}/>
     <body name="table" pos="0.55 0.05 {TABLE_TOP / 2}">
