@@ -22,10 +22,10 @@ def app_path() -> Path:
 
 
 def streamlit_command(workspace: Path, port: int) -> list[str]:
-    """The ``streamlit run`` command line: headless, bound to 127.0.0.1, no usage statistics."""
+    """The ``streamlit run`` command line: headless, bound to 127.0.0.1, no usage statistics, no deploy button."""
     return [sys.executable, "-m", "streamlit", "run", str(app_path()),
             "--server.headless", "true", "--server.address", "127.0.0.1", "--server.port", str(port),
-            "--browser.gatherUsageStats", "false",
+            "--browser.gatherUsageStats", "false", "--client.toolbarMode", "minimal",
             "--", "--workspace", str(workspace)]
 
 
