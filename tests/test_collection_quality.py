@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 import numpy as np
@@ -66,13 +65,16 @@ def test_low_approval_ignores_workers_without_history() -> None:
     assert flagged(LowApproval(0.8), data) == []
 
 
-def test_copied_prompt_but_not_a_short_restatement() -> None:
+def test_copied_prompt_but_not_an_instruction_using_the_task_words() -> None:
     data = frame(["For instructing a robot to perform the task 'drill a hole at the center spot', please give "
                   "your step-by-step instructions",
                   "please give your step-by-step instructions",
-                  "Drill a hole at the center spot.",
+                  "drill a hole at the center spot",  # the task phrase, word for word
+                  "Drill a hole at the center.",
                   "Go to the center spot, then drill a hole there with the driller, slowly."])
-    assert flagged(CopiedPrompt(), data) == ["A0", "A1"]
+    flags = CopiedPrompt().fit_predict(data).set_index("assignment_id")
+    assert sorted(flags.index) == ["A0", "A1", "A2"]
+    assert flags.loc["A2", "reason"] == "the answer is 7 words of the question, word for word"
 
 
 def test_gibberish_and_empty() -> None:
@@ -86,8 +88,11 @@ def test_gibberish_and_empty() -> None:
 
 
 def test_off_topic() -> None:
-    data = frame(["do the task", "very good hit", "", "Install the screw.", "Use the brush.", "slowly"])
-    assert flagged(OffTopic(), data) == ["A0", "A1"]
+    data = frame(["do the task", "very good hit", "", "Install the screw.", "Use the brush.",
+                  "Please do the task carefully.",  # a requirement alone says nothing of the task
+                  "Pleese cean off the surfase.", "Kindly sweeep the area.", "Make a new holle.",  # typos
+                  "good test fine"])
+    assert flagged(OffTopic(), data) == ["A0", "A1", "A5", "A9"]
 
 
 def test_near_duplicates_of_other_workers_only() -> None:
@@ -134,26 +139,19 @@ def test_spam_detection_on_the_synthetic_crowd(tmp_path: Path, seed: int) -> Non
     assert scores["precision"] >= 0.9 and scores["recall"] >= 0.9, scores
 
 
-def _simulate() -> object | None:
-    try:
-        crowd = importlib.import_module("exeplan.collection.crowd")
-    except ImportError:
-        return None
-    return getattr(crowd, "simulate_crowd", None)
-
-
-@pytest.mark.skipif(_simulate() is None, reason="exeplan.collection.crowd.simulate_crowd not available yet")
-def test_spam_detection_on_the_simulated_crowd(tmp_path: Path) -> None:
+@pytest.mark.parametrize("seed", [3, 11])
+def test_spam_detection_on_the_simulated_crowd(tmp_path: Path, seed: int) -> None:
+    from exeplan.collection.crowd import simulate_crowd
     from exeplan.workspace import Workspace
 
-    simulate = _simulate()
     ws = Workspace(tmp_path / "ws")
-    simulate(ws, workers=200, seed=3)  # type: ignore[operator]
+    simulate_crowd(ws, workers=200, seed=seed, volunteers=0)
     store = CorpusStore(ws)
-    store.ingest(sorted(ws.crowd.glob("*_batch_*.csv")))
+    report = store.ingest(sorted(ws.crowd.glob("*_batch_*.csv")))
+    assert report.n_instructions == 600 and not report.errors
     gold = pd.read_parquet(ws.crowd / "gold_workers.parquet").set_index("worker_id")["is_spammer"]
     scores = _spam_quality(store, gold)
-    assert scores["n_spammers"] >= 5
+    assert scores["n_spammers"] == 10 and scores["n_workers"] == 200
     assert scores["precision"] >= 0.9 and scores["recall"] >= 0.9, scores
 
 

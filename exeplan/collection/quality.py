@@ -14,7 +14,7 @@ flag               severity   when
 ``copied_prompt``  reject     the answer mostly repeats the question, title or description
 ``empty``          reject     no answer, or fewer than two words
 ``gibberish``      reject     few English-like or known words
-``off_topic``      reject     names no sub-goal, spot, tool or requirement of the task lexicon
+``off_topic``      reject     names no sub-goal, spot or tool of the task lexicon (typos allowed)
 ``duplicate``      reject     the (nearly) same text as another worker's answer (TF-IDF cosine)
 ``oversized``      reject     longer than any instruction could be (a paste)
 ``too_fast``       warn       work time below ``ratio`` x the median of its batch
@@ -177,38 +177,43 @@ def _ngrams(toks: Sequence[str], n: int) -> set[tuple[str, ...]]:
 
 @dataclass(frozen=True)
 class CopiedPrompt:
-    """Flags answers that mostly repeat what the worker was shown (question, title, description).
+    """Flags answers that repeat what the worker was shown (question, title, description).
 
-    Coverage is the share of the answer's word trigrams that occur in the prompt. A short genuine
-    answer can restate the task ("drill a hole at the center spot"), so an answer is only a copy
-    when it also takes over at least ``min_frame_words`` words of the prompt's frame (its words
-    other than the task's own, e.g. "for instructing a robot to perform the task").
+    Two ways to copy: the answer is a piece of the prompt, word for word, of at least
+    ``min_span_words`` words (e.g. the task phrase "drill a hole at the center spot", which restates the
+    task instead of instructing it); or at least ``min_coverage`` of the answer's word trigrams occur
+    in the prompt and the answer takes over at least ``min_frame_words`` words of the prompt's frame
+    (its words other than the task's own, e.g. "for instructing a robot to perform the task"), so that
+    an instruction that merely uses the task's words ("Drill a hole at the center.") is no copy.
     """
 
+    min_span_words: int = 7
     min_coverage: float = 0.8
     min_frame_words: int = 4
 
-    def _copied(self, text: str, prompt: str) -> float | None:
+    def _copied(self, text: str, prompt: str) -> str | None:
         answer = words(text)
         if len(answer) < 3:
             return None
         shown = words(prompt)
-        n = 3
-        grams = _ngrams(answer, n)
-        coverage = len(grams & _ngrams(shown, n)) / len(grams)
+        k = len(answer)
+        if k >= self.min_span_words and any(shown[i:i + k] == answer for i in range(len(shown) - k + 1)):
+            return f"the answer is {k} words of the question, word for word"
+        grams = _ngrams(answer, 3)
+        coverage = len(grams & _ngrams(shown, 3)) / len(grams)
         if coverage < self.min_coverage:
             return None
         task_words = {w for m in (*LEXICON.find("subgoal", answer), *LEXICON.find("spot", answer))
                       for w in answer[m.start:m.end]} | {"a", "the", "at", "spot"}
         frame = set(shown) - task_words
-        return coverage if len(frame & set(answer)) >= self.min_frame_words else None
+        if len(frame & set(answer)) < self.min_frame_words:
+            return None
+        return f"{coverage:.0%} of the answer's word trigrams repeat the question"
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
-        scores = [self._copied(t, p) for t, p in zip(data["text"], data["prompt"], strict=True)]
-        mask = np.array([s is not None for s in scores], dtype=bool)
-        hit = data[mask]
-        return _flags(hit, "copied_prompt", (f"{s:.0%} of the answer's word trigrams repeat the question"
-                                             for s in (s for s in scores if s is not None)))
+        reasons = [self._copied(t[:MAX_TEXT_CHARS], p) for t, p in zip(data["text"], data["prompt"], strict=True)]
+        mask = np.array([r is not None for r in reasons], dtype=bool)
+        return _flags(data[mask], "copied_prompt", (r for r in reasons if r is not None))
 
 
 # A small list of frequent English words (function words and everyday verbs and nouns); together with
@@ -229,6 +234,8 @@ used using very wait want was way we well were what when where which while who w
 without would yes yet you your hole holes screw screws board area tool tools surface dust dirt arm
 position corner clean dry wet hand hands make sure done again ok okay finally lastly second third
 afterwards after once everything careful properly gently all way bit piece center centre right
+task job work test best rest fine nice great hello idea dont know thing stuff whole hold home wide wire
+tiny bold boat bags lunch glow flow core bone bare more must just count slow below blew grill dart
 """
 _COMMON: Final = frozenset(_COMMON_WORDS.split())
 
@@ -257,7 +264,7 @@ class Gibberish:
     A word counts 1 when it is known (the list of common English words, the task lexicon, or a word
     at least ``min_workers`` different workers used, learned in ``fit_predict``) and ``partial`` when
     it is only English-like (see :func:`english_like`); an answer scoring below ``min_score`` is
-    gibberish. Fewer than ``min_words`` words is ``empty``.
+    gibberish. Otherwise, fewer than ``min_words`` words is ``empty``.
 
     Attributes
     ----------
@@ -294,8 +301,9 @@ class Gibberish:
         scored = [self.score(t) for t in data["text"]]
         n_words = np.array([n for _, n in scored])
         score = np.array([s for s, _ in scored])
-        empty = n_words < self.min_words
-        gib = ~empty & (score < self.min_score)
+        # A lone made-up word ("sdfgqwer") is gibberish; a lone real one ("ok") is an empty answer.
+        gib = (n_words > 0) & (score < self.min_score)
+        empty = ~gib & (n_words < self.min_words)
         return pd.concat([
             _flags(data[empty], "empty", (f"the answer has {n} word(s)" for n in n_words[empty])),
             _flags(data[gib], "gibberish", (f"only {s:.0%} of its words are known or English-like"
@@ -303,27 +311,67 @@ class Gibberish:
         ], ignore_index=True)
 
 
+def _deletions(word: str) -> set[tuple[str, int]]:
+    """The word with one letter deleted, with the position of the deleted letter."""
+    return {(word[:i] + word[i + 1:], i) for i in range(len(word))}
+
+
 @dataclass(frozen=True)
+class _OneEdit:
+    """Which known words a word is at most one edit (insertion, deletion, substitution) away from."""
+
+    known: frozenset[str]
+    shorter: frozenset[str]  # the known words with one letter deleted
+    at: frozenset[tuple[str, int]]  # ... with the position (equal at equal positions: a substitution)
+
+    @classmethod
+    def of(cls, known: Iterable[str]) -> _OneEdit:
+        known = frozenset(known)
+        dels = {d for w in known for d in _deletions(w)}
+        return cls(known, frozenset(d for d, _ in dels), frozenset(dels))
+
+    def near(self, word: str) -> bool:
+        if word in self.known or word in self.shorter:  # equal, or a letter missing
+            return True
+        return any(d in self.known or (d, i) in self.at for d, i in _deletions(word))  # extra or wrong letter
+
+
+@dataclass
 class OffTopic:
-    """Flags answers that name nothing of the task: no sub-goal, spot, tool or requirement.
+    """Flags answers that name nothing of the task: no sub-goal, spot or tool.
 
     Every instruction for drilling, cleaning or installing a screw names at least one of them
     (with the synonyms of :data:`~exeplan.vocabulary.LEXICON`); "do the task" or "very good hit" do not.
-    Empty answers are left to :class:`Gibberish`.
+    A requirement alone ("please do it carefully") is not enough. Misspelt keywords ("cean", "holle",
+    "sweeep") count: a word of ``min_fuzzy_len`` letters or more that is one edit (insertion, deletion
+    or substitution) away from a lexicon word matches it. Empty answers are left to :class:`Gibberish`.
     """
 
-    categories: tuple[str, ...] = ("subgoal", "spot", "tool", "req")
+    categories: tuple[str, ...] = ("subgoal", "spot", "tool")
     question_types: tuple[str, ...] = ("plan", "mes")
+    min_fuzzy_len: int = 4
+    _index: _OneEdit | None = field(default=None, repr=False)
+
+    def on_topic(self, text: str) -> bool:
+        """Whether ``text`` names a sub-goal, spot or tool (allowing one typo per keyword)."""
+        toks = words(text[:MAX_TEXT_CHARS])
+        if any(LEXICON.find(c, toks) for c in self.categories):
+            return True
+        if self._index is None:
+            # Deletion sets instead of an edit distance per word pair: a set lookup per variant.
+            # Only one-word keywords: a word of a phrase ("tool" of "drill tool") names nothing alone.
+            single = (words(e) for c in self.categories for v in LEXICON.values(c)
+                      for e in LEXICON.expressions(c, v))
+            self._index = _OneEdit.of(ws[0] for ws in single
+                                      if len(ws) == 1 and len(ws[0]) >= self.min_fuzzy_len and ws[0].isalpha())
+        # Only unknown words can be typos: "just" is one edit from "dust" but is a word of its own.
+        return any(len(t) >= self.min_fuzzy_len and t not in _COMMON and self._index.near(t) for t in toks)
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
-        def off(text: str) -> bool:
-            toks = words(text[:MAX_TEXT_CHARS])
-            return bool(toks) and not any(LEXICON.find(c, toks) for c in self.categories)
-
-        mask = np.array([q in self.question_types and off(t)
+        mask = np.array([q in self.question_types and bool(words(t)) and not self.on_topic(t)
                          for q, t in zip(data["question_type"], data["text"], strict=True)], dtype=bool)
         hit = data[mask]
-        return _flags(hit, "off_topic", ("the answer names no step, spot, tool or requirement of the task"
+        return _flags(hit, "off_topic", ("the answer names no step, spot or tool of the task"
                                          for _ in range(len(hit))))
 
 
