@@ -233,14 +233,15 @@ class _Execution:
         if tool is None:
             return
         pos, yaw = tool_slot(tool)
-        saved, self.tip_offset = self.tip_offset, np.zeros(3)
         yaw = self._near_yaw(yaw)
         self.arm.travel(pos, yaw, heights=TRAVEL_HEIGHTS, slow=self.slow, what=f"returning the {tool}")
-        self.tip_offset = saved
         self.arm.hold(0.04)
         n = tool.replace(" ", "_")
         self.cell.switch(f"hold_{n}", False)
-        self.cell.switch(f"rack_{n}", True)
+        # Back into the slot exactly (tracking errors of successive uses must not add up), as it is turned.
+        _, quat = self.cell.relative_pose(self.cell.rack_body, self.cell.tool_bodies[tool])
+        rack = self.cell.data.xmat[self.cell.rack_body].reshape(3, 3)
+        self.cell.switch(f"rack_{n}", True, (rack.T @ (pos - self.cell.data.xpos[self.cell.rack_body]), quat))
         self.held = self.arm.held_tool = None
         self.tip_offset = np.zeros(3)
         self.event("return tool", tool=tool)

@@ -543,21 +543,21 @@ class Workcell:
     def _eq(self, name: str) -> int:
         return self.model.equality(name).id
 
+    def relative_pose(self, b1: int, b2: int) -> tuple[np.ndarray, np.ndarray]:
+        """Pose of body ``b2`` in body ``b1``'s frame: (position, quaternion)."""
+        d = self.data
+        q1inv = np.zeros(4)
+        mujoco.mju_negQuat(q1inv, d.xquat[b1])
+        relpos = np.zeros(3)
+        mujoco.mju_rotVecQuat(relpos, d.xpos[b2] - d.xpos[b1], q1inv)
+        relquat = np.zeros(4)
+        mujoco.mju_mulQuat(relquat, q1inv, d.xquat[b2])
+        return relpos, relquat
+
     def _set_weld_from_current(self, e: int, rel: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Set weld ``e``'s relative pose (body2 in body1's frame) to the bodies' current one, or ``rel``."""
-        m, d = self.model, self.data
-        b1, b2 = m.eq_obj1id[e], m.eq_obj2id[e]
-        if rel is None:
-            p1, q1 = d.xpos[b1], d.xquat[b1]
-            p2, q2 = d.xpos[b2], d.xquat[b2]
-            q1inv = np.zeros(4)
-            mujoco.mju_negQuat(q1inv, q1)
-            relpos = np.zeros(3)
-            mujoco.mju_rotVecQuat(relpos, p2 - p1, q1inv)
-            relquat = np.zeros(4)
-            mujoco.mju_mulQuat(relquat, q1inv, q2)
-        else:
-            relpos, relquat = rel
+        m = self.model
+        relpos, relquat = rel if rel is not None else self.relative_pose(m.eq_obj1id[e], m.eq_obj2id[e])
         # eq_data for a weld: anchor (3), relative pose (pos 3, quat 4), torque scale (1).
         m.eq_data[e, 0:3] = 0.0
         m.eq_data[e, 3:6] = relpos
