@@ -29,6 +29,7 @@ True
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -304,7 +305,7 @@ class CorpusStore:
             assignments = _frame("assignments", [current[k] for k in order])
             if progress:
                 print(f"quality control and corpus tables over {len(assignments)} assignments ...",
-                      file=__import__("sys").stderr)
+                      file=sys.stderr)
             tables = {**derive_tables(assignments, self.qc, self.summary), "assignments": assignments}
             self._write(tables)
         else:
