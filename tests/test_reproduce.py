@@ -1,0 +1,105 @@
+"""End to end: ``exeplan reproduce`` on a small simulated crowd, through the real CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from exeplan.vocabulary import TASKS
+
+ARGS = ["--workers", "60", "--volunteers", "5", "--n-unlabelled", "150", "--bootstrap", "50"]
+
+
+def _reproduce(ws: Path, *extra: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "MLFLOW_TRACKING_URI": ""}
+    env.pop("MLFLOW_TRACKING_URI")
+    return subprocess.run([sys.executable, "-m", "exeplan.cli", "reproduce", "--workspace", str(ws), *ARGS, *extra],
+                          capture_output=True, text=True, env=env, check=False, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, subprocess.CompletedProcess[str], bytes,
+                                                           subprocess.CompletedProcess[str]]:
+    ws = tmp_path_factory.mktemp("reproduce")
+    first = _reproduce(ws)
+    assert first.returncode == 0, first.stderr[-3000:]
+    tables = (ws / "reports" / "tables.json").read_bytes()
+    second = _reproduce(ws)
+    assert second.returncode == 0, second.stderr[-3000:]
+    return ws, first, tables, second
+
+
+def test_tables_json_has_every_key_of_the_contract(runs) -> None:  # type: ignore[no-untyped-def]
+    ws, first, _, _ = runs
+    t = json.loads((ws / "reports" / "tables.json").read_text())
+    assert list(t) == ["table3", "table4", "table5", "executability"]
+    for clf in ("SVM", "NB"):
+        for space in ("TC", "nonTC"):
+            col = t["table3"][clf][space]
+            assert "Average" in col and {"CleanSpot", "DrillHole", "InstallScrew"} <= set(col)
+            assert all(set(v) == {"precision", "recall"} for v in col.values())
+    for method in ("literal", "exeplan"):
+        assert set(t["table4"][method]) == {*TASKS, "Average"}
+        assert all(set(v) == {"precision", "recall"} for v in t["table4"][method].values())
+        assert set(t["table5"][method]) == {*TASKS, "Average"}
+        assert all(set(v) == {"mes_precision", "mes_recall", "executable_proportion"}
+                   for v in t["table5"][method].values())
+        assert 0.0 <= t["executability"][method] <= 1.0
+    for v in (x for m in t["table4"].values() for c in m.values() for x in c.values()):
+        assert 0.0 <= v <= 1.0
+    assert "Table 3" in first.stdout and "Executable plans" in first.stdout
+
+
+def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def]
+    ws = runs[0]
+    reports = ws / "reports"
+    for name in ("fig7_top_features.png", "fig9_mln_weights.png", "selftrain_learning_curve.png",
+                 "confusion_tasks.png"):
+        data = (reports / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, name
+    md = (reports / "tables.md").read_text()
+    assert "(paper 0.99)" in md  # SVM-TC average precision of Table 3 beside ours
+    assert "## Where we differ from the paper" in md
+    intervals = json.loads((reports / "intervals.json").read_text())["intervals"]
+    lo, hi = intervals["table4.exeplan.Average.precision"]
+    assert 0.0 <= lo <= hi <= 1.0
+    sims = [json.loads(line) for line in (reports / "sim_exeplan.jsonl").read_text().splitlines()]
+    assert sims and set(sims[0]) == {"id", "success", "final_world", "failure", "events", "sim_seconds"}
+
+
+def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type: ignore[no-untyped-def]
+    import mlflow
+
+    ws = runs[0]
+    client = mlflow.tracking.MlflowClient(tracking_uri=f"sqlite:///{ws / 'mlflow.db'}")
+    exp = client.get_experiment_by_name("exeplan")
+    assert exp is not None
+    runs_ = client.search_runs([exp.experiment_id], max_results=500)
+    parents = [r for r in runs_ if r.info.run_name == "reproduce"]
+    assert len(parents) == 2  # one per reproduce
+    parent = parents[-1]  # the first run did every stage
+    children = {r.info.run_name for r in runs_ if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id}
+    assert {"reproduce-crowd", "reproduce-selftrain", "reproduce-train", "reproduce-report"} <= children
+    metrics = parent.data.metrics
+    tables = json.loads((ws / "reports" / "tables.json").read_text())
+    assert metrics["table4.exeplan.drill.precision"] == pytest.approx(tables["table4"]["exeplan"]["drill"]["precision"])
+    assert "table3.SVM.TC.Average.recall" in metrics
+    assert parent.data.params["seed"] == "7"
+
+
+def test_rerun_is_cached_and_byte_identical(runs) -> None:  # type: ignore[no-untyped-def]
+    ws, _, first_tables, second = runs
+    assert (ws / "reports" / "tables.json").read_bytes() == first_tables
+    assert "stages reused: crowd, ingest, parse, selftrain, train, plan, simulate, report" in second.stdout
+
+
+def test_changed_parameter_reruns_only_downstream(runs, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    ws = runs[0]
+    third = _reproduce(ws, "--bootstrap", "60")  # later flags win: only the report stage changes
+    assert third.returncode == 0, third.stderr[-3000:]
+    assert "stages reused: crowd, ingest, parse, selftrain, train, plan, simulate;" in third.stdout
