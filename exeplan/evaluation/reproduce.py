@@ -43,7 +43,7 @@ from exeplan.evaluation.metrics import (
 )
 from exeplan.plans import Plan
 from exeplan.vocabulary import LABELS, TASKS
-from exeplan.workspace import StageCache, Workspace, atomic_open, atomic_write_json, content_hash
+from exeplan.workspace import StageCache, Workspace, atomic_open, content_hash
 
 Log = Callable[[str], None]
 

@@ -10,7 +10,6 @@ import json
 from collections.abc import Mapping
 from typing import Any
 
-
 from exeplan.evaluation.figures import confusion_counts, confusion_figure, learning_curve_figure, top_features_figure
 from exeplan.evaluation.metrics import flatten, metric_name
 from exeplan.evaluation.paper import paper_value
@@ -50,7 +49,8 @@ def _why(path: tuple[str, ...]) -> str:
     return best
 
 
-def _ci_rows(intervals: Mapping[str, list[float]], prefix: tuple[str, ...]) -> dict[str, dict[str, tuple[float, float]]]:
+def _ci_rows(intervals: Mapping[str, list[float]],
+             prefix: tuple[str, ...]) -> dict[str, dict[str, tuple[float, float]]]:
     """Intervals of one table as ``{row: {column: (lo, hi)}}``."""
     out: dict[str, dict[str, tuple[float, float]]] = {}
     head = metric_name(prefix) + "."
