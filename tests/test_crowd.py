@@ -280,3 +280,36 @@ def test_lab_set_shape_and_gold():
                 for typ, cat in LEX_CATEGORY.items():
                     found |= {(typ, m.value) for m in LEXICON.find(cat, u["text"])}
         assert found == {(t, v) for _, t, v in g["mes"]}, x["text"]
+
+
+@pytest.mark.parametrize("bank", ["crowd", "lab"])
+def test_every_mes_expression_of_the_banks_is_in_the_lexicon(bank):
+    from exeplan.collection.crowd.compose import TRAINING_BANKS
+    from exeplan.collection.crowd.lab import LAB_BANKS
+
+    b = TRAINING_BANKS if bank == "crowd" else LAB_BANKS
+    for spot, phrases in b.spot_phrases.items():
+        for p in phrases:
+            assert [m.value for m in LEXICON.find("spot", p)] == [spot], p
+            assert not LEXICON.find("tool", p) and not LEXICON.find("req", p), p
+    for tool, entries in b.tool_words.items():
+        for word, _ in entries:
+            for tmpl in (*b.tool_after, *b.tool_before):
+                text = tmpl.replace("{t}", f"the {word}")
+                assert {m.value for m in LEXICON.find("tool", text)} == {tool}, text
+                assert not LEXICON.find("req", text) and not LEXICON.find("spot", text), text
+    for req, ws in b.req_words.items():
+        for w in ws:
+            for tmpl in b.req_after:
+                text = tmpl.replace("{r}", w)
+                assert [m.value for m in LEXICON.find("req", text)] == [req], text
+    for phrase in b.keep_tools_away:
+        assert [m.value for m in LEXICON.find("req", phrase)] == ["keep tools away"], phrase
+    for loc in b.coref_locations:  # co-references state no location
+        assert not LEXICON.find("spot", loc)
+    for verbs in b.verbs.values():
+        for v in verbs:  # verbs and objects state no MES unless the verb names its tool
+            for obj in (*v.objects, *v.after_objects):
+                text = f"{v.base} {obj}"
+                assert not LEXICON.find("spot", text) and not LEXICON.find("req", text), text
+                assert {m.value for m in LEXICON.find("tool", text)} == ({v.tool} if v.tool else set()), text
