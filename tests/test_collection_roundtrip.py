@@ -46,3 +46,31 @@ def test_ingest_then_export_round_trips_every_instruction(batch: tuple[list[str]
         for row, text in zip(rows, texts, strict=True):
             assert out.loc[row["AssignmentId"], "text"] == text
             assert out.loc[row["AssignmentId"], "task"] == "install"
+
+
+def test_the_simulated_crowd_round_trips(tmp_path: Path) -> None:
+    """Every instruction the simulated crowd wrote, read back by pandas' own CSV parser, is exported."""
+    import json
+
+    from exeplan.collection.crowd import simulate_crowd
+
+    ws = Workspace(tmp_path / "ws")
+    simulate_crowd(ws, workers=40, seed=5, volunteers=0)
+    files = sorted(ws.crowd.glob("plan_batch_*.csv"))
+    expected: dict[str, str] = {}
+    shapes = set()
+    for f in files:
+        df = pd.read_csv(f, dtype=str, keep_default_na=False, encoding="utf-8-sig")
+        for _, r in df.iterrows():
+            if "Answer.taskAnswers" in df and r["Answer.taskAnswers"]:
+                shapes.add("task_answers")
+                expected[r["AssignmentId"]] = json.loads(r["Answer.taskAnswers"])[0]["instructions"]
+            else:
+                shapes.add("flat")
+                expected[r["AssignmentId"]] = r["Answer.instructions"]
+    assert shapes == {"flat", "task_answers"}  # the crowd writes both answer shapes (CONTRACTS.md)
+    CorpusStore(ws).ingest(sorted(ws.crowd.glob("*_batch_*.csv")))
+    export_dataset(ws, tmp_path / "export")
+    out = pd.read_parquet(tmp_path / "export" / "instructions.parquet").set_index("instruction_id")["text"]
+    assert len(out) == len(expected) == 120
+    assert {k: out[k] for k in expected} == {k: scrub(v) for k, v in expected.items()}
