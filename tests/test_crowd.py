@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from exeplan.collection.crowd import generate_crowd, generate_lab
-from exeplan.collection.crowd.phrasing import TASK_PHRASES
+from exeplan.collection.crowd.phrasing import KB_ONLY_TOOL_WORDS, TASK_PHRASES
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import (
     ACTIONS_FOR,
@@ -26,6 +26,8 @@ from exeplan.vocabulary import (
 from exeplan.world import World, apply, goal_holds, violations
 
 LEX_CATEGORY = {"loc": "spot", "tool": "tool", "req": "req"}
+#: The lexicon with the tool words the knowledge base learns from the MES-level answers.
+KB_LEXICON = LEXICON.extended({"tool": KB_ONLY_TOOL_WORDS})
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +153,7 @@ def test_gold_mes_are_canonical_and_what_the_text_states(corpus, units_by):
         for u in units_by[r["assignment_id"]]:
             if u["label"] != OTHER or u["template"] == "crowd/tool-sentence":
                 for typ, cat in LEX_CATEGORY.items():
-                    found |= {(typ, m.value) for m in LEXICON.find(cat, u["text"])}
+                    found |= {(typ, m.value) for m in KB_LEXICON.find(cat, u["text"])}
         total += 1
         agree += found == {(t, v) for _, t, v in r["mes"]}
     assert agree / total >= 0.99
@@ -288,28 +290,45 @@ def test_every_mes_expression_of_the_banks_is_in_the_lexicon(bank):
     from exeplan.collection.crowd.lab import LAB_BANKS
 
     b = TRAINING_BANKS if bank == "crowd" else LAB_BANKS
+    # The lab may only use what the core lexicon knows; the crowd also uses words the KB learns.
+    lexicon = KB_LEXICON if bank == "crowd" else LEXICON
     for spot, phrases in b.spot_phrases.items():
         for p in phrases:
-            assert [m.value for m in LEXICON.find("spot", p)] == [spot], p
-            assert not LEXICON.find("tool", p) and not LEXICON.find("req", p), p
+            assert [m.value for m in lexicon.find("spot", p)] == [spot], p
+            assert not lexicon.find("tool", p) and not lexicon.find("req", p), p
     for tool, entries in b.tool_words.items():
         for word, _ in entries:
             for tmpl in (*b.tool_after, *b.tool_before):
                 text = tmpl.replace("{t}", f"the {word}")
-                assert {m.value for m in LEXICON.find("tool", text)} == {tool}, text
-                assert not LEXICON.find("req", text) and not LEXICON.find("spot", text), text
+                assert {m.value for m in lexicon.find("tool", text)} == {tool}, text
+                assert not lexicon.find("req", text) and not lexicon.find("spot", text), text
     for req, ws in b.req_words.items():
         for w in ws:
             for tmpl in b.req_after:
                 text = tmpl.replace("{r}", w)
-                assert [m.value for m in LEXICON.find("req", text)] == [req], text
+                assert [m.value for m in lexicon.find("req", text)] == [req], text
     for phrase in b.keep_tools_away:
-        assert [m.value for m in LEXICON.find("req", phrase)] == ["keep tools away"], phrase
+        assert [m.value for m in lexicon.find("req", phrase)] == ["keep tools away"], phrase
     for loc in b.coref_locations:  # co-references state no location
-        assert not LEXICON.find("spot", loc)
+        assert not lexicon.find("spot", loc)
     for verbs in b.verbs.values():
         for v in verbs:  # verbs and objects state no MES unless the verb names its tool
             for obj in (*v.objects, *v.after_objects):
                 text = f"{v.base} {obj}"
-                assert not LEXICON.find("spot", text) and not LEXICON.find("req", text), text
-                assert {m.value for m in LEXICON.find("tool", text)} == ({v.tool} if v.tool else set()), text
+                assert not lexicon.find("spot", text) and not lexicon.find("req", text), text
+                assert {m.value for m in lexicon.find("tool", text)} == ({v.tool} if v.tool else set()), text
+
+
+def test_mes_answers_teach_the_tool_words_the_lexicon_lacks(corpus):
+    taught = collections.defaultdict(set)
+    for r in corpus.mes_answers:
+        if r["mes_type"] == "tool":
+            for tool, ws in KB_ONLY_TOOL_WORDS.items():
+                for w in ws:
+                    if w in r["text"].lower():
+                        assert tool in r["values"], r
+                        taught[tool].add(w)
+    assert {t: set(ws) for t, ws in KB_ONLY_TOOL_WORDS.items()} == dict(taught)
+    for ws in KB_ONLY_TOOL_WORDS.values():
+        for w in ws:
+            assert not LEXICON.find("tool", w)

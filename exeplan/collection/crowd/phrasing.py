@@ -170,7 +170,7 @@ COREF_LOCATIONS: Final = (" there", " at the same spot", " at that spot", " in t
 # --- tools -----------------------------------------------------------------------------------------
 # (expression, takes an article). "compressed air" is a mass noun: "with compressed air".
 
-TOOL_WORDS: Final[dict[str, tuple[tuple[str, bool], ...]]] = {
+_LEXICON_TOOL_WORDS: Final[dict[str, tuple[tuple[str, bool], ...]]] = {
     "brush": (("brush", True), ("soft brush", True), ("small brush", True), ("hand brush", True),
               ("bristle brush", True), ("paint brush", True), ("brsh", True)),
     "air hose": (("air hose", True), ("compressed air", False), ("air gun", True), ("air blower", True),
@@ -186,6 +186,15 @@ TOOL_WORDS: Final[dict[str, tuple[tuple[str, bool], ...]]] = {
     "screwdriver": (("screwdriver", True), ("screw driver", True), ("electric screwdriver", True),
                     ("power screwdriver", True), ("screw gun", True), ("screwdiver", True)),
 }
+#: Tool words that the core lexicon does not know: the planner can only learn them from the MES-level
+#: answers (which use them too), as the paper's knowledge base learns "the variants workers used".
+KB_ONLY_TOOL_WORDS: Final[dict[str, tuple[str, ...]]] = {
+    "sweeper": ("shop vac", "dust pan"),
+    "driller": ("hand drill",),
+    "screwdriver": ("bit driver",),
+}
+TOOL_WORDS: Final[dict[str, tuple[tuple[str, bool], ...]]] = {
+    t: (*ws, *((w, True) for w in KB_ONLY_TOOL_WORDS.get(t, ()))) for t, ws in _LEXICON_TOOL_WORDS.items()}
 #: How a tool phrase follows the verb phrase ("{t}" is "the brush", "a brush" or "compressed air").
 TOOL_AFTER: Final = (" with {t}", " using {t}", " by using {t}", " with the help of {t}", " with {t} please")
 #: How a tool phrase opens the unit, before the verb phrase.
