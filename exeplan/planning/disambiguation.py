@@ -118,6 +118,17 @@ def is_negated(text: str) -> bool:
     return bool(_NEGATION.search(head))
 
 
+def own_keywords(text: str) -> list[str]:
+    """The sub-goal keywords of ``text`` outside tool names ("drilling machine" names a tool).
+
+    >>> own_keywords("take a drilling machine"), own_keywords("make a hole with the drill")
+    ([], ['DrillHole'])
+    """
+    toks = words(text)
+    in_tool = {i for m in LEXICON.find("tool", toks) for i in range(m.start, m.end)}
+    return [m.value for m in LEXICON.find("subgoal", toks) if not set(range(m.start, m.end)) & in_tool]
+
+
 def _cue(text: str) -> str | None:
     t = _norm(text)
     if _BEFORE_THAT.search(t):
@@ -161,38 +172,46 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 
 
 # Connectives that open a second step inside one parsed clause (the parser left them together).
-_SPLIT = re.compile(r"(?<!\bbut),?\s+(?=(?:but\s+)?(?:before that|before this|first|once you|after you"
-                    r"|before you|when you|as soon as you|after that|afterwards|and then|then)\b)", re.IGNORECASE)
+_SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before that|before this|before doing so"
+                    r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
+                    r"|afterwards|then|followed by|(?:after|before)\s+\w+ing)\b)", re.IGNORECASE)
+_AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
+_COLON = re.compile(r":\s*")
+_LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|as soon as|following|until)\b"
+                          r"[^,]*,", re.IGNORECASE)
 
 
 def split_clause(text: str) -> list[str]:
-    """Cut a clause where a connective opens a step with a sub-goal keyword different from the previous
-    part's ("tidy up the spot, but before that drill out a hole"); one part when there is none.
+    """Candidate cuts of a clause that may hold two steps: after a leading subordinate clause
+    ("Prior to fixing a screw, cut a round hole") and before a connective that opens another step
+    ("tidy up the spot, but before that drill out a hole", "..., and then brush the spot").
+
+    The planner labels each part with the detector and glues the parts that carry no sub-goal back
+    onto their neighbour, so a cut only survives between two steps.
 
     >>> split_clause("Step 1: tidy up the spot in the centre point, but before that drill out a hole.")
     ['Step 1: tidy up the spot in the centre point', 'but before that drill out a hole.']
-    >>> split_clause("Drill a hole and then drill another one")
-    ['Drill a hole and then drill another one']
+    >>> split_clause("Prior to fixing a screw, cut a round hole.")
+    ['Prior to fixing a screw', 'cut a round hole.']
+    >>> split_clause("Wipe the spot with a cloth")
+    ['Wipe the spot with a cloth']
     """
-    cuts = [m.start() for m in _SPLIT.finditer(text) if m.start() > 0]
+    cuts: set[int] = set()
+    lead = _LEADING_SUB.match(text)
+    if lead and lead.end() < len(text.rstrip(" .!?")):
+        cuts.add(lead.end())
+    cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
+    # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
+    cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))
     if not cuts:
         return [text]
     parts, last = [], 0
-    for c in cuts:
+    for c in sorted(cuts):
         parts.append(text[last:c])
         last = c
     parts.append(text[last:])
-    parts = [p.strip(" ,") for p in parts if p.strip(" ,")]
-    # Keep a cut only between parts whose first sub-goal keywords differ.
-    out: list[str] = []
-    for part in parts:
-        kw = LEXICON.find("subgoal", part)
-        prev_kw = LEXICON.find("subgoal", out[-1]) if out else []
-        if out and (not kw or not prev_kw or kw[0].value == prev_kw[0].value):
-            out[-1] = f"{out[-1]} {part}" if not part.startswith(",") else out[-1] + part
-        else:
-            out.append(part)
-    return out
+    return [q for q in (p.strip(" ,") for p in parts) if words(q)]
 
 
 # --- the skeleton ------------------------------------------------------------------------------------------
@@ -235,12 +254,16 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         events.extend([sub, ev] if cue == "after" else [ev, sub])
 
     # A clause without a keyword of its own right after a step of its label continues it ("do it firmly").
+    # ("take a drilling machine and make a hole": the first names only the tool).
     merged: list[Event] = []
-    for ev in events:
+    for idx, ev in enumerate(events):
         prev = merged[-1] if merged else None
-        if (prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence
-                and not LEXICON.find("subgoal", ev.texts[0]) and _cue(ev.texts[0]) is None):
+        nxt = events[idx + 1] if idx + 1 < len(events) else None
+        lone = not own_keywords(ev.texts[0]) and _cue(ev.texts[0]) is None
+        if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
+        elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
+            events[idx + 1] = Event(nxt.subgoal, (*nxt.texts, *ev.texts), nxt.sentence, ev.position)
         else:
             merged.append(ev)
     events = merged
@@ -257,13 +280,6 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             k = i - 1 if i > 0 and order[i - 1].sentence == ev.sentence else None
             main = j if j is not None else k
             if main is not None:
-                other = order[main]
-                if other.subgoal == ev.subgoal:
-                    # A reference to the same step: merge the texts (its MES still counts).
-                    order[main] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
-                    del order[i]
-                    i = min(i, main)
-                    continue
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]
                     moved = True
@@ -279,7 +295,8 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         ev = order[i]
         if _cue(ev.texts[0]) in ("before", "after"):
             for k in (i - 1, i + 1):
-                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal:
+                # Only across sentences: "After you clean the dust, clean the mess" is two steps.
+                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal and order[k].sentence != ev.sentence:
                     other = order[k]
                     order[k] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
                     del order[i]

@@ -23,18 +23,20 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
-from exeplan.annotation.parsing import ParsedInstruction, Parser
-from exeplan.planning.disambiguation import Skeleton, skeleton_from_labels, split_clause
+from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
+from exeplan.planning.disambiguation import Skeleton, own_keywords, skeleton_from_labels, split_clause
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
+from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 from exeplan.plans import Plan
-from exeplan.vocabulary import OTHER, SUBGOALS
+from exeplan.vocabulary import LEXICON, OTHER, SUBGOALS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -56,6 +58,37 @@ def weights_path(workspace: Workspace) -> Path:
 def models_present(workspace: Workspace) -> bool:
     """Whether the three model files the planner needs exist."""
     return all(p.exists() for p in (detector_path(workspace), weights_path(workspace), knowledge_path(workspace)))
+
+
+def _glue(parts: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """Glue the parts of one cut unit that carry no sub-goal onto the part before them (after them
+    when first): "..., and do it slowly" only adds MES."""
+    out: list[tuple[str, str]] = []
+    carry = ""
+    for text, label in parts:
+        if label not in SUBGOALS:
+            if out:
+                out[-1] = (f"{out[-1][0]}, {text}", out[-1][1])
+            else:
+                carry = f"{carry}{text}, "
+        else:
+            out.append((carry + text, label))
+            carry = ""
+    if carry and out:
+        out[-1] = (out[-1][0] + ", " + carry.rstrip(", "), out[-1][1])
+    return out or [(", ".join(t for t, _ in parts), OTHER)]
+
+
+#: Tool names that are also verbs of a step ("brush the spot", "vacuum the area").
+_TOOL_VERBS = frozenset({"brush", "vacuum", "hoover", "blow", "drill", "screw", "sweep", "mop"})
+
+
+def _names_a_step(text: str, units: Sequence[Any]) -> bool:
+    """Whether a cut piece names a step: a sub-goal keyword outside tool names, or a verb that is one."""
+    if own_keywords(text):
+        return True
+    return any(t.tag.startswith("VB") and (base_keyword(t.text) or t.lemma.lower() in _TOOL_VERBS)
+               for u in units for t in u.tokens)
 
 
 def _world(world: WorldLike) -> World:
@@ -110,42 +143,54 @@ class Planner:
     def skeletons(self, parsed: Sequence[ParsedInstruction]) -> list[Skeleton]:
         """Disambiguation for parsed instructions (one detector call for all units).
 
-        A sub-goal unit that still holds two steps joined by a connective (:func:`split_clause`) is
-        cut, and each part is labelled by the detector on its own.
+        A sub-goal unit that may still hold two steps joined by a connective (:func:`split_clause`) is
+        cut; each part is labelled by the detector on its own, and parts without a sub-goal are glued
+        back onto their neighbour, so that a cut survives only between two steps.
         """
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
-        rows: list[list[tuple[str, str, int]]] = []
-        pending: list[tuple[int, int, str]] = []  # (instruction, row position, part text)
+        per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
+        pending: list[tuple[int, int, int, str]] = []
         k = 0
         for pi, p in enumerate(parsed):
-            row: list[tuple[str, str, int]] = []
+            rows: list[tuple[str, list[tuple[str, str]]]] = []
             for u in p.units:
                 label = labels[k]
                 k += 1
-                parts = split_clause(u.text) if label in SUBGOALS else [u.text]
-                if len(parts) == 1:
-                    row.append((u.text, label, u.sentence_index))
-                    continue
-                for part in parts:
-                    pending.append((pi, len(row), part))
-                    row.append((part, label, u.sentence_index))
-            rows.append(row)
+                maybe_steps = label in SUBGOALS or bool(LEXICON.find("subgoal", u.text))
+                parts = split_clause(u.text) if maybe_steps else [u.text]
+                if len(parts) > 1:
+                    pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
+                rows.append((label, [(t, label) for t in parts]))
+            per_unit.append(rows)
         if pending:
             assert self.parser is not None
-            sub = self.parser.parse_instructions([t for _, _, t in pending])
+            sub = self.parser.parse_instructions([t for *_, t in pending])
             sub_units = [list(s.units) for s in sub]
             flat = [u for us in sub_units for u in us]
             sub_labels = self.detector.predict(flat) if flat else []
             j = 0
-            for (pi, pos, text), us in zip(pending, sub_units, strict=True):
+            for (pi, ui, pj, text), us in zip(pending, sub_units, strict=True):
                 got = sub_labels[j:j + len(us)]
                 j += len(us)
                 label = next((g for g in got if g in SUBGOALS), OTHER)
-                _, _, sent = rows[pi][pos]
-                rows[pi][pos] = (text, label, sent)
-        return [skeleton_from_labels([t for t, _, _ in r], [lab for _, lab, _ in r], [s for _, _, s in r])
-                for r in rows]
+                # A piece without a keyword of its own is no step ("and keep the tools away").
+                per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
+        out = []
+        for p, rows in zip(parsed, per_unit, strict=True):
+            texts: list[str] = []
+            labs: list[str] = []
+            sents: list[int] = []
+            for u, (unit_label, parts) in zip(p.units, rows, strict=True):
+                glued = _glue(parts) if len(parts) > 1 else parts
+                if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
+                    glued = [(u.text, unit_label)]
+                for text, lab in glued:
+                    texts.append(text)
+                    labs.append(lab)
+                    sents.append(u.sentence_index)
+            out.append(skeleton_from_labels(texts, labs, sents))
+        return out
 
     def task_of(self, skeleton: Skeleton) -> str | None:
         """``argmax_y W_y . phi(x)``; None when the instruction grounds no formula."""
@@ -175,12 +220,22 @@ class Planner:
                     formulas=skeleton.formulas, mentioned_mes=stated.mentioned_mes, steps=tuple(steps),
                     executability=a.score, executable=a.executable, notice=notice, world=w)
 
+    @cached_property
+    def spelling(self) -> SpellingNormaliser:
+        return SpellingNormaliser(spacy_vocabulary())
+
+    def disambiguate(self, texts: Sequence[str], ids: Sequence[str] | None = None) -> list[Skeleton]:
+        """Spelling normalisation, parsing, detection and ordering for instruction texts."""
+        assert self.parser is not None
+        fixed = [self.spelling(t) for t in texts]
+        ids = list(ids) if ids is not None else [str(i) for i in range(len(texts))]
+        return self.skeletons(self.parser.parse_instructions(fixed, ids=ids))
+
     def plan_many(self, items: Sequence[tuple[str, str, WorldLike]]) -> list[Plan]:
         """Plans for ``(id, text, world)`` items, parsing and detecting in one batch."""
-        assert self.parser is not None
-        parsed = self.parser.parse_instructions([t for _, t, _ in items], ids=[i for i, _, _ in items])
-        return [self.plan_skeleton(sk, text, world, id)
-                for sk, (id, text, world) in zip(self.skeletons(parsed), items, strict=True)]
+        skeletons = self.disambiguate([t for _, t, _ in items], [i for i, _, _ in items])
+        return [self.plan_skeleton(sk, self.spelling(text), world, id)
+                for sk, (id, text, world) in zip(skeletons, items, strict=True)]
 
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:
         """The plan for one instruction (DESIGN 5.1)."""

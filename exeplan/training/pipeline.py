@@ -170,7 +170,8 @@ def build_examples(planner_like: Planner, parsed: list[ParsedInstruction],
                    tasks: dict[str, str]) -> tuple[list[np.ndarray], list[str]]:
     """``(X, Y)`` of the SSVM: detected formula vectors and HIT tasks (empty detections left out)."""
     X, Y = [], []
-    for p, sk in zip(parsed, planner_like.skeletons(parsed), strict=True):
+    skeletons = planner_like.disambiguate([p.text for p in parsed], [p.instruction_id for p in parsed])
+    for p, sk in zip(parsed, skeletons, strict=True):
         task = tasks.get(p.instruction_id)
         if task not in TASKS or not sk.subgoals:
             continue
