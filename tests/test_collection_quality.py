@@ -90,7 +90,7 @@ def test_gibberish_and_empty() -> None:
 def test_off_topic() -> None:
     data = frame(["do the task", "very good hit", "", "Install the screw.", "Use the brush.",
                   "Please do the task carefully.",  # a requirement alone says nothing of the task
-                  "Pleese cean off the surfase.", "Kindly sweeep the area.", "Make a new holle.",  # typos
+                  "Pleese cean off the surfase.", "Kindly sweeep the area.", "Make one hloe",  # typos
                   "good test fine"])
     assert flagged(OffTopic(), data) == ["A0", "A1", "A5", "A9"]
 

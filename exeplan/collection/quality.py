@@ -318,7 +318,8 @@ def _deletions(word: str) -> set[tuple[str, int]]:
 
 @dataclass(frozen=True)
 class _OneEdit:
-    """Which known words a word is at most one edit (insertion, deletion, substitution) away from."""
+    """Whether a word is at most one edit (insertion, deletion, substitution, swap of two neighbouring
+    letters) away from a known word."""
 
     known: frozenset[str]
     shorter: frozenset[str]  # the known words with one letter deleted
@@ -333,7 +334,9 @@ class _OneEdit:
     def near(self, word: str) -> bool:
         if word in self.known or word in self.shorter:  # equal, or a letter missing
             return True
-        return any(d in self.known or (d, i) in self.at for d, i in _deletions(word))  # extra or wrong letter
+        if any(d in self.known or (d, i) in self.at for d, i in _deletions(word)):  # extra or wrong letter
+            return True
+        return any(word[:i] + word[i + 1] + word[i] + word[i + 2:] in self.known for i in range(len(word) - 1))
 
 
 @dataclass
@@ -343,8 +346,9 @@ class OffTopic:
     Every instruction for drilling, cleaning or installing a screw names at least one of them
     (with the synonyms of :data:`~exeplan.vocabulary.LEXICON`); "do the task" or "very good hit" do not.
     A requirement alone ("please do it carefully") is not enough. Misspelt keywords ("cean", "holle",
-    "sweeep") count: a word of ``min_fuzzy_len`` letters or more that is one edit (insertion, deletion
-    or substitution) away from a lexicon word matches it. Empty answers are left to :class:`Gibberish`.
+    "hoel") count: an unknown word of ``min_fuzzy_len`` letters or more that is one edit (insertion,
+    deletion, substitution or swap of neighbouring letters) away from a one-word keyword matches it.
+    Empty answers are left to :class:`Gibberish`.
     """
 
     categories: tuple[str, ...] = ("subgoal", "spot", "tool")
