@@ -254,8 +254,9 @@ def test_a_different_seed_gives_a_different_corpus():
     assert [r["text"] for r in a.instructions] == [r["text"] for r in c.instructions]
 
 
-def test_lab_set_shape_and_gold():
-    lab = generate_lab(np.random.default_rng(0), volunteers=20)
+@pytest.mark.parametrize("seed", range(8))
+def test_lab_set_shape_and_gold(seed):
+    lab = generate_lab(np.random.default_rng(seed), volunteers=20)
     assert len(lab) == 60 and len({x["id"] for x in lab}) == 60
     assert collections.Counter(x["gold"]["task"] for x in lab) == {"drill": 20, "clean": 20, "install": 20}
     for x in lab:

@@ -92,6 +92,13 @@ class _Step:
     spot: str
     mes: list[Triple]
     tool: str | None = None
+    after_drill: bool = False  # a DrillHole comes earlier in the plan ("the chips", "into the hole")
+
+
+def plan_steps(plan: Sequence[str], spot: str) -> list[_Step]:
+    """The steps of ``plan`` at ``spot``, ready to be rendered."""
+    return [_Step(i, sg, plan[i - 1] if i else None, spot, [], after_drill=DRILL in plan[:i])
+            for i, sg in enumerate(plan)]
 
 
 class Composer:
@@ -122,7 +129,7 @@ class Composer:
         return next(v for v in verbs if v.tool is None)
 
     def _object(self, verb: P.Verb, step: _Step) -> str:
-        if verb.after_objects and step.prev == DRILL and chance(self.rng, 0.55):
+        if verb.after_objects and step.after_drill and chance(self.rng, 0.55):
             return pick(self.rng, verb.after_objects)
         return pick(self.rng, verb.objects)
 
@@ -172,7 +179,7 @@ class Composer:
         else:
             tool_text = self._tool_phrase(tool) if tool else None
         obj = self._object(verb, step)
-        refers_to_hole = "hole" in obj and step.prev == DRILL and obj in verb.after_objects
+        refers_to_hole = "hole" in obj and step.after_drill and obj in verb.after_objects
         # Location: the first mention names the spot; later steps often say "there" or nothing.
         loc_text: str | None = None
         coref: str | None = None
@@ -426,7 +433,7 @@ def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str]
     h = habits
     r = PlanRenderer(rng, h)
     n = len(plan)
-    steps = [_Step(i, sg, plan[i - 1] if i else None, spot, []) for i, sg in enumerate(plan)]
+    steps = plan_steps(plan, spot)
     step_sentences: list[Sentence] = []
     lead_in = pick(rng, P.LEAD_INS) if chance(rng, h.greet * 0.5) and n > 1 else None
     # Chunks: single steps, or two consecutive steps joined by a temporal cue.

@@ -30,7 +30,7 @@ from typing import Any, Final
 
 import numpy as np
 
-from exeplan.collection.crowd.compose import Banks, Composer, _Step
+from exeplan.collection.crowd.compose import Banks, Composer, _Step, plan_steps
 from exeplan.collection.crowd.phrasing import Verb
 from exeplan.collection.crowd.scenarios import goal_of, sample_plan, sample_world
 from exeplan.collection.crowd.text import Piece, Sentence, SentenceBuilder, chance, pick
@@ -103,7 +103,8 @@ LAB_BANKS: Final = Banks(
     name="lab",
     verbs=LAB_VERBS,
     spot_phrases={s: lab_spot_phrases(s) for s in _LAB_SPOT_WORDS},
-    coref_locations=(" in that same spot", " right there too", " over there again"),
+    # No "right there": after "that spot up" or "a screw down" it would read as "up right" / "down right".
+    coref_locations=(" in that same spot", " there too", " over there again"),
     tool_words={
         "brush": (("wire brush", True), ("scrubbing brush", True), ("brush", True)),
         "air hose": (("air hose", True), ("air gun", True), ("blower", True)),
@@ -235,7 +236,7 @@ def lab_instruction(rng: np.random.Generator, habits: Habits, opening: str, plan
                     spot: str) -> tuple[str, tuple[Sentence, ...], tuple[tuple[str, str, str], ...], dict[int, str]]:
     """One volunteer's spoken instruction: text, sentences, stated MES triples, stated tools per step."""
     r = LabRenderer(rng, habits, LAB_BANKS)
-    steps = [_Step(i, sg, plan[i - 1] if i else None, spot, []) for i, sg in enumerate(plan)]
+    steps = plan_steps(plan, spot)
     sentences: list[Sentence] = []
     i = 0
     n = len(steps)
