@@ -125,7 +125,8 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
     # Sub-goal keywords: the words that trigger task-centered analysis (the paper's "local database").
     "subgoal": {
         DRILL: ("drill", "drills", "drilled", "drilling", "bore", "bores", "bored", "boring", "perforate",
-                "perforated", "perforating", "make a hole", "punch a hole", "punch", "hole"),
+                "perforated", "perforating", "make a hole", "punch a hole", "punch", "hole", "pierce", "pierced",
+                "piercing"),
         CLEAN: ("clean", "cleans", "cleaned", "cleaning", "sweep", "sweeps", "swept", "sweeping", "wipe",
                 "wipes", "wiped", "wiping", "remove", "removes", "removed", "removing", "dust", "dusting",
                 "brush off", "blow", "blow off", "tidy", "clear", "clear away", "rub", "rubbing", "scrub",
