@@ -2,8 +2,8 @@
 
 The annotation HIT shows one unit (the clause highlighted in its sentence) and asks which step it
 instructs: CleanSpot, DrillHole, InstallScrew or Other (3-5 workers per unit). Its design is written
-like the collection HITs (:mod:`exeplan.collection.hits`: ``template.html``, ``batch_input.csv``,
-``questions/*.xml``, ``hit.json``) into ``WORKSPACE/hits/label/``.
+like the collection HITs, with their machinery (:mod:`exeplan.collection.hits`: ``template.html``,
+``batch_input.csv``, ``questions/*.xml``, ``hit.json``) into ``WORKSPACE/hits/label/``.
 
 The simulated crowd answers with per-worker confusion matrices: a worker has an accuracy drawn from a
 Beta distribution, confuses a sub-goal mostly with ``Other`` (the distractor sentences) and ``Other``
@@ -24,6 +24,7 @@ Examples
 from __future__ import annotations
 
 import html
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,8 +34,9 @@ import numpy as np
 import pandas as pd
 
 from exeplan.annotation.parsing import Unit
-from exeplan.collection.hits import HitDesign, write_design
+from exeplan.collection.hits import HitDesign, _csv, html_question, render
 from exeplan.vocabulary import LABELS, OTHER
+from exeplan.workspace import atomic_write_json, atomic_write_text
 
 LABEL_DESCRIPTIONS: dict[str, str] = {
     "CleanSpot": "CleanSpot: tells the robot to clean a spot (sweep, wipe, blow or remove dust/chips)",
@@ -93,8 +95,25 @@ def label_design(units: Sequence[Unit], sentences: Mapping[tuple[str, int], str]
 
 
 def write_label_hit(units: Sequence[Unit], out: str | Path, **kwargs: Any) -> list[Path]:
-    """Write the annotation HIT's files into ``out/label/``."""
-    return write_design(label_design(units, **kwargs), out)
+    """Write the annotation HIT's files into ``out/label/`` (the layout of the collection HITs:
+    ``template.html``, ``batch_input.csv``, ``hit.json`` and one ``questions/<unit>.xml`` per row)."""
+    import re
+
+    design = label_design(units, **kwargs)
+    folder = Path(out) / design.name
+    written = [atomic_write_text(folder / "template.html", design.template),
+               atomic_write_text(folder / "batch_input.csv", _csv(design.rows)),
+               atomic_write_json(folder / "hit.json", {
+                   "title": design.title, "description": design.description, "keywords": design.keywords,
+                   "reward": design.reward, "max_assignments": design.max_assignments,
+                   "lifetime_s": design.lifetime_s, "assignment_duration_s": design.assignment_duration_s,
+                   "auto_approval_delay_s": design.auto_approval_delay_s,
+                   "frame_height": design.frame_height, "columns": list(design.columns)})]
+    for row in design.rows:
+        name = re.sub(r"[^A-Za-z0-9]+", "-", row["unit_key"])
+        xml = html_question(render(design.template, row), design.frame_height)
+        written.append(atomic_write_text(folder / "questions" / f"{name}.xml", xml))
+    return written
 
 
 # --- simulated labellers ----------------------------------------------------------------------------
@@ -162,7 +181,11 @@ def aggregate(answers: pd.DataFrame, method: str = "ds") -> pd.Series:
         agg = DawidSkene(n_iter=100)
     else:
         raise ValueError(f"method must be 'mv' or 'ds', not {method!r}")
-    out = agg.fit_predict(answers[["task", "worker", "label"]])
+    with warnings.catch_warnings():
+        # crowd-kit 1.4 uses pandas keywords that pandas 3 deprecates; the results are unaffected.
+        warnings.simplefilter("ignore", category=FutureWarning)
+        warnings.simplefilter("ignore", category=DeprecationWarning)
+        out = agg.fit_predict(answers[["task", "worker", "label"]])
     return out.astype(object).rename("label")
 
 

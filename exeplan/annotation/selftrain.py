@@ -188,6 +188,7 @@ def self_train(X_seed: sp.spmatrix, y_seed: Sequence[str], X_pool: sp.spmatrix, 
             m.partial_fit(X_pool[i], [labels[i]])
             if (i + 1) % eval_every == 0 or i + 1 == n_pool:
                 evaluate(i + 1, _Linear(m, classes))
+        h = _Linear(m, classes)
     else:
         rows: list[sp.spmatrix] = [X_seed]
         ys: list[np.ndarray] = [y_seed]
