@@ -227,6 +227,9 @@ class Arm:
         cell = self.cell
         cell.data.ctrl[:] = self.q_cmd
         mujoco.mj_step(cell.model, cell.data, nstep=self.steps_per_tick)
+        if cell.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            # MuJoCo resets a diverged state silently; a result read after that would be meaningless.
+            raise StepFailure("error", "the physics became unstable (bad accelerations); the run was stopped")
         hits = cell.arm_collisions()
         if hits:
             link, body = hits[0]
