@@ -188,3 +188,15 @@ def test_cli_starts_streamlit_headless_on_localhost(tmp_path: Path) -> None:
 
 def test_md_escape_neutralises_markdown() -> None:
     assert md_escape("**a** [l](u) :red[x] $y$") == r"\*\*a\*\* \[l\]\(u\) \:red\[x\] \$y\$"
+
+
+def test_validate_the_plan_in_simulation(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "planner")
+    at.text_area(key="instruction").input("Clean the center with a brush.").run()
+    at.checkbox(key="world.center.dirty").check().run()
+    at.button(key="simulate").click().run(timeout=120)
+    assert not at.exception, [e.value for e in at.exception]
+    assert any(t.startswith("Validated: the plan reached its goal") for t in texts(at, "success")), texts(at, "error")
+    frames_dir = workspace / "cache" / "dashboard" / "frames"
+    assert len(list(frames_dir.rglob("*.png"))) >= 2
+    assert len(at.image) >= 2  # the GIF and the key frames are shown
