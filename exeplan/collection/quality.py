@@ -359,8 +359,6 @@ class OffTopic:
     def on_topic(self, text: str) -> bool:
         """Whether ``text`` names a sub-goal, spot or tool (allowing one typo per keyword)."""
         toks = words(text[:MAX_TEXT_CHARS])
-        if any(LEXICON.find(c, toks) for c in self.categories):
-            return True
         if self._index is None:
             # Deletion sets instead of an edit distance per word pair: a set lookup per variant.
             # Only one-word keywords: a word of a phrase ("tool" of "drill tool") names nothing alone.
@@ -368,8 +366,11 @@ class OffTopic:
                       for e in LEXICON.expressions(c, v))
             self._index = _OneEdit.of(ws[0] for ws in single
                                       if len(ws) == 1 and len(ws[0]) >= self.min_fuzzy_len and ws[0].isalpha())
+        index = self._index
+        if any(t in index.known for t in toks) or any(LEXICON.find(c, toks) for c in self.categories):
+            return True
         # Only unknown words can be typos: "just" is one edit from "dust" but is a word of its own.
-        return any(len(t) >= self.min_fuzzy_len and t not in _COMMON and self._index.near(t) for t in toks)
+        return any(len(t) >= self.min_fuzzy_len and t not in _COMMON and index.near(t) for t in toks)
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
         mask = np.array([q in self.question_types and bool(words(t)) and not self.on_topic(t)
@@ -393,7 +394,7 @@ class NearDuplicate:
     threshold: float = 0.9
     min_words_exact: int = 8
     min_words_near: int = 15
-    chunk: int = 2000
+    chunk: int = 500
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
         from sklearn.feature_extraction.text import TfidfVectorizer
@@ -410,22 +411,28 @@ class NearDuplicate:
             x = TfidfVectorizer(ngram_range=(1, 2), sublinear_tf=True).fit_transform([" ".join(w) for w in toks])
             workers = g["worker_id"].to_numpy()
             ids = g["assignment_id"].to_numpy()
-            best: dict[int, tuple[float, int, bool]] = {}
+            _, text_id = np.unique(np.array([" ".join(w) for w in toks], dtype=object), return_inverse=True)
+            rows, cols, sims = [], [], []
             for start in range(0, x.shape[0], self.chunk):
-                sims = (x[start:start + self.chunk] @ x.T).tocoo()
-                for i, j, s in zip(sims.row + start, sims.col, sims.data, strict=True):
-                    if workers[i] == workers[j]:
-                        continue
-                    exact = toks[i] == toks[j]
-                    near = s >= self.threshold - 1e-9 and long_enough[i] and long_enough[j]
-                    better = i not in best or s > best[i][0] or (s == best[i][0] and j < best[i][1])
-                    if (exact or near) and better:
-                        best[i] = (float(s), int(j), exact)
-            if best:
-                rows = sorted(best)
-                out.append(_flags(g.iloc[rows], "duplicate", (
-                    ("the same text as" if best[i][2] else f"cosine {best[i][0]:.2f} with")
-                    + f" assignment {ids[best[i][1]]} of worker {workers[best[i][1]]}" for i in rows)))
+                block = (x[start:start + self.chunk] @ x.T).tocoo()
+                r, c, v = block.row + start, block.col, block.data
+                exact = text_id[r] == text_id[c]
+                near = (v >= self.threshold - 1e-9) & long_enough[r] & long_enough[c]
+                keep_pair = (exact | near) & (workers[r] != workers[c])
+                rows.append(r[keep_pair])
+                cols.append(c[keep_pair])
+                sims.append(np.where(exact[keep_pair], 1.0, v[keep_pair]))
+            r, c, v = np.concatenate(rows), np.concatenate(cols), np.concatenate(sims)
+            if len(r):
+                # Per flagged answer, its closest partner (ties: the earliest one).
+                order = np.lexsort((c, -v, r))
+                r, c, v = r[order], c[order], v[order]
+                first = np.r_[True, r[1:] != r[:-1]]
+                r, c, v = r[first], c[first], v[first]
+                same = text_id[r] == text_id[c]
+                out.append(_flags(g.iloc[r], "duplicate", (
+                    ("the same text as" if e else f"cosine {s:.2f} with")
+                    + f" assignment {ids[j]} of worker {workers[j]}" for j, s, e in zip(c, v, same, strict=True))))
         return pd.concat(out, ignore_index=True) if out else _no_flags()
 
 
