@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 
+import numpy as np
 import pytest
 from sim_plans import plan, step
 
@@ -158,3 +159,16 @@ def test_an_action_sequence_without_place_or_leave_still_works() -> None:
     assert r.success, r.failure
     place = next(e for e in r.events if e["action"] == "place")
     assert place.get("implied") is True
+
+
+def test_a_screw_off_the_hole_does_not_seat(monkeypatch: pytest.MonkeyPatch) -> None:
+    from exeplan.simulation import validate as v
+
+    real = v._Execution._surface
+    monkeypatch.setattr(v._Execution, "_surface", lambda self, spot: real(self, spot) + np.array([0.008, 0, 0]))
+    r = validate_plan(plan("install", [step("InstallScrew", "center")], {"spots": {"center": {"hole": True}}}))
+    assert r.failure_kind == "effect not achieved"
+    assert "mm off the hole" in r.failure
+    install = next(e for e in r.events if e["action"] == "install")
+    assert install["seated"] is False and install["misalignment_mm"] > 4
+    assert r.final_world["spots"]["center"] == {"dirty": False, "hole": True, "screw": False}

@@ -64,6 +64,7 @@ from exeplan.plans import Plan, PlanFormatError, Step
 from exeplan.simulation.control import Arm, StepFailure
 from exeplan.simulation.workcell import (
     HOME_Q,
+    SCREW_HEAD,
     SCREW_LENGTH,
     SPOT_RADIUS,
     SWEEP_DIRECTION,
@@ -394,10 +395,13 @@ class _Execution:
         cell, screw = self.cell, self.screw
         b = cell.model.body(screw).id
         pos, zax = cell.data.xpos[b], cell.data.xmat[b].reshape(3, 3)[:, 2]
-        miss = float(np.hypot(*(pos[:2] - c[:2])))
+        hole = cell.hole_position(spot)  # where the hole is, not where the arm aimed
+        miss = float(np.hypot(*(pos[:2] - hole[:2])))
         if cell.hole_at(spot) and miss < SEAT_TOL and zax[2] > math.cos(math.radians(10)):
             cell.set_screw_collisions(screw, False)  # the shaft goes into the hole
-            rel = (c - cell.data.xpos[cell.board_body] + np.array([0, 0, 0.006]), np.array([1.0, 0, 0, 0]))
+            board = cell.data.xmat[cell.board_body].reshape(3, 3)
+            seat = np.array([hole[0], hole[1], c[2] + SCREW_HEAD])  # head on the surface, shaft in the hole
+            rel = (board.T @ (seat - cell.data.xpos[cell.board_body]), np.array([1.0, 0, 0, 0]))
             cell.switch(f"seat_{screw}", True, rel)
             cell.switch(f"carry_{screw}", False)
             self.screw = None
@@ -417,10 +421,12 @@ class _Execution:
         self._line_tip(c + np.array([0, 0, 0.04]), yaw, 0.2, "pulling the screwdriver back")
         self.arm.hold(0.5)
         tilt = math.degrees(math.acos(float(np.clip(cell.data.xmat[b].reshape(3, 3)[2, 2], -1, 1))))
-        why = "there is no hole" if not cell.hole_at(spot) else f"it was {miss * 1000:.1f} mm off the hole"
-        self.event("install", spot=spot, screw=screw, seated=False, tilt_deg=round(tilt, 1))
+        why = ("there is no hole to seat it in" if not cell.hole_at(spot)
+               else f"it was {miss * 1000:.1f} mm off the hole, more than {SEAT_TOL * 1000:.0f} mm")
+        self.event("install", spot=spot, screw=screw, seated=False, tilt_deg=round(tilt, 1),
+                   misalignment_mm=round(miss * 1000, 2))
         if tilt > 30:
-            raise StepFailure("effect not achieved", f"the screw fell over at {spot} ({why} to seat it in)")
+            raise StepFailure("effect not achieved", f"the screw fell over at {spot} ({why})")
         raise StepFailure("effect not achieved", f"the screw did not seat at {spot} ({why})")
 
     # --- steps and plans --------------------------------------------------------------------------------

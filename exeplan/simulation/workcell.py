@@ -599,6 +599,10 @@ class Workcell:
         """Whether the spot's hole geom is shown (drilling switches it on)."""
         return bool(self.model.geom_rgba[self.model.geom(f"hole_{spot.replace('-', '_')}").id, 3] > 0.5)
 
+    def hole_position(self, spot: str) -> np.ndarray:
+        """World position of the spot's hole disc (on the board's surface)."""
+        return self.data.geom_xpos[self.model.geom(f"hole_{spot.replace('-', '_')}").id].copy()
+
     def screw_seated_at(self, spot: str) -> bool:
         """Whether some screw stands upright in the spot's hole, held by its seat weld."""
         if not self.hole_at(spot):
