@@ -80,6 +80,11 @@ JOINT_LIMITS: dict[str, tuple[float, float]] = {
     "s0": (-1.7016, 1.7016), "s1": (-2.147, 1.047), "e0": (-3.0541, 3.0541), "e1": (-0.05, 2.618),
     "w0": (-3.059, 3.059), "w1": (-1.5707, 2.094), "w2": (-3.059, 3.059)}
 
+#: The arm's home posture: flange pointing down at (0.40, 0.05, 1.10), above the table's near edge.
+HOME_Q: np.ndarray = np.array([0.1, -1.62, 0.03, 1.92, 0.0, 1.27, 0.13])
+#: The posture the IK's null space leans towards: elbow up, wrist rolls at zero (over the centre spot).
+REST_Q: np.ndarray = np.array([0.0, -1.05, 0.0, 1.69, 0.0, 0.93, 0.0])
+
 # Collision bits (MuJoCo collides two geoms when contype of one meets conaffinity of the other). The arm
 # collides with the environment only (its own links never count as a collision), held tools with the
 # environment and the dust, dust with the environment and the tools but not with itself (cheaper).
@@ -719,9 +724,3 @@ class Workcell:
         hit = ((np.isin(pairs[:, 0], geoms) & (pairs[:, 1] == self.board_geom))
                | (np.isin(pairs[:, 1], geoms) & (pairs[:, 0] == self.board_geom)))
         return bool(hit.any())
-
-
-#: The arm's home posture: flange pointing down at (0.40, 0.05, 1.10), above the table's near edge.
-HOME_Q: np.ndarray = np.array([0.1, -1.62, 0.03, 1.92, 0.0, 1.27, 0.13])
-#: The posture the IK's null space leans towards: elbow up, wrist rolls at zero (over the centre spot).
-REST_Q: np.ndarray = np.array([0.0, -1.05, 0.0, 1.69, 0.0, 0.93, 0.0])
