@@ -81,8 +81,9 @@ _BEFORE_START = re.compile(_LEAD + r"(?:before|prior to|until)\b"
                            r"(?!\s+(?:that|this|it|doing so|you do that|doing that)\b)")
 _AFTER_START = re.compile(_LEAD + r"(?:after|once|when|whenever|as soon as|having|following)\b"
                           r"(?!\s+(?:that|this|it)\b)")
-_BEFORE_THAT = re.compile(r"\b(?:before (?:that|this|it|doing so|you do that|doing that)|prior to (?:that|this)"
-                          r"|but first|first of all,? though)\b")
+_BEFORE_THAT = re.compile(r"\b(?:before (?:that|this|it|doing so|you do that|doing that|you do so)"
+                          r"|prior to (?:that|this|doing so|it)|but first|first of all,? though|beforehand"
+                          r"|in advance|ahead of (?:that|this|time)|earlier)\b")
 _FIRST = re.compile(r"\b(?:first|firstly|first of all|to begin|to start|begin by|start by|start with"
                     r"|begin with)\b")
 _FINALLY = re.compile(r"\b(?:finally|lastly|last of all|in the end|at the end|at last|to finish"
@@ -127,6 +128,11 @@ def own_keywords(text: str) -> list[str]:
     toks = words(text)
     in_tool = {i for m in LEXICON.find("tool", toks) for i in range(m.start, m.end)}
     return [m.value for m in LEXICON.find("subgoal", toks) if not set(range(m.start, m.end)) & in_tool]
+
+
+def cue_of(text: str) -> str | None:
+    """The temporal cue a clause starts with: ``before``, ``after``, ``before-that`` or None."""
+    return _cue(text)
 
 
 def _cue(text: str) -> str | None:
@@ -177,6 +183,7 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before th
                     r"|afterwards|then|followed by|(?:after|before)\s+\w+ing)\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
+_SEMICOLON = re.compile(r";\s*")
 _LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|as soon as|following|until)\b"
                           r"[^,]*,", re.IGNORECASE)
 
@@ -204,6 +211,7 @@ def split_clause(text: str) -> list[str]:
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
     # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
     cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))
+    cuts.update(m.end() for m in _SEMICOLON.finditer(text) if m.start() > 0 and m.end() < len(text))
     if not cuts:
         return [text]
     parts, last = [], 0
@@ -278,7 +286,9 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         if cue in ("before", "after"):
             j = i + 1 if i + 1 < len(order) and order[i + 1].sentence == ev.sentence else None
             k = i - 1 if i > 0 and order[i - 1].sentence == ev.sentence else None
-            main = j if j is not None else k
+            # A subordinate clause after a main clause belongs to it ("Wipe the spot before drilling,
+            # and wipe it again"); one that opens the sentence belongs to the clause after it.
+            main = k if k is not None else j
             if main is not None:
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]

@@ -29,7 +29,7 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
-from exeplan.planning.disambiguation import Skeleton, own_keywords, skeleton_from_labels, split_clause
+from exeplan.planning.disambiguation import Skeleton, cue_of, own_keywords, skeleton_from_labels, split_clause
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
@@ -83,6 +83,28 @@ def _glue(parts: list[tuple[str, str]]) -> list[tuple[str, str]]:
 _TOOL_VERBS = frozenset({"brush", "vacuum", "hoover", "blow", "drill", "screw", "sweep", "mop"})
 
 
+_TOOL_VERB_SUBGOAL = {"brush": "CleanSpot", "vacuum": "CleanSpot", "hoover": "CleanSpot", "blow": "CleanSpot",
+                      "sweep": "CleanSpot", "mop": "CleanSpot", "drill": "DrillHole", "screw": "InstallScrew"}
+
+
+def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
+    """The detector's label, checked against the keywords (the paper: keywords trigger the analysis).
+
+    A sub-goal label stays when the unit has a keyword of that sub-goal (outside tool names, or a
+    verb that is also a tool: "brush the spot"), or no sub-goal keyword at all (the detector may know
+    words the lexicon does not). When the unit's own keywords all name one *other* sub-goal, that one
+    is taken ("Bore through the board" is a drill whatever the detector says).
+    """
+    if label not in SUBGOALS:
+        return label
+    own = set(own_keywords(text))
+    own |= {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
+            if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+    if not own or label in own:
+        return label
+    return own.pop() if len(own) == 1 else label
+
+
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: a sub-goal keyword outside tool names, or a verb that is one."""
     if own_keywords(text):
@@ -122,6 +144,7 @@ class Planner:
     knowledge: KnowledgeBase
     parser: Parser | None = None
     method: str = "exeplan"
+    keyword_check: bool = True
 
     def __post_init__(self) -> None:
         if self.parser is None:
@@ -149,6 +172,8 @@ class Planner:
         """
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
+        if self.keyword_check:
+            labels = [consistent_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         pending: list[tuple[int, int, int, str]] = []
         k = 0
@@ -174,6 +199,13 @@ class Planner:
                 got = sub_labels[j:j + len(us)]
                 j += len(us)
                 label = next((g for g in got if g in SUBGOALS), OTHER)
+                if self.keyword_check:
+                    label = consistent_label(text, label, us)
+                    own = set(own_keywords(text))
+                    # A cut subordinate clause with a keyword is a step even when the detector, which
+                    # saw it without its main clause, calls it Other ("After the hole has been drilled").
+                    if label == OTHER and len(own) == 1 and cue_of(text) in ("before", "after"):
+                        label = own.pop()
                 # A piece without a keyword of its own is no step ("and keep the tools away").
                 per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
         out = []
