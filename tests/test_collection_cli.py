@@ -1,4 +1,4 @@
-"""End to end through the real CLI: the `exeplan` process for ingest and export, `main()` for the rest.
+"""End to end through the real CLI: the `exeplan` process for ingest, `main()` in-process for the rest.
 
 Starting the CLI imports every stage's command module, which takes seconds on a loaded machine, so
 only the steps whose process-level behaviour matters (exit status, stdout/stderr, no traceback) run as
@@ -68,8 +68,8 @@ def test_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     decisions = pd.read_csv(ws / "reports" / "review.csv", dtype=str, keep_default_na=False)
     assert len(decisions) == 9 and ((decisions["Approve"] == "X") != (decisions["Reject"] != "")).all()
 
-    export = run("export", "--format", "jsonl", ws=ws)
-    assert "instructions: 9 rows" in export.stdout
+    assert main(["export", *w, "--format", "jsonl"]) == 0
+    assert "instructions: 9 rows" in capsys.readouterr().out
     assert (ws / "export" / "README.md").read_text().startswith("---\nlanguage:\n- en\n")
     out = tmp_path / "ds"
     assert main(["export", *w, "--out", str(out)]) == 0
