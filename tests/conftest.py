@@ -1,9 +1,10 @@
 """Shared fixtures.
 
-``small_workspace``: one workspace per test session made by the real stages at a small size (the
-simulated crowd with 30 workers and 5 lab volunteers, ingested, and ``exeplan train``, logged to the
-workspace's MLflow store). Treat it as read-only; a test that writes copies it first (see
-``tests/test_dashboards.py``).
+``small_workspace``: one workspace per test session made by the real stages at a small size:
+``exeplan reproduce`` with a simulated crowd of 30 workers, 5 lab volunteers, 60 unlabelled units for
+self-training and 50 bootstrap resamples, without the MuJoCo validation (store, models, MLflow runs,
+``reports/`` with tables.json, intervals.json, plans and figures). Treat it as read-only; a test that
+writes copies it first (see ``tests/test_dashboards.py``).
 """
 
 from __future__ import annotations
@@ -18,9 +19,6 @@ from exeplan.cli import main as exeplan
 @pytest.fixture(scope="session")
 def small_workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     ws = tmp_path_factory.mktemp("small_workspace") / "ws"
-    where = ["--workspace", str(ws)]
-    assert exeplan(["collection", "simulate", "--workers", "30", "--volunteers", "5", *where]) == 0
-    batches = sorted(str(p) for p in (ws / "crowd").glob("*.csv"))
-    assert exeplan(["collection", "ingest", "--quiet", *batches, *where]) == 0
-    assert exeplan(["train", *where]) == 0
+    assert exeplan(["reproduce", "--workspace", str(ws), "--workers", "30", "--volunteers", "5",
+                    "--n-unlabelled", "60", "--bootstrap", "50", "--no-simulate"]) == 0
     return ws

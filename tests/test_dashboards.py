@@ -11,7 +11,6 @@ from streamlit.testing.v1 import AppTest
 
 import exeplan.dashboards as dashboards
 from exeplan.annotation.data import read_labels
-from exeplan.cli import main as exeplan
 from exeplan.commands.dashboard import app_path, streamlit_command
 from exeplan.dashboards.app import PAGES
 from exeplan.dashboards.common import md_escape, workspace_argument
@@ -23,12 +22,9 @@ TIMEOUT = 60  # seconds per script run: the first runs load spaCy and MLflow
 
 @pytest.fixture(scope="module")
 def workspace(small_workspace: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A copy of the shared small workspace (these tests write labels, reviews and exports), with a
-    small self-training report for the learning curve."""
+    """A copy of the shared small workspace (these tests write labels, reviews, exports and frames)."""
     ws = tmp_path_factory.mktemp("dashboards") / "ws"
     shutil.copytree(small_workspace, ws)
-    assert exeplan(["annotate", "selftrain", "--n-seed", "20", "--n-unlabelled", "60", "--n-test", "30",
-                    "--eval-every", "20", "--no-track", "--workspace", str(ws)]) == 0
     return ws
 
 
@@ -106,9 +102,10 @@ def test_label_a_unit_skip_and_undo(monkeypatch: pytest.MonkeyPatch, workspace: 
 def test_learning_curve_and_training(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
     at = open_page(monkeypatch, workspace, "annotation")
     assert not any("self-training report" in t for t in texts(at, "info"))
+    assert frames(at, "model"), "the self-training runs"
     at = open_page(monkeypatch, workspace, "training")
-    runs = at.dataframe[0].value
-    assert "train" in set(runs["name"]) or len(runs)
+    runs = frames(at, "name")[0]
+    assert len(runs) and runs["status"].eq("FINISHED").any()
     weights = frames(at, "CleanSpot")
     assert weights and weights[0].shape == (3, 9)
 
@@ -146,13 +143,23 @@ def test_user_text_is_shown_escaped(monkeypatch: pytest.MonkeyPatch, workspace: 
 
 
 def error_table(at: AppTest) -> pd.DataFrame:
-    return frames(at, "method")[0]
+    return next(f for f in frames(at, "method") if "gold task" in f)
+
+
+def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    at = open_page(monkeypatch, workspace, "evaluation")
+    assert not any("tables.json" in t for t in texts(at, "info"))
+    table4 = [f for f in frames(at, "") if "precision (paper)" in f and "drill" in set(f[""])]
+    assert table4, "Table 4 with the paper's numbers"
+    t4 = table4[0].set_index("")
+    assert t4.loc["drill", "precision (paper)"] in (0.80, 0.95)
+    assert t4["precision 95% CI"].str.match(r"^\[\d\.\d\d, \d\.\d\d\]$").all()
+    assert len(texts(at, "metric")) == 2  # executable plans, literal and exePlan
 
 
 def test_evaluation_error_browser_filters(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
     at = open_page(monkeypatch, workspace, "evaluation")
-    at.toggle(key="eval.plan_now").set_value(True).run()
-    assert not at.exception
+    assert any("plans_exeplan.jsonl" in t for t in texts(at, "caption"))
     at.toggle(key="err.only").set_value(False).run()
     table = error_table(at)
     assert set(table["method"]) == {"exeplan", "literal"} and len(table) == 2 * 15
@@ -163,6 +170,17 @@ def test_evaluation_error_browser_filters(monkeypatch: pytest.MonkeyPatch, works
     table = error_table(at)
     assert all("tranDI" in (g + ", " + p) for g, p in zip(table["gold formulas"], table["predicted formulas"],
                                                           strict=True))
+
+
+def test_evaluation_plans_the_lab_set_before_reproduce(monkeypatch: pytest.MonkeyPatch, workspace: Path,
+                                                       tmp_path: Path) -> None:
+    ws = tmp_path / "ws"
+    shutil.copytree(workspace, ws, ignore=shutil.ignore_patterns("plans_*.jsonl", "tables.json"))
+    at = open_page(monkeypatch, ws, "evaluation")
+    assert any("reports/tables.json" in t for t in texts(at, "info"))
+    at.toggle(key="eval.plan_now").set_value(True).run()
+    assert not at.exception
+    assert len(error_table(at))
 
 
 def test_export_writes_the_dataset_and_card(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:

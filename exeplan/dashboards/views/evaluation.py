@@ -43,21 +43,27 @@ def read_json(path: Path) -> Any | None:
 
 
 def ci_file(ws: Workspace) -> Path | None:
-    """The confidence-interval file of the reports folder (``ci.json`` or the like), if any."""
+    """The confidence-interval file of the reports folder: ``intervals.json`` (what ``exeplan reproduce``
+    writes), else a ``ci.json``-like file, if any."""
+    if (ws.reports / "intervals.json").exists():
+        return ws.reports / "intervals.json"
     candidates = sorted(p for p in ws.reports.glob("*.json") if p.stem == "ci" or p.stem.endswith("_ci")
                         or p.stem.startswith("ci_") or "confidence" in p.stem)
     return candidates[0] if candidates else None
 
 
 def ci_of(ci: Any, path: tuple[str, ...]) -> tuple[float, float] | None:
-    """The interval at a ``tables.json`` path: a nested tree with ``[lo, hi]`` leaves, or a flat dict keyed
-    by the dotted path (:func:`exeplan.evaluation.metrics.metric_name`)."""
+    """The interval at a ``tables.json`` path. ``ci`` holds (under ``intervals`` or at its top) either a flat
+    dict keyed by the dotted path (:func:`exeplan.evaluation.metrics.metric_name`, as ``reproduce`` writes
+    it) or a nested tree with ``[lo, hi]`` leaves."""
     if not isinstance(ci, Mapping):
         return None
+    if isinstance(ci.get("intervals"), Mapping):
+        ci = ci["intervals"]
     for key in (".".join(path), ".".join(p.replace(" ", "_") for p in path)):
         if key in ci:
             return _interval(ci[key])
-    node: Any = ci.get("intervals", ci) if isinstance(ci.get("intervals"), Mapping) else ci
+    node: Any = ci
     for k in path:
         if not isinstance(node, Mapping) or k not in node:
             return None
@@ -126,6 +132,15 @@ def tables_section(ws: Workspace) -> None:
                 paper = paper_value(("executability", m))
                 col.metric(f"executable plans ({m})", f"{ex[m]:.2f}",
                            help=f"the paper: {paper:.2f}" if paper is not None else None)
+    beyond = ci.get("beyond") if isinstance(ci, Mapping) else None
+    if isinstance(beyond, Mapping):
+        rows = [{"method": m, "executable and reaching the gold goal": v.get("executable_and_correct"),
+                 "validated in simulation": v.get("validated_proportion")}
+                for m, v in beyond.items() if isinstance(v, Mapping)]
+        if rows:
+            st.markdown("**Beyond the paper** (share of lab plans; validated = executable, run in the MuJoCo "
+                        "workcell and reaching the gold goal; empty when reproduce ran without simulation)")
+            show_table(pd.DataFrame(rows), key="beyond")
     t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
     with t3:
         table3 = tables.get("table3", {})
@@ -162,12 +177,18 @@ def tables_section(ws: Workspace) -> None:
 # --- plans of the lab set ------------------------------------------------------------------------
 
 def plan_files(ws: Workspace) -> dict[str, Path]:
-    """Plan files ``reproduce`` wrote, by method (``*plans*.jsonl`` under reports/, named by method)."""
-    out: dict[str, Path] = {}
-    for p in sorted(ws.reports.rglob("*plans*.jsonl")):
-        for m in METHODS:
-            if m in p.name and m not in out:
-                out[m] = p
+    """The plan files ``reproduce`` wrote (``reports/plans_<method>.jsonl``), by method."""
+    return {m: ws.reports / f"plans_{m}.jsonl" for m in METHODS if (ws.reports / f"plans_{m}.jsonl").exists()}
+
+
+def sim_results(ws: Workspace) -> dict[str, dict[str, dict[str, Any]]]:
+    """``{method: {id: result line}}`` from ``reports/sim_<method>.jsonl`` (DESIGN 5.3), where they exist."""
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for m in METHODS:
+        p = ws.reports / f"sim_{m}.jsonl"
+        if p.exists():
+            lines = [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+            out[m] = {str(r.get("id")): r for r in lines if isinstance(r, Mapping)}
     return out
 
 
@@ -209,8 +230,10 @@ def lab_plans(ws: Workspace) -> dict[str, dict[str, Any]] | None:
     return {m: {p["id"]: Plan.from_json(p) for p in plans} for m, plans in made.items()}
 
 
-def error_rows(golds: list[Any], plans: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
-    """One row per lab instruction and method: gold against prediction, and what is wrong."""
+def error_rows(golds: list[Any], plans: Mapping[str, Mapping[str, Any]],
+               sims: Mapping[str, Mapping[str, Mapping[str, Any]]] | None = None) -> pd.DataFrame:
+    """One row per lab instruction and method: gold against prediction, what is wrong, and (where the
+    plans were executed) what the simulation said."""
     from exeplan.evaluation.evaluate import reaches_goal
     from exeplan.plans import Plan
 
@@ -232,13 +255,19 @@ def error_rows(golds: list[Any], plans: Mapping[str, Mapping[str, Any]]) -> pd.D
                     problems.append("not executable")
                 elif not reaches_goal(plan, g):
                     problems.append("goal not reached")
+            sim = (sims or {}).get(method, {}).get(g.id)
+            if sim is not None and plan is not None and plan.executable and not sim.get("success"):
+                problems.append("failed in simulation")
             rows.append({"method": method, "id": g.id, "gold task": g.task,
                          "predicted task": plan.task if plan else None,
                          "gold formulas": ", ".join(f for f in FORMULAS if f in gold_f),
                          "predicted formulas": ", ".join(f for f in FORMULAS if f in pred_f),
                          "missed": ", ".join(f for f in FORMULAS if f in gold_f - pred_f),
                          "extra": ", ".join(f for f in FORMULAS if f in pred_f - gold_f),
-                         "executable": bool(plan and plan.executable), "problems": ", ".join(problems),
+                         "executable": bool(plan and plan.executable),
+                         "simulation": ("" if sim is None else "validated" if sim.get("success")
+                                        else f"failed: {sim.get('failure')}"),
+                         "problems": ", ".join(problems),
                          "notice": plan.notice if plan else None, "text": g.text,
                          "_formulas": sorted(gold_f | pred_f)})
     return pd.DataFrame(rows)
@@ -307,7 +336,7 @@ def lab_section(ws: Workspace) -> None:
         return
     if not plans:
         return
-    df = error_rows(read_gold(lab), plans)
+    df = error_rows(read_gold(lab), plans, sim_results(ws))
     confusion_section(df)
     error_browser(df)
 
