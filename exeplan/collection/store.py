@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Final, Literal
 
@@ -40,7 +40,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from exeplan.collection.ingest import MAX_TEXT_CHARS, Assignment, IngestError, plain_text, read_batch
-from exeplan.collection.quality import QualityControl, WorkerSummary, prepare
+from exeplan.collection.quality import REJECT_FLAGS, QualityControl, WorkerSummary, prepare
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import MES_TYPES
 from exeplan.workspace import Workspace, atomic_path
@@ -106,7 +106,9 @@ class IngestReport:
     n_mes_answers: int
     n_flags: int
     n_flagged_assignments: int
+    n_rejecting: int
     n_workers: int
+    n_predicted_spammers: int
     written: bool
 
     @property
@@ -131,7 +133,10 @@ class IngestReport:
                      + ("" if self.written else " (store not rewritten)"))
         lines.append(f"store: {self.n_assignments} assignments, {self.n_instructions} instructions, "
                      f"{self.n_sentences} sentences, {self.n_mes_answers} MES answers, {self.n_workers} "
-                     f"workers; {self.n_flags} quality flags on {self.n_flagged_assignments} assignments")
+                     f"workers")
+        lines.append(f"quality: {self.n_flags} flags on {self.n_flagged_assignments} assignments, "
+                     f"{self.n_rejecting} assignments to reject; {self.n_predicted_spammers} workers with a "
+                     "flag rate of 50% or more")
         return "\n".join(lines)
 
 
@@ -213,11 +218,14 @@ class CorpusStore:
     workspace: Workspace | str | Path
     qc: QualityControl | None = None
     summary: WorkerSummary | None = None
-    _cache: dict[str, pd.DataFrame] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.workspace, Workspace):
             self.workspace = Workspace.resolve(self.workspace)
+
+    @property
+    def _spam_rate(self) -> float:
+        return (self.summary or WorkerSummary()).spam_rate
 
     @property
     def folder(self) -> Path:
@@ -301,7 +309,7 @@ class CorpusStore:
                 current[key] = rec
             reports.append(report)
         changed = any(r.new or r.updated for r in reports)
-        if changed or (stored.empty and current):
+        if changed:
             assignments = _frame("assignments", [current[k] for k in order])
             if progress:
                 print(f"quality control and corpus tables over {len(assignments)} assignments ...",
@@ -315,7 +323,10 @@ class CorpusStore:
             files=tuple(reports), errors=tuple(errors), n_assignments=len(tables["assignments"]),
             n_instructions=len(tables["instructions"]), n_sentences=len(tables["sentences"]),
             n_mes_answers=len(tables["mes_answers"]), n_flags=len(flags),
-            n_flagged_assignments=flags["assignment_id"].nunique(), n_workers=len(tables["workers"]),
+            n_flagged_assignments=flags["assignment_id"].nunique(),
+            n_rejecting=flags.loc[flags["flag"].isin(REJECT_FLAGS), "assignment_id"].nunique(),
+            n_workers=len(tables["workers"]),
+            n_predicted_spammers=int((tables["workers"]["flag_rate"] >= self._spam_rate).sum()),
             written=changed)
 
     @staticmethod
