@@ -31,11 +31,16 @@ def machine() -> dict[str, Any]:
 
 
 def _print_row(name: str, result: dict[str, Any]) -> None:
-    figures = {k: v for k, v in result.items() if isinstance(v, int | float) and not isinstance(v, bool)}
+    """One benchmark: its time and first figures, then one line per target with the measured value."""
+    figures = {k: v for k, v in result.items() if isinstance(v, int | float) and not isinstance(v, bool)
+               and k != "seconds"}
     shown = ", ".join(f"{k}={v:.4g}" for k, v in list(figures.items())[:8])
-    targets = result.get("targets", {})
-    met = " ".join(f"[{t}: {'met' if ok['met'] else 'MISSED'}]" for t, ok in targets.items())
-    print(f"{name:<10} {result.get('seconds', 0):7.1f}s  {shown} {met}")
+    print(f"{name:<10} {result.get('seconds', 0):7.1f}s  {shown}")
+    for t, ok in result.get("targets", {}).items():
+        measured = ok.get("measured", ok.get("value"))
+        value = f"{measured:.4g}" if isinstance(measured, int | float) else str(measured)
+        print(f"{'':<20}{'met   ' if ok.get('met') else 'MISSED'} {t}: {value} (target {ok.get('target')})")
+    sys.stdout.flush()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, Any] = {"machine": machine(), "quick": args.quick, "benchmarks": {}}
     failed = 0
     for name in names:
+        print(f"running {name}{' (quick)' if args.quick else ''} ...", file=sys.stderr, flush=True)
         module = importlib.import_module(f"benchmarks.bench_{name}")
         start = time.perf_counter()
         try:

@@ -111,9 +111,10 @@ def run(quick: bool = False) -> dict[str, Any]:
         "physics_only_seconds": round(physics_only, 3),
         "overhead_ratio": round(best_three[0] / physics_only, 2),
         "targets": {
-            "three_step_plan_under_2s": {"target": 2.0, "value": round(best_three[0], 3),
-                                         "met": best_three[0] <= 2.0},
-            "faster_than_real_time": {"target": 1.0, "value": round(sim / wall, 2), "met": sim / wall >= 1.0},
+            "three_step_plan_under_2s": {"target": "<= 2 s wall per three-step plan",
+                                         "measured": round(best_three[0], 3), "met": best_three[0] <= 2.0},
+            "faster_than_real_time": {"target": ">= 1 simulated second per wall second",
+                                      "measured": round(sim / wall, 2), "met": sim / wall >= 1.0},
         },
         "timestep": CellConfig().timestep,
         "mujoco": mujoco.__version__,

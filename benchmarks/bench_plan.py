@@ -1,0 +1,96 @@
+"""Benchmark of ``Planner.plan``: latency per instruction (p50, p99) and throughput after warm-up.
+
+The planner is loaded from a workspace trained by the real stages on the small simulated crowd
+(:func:`benchmarks._data.trained_workspace`: 60 workers, ``exeplan train``), but with a parser
+without the workspace's disk cache -- a served instruction is new text. The instructions planned are
+unseen ones (a crowd of another seed), each with its own world, each planned once: the parser keeps an
+in-memory memo of sentences, so planning a text twice would time a cache hit.
+
+Each instruction is planned by the literal baseline (:class:`~exeplan.planning.literal.LiteralPlanner`)
+and by exePlan one after the other, so both see the same machine load. BLAS/OpenMP pools are limited
+to one thread: the target is per core.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from benchmarks._data import crowd, progress, target, trained_workspace
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Plan ``n`` unseen instructions (quick: 30, else 400) with both planners and time each call.
+
+    Returns
+    -------
+    dict
+        ``instructions``, ``p50_ms``, ``p90_ms``, ``p99_ms``, ``max_ms``, ``mean_ms``,
+        ``plans_per_second`` (exePlan, sequential), the same for the literal baseline
+        (``literal_*``), ``ratio_p50`` (exePlan p50 / literal p50), ``cpu_ms_per_plan`` and ``targets``.
+    """
+    from threadpoolctl import threadpool_limits
+
+    from exeplan.annotation.parsing import Parser
+    from exeplan.planning.literal import LiteralPlanner
+    from exeplan.planning.planner import Planner
+
+    n = 30 if quick else 400
+    ws = trained_workspace(60)
+    loaded = Planner.load(ws)
+    planner = Planner(detector=loaded.detector, weights=loaded.weights, knowledge=loaded.knowledge,
+                      parser=Parser(progress=False))
+    literal = LiteralPlanner()
+    unseen = crowd(max(20, (n + 40) // 3 + 10), seed=1234)  # not the training crowd's seed
+    items = list(zip(unseen.ids, unseen.texts, unseen.worlds, strict=True))
+    warm, timed = items[:20], items[20:20 + n]
+
+    ours, base = [], []
+    with threadpool_limits(1):
+        for iid, text, world in warm:  # warm-up: spaCy, the spelling normaliser, first-call allocations
+            planner.plan(text, world, id=iid)
+            literal.plan(text, world, id=iid)
+        progress(f"plan: warmed up; timing {len(timed)} instructions")
+        c0, t_all = time.process_time(), time.perf_counter()
+        for iid, text, world in timed:
+            t0 = time.perf_counter()
+            literal.plan(text, world, id=iid)
+            t1 = time.perf_counter()
+            planner.plan(text, world, id=iid)
+            t2 = time.perf_counter()
+            base.append(t1 - t0)
+            ours.append(t2 - t1)
+        wall_all, cpu_all = time.perf_counter() - t_all, time.process_time() - c0
+    o, b = np.array(ours) * 1000, np.array(base) * 1000
+    p50, p99 = float(np.percentile(o, 50)), float(np.percentile(o, 99))
+    return {
+        "benchmark": "plan",
+        "quick": quick,
+        "instructions": len(timed),
+        "p50_ms": round(p50, 3),
+        "p90_ms": round(float(np.percentile(o, 90)), 3),
+        "p99_ms": round(p99, 3),
+        "max_ms": round(float(o.max()), 3),
+        "mean_ms": round(float(o.mean()), 3),
+        "plans_per_second": round(len(o) / (o.sum() / 1000), 2),
+        "literal_p50_ms": round(float(np.percentile(b, 50)), 3),
+        "literal_p99_ms": round(float(np.percentile(b, 99)), 3),
+        "literal_plans_per_second": round(len(b) / (b.sum() / 1000), 2),
+        "ratio_p50": round(p50 / float(np.percentile(b, 50)), 2),
+        # Both planners' CPU time over their wall time: below 1 means the machine was busy.
+        "cpu_share": round(cpu_all / wall_all, 3),
+        "training_workspace": str(ws),
+        "targets": {
+            "p50_latency": target("p50 <= 15 ms per instruction, one core", p50, p50 <= 15),
+            "p99_latency": target("p99 <= 50 ms per instruction, one core", p99, p99 <= 50),
+        },
+    }
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import json
+
+    print(json.dumps(run(quick="--quick" in sys.argv[1:]), indent=2))

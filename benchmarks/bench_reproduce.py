@@ -1,0 +1,84 @@
+"""Benchmark of ``exeplan reproduce``: wall time and peak memory of a fresh run and of the cached re-run.
+
+Each run is a child process (``python -m exeplan.cli reproduce --workspace TMP ...``) on a fresh
+temporary workspace; the re-run uses the same workspace, so every stage should be reused. Peak memory
+is the child's own ``ru_maxrss`` as :func:`os.wait4` reports it for that one child (it covers the
+child's own waited-for children too), so the two runs are measured apart -- ``RUSAGE_CHILDREN`` would
+give the maximum over every child this process ever had. psutil is not installed, and is not needed.
+
+Quick mode runs the small crowd (``--workers 60 --volunteers 5 --n-unlabelled 150 --bootstrap 50``).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from benchmarks._data import progress, target
+
+QUICK_ARGS: tuple[str, ...] = ("--workers", "60", "--volunteers", "5", "--n-unlabelled", "150", "--bootstrap", "50")
+#: Targets (DESIGN): the default corpus in 10 minutes and 4 GB; a cached re-run in 15 s.
+MAX_SECONDS, MAX_BYTES, MAX_CACHED_SECONDS = 600.0, 4 * 1024**3, 15.0
+
+
+def _run_child(args: list[str], log: Path) -> tuple[float, int, int]:
+    """``(wall seconds, peak RSS in bytes, return code)`` of one child process, output to ``log``."""
+    t0 = time.perf_counter()
+    with log.open("w") as out:
+        p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT)
+        # wait4 gives this child's rusage alone (Popen.wait would reap it without one).
+        _, status, usage = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.perf_counter() - t0
+    return wall, int(usage.ru_maxrss) * 1024, p.returncode  # Linux: ru_maxrss is in kilobytes
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Run ``exeplan reproduce`` twice on a fresh workspace (the second run cached) and measure both.
+
+    Returns
+    -------
+    dict
+        ``wall_seconds``, ``peak_rss_mb``, ``cached_wall_seconds``, ``cached_peak_rss_mb``,
+        ``cached_all_reused`` (the re-run's output says every stage was reused), the arguments, and
+        ``targets``.
+    """
+    root = Path(tempfile.mkdtemp(prefix="exeplan-bench-reproduce-"))
+    ws = root / "ws"
+    args = [sys.executable, "-m", "exeplan.cli", "reproduce", "--workspace", str(ws), *(QUICK_ARGS if quick else ())]
+    progress(f"reproduce: fresh run {' '.join(args[3:])} (log {root / 'first.log'})")
+    wall, rss, rc = _run_child(args, root / "first.log")
+    if rc != 0:
+        raise RuntimeError(f"exeplan reproduce failed ({rc}); see {root / 'first.log'}")
+    progress(f"reproduce: fresh run {wall:.1f} s, peak {rss / 2**20:.0f} MB; cached re-run")
+    cwall, crss, crc = _run_child(args, root / "second.log")
+    if crc != 0:
+        raise RuntimeError(f"cached exeplan reproduce failed ({crc}); see {root / 'second.log'}")
+    reused_line = next((ln for ln in (root / "second.log").read_text().splitlines() if "stages reused" in ln), "")
+    all_reused = "none" not in reused_line and "report" in reused_line
+    return {
+        "benchmark": "reproduce",
+        "quick": quick,
+        "args": args[3:],
+        "wall_seconds": round(wall, 2),
+        "peak_rss_mb": round(rss / 2**20, 1),
+        "cached_wall_seconds": round(cwall, 2),
+        "cached_peak_rss_mb": round(crss / 2**20, 1),
+        "cached_all_reused": all_reused,
+        "targets": {
+            "wall_under_10_min": target("<= 600 s (default corpus)", wall, wall <= MAX_SECONDS),
+            "memory_under_4_GB": target("<= 4096 MB peak RSS", rss / 2**20, rss <= MAX_BYTES),
+            "cached_under_15_s": target("<= 15 s cached re-run", cwall, cwall <= MAX_CACHED_SECONDS),
+        },
+    }
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import json
+
+    print(json.dumps(run(quick="--quick" in sys.argv[1:]), indent=2))

@@ -1,0 +1,117 @@
+"""Benchmark of Algorithm 1 (self-training of the SVM on TC vectors): fast mode against faithful mode.
+
+The vectors are built as the annotation stage builds them (:func:`benchmarks._data.selftrain_inputs`:
+50 stratified seeds, 50 test units, 4000 unlabelled units of the default corpus). Three learners run in
+one process, one after another:
+
+- ``fast``: :func:`~exeplan.annotation.selftrain.self_train` with ``mode="fast"`` (skips the refits that
+  cannot move the optimum);
+- ``faithful``: the same with ``mode="faithful"`` (one refit per added unit: the paper's Algorithm 1);
+- scikit-learn's :class:`~sklearn.semi_supervised.SelfTrainingClassifier` in its usual configuration
+  (threshold 0.75, 10 rounds) around the same LinearSVC, calibrated so that it has ``predict_proba``
+  (which SelfTrainingClassifier needs). It is a different algorithm (it labels confident units in
+  rounds), so its labels are compared, not required to agree.
+
+Label agreement is the share of pool units given the same label as the faithful run.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from benchmarks._data import DEFAULT_WORKERS, labelled, progress, selftrain_inputs, target
+
+
+def _sklearn_self_training(s: Any) -> tuple[np.ndarray, float]:
+    """Pool labels of scikit-learn's SelfTrainingClassifier and its test accuracy."""
+    from sklearn.calibration import CalibratedClassifierCV
+    from sklearn.semi_supervised import SelfTrainingClassifier
+
+    from exeplan.annotation.detector import make_classifier
+
+    classes = np.array(sorted(set(s.y_seed)), dtype=object)
+    code = {c: i for i, c in enumerate(classes)}
+    X = sp.vstack([s.X_seed, s.X_pool]).tocsr()
+    y = np.concatenate([[code[v] for v in s.y_seed], np.full(s.X_pool.shape[0], -1)])  # -1: unlabelled
+    # cv=3 needs 3 seeds per class; the stratified seeds have at least that many.
+    est = CalibratedClassifierCV(make_classifier("svm"), cv=3)
+    m = SelfTrainingClassifier(est).fit(X, y)
+    pool = m.transduction_[s.X_seed.shape[0]:]
+    labels = np.where(pool >= 0, classes[np.maximum(pool, 0)], "")  # never labelled -> ""
+    acc = float((classes[m.predict(s.X_test)] == s.y_test).mean())
+    return labels.astype(object), acc
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Run fast, faithful and scikit-learn self-training on the same vectors (quick: 200 units, 60 workers).
+
+    Returns
+    -------
+    dict
+        ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_fits`` /
+        ``faithful_fits``, ``speedup_vs_faithful`` and ``speedup_vs_sklearn`` (their seconds over fast's),
+        ``label_agreement`` (fast vs faithful), ``sklearn_label_agreement`` (vs faithful, units it labelled),
+        ``gold_agreement`` (fast's pool labels vs gold, where known) and ``targets``.
+    """
+    from exeplan.annotation.selftrain import self_train
+
+    workers, n_unlabelled = (60, 200) if quick else (DEFAULT_WORKERS, 4000)
+    s = selftrain_inputs(labelled(workers), n_unlabelled)
+    n = s.X_pool.shape[0]
+    args = (s.X_seed, s.y_seed, s.X_pool, s.X_test, s.y_test)
+
+    progress(f"selftrain: fast mode on {n} units")
+    t0 = time.perf_counter()
+    fast = self_train(*args, mode="fast", eval_every=100)
+    t_fast = time.perf_counter() - t0
+    progress(f"selftrain: fast {t_fast:.1f} s ({fast.n_fits} fits); faithful mode (one fit per unit)")
+    t0 = time.perf_counter()
+    faithful = self_train(*args, mode="faithful", eval_every=100)
+    t_faithful = time.perf_counter() - t0
+    progress(f"selftrain: faithful {t_faithful:.1f} s; scikit-learn SelfTrainingClassifier")
+    t0 = time.perf_counter()
+    sk_labels, sk_acc = _sklearn_self_training(s)
+    t_sk = time.perf_counter() - t0
+
+    agree = float(np.mean(fast.labels == faithful.labels))
+    done = sk_labels != ""
+    sk_agree = float(np.mean(sk_labels[done] == faithful.labels[done])) if done.any() else float("nan")
+    known = s.y_pool != ""
+    gold = float(np.mean(fast.labels[known] == s.y_pool[known])) if known.any() else float("nan")
+    speedup = t_faithful / t_fast
+    return {
+        "benchmark": "selftrain",
+        "quick": quick,
+        "n_unlabelled": n,
+        "n_seed": s.X_seed.shape[0],
+        "n_test": s.X_test.shape[0],
+        "fast_seconds": round(t_fast, 3),
+        "faithful_seconds": round(t_faithful, 3),
+        "sklearn_seconds": round(t_sk, 3),
+        "speedup_vs_faithful": round(speedup, 2),
+        "speedup_vs_sklearn": round(t_sk / t_fast, 3),
+        "fast_fits": fast.n_fits,
+        "faithful_fits": faithful.n_fits,
+        "label_agreement": round(agree, 4),
+        "sklearn_label_agreement": round(sk_agree, 4),
+        "sklearn_labelled_share": round(float(done.mean()), 4),
+        "gold_agreement": round(gold, 4),
+        "fast_test_precision": round(fast.final_precision, 4),
+        "faithful_test_precision": round(faithful.final_precision, 4),
+        "sklearn_test_precision": round(sk_acc, 4),
+        "targets": {
+            "fast_vs_faithful_speedup": target(">= 20x faster than faithful", speedup, speedup >= 20),
+            "label_agreement": target(">= 0.99 of labels equal to faithful", agree, agree >= 0.99),
+        },
+    }
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import json
+
+    print(json.dumps(run(quick="--quick" in sys.argv[1:]), indent=2))
