@@ -45,7 +45,8 @@ def histogram(df: pd.DataFrame, column: str, title: str, color: str | None = Non
     enc = {"x": alt.X(f"{column}:Q", bin=alt.Bin(maxbins=40), title=title), "y": alt.Y("count():Q", title="answers")}
     if color:
         enc["color"] = alt.Color(f"{color}:N")
-    return alt.Chart(df).mark_bar().encode(**enc).properties(height=260)
+    # Only the charted columns go to the browser (the answers' text would make the chart heavy).
+    return alt.Chart(df[[column, *([color] if color else [])]]).mark_bar().encode(**enc).properties(height=260)
 
 
 def batches_section(data: pd.DataFrame, flagged: set[str]) -> None:
@@ -105,7 +106,7 @@ def flags_section(data: pd.DataFrame, flags: pd.DataFrame) -> None:
         st.write("No assignment was flagged.")
         return
     counts = flags.assign(severity=flags["flag"].map(lambda f: "reject" if f in REJECT_FLAGS else "warn"))
-    st.altair_chart(alt.Chart(counts).mark_bar().encode(
+    st.altair_chart(alt.Chart(counts[["flag", "severity"]]).mark_bar().encode(
         x=alt.X("count():Q", title="assignments"), y=alt.Y("flag:N", sort="-x"), color="severity:N"
     ).properties(height=220), width="stretch")
     chosen = st.multiselect("Flags", sorted(flags["flag"].unique()), key="flags.filter",
