@@ -162,3 +162,19 @@ def test_csv_export_round_trips_lists(ws: Workspace, tmp_path: Path) -> None:
     df = pd.read_csv(tmp_path / "e" / "instructions.csv")
     flags = {i: json.loads(f) for i, f in zip(df["instruction_id"], df["qc_flags"], strict=True)}
     assert flags["3ZAK8W07I4DQ0005"] == ["empty", "too_fast"] and flags["3ZAK8W07I4DQ0000"] == ["low_approval"]
+
+
+def test_edited_review_rows_are_checked_before_writing(ws: Workspace, tmp_path: Path) -> None:
+    from exeplan.collection.review import review_rows, write_review_rows
+
+    columns, rows = review_rows(CorpusStore(ws))
+    out = tmp_path / "edited.csv"
+    bad = [{**rows[0], "Approve": "", "Reject": ""}, *rows[1:]]
+    with pytest.raises(ValueError, match=f"assignment {rows[0]['AssignmentId']}: give either"):
+        write_review_rows(out, columns, bad)
+    with pytest.raises(ValueError, match="at most 1024"):
+        write_review_rows(out, columns, [{**rows[0], "Approve": "", "Reject": "x" * 1025}])
+    assert not out.exists()
+    edited = [{**rows[0], "Approve": "", "Reject": "Rejected: no steps."}, *rows[1:]]
+    counts = write_review_rows(out, columns, edited)
+    assert counts["reject"] == 2 and read_csv(out)[1][0]["Reject"] == "Rejected: no steps."

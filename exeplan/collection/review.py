@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Final
 
@@ -81,8 +81,46 @@ def review_rows(store: CorpusStore, batch: str | None = None) -> tuple[list[str]
     return columns, rows
 
 
+def check_decision(row: dict[str, str]) -> None:
+    """Raise ValueError unless the row has exactly one decision: ``X`` under Approve or a reason under Reject.
+
+    >>> check_decision({"AssignmentId": "A1", "Approve": "X", "Reject": ""})
+    >>> check_decision({"AssignmentId": "A2", "Approve": "", "Reject": ""})
+    Traceback (most recent call last):
+    ...
+    ValueError: assignment A2: give either an X under Approve or a reason under Reject (AMT needs exactly one)
+    """
+    approve, reject = row.get("Approve", "").strip(), row.get("Reject", "").strip()
+    aid = row.get("AssignmentId", "?")
+    if bool(approve) == bool(reject):
+        raise ValueError(f"assignment {aid}: give either an X under Approve or a reason under Reject "
+                         "(AMT needs exactly one)")
+    if approve and approve.upper() != "X":
+        raise ValueError(f"assignment {aid}: Approve must be X, not {approve!r}")
+    if len(reject) > MAX_FEEDBACK:
+        raise ValueError(f"assignment {aid}: the reject reason has {len(reject)} characters; AMT takes at most "
+                         f"{MAX_FEEDBACK}")
+
+
+def write_review_rows(out: str | Path, columns: Sequence[str], rows: Sequence[dict[str, str]]) -> dict[str, int]:
+    """Write review rows (e.g. :func:`review_rows` edited by a person) after checking every decision.
+
+    Raises ValueError, before writing anything, if a row has no decision or two (see
+    :func:`check_decision`). Returns ``{"approve": n, "reject": m}``.
+    """
+    for row in rows:
+        check_decision(row)
+    with atomic_open(out, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(columns), quoting=csv.QUOTE_ALL, lineterminator="\r\n",
+                                extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    n_reject = sum(1 for r in rows if r.get("Reject", "").strip())
+    return {"approve": len(rows) - n_reject, "reject": n_reject}
+
+
 def write_review(store: CorpusStore, out: str | Path, batch: str | None = None) -> dict[str, int]:
-    """Write the review CSV (UTF-8, every field quoted, as AMT writes it); returns the counts.
+    """Write quality control's decisions as the review CSV (UTF-8, every field quoted, as AMT writes it).
 
     Returns
     -------
@@ -91,31 +129,3 @@ def write_review(store: CorpusStore, out: str | Path, batch: str | None = None) 
     """
     columns, rows = review_rows(store, batch)
     return write_review_rows(out, columns, rows)
-
-
-def write_review_rows(out: str | Path, columns: list[str], rows: list[dict[str, str]]) -> dict[str, int]:
-    """Write rows of :func:`review_rows`, possibly edited by a person, as the review CSV.
-
-    Added for the dashboards' review editor (a person overrides decisions before the upload); the
-    collection stage's intent is kept: exactly one of ``Approve`` (``X``) and ``Reject`` (the reason the
-    worker reads, at most :data:`MAX_FEEDBACK` characters) per row, else ``ValueError``.
-
-    Returns
-    -------
-    dict
-        ``{"approve": n, "reject": m}``.
-    """
-    for r in rows:
-        approve, reject = (r.get("Approve") or "").strip(), (r.get("Reject") or "").strip()
-        if bool(approve) == bool(reject) or approve not in ("", "X"):
-            raise ValueError(f"assignment {r.get('AssignmentId')}: exactly one of Approve (X) and Reject "
-                             "(a reason) must be filled")
-        if len(reject) > MAX_FEEDBACK:
-            raise ValueError(f"assignment {r.get('AssignmentId')}: the reject reason is longer than "
-                             f"{MAX_FEEDBACK} characters (AMT's limit)")
-    with atomic_open(out, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns, quoting=csv.QUOTE_ALL, lineterminator="\r\n")
-        writer.writeheader()
-        writer.writerows(rows)
-    n_reject = sum(1 for r in rows if (r.get("Reject") or "").strip())
-    return {"approve": len(rows) - n_reject, "reject": n_reject}
