@@ -321,3 +321,19 @@ def test_copy_of_a_file_under_another_name_adds_nothing(filled: CorpusStore, tmp
     before = store_bytes(filled)
     assert filled.ingest([copy]).unchanged == 7
     assert store_bytes(filled) == before
+
+
+def test_a_second_writer_waits_for_the_first(store: CorpusStore) -> None:
+    import fcntl
+    import threading
+
+    store.folder.mkdir(parents=True, exist_ok=True)
+    with open(store.folder / ".lock", "a+") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)  # another process is ingesting
+        worker = threading.Thread(target=store.ingest, args=([MES],))
+        worker.start()
+        worker.join(timeout=0.5)
+        assert worker.is_alive() and store.is_empty()  # blocked, nothing written
+        fcntl.flock(held, fcntl.LOCK_UN)
+    worker.join(timeout=30)
+    assert not worker.is_alive() and len(store.table("assignments")) == 2

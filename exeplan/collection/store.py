@@ -30,7 +30,8 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Final, Literal
@@ -44,6 +45,11 @@ from exeplan.collection.quality import REJECT_FLAGS, QualityControl, WorkerSumma
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import MES_TYPES
 from exeplan.workspace import Workspace, atomic_path
+
+try:  # POSIX; elsewhere concurrent ingests are not guarded
+    import fcntl
+except ImportError:  # pragma: no cover
+    fcntl = None  # type: ignore[assignment]
 
 _TS: Final = pa.timestamp("us", tz="UTC")
 
@@ -262,10 +268,25 @@ class CorpusStore:
                 # No pandas metadata and fixed options: the same rows give the same bytes.
                 pq.write_table(table, tmp, compression="zstd", write_statistics=False)
 
+    @contextmanager
+    def _locked(self) -> Iterator[None]:
+        # One writer at a time (a CLI ingest and a dashboard, say): read, merge and write under an
+        # exclusive lock so that neither overwrites the other's new rows. Readers need no lock, since
+        # every table is replaced by a rename.
+        with open(self.folder / ".lock", "a+") as fh:
+            if fcntl is not None:
+                fcntl.flock(fh, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                if fcntl is not None:
+                    fcntl.flock(fh, fcntl.LOCK_UN)
+
     def rebuild(self) -> dict[str, int]:
         """Recompute the derived tables from the stored assignments; returns their row counts."""
-        tables = derive_tables(self.table("assignments"), self.qc, self.summary)
-        self._write(tables)
+        with self._locked():
+            tables = derive_tables(self.table("assignments"), self.qc, self.summary)
+            self._write(tables)
         return {n: len(t) for n, t in tables.items()}
 
     def ingest(self, paths: Iterable[str | Path], *, on_error: OnError = "raise",
@@ -286,9 +307,12 @@ class CorpusStore:
         -------
         IngestReport
         """
+        with self._locked():
+            return self._ingest([Path(p) for p in paths], on_error, progress)
+
+    def _ingest(self, paths: list[Path], on_error: OnError, progress: bool) -> IngestReport:
         from tqdm.auto import tqdm
 
-        paths = [Path(p) for p in paths]
         stored = self.table("assignments")
         current: dict[str, dict[str, object]] = {r["assignment_id"]: r for r in stored.to_dict("records")}
         order = list(current)
