@@ -11,6 +11,7 @@ from streamlit.testing.v1 import AppTest
 
 import exeplan.dashboards as dashboards
 from exeplan.annotation.data import read_labels
+from exeplan.cli import main as exeplan
 from exeplan.commands.dashboard import app_path, streamlit_command
 from exeplan.dashboards.app import PAGES
 from exeplan.dashboards.common import md_escape, workspace_argument
@@ -22,9 +23,11 @@ TIMEOUT = 60  # seconds per script run: the first runs load spaCy and MLflow
 
 @pytest.fixture(scope="module")
 def workspace(small_workspace: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A copy of the shared small workspace (these tests write labels, reviews, exports and frames)."""
+    """A copy of the shared small workspace (these tests write labels, reviews, exports and frames), with
+    simulated crowd labels for the agreement view."""
     ws = tmp_path_factory.mktemp("dashboards") / "ws"
     shutil.copytree(small_workspace, ws)
+    assert exeplan(["annotate", "crowdlabel", "--n-units", "30", "--workers", "8", "--workspace", str(ws)]) == 0
     return ws
 
 
@@ -103,6 +106,8 @@ def test_learning_curve_and_training(monkeypatch: pytest.MonkeyPatch, workspace:
     at = open_page(monkeypatch, workspace, "annotation")
     assert not any("self-training report" in t for t in texts(at, "info"))
     assert frames(at, "model"), "the self-training runs"
+    alpha = float(texts(at, "metric")[2])  # labelled, to label, then Krippendorff's alpha
+    assert -1.0 <= alpha <= 1.0
     at = open_page(monkeypatch, workspace, "training")
     runs = frames(at, "name")[0]
     assert len(runs) and runs["status"].eq("FINISHED").any()
