@@ -184,6 +184,7 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before th
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
+_COMMA = re.compile(r",\s+")
 _LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|as soon as|following|until)\b"
                           r"[^,]*,", re.IGNORECASE)
 
@@ -209,6 +210,7 @@ def split_clause(text: str) -> list[str]:
         cuts.add(lead.end())
     cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)
     # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
     cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))
     cuts.update(m.end() for m in _SEMICOLON.finditer(text) if m.start() > 0 and m.end() < len(text))

@@ -79,6 +79,11 @@ def _glue(parts: list[tuple[str, str]]) -> list[tuple[str, str]]:
     return out or [(", ".join(t for t, _ in parts), OTHER)]
 
 
+#: Words that may come before an imperative verb ("and then please brush ...").
+_LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next",
+                         "now", "finally", "lastly", "first", "firstly", "afterwards", "so", "just", "step",
+                         "last", "second", "third", "to", "begin", "start", "with", "by", "followed"})
+
 #: Tool names that are also verbs of a step ("brush the spot", "vacuum the area").
 _TOOL_VERBS = frozenset({"brush", "vacuum", "hoover", "blow", "drill", "screw", "sweep", "mop"})
 
@@ -106,11 +111,19 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
 
 
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
-    """Whether a cut piece names a step: a sub-goal keyword outside tool names, or a verb that is one."""
+    """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
+    verb that is one ("dirt and chips" is a list of things, not a step)."""
+    toks = [t for u in units for t in u.tokens]
+    # The tagger often takes an imperative first word for a noun ("Brush the spot"): count it as a verb.
+    lead = [t.text.lower() for t in toks if t.text[:1].isalpha() and t.text.lower() not in _LEAD_WORDS]
+    first = lead[0] if lead else ""
+    imperative = first in _TOOL_VERBS or base_keyword(first) is not None
+    if not imperative and not any(t.tag.startswith("VB") or t.tag == "MD" for t in toks):
+        return False
     if own_keywords(text):
         return True
-    return any(t.tag.startswith("VB") and (base_keyword(t.text) or t.lemma.lower() in _TOOL_VERBS)
-               for u in units for t in u.tokens)
+    return imperative or any(t.tag.startswith("VB") and (base_keyword(t.text) or t.lemma.lower() in _TOOL_VERBS)
+                             for t in toks)
 
 
 def _world(world: WorldLike) -> World:
