@@ -65,6 +65,8 @@ class TrainConfig:
         Self-training: the number of hand-labelled seed units.
     detector_C : float
         The detector SVM's C.
+    crowd_workers : int
+        The simulated crowd's size when the workspace has no corpus yet (the paper's 800).
     """
 
     C: float = 1.0
@@ -74,6 +76,7 @@ class TrainConfig:
     labels: str = "gold"
     n_seed: int = 50
     detector_C: float = 1.0
+    crowd_workers: int = 800
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,7 +104,7 @@ class TrainResult:
 
 # --- the corpus --------------------------------------------------------------------------------------------
 
-def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print) -> None:
+def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print, workers: int = 800) -> None:
     """Make sure the store holds the plan-level instructions: generate and ingest the simulated crowd
     when the workspace has none."""
     if (workspace.root / "store" / "instructions.parquet").exists():
@@ -111,7 +114,7 @@ def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print) -> None
         log(f"no corpus in {workspace.root}: generating the simulated crowd (seed {seed})")
         from exeplan.collection.crowd import simulate_crowd
 
-        simulate_crowd(workspace, seed=seed)
+        simulate_crowd(workspace, workers=workers, seed=seed)
     from exeplan.collection.store import CorpusStore
 
     log("ingesting the crowd's batch files into the store")
@@ -187,7 +190,7 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
     With ``detector`` (e.g. the SVM-TC detector ``exeplan reproduce``'s self-training stage made), that
     detector is used as it is instead of being trained again; its accuracy is measured on the gold units.
     """
-    ensure_corpus(workspace, config.seed, log)
+    ensure_corpus(workspace, config.seed, log, workers=config.crowd_workers)
     parser = Parser(workspace, progress=False)
     log("parsing the corpus")
     parsed = store_instructions(workspace, parser)
