@@ -222,6 +222,14 @@ class Lexicon:
                     if key:
                         table.setdefault(key, (value, expr))
             self._phrases[cat] = sorted(((k, v, e) for k, (v, e) in table.items()), key=lambda t: -len(t[0]))
+        # Per category, first word -> ranks in ``_phrases``: find() tries only phrases that can start at a
+        # word of the text (scanning every phrase at every position cost ~1 ms a call in the planner).
+        self._by_first: dict[str, dict[str, list[int]]] = {}
+        for cat, phrases in self._phrases.items():
+            index: dict[str, list[int]] = {}
+            for rank, (phrase, _, _) in enumerate(phrases):
+                index.setdefault(phrase[0], []).append(rank)
+            self._by_first[cat] = index
 
     @property
     def categories(self) -> tuple[str, ...]:
@@ -240,10 +248,13 @@ class Lexicon:
         toks = words(text) if isinstance(text, str) else text
         taken = [False] * len(toks)
         found: list[Mention] = []
-        for phrase, value, expr in self._phrases[category]:
+        phrases, index = self._phrases[category], self._by_first[category]
+        # The same phrases in the same (longest-first) order as scanning them all, minus those that cannot match.
+        ranks = sorted({r for w in set(toks) for r in index.get(w, ())})
+        for phrase, value, expr in (phrases[r] for r in ranks):
             n = len(phrase)
             for i in range(len(toks) - n + 1):
-                if tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
+                if toks[i] == phrase[0] and tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
                     taken[i : i + n] = [True] * n
                     found.append(Mention(category, value, expr, i, i + n))
         return sorted(found, key=lambda m: m.start)

@@ -446,6 +446,7 @@ class Parser:
         self.progress = progress
         self.n_parsed_ = 0
         self._memo: dict[str, list[list[Any]]] | None = None
+        self._model_id_: str | None = None
 
     # -- cache --
     @property
@@ -453,8 +454,12 @@ class Parser:
         return load_model(self.model)
 
     def _model_id(self) -> str:
-        meta = self.nlp.meta
-        return f"{meta.get('lang')}_{meta.get('name')}-{meta.get('version')}"
+        # Memoised: spaCy rebuilds ``nlp.meta`` (every pipe's labels) on each access, ~1.5 ms, and
+        # the cache key of every sentence needs it.
+        if self._model_id_ is None:
+            meta = self.nlp.meta
+            self._model_id_ = f"{meta.get('lang')}_{meta.get('name')}-{meta.get('version')}"
+        return self._model_id_
 
     def _key(self, sentence: str) -> str:
         return content_hash("parse-v1", self._model_id(), sentence)[:32]
