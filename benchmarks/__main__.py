@@ -9,6 +9,7 @@ import os
 import platform
 import sys
 import time
+import traceback
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -64,6 +65,7 @@ def main(argv: list[str] | None = None) -> int:
             result = module.run(quick=args.quick)
         except Exception as e:  # a broken benchmark is reported and fails the run, but the others still run
             result = {"error": f"{type(e).__name__}: {e}"}
+            traceback.print_exc()  # where it broke, on stderr; the JSON keeps the one-line error
             failed += 1
         result["seconds"] = time.perf_counter() - start
         results["benchmarks"][name] = result

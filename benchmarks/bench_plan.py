@@ -13,6 +13,7 @@ to one thread: the target is per core.
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from typing import Any
@@ -45,7 +46,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                       parser=Parser(progress=False))
     literal = LiteralPlanner()
     unseen = crowd(max(20, (n + 40) // 3 + 10), seed=1234)  # not the training crowd's seed
-    items = list(zip(unseen.ids, unseen.texts, unseen.worlds, strict=True))
+    items = [(i, t, json.loads(w)) for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)]
     warm, timed = items[:20], items[20:20 + n]
 
     ours, base = [], []
@@ -91,6 +92,4 @@ def run(quick: bool = False) -> dict[str, Any]:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    import json
-
     print(json.dumps(run(quick="--quick" in sys.argv[1:]), indent=2))

@@ -7,6 +7,8 @@ one process, one after another:
 - ``fast``: :func:`~exeplan.annotation.selftrain.self_train` with ``mode="fast"`` (skips the refits that
   cannot move the optimum);
 - ``faithful``: the same with ``mode="faithful"`` (one refit per added unit: the paper's Algorithm 1);
+- ``batch``: ``mode="batch"`` (the cheaper approximation: confident tenths of the pool per round), for
+  reference -- its labels are compared with faithful's like the others;
 - scikit-learn's :class:`~sklearn.semi_supervised.SelfTrainingClassifier` in its usual configuration
   (threshold 0.75, 10 rounds) around the same LinearSVC, calibrated so that it has ``predict_proba``
   (which SelfTrainingClassifier needs). It is a different algorithm (it labels confident units in
@@ -55,7 +57,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     dict
         ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_fits`` /
         ``faithful_fits``, ``speedup_vs_faithful`` and ``speedup_vs_sklearn`` (their seconds over fast's),
-        ``label_agreement`` (fast vs faithful), ``sklearn_label_agreement`` (vs faithful, units it labelled),
+        ``label_agreement`` (fast vs faithful), ``batch_*`` (batch mode's time, speed-up, agreement),
+        ``sklearn_label_agreement`` (vs faithful, units it labelled),
         ``gold_agreement`` (fast's pool labels vs gold, where known) and ``targets``.
     """
     from exeplan.annotation.selftrain import self_train
@@ -73,7 +76,11 @@ def run(quick: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     faithful = self_train(*args, mode="faithful", eval_every=100)
     t_faithful = time.perf_counter() - t0
-    progress(f"selftrain: faithful {t_faithful:.1f} s; scikit-learn SelfTrainingClassifier")
+    progress(f"selftrain: faithful {t_faithful:.1f} s; batch mode")
+    t0 = time.perf_counter()
+    batch = self_train(*args, mode="batch", eval_every=100)
+    t_batch = time.perf_counter() - t0
+    progress(f"selftrain: batch {t_batch:.1f} s; scikit-learn SelfTrainingClassifier")
     t0 = time.perf_counter()
     sk_labels, sk_acc = _sklearn_self_training(s)
     t_sk = time.perf_counter() - t0
@@ -92,17 +99,21 @@ def run(quick: bool = False) -> dict[str, Any]:
         "n_test": s.X_test.shape[0],
         "fast_seconds": round(t_fast, 3),
         "faithful_seconds": round(t_faithful, 3),
+        "batch_seconds": round(t_batch, 3),
         "sklearn_seconds": round(t_sk, 3),
         "speedup_vs_faithful": round(speedup, 2),
         "speedup_vs_sklearn": round(t_sk / t_fast, 3),
         "fast_fits": fast.n_fits,
         "faithful_fits": faithful.n_fits,
         "label_agreement": round(agree, 4),
+        "batch_speedup_vs_faithful": round(t_faithful / t_batch, 2),
+        "batch_label_agreement": round(float(np.mean(batch.labels == faithful.labels)), 4),
         "sklearn_label_agreement": round(sk_agree, 4),
         "sklearn_labelled_share": round(float(done.mean()), 4),
         "gold_agreement": round(gold, 4),
         "fast_test_precision": round(fast.final_precision, 4),
         "faithful_test_precision": round(faithful.final_precision, 4),
+        "batch_test_precision": round(batch.final_precision, 4),
         "sklearn_test_precision": round(sk_acc, 4),
         "targets": {
             "fast_vs_faithful_speedup": target(">= 20x faster than faithful", speedup, speedup >= 20),
