@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 
 from exeplan.annotation.crowd_labels import (
-    agreement,
     aggregate,
+    agreement,
     crowd_label_report,
     label_design,
     sample_labellers,

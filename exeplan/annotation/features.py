@@ -68,8 +68,9 @@ Task-related semantic features (around the unit's task keywords)
 ``KWafter``
     the keyword is inside a temporal ``after/once/when/before/until`` phrase or clause, e.g.
     ``KWafter=after+drill`` for "after drilling" (a precondition, not a new step).
-``KWsubj``
-    the subject of the keyword's verb, e.g. ``KWsubj=i`` ("I will install a drill") or ``KWsubj=you``.
+``KWsubj`` / ``KWctrl``
+    the subject of the keyword's verb, e.g. ``KWsubj=i`` ("I will install a drill") or ``KWsubj=you``;
+    through a control verb too: "I need to remove the tools" gives ``KWsubj=i`` and ``KWctrl=i+need``.
 
 The keyword-only (nonTC) space of the paper's baseline has ``KW`` and ``KWpos`` only.
 
@@ -127,6 +128,7 @@ FEATURE_NAMES: dict[str, str] = {
     "KWpast": "keyword in past tense",
     "KWafter": "keyword in a temporal phrase",
     "KWsubj": "subject of the keyword",
+    "KWctrl": "subject and control verb of the keyword",
 }
 
 _FUNCTION_DEPS = frozenset({"det", "punct", "cc", "case", "aux", "auxpass", "mark", "prt", "intj"})
@@ -302,6 +304,13 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
                 f[f"KWsubj={ct.norm}"] = 1.0
             if ct.dep == "aux" and ct.norm in ("have", "has", "had"):
                 f[f"KWpast={t.norm}"] = 1.0
+        if vt.dep == "xcomp" and vt.head != v:
+            # "I need to remove the tools": the controlling verb's subject is the keyword's subject.
+            ctrl = vt.head
+            for c in ch[ctrl]:
+                if toks[c].dep in ("nsubj", "nsubjpass"):
+                    f[f"KWsubj={toks[c].norm}"] = 1.0
+                    f[f"KWctrl={toks[c].norm}+{toks[ctrl].norm}"] = 1.0
         if vt.tag in ("VBD", "VBN") and v == i:
             f[f"KWpast={t.norm}"] = 1.0
         # Inside "after drilling" / "once you drill": a temporal phrase or clause.
