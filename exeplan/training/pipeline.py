@@ -58,7 +58,9 @@ class TrainConfig:
     ----------
     C, tol, max_iter : SSVM parameters (:class:`~exeplan.training.ssvm.OneSlackSSVM`).
     seed : int
-        Seed of every random choice (seed units, the self-training order, the simulated crowd).
+        Seed of every random choice (seed units, the self-training order, the simulated crowd); the
+        default 7 is the simulated crowd's default, so the default model is trained on the embedded
+        default corpus.
     labels : {"gold", "selftrain"}
         The detector's training labels (module docstring).
     n_seed : int
@@ -72,7 +74,7 @@ class TrainConfig:
     C: float = 1.0
     tol: float = 1e-4
     max_iter: int = 200
-    seed: int = 0
+    seed: int = 7
     labels: str = "gold"
     n_seed: int = 50
     detector_C: float = 1.0
