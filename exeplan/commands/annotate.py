@@ -216,6 +216,16 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     return 0
 
 
+def _planning_order() -> Any:
+    """The planning stage's execution order of labelled units (its temporal cues), if available."""
+    try:
+        from exeplan.planning.disambiguation import skeleton_from_labels
+    except ImportError:
+        return None
+    return lambda units, labels: list(skeleton_from_labels([u.text for u in units], labels,
+                                                           [u.sentence_index for u in units]).subgoals)
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from exeplan.annotation import stage
     from exeplan.annotation.parsing import Parser
@@ -237,8 +247,15 @@ def _evaluate(args: argparse.Namespace) -> int:
         if args.detector:
             tables = {"SVM": {"TC": stage.lab_table(records, detector, parser)}, "NB": {}}
         report["lab_table3"] = tables
-        print(f"Lab set ({len(records)} instructions), formula detection per instruction:")
+        print(f"Lab set ({len(records)} instructions), formula detection per instruction, transitions in "
+              "mention order:")
         print(stage.format_table3(tables))
+        order = _planning_order()
+        if order is not None:
+            ordered = {"SVM": {"TC": stage.lab_table(records, detector, parser, order=order)}, "NB": {}}
+            report["lab_table3_temporal_order"] = ordered
+            print("\nThe same detector with the planning stage's temporal-cue ordering (SVM TC column):")
+            print(stage.format_table3(ordered))
     else:
         print(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
     hur = stage.huric_report(detector, parser, args.huric)
