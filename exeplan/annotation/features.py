@@ -152,6 +152,17 @@ def _keyword_table() -> dict[tuple[str, ...], str]:
     return table
 
 
+@cache
+def _keyword_index() -> tuple[list[tuple[str, ...]], dict[str, list[int]]]:
+    """The keyword phrases longest first, and first word -> their ranks (sorting and scanning every
+    phrase on each call was a quarter of the parse stage's time)."""
+    phrases = sorted(_keyword_table(), key=len, reverse=True)
+    index: dict[str, list[int]] = {}
+    for rank, phrase in enumerate(phrases):
+        index.setdefault(phrase[0], []).append(rank)
+    return phrases, index
+
+
 def keyword_spans(unit: Unit) -> list[tuple[int, int, str]]:
     """Keyword matches in a unit: ``(first token, one past last, candidate sub-goal)``, longest first.
 
@@ -159,12 +170,14 @@ def keyword_spans(unit: Unit) -> list[tuple[int, int, str]]:
     """
     norms = [t.norm.lower() for t in unit.tokens]
     table = _keyword_table()
+    phrases, index = _keyword_index()
     taken = [False] * len(norms)
     found = []
-    for phrase in sorted(table, key=len, reverse=True):
+    # Only the phrases that start with a word of the unit, in the same longest-first order.
+    for phrase in (phrases[r] for r in sorted({r for w in set(norms) for r in index.get(w, ())})):
         n = len(phrase)
         for i in range(len(norms) - n + 1):
-            if tuple(norms[i:i + n]) == phrase and not any(taken[i:i + n]):
+            if norms[i] == phrase[0] and tuple(norms[i:i + n]) == phrase and not any(taken[i:i + n]):
                 taken[i:i + n] = [True] * n
                 found.append((i, i + n, table[phrase]))
     return sorted(found)
