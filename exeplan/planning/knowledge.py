@@ -30,6 +30,7 @@ from __future__ import annotations
 import difflib
 import json
 import os
+import re
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -66,30 +67,34 @@ _ACT_PRECON: dict[str, dict[str, tuple[str, ...]]] = {
         "take screw": ("take a screw", "take the screw", "pick up a screw", "pick a screw", "grab a screw",
                        "get a screw", "fetch a screw", "take screw", "pick up the screw", "grab the screw"),
         "place": ("place", "put", "position", "move to", "go to", "move the", "bring", "set", "locate",
-                  "align", "approach", "placed", "positioned", "put it", "place it", "move"),
+                  "align", "approach", "placed", "positioned", "put it", "place it", "move", "lower",
+                  "lowers", "bring down", "set down", "go over"),
         "sweep": ("sweep", "clean", "rub", "wipe", "brush", "scrub", "dust", "blow", "swept", "wiped",
                   "cleaned", "remove the dust", "sweeping", "wiping", "rubbing"),
         "drill": ("drill", "bore", "drilling", "make the hole", "make a hole", "perforate", "punch"),
         "install": ("install", "screw in", "screw it in", "drive", "tighten", "fasten", "insert",
-                    "installing", "screw"),
+                    "installing", "screw", "turn the screwdriver", "turn", "rotate", "twist"),
         "leave": ("leave", "left", "retract", "withdraw", "move away", "go back", "return", "back off",
                   "lift", "go away", "step back", "pull back", "leaves"),
     },
     "precon": {
-        "spot dirty": ("spot dirty", "dirty", "dust", "dusty", "debris", "chips", "not clean", "messy"),
+        "spot dirty": ("spot dirty", "dirty", "dust", "dusty", "debris", "chips", "not clean", "messy",
+                       "there is dirt", "dirt"),
         "after drilling": ("after drilling", "after drill", "drilled", "after the hole", "once drilled",
-                           "after a hole is drilled", "hole is drilled"),
+                           "after a hole is drilled", "hole is drilled", "chips from drilling",
+                           "drilling is done", "drilling is finished", "after the drilling"),
         "point is clean": ("point is clean", "clean", "is clean", "spot clean", "no dust", "clear",
                            "cleaned"),
         "no hole exists": ("no hole exists", "no hole", "without a hole", "not drilled", "no existing hole",
-                           "hole does not exist"),
+                           "hole does not exist", "nothing was drilled", "not been drilled", "never drilled"),
         "hole exists": ("hole exists", "a hole", "there is a hole", "hole is there", "drilled hole",
                         "existing hole", "hole ready", "hole present"),
         "no screw in hole": ("no screw in hole", "no screw", "empty hole", "without a screw",
                              "hole is empty", "not screwed"),
         "no unnecessary tool": ("no unnecessary tool", "no unnecessary tools", "no other tools",
                                 "no unneeded tools", "no tools in the way", "tools removed",
-                                "nothing in the way", "clear of tools"),
+                                "nothing in the way", "clear of tools", "nothing else is in the way",
+                                "nothing else in the way", "no other tool"),
     },
 }
 
@@ -111,11 +116,20 @@ def fitting_values(subgoal: str, mes_type: str) -> tuple[str, ...]:
     return _CANONICAL_ORDER[subgoal][mes_type]
 
 
+_ANY_SPOT = re.compile(r"\b(?:any|all|each|every|one) (?:of )?(?:the )?(?:three |3 )?"
+                       r"(?:spots|points|locations|places)\b")
+
+
 def extract(subgoal: str, mes_type: str, text: str | Sequence[str],
             lexicon: Lexicon = PLANNING_LEXICON) -> list[Mention]:
-    """Mentions in ``text`` of ``mes_type`` values that fit ``subgoal``, in text order, one per value."""
+    """Mentions in ``text`` of ``mes_type`` values that fit ``subgoal``, in text order, one per value.
+
+    A location answer that names the board's spots as a set ("any of the three spots") gives all three.
+    """
     cat = CATEGORY_OF_TYPE[mes_type]
     toks = words(text) if isinstance(text, str) else list(text)
+    if mes_type == "loc" and _ANY_SPOT.search(" ".join(toks)) and not lexicon.find(cat, toks):
+        return [Mention(cat, v, "any spot", 0, 0) for v in lexicon.values(cat)]
     allowed = set(fitting_values(subgoal, mes_type))
     seen: set[str] = set()
     out = []
