@@ -146,11 +146,16 @@ class Interpreter:
     substitute_missing_tools : bool
         When the stated tool is not on the rack, use the most frequent fitting tool that is (True),
         or keep the stated one so that the notice tells the instructor (False).
+    ambiguous_spot : {"ask", "first"}
+        An instruction that names no spot, in a world where several spots fit equally: leave the
+        location open so that the notice asks where ("ask", the default: a guess would run the task at
+        a spot the instructor may not mean), or take the first fitting spot in board order ("first").
     """
 
     knowledge: KnowledgeBase = field(default_factory=KnowledgeBase)
     req_share: float = 0.5
     substitute_missing_tools: bool = False
+    ambiguous_spot: str = "ask"
 
     @cached_property
     def lexicon(self) -> Lexicon:
@@ -274,7 +279,9 @@ class Interpreter:
         equally fitting spots the robot would guess, so it asks instead (None, and the notice says so).
         """
         fits = self.fitting_spots(subgoals, world)
-        return fits[0] if len(fits) == 1 else None
+        if len(fits) == 1 or (fits and self.ambiguous_spot == "first"):
+            return fits[0]
+        return None
 
     def fitting_spots(self, subgoals: Sequence[str], world: World) -> list[str]:
         """The spots that fit the instructed steps best (see :meth:`world_spot`), in board order."""

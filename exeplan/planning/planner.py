@@ -144,6 +144,12 @@ class Planner:
         The MES knowledge base.
     parser : Parser, optional
         The parser (default: one without a parse cache).
+    method : str
+        The ``method`` written into the plans.
+    keyword_check : bool
+        Check the detector's labels against the sub-goal keywords (:func:`consistent_label`).
+    ambiguous_spot : {"ask", "first"}
+        See :class:`~exeplan.planning.interpretation.Interpreter`.
 
     Examples
     --------
@@ -158,11 +164,12 @@ class Planner:
     parser: Parser | None = None
     method: str = "exeplan"
     keyword_check: bool = True
+    ambiguous_spot: str = "ask"
 
     def __post_init__(self) -> None:
         if self.parser is None:
             self.parser = Parser(progress=False)
-        self.interpreter = Interpreter(knowledge=self.knowledge)
+        self.interpreter = Interpreter(knowledge=self.knowledge, ambiguous_spot=self.ambiguous_spot)
 
     @classmethod
     def load(cls, workspace: Workspace | str | Path) -> Planner:
