@@ -244,8 +244,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
     events: list[Event] = []
     dropped: list[Event] = []
+    extras: list[tuple[int, str]] = []
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
+            if _states_mes(text):
+                extras.append((pos, text))
             continue
         ev = Event(label, (text,), sent[pos], pos)
         if is_negated(text):
@@ -327,7 +330,43 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
 
     # Rule 3: "first" / "finally" (stable).
     order = [e for _, e in sorted(enumerate(order), key=lambda t: (_rank(t[1].texts[0]), t[0]))]
+    order = _attach(order, extras)
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
+
+
+# "For this use the soft brush", "You will need the drilling arm", "Do it slowly": MES for a step.
+_MES_CLAUSE = re.compile(r"^\W*(?:(?:step\s*)?\d+\W*)?(?:and\s+|then\s+|also\s+)?(?:for (?:this|that|it),?\s+)?"
+                         r"(?:please\s+|kindly\s+)?(?:use|using|take|grab|with|do (?:it|this|that|so)|go)\b"
+                         r"|\byou(?:'ll| will)? need\b|\byou should use\b")
+
+
+def _states_mes(text: str) -> bool:
+    """Whether a clause without a sub-goal gives a step's tool or requirement (not a remark or question)."""
+    t = _norm(text)
+    if "?" in t or is_negated(t) or not _MES_CLAUSE.search(t):
+        return False
+    return bool(LEXICON.find("tool", t) or LEXICON.find("req", t))
+
+
+def _attach(order: list[Event], extras: list[tuple[int, str]]) -> list[Event]:
+    """Add each MES clause to the step it serves: the nearest step mentioned before it that its tool
+    fits (the nearest after it when none), or for a requirement alone the step just before it."""
+    if not extras or not order:
+        return order
+    from exeplan.vocabulary import TOOLS_FOR
+
+    out = list(order)
+    for pos, text in extras:
+        tools = {m.value for m in LEXICON.find("tool", text)}
+        fits = [i for i, e in enumerate(out) if not tools or tools & set(TOOLS_FOR[e.subgoal])]
+        before = [i for i in fits if out[i].position < pos]
+        after = [i for i in fits if out[i].position > pos]
+        target = (max(before, key=lambda i: out[i].position) if before else
+                  min(after, key=lambda i: out[i].position) if after else None)
+        if target is not None:
+            e = out[target]
+            out[target] = Event(e.subgoal, (*e.texts, text), e.sentence, e.position)
+    return out
 
 
 def skeleton_from_units(units: Sequence[object], labels: Sequence[str]) -> Skeleton:
