@@ -7,8 +7,9 @@ components) and the same batch size, on the corpus's *distinct* sentences. The P
 distinct sentence once too (it de-duplicates), so both sides do the same spaCy work and the ratio is
 the cost of our clause cutting, token rows and features; both rates count distinct sentences.
 
-Rounds alternate baseline and ours in one process; the best round of each is kept (the machine is
-shared: the best round is the least disturbed one), and the ratio uses those.
+Both run with one BLAS thread. Rounds alternate baseline and ours in one process; the best round of
+each is kept (the machine is shared: the best round is the least disturbed one), and the ratio uses
+those.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         ``spacy_sentences_per_second`` (best rounds, wall clock), the CPU-time rates beside them,
         ``ratio`` (ours / spaCy, wall) and ``targets``.
     """
+    from threadpoolctl import threadpool_limits
+
     from exeplan.annotation.features import UnitVectorizer
     from exeplan.annotation.parsing import Parser, load_model
     from exeplan.collection.sentences import split_sentences
@@ -40,10 +43,14 @@ def run(quick: bool = False) -> dict[str, Any]:
     sentences = list(dict.fromkeys(s for t in c.texts for s in split_sentences(t)))
     nlp = load_model()
     batch = Parser().batch_size
-    list(nlp.pipe(sentences[:50], batch_size=batch))  # warm-up: model load, first-call allocations
+    # Warm-up of both sides: model load, first-call allocations, our lexicon and feature tables.
+    list(nlp.pipe(sentences[:50], batch_size=batch))
+    UnitVectorizer("tc").fit_transform([u for p in Parser(progress=False).parse_instructions(c.texts[:20])
+                                        for u in p.units])
 
     best_ours = best_spacy = (float("inf"), float("inf"))
     n_units = 0
+    limit = threadpool_limits(1)  # one BLAS thread for both: the CPU rates then compare like with like
     for r in range(rounds):
         t0, c0 = time.perf_counter(), time.process_time()
         for _ in nlp.pipe(sentences, batch_size=batch):
@@ -59,6 +66,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         progress(f"parse round {r + 1}/{rounds}: spaCy {len(sentences) / best_spacy[0]:.0f} sent/s, "
                  f"ours {len(sentences) / best_ours[0]:.0f} sent/s (best so far)")
 
+    limit.unregister()
     n = len(sentences)
     ours, spacy_rate = n / best_ours[0], n / best_spacy[0]
     ratio = ours / spacy_rate
@@ -76,7 +84,12 @@ def run(quick: bool = False) -> dict[str, Any]:
         "spacy_cpu_sentences_per_second": round(n / best_spacy[1], 1),
         "ratio_cpu": round(best_spacy[1] / best_ours[1], 3),
         "rounds": rounds,
-        "targets": {"rate_vs_spacy": target(">= 0.8 x spaCy nlp.pipe rate", ratio, ratio >= 0.8)},
+        "targets": {
+            "rate_vs_spacy": target(">= 0.8 x spaCy nlp.pipe rate (wall)", ratio, ratio >= 0.8),
+            # CPU time is what a busy shared machine does not distort (both sides single-threaded).
+            "rate_vs_spacy_cpu": target(">= 0.8 x spaCy nlp.pipe rate (CPU time)", best_spacy[1] / best_ours[1],
+                                        best_spacy[1] / best_ours[1] >= 0.8),
+        },
     }
 
 

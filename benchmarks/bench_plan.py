@@ -31,7 +31,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     dict
         ``instructions``, ``p50_ms``, ``p90_ms``, ``p99_ms``, ``max_ms``, ``mean_ms``,
         ``plans_per_second`` (exePlan, sequential), the same for the literal baseline
-        (``literal_*``), ``ratio_p50`` (exePlan p50 / literal p50), ``cpu_ms_per_plan`` and ``targets``.
+        (``literal_*``), ``ratio_p50`` (exePlan p50 / literal p50), ``cpu_p50_ms`` / ``cpu_p99_ms`` (CPU
+        time per call), ``cpu_share`` (CPU over wall time of the timed loop) and ``targets``.
     """
     from threadpoolctl import threadpool_limits
 
@@ -49,7 +50,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     items = [(i, t, json.loads(w)) for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)]
     warm, timed = items[:20], items[20:20 + n]
 
-    ours, base = [], []
+    ours, base, ours_cpu = [], [], []  # ours_cpu: this process's CPU time per call (one core's work)
     with threadpool_limits(1):
         for iid, text, world in warm:  # warm-up: spaCy, the spelling normaliser, first-call allocations
             planner.plan(text, world, id=iid)
@@ -59,14 +60,17 @@ def run(quick: bool = False) -> dict[str, Any]:
         for iid, text, world in timed:
             t0 = time.perf_counter()
             literal.plan(text, world, id=iid)
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             planner.plan(text, world, id=iid)
-            t2 = time.perf_counter()
+            t2, c2 = time.perf_counter(), time.process_time()
             base.append(t1 - t0)
             ours.append(t2 - t1)
+            ours_cpu.append(c2 - c1)
         wall_all, cpu_all = time.perf_counter() - t_all, time.process_time() - c0
     o, b = np.array(ours) * 1000, np.array(base) * 1000
     p50, p99 = float(np.percentile(o, 50)), float(np.percentile(o, 99))
+    oc = np.array(ours_cpu) * 1000
+    cpu50, cpu99 = float(np.percentile(oc, 50)), float(np.percentile(oc, 99))
     return {
         "benchmark": "plan",
         "quick": quick,
@@ -77,6 +81,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "max_ms": round(float(o.max()), 3),
         "mean_ms": round(float(o.mean()), 3),
         "plans_per_second": round(len(o) / (o.sum() / 1000), 2),
+        "cpu_p50_ms": round(cpu50, 3),
+        "cpu_p99_ms": round(cpu99, 3),
         "literal_p50_ms": round(float(np.percentile(b, 50)), 3),
         "literal_p99_ms": round(float(np.percentile(b, 99)), 3),
         "literal_plans_per_second": round(len(b) / (b.sum() / 1000), 2),
@@ -87,6 +93,9 @@ def run(quick: bool = False) -> dict[str, Any]:
         "targets": {
             "p50_latency": target("p50 <= 15 ms per instruction, one core", p50, p50 <= 15),
             "p99_latency": target("p99 <= 50 ms per instruction, one core", p99, p99 <= 50),
+            # On a shared machine the wall clock includes waiting for a core; CPU time is one core's work.
+            "p50_latency_cpu": target("p50 <= 15 ms CPU per instruction", cpu50, cpu50 <= 15),
+            "p99_latency_cpu": target("p99 <= 50 ms CPU per instruction", cpu99, cpu99 <= 50),
         },
     }
 

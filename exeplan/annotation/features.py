@@ -478,8 +478,17 @@ class UnitVectorizer(BaseEstimator, TransformerMixin):
         self.vectorizer_ = DictVectorizer(dtype=np.float64, sort=True).fit(self._dicts(items))
         return self
 
+    def fit_transform(self, items: Sequence[Unit], y: object = None, **fit_params: object) -> sp.csr_matrix:
+        """``fit(items).transform(items)`` with the feature dicts computed once (they are most of the cost)."""
+        dicts = self._dicts(items)
+        self.vectorizer_ = DictVectorizer(dtype=np.float64, sort=True).fit(dicts)
+        return self._matrix(dicts)
+
     def transform(self, items: Sequence[Unit]) -> sp.csr_matrix:
-        X = self.vectorizer_.transform(self._dicts(items)).tocsr()
+        return self._matrix(self._dicts(items))
+
+    def _matrix(self, dicts: list[dict[str, float]]) -> sp.csr_matrix:
+        X = self.vectorizer_.transform(dicts).tocsr()
         # liblinear accepts 32-bit indices only.
         X.indices = X.indices.astype(np.int32, copy=False)
         X.indptr = X.indptr.astype(np.int32, copy=False)
