@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import shutil
 from pathlib import Path
 
@@ -34,6 +35,9 @@ def workspace(small_workspace: Path, tmp_path_factory: pytest.TempPathFactory) -
 def open_page(monkeypatch: pytest.MonkeyPatch, ws: Path, page: str) -> AppTest:
     """The app on ``ws``, switched to ``views/<page>.py`` and run once."""
     monkeypatch.setenv(ENV_VAR, str(ws))
+    # mlflow.set_tracking_uri (the fixture's reproduce run) exports MLFLOW_TRACKING_URI; the pages must
+    # read the workspace's own store, as in a fresh dashboard process.
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
     at = AppTest.from_file(str(APP), default_timeout=TIMEOUT)
     at.run()
     at.switch_page(f"views/{page}.py")
@@ -58,15 +62,19 @@ def mes_tables(at: AppTest) -> list[pd.DataFrame]:
 @pytest.mark.parametrize(("script", "title"), [(s, t) for s, t, _ in PAGES])
 def test_every_page_renders(monkeypatch: pytest.MonkeyPatch, workspace: Path, script: str, title: str) -> None:
     at = open_page(monkeypatch, workspace, Path(script).stem)
-    assert texts(at, "title") == [title]
+    assert texts(at, "title") == [title if script != "overview.py" else "exeplan"]
 
 
 @pytest.mark.parametrize(("script", "title"), [(s, t) for s, t, _ in PAGES])
 def test_pages_say_what_is_missing_in_an_empty_workspace(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                                          script: str, title: str) -> None:
     at = open_page(monkeypatch, tmp_path, Path(script).stem)
-    assert texts(at, "title") == [title]
-    assert any("Not produced yet" in t for t in texts(at, "info")), texts(at, "info")
+    assert texts(at, "title") == [title if script != "overview.py" else "exeplan"]
+    if script == "overview.py":  # the overview lists what is missing and the command that makes it
+        status = at.table[0].value
+        assert set(status["present"]) == {"no"} and status["made by"].str.startswith(("exeplan", "the ")).all()
+    else:
+        assert any("Not produced yet" in t for t in texts(at, "info")), texts(at, "info")
 
 
 def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
@@ -84,8 +92,9 @@ def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.Mo
 
 def test_label_a_unit_skip_and_undo(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
     at = open_page(monkeypatch, workspace, "annotation")
-    assert at.get("html"), "the dependency tree is drawn"
-    assert "<svg" in at.get("html")[0].proto.body and "displacy" in at.get("html")[0].proto.body
+    tree = at.image[0].proto.imgs[0]  # the dependency tree, displaCy's SVG shown as an image
+    assert tree.url.startswith("data:image/svg+xml") and "displaCy" in tree.caption
+    assert "displacy" in base64.b64decode(tree.url.split(",", 1)[1]).decode()
     first = texts(at, "caption")[0]
     at.button(key="label.DrillHole").click().run()
     assert not at.exception

@@ -18,8 +18,9 @@ from exeplan.dashboards.common import current_workspace
 
 VIEWS = Path(__file__).resolve().parent / "views"
 
-#: (script, title, icon) of each page, in the pipeline's order.
+#: (script, title, icon) of each page: the overview (the default page, at "/"), then the pipeline's order.
 PAGES: tuple[tuple[str, str, str], ...] = (
+    ("overview.py", "Overview", ":material/home:"),
     ("collection.py", "Collection", ":material/groups:"),
     ("annotation.py", "Annotation", ":material/label:"),
     ("training.py", "Training", ":material/model_training:"),

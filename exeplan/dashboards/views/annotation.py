@@ -124,7 +124,8 @@ def labelling_section(ws: Workspace) -> None:
         if det_path.exists():
             guess = _detector(str(det_path), mtimes(det_path)).predict([unit])[0]
             st.caption(f"The trained detector says: {guess}")
-        st.html(f'<div style="overflow-x:auto">{dependency_svg(unit)}</div>')
+        # As an image: the browser draws the SVG without running anything in it.
+        st.image(dependency_svg(unit), caption="dependency parse (spaCy, drawn by displaCy)")
         cols = st.columns(6)
         for col, label in zip(cols[:4], LABELS, strict=True):
             col.button(label, key=f"label.{label}", on_click=_save, args=(ws, unit, label), type="primary",
