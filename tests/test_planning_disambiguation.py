@@ -40,3 +40,24 @@ def test_transitions_are_consecutive_pairs() -> None:
 def test_other_units_are_ignored() -> None:
     sk = skeleton_from_labels(["Hello robot.", "Eh, the drill is missing.", "Drill a hole."], ["Other", "Other", D])
     assert sk.subgoals == (D,)
+
+
+def test_mes_clauses_attach_to_the_step_they_serve() -> None:
+    sk = skeleton_from_labels(["Drill a hole at the center.", "Clean the dust.", "For this use the soft brush.",
+                               "Hmm, where did I put the brush?"], [D, C, "Other", "Other"])
+    assert sk.subgoals == (D, C)
+    assert "For this use the soft brush." in sk.events[1].texts
+    assert not any("where did I put" in t for e in sk.events for t in e.texts)
+    sk2 = skeleton_from_labels(["You will need the drilling arm.", "Clean the spot.", "Then drill a hole."],
+                               ["Other", C, D])
+    assert "You will need the drilling arm." in sk2.events[1].texts
+
+
+def test_split_clause_candidates() -> None:
+    from exeplan.planning.disambiguation import own_keywords, split_clause
+
+    assert split_clause("Please cut a round hole in the bottom right, and dust off the area.") == [
+        "Please cut a round hole in the bottom right", "and dust off the area."]
+    assert split_clause("Here is what you need to do: drill a hole.") == [
+        "Here is what you need to do:", "drill a hole."]
+    assert own_keywords("take a drilling machine") == []
