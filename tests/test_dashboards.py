@@ -232,3 +232,17 @@ def test_validate_the_plan_in_simulation(monkeypatch: pytest.MonkeyPatch, worksp
     frames_dir = workspace / "cache" / "dashboard" / "frames"
     assert len(list(frames_dir.rglob("*.png"))) >= 2
     assert len(at.image) >= 2  # the GIF and the key frames are shown
+
+
+def test_try_a_lab_instruction_with_its_world(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
+    import json
+
+    first = json.loads((workspace / "crowd" / "lab.jsonl").read_text(encoding="utf-8").splitlines()[0])
+    at = open_page(monkeypatch, workspace, "planner")
+    at.selectbox(key="example").select(first["id"]).run()
+    assert not at.exception
+    assert at.text_area(key="instruction").value == first["text"]
+    for spot, state in (first.get("world") or {}).get("spots", {}).items():
+        for attr, value in state.items():
+            assert at.checkbox(key=f"world.{spot}.{attr}").value == value
+    assert [m for m in texts(at, "markdown") if m.startswith("**Step 1:")]

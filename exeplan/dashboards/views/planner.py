@@ -62,6 +62,39 @@ def load_planner(ws: Workspace) -> Any | None:
     return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
 
 
+@st.cache_data(show_spinner=False, max_entries=2)
+def lab_examples(path: str, key: tuple[tuple[str, int], ...]) -> list[dict[str, Any]]:
+    """The lab set's instructions with their worlds (JSON), read by the evaluation stage's gold reader."""
+    from exeplan.evaluation.evaluate import read_gold
+
+    return [{"id": g.id, "text": g.text, "world": g.world.to_json()} for g in read_gold(path)]
+
+
+def _use_example(examples: list[dict[str, Any]]) -> None:
+    """Put the chosen lab instruction and its world into the widgets (runs before they are drawn)."""
+    chosen = st.session_state.get("example")
+    example = next((e for e in examples if e["id"] == chosen), None)
+    if example is None:
+        return
+    st.session_state["instruction"] = example["text"]
+    for spot, state in example["world"]["spots"].items():
+        for attr, value in state.items():
+            st.session_state[f"world.{spot}.{attr}"] = bool(value)
+    st.session_state["world.tools"] = list(example["world"]["tools"])
+
+
+def example_picker(ws: Workspace) -> None:
+    """A choice of the lab set's instructions (when the workspace has one), to try the planner quickly."""
+    lab = ws.crowd / "lab.jsonl"
+    if not lab.exists():
+        return
+    examples = lab_examples(str(lab), mtimes(lab))
+    labels = {e["id"]: f"{e['id']}: {e['text'][:90]}" for e in examples}
+    st.selectbox("Try an instruction of the lab set (sets the text and its world)", list(labels),
+                 format_func=labels.get, index=None, key="example", placeholder="choose one ...",
+                 on_change=_use_example, args=(examples,))
+
+
 def world_editor() -> World:
     """Widgets for each spot's dirt, hole and screw and the tools on the rack; returns the world."""
     st.subheader("World")
@@ -194,6 +227,7 @@ def main() -> None:
     ws = current_workspace()
     st.title("Planner")
     planner = load_planner(ws)
+    example_picker(ws)
     text = st.text_area("Instruction", key="instruction", placeholder=EXAMPLE, height=100,
                         help="Press Ctrl+Enter or click outside the box to plan.")
     world = world_editor()
