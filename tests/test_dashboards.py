@@ -83,11 +83,23 @@ def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.Mo
     assert len(flags) and flags["answer"].notna().all() and flags["reason"].str.len().gt(0).all()
     workers = frames(at, "worker_id")[0]
     assert "hourly_pay_usd" in workers and workers["hourly_pay_usd"].notna().any()
+    proposal = frames(at, "AssignmentId")[0]
+    # A person overrides the first decision: reject, with a reason (the data editor's edit state).
+    at.session_state["review.editor"] = {"edited_rows": {0: {"approve": False, "reject reason": "Rejected: test."}},
+                                         "added_rows": [], "deleted_rows": []}
     at.button(key="review.write").click().run()
     assert not at.exception
     review = pd.read_csv(workspace / "reports" / "review.csv", dtype=str, keep_default_na=False)
-    assert len(review) and ((review["Approve"] == "X") ^ (review["Reject"] != "")).all()
+    assert len(review) == len(proposal) and ((review["Approve"] == "X") ^ (review["Reject"] != "")).all()
+    first = review.set_index("AssignmentId").loc[proposal["AssignmentId"][0]]
+    assert (first["Approve"], first["Reject"]) == ("", "Rejected: test.")
     assert any("to approve" in t for t in texts(at, "success"))
+    # Rejecting without a reason is refused (AMT needs one), and the file is left as it was.
+    at.session_state["review.editor"] = {"edited_rows": {1: {"approve": False, "reject reason": ""}},
+                                         "added_rows": [], "deleted_rows": []}
+    at.button(key="review.write").click().run()
+    assert any(proposal["AssignmentId"][1] in t for t in texts(at, "error"))
+    assert pd.read_csv(workspace / "reports" / "review.csv", dtype=str, keep_default_na=False).equals(review)
 
 
 def test_label_a_unit_skip_and_undo(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
