@@ -19,7 +19,7 @@ Examples
 'brush'
 >>> kb.most_frequent("CleanSpot", "tool", allowed=["rag", "cloth"])
 'rag'
->>> kb.lexicon().find("tool", "take the brsuh")[0].value
+>>> kb.lexicon(min_count=1).find("tool", "take the brsuh")[0].value
 'brush'
 >>> kb.actions("DrillHole")
 ('place', 'drill', 'leave')
@@ -161,6 +161,38 @@ def _fuzzy(subgoal: str, mes_type: str, toks: list[str], lexicon: Lexicon) -> li
     return out
 
 
+_FILLER = frozenset({"use", "using", "a", "an", "the", "your", "my", "with", "take", "grab", "need", "you", "i",
+                     "will", "would", "by", "of", "please", "it", "get", "pick", "up", "some", "any", "tool",
+                     "to", "for", "this", "that", "and", "or", "just", "one", "is", "be", "should"})
+
+
+def _new_tool_words(subgoal: str, toks: list[str], lexicon: Lexicon) -> list[Mention]:
+    """A tool answer the lexicon does not know: learn its words when they can only mean one tool.
+
+    - The sub-goal has a single tool (a drill's is the driller): the answer's noun phrase names it
+      ("a hand drill", "the bit driver").
+    - Else its words, joined, spell an expression ("dust pan" -> "dustpan"), or one is the short form
+      of an expression's word ("shop vac" -> "vacuum").
+    Phrases of one to three words without filler only; the knowledge base keeps counts, and only
+    variants seen at least twice enter the lexicon (:meth:`KnowledgeBase.lexicon`).
+    """
+    core = [i for i, w in enumerate(toks) if w not in _FILLER]
+    if not core or len(core) > 3 or core[-1] - core[0] + 1 != len(core):
+        return []
+    start, end = core[0], core[-1] + 1
+    tools = TOOLS_FOR[subgoal]
+    if len(tools) == 1:
+        return [Mention("tool", tools[0], " ".join(toks[start:end]), start, end)]
+    joined = "".join(toks[start:end])
+    for v in tools:
+        for e in lexicon.expressions("tool", v):
+            ew = words(e)
+            if "".join(ew) == joined or any(len(w) >= 3 and x.startswith(w) and x != w
+                                            for w in toks[start:end] for x in ew if len(x) >= 5):
+                return [Mention("tool", v, " ".join(toks[start:end]), start, end)]
+    return []
+
+
 @cache
 def _known_words() -> frozenset[str]:
     """Every word of every expression of the planning lexicon, and common inflections of keywords."""
@@ -208,6 +240,8 @@ class KnowledgeBase:
             if mes_type in ("tool", "loc", "req"):
                 taken = {i for m in found for i in range(m.start, m.end)}
                 found += [m for m in _fuzzy(subgoal, mes_type, toks, lexicon) if m.start not in taken]
+            if mes_type == "tool" and not found:
+                found = _new_tool_words(subgoal, toks, lexicon)
             for m in {m.value: m for m in found}.values():
                 counts.setdefault(subgoal, {}).setdefault(mes_type, Counter())[m.value] += 1
                 phrase = " ".join(toks[m.start:m.end])
@@ -253,15 +287,17 @@ class KnowledgeBase:
         chosen = set(self.frequent(subgoal, "act", 0.5)) | {core}
         return tuple(a for a in ACTIONS_FOR[subgoal] if a in chosen)
 
-    def lexicon(self, base: Lexicon = PLANNING_LEXICON) -> Lexicon:
-        """``base`` extended with every expression the workers used (:meth:`Lexicon.extended`)."""
+    def lexicon(self, base: Lexicon = PLANNING_LEXICON, min_count: int = 2) -> Lexicon:
+        """``base`` extended with the expressions workers used at least ``min_count`` times
+        (:meth:`Lexicon.extended`)."""
         variants: dict[str, dict[str, list[str]]] = {}
         for by_type in self.values.values():
             for mes_type, by_value in by_type.items():
                 cat = CATEGORY_OF_TYPE[mes_type]
                 for value, (_, exprs) in by_value.items():
-                    # A lone sub-goal keyword ("drill", "screw") names the step, not a tool or place.
-                    keep = [e for e in exprs if e not in _subgoal_words()]
+                    # A lone sub-goal keyword ("drill", "screw") names the step, not a tool or place;
+                    # a variant seen once may be a slip.
+                    keep = [e for e, c in exprs.items() if e not in _subgoal_words() and c >= min_count]
                     variants.setdefault(cat, {}).setdefault(value, []).extend(keep)
         return base.extended(variants)
 
@@ -294,14 +330,19 @@ def knowledge_path(workspace: Workspace) -> Path:
 
 
 def read_mes_answers(workspace: Workspace) -> list[tuple[str, str, str]]:
-    """The MES-level answers as ``(subgoal, mes_type, text)``: the store's table if there is one, else
-    the simulated crowd's ``mes_batch_*.csv`` files read directly."""
+    """The MES-level answers as ``(subgoal, mes_type, text)``: the store's table if there is one (without
+    the assignments quality control flagged), else the simulated crowd's ``mes_batch_*.csv`` files."""
     import pandas as pd
 
     table = workspace.root / "store" / "mes_answers.parquet"
     if table.exists():
-        df = pd.read_parquet(table, columns=["subgoal", "mes_type", "text"])
-        return [(str(a), str(b), str(c)) for a, b, c in df.itertuples(index=False) if isinstance(c, str)]
+        from exeplan.annotation.data import flagged_assignments
+
+        df = pd.read_parquet(table, columns=["assignment_id", "subgoal", "mes_type", "text"])
+        # Answers quality control rejected (spam, copied prompts) teach nothing.
+        df = df[~df["assignment_id"].astype(str).isin(flagged_assignments(workspace))]
+        return [(str(a), str(b), str(c)) for a, b, c in df[["subgoal", "mes_type", "text"]].itertuples(index=False)
+                if isinstance(c, str)]
     rows: list[tuple[str, str, str]] = []
     for csv in sorted((workspace.root / "crowd").glob("mes_batch_*.csv")):
         df = pd.read_csv(csv, dtype=str, keep_default_na=False)
