@@ -34,12 +34,17 @@ TASK_ROWS = (*TASKS, "Average")
 
 # --- reading the reports ---------------------------------------------------------------------------
 
-def read_json(path: Path) -> Any | None:
-    """A JSON report, or None when it does not exist or cannot be read (it may be half-written)."""
+@st.cache_data(show_spinner=False, max_entries=16)
+def _read_json(path: str, key: tuple[tuple[str, int], ...]) -> Any | None:
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        return json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
+
+
+def read_json(path: Path) -> Any | None:
+    """A JSON report (cached until the file changes), or None when it does not exist or cannot be read."""
+    return _read_json(str(path), mtimes(path))
 
 
 def ci_file(ws: Workspace) -> Path | None:
