@@ -258,3 +258,21 @@ def test_try_a_lab_instruction_with_its_world(monkeypatch: pytest.MonkeyPatch, w
         for attr, value in state.items():
             assert at.checkbox(key=f"world.{spot}.{attr}").value == value
     assert [m for m in texts(at, "markdown") if m.startswith("**Step 1:")]
+
+
+def test_error_browser_shows_simulation_failures(monkeypatch: pytest.MonkeyPatch, workspace: Path,
+                                                 tmp_path: Path) -> None:
+    import json
+
+    ws = tmp_path / "ws"
+    shutil.copytree(workspace, ws)
+    plans = [json.loads(line) for line in (ws / "reports" / "plans_exeplan.jsonl").read_text().splitlines()]
+    executable = next(p for p in plans if p.get("executable"))
+    (ws / "reports" / "sim_exeplan.jsonl").write_text(json.dumps(
+        {"id": executable["id"], "success": False, "final_world": None, "failure": "collision: test",
+         "events": [], "sim_seconds": 1.0}) + "\n")
+    at = open_page(monkeypatch, ws, "evaluation")
+    at.toggle(key="err.only").set_value(False).run()
+    table = error_table(at).set_index(["method", "id"])
+    row = table.loc[("exeplan", executable["id"])]
+    assert row["simulation"] == "failed: collision: test" and "failed in simulation" in row["problems"]
