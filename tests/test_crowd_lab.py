@@ -80,3 +80,18 @@ def test_lab_is_deterministic():
     b = generate_lab(np.random.default_rng(3), volunteers=4)
     c = generate_lab(np.random.default_rng(4), volunteers=4)
     assert a == b and a != c
+
+
+def test_a_spotless_instruction_has_a_world_that_singles_the_target_out(lab):
+    """Without a named spot, only the target spot needs the first step (as the paper's Kinect reported)."""
+    from exeplan.world import World
+
+    spotless = [line for line in lab if not any(t[1] == "loc" for t in line["gold"]["mes"])]
+    assert spotless, "the lab set should have instructions that name no spot"
+    for line in spotless:
+        world = World.from_json(line["world"])
+        first = line["gold"]["subgoals"][0]
+        needs = {s for s, st in world.spots.items()
+                 if (first == "CleanSpot" and st.dirty) or (first == "DrillHole" and not st.hole)
+                 or (first == "InstallScrew" and st.hole and not st.screw)}
+        assert needs == {line["gold"]["spot"]}, line["id"]

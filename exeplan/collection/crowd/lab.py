@@ -278,7 +278,8 @@ def generate_lab(rng: np.random.Generator, volunteers: int = 20) -> list[dict[st
             spot = pick(rng, ("center", "upper-right", "bottom-right"))
             plan = sample_plan(rng, task)
             text, sentences, mes, tools = lab_instruction(rng, habits, opening, plan, spot)
-            world = sample_world(rng, plan, spot, tools)
+            names_spot = any(t[1] == "loc" for t in mes)
+            world = sample_world(rng, plan, spot, tools, sensor_singles_out=not names_spot)
             lines.append({
                 "id": f"lab-v{v + 1:02d}-{task}",
                 "text": text,

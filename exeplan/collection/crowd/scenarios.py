@@ -23,6 +23,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Final
 
 import numpy as np
@@ -116,18 +117,38 @@ def _first_state(rng: np.random.Generator, plan: Sequence[str]) -> SpotState:
     return SpotState(dirty=dirty, hole=hole, screw=hole and chance(rng, 0.4))
 
 
+def _needs_nothing(rng: np.random.Generator, first: str) -> SpotState:
+    """A spot where the sub-goal ``first`` has nothing to do (clean already; holed; no empty hole)."""
+    if first == CLEAN:
+        hole = chance(rng, 0.3)
+        return SpotState(dirty=False, hole=hole, screw=hole and chance(rng, 0.5))
+    if first == DRILL:
+        return SpotState(dirty=chance(rng, 0.3), hole=True, screw=chance(rng, 0.5))
+    hole = chance(rng, 0.5)
+    return SpotState(dirty=chance(rng, 0.3), hole=hole, screw=hole)
+
+
 def sample_world(rng: np.random.Generator, plan: Sequence[str], spot: str, tools: Mapping[int, str],
-                 p_all_tools: float = 0.85) -> World:
+                 p_all_tools: float = 0.85, *, sensor_singles_out: bool = False) -> World:
     """A world in which ``plan`` at ``spot`` is feasible, with the stated ``tools`` on the rack.
 
     The other spots are in random states; usually every tool is on the rack, sometimes a few cleaning
     tools (never a stated one, never the last one) are missing.
+
+    With ``sensor_singles_out`` (for an instruction that names no spot), the world is one in which the
+    sensor singles the target out, as the paper's Kinect did: only ``spot`` needs the plan's first
+    sub-goal (the only dirty spot for a clean, the only one without a hole for a drill, the only empty
+    hole for an install). Without that, a spot-less instruction has no right answer.
     """
     for _ in range(100):
         spots: dict[str, SpotState] = {}
         for s in ("center", "upper-right", "bottom-right"):
             if s == spot:
                 spots[s] = _first_state(rng, plan)
+                if sensor_singles_out and plan[0] == CLEAN:
+                    spots[s] = replace(spots[s], dirty=True)
+            elif sensor_singles_out:
+                spots[s] = _needs_nothing(rng, plan[0])
             else:
                 hole = chance(rng, 0.3)
                 spots[s] = SpotState(dirty=chance(rng, 0.3), hole=hole, screw=hole and chance(rng, 0.5))
