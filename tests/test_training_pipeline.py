@@ -38,3 +38,13 @@ def test_train_on_a_small_crowd_and_plan(tmp_path: Path, monkeypatch: pytest.Mon
 
     plan = Planner.load(ws).plan("Drill a hole at the center, then clean the dust there.", id="t")
     assert plan.subgoals == ("DrillHole", "CleanSpot") and plan.executable
+
+
+@pytest.mark.slow
+def test_train_with_self_trained_labels(tmp_path: Path) -> None:
+    ws = Workspace(tmp_path / "ws")
+    result = train(ws, TrainConfig(seed=4, crowd_workers=40, labels="selftrain"), log=lambda m: None,
+                   track=False)
+    assert models_present(ws) and result.run_id is None
+    info = json.loads((ws.models / "training.json").read_text())
+    assert info["config"]["labels"] == "selftrain" and info["n_units"] > 100
