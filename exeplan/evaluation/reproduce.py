@@ -356,6 +356,32 @@ class _Evidence:
             execut[m] = float(np.mean([p.executable for p in plans])) if plans else 0.0
         return {"table3": t3, "table4": t4, "table5": t5, "executability": execut}
 
+    def counts(self) -> dict[str, str]:
+        """Per table cell, the counts behind it (``"4 of 8 detections"``), for the report's explanations."""
+        out: dict[str, str] = {}
+        gold_f = [set(g.formulas) for g in self.golds]
+        for (clf, space), detected in self.detected.items():
+            det = [set(d) for d in detected]
+            for f in {f for s in gold_f + det for f in s}:
+                hit = sum(f in g and f in d for g, d in zip(gold_f, det, strict=True))
+                out[f"table3.{clf}.{space}.{f}.precision"] = f"{hit} of {sum(f in d for d in det)} detections right"
+                out[f"table3.{clf}.{space}.{f}.recall"] = f"{hit} of {sum(f in g for g in gold_f)} instructions found"
+        for m in METHODS:
+            plans = self.plans[m]
+            for t in TASKS:
+                hit = sum(g.task == t and p.task == t for g, p in zip(self.golds, plans, strict=True))
+                out[f"table4.{m}.{t}.precision"] = f"{hit} of {sum(p.task == t for p in plans)} plans right"
+                out[f"table4.{m}.{t}.recall"] = f"{hit} of {sum(g.task == t for g in self.golds)} found"
+                pairs = [(g, p) for g, p in zip(self.golds, plans, strict=True) if g.task == t]
+                right = sum(len(g.mes & {tuple(x) for x in p.mentioned_mes}) for g, p in pairs)
+                out[f"table5.{m}.{t}.mes_precision"] = (f"{right} of {sum(len(p.mentioned_mes) for _, p in pairs)} "
+                                                         "extracted MES right")
+                out[f"table5.{m}.{t}.mes_recall"] = f"{right} of {sum(len(g.mes) for g, _ in pairs)} stated MES found"
+                out[f"table5.{m}.{t}.executable_proportion"] = (f"{sum(p.executable for _, p in pairs)} of "
+                                                                 f"{len(pairs)} plans executable")
+            out[f"executability.{m}"] = f"{sum(p.executable for p in plans)} of {len(plans)} plans executable"
+        return out
+
     def beyond(self, idx: Sequence[int]) -> dict[str, Any]:
         """Numbers beyond the paper: correct executable plans and the validated proportion."""
         out: dict[str, Any] = {}
@@ -420,5 +446,5 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
               "intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in ci.items()},
               "beyond": beyond,
               "beyond_intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in beyond_ci.items()},
-              "confusion": confusion, "labels": list(LABELS)}
+              "confusion": confusion, "labels": list(LABELS), "counts": ev.counts()}
     return tables, extras

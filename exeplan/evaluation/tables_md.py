@@ -17,36 +17,42 @@ from exeplan.evaluation.report import markdown_table
 from exeplan.vocabulary import LABELS, TASKS
 from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
 
-# Why a cell of ours can differ from the paper's, by the longest matching path prefix.
+# Why a cell of ours can differ from the paper's: the most specific matching pattern wins ("*" = any).
 _WHY: tuple[tuple[tuple[str, ...], str], ...] = (
-    (("table3",), "our lab set is simulated from phrase banks the crowd never used, not the paper's 20 "
-                  "volunteers' speech; a formula that is rare in it (few instructions) swings by whole steps"),
-    (("table3", "SVM", "nonTC"), "without task-centered features the keyword-only detector takes distractors "
-                                 "('the drill is missing') for sub-goals and misses paraphrases with no keyword"),
-    (("table3", "NB", "nonTC"), "without task-centered features the keyword-only detector takes distractors "
-                                "('the drill is missing') for sub-goals and misses paraphrases with no keyword"),
-    (("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' is read as clean), so its "
-                            "numbers follow how often our lab plans end in another task's sub-goal"),
-    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights; errors concentrate on plans "
-                            "whose formulas two tasks share (e.g. drill -> clean vs clean)"),
-    (("table5", "literal"), "LI's MES are literal keyword matches; our volunteers state MES with the "
-                            "phrasings of the simulated lab set, not the paper's"),
-    (("table5", "literal", "drill", "executable_proportion"),
-     "LI is executable only when every step's MES is stated in full; the share of such texts is a property "
-     "of the lab set"),
-    (("table5", "exeplan"), "exePlan's MES recall depends on the lexicon covering the lab set's phrasings"),
-    (("executability",), "the share of executable plans depends on how many lab instructions leave MES unstated "
-                         "(literal) or ask for something the world cannot give (exePlan)"),
+    (("table3",), "the lab set is simulated from phrasings the crowd never used, not the paper's volunteers' "
+                  "speech, and with few instructions per formula one error moves a cell by 0.1 or more"),
+    (("table3", "*", "*", "tran*"), "a transition is right only when both sub-goals and their order are: one "
+                                    "spurious or missed sub-goal makes a wrong transition"),
+    (("table3", "*", "nonTC"), "keyword-only features take distractors ('the drill is missing') for sub-goals "
+                               "and miss paraphrases without a keyword"),
+    (("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' reads as clean), so its numbers "
+                            "follow how often our lab plans end in another task's sub-goal"),
+    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights over the detected formulas; on "
+                            "our lab set they separate the tasks more cleanly than on the paper's"),
+    (("table5", "literal"), "LI's MES are literal keyword matches over our lab set's phrasings"),
+    (("table5", "*", "*", "executable_proportion"), "a plan is executable only with a complete MES for every step "
+                                                    "and its hard preconditions met; the share depends on how "
+                                                    "much the lab texts leave unstated"),
+    (("table5", "exeplan"), "exePlan's MES precision and recall depend on the lexicon covering the lab phrasings"),
+    (("executability",), "a plan is executable only with a complete MES for every step and its hard "
+                         "preconditions met; the share depends on how much the lab texts leave unstated"),
 )
 
 
+def _matches(pattern: tuple[str, ...], path: tuple[str, ...]) -> bool:
+    return len(path) >= len(pattern) and all(
+        p == "*" or p == k or (p.endswith("*") and k.startswith(p[:-1])) for p, k in zip(pattern, path, strict=False))
+
+
 def _why(path: tuple[str, ...]) -> str:
-    best = ""
-    best_len = -1
-    for prefix, reason in _WHY:
-        if path[: len(prefix)] == prefix and len(prefix) > best_len:
-            best, best_len = reason, len(prefix)
-    return best
+    """The reason of the most specific pattern that matches ``path``.
+
+    >>> _why(("table3", "SVM", "TC", "tranCD", "precision")).startswith("a transition")
+    True
+    """
+    fitting = [(sum(p != "*" for p in pattern), len(pattern), reason) for pattern, reason in _WHY
+               if _matches(pattern, path)]
+    return max(fitting)[2] if fitting else ""
 
 
 def _ci_rows(intervals: Mapping[str, list[float]],
@@ -66,18 +72,22 @@ def _paper_rows(prefix: tuple[str, ...], rows: Mapping[str, Mapping[str, Any]]) 
     return {r: {c: paper_value((*prefix, r, c)) for c in cols} for r, cols in rows.items()}
 
 
-def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]]) -> list[str]:
-    """One line per cell whose paper value lies outside our 95% interval, with the reason."""
+def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
+                counts: Mapping[str, str] | None = None) -> list[str]:
+    """One line per cell whose paper value lies outside our 95% interval: the counts behind it and why."""
     lines = []
     for path, ours in flatten(tables).items():
         paper = paper_value(path)
-        ci = intervals.get(metric_name(path))
+        name = metric_name(path)
+        ci = intervals.get(name)
         if paper is None or ci is None:
             continue
         lo, hi = ci
         if not lo - 1e-9 <= paper <= hi + 1e-9:
-            lines.append(f"- `{metric_name(path)}`: ours {ours:.2f} [{lo:.2f}, {hi:.2f}], paper {paper:.2f}: "
-                         f"{_why(path)}.")
+            behind = f" ({counts[name]})" if counts and name in counts else ""
+            side = "higher" if ours > paper else "lower"
+            lines.append(f"- `{name}`: ours {ours:.2f}{behind} [{lo:.2f}, {hi:.2f}] is {side} than the paper's "
+                         f"{paper:.2f}: {_why(path)}.")
     return lines
 
 
@@ -133,7 +143,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
     out += ["", "*Validated*: the plan is executable, ran in the MuJoCo workcell without a failure, and the "
             "world read back from the simulation has the gold goal.", "",
             "## Where we differ from the paper", ""]
-    diffs = differences(tables, iv)
+    diffs = differences(tables, iv, extras.get("counts"))
     out += diffs or ["Every paper number lies inside our 95% interval."]
     out += ["", "## Figures", "",
             "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
