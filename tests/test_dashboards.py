@@ -276,3 +276,17 @@ def test_error_browser_shows_simulation_failures(monkeypatch: pytest.MonkeyPatch
     table = error_table(at).set_index(["method", "id"])
     row = table.loc[("exeplan", executable["id"])]
     assert row["simulation"] == "failed: collision: test" and "failed in simulation" in row["problems"]
+
+
+def test_half_written_files_give_errors_not_exceptions(monkeypatch: pytest.MonkeyPatch, workspace: Path,
+                                                       tmp_path: Path) -> None:
+    ws = tmp_path / "ws"
+    shutil.copytree(workspace, ws)
+    (ws / "models" / "mln_weights.json").write_text('{"tasks": [')
+    with (ws / "reports" / "plans_exeplan.jsonl").open("a") as fh:
+        fh.write("{not json\n")
+    (ws / "reports" / "tables.json").write_text("{")
+    for script, _, _ in PAGES:
+        at = open_page(monkeypatch, ws, Path(script).stem)  # asserts that no exception was raised
+        if script in ("training.py", "evaluation.py", "planner.py"):
+            assert texts(at, "error"), script

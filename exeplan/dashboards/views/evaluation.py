@@ -332,16 +332,19 @@ def lab_section(ws: Workspace) -> None:
     if not lab.exists():
         not_yet("the lab set (crowd/lab.jsonl)", "exeplan collection simulate")
         return
-    try:
-        from exeplan.evaluation.evaluate import read_gold
+    from exeplan.evaluation.evaluate import EvaluationInputError, read_gold
 
+    try:
         plans = lab_plans(ws)
+        if not plans:
+            return
+        df = error_rows(read_gold(lab), plans, sim_results(ws))
     except ImportError as e:
         stage_missing("The planner", e)
         return
-    if not plans:
+    except (EvaluationInputError, ValueError, OSError) as e:  # e.g. a plan file being rewritten
+        st.error(f"The lab set or its plans cannot be read: {md_escape(str(e))}")
         return
-    df = error_rows(read_gold(lab), plans, sim_results(ws))
     confusion_section(df)
     error_browser(df)
 

@@ -59,7 +59,12 @@ def load_planner(ws: Workspace) -> Any | None:
     if not models_present(ws):
         not_yet("the trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
         return None
-    return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
+    try:
+        return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
+    except (OSError, ValueError, KeyError) as e:  # a model file that is half-written or of another version
+        st.error(f"The models in {ws.models} cannot be loaded ({type(e).__name__}: {md_escape(str(e))}); "
+                 "run `exeplan train` again.")
+        return None
 
 
 @st.cache_data(show_spinner=False, max_entries=2)

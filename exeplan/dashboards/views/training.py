@@ -17,7 +17,7 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, mtimes, not_yet, stage_missing
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
 from exeplan.tracking import EXPERIMENT
 from exeplan.workspace import Workspace
 
@@ -106,7 +106,11 @@ def weights_section(ws: Workspace) -> None:
     except ImportError as e:
         stage_missing("The plan model", e)
         return
-    weights = FormulaWeights.from_json(json.loads(path.read_text(encoding="utf-8")))
+    try:
+        weights = FormulaWeights.from_json(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, ValueError, KeyError) as e:  # half-written, or of another version
+        st.error(f"{path} cannot be read ({type(e).__name__}: {md_escape(str(e))}); run `exeplan train` again.")
+        return
     table = pd.DataFrame(weights.matrix, index=list(weights.tasks), columns=list(weights.formulas))
     long = table.reset_index(names="task").melt(id_vars="task", var_name="formula", value_name="weight")
     lim = float(max(abs(long["weight"]).max(), 1e-9))
@@ -150,7 +154,11 @@ def features_section(ws: Workspace) -> None:
     c1, c2 = st.columns([3, 1])
     chosen = c1.selectbox("Detector", list(names), format_func=names.get, key="features.detector")
     k = c2.slider("Features per label", 5, 30, 10, key="features.k")
-    det = _detector(chosen, mtimes(Path(chosen)))
+    try:
+        det = _detector(chosen, mtimes(Path(chosen)))
+    except (OSError, ValueError, KeyError) as e:
+        st.error(f"{names[chosen]} cannot be read ({type(e).__name__}: {md_escape(str(e))}).")
+        return
     st.caption(f"classifier {det.classifier}, feature space {det.features}, {len(det.feature_names_)} features")
     rows = [{"label": str(label), "feature": name, "weight": w, "type": det.feature_type(name)}
             for label in det.classes_ for name, w in det.top_features(str(label), k)]
