@@ -6,9 +6,9 @@ down by formula (the learned weights of the plan's task, grounded and satisfied 
 checks per step), the notice when the plan is not executable, and, on request, the plan validated in
 the MuJoCo workcell with its rendered frames.
 
-Everything is the planning stage's own work (:class:`exeplan.planning.planner.Planner`: parser,
-detector, disambiguation, interpretation, :func:`exeplan.planning.executability.assess`); this page
-only lays it out.
+Everything is the planning stage's own work: the plan is :meth:`exeplan.planning.planner.Planner.plan`
+(what ``exeplan plan`` writes), the clauses come from its ``disambiguate``, the breakdown from
+:func:`exeplan.planning.executability.assess`; this page only lays them out.
 """
 
 from __future__ import annotations
@@ -21,9 +21,7 @@ from typing import Any
 import pandas as pd
 import streamlit as st
 
-from exeplan.collection.sentences import split_sentences
 from exeplan.dashboards.common import (
-    LABEL_COLOURS,
     current_workspace,
     highlight,
     md_escape,
@@ -32,7 +30,7 @@ from exeplan.dashboards.common import (
     stage_missing,
 )
 from exeplan.plans import Plan
-from exeplan.vocabulary import MES_TYPES, SPOTS, TOOLS
+from exeplan.vocabulary import MES_TYPES, SPOTS, SUBGOALS, TOOLS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -114,26 +112,39 @@ def world_editor() -> World:
     return World.from_json({"spots": spots, "tools": list(tools)})
 
 
-def show_subgoals(text: str, parsed: Any, labels: list[str], skeleton: Any) -> None:
-    """The instruction with each clause on its label's colour, and the sub-goals in execution order."""
+def marks(text: str, skeleton: Any) -> list[tuple[int, int, str]]:
+    """``(start, end, label)`` of every clause text of the skeleton's events in ``text`` (the text as the
+    planner read it), in text order; negated (dropped) steps are labelled ``dropped``."""
+    wanted = [(t, e.subgoal) for e in skeleton.events for t in e.texts]
+    wanted += [(t, "dropped") for e in skeleton.dropped for t in e.texts]
+    found: list[tuple[int, int, str]] = []
+    for piece, label in wanted:
+        piece = piece.strip()
+        k = text.find(piece) if piece else -1
+        while k >= 0 and any(k < b and k + len(piece) > a for a, b, _ in found):  # already taken
+            k = text.find(piece, k + 1)
+        if k >= 0:
+            found.append((k, k + len(piece), label))
+    return sorted(found)
+
+
+def show_subgoals(text: str, read_as: str, skeleton: Any) -> None:
+    """The instruction with each step's clause on its sub-goal's colour, and the execution order."""
     st.subheader("Detected sub-goals")
-    st.markdown("  ".join(highlight(lab, lab) for lab in LABEL_COLOURS))
-    by_sentence: dict[int, list[tuple[Any, str]]] = {}
-    for unit, label in zip(parsed.units, labels, strict=True):
-        by_sentence.setdefault(unit.sentence_index, []).append((unit, label))
-    lines = []
-    for si, sentence in enumerate(split_sentences(text)):
-        pieces, pos = [], 0
-        for unit, label in sorted(by_sentence.get(si, []), key=lambda ul: ul[0].start):
-            pieces.append(md_escape(sentence[pos:unit.start]))
-            pieces.append(highlight(unit.text, label) if label != "Other" else md_escape(unit.text))
-            pos = unit.start + len(unit.text)
-        pieces.append(md_escape(sentence[pos:]))
-        lines.append("".join(pieces))
-    st.markdown("\n\n".join(lines) or "_(no sentences)_")
+    st.markdown("  ".join(highlight(lab, lab) for lab in SUBGOALS) + "  " + highlight("negated (dropped)", "Other"))
+    if read_as != text:
+        st.caption("Read as (task words' spelling corrected):")
+    pieces, pos = [], 0
+    for a, b, label in marks(read_as, skeleton):
+        pieces.append(md_escape(read_as[pos:a]))
+        chunk = read_as[a:b]
+        pieces.append(highlight(chunk, "Other") if label == "dropped" else highlight(chunk, label))
+        pos = b
+    pieces.append(md_escape(read_as[pos:]))
+    st.markdown("".join(pieces) or "_(empty)_")
     order = " → ".join(f"**{e.subgoal}**" for e in skeleton.events) or "_none_"
     st.markdown(f"Execution order: {order}")
-    rows = [{"#": i + 1, "sub-goal": e.subgoal, "stated by": e.text} for i, e in enumerate(skeleton.events)]
+    rows = [{"#": str(i + 1), "sub-goal": e.subgoal, "stated by": e.text} for i, e in enumerate(skeleton.events)]
     rows += [{"#": "dropped (negated)", "sub-goal": e.subgoal, "stated by": e.text} for e in skeleton.dropped]
     if rows:
         st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
@@ -241,14 +252,14 @@ def main() -> None:
     if not text.strip():
         st.info("Type an instruction to see its plan.")
         return
-    assert planner.parser is not None
-    parsed = planner.parser.parse_instructions([text], ids=[PLAN_ID])[0]
-    labels = planner.detector.predict(list(parsed.units)) if parsed.units else []
-    skeleton = planner.skeletons([parsed])[0]
-    plan = planner.plan_skeleton(skeleton, text, world, id=PLAN_ID)
+    # The plan is exactly what `exeplan plan` makes; the skeleton (the planner's own disambiguation of the
+    # same text) only tells which clauses stated which step.
+    plan = planner.plan(text, world, id=PLAN_ID)
+    skeleton = planner.disambiguate([text], [PLAN_ID])[0]
+    read_as = planner.spelling(text)
     left, right = st.columns(2)
     with left:
-        show_subgoals(text, parsed, labels, skeleton)
+        show_subgoals(text, read_as, skeleton)
         show_executability(plan, planner)
     with right:
         show_steps(plan)
