@@ -180,7 +180,8 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 # Connectives that open a second step inside one parsed clause (the parser left them together).
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before that|before this|before doing so"
                     r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
-                    r"|afterwards|then|followed by|(?:after|before)\s+\w+ing)\b)", re.IGNORECASE)
+                    r"|afterwards|then|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
+                    r"|as soon as)\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")

@@ -196,6 +196,41 @@ class PlanModel:
         s = self.scores(x, w)
         return self.solver.argmax(self.tasks, lambda t: float(s[self.tasks.index(t)]) + self.loss(y, t))
 
+    # pystruct's batch hooks: the learner calls these once per cutting-plane iteration instead of one
+    # Python call per example (that loop was most of the SSVM's time).
+    def batch_loss_augmented_inference(self, X: Sequence[FloatArray], Y: Sequence[str],
+                                       w: FloatArray) -> list[str]:
+        """:meth:`loss_augmented_inference` for every example at once (the same outputs)."""
+        if not isinstance(self.solver, EnumerationSolver):  # another MAP method: ask it per example
+            return [self.loss_augmented_inference(x, y, w) for x, y in zip(X, Y, strict=True)]
+        y_idx = self._task_indices(Y)
+        loss = 1.0 - 0.5 * self.share_
+        np.fill_diagonal(loss, 0.0)
+        values = np.asarray(X, dtype=float) @ np.asarray(w, dtype=float).reshape(len(self.tasks), -1).T
+        values += loss[y_idx]
+        # EnumerationSolver's rule, column by column: a later task wins only by more than 1e-12.
+        best, best_value = np.zeros(len(y_idx), dtype=int), values[:, 0].copy()
+        for k in range(1, len(self.tasks)):
+            better = values[:, k] > best_value + 1e-12
+            best[better], best_value[better] = k, values[better, k]
+        return [self.tasks[k] for k in best]
+
+    def batch_joint_feature(self, X: Sequence[FloatArray], Y: Sequence[str]) -> FloatArray:
+        """``sum_i Psi(x_i, y_i)``."""
+        out = np.zeros((len(self.tasks), self.n_formulas))
+        np.add.at(out, self._task_indices(Y), np.asarray(X, dtype=float))
+        return out.ravel()
+
+    def batch_loss(self, Y: Sequence[str], Y_hat: Sequence[str]) -> FloatArray:
+        """``Delta(y_i, y_hat_i)`` for every example."""
+        loss = 1.0 - 0.5 * self.share_
+        np.fill_diagonal(loss, 0.0)
+        return loss[self._task_indices(Y), self._task_indices(Y_hat)]
+
+    def _task_indices(self, Y: Sequence[str]) -> NDArray[np.intp]:
+        pos = {t: k for k, t in enumerate(self.tasks)}  # a dict: tuple.index per example was a third of the time
+        return np.fromiter((pos[y] for y in Y), dtype=np.intp, count=len(Y))
+
     def weight_table(self, w: FloatArray) -> dict[str, dict[str, float]]:
         """``w`` as ``{task: {formula: weight}}`` (the Fig. 9 table, JSON-ready)."""
         W = np.asarray(w, dtype=float).reshape(len(self.tasks), self.n_formulas)

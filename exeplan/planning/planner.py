@@ -110,6 +110,17 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
     return own.pop() if len(own) == 1 else label
 
 
+def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
+    """A temporal subordinate clause with the keyword of one sub-goal and a verb names that step, even
+    when the detector calls it Other ("After the hole has been drilled", "When the drilling is done")."""
+    if label != OTHER or cue_of(text) not in ("before", "after"):
+        return label
+    own = set(own_keywords(text))
+    if len(own) == 1 and any(t.tag.startswith("VB") for u in units for t in u.tokens):
+        return own.pop()
+    return label
+
+
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
     verb that is one ("dirt and chips" is a list of things, not a step)."""
@@ -193,7 +204,8 @@ class Planner:
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
         if self.keyword_check:
-            labels = [consistent_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
+            labels = [_subordinate_step(u.text, consistent_label(u.text, lab, [u]), [u])
+                      for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         pending: list[tuple[int, int, int, str]] = []
         k = 0
@@ -220,12 +232,7 @@ class Planner:
                 j += len(us)
                 label = next((g for g in got if g in SUBGOALS), OTHER)
                 if self.keyword_check:
-                    label = consistent_label(text, label, us)
-                    own = set(own_keywords(text))
-                    # A cut subordinate clause with a keyword is a step even when the detector, which
-                    # saw it without its main clause, calls it Other ("After the hole has been drilled").
-                    if label == OTHER and len(own) == 1 and cue_of(text) in ("before", "after"):
-                        label = own.pop()
+                    label = _subordinate_step(text, consistent_label(text, label, us), us)
                 # A piece without a keyword of its own is no step ("and keep the tools away").
                 per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
         out = []
