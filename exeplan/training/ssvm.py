@@ -94,6 +94,12 @@ class OneSlackSSVM(BaseEstimator):
                        w: FloatArray) -> tuple[FloatArray, float]:
         """``(g, h)`` of the most violated constraint ``w . g >= h - xi`` at ``w``."""
         n = len(X)
+        m = self.model
+        if all(hasattr(m, a) for a in ("batch_loss_augmented_inference", "batch_joint_feature", "batch_loss")):
+            # One call per iteration rather than one per example (pystruct's batch hooks).
+            Y_bar = m.batch_loss_augmented_inference(X, Y, w)
+            g = psi_true.sum(axis=0) - m.batch_joint_feature(X, Y_bar)
+            return g / n, float(np.sum(m.batch_loss(Y, Y_bar))) / n
         g = np.zeros_like(w)
         h = 0.0
         for x, y, pt in zip(X, Y, psi_true, strict=True):
