@@ -290,3 +290,10 @@ def test_half_written_files_give_errors_not_exceptions(monkeypatch: pytest.Monke
         at = open_page(monkeypatch, ws, Path(script).stem)  # asserts that no exception was raised
         if script in ("training.py", "evaluation.py", "planner.py"):
             assert texts(at, "error"), script
+
+
+def test_cli_refuses_a_missing_workspace_and_a_bad_port(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert exeplan(["dashboard", "--workspace", str(tmp_path / "nowhere")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert exeplan(["dashboard", "--workspace", str(tmp_path), "--port", "0"]) == 2
+    assert "--port" in capsys.readouterr().err
