@@ -76,7 +76,7 @@ class Skeleton:
 
 # A clause's lead: list markers ("1-", "Step 2:"), connectives, then the cue word.
 _LEAD = (r"^\W*(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
-         r"(?:just\s+|only\s+|right\s+)?")
+         r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?")
 _BEFORE_START = re.compile(_LEAD + r"(?:before|prior to|until)\b"
                            r"(?!\s+(?:that|this|it|doing so|you do that|doing that)\b)")
 _AFTER_START = re.compile(_LEAD + r"(?:after|once|when|whenever|as soon as|having|following)\b"
@@ -135,9 +135,13 @@ def cue_of(text: str) -> str | None:
     return _cue(text)
 
 
+_BUT_FIRST = re.compile(r"^\W*but\b.*\bfirst\b")
+
+
 def _cue(text: str) -> str | None:
     t = _norm(text)
-    if _BEFORE_THAT.search(t):
+    # "..., but create a hole first": before the step just mentioned, not before every step.
+    if _BEFORE_THAT.search(t) or _BUT_FIRST.search(t):
         return "before-that"
     if _BEFORE_START.search(t):
         return "before"
@@ -148,6 +152,8 @@ def _cue(text: str) -> str | None:
 
 def _rank(text: str) -> int:
     t = _norm(text)
+    if _BUT_FIRST.search(t):
+        return 1
     if _FINALLY.search(t):
         return 2
     if _FIRST.search(t):
@@ -180,7 +186,7 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 # Connectives that open a second step inside one parsed clause (the parser left them together).
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before that|before this|before doing so"
                     r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
-                    r"|afterwards|then|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
+                    r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as)\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")

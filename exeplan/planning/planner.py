@@ -243,7 +243,9 @@ class Planner:
             for u, (unit_label, parts) in zip(p.units, rows, strict=True):
                 glued = _glue(parts) if len(parts) > 1 else parts
                 if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
-                    glued = [(u.text, unit_label)]
+                    # (or the step a piece named in a unit the detector saw as a whole as Other:
+                    # "here are the steps: punch a small hole").
+                    glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
                 for text, lab in glued:
                     texts.append(text)
                     labs.append(lab)
