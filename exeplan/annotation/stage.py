@@ -176,7 +176,7 @@ def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "sv
     det.coef_, det.intercept_ = np.asarray(res.coef), np.asarray(res.intercept)
     det.feature_names_ = np.asarray(vec.get_feature_names_out(), dtype=object)
     log(f"self-training {classifier}/{features} ({mode}): test precision {res.final_precision:.3f}, "
-        f"pool labels = gold on {agree:.3f}, {res.n_fits} fits, {res.seconds:.1f} s")
+        f"pool labels = known labels on {agree:.3f}, {res.n_fits} fits, {res.seconds:.1f} s")
     return SelfTrainRun(det, res, agree, params)
 
 
