@@ -29,6 +29,8 @@ from benchmarks._data import (
 )
 
 FACTORS: tuple[int, ...] = (1, 4, 16)
+#: The self-training sizes: 1/16, 1/4 and all of the paper's pool.
+POOL_LABELS: tuple[str, ...] = ("pool_1_16x", "pool_1_4x", "pool_1x")
 #: Timing noise allowed above linear before a target counts as missed (a shared machine).
 SLACK = 0.1
 
@@ -39,7 +41,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     Returns
     -------
     dict
-        Per stage and size: ``{stage}_size_{f}x`` and ``{stage}_seconds_{f}x``; ``{stage}_exponent``;
+        Per stage and size: ``{stage}_size_{f}x`` and ``{stage}_seconds_{f}x`` (self-training:
+        ``selftrain_*_pool_1_16x`` ... ``_pool_1x``, with ``selftrain_fits_*``); ``{stage}_exponent``;
         ``selftrain_projected_seconds_16x``; ``targets`` (each exponent <= 1).
     """
     from exeplan.annotation.features import UnitVectorizer
@@ -74,7 +77,7 @@ def run(quick: bool = False) -> dict[str, Any]:
 
     pool = 320 if quick else 4000
     corpus = labelled(base)
-    for f in FACTORS:
+    for f, lab in zip(FACTORS, POOL_LABELS, strict=True):
         n = pool * f // FACTORS[-1]  # 1/16, 1/4, 1 of the pool
         s = selftrain_inputs(corpus, n)
         t0 = time.perf_counter()
@@ -82,12 +85,12 @@ def run(quick: bool = False) -> dict[str, Any]:
         dt = time.perf_counter() - t0
         sizes["selftrain"].append(s.X_pool.shape[0])
         secs["selftrain"].append(dt)
-        out[f"selftrain_fits_{f}x"] = res.n_fits
+        out[f"selftrain_fits_{lab}"] = res.n_fits
         progress(f"scale: selftrain pool {s.X_pool.shape[0]} {dt:.1f} s ({res.n_fits} fits)")
 
     targets = {}
     for stage in ("parse", "ssvm", "selftrain"):
-        labels = ("1x", "4x", "16x") if stage != "selftrain" else ("pool_1_16x", "pool_1_4x", "pool_1x")
+        labels = POOL_LABELS if stage == "selftrain" else ("1x", "4x", "16x")
         for lab, n, t in zip(labels, sizes[stage], secs[stage], strict=True):
             out[f"{stage}_size_{lab}"] = int(n)
             out[f"{stage}_seconds_{lab}"] = round(t, 3)
