@@ -12,6 +12,7 @@ Quick mode runs the small crowd (``--workers 60 --volunteers 5 --n-unlabelled 15
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,11 +27,11 @@ QUICK_ARGS: tuple[str, ...] = ("--workers", "60", "--volunteers", "5", "--n-unla
 MAX_SECONDS, MAX_BYTES, MAX_CACHED_SECONDS = 600.0, 4 * 1024**3, 15.0
 
 
-def _run_child(args: list[str], log: Path) -> tuple[float, int, int]:
+def _run_child(args: list[str], log: Path, env: dict[str, str]) -> tuple[float, int, int]:
     """``(wall seconds, peak RSS in bytes, return code)`` of one child process, output to ``log``."""
     t0 = time.perf_counter()
     with log.open("w") as out:
-        p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT)
+        p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, env=env, cwd=log.parent)
         # wait4 gives this child's rusage alone (Popen.wait would reap it without one).
         _, status, usage = os.wait4(p.pid, 0)
         p.returncode = os.waitstatus_to_exitcode(status)
@@ -48,15 +49,22 @@ def run(quick: bool = False) -> dict[str, Any]:
         ``cached_all_reused`` (the re-run's output says every stage was reused), the arguments, and
         ``targets``.
     """
+    import exeplan
+
     root = Path(tempfile.mkdtemp(prefix="exeplan-bench-reproduce-"))
     ws = root / "ws"
+    # Both runs use a snapshot of the package: the stage cache keys hash the code, and other people's
+    # edits to the repository between the two runs would otherwise make the re-run recompute.
+    code = root / "code"
+    shutil.copytree(Path(exeplan.__file__).parent, code / "exeplan", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (str(code), os.environ.get("PYTHONPATH")) if p)}
     args = [sys.executable, "-m", "exeplan.cli", "reproduce", "--workspace", str(ws), *(QUICK_ARGS if quick else ())]
     progress(f"reproduce: fresh run {' '.join(args[3:])} (log {root / 'first.log'})")
-    wall, rss, rc = _run_child(args, root / "first.log")
+    wall, rss, rc = _run_child(args, root / "first.log", env)
     if rc != 0:
         raise RuntimeError(f"exeplan reproduce failed ({rc}); see {root / 'first.log'}")
     progress(f"reproduce: fresh run {wall:.1f} s, peak {rss / 2**20:.0f} MB; cached re-run")
-    cwall, crss, crc = _run_child(args, root / "second.log")
+    cwall, crss, crc = _run_child(args, root / "second.log", env)
     if crc != 0:
         raise RuntimeError(f"cached exeplan reproduce failed ({crc}); see {root / 'second.log'}")
     reused_line = next((ln for ln in (root / "second.log").read_text().splitlines() if "stages reused" in ln), "")
