@@ -61,3 +61,24 @@ def test_unwritable_output_is_an_error(tmp_path: Path) -> None:
     (tmp_path / "file").write_text("x")
     r = run_plan("--in", str(inp), "--out", str(tmp_path / "file" / "o.jsonl"), "--method", "literal")
     assert r.returncode != 0 and "cannot write" in r.stderr
+
+
+@pytest.mark.slow
+def test_plan_with_simulate_validates_every_line(tmp_path: Path) -> None:
+    ws = ready_workspace(tmp_path / "ws")
+    inp = tmp_path / "in.jsonl"
+    inp.write_text("\n".join([
+        json.dumps({"id": "d1", "text": "Drill a hole at the center.", "world": {}}),
+        json.dumps({"id": "x"}),
+        json.dumps({"id": "i1", "text": "Install a screw at the upper right.",
+                    "world": {"spots": {"upper-right": {"hole": True}}}}),
+    ]) + "\n", encoding="utf-8")
+    out = tmp_path / "plans.jsonl"
+    r = run_plan("--in", str(inp), "--out", str(out), "--workspace", str(ws.root), "--simulate")
+    assert r.returncode == 0, r.stderr
+    results = [json.loads(x) for x in (tmp_path / "plans.sim.jsonl").read_text().splitlines()]
+    assert [x["id"] for x in results] == ["d1", "x", "i1"]
+    assert results[0]["success"] is True and results[0]["final_world"]["spots"]["center"]["hole"] is True
+    assert results[1]["success"] is False and results[1]["failure"]
+    assert results[2]["success"] is True and results[2]["final_world"]["spots"]["upper-right"]["screw"] is True
+    assert "reached their goal" in r.stdout

@@ -9,8 +9,6 @@ from collections.abc import Iterator
 from typing import Any
 
 from exeplan.commands import UserError, add_workspace_argument, workspace_of
-from exeplan.planning.literal import LiteralPlanner
-from exeplan.planning.planner import Planner, models_present
 from exeplan.plans import error_line
 from exeplan.workspace import atomic_open
 from exeplan.world import World, WorldError
@@ -30,6 +28,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--out", required=True, metavar="plans.jsonl")
     p.add_argument("--method", choices=("exeplan", "literal"), default="exeplan",
                    help="exePlan (default) or the Literal Interpretation baseline")
+    p.add_argument("--simulate", action="store_true",
+                   help="also validate each plan in the MuJoCo workcell (results as 'exeplan simulate' writes them)")
+    p.add_argument("--sim-out", metavar="RESULTS.jsonl", default=None,
+                   help="where --simulate writes its results (default: OUT with .sim.jsonl)")
     add_workspace_argument(p)
     p.set_defaults(func=run)
 
@@ -68,6 +70,10 @@ def _chunks(items: list[Any], n: int) -> Iterator[list[Any]]:
 
 
 def run(args: argparse.Namespace) -> int:
+    # Imported here, not at the top: every ``exeplan`` command imports this module to build its parser.
+    from exeplan.planning.literal import LiteralPlanner
+    from exeplan.planning.planner import Planner, models_present
+
     lines = _read(args.inp)
     ws = workspace_of(args)
     if args.method == "literal":
@@ -116,4 +122,27 @@ def run(args: argparse.Namespace) -> int:
     n_err = sum(1 for r in rows if r is not None and "error" in r)
     n_exec = sum(1 for r in rows if r is not None and r.get("executable"))
     print(f"{len(rows)} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
+    if args.simulate:
+        _simulate([r for r in rows if r is not None], args.sim_out or _sim_path(args.out))
     return 0
+
+
+def _sim_path(out: str) -> str:
+    return (out[: -len(".jsonl")] if out.endswith(".jsonl") else out) + ".sim.jsonl"
+
+
+def _simulate(rows: list[dict[str, Any]], out: str) -> None:
+    """Validate the plans in the workcell; a line that was an error gets a failure line, as in ``simulate``."""
+    from exeplan.simulation.render import select_gl_backend
+
+    select_gl_backend()  # before mujoco is imported
+    from exeplan.simulation.validate import validate_json
+
+    results = [validate_json(row, where=f"line {n}: ").to_json() for n, row in enumerate(rows, start=1)]
+    try:
+        with atomic_open(out) as fh:
+            for r in results:
+                fh.write(json.dumps(r, ensure_ascii=False) + "\n")
+    except OSError as e:
+        raise UserError(f"cannot write {out}: {e}") from None
+    print(f"simulated {len(results)} plans -> {out}: {sum(r['success'] for r in results)} reached their goal")
