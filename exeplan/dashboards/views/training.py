@@ -167,9 +167,11 @@ def features_section(ws: Workspace) -> None:
     for i, label in enumerate(det.classes_):
         part = df[df["label"] == str(label)]
         chart = (alt.Chart(part).mark_bar().encode(
-            x=alt.X("weight:Q"), y=alt.Y("feature:N", sort="-x", title=None), color=alt.Color("type:N"),
+            x=alt.X("weight:Q"),
+            y=alt.Y("feature:N", sort="-x", title=None, axis=alt.Axis(labelOverlap=False, labelLimit=240)),
+            color=alt.Color("type:N", legend=alt.Legend(labelLimit=160)),
             tooltip=["feature", "type", alt.Tooltip("weight:Q", format=".3f")])
-            .properties(title=str(label), height=22 * len(part) + 40))
+            .properties(title=str(label), height=24 * len(part) + 30))
         cols[i % 2].altair_chart(chart, width="stretch")
     figs = sorted(p for p in ws.reports.glob("*.png") if "fig7" in p.name or "feature" in p.name)
     for fig in figs:
