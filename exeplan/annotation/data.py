@@ -45,11 +45,18 @@ def overlap(a: tuple[int, int], b: tuple[int, int]) -> int:
 
 
 def flagged_assignments(workspace: Workspace) -> set[str]:
-    """Assignment ids the store's quality control flagged (empty if there is no ``qc_flags`` table)."""
+    """Assignment ids quality control would reject (empty if there is no ``qc_flags`` table).
+
+    Only rejecting flags count (:data:`exeplan.collection.quality.REJECT_FLAGS`): a warning alone (a
+    fast worker, a low approval rate) does not make an honest instruction spam.
+    """
+    from exeplan.collection.quality import REJECT_FLAGS
+
     p = workspace.store / "qc_flags.parquet"
     if not p.exists():
         return set()
-    return set(pd.read_parquet(p, columns=["assignment_id"])["assignment_id"].astype(str))
+    flags = pd.read_parquet(p, columns=["assignment_id", "flag"])
+    return set(flags.loc[flags["flag"].isin(REJECT_FLAGS), "assignment_id"].astype(str))
 
 
 def store_instructions(workspace: Workspace, parser: Parser | None = None, *, drop_flagged: bool = True,
