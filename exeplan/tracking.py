@@ -47,7 +47,14 @@ def use_workspace(workspace: Workspace) -> str:
 
     _quiet_mlflow()
     uri = workspace.mlflow_uri
+    # MLflow also writes the URI into MLFLOW_TRACKING_URI (for child processes); put the user's own
+    # value back, or the next workspace in this process would take this one's store for the user's.
+    users = os.environ.get("MLFLOW_TRACKING_URI")
     mlflow.set_tracking_uri(uri)
+    if users is None:
+        os.environ.pop("MLFLOW_TRACKING_URI", None)
+    else:
+        os.environ["MLFLOW_TRACKING_URI"] = users
     if mlflow.get_experiment_by_name(EXPERIMENT) is None:
         artifact_root = None if os.environ.get("MLFLOW_TRACKING_URI") else workspace.mlflow_artifacts.as_uri()
         mlflow.create_experiment(EXPERIMENT, artifact_location=artifact_root)
