@@ -53,7 +53,7 @@ class HuricCommand:
 def huric_folder(path: str | os.PathLike[str] | None = None) -> Path | None:
     """The HuRIC folder (holding ``en/``): ``path``, else ``$EXEPLAN_HURIC``, else the shared default;
     None when it is absent."""
-    for cand in (path, os.environ.get(ENV_VAR), DEFAULT_HURIC):
+    for cand in (path, os.environ.get(ENV_VAR), DEFAULT_HURIC, Path.cwd().parent / "shared" / "corpora" / "huric"):
         if cand is None:
             continue
         p = Path(cand)
