@@ -55,6 +55,8 @@ def use_workspace(workspace: Workspace) -> str:
         os.environ.pop("MLFLOW_TRACKING_URI", None)
     else:
         os.environ["MLFLOW_TRACKING_URI"] = users
+    if any(os.environ.get(v) for v in ("MLFLOW_RUN_ID", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME")):
+        return uri  # launched by `mlflow run` (or told which experiment): keep the run and experiment it chose
     if mlflow.get_experiment_by_name(EXPERIMENT) is None:
         artifact_root = None if os.environ.get("MLFLOW_TRACKING_URI") else workspace.mlflow_artifacts.as_uri()
         mlflow.create_experiment(EXPERIMENT, artifact_location=artifact_root)

@@ -103,3 +103,21 @@ def test_changed_parameter_reruns_only_downstream(runs, tmp_path: Path) -> None:
     third = _reproduce(ws, "--bootstrap", "60")  # later flags win: only the report stage changes
     assert third.returncode == 0, third.stderr[-3000:]
     assert "stages reused: crowd, ingest, parse, selftrain, train, plan, simulate;" in third.stdout
+
+
+def test_mlproject_entry_point_uses_real_reproduce_options() -> None:
+    import re
+
+    import yaml
+
+    from exeplan.cli import build_parser
+
+    project = yaml.safe_load((Path(__file__).resolve().parents[1] / "MLproject").read_text())
+    reproduce = build_parser()._subparsers._group_actions[0].choices["reproduce"]  # type: ignore[union-attr]
+    known = {s for a in reproduce._actions for s in a.option_strings}
+    for name in ("reproduce", "main"):
+        entry = project["entry_points"][name]
+        command = entry["command"]
+        assert command.startswith("exeplan reproduce")
+        assert set(re.findall(r"(--[a-zA-Z-]+)", command)) <= known
+        assert set(re.findall(r"\{(\w+)\}", command)) == set(entry["parameters"])
