@@ -54,9 +54,13 @@ class Crowd:
     gold_units: pd.DataFrame  # the gold_units.parquet columns the matcher reads
 
 
-@cache
 def crowd(workers: int = DEFAULT_WORKERS, seed: int = SEED) -> Crowd:
-    """The simulated crowd of ``workers`` workers (3 instructions each), in memory."""
+    """The simulated crowd of ``workers`` workers (3 instructions each), in memory (cached per size and seed)."""
+    return _crowd(int(workers), int(seed))  # positional: ``cache`` keys crowd(800) and crowd(800, 7) apart
+
+
+@cache
+def _crowd(workers: int, seed: int) -> Crowd:
     from exeplan.collection.crowd import generate_crowd
 
     t0 = time.perf_counter()
@@ -71,9 +75,13 @@ def crowd(workers: int = DEFAULT_WORKERS, seed: int = SEED) -> Crowd:
                  worlds=[str(i["world_json"]) for i in keep], gold_units=units)
 
 
-@cache
 def labelled(workers: int = DEFAULT_WORKERS, seed: int = SEED) -> Any:
     """The crowd parsed into units with gold labels, as a :class:`~exeplan.annotation.stage.LabelledCorpus`."""
+    return _labelled(int(workers), int(seed))
+
+
+@cache
+def _labelled(workers: int, seed: int) -> Any:
     from exeplan.annotation.data import match_gold
     from exeplan.annotation.parsing import Parser
     from exeplan.annotation.stage import LabelledCorpus
@@ -127,9 +135,13 @@ def ssvm_examples(workers: int = DEFAULT_WORKERS, seed: int = SEED) -> tuple[lis
     return X, Y
 
 
-@cache
 def trained_workspace(workers: int = 60, seed: int = SEED, volunteers: int = 5) -> Path:
     """A temporary workspace made by the real stages: simulated crowd, ingest, ``train`` (no MLflow)."""
+    return _trained_workspace(int(workers), int(seed), int(volunteers))
+
+
+@cache
+def _trained_workspace(workers: int, seed: int, volunteers: int) -> Path:
     from exeplan.collection.crowd import simulate_crowd
     from exeplan.collection.store import CorpusStore
     from exeplan.training.pipeline import TrainConfig, train
