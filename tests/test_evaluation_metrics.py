@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from exeplan.evaluation.evaluate import EvaluationInputError, evaluate, parse_gold, reaches_goal, read_gold
-from exeplan.evaluation.metrics import bootstrap_ci, formula_detection, mes_mapping, metric_name
-from exeplan.evaluation.paper import PAPER, paper_value
+from exeplan.metrics import bootstrap_ci, formula_detection, mes_mapping, metric_name
+from exeplan.paper import PAPER, paper_value
 from exeplan.plans import MES, Plan, Step
 from exeplan.world import World
 

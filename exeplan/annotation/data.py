@@ -7,9 +7,8 @@
   differently -- "and then install a screw" vs "then install a screw" -- still finds its label).
 - :func:`read_labels` / :func:`save_label` -- ``store/labels.parquet`` (``unit_key, text, label,
   annotator, time``), the labels a person made; every save rewrites the file atomically.
-- :func:`formula_table` -- Table 3 (formula detection per instruction) from gold and predicted
-  sub-goal sequences (the same definition as ``exeplan.evaluation.metrics``, which this stage may
-  not import).
+- :func:`formulas_in_mention_order` -- the formulas predicted unit labels ground; Table 3 itself is
+  :func:`exeplan.metrics.formula_detection`, the one definition every stage scores with.
 
 Examples
 --------
@@ -19,7 +18,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from typing import Any
 
@@ -30,7 +29,7 @@ import pyarrow.parquet as pq
 
 from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit
 from exeplan.collection.sentences import split_sentences
-from exeplan.vocabulary import FORMULAS, LABELS, SUBGOALS, formulas_of
+from exeplan.vocabulary import LABELS, SUBGOALS, formulas_of
 from exeplan.workspace import Workspace, atomic_write_with
 
 LABELS_SCHEMA = pa.schema([
@@ -175,31 +174,6 @@ def current_labels(workspace: Workspace) -> dict[str, str]:
 def mention_subgoals(units: Sequence[Unit], labels: Sequence[str]) -> list[str]:
     """The predicted sub-goals of an instruction's units in mention order (``Other`` dropped)."""
     return [lab for lab in labels if lab in SUBGOALS]
-
-
-def formula_table(gold: Sequence[Iterable[str]], predicted: Sequence[Iterable[str]]) -> dict[str, Any]:
-    """Per formula precision/recall over instructions, and ``Average`` over the formulas that occur.
-
-    ``gold`` and ``predicted`` are formula sets per instruction (e.g. from
-    :func:`exeplan.vocabulary.formulas_of`).
-
-    >>> t = formula_table([["DrillHole"], ["CleanSpot"]], [["DrillHole"], ["DrillHole"]])
-    >>> t["DrillHole"], t["Average"]
-    ({'precision': 0.5, 'recall': 1.0}, {'precision': 0.25, 'recall': 0.5})
-    """
-    gs = [set(g) for g in gold]
-    ps = [set(p) for p in predicted]
-    table: dict[str, Any] = {}
-    for f in FORMULAS:
-        n_gold = sum(f in g for g in gs)
-        n_pred = sum(f in p for p in ps)
-        if not n_gold and not n_pred:
-            continue
-        hit = sum(f in g and f in p for g, p in zip(gs, ps, strict=True))
-        table[f] = {"precision": hit / n_pred if n_pred else 0.0, "recall": hit / n_gold if n_gold else 0.0}
-    vals = list(table.values())
-    table["Average"] = {k: float(np.mean([v[k] for v in vals])) if vals else 0.0 for k in ("precision", "recall")}
-    return table
 
 
 def formulas_in_mention_order(labels: Sequence[str]) -> list[str]:

@@ -29,7 +29,6 @@ import numpy as np
 
 from exeplan.annotation.data import (
     current_labels,
-    formula_table,
     formulas_in_mention_order,
     match_gold,
     read_gold_units,
@@ -39,38 +38,15 @@ from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.features import UnitVectorizer
 from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit
 from exeplan.annotation.selftrain import SelfTrainResult, self_train, stratified_sample
+from exeplan.metrics import formula_detection
+from exeplan.paper import PAPER
 from exeplan.vocabulary import LABELS, formulas_of
 from exeplan.workspace import Workspace, atomic_write_json
 
 Log = Callable[[str], None]
 
 #: The paper's Table 3 (precision, recall), for the side-by-side report.
-PAPER_TABLE3: dict[str, dict[str, dict[str, dict[str, float]]]] = {
-    "SVM": {
-        "TC": {"CleanSpot": {"precision": 0.95, "recall": 1.00}, "DrillHole": {"precision": 1.00, "recall": 0.93},
-               "InstallScrew": {"precision": 0.98, "recall": 0.98}, "tranCD": {"precision": 0.98, "recall": 0.97},
-               "tranDC": {"precision": 1.00, "recall": 0.93}, "tranCI": {"precision": 1.00, "recall": 1.00},
-               "tranIC": {"precision": 1.00, "recall": 1.00}, "tranDI": {"precision": 1.00, "recall": 1.00},
-               "Average": {"precision": 0.99, "recall": 0.98}},
-        "nonTC": {"CleanSpot": {"precision": 0.90, "recall": 1.00}, "DrillHole": {"precision": 1.00, "recall": 0.90},
-                  "InstallScrew": {"precision": 0.97, "recall": 0.98},
-                  "tranCD": {"precision": 0.95, "recall": 0.95}, "tranDC": {"precision": 1.00, "recall": 0.88},
-                  "tranCI": {"precision": 1.00, "recall": 1.00}, "tranIC": {"precision": 0.94, "recall": 1.00},
-                  "tranDI": {"precision": 0.93, "recall": 1.00}, "Average": {"precision": 0.96, "recall": 0.96}},
-    },
-    "NB": {
-        "TC": {"CleanSpot": {"precision": 0.94, "recall": 1.00}, "DrillHole": {"precision": 0.88, "recall": 1.00},
-               "InstallScrew": {"precision": 1.00, "recall": 0.85}, "tranCD": {"precision": 0.97, "recall": 1.00},
-               "tranDC": {"precision": 0.97, "recall": 1.00}, "tranCI": {"precision": 0.97, "recall": 0.93},
-               "tranIC": {"precision": 0.97, "recall": 1.00}, "tranDI": {"precision": 1.00, "recall": 1.00},
-               "Average": {"precision": 0.96, "recall": 0.97}},
-        "nonTC": {"CleanSpot": {"precision": 0.85, "recall": 1.00}, "DrillHole": {"precision": 0.83, "recall": 0.89},
-                  "InstallScrew": {"precision": 0.92, "recall": 0.76},
-                  "tranCD": {"precision": 0.89, "recall": 0.95}, "tranDC": {"precision": 0.88, "recall": 0.95},
-                  "tranCI": {"precision": 0.89, "recall": 0.88}, "tranIC": {"precision": 0.89, "recall": 0.88},
-                  "tranDI": {"precision": 1.00, "recall": 0.83}, "Average": {"precision": 0.89, "recall": 0.89}},
-    },
-}
+PAPER_TABLE3: dict[str, Any] = PAPER["table3"]
 
 CLASSIFIER_NAMES = {"svm": "SVM", "nb": "NB"}
 FEATURE_SPACE_NAMES = {"tc": "TC", "nontc": "nonTC"}
@@ -218,7 +194,7 @@ def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, pars
         predicted = [formulas_in_mention_order([lab for _, lab in p]) for p in preds]
     else:
         predicted = [formulas_of(order([u for u, _ in p], [lab for _, lab in p])) for p in preds]
-    return formula_table(gold, predicted)
+    return formula_detection(gold, predicted)
 
 
 def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0, n_seed: int = 50,

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from exeplan.evaluation.metrics import formula_detection, mes_mapping, plan_identification
+from exeplan.metrics import formula_detection, mes_mapping, plan_identification
 from exeplan.plans import Plan, PlanFormatError
 from exeplan.vocabulary import LABELS, MENTIONED_MES_TYPES, SPOTS, TASKS, formulas_of
 from exeplan.world import World, WorldError, apply, violations

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from exeplan.evaluation.evaluate import Gold, parse_gold, reaches_goal
-from exeplan.evaluation.metrics import (
+from exeplan.metrics import (
     bootstrap_ci,
     flatten,
     formula_detection,

@@ -11,9 +11,9 @@ from collections.abc import Mapping
 from typing import Any
 
 from exeplan.evaluation.figures import confusion_counts, confusion_figure, learning_curve_figure, top_features_figure
-from exeplan.evaluation.metrics import flatten, metric_name
-from exeplan.evaluation.paper import paper_value
 from exeplan.evaluation.report import markdown_table
+from exeplan.metrics import flatten, metric_name
+from exeplan.paper import paper_value
 from exeplan.vocabulary import LABELS, TASKS
 from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
 

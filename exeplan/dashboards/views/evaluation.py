@@ -2,7 +2,7 @@
 
 The tables are ``reports/tables.json`` as ``exeplan reproduce`` writes it (DESIGN 5.2), with the
 confidence intervals of the reports folder's CI file where there is one; the paper's numbers come from
-:data:`exeplan.evaluation.paper.PAPER`. Before ``reproduce`` has run, Table 3 is taken from the
+:data:`exeplan.paper.PAPER`. Before ``reproduce`` has run, Table 3 is taken from the
 annotation stage's report (``reports/annotation_table3.json``) when that exists.
 
 The confusion matrices and the error browser compare the lab set's gold (``crowd/lab.jsonl``, read with
@@ -23,7 +23,7 @@ import pandas as pd
 import streamlit as st
 
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
-from exeplan.evaluation.paper import paper_value
+from exeplan.paper import paper_value
 from exeplan.vocabulary import FORMULAS, TASKS
 from exeplan.workspace import Workspace
 
@@ -59,7 +59,7 @@ def ci_file(ws: Workspace) -> Path | None:
 
 def ci_of(ci: Any, path: tuple[str, ...]) -> tuple[float, float] | None:
     """The interval at a ``tables.json`` path. ``ci`` holds (under ``intervals`` or at its top) either a flat
-    dict keyed by the dotted path (:func:`exeplan.evaluation.metrics.metric_name`, as ``reproduce`` writes
+    dict keyed by the dotted path (:func:`exeplan.metrics.metric_name`, as ``reproduce`` writes
     it) or a nested tree with ``[lo, hi]`` leaves."""
     if not isinstance(ci, Mapping):
         return None
