@@ -29,7 +29,7 @@ import io
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -130,33 +130,24 @@ def _instruction_tasks(workspace: Workspace) -> dict[str, str]:
 
 # --- the detector --------------------------------------------------------------------------------------------
 
-def _unit_labels(parsed: list[ParsedInstruction], workspace: Workspace, config: TrainConfig,
-                 log: Log) -> tuple[list[Any], list[str]]:
+def _gold_units(parsed: list[ParsedInstruction], workspace: Workspace) -> tuple[list[Any], list[str]]:
+    """The units the simulated crowd's gold labels, and those labels."""
     gold = match_gold(parsed, read_gold_units(workspace))
     units = [u for p in parsed for u in p.units if u.key in gold]
-    labels = [gold[u.key] for u in units]
-    if config.labels == "gold":
-        return units, labels
-    if config.labels != "selftrain":
-        raise ValueError(f"labels must be 'gold' or 'selftrain', not {config.labels!r}")
-    from exeplan.annotation.features import UnitVectorizer
-    from exeplan.annotation.selftrain import self_train, stratified_sample
+    return units, [gold[u.key] for u in units]
 
-    rng = np.random.default_rng(config.seed)
-    seed_idx = np.asarray(stratified_sample(labels, config.n_seed, rng), dtype=int)
-    rest = np.setdiff1d(np.arange(len(units)), seed_idx)
-    rest = rng.permutation(rest)
-    test_idx, pool_idx = rest[: config.n_seed], rest[config.n_seed:]
-    vec = UnitVectorizer("tc").fit([units[i] for i in seed_idx] + [units[i] for i in pool_idx])
-    X_all = vec.transform(units)
-    y = np.asarray(labels, dtype=object)
-    res = self_train(X_all[seed_idx], y[seed_idx], X_all[pool_idx], X_all[test_idx], y[test_idx],
-                     C=config.detector_C, mode="fast", eval_every=max(1, len(pool_idx) // 10))
-    log(f"self-training: {len(seed_idx)} seeds, {len(pool_idx)} self-labelled units, "
-        f"test precision {res.curve[-1][1]:.3f}")
-    out_units = [units[i] for i in seed_idx] + [units[i] for i in pool_idx]
-    out_labels = [str(v) for v in y[seed_idx]] + [str(v) for v in res.labels]
-    return out_units, out_labels
+
+def _self_trained_detector(workspace: Workspace, parser: Parser, config: TrainConfig, log: Log) -> SubgoalDetector:
+    """The paper's Algorithm 1 through the annotation stage: ``n_seed`` stratified gold seeds, the rest
+    of the corpus self-labelled (SVM over the TC features), the final model as the detector."""
+    from exeplan.annotation.stage import labelled_corpus, run_selftrain, split_for_selftrain
+
+    corpus = labelled_corpus(workspace, parser, "gold", log=lambda _m: None)
+    split = split_for_selftrain(corpus, np.random.default_rng(config.seed), n_seed=config.n_seed,
+                                n_unlabelled=len(corpus.units), n_test=config.n_seed)
+    run = run_selftrain(corpus, split, classifier="svm", features="tc", C=config.detector_C,
+                        eval_every=max(1, len(split.pool) // 10), log=log)
+    return run.detector
 
 
 # --- the whole run --------------------------------------------------------------------------------------------
@@ -198,13 +189,16 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
     parsed = store_instructions(workspace, parser)
     tasks = _instruction_tasks(workspace)
 
-    if detector is None:
-        units, labels = _unit_labels(parsed, workspace, config, log)
+    units, labels = _gold_units(parsed, workspace)
+    if detector is None and config.labels == "selftrain":
+        detector = _self_trained_detector(workspace, parser, config, log)
+    elif detector is None:
+        if config.labels != "gold":
+            raise ValueError(f"labels must be 'gold' or 'selftrain', not {config.labels!r}")
         if len(set(labels)) < 2:
             raise RuntimeError("the corpus has too few labelled units to train the detector")
         detector = SubgoalDetector(C=config.detector_C).fit(units, labels)
-    else:
-        units, labels = _unit_labels(parsed, workspace, replace(config, labels="gold"), log)
+    # The accuracy is always measured on the gold units (for a self-trained detector: mostly unseen labels).
     det_acc = float(detector.score(units, labels)) if hasattr(detector, "score") else float("nan")
     detector.save(detector_path(workspace))
     log(f"detector: {len(units)} units, training accuracy {det_acc:.3f} -> {detector_path(workspace)}")
