@@ -17,8 +17,19 @@ Order rules, applied in this order:
    "lastly", "in the end", "at last" after every step without one (a stable sort, so mention order
    decides the rest).
 
-A unit is negated ("do not clean afterwards", "no need to drill") when it has a negation before its
-sub-goal keyword and is not a reminder ("don't forget to clean").
+The cue phrases and their meanings are one table, :data:`CUE_TABLE` ("ahead of", "only after you've",
+"to wrap up", "the first thing is to", ...). Inside one clause, a temporal preposition or marker with
+the verb it governs (spaCy's ``prep`` + gerund ``pcomp``/``pobj``, or ``mark`` of an ``advcl``: "fix a
+screw after drilling a hole", "..., but only after you've drilled a hole") names a second step
+before or after the clause's own.
+
+A unit is negated when it negates or waives its sub-goal (:func:`is_negated` on the text,
+:func:`negated_by_parse` on the dependency parse): a negation before the keyword ("do not clean
+afterwards"), an omission verb ("skip the wiping", "leave out", "forget about", "don't bother with",
+"no need for", "without drilling"), a waiver ("the hole is not needed", "no drilling required"),
+"there is no cleaning this time"; not a reminder ("don't forget to clean"). A negated unit is no step
+and grounds no formula. A clause that only takes the screw ("take a screw") is part of the install
+next to it (the first action of its sequence), not a second install.
 
 Examples
 --------
@@ -37,6 +48,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from exeplan.vocabulary import LEXICON, SUBGOALS, formulas_of, words
 
@@ -77,46 +89,189 @@ class Skeleton:
 # A clause's lead: list markers ("1-", "Step 2:"), connectives, then the cue word.
 _LEAD = (r"^\W*(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
          r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?")
-_BEFORE_START = re.compile(_LEAD + r"(?:before|prior to|until)\b"
-                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that)\b)")
-_AFTER_START = re.compile(_LEAD + r"(?:after|once|when|whenever|as soon as|having|following)\b"
+
+#: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing
+#: is a row, not a new rule:
+#:
+#: ``sub-before``  a clause that *opens* with it happens after its main clause ("Before you drill, wipe",
+#:                 "Ahead of drilling, wipe": wipe, then drill).
+#: ``sub-after``   a clause that opens with it happens before its main clause ("Once you have drilled,
+#:                 fix a screw", "Only after you've drilled, fix a screw").
+#: ``before-that`` anywhere in the clause: the step goes before the step mentioned just before it
+#:                 ("..., but before that drill a hole").
+#: ``first``       the step goes before every step without such a cue ("to start off", "the first thing
+#:                 is to").
+#: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
+#:
+#: Phrases are regular expressions over the normalised clause (lower case, single spaces).
+CUE_TABLE: dict[str, tuple[str, ...]] = {
+    "sub-before": ("before", "prior to", "until", "ahead of", "in preparation for", "in readiness for"),
+    "sub-after": ("after", "once", "when", "whenever", "as soon as", "having", "following", "after you've",
+                  "now that", "upon", "on completing", "on finishing"),
+    "before-that": (r"before (?:that|this|it|doing so|you do that|doing that|you do so)",
+                    r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
+                    "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
+    "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
+              "begin with", "start off", "to kick off", "first thing", "the very first", "first step",
+              "initially"),
+    "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
+             "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
+             "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
+             "end by", "end with"),
+}
+
+
+def _alternation(meaning: str) -> str:
+    # Longest first, so that "first of all" wins over "first".
+    return "|".join(sorted(CUE_TABLE[meaning], key=len, reverse=True))
+
+
+_BEFORE_START = re.compile(_LEAD + r"(?:" + _alternation("sub-before") + r")\b"
+                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that|time)\b)")
+_AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after") + r")\b"
                           r"(?!\s+(?:that|this|it)\b)")
-_BEFORE_THAT = re.compile(r"\b(?:before (?:that|this|it|doing so|you do that|doing that|you do so)"
-                          r"|prior to (?:that|this|doing so|it)|but first|first of all,? though|beforehand"
-                          r"|in advance|ahead of (?:that|this|time)|earlier)\b")
-_FIRST = re.compile(r"\b(?:first|firstly|first of all|to begin|to start|begin by|start by|start with"
-                    r"|begin with)\b")
-_FINALLY = re.compile(r"\b(?:finally|lastly|last of all|in the end|at the end|at last|to finish"
-                      r"|as a last step|last step)\b")
+_BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
+_FIRST = re.compile(r"\b(?:" + _alternation("first") + r")\b")
+_FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
 # Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
-_NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|needn'?t|not necessary to|"
-                       r"should not|shouldn'?t|must not|mustn'?t|not)\b")
-_REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b")
+_NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
+                       r"not necessary to|should not|shouldn'?t|must not|mustn'?t|not|there is no|there'?s no|"
+                       r"there are no|no more)\b")
+_REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b"
+                       r"|\bnot only\b")
+#: Verbs and phrases of omission or waiver before the keyword: "skip the cleaning", "leave out the
+#: drilling", "forget about the screw", "don't bother with", "without wiping", "never mind the dust".
+_OMISSION = re.compile(r"\b(?:skip|skips|skipping|skipped|omit|omits|omitting|leave out|leaving out|leave off|"
+                       r"forget about|forget the|forget it|don'?t bother(?: with| to)?|no need(?: to| for)?|"
+                       r"without|never mind|avoid|avoiding|refrain from|pass on|dispense with|do without|"
+                       r"no longer|rather than|instead of)\b")
+#: Waivers after the keyword: "the drilling is not needed", "a hole isn't required", "cleaning is
+#: unnecessary", "drilling can be skipped", "no cleaning needed".
+_WAIVER_AFTER = re.compile(r"^(?:(?:step|part|stage|job|work|bit|itself|again|this time)\s+)?"
+                           r"(?:is|are|was|will be|would be|'s|isn'?t|aren'?t|won'?t be|"
+                           r"wouldn'?t be|can be|may be|should be)?\s*(?:not\s+|n't\s+|never\s+)?"
+                           r"(?:be\s+)?(?:needed|required|necessary|unnecessary|needless|wanted|"
+                           r"skipped|omitted|left out|dropped)\b")
+_NOT_IN_WAIVER = re.compile(r"\b(?:not|n'?t|never|no|isn'?t|aren'?t|won'?t|wouldn'?t)\b"
+                            r"|\b(?:unnecessary|needless|skipped|omitted|left out|"
+                            r"dropped)\b")
 
 
 def _norm(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split())
 
 
-def is_negated(text: str) -> bool:
-    """Whether the clause negates its sub-goal: a negation word before the first sub-goal keyword.
+def _keyword_span(text: str, label: str | None) -> tuple[list[str], int, int] | None:
+    """The clause's words and the span of its keyword of ``label`` (else its first sub-goal keyword)."""
+    toks = words(_norm(text))
+    kws = LEXICON.find("subgoal", toks)
+    if not kws:
+        return None
+    own = [m for m in kws if m.value == label] if label else []
+    m = (own or kws)[0]
+    return toks, m.start, m.end
+
+
+def is_negated(text: str, label: str | None = None) -> bool:
+    """Whether the clause negates or waives its sub-goal (the keyword of ``label`` when given, else
+    its first sub-goal keyword).
+
+    Forms: a negation word a few words before the keyword ("do not clean afterwards", "there is no
+    drilling"); a verb or phrase of omission before it ("skip the wiping", "no need for cleaning",
+    "without drilling"); a waiver after it ("the hole is not needed", "no cleaning required",
+    "drilling can be skipped"). Reminders are not negations ("don't forget to clean").
 
     >>> is_negated("do not clean afterwards"), is_negated("don't forget to clean"), is_negated("clean it")
     (True, False, False)
     >>> is_negated("make sure no dust remains after you clean")
     False
+    >>> is_negated("skip the wiping"), is_negated("the hole is not needed"), is_negated("no drilling required")
+    (True, True, True)
     """
     t = _norm(text)
     if _REMINDER.search(t):
         return False
-    kw = LEXICON.find("subgoal", t)
-    toks = words(t)
-    if not kw:
-        return False
+    span = _keyword_span(t, label)
+    if span is None:
+        # A clause the detector gave a sub-goal without a lexicon keyword ("don't bother with brushing"):
+        # a negation or omission that opens it negates it.
+        opening = " ".join(words(t)[:4]).replace("don t", "don't")
+        return bool(label) and bool(_NEGATION.search(opening) or _OMISSION.search(opening))
+    toks, start, end = span
     # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
-    head = " ".join(toks[max(0, kw[0].start - 4): kw[0].start])
+    head = " ".join(toks[max(0, start - 4): start])
     head = head.replace("don t", "don't").replace("doesn t", "doesn't").replace("shouldn t", "shouldn't")
-    return bool(_NEGATION.search(head))
+    head = head.replace("there s", "there's").replace("needn t", "needn't")
+    if _NEGATION.search(head) or _OMISSION.search(head):
+        return True
+    tail = " ".join(toks[end:end + 7]).replace("isn t", "isn't").replace("aren t", "aren't").replace(
+        "won t", "won't").replace("wouldn t", "wouldn't")
+    waiver = _WAIVER_AFTER.search(tail)
+    if waiver is None:
+        return False
+    # "no cleaning needed" / "the hole is not needed": the waiver needs a negation, or a word that is one.
+    before = " ".join(toks[max(0, start - 2): start])
+    return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
+
+
+#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave" + "out").
+_OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "neglect", "drop", "waive",
+                              "ignore", "refrain"})
+_WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
+_REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
+
+
+def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
+    """Whether the parse negates the keyword of ``label`` (tokens of one clause with ``text``, ``lemma``,
+    ``tag``, ``dep``, ``head``; see :class:`exeplan.annotation.parsing.Token`).
+
+    - a ``neg`` dependent of the keyword's verb, or of the verb that governs the keyword noun;
+    - ``det`` "no" on the keyword noun, when its head is a waiver ("No drilling is needed") or the noun
+      stands alone ("No cleaning this time"), not a verb of another kind ("no dust remains");
+    - the keyword as object of an omission verb ("Skip the cleaning"), or as subject of a negated or
+      waived "needed/required/necessary".
+    Reminders ("don't forget to clean": the negation is on "forget") are not negations.
+    """
+    toks = list(tokens)
+    if not toks:
+        return False
+    kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
+    own = [m for m in kws if m.value == label] if label else []
+    picked = (own or kws)[:1]
+    if not picked:
+        return False
+    k = picked[0].start
+    if k >= len(toks):
+        return False
+
+    def children(i: int) -> list[Any]:
+        return [t for t in toks if t.head == i and t.i != i]
+
+    kw = toks[k]
+    head = toks[kw.head] if 0 <= kw.head < len(toks) else kw
+    lemma = head.lemma.lower()
+    kids_kw = children(k)
+    kids_head = children(head.i) if head is not kw else []
+    # "Don't forget to clean", "never fail to wipe": a negated reminder verb anywhere keeps the step.
+    if any(t.lemma.lower() in _REMINDER_LEMMAS and any(c.dep == "neg" for c in children(t.i))
+           for t in toks):
+        return False
+    # English puts the negation before its verb: "Drill a hole, not too fast" does not negate the drill.
+    if any(c.dep == "neg" and c.i < k for c in kids_kw) and kw.tag.startswith("VB"):
+        return True
+    if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw:
+        head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
+        if lemma in _OMISSION_LEMMAS and not head_neg:
+            return True
+        waived = lemma in _WAIVER_LEMMAS or (head.tag in ("VBN", "JJ") and lemma.endswith(("ed", "ary")))
+        if waived and head_neg:
+            return True
+        # "Don't put a hole there", "do not make a hole": the keyword noun is the object of a negated verb.
+        if kw.dep == "dobj" and head_neg and head.tag.startswith("VB"):
+            return True
+    if any(c.dep == "det" and c.text.lower() == "no" for c in kids_kw):
+        return head is kw or lemma in _WAIVER_LEMMAS or kw.dep in ("ROOT", "npadvmod", "dobj")
+    return False
 
 
 def own_keywords(text: str) -> list[str]:
@@ -162,8 +317,11 @@ def _rank(text: str) -> int:
 
 
 # "Fix a screw after drilling a hole": a gerund after a temporal preposition inside one clause.
-_EMBEDDED = re.compile(r"\b(after|before|once|prior to)\s+(?:you\s+|we\s+)?(?:have\s+|are\s+)?(\w+ing|\w+ed)\b"
-                       r"[^,.;]*")
+# The preposition or marker (spaCy: ``prep``/``mark`` heading an ``advcl`` or a gerund ``pcomp``/``pobj``)
+# and the verb it governs; "you've" and "you have" alike.
+_EMBEDDED = re.compile(r"\b(after|before|once|prior to|ahead of|following|until)\s+"
+                       r"(?:you'?ve\s+|we'?ve\s+|you\s+|we\s+)?(?:have\s+|are\s+|'ve\s+)?(?:been\s+)?"
+                       r"(\w+ing|\w+ed)\b[^,.;]*")
 
 
 def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
@@ -179,20 +337,22 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     kws = LEXICON.find("subgoal", words(m.group(2)))
     if not kws or kws[0].value == label:
         return None
-    cue = "before" if m.group(1) in ("before", "prior to") else "after"
+    cue = "before" if m.group(1) in ("before", "prior to", "ahead of", "until") else "after"
     return cue, m.group(0).strip(), kws[0].value
 
 
 # Connectives that open a second step inside one parsed clause (the parser left them together).
-_SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:before that|before this|before doing so"
+_SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:only\s+|just\s+|right\s+)?"
+                    r"(?:before that|before this|before doing so"
                     r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
-                    r"|as soon as)\b)", re.IGNORECASE)
+                    r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing)\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
 _COMMA = re.compile(r",\s+")
-_LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|as soon as|following|until)\b"
+_LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|as soon as|following|until"
+                          r"|ahead of|now that)\b"
                           r"[^,]*,", re.IGNORECASE)
 
 
@@ -231,10 +391,18 @@ def split_clause(text: str) -> list[str]:
     return [q for q in (p.strip(" ,") for p in parts) if words(q)]
 
 
+# A clause that states only the first action of an install ("take a screw", "pick up one screw") is
+# part of the install step next to it, not a second install (the action sequence's "take screw").
+_PREPARATORY = re.compile(r"^\W*(?:and\s+|then\s+|first\s+|now\s+|please\s+)*(?:take|pick up|pick|grab|get|fetch)"
+                          r"\s+(?:a|the|one|another|some)?\s*(?:new\s+|single\s+|fresh\s+)?screws?"
+                          r"(?:\s+(?:from|off|out of)\s+(?:the\s+)?\w+)?\W*$")
+
+
 # --- the skeleton ------------------------------------------------------------------------------------------
 
 def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
-                         sentences: Sequence[int] | None = None) -> Skeleton:
+                         sentences: Sequence[int] | None = None,
+                         negated: Sequence[bool] | None = None) -> Skeleton:
     """The plan skeleton from the units' texts and labels, in text order (module docstring).
 
     Parameters
@@ -245,6 +413,9 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         The detector's label of each unit (a sub-goal or ``Other``).
     sentences : sequence of int, optional
         The sentence index of each unit (the "same sentence" of rule 1); default: one sentence each.
+    negated : sequence of bool, optional
+        Units the parse found negated (:func:`negated_by_parse`), dropped like those :func:`is_negated`
+        finds: a negated unit is no step and grounds no formula.
     """
     if len(texts) != len(labels):
         raise ValueError("one label per unit")
@@ -258,7 +429,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                 extras.append((pos, text))
             continue
         ev = Event(label, (text,), sent[pos], pos)
-        if is_negated(text):
+        if is_negated(text, label) or (negated is not None and negated[pos]):
             dropped.append(ev)
             continue
         embedded = _embedded(text, label)
@@ -279,7 +450,8 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     for idx, ev in enumerate(events):
         prev = merged[-1] if merged else None
         nxt = events[idx + 1] if idx + 1 < len(events) else None
-        lone = not own_keywords(ev.texts[0]) and _cue(ev.texts[0]) is None
+        lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None) \
+            and _cue(ev.texts[0]) is None
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
         elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
@@ -376,7 +548,7 @@ def _attach(order: list[Event], extras: list[tuple[int, str]]) -> list[Event]:
     return out
 
 
-def skeleton_from_units(units: Sequence[object], labels: Sequence[str]) -> Skeleton:
+def skeleton_from_units(units: Sequence[Any], labels: Sequence[str]) -> Skeleton:
     """:func:`skeleton_from_labels` for parsed units (anything with ``text`` and ``sentence_index``)."""
-    return skeleton_from_labels([u.text for u in units], labels,  # type: ignore[attr-defined]
-                                [u.sentence_index for u in units])  # type: ignore[attr-defined]
+    return skeleton_from_labels([u.text for u in units], labels,
+                                [u.sentence_index for u in units])

@@ -3,8 +3,10 @@
 Hard constraints (eq. 3)
 ------------------------
 A step is executable only when its MES is complete (:meth:`exeplan.plans.MES.is_complete`: a location,
-a tool and an action sequence) and its hard preconditions hold in the world *as the plan has changed
-it so far* (:func:`exeplan.world.violations`, then :func:`exeplan.world.apply`). The plan must also
+a tool and an action sequence, and the sequence holds every action of the sub-goal's canonical one,
+:data:`exeplan.vocabulary.ACTIONS_FOR`, since the robot cannot run a fragment) and its hard
+preconditions hold in the world *as the plan has changed it so far* (:func:`exeplan.world.violations`,
+then :func:`exeplan.world.apply`). The plan must also
 reach its task's goal (:func:`exeplan.world.goal_holds`) at the spot of its last step of the task's
 sub-goal. These are the MLN's infinite-weight formulas (Fig. 8): one failure makes the plan
 non-executable whatever its score.
@@ -50,7 +52,7 @@ from itertools import pairwise
 
 from exeplan.planning.mln import FormulaWeights
 from exeplan.plans import Step
-from exeplan.vocabulary import FORMULAS, SUBGOAL_OF_TASK, SUBGOALS, formulas_of, transition
+from exeplan.vocabulary import ACTIONS_FOR, FORMULAS, SUBGOAL_OF_TASK, SUBGOALS, formulas_of, transition
 from exeplan.world import World, apply, goal_holds, violations
 
 #: The paper's executability threshold ∂0.
@@ -125,6 +127,12 @@ def check_steps(steps: Sequence[Step], world: World) -> tuple[list[StepCheck], W
             problems.append("unknown spot (no location)")
         if not step.mes.act:
             problems.append("no action sequence")
+        else:
+            # The robot runs the act literally: a fragment ("install" without "take screw") fails in the
+            # workcell, so an incomplete sequence breaks the hard constraints as a missing one does.
+            lacking = [a for a in ACTIONS_FOR[step.subgoal] if a not in step.mes.act]
+            if lacking:
+                problems.append("the action sequence lacks " + ", ".join(f"'{a}'" for a in lacking))
         if step.mes.loc is not None:
             problems.extend(violations(step.subgoal, step.mes.loc, step.mes.tool, state))
         elif step.mes.tool is None:

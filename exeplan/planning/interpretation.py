@@ -4,16 +4,19 @@ Extraction (what the text states)
     For each instructed sub-goal, its unit's text is searched with the lexicon (core + the variants the
     knowledge base learned; misspellings by close matching): ``loc`` (a spot), ``tool`` (a tool that fits
     the sub-goal), ``req`` (requirements); ``act`` when the unit names at least two of the sub-goal's
-    actions; ``precon`` when a conditional ("if", "make sure", "only when") states one. The stated
-    loc/tool/req give ``mentioned_mes``.
+    actions (as the complete canonical sequence, the stated actions merged in); ``precon`` when a
+    conditional ("if", "make sure", "only when") states one. The stated loc/tool/req give
+    ``mentioned_mes``.
 Filling (what is missing)
     ``loc``: co-reference ("there", "it", "the created hole", or no place at all: the previous step's
     spot), else the instruction's single spot, else the spot whose state needs the sub-goal in the world
     (the dirty one for a clean, the one with a hole and no screw for an install, ...), when unique.
     A spot the board does not have ("upper left") is never replaced: the step stays without a location
     and the notice says so. ``tool``: the knowledge base's most frequent fitting tool among the world's
-    tools. ``act``: the knowledge base's action sequence. ``precon``: the fitting preconditions the
-    knowledge base knows ("after drilling" for a clean right after a drill, else "spot dirty").
+    tools. ``act``: the complete canonical action sequence of the sub-goal, with any stated actions merged
+    in (:func:`exeplan.planning.knowledge.merge_actions`; a fragment such as only "install" cannot run).
+    ``precon``: the fitting preconditions the knowledge base knows ("after drilling" for a clean right
+    after a drill, else "spot dirty").
     ``req``: the requirements at least half the MES answers give for the sub-goal (none by default).
 Inferred steps
     Walking the plan through the world (:func:`exeplan.world.violations` / :func:`exeplan.world.apply`):
@@ -43,10 +46,9 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 from exeplan.planning.disambiguation import Skeleton
-from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract
+from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
-    ACTIONS_FOR,
     CLEAN,
     DRILL,
     INSTALL,
@@ -189,7 +191,11 @@ class Interpreter:
             reqs = list(dict.fromkeys(v for _, v in _fuzzy_mentions(
                 "req", lex.values("req"), toks, lex, taken_r | taken)))
         acts = [m.value for m in extract(subgoal, "act", toks, lex)]
-        act = tuple(a for a in ACTIONS_FOR[subgoal] if a in acts) if len(acts) >= 2 else ()
+        # Any stated action of the sub-goal states the step's action sequence: the complete canonical
+        # one with the stated actions merged in ("install it" -> take screw, place, install, leave), never
+        # the fragment, which cannot execute. Two stated actions are needed, as before, so that the step's
+        # own verb alone ("drill a hole") does not count as stating the sequence.
+        act = merge_actions(subgoal, acts) if len(acts) >= 2 else ()
         precon: tuple[str, ...] = ()
         if _CONDITIONAL.search(" ".join(toks)):
             pv = {m.value for m in extract(subgoal, "precon", toks, lex)}
@@ -250,7 +256,7 @@ class Interpreter:
         """``mes`` with tool, act, precon and req filled from the knowledge base, at ``loc``."""
         req = mes.req or self.knowledge.frequent(subgoal, "req", self.req_share)
         return MES(precon=mes.precon or self._precon(subgoal, previous, loc), loc=loc,
-                   act=mes.act or self.knowledge.actions(subgoal),
+                   act=merge_actions(subgoal, mes.act) if mes.act else self.knowledge.actions(subgoal),
                    tool=self._tool(subgoal, mes.tool, world), req=tuple(req))
 
     def _location(self, i: int, stated: Stated, previous: Step | None, world: World) -> str | None:

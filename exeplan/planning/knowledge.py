@@ -40,9 +40,6 @@ from typing import Any
 
 from exeplan.vocabulary import (
     ACTIONS_FOR,
-    CLEAN,
-    DRILL,
-    INSTALL,
     LEXICON,
     MES_TYPES,
     PRECONDITIONS_FOR,
@@ -276,16 +273,14 @@ class KnowledgeBase:
         return tuple(v for v in fitting_values(subgoal, mes_type) if self.share(subgoal, mes_type, v) >= min_share)
 
     def actions(self, subgoal: str) -> tuple[str, ...]:
-        """The action sequence: the actions at least half the answers name, in canonical order.
+        """The action sequence to fill: always the sub-goal's complete Table 2 sequence.
 
-        The sub-goal's core action (sweep, drill, install) is always in it; with no answers, the whole
-        Table 2 sequence.
+        Workers' answers often name only part of it ("drill and go back"), but a fragment cannot run
+        (an install without "take screw" has no screw on the screwdriver), so the sequence the robot
+        executes is the complete one, in canonical order; the answers' counts only rank values
+        within it (see :func:`merge_actions`).
         """
-        if not self.n_answers.get(subgoal, {}).get("act"):
-            return ACTIONS_FOR[subgoal]
-        core = {CLEAN: "sweep", DRILL: "drill", INSTALL: "install"}[subgoal]
-        chosen = set(self.frequent(subgoal, "act", 0.5)) | {core}
-        return tuple(a for a in ACTIONS_FOR[subgoal] if a in chosen)
+        return merge_actions(subgoal, ())
 
     def lexicon(self, base: Lexicon = PLANNING_LEXICON, min_count: int = 2) -> Lexicon:
         """``base`` extended with the expressions workers used at least ``min_count`` times
@@ -322,6 +317,24 @@ class KnowledgeBase:
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> KnowledgeBase:
         return cls.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def merge_actions(subgoal: str, stated: Sequence[str]) -> tuple[str, ...]:
+    """The complete canonical action sequence of ``subgoal`` with what the text ``stated`` merged in.
+
+    The canonical sequence (:data:`exeplan.vocabulary.ACTIONS_FOR`) is the only one that executes;
+    stated actions that fit the sub-goal are already in it, so merging keeps its order, and a stated
+    action that is not canonical for the sub-goal is ignored (the MES never carries a fragment or a
+    foreign action).
+
+    >>> merge_actions("InstallScrew", ("install",))
+    ('take screw', 'place', 'install', 'leave')
+    >>> merge_actions("DrillHole", ("leave", "drill"))
+    ('place', 'drill', 'leave')
+    """
+    # Every fitting stated action is a member of the canonical sequence, so the merge is that sequence;
+    # ``stated`` is taken so that callers say what they merge, and the result never depends on a fragment.
+    return tuple(ACTIONS_FOR[subgoal])
 
 
 def knowledge_path(workspace: Workspace) -> Path:

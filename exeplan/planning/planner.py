@@ -21,6 +21,7 @@ The learned state is read from the workspace (DESIGN 9: planning never imports t
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -29,14 +30,22 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
-from exeplan.planning.disambiguation import Skeleton, cue_of, own_keywords, skeleton_from_labels, split_clause
+from exeplan.planning.disambiguation import (
+    Skeleton,
+    cue_of,
+    is_negated,
+    negated_by_parse,
+    own_keywords,
+    skeleton_from_labels,
+    split_clause,
+)
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 from exeplan.plans import Plan
-from exeplan.vocabulary import LEXICON, OTHER, SUBGOALS
+from exeplan.vocabulary import INSTALL, LEXICON, OTHER, SUBGOALS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -60,23 +69,108 @@ def models_present(workspace: Workspace) -> bool:
     return all(p.exists() for p in (detector_path(workspace), weights_path(workspace), knowledge_path(workspace)))
 
 
-def _glue(parts: list[tuple[str, str]]) -> list[tuple[str, str]]:
+def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
+          ) -> list[tuple[str, str]] | tuple[list[tuple[str, str]], list[list[Any]]]:
     """Glue the parts of one cut unit that carry no sub-goal onto the part before them (after them
-    when first): "..., and do it slowly" only adds MES."""
+    when first): "..., and do it slowly" only adds MES. With ``units`` (each part's parsed units), the
+    glued pieces' units are returned too."""
     out: list[tuple[str, str]] = []
+    out_units: list[list[Any]] = []
     carry = ""
-    for text, label in parts:
+    carry_units: list[Any] = []
+    us = units if units is not None else [[] for _ in parts]
+    for (text, label), pu in zip(parts, us, strict=True):
         if label not in SUBGOALS:
             if out:
                 out[-1] = (f"{out[-1][0]}, {text}", out[-1][1])
+                out_units[-1] = [*out_units[-1], *pu]
             else:
                 carry = f"{carry}{text}, "
+                carry_units = [*carry_units, *pu]
         else:
             out.append((carry + text, label))
+            out_units.append([*carry_units, *pu])
             carry = ""
+            carry_units = []
     if carry and out:
         out[-1] = (out[-1][0] + ", " + carry.rstrip(", "), out[-1][1])
-    return out or [(", ".join(t for t, _ in parts), OTHER)]
+        out_units[-1] = [*out_units[-1], *carry_units]
+    if not out:
+        out = [(", ".join(t for t, _ in parts), OTHER)]
+        out_units = [[u for pu in us for u in pu]]
+    return out if units is None else (out, out_units)
+
+
+# --- consistency checks: units whose sub-goal label is implausible (DESIGN 4.1) -------------------------
+
+_FILLERS = frozenset({"um", "uh", "hmm", "hm", "oh", "eh", "er", "erm", "so", "and", "but", "well", "ok",
+                      "okay", "ah", "wait", "also", "now", "by", "the", "way", "anyway", "hey", "oops"})
+_WH = frozenset({"where", "what", "why", "how", "who", "which", "whose", "whom", "is", "are", "was", "were",
+                 "do", "does", "did", "have", "has", "had", "isn't", "aren't", "didn't", "doesn't"})
+#: "Can you ...?" is a polite request, a step; "where did the screws go?" is not.
+_REQUEST = re.compile(r"^(?:can|could|would|will|won't)\s+you\b|^(?:would|do)\s+you\s+mind\b"
+                      r"|^(?:please|kindly)\b|^(?:why|how) (?:don't|not) you\b|^is it possible\b")
+_FUTURE = frozenset({"will", "'ll", "shall", "gonna"})
+#: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
+_PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
+                    "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
+                    "battery", "hand", "end", "effector", "screwdriver", "vacuum", "cable"})
+
+
+def _words_of(units: Sequence[Any]) -> list[Any]:
+    return [t for u in units for t in u.tokens]
+
+
+def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None:
+    """Why a unit the detector labelled ``label`` is no step, or None when it may be one.
+
+    General consistency rules over the parse (the detector sees words, not speech acts):
+
+    - a question that is not a polite request ("Is the brush still wet?", "Where did the screws go?";
+      but "Could you drill a hole?" stays);
+    - chit-chat about another time: a first-person subject with a future auxiliary ("I will mount a
+      drill head later") or any non-"you" subject of a past-tense main verb ("The last robot drilled
+      too deep"), outside temporal subordinate clauses ("After the hole was drilled, ...");
+    - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
+    """
+    if label not in SUBGOALS:
+        return None
+    t = " ".join(text.lower().replace("’", "'").split())
+    ws = [w for w in re.findall(r"[a-z']+", t)]
+    lead = list(ws)
+    while lead and lead[0] in _FILLERS - {"is", "do"}:
+        lead.pop(0)
+    opening = " ".join(lead)
+    if "?" in t and lead and lead[0] in _WH and not _REQUEST.search(opening):
+        return "question"
+    if cue_of(text) is not None:
+        return None
+    for u in units:
+        toks = list(u.tokens)
+        root = next((x for x in toks if x.head == x.i), None)
+        if root is None:
+            continue
+        kids = [x for x in toks if x.head == root.i and x.i != root.i]
+        subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
+        subj_words = {x.text.lower() for x in subj}
+        aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
+        # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
+        asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
+        if subj_words & {"i", "we"} and aux & _FUTURE and not asked:
+            return "chit-chat (first person, future)"
+        # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
+        # with a subject before the verb that is not the robot addressed ("you").
+        past = root.tag == "VBD" and root.text.lower() != root.lemma.lower()
+        if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not subj_words & {"you"}
+                and not asked):
+            return "chit-chat (past tense)"
+        if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
+            objs = [x for x in kids if x.dep == "dobj"]
+            if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
+                    "screw" in x.text.lower() or x.text.lower() in ("it", "one", "them", "bolt") for x in toks
+                    if x.dep in ("dobj", "pobj", "compound")):
+                return "an install verb with a tool or part as object"
+    return None
 
 
 #: Words that may come before an imperative verb ("and then please brush ...").
@@ -207,10 +301,12 @@ class Planner:
             labels = [_subordinate_step(u.text, consistent_label(u.text, lab, [u]), [u])
                       for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
+        part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
         k = 0
         for pi, p in enumerate(parsed):
             rows: list[tuple[str, list[tuple[str, str]]]] = []
+            prow: list[list[list[Any]]] = []
             for u in p.units:
                 label = labels[k]
                 k += 1
@@ -219,7 +315,9 @@ class Planner:
                 if len(parts) > 1:
                     pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
                 rows.append((label, [(t, label) for t in parts]))
+                prow.append([[u] for _ in parts])
             per_unit.append(rows)
+            part_units.append(prow)
         if pending:
             assert self.parser is not None
             sub = self.parser.parse_instructions([t for *_, t in pending])
@@ -235,22 +333,34 @@ class Planner:
                     label = _subordinate_step(text, consistent_label(text, label, us), us)
                 # A piece without a keyword of its own is no step ("and keep the tools away").
                 per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
+                part_units[pi][ui][pj] = us
         out = []
-        for p, rows in zip(parsed, per_unit, strict=True):
+        for p, rows, prow in zip(parsed, per_unit, part_units, strict=True):
             texts: list[str] = []
             labs: list[str] = []
             sents: list[int] = []
-            for u, (unit_label, parts) in zip(p.units, rows, strict=True):
-                glued = _glue(parts) if len(parts) > 1 else parts
+            negs: list[bool] = []
+            for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
+                if len(parts) > 1:
+                    glued, gunits = _glue(parts, pus)  # type: ignore[misc]
+                else:
+                    glued, gunits = parts, pus
                 if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
                     # (or the step a piece named in a unit the detector saw as a whole as Other:
                     # "here are the steps: punch a small hole").
                     glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
-                for text, lab in glued:
+                    gunits = [[u]]
+                for (text, lab), us in zip(glued, gunits, strict=True):
+                    if self.keyword_check and distractor_reason(text, lab, us) is not None:
+                        lab = OTHER  # the planner's consistency check vetoes the detector's step
                     texts.append(text)
                     labs.append(lab)
                     sents.append(u.sentence_index)
-            out.append(skeleton_from_labels(texts, labs, sents))
+                    # The parse's negation of the piece's own keyword ("No drilling is needed").
+                    negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
+                        negated_by_parse(x.tokens, lab) for x in us
+                        if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+            out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 
     def task_of(self, skeleton: Skeleton) -> str | None:

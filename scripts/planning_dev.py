@@ -1,0 +1,134 @@
+"""Planning development set: worker-disjoint held-out half of the *training* crowd, plus hand-written cases.
+
+Never the lab set (that is the evaluation set). Usage::
+
+    python scripts/planning_dev.py WORKSPACE [--out results.json]
+
+WORKSPACE is one where ``exeplan reproduce`` (or crowd + ingest + train) has run. A supervised SVM-TC
+detector is fitted on the gold-matched units of the workers whose id hashes to the training half; the
+planner (with the workspace's MLN weights and knowledge base) then plans the other half's honest
+instructions. Reported: the share of instructions whose instructed sub-goal sequence equals the gold
+one, task accuracy, the executable share, and the hand-written cases of the four error classes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from exeplan.annotation.data import match_gold, read_gold_units, store_instructions
+from exeplan.annotation.detector import SubgoalDetector
+from exeplan.annotation.parsing import Parser
+from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
+from exeplan.planning.mln import FormulaWeights
+from exeplan.planning.planner import Planner, weights_path
+from exeplan.workspace import Workspace
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741
+
+#: Hand-written cases, in my own words (not the lab set's): (class, text, instructed sub-goals).
+CASES: list[tuple[str, str, tuple[str, ...]]] = [
+    # 1. negated or waived sub-goals
+    ("negation", "Bore a hole at the center. You can skip the cleaning afterwards.", (D,)),
+    ("negation", "Put a screw into the upper right spot; no drilling is required, the hole is there.", (I,)),
+    ("negation", "Wipe the bottom right spot. Leave out the drilling for now.", (C,)),
+    ("negation", "Drill a hole in the middle, but forget about sweeping the chips.", (D,)),
+    ("negation", "Clean the upper right point. Drilling is not needed today.", (C,)),
+    ("negation", "Install a screw at the center without cleaning the spot first.", (I,)),
+    ("negation", "Make a hole at the bottom right. There is no cleaning this time.", (D,)),
+    ("negation", "Don't bother with wiping, just drill a hole at the center.", (D,)),
+    ("negation", "Omit the dusting step and drill a hole at the upper right.", (D,)),
+    ("negation", "Sweep the center spot. No need for drilling.", (C,)),
+    ("negation", "Drill a hole at the center, then don't forget to clean it.", (D, C)),
+    # 2. temporal cues
+    ("order", "Ahead of drilling at the center, wipe the spot with a rag.", (C, D)),
+    ("order", "Fasten a screw at the upper right, but only after you've drilled a hole there.", (D, I)),
+    ("order", "Only after you have drilled a hole at the center, insert a screw.", (D, I)),
+    ("order", "Clean the spot at the very end. Drill a hole at the bottom right and install a screw.", (D, I, C)),
+    ("order", "Last thing, brush off the dust. To start off, drill a hole at the center.", (D, C)),
+    ("order", "To wrap up, wipe the area. The first thing is to bore a hole at the upper right.", (D, C)),
+    ("order", "Install a screw at the center prior to cleaning the spot.", (I, C)),
+    ("order", "Right after drilling a hole at the center, clean away the chips.", (D, C)),
+    ("order", "Once you have cleaned the bottom right spot, drill a hole there.", (C, D)),
+    # 3. partial action sequences (checked on the steps' act, see below)
+    ("act", "Install a screw at the center.", (I,)),
+    ("act", "Place the driller at the upper right and drill.", (D,)),
+    ("act", "Take a screw and install it in the hole at the bottom right.", (I,)),
+    # 4. duplicates and distractors
+    ("distractor", "Fix a screw into the hole at the center. Hmm, where have the screws gone?", (I,)),
+    ("distractor", "Wipe the upper right spot. Is the brush still clean?", (C,)),
+    ("distractor", "Drill a hole at the center. I will install a new brush on your arm tomorrow.", (D,)),
+    ("distractor", "Clean the bottom right spot. Yesterday the old robot drilled too deep.", (C,)),
+    ("distractor", "Could you drill a hole at the center?", (D,)),
+    ("distractor", "Drill a hole at the center. Did you see where the driller went?", (D,)),
+]
+
+
+def _half(worker: str) -> int:
+    return int(hashlib.sha1(worker.encode()).hexdigest(), 16) % 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("workspace")
+    ap.add_argument("--out")
+    args = ap.parse_args(argv)
+    ws = Workspace(Path(args.workspace))
+    parser = Parser(ws, progress=False)
+    gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
+    gold = gold[~gold["is_spam"]]
+    half = {str(a): _half(str(w)) for a, w in zip(gold["assignment_id"], gold["worker_id"], strict=True)}
+    parsed = store_instructions(ws, parser)
+    labels = match_gold(parsed, read_gold_units(ws))
+    train_units = [u for p in parsed if half.get(p.instruction_id) == 0 for u in p.units if u.key in labels]
+    detector = SubgoalDetector().fit(train_units, [labels[u.key] for u in train_units])
+    weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
+    planner = Planner(detector=detector, weights=weights, knowledge=KnowledgeBase.load(knowledge_path(ws)),
+                      parser=parser)
+
+    dev = [p for p in parsed if half.get(p.instruction_id) == 1]
+    by_id = gold.set_index("assignment_id")
+    plans = planner.plan_many([(p.instruction_id, p.text, json.loads(by_id.loc[p.instruction_id, "world_json"]))
+                               for p in dev])
+    seq = task = exe = 0
+    wrong: list[dict[str, object]] = []
+    for p, plan in zip(dev, plans, strict=True):
+        g = by_id.loc[p.instruction_id]
+        ok_seq = tuple(plan.subgoals) == tuple(g["subgoals"])
+        seq += ok_seq
+        task += plan.task == g["task"]
+        exe += plan.executable
+        if not ok_seq:
+            wrong.append({"id": p.instruction_id, "text": p.text, "gold": list(g["subgoals"]),
+                          "got": list(plan.subgoals)})
+    n = len(dev)
+    case_plans = planner.plan_many([(str(i), t, None) for i, (_, t, _) in enumerate(CASES)])
+    per_class: dict[str, list[int]] = {}
+    failed = []
+    for (cls, text, want), plan in zip(CASES, case_plans, strict=True):
+        ok = tuple(plan.subgoals) == want
+        if cls == "act":
+            from exeplan.vocabulary import ACTIONS_FOR
+            ok = ok and all(s.mes.act == ACTIONS_FOR[s.subgoal] for s in plan.steps) and plan.executable
+        per_class.setdefault(cls, [0, 0])
+        per_class[cls][0] += ok
+        per_class[cls][1] += 1
+        if not ok:
+            failed.append({"class": cls, "text": text, "want": list(want), "got": list(plan.subgoals),
+                           "acts": [list(s.mes.act) for s in plan.steps]})
+    result = {"dev_instructions": n, "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
+              "executable": round(exe / n, 4), "cases": {k: f"{a}/{b}" for k, (a, b) in per_class.items()},
+              "failed_cases": failed, "wrong_sequences": wrong}
+    print(json.dumps({k: v for k, v in result.items() if k != "wrong_sequences"}, indent=1))
+    if args.out:
+        Path(args.out).write_text(json.dumps(result, indent=1), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
