@@ -34,9 +34,8 @@ import numpy as np
 import pandas as pd
 
 from exeplan.annotation.parsing import Unit
-from exeplan.collection.hits import HitDesign, _csv, html_question, render
+from exeplan.collection.hits import HitDesign, write_design
 from exeplan.vocabulary import LABELS, OTHER
-from exeplan.workspace import atomic_write_json, atomic_write_text
 
 LABEL_DESCRIPTIONS: dict[str, str] = {
     "CleanSpot": "CleanSpot: tells the robot to clean a spot (sweep, wipe, blow or remove dust/chips)",
@@ -97,23 +96,7 @@ def label_design(units: Sequence[Unit], sentences: Mapping[tuple[str, int], str]
 def write_label_hit(units: Sequence[Unit], out: str | Path, **kwargs: Any) -> list[Path]:
     """Write the annotation HIT's files into ``out/label/`` (the layout of the collection HITs:
     ``template.html``, ``batch_input.csv``, ``hit.json`` and one ``questions/<unit>.xml`` per row)."""
-    import re
-
-    design = label_design(units, **kwargs)
-    folder = Path(out) / design.name
-    written = [atomic_write_text(folder / "template.html", design.template),
-               atomic_write_text(folder / "batch_input.csv", _csv(design.rows)),
-               atomic_write_json(folder / "hit.json", {
-                   "title": design.title, "description": design.description, "keywords": design.keywords,
-                   "reward": design.reward, "max_assignments": design.max_assignments,
-                   "lifetime_s": design.lifetime_s, "assignment_duration_s": design.assignment_duration_s,
-                   "auto_approval_delay_s": design.auto_approval_delay_s,
-                   "frame_height": design.frame_height, "columns": list(design.columns)})]
-    for row in design.rows:
-        name = re.sub(r"[^A-Za-z0-9]+", "-", row["unit_key"])
-        xml = html_question(render(design.template, row), design.frame_height)
-        written.append(atomic_write_text(folder / "questions" / f"{name}.xml", xml))
-    return written
+    return write_design(label_design(units, **kwargs), out)
 
 
 # --- simulated labellers ----------------------------------------------------------------------------

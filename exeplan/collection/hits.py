@@ -258,7 +258,11 @@ def mes_design(reward: str = "0.15") -> HitDesign:
 
 
 def _row_name(row: Mapping[str, str]) -> str:
-    parts = [row["subgoal"]] if "subgoal" in row else [row["task"], row["spot"]]
+    """A file name for one batch row: its unit (annotation HITs), sub-goal (MES level) or task and spot."""
+    if "unit_key" in row:
+        parts = [row["unit_key"]]
+    else:
+        parts = [row["subgoal"]] if "subgoal" in row else [row["task"], row["spot"]]
     return "_".join(re.sub(r"[^A-Za-z0-9]+", "-", p) for p in parts)
 
 
