@@ -259,12 +259,49 @@ class Composer:
         for r in reqs:
             step.mes.append((sg, "req", r))
 
+    def render_pair(self, template_id: str, pieces: Sequence[str], a: _Step, bb: _Step,
+                    opening: str | None = None) -> SentenceBuilder:
+        """One sentence of two steps from a pair template (the crowd's and the lab's share this).
+
+        ``pieces`` are ``"{A:form}"`` / ``"{B:form}"`` placeholders, ``"|sep"`` unit boundaries and
+        literals; a literal before a unit's placeholder opens that unit ("before you {A:ger}, ...").
+        An ``opening`` ("Okay robot,") goes in front of the first unit.
+        """
+        b = SentenceBuilder(template_id)
+        steps = {"A": a, "B": bb}
+        started = False
+        for k, piece in enumerate(pieces):
+            if piece.startswith("|"):
+                b.sep(piece[1:])
+                started = False
+                continue
+            if piece.startswith("{"):
+                who, form = piece[1:-1].split(":")
+                st = steps[who]
+                if not started:
+                    b.unit(st.subgoal, st.index)
+                    started = True
+                self.render_step(b, st, form, allow_front=False)
+                continue
+            if not started:
+                nxt = next(p for p in pieces[k:] if p.startswith("{"))
+                st = steps[nxt[1]]
+                b.unit(st.subgoal, st.index)
+                started = True
+                if opening and k == 0:
+                    b.lit(opening)
+            b.lit(piece)
+        if opening and pieces[0].startswith("{"):
+            b.pieces.insert(0, Piece(opening, 0))
+        return b
+
 
 # --- whole answers -------------------------------------------------------------------------------
 
 
 def _polite_prefix(rng: np.random.Generator, h: Habits) -> str:
     return pick(rng, ("please ", "please ", "kindly ")) if chance(rng, h.polite * 0.6) else ""
+
 
 
 class PlanRenderer(Composer):
@@ -333,29 +370,7 @@ class PlanRenderer(Composer):
             return [s1.build(capitalise=not h.lowercase), s2.build(capitalise=not h.lowercase)]
         options = [t for t in P.PAIR_TEMPLATES if t[1] == reversed_]
         tid, _, pieces = pick(rng, options)
-        b = SentenceBuilder(f"crowd/pair/{tid}")
-        steps = {"A": a, "B": bb}
-        started = False
-        for piece in pieces:
-            if piece.startswith("|"):
-                b.sep(piece[1:])
-                started = False
-                continue
-            if piece.startswith("{"):
-                who, form = piece[1:-1].split(":")
-                st = steps[who]
-                if not started:
-                    b.unit(st.subgoal, st.index)
-                    started = True
-                self.render_step(b, st, form, allow_front=False)
-            else:
-                if not started:
-                    # The literal opens the unit of the next placeholder.
-                    nxt = next(p for p in pieces[pieces.index(piece):] if p.startswith("{"))
-                    st = steps[nxt[1]]
-                    b.unit(st.subgoal, st.index)
-                    started = True
-                b.lit(piece)
+        b = self.render_pair(f"crowd/pair/{tid}", pieces, a, bb)
         b.sep(".")
         return [b.build(capitalise=not h.lowercase)]
 

@@ -33,7 +33,7 @@ import numpy as np
 from exeplan.collection.crowd.compose import Banks, Composer, _Step, plan_steps
 from exeplan.collection.crowd.phrasing import Verb
 from exeplan.collection.crowd.scenarios import goal_of, sample_plan, sample_world
-from exeplan.collection.crowd.text import Piece, Sentence, SentenceBuilder, chance, pick
+from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Habits, honest_habits
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, OTHER, TASKS
@@ -193,33 +193,7 @@ class LabRenderer(Composer):
     def _pair(self, a: _Step, bb: _Step, opening: str | None) -> Sentence:
         rng = self.rng
         tid, _, pieces = pick(rng, LAB_PAIR_TEMPLATES)
-        b = SentenceBuilder(f"lab/pair/{tid}")
-        steps = {"A": a, "B": bb}
-        started = False
-        for k, piece in enumerate(pieces):
-            if piece.startswith("|"):
-                b.sep(piece[1:])
-                started = False
-                continue
-            if piece.startswith("{"):
-                who, form = piece[1:-1].split(":")
-                st = steps[who]
-                if not started:
-                    b.unit(st.subgoal, st.index)
-                    started = True
-                self.render_step(b, st, form, allow_front=False)
-                continue
-            if not started:
-                nxt = next(p for p in pieces[k:] if p.startswith("{"))
-                st = steps[nxt[1]]
-                b.unit(st.subgoal, st.index)
-                started = True
-                if opening and k == 0:
-                    b.lit(opening)
-            b.lit(piece)
-        if opening and pieces[0].startswith("{"):
-            # The opening goes in front of the first unit.
-            b.pieces.insert(0, Piece(opening, 0))
+        b = self.render_pair(f"lab/pair/{tid}", pieces, a, bb, opening)
         b.sep(".")
         return b.build()
 
