@@ -193,12 +193,11 @@ def n_slack_objective(model: Any, X: Sequence[Any], Y: Sequence[Any], C: float,
             rows.append(pt - model.joint_feature(x, c))
             rhs.append(model.loss(y, c))
             lhs_index.append(i)
-    A = np.array(rows)
-    b = np.array(rhs)
-    S = np.zeros((len(rows), n))
-    S[np.arange(len(rows)), lhs_index] = 1.0
+    # Each constraint's slack is picked by index (not through a dense rows x n selector matrix, which
+    # grows with n^2 and would not fit at the benchmark's 16x size).
     w = cp.Variable(d)
     xi = cp.Variable(n, nonneg=True)
-    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(w) + (C / n) * cp.sum(xi)), [A @ w >= b - S @ xi])
+    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(w) + (C / n) * cp.sum(xi)),
+                      [np.array(rows) @ w >= np.array(rhs) - xi[np.array(lhs_index)]])
     prob.solve(solver=solver)
     return np.asarray(w.value, dtype=float), float(prob.value)
