@@ -305,6 +305,11 @@ def _cue(text: str) -> str | None:
     return None
 
 
+def rank_of(text: str) -> int:
+    """0 for a clause with a "first" cue, 2 for a "last" cue, else 1 (see :data:`CUE_TABLE`)."""
+    return _rank(text)
+
+
 def _rank(text: str) -> int:
     t = _norm(text)
     if _BUT_FIRST.search(t):

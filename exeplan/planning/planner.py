@@ -36,6 +36,7 @@ from exeplan.planning.disambiguation import (
     is_negated,
     negated_by_parse,
     own_keywords,
+    rank_of,
     skeleton_from_labels,
     split_clause,
 )
@@ -79,9 +80,12 @@ def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
     carry = ""
     carry_units: list[Any] = []
     us = units if units is not None else [[] for _ in parts]
-    for (text, label), pu in zip(parts, us, strict=True):
+    for idx, ((text, label), pu) in enumerate(zip(parts, us, strict=True)):
         if label not in SUBGOALS:
-            if out:
+            # A bare cue ("ahead of that", "to wrap up") opens the step after it: glue it forward, or the
+            # cue would order the step before it.
+            step_follows = any(lab in SUBGOALS for _, lab in parts[idx + 1:])
+            if out and not (step_follows and _bare_cue(text)):
                 out[-1] = (f"{out[-1][0]}, {text}", out[-1][1])
                 out_units[-1] = [*out_units[-1], *pu]
             else:
@@ -99,6 +103,12 @@ def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
         out = [(", ".join(t for t, _ in parts), OTHER)]
         out_units = [[u for pu in us for u in pu]]
     return out if units is None else (out, out_units)
+
+
+def _bare_cue(text: str) -> bool:
+    """Whether a piece is only a temporal cue ("but before that", "to wrap up", "last thing")."""
+    ws = re.findall(r"[a-z']+", text.lower())
+    return 0 < len(ws) <= 5 and (cue_of(text) is not None or rank_of(text) != 1) and not LEXICON.find("subgoal", ws)
 
 
 # --- consistency checks: units whose sub-goal label is implausible (DESIGN 4.1) -------------------------
@@ -131,6 +141,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     - chit-chat about another time: a first-person subject with a future auxiliary ("I will mount a
       drill head later") or any non-"you" subject of a past-tense main verb ("The last robot drilled
       too deep"), outside temporal subordinate clauses ("After the hole was drilled, ...");
+    - a statement of state: a finite "be" as the main verb with a subject ("The hole is already there");
     - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
     """
     if label not in SUBGOALS:
@@ -164,6 +175,13 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not subj_words & {"you"}
                 and not asked):
             return "chit-chat (past tense)"
+        # "The hole is already there", "the brush is wet": a finite "be" as the main verb, with the keyword
+        # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
+        if (root.lemma.lower() == "be" and root.tag in ("VBZ", "VBP", "VBD")
+                and any(x.dep in ("nsubj", "expl") for x in kids) and not asked
+                and not any(x.tag.startswith("VB") and x.lemma.lower() != "be" and x.dep in ("xcomp", "ccomp")
+                            for x in toks)):
+            return "a statement of state"
         if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
             objs = [x for x in kids if x.dep == "dobj"]
             if objs and all(x.text.lower() in _PARTS for x in objs) and not any(

@@ -1,0 +1,168 @@
+"""The four error classes of the planner's error analysis, each on sentences written for these tests.
+
+The keyword detector stand-in labels every unit with a sub-goal keyword as that sub-goal, the worst case
+for negations and distractors: what keeps them out here is the planner's own checks.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.annotation.parsing import Parser
+from exeplan.planning.disambiguation import CUE_TABLE, is_negated, negated_by_parse, skeleton_from_labels
+from exeplan.planning.executability import assess
+from exeplan.planning.knowledge import KnowledgeBase, merge_actions
+from exeplan.plans import MES, Step
+from exeplan.vocabulary import ACTIONS_FOR
+from exeplan.world import World
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's letters)
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.fixture(scope="module")
+def parser() -> Parser:
+    return Parser(progress=False)
+
+
+# --- 1. negated or waived sub-goals -----------------------------------------------------------------------
+
+@pytest.mark.parametrize(("text", "label"), [
+    ("You can skip the cleaning afterwards", C),
+    ("leave out the drilling for now", D),
+    ("forget about sweeping the chips", C),
+    ("no need for drilling", D),
+    ("drilling is not needed today", D),
+    ("the hole isn't necessary", D),
+    ("no cleaning required", C),
+    ("there is no cleaning this time", C),
+    ("without cleaning the spot first", C),
+    ("omit the dusting step", C),
+    ("don't bother with brushing", C),
+])
+def test_negation_forms(text: str, label: str) -> None:
+    assert is_negated(text, label)
+
+
+@pytest.mark.parametrize(("text", "label"), [
+    ("don't forget to clean it", C),
+    ("make sure no dust remains", C),
+    ("clean the spot if needed", C),
+    ("drill a hole, not too fast", D),
+    ("make one hole and keep unnecessary tools away", D),
+    ("install the screw without drilling", I),  # the drill is waived, not the install
+])
+def test_not_negations(text: str, label: str) -> None:
+    assert not is_negated(text, label)
+
+
+@pytest.mark.parametrize(("text", "label", "negated"), [
+    ("No drilling is needed.", D, True),
+    ("Skip the wiping.", C, True),
+    ("Please do not put a hole there.", D, True),
+    ("Drill a hole, not too fast.", D, False),
+    ("Don't forget to clean the area.", C, False),
+    ("Make sure no dust remains.", C, False),
+])
+def test_negation_by_parse(parser: Parser, text: str, label: str, negated: bool) -> None:
+    unit = parser.parse_instructions([text])[0].units[0]
+    assert negated_by_parse(unit.tokens, label) is negated
+
+
+def test_negated_units_are_no_steps_and_ground_nothing(planner) -> None:  # type: ignore[no-untyped-def]
+    p = planner.plan("Bore a hole at the center. You can skip the cleaning afterwards.")
+    assert p.subgoals == (D,) and "CleanSpot" not in p.formulas and p.task == "drill"
+    q = planner.plan("Put a screw into the upper right spot. No drilling is required, the hole is there.",
+                     World.from_json({"spots": {"upper-right": {"hole": True}}}))
+    assert q.subgoals == (I,) and "DrillHole" not in q.formulas
+    r = planner.plan("Sweep the center spot. There is no drilling this time.")
+    assert r.subgoals == (C,) and r.task == "clean"
+
+
+def test_negation_flag_from_the_caller_drops_the_unit() -> None:
+    sk = skeleton_from_labels(["Drill a hole.", "Wipe it."], [D, C], negated=[False, True])
+    assert sk.subgoals == (D,) and [e.subgoal for e in sk.dropped] == [C]
+
+
+# --- 2. temporal cues -------------------------------------------------------------------------------------
+
+def test_cue_table_has_the_five_meanings() -> None:
+    assert set(CUE_TABLE) == {"sub-before", "sub-after", "before-that", "first", "last"}
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Ahead of drilling at the center, wipe the spot with a rag.", (C, D)),
+    ("Fasten a screw at the upper right, but only after you've drilled a hole there.", (D, I)),
+    ("Only after you have drilled a hole at the center, insert a screw.", (D, I)),
+    ("Clean the spot at the very end. Drill a hole at the bottom right.", (D, C)),
+    ("Last thing, wipe the dust. To start off, drill a hole at the center.", (D, C)),
+    ("To wrap up, wipe the area. The first thing is to bore a hole at the upper right.", (D, C)),
+    ("Right after drilling a hole at the center, clean away the chips.", (D, C)),
+    ("Once you have cleaned the bottom right spot, drill a hole there.", (C, D)),
+    ("Install a screw at the center; ahead of that, drill a hole.", (D, I)),
+])
+def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == expected
+
+
+# --- 3. partial action sequences --------------------------------------------------------------------------
+
+def test_merge_actions_gives_the_complete_sequence() -> None:
+    assert merge_actions(I, ("install",)) == ACTIONS_FOR[I]
+    assert merge_actions(D, ("drill", "leave")) == ACTIONS_FOR[D]
+    # Whatever share of the answers names "take screw", the filled sequence has it.
+    kb = KnowledgeBase.from_answers([(I, "act", "install it and go back")] * 5)
+    assert kb.actions(I) == ACTIONS_FOR[I]
+
+
+def test_a_fragment_is_not_executable() -> None:
+    frag = Step(I, "instructed", MES(loc="center", tool="screwdriver", act=("place", "install", "leave")))
+    a = assess("install", [frag], World.from_json({"spots": {"center": {"hole": True}}}))
+    assert not a.executable and "lacks 'take screw'" in (a.notice or "")
+
+
+@pytest.mark.parametrize("text", [
+    "Place the screwdriver at the center, install and leave.",
+    "Place the driller at the upper right and drill.",
+    "Install a screw at the bottom right.",
+])
+def test_plans_carry_complete_action_sequences(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    p = planner.plan(text, World.from_json({"spots": {"center": {"hole": True}}}))
+    assert p.executable and all(s.mes.act == ACTIONS_FOR[s.subgoal] for s in p.steps)
+
+
+def test_taking_the_screw_is_part_of_the_install(planner) -> None:  # type: ignore[no-untyped-def]
+    p = planner.plan("Take a screw and install it in the hole at the bottom right.",
+                     World.from_json({"spots": {"bottom-right": {"hole": True}}}))
+    assert p.subgoals == (I,) and p.executable
+
+
+# --- 4. duplicates and distractors ------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Fix a screw into the hole at the center. Hmm, where have the screws gone?", (I,)),
+    ("Wipe the upper right spot. Is the brush still clean?", (C,)),
+    ("Drill a hole at the center. Did you see where the driller went?", (D,)),
+    ("Drill a hole at the center. I will install a new brush on your arm tomorrow.", (D,)),
+    ("Clean the bottom right spot. Yesterday the old robot drilled too deep.", (C,)),
+    ("Install a screw at the upper right spot. The hole is already there.", (I,)),
+    ("Drill a hole at the center. We'll mount a fresh drill bit on you next week.", (D,)),
+])
+def test_distractors_are_vetoed(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Could you drill a hole at the center?", (D,)),
+    ("Can you please wipe the upper right spot?", (C,)),
+    ("I will need you to drill a hole at the center.", (D,)),
+    ("Please put a screw in the hole at the center.", (I,)),
+    ("After the hole was drilled, clean the spot at the center.", (D, C)),
+])
+def test_requests_are_kept(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == expected
