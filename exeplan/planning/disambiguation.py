@@ -112,7 +112,7 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
     "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
-              "begin with", "start off", "to kick off", "first thing", "the very first", "first step",
+              "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
               "initially"),
     "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
              "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
@@ -136,7 +136,7 @@ _FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
 # Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
 _NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
                        r"not necessary to|should not|shouldn'?t|must not|mustn'?t|not|there is no|there'?s no|"
-                       r"there are no|no more)\b")
+                       r"there are no|no more|no reason to|unnecessary to|need not)\b")
 _REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b"
                        r"|\bnot only\b")
 #: Verbs and phrases of omission or waiver before the keyword: "skip the cleaning", "leave out the

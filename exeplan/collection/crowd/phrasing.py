@@ -226,13 +226,13 @@ REQS_FOR: Final[dict[str, dict[str, float]]] = {
 # --- order words and connectives ------------------------------------------------------------------
 
 FIRST_WORDS: Final = ("First, ", "First ", "First of all, ", "To start, ", "Firstly, ", "At first, ",
-                      "To begin with, ", "Step one: ")
+                      "To begin with, ", "Step one: ", "For starters, ", "As a first step, ", "Initially, ")
 #: Order words that take a gerund ("Start by drilling a hole").
 FIRST_GERUND: Final = ("Start by ", "Begin by ", "Start with ")
 THEN_WORDS: Final = ("Then ", "Then, ", "After that, ", "After that ", "Next, ", "Next ", "Afterwards, ",
                      "Second, ", "Secondly, ", "And then ", "Now ", "Subsequently, ", "After this, ")
 LAST_WORDS: Final = ("Finally, ", "Finally ", "Lastly, ", "At the end, ", "In the end, ", "Last, ",
-                     "To finish, ", "Last of all, ")
+                     "To finish, ", "Last of all, ", "To conclude, ", "As the final step, ")
 #: Connectives that join a following step into the same sentence (they open the next unit).
 CONNECTIVES: Final = (", then ", " and then ", ", and then ", ", after that ", " and after that ", ", and ",
                       " then ", ", next ", " and afterwards ", ", afterwards ")
@@ -262,6 +262,9 @@ PAIR_TEMPLATES: Final[tuple[tuple[str, bool, tuple[str, ...]], ...]] = (
     ("but-first", True, ("{B:imp}", "|, ", "but first ", "{A:imp}")),
     ("but-x-first", True, ("{B:imp}", "|, ", "but ", "{A:imp}", " first")),
     ("but-before-that", True, ("{B:imp}", "|, ", "but before that ", "{A:imp}")),
+    ("only-once-pp", False, ("Only once you have ", "{A:pp}", "|, ", "{B:imp}")),
+    ("in-preparation-ing", True, ("In preparation for ", "{B:ing}", "|, ", "{A:imp}")),
+    ("but-only-once-pp", True, ("{B:imp}", "|, ", "but only once you have ", "{A:pp}")),
 )
 #: Reversed order over two sentences: "Install a screw. Before that, drill a hole."
 BEFORE_THAT_WORDS: Final = ("Before that, ", "But first, ", "Before doing so, ", "Before that ", "But before that, ")
@@ -303,7 +306,9 @@ DISTRACTOR_TEMPLATES: Final = (
 #: Negated mentions of a sub-goal the plan does not have ("{v}" base form, "{o}" object).
 NEGATIONS_ABSENT: Final = ("do not {v} {o}", "don't {v} {o}", "there is no need to {v} {o}",
                            "you don't have to {v} {o}", "no need to {v} {o} afterwards",
-                           "do not {v} {o} afterwards", "please don't {v} {o}", "you do not need to {v} {o}")
+                           "do not {v} {o} afterwards", "please don't {v} {o}", "you do not need to {v} {o}",
+                           "there's no reason to {v} {o}", "it is unnecessary to {v} {o}", "you need not {v} {o}",
+                           "it's not necessary to {v} {o} this time", "never {v} {o} here")
 #: How a negation joins the step sentence before it ("..., but do not clean afterwards").
 NEGATION_CONNECTIVES: Final = (", but ", " but ", ", and ", "; ")
 #: Verbs that read well without an object in "don't drill twice".
