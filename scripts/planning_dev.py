@@ -97,12 +97,15 @@ def main(argv: list[str] | None = None) -> int:
                                for p in dev])
     seq = task = exe = 0
     wrong: list[dict[str, object]] = []
+    not_executable: list[dict[str, object]] = []
     for p, plan in zip(dev, plans, strict=True):
         g = by_id.loc[p.instruction_id]
         ok_seq = tuple(plan.subgoals) == tuple(g["subgoals"])
         seq += ok_seq
         task += plan.task == g["task"]
         exe += plan.executable
+        if not plan.executable:
+            not_executable.append({"id": p.instruction_id, "text": p.text, "notice": plan.notice})
         if not ok_seq:
             wrong.append({"id": p.instruction_id, "text": p.text, "gold": list(g["subgoals"]),
                           "got": list(plan.subgoals)})
@@ -123,8 +126,9 @@ def main(argv: list[str] | None = None) -> int:
                            "acts": [list(s.mes.act) for s in plan.steps]})
     result = {"dev_instructions": n, "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
               "executable": round(exe / n, 4), "cases": {k: f"{a}/{b}" for k, (a, b) in per_class.items()},
-              "failed_cases": failed, "wrong_sequences": wrong}
-    print(json.dumps({k: v for k, v in result.items() if k != "wrong_sequences"}, indent=1))
+              "failed_cases": failed, "wrong_sequences": wrong,
+              "not_executable": not_executable}
+    print(json.dumps({k: v for k, v in result.items() if k not in ("wrong_sequences", "not_executable")}, indent=1))
     if args.out:
         Path(args.out).write_text(json.dumps(result, indent=1), encoding="utf-8")
     return 0

@@ -161,25 +161,47 @@ def _norm(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split())
 
 
-def _keyword_span(text: str, label: str | None) -> tuple[list[str], int, int] | None:
-    """The clause's words and the span of its keyword of ``label`` (else its first sub-goal keyword)."""
-    toks = words(_norm(text))
-    kws = LEXICON.find("subgoal", toks)
-    if not kws:
-        return None
-    own = [m for m in kws if m.value == label] if label else []
-    m = (own or kws)[0]
-    return toks, m.start, m.end
+#: Words that may stand between an omission phrase and the keyword it governs ("skip the whole
+#: cleaning", "without any drilling"); anything else means the omission is about something else
+#: ("without delay, drill a hole").
+_GAP = frozenset({"the", "a", "an", "any", "all", "this", "that", "these", "those", "whole", "further", "first",
+                  "doing", "with", "about", "to", "of", "on", "your", "my", "our", "extra", "final", "step",
+                  "out", "off", "up", "it", "again", "more", "any", "some"})
+
+
+def _fix_contractions(text: str) -> str:
+    # words() splits "don't" into "don t"; put the apostrophe back for the patterns.
+    return re.sub(r"\b(don|doesn|shouldn|needn|isn|aren|won|wouldn|there|it) (t|s)\b", r"\1'\2", text)
+
+
+def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
+    """Whether the keyword at ``toks[start:end]`` is negated, looking back no further than ``floor``."""
+    head = _fix_contractions(" ".join(toks[max(floor, start - 4): start]))
+    # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
+    if _NEGATION.search(head):
+        return True
+    om = list(_OMISSION.finditer(head))
+    if om and all(w in _GAP for w in head[om[-1].end():].split()):
+        return True
+    tail = _fix_contractions(" ".join(toks[end:end + 7]))
+    waiver = _WAIVER_AFTER.search(tail)
+    if waiver is None:
+        return False
+    # "no cleaning needed" / "the hole is not needed": the waiver needs a negation, or a word that is one.
+    before = " ".join(toks[max(floor, start - 2): start])
+    return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
 
 
 def is_negated(text: str, label: str | None = None) -> bool:
-    """Whether the clause negates or waives its sub-goal (the keyword of ``label`` when given, else
-    its first sub-goal keyword).
+    """Whether the clause negates or waives its sub-goal: every keyword of ``label`` in it (of any
+    sub-goal when it has none of ``label``'s) is negated, or is the object of a negated one
+    ("do not drill a hole": "hole" goes with the negated "drill").
 
     Forms: a negation word a few words before the keyword ("do not clean afterwards", "there is no
-    drilling"); a verb or phrase of omission before it ("skip the wiping", "no need for cleaning",
+    drilling"); a verb or phrase of omission right before it ("skip the wiping", "no need for cleaning",
     "without drilling"); a waiver after it ("the hole is not needed", "no cleaning required",
-    "drilling can be skipped"). Reminders are not negations ("don't forget to clean").
+    "drilling can be skipped"). The look-back stops at the previous keyword, so that "never mind the
+    dust, clean the spot" keeps the clean. Reminders are not negations ("don't forget to clean").
 
     >>> is_negated("do not clean afterwards"), is_negated("don't forget to clean"), is_negated("clean it")
     (True, False, False)
@@ -187,47 +209,53 @@ def is_negated(text: str, label: str | None = None) -> bool:
     False
     >>> is_negated("skip the wiping"), is_negated("the hole is not needed"), is_negated("no drilling required")
     (True, True, True)
+    >>> is_negated("without delay drill a hole", "DrillHole"), is_negated("no need to drill out a hole", "DrillHole")
+    (False, True)
     """
     t = _norm(text)
     if _REMINDER.search(t):
         return False
-    span = _keyword_span(t, label)
-    if span is None:
+    toks = words(t)
+    kws = LEXICON.find("subgoal", toks)
+    if not kws:
         # A clause the detector gave a sub-goal without a lexicon keyword ("don't bother with brushing"):
         # a negation or omission that opens it negates it.
-        opening = " ".join(words(t)[:4]).replace("don t", "don't")
+        opening = _fix_contractions(" ".join(toks[:4]))
         return bool(label) and bool(_NEGATION.search(opening) or _OMISSION.search(opening))
-    toks, start, end = span
-    # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
-    head = " ".join(toks[max(0, start - 4): start])
-    head = head.replace("don t", "don't").replace("doesn t", "doesn't").replace("shouldn t", "shouldn't")
-    head = head.replace("there s", "there's").replace("needn t", "needn't")
-    if _NEGATION.search(head) or _OMISSION.search(head):
-        return True
-    tail = " ".join(toks[end:end + 7]).replace("isn t", "isn't").replace("aren t", "aren't").replace(
-        "won t", "won't").replace("wouldn t", "wouldn't")
-    waiver = _WAIVER_AFTER.search(tail)
-    if waiver is None:
-        return False
-    # "no cleaning needed" / "the hole is not needed": the waiver needs a negation, or a word that is one.
-    before = " ".join(toks[max(0, start - 2): start])
-    return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
+    own = [m for m in kws if m.value == label] if label else []
+    mine = own or [m for m in kws if m.value == kws[0].value]
+    previous_end = 0
+    last_negated: int | None = None  # end of the last negated keyword
+    for m in mine:
+        floor = max([previous_end] + [k.end for k in kws if k.end <= m.start])
+        neg = _negated_at(toks, m.start, m.end, floor)
+        if not neg and last_negated is not None and m.start - last_negated <= 4:
+            neg = True  # the object of the negated verb ("no need to drill out a small hole")
+        if not neg:
+            return False
+        last_negated = m.end
+        previous_end = m.end
+    return True
 
 
 #: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave" + "out").
-_OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "neglect", "drop", "waive",
-                              "ignore", "refrain"})
+_OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "waive", "refrain"})
 _WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
 _REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
-    """Whether the parse negates the keyword of ``label`` (tokens of one clause with ``text``, ``lemma``,
-    ``tag``, ``dep``, ``head``; see :class:`exeplan.annotation.parsing.Token`).
+    """Whether the parse negates the sub-goal ``label`` in one clause (tokens with ``i``, ``text``,
+    ``lemma``, ``tag``, ``dep``, ``head``; see :class:`exeplan.annotation.parsing.Token`).
 
-    - a ``neg`` dependent of the keyword's verb, or of the verb that governs the keyword noun;
+    Every keyword of ``label`` (of any sub-goal when the clause has none of ``label``'s) must be negated,
+    or depend on a negated keyword ("do not drill a hole": "hole" is the object of the negated "drill"):
+
+    - a ``neg`` dependent before the keyword's verb, or before the verb that governs the keyword noun
+      ("Please do not put a hole there");
     - ``det`` "no" on the keyword noun, when its head is a waiver ("No drilling is needed") or the noun
-      stands alone ("No cleaning this time"), not a verb of another kind ("no dust remains");
+      stands alone ("No cleaning this time"), not a verb of another kind ("no dust remains", "leave no
+      dust");
     - the keyword as object of an omission verb ("Skip the cleaning"), or as subject of a negated or
       waived "needed/required/necessary".
     Reminders ("don't forget to clean": the negation is on "forget") are not negations.
@@ -235,6 +263,45 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     toks = list(tokens)
     if not toks:
         return False
+    kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
+    own = [m for m in kws if m.value == label] if label else []
+    mine = own or [m for m in kws if kws and m.value == kws[0].value]
+    positions = [m.start for m in mine if m.start < len(toks)]
+    if not positions:
+        return False
+
+    def children(i: int) -> list[Any]:
+        return [t for t in toks if t.head == i and t.i != i]
+
+    # "Don't forget to clean", "never fail to wipe": a negated reminder verb anywhere keeps the step.
+    if any(t.lemma.lower() in _REMINDER_LEMMAS and any(c.dep == "neg" for c in children(t.i))
+           for t in toks):
+        return False
+
+    def negated(k: int) -> bool:
+        kw = toks[k]
+        head = toks[kw.head] if 0 <= kw.head < len(toks) else kw
+        lemma = head.lemma.lower()
+        kids_head = children(head.i) if head is not kw else []
+        # English puts the negation before its verb: "Drill a hole, not too fast" does not negate the drill.
+        if any(c.dep == "neg" and c.i < k for c in children(k)) and kw.tag.startswith("VB"):
+            return True
+        if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw:
+            head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
+            if lemma in _OMISSION_LEMMAS and not head_neg:
+                return True
+            waived = lemma in _WAIVER_LEMMAS or (head.tag in ("VBN", "JJ") and lemma.endswith(("ed", "ary")))
+            if waived and head_neg:
+                return True
+            # "Don't put a hole there", "do not make a hole": the keyword is the object of a negated verb.
+            if kw.dep == "dobj" and head_neg and head.tag.startswith("VB"):
+                return True
+        if any(c.dep == "det" and c.text.lower() == "no" for c in children(k)):
+            return head is kw or lemma in _WAIVER_LEMMAS or kw.dep in ("ROOT", "npadvmod")
+        return False
+
+    flags = {k: negated(k) for k in positions}
+    return all(flags[k] or flags.get(toks[k].head, False) for k in positions)
     kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
     own = [m for m in kws if m.value == label] if label else []
     picked = (own or kws)[:1]
@@ -352,6 +419,10 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:only\s+|j
                     r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing)\b)", re.IGNORECASE)
+# "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so
+# that its negation drops only it.
+_BUT_NOT = re.compile(r",?\s+(?=but\s+(?:please\s+)?(?:do not|don'?t|never|no need|there'?s no|there is no|skip"
+                      r"|you (?:do not|don'?t|need not|needn'?t)|it'?s not|it is not|without)\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -382,6 +453,7 @@ def split_clause(text: str) -> list[str]:
         cuts.add(lead.end())
     cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)
     # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
     cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))

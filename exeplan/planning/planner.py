@@ -118,8 +118,13 @@ _FILLERS = frozenset({"um", "uh", "hmm", "hm", "oh", "eh", "er", "erm", "so", "a
 _WH = frozenset({"where", "what", "why", "how", "who", "which", "whose", "whom", "is", "are", "was", "were",
                  "do", "does", "did", "have", "has", "had", "isn't", "aren't", "didn't", "doesn't"})
 #: "Can you ...?" is a polite request, a step; "where did the screws go?" is not.
-_REQUEST = re.compile(r"^(?:can|could|would|will|won't)\s+you\b|^(?:would|do)\s+you\s+mind\b"
-                      r"|^(?:please|kindly)\b|^(?:why|how) (?:don't|not) you\b|^is it possible\b")
+_REQUEST = re.compile(r"^(?:can|could|would|will|won't|are|were)\s+you\b|^(?:would|do)\s+you\s+mind\b"
+                      r"|^(?:please|kindly)\b|^(?:why|how) (?:don't|not) you\b|^is it possible\b"
+                      r"|^(?:how|what) about\b|^is there any chance\b|^do you think you\b")
+#: Words that place a first-person plural plan at another time ("we will mount a new bit next week"); a
+#: bare "we will drill a hole" is the instructor's inclusive "we", a step.
+_OTHER_TIME = frozenset({"later", "tomorrow", "tonight", "someday", "sometime", "next", "soon", "afterwards",
+                         "eventually", "lunch", "week", "month", "year", "monday", "friday"})
 _FUTURE = frozenset({"will", "'ll", "shall", "gonna"})
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
@@ -138,10 +143,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
 
     - a question that is not a polite request ("Is the brush still wet?", "Where did the screws go?";
       but "Could you drill a hole?" stays);
-    - chit-chat about another time: a first-person subject with a future auxiliary ("I will mount a
-      drill head later") or any non-"you" subject of a past-tense main verb ("The last robot drilled
+    - chit-chat about another time: "I" with a future auxiliary ("I will mount a drill head later"),
+      or "we" with one and a word of another time ("we'll mount a new bit next week") or any non-"you" subject of a past-tense main verb ("The last robot drilled
       too deep"), outside temporal subordinate clauses ("After the hole was drilled, ...");
-    - a statement of state: a finite "be" as the main verb with a subject ("The hole is already there");
+    - a statement of state: a finite "be" as the only verb, with a subject ("The hole is already there");
     - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
     """
     if label not in SUBGOALS:
@@ -167,7 +172,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
         # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
         asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
-        if subj_words & {"i", "we"} and aux & _FUTURE and not asked:
+        other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
+        if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
             return "chit-chat (first person, future)"
         # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
         # with a subject before the verb that is not the robot addressed ("you").
@@ -179,8 +185,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
         if (root.lemma.lower() == "be" and root.tag in ("VBZ", "VBP", "VBD")
                 and any(x.dep in ("nsubj", "expl") for x in kids) and not asked
-                and not any(x.tag.startswith("VB") and x.lemma.lower() != "be" and x.dep in ("xcomp", "ccomp")
-                            for x in toks)):
+                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i for x in toks)):
             return "a statement of state"
         if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
             objs = [x for x in kids if x.dep == "dobj"]
