@@ -166,7 +166,7 @@ def _norm(text: str) -> str:
 #: ("without delay, drill a hole").
 _GAP = frozenset({"the", "a", "an", "any", "all", "this", "that", "these", "those", "whole", "further", "first",
                   "doing", "with", "about", "to", "of", "on", "your", "my", "our", "extra", "final", "step",
-                  "out", "off", "up", "it", "again", "more", "any", "some"})
+                  "out", "off", "up", "it", "again", "more", "some"})
 
 
 def _fix_contractions(text: str) -> str:

@@ -144,8 +144,9 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     - a question that is not a polite request ("Is the brush still wet?", "Where did the screws go?";
       but "Could you drill a hole?" stays);
     - chit-chat about another time: "I" with a future auxiliary ("I will mount a drill head later"),
-      or "we" with one and a word of another time ("we'll mount a new bit next week") or any non-"you" subject of a past-tense main verb ("The last robot drilled
-      too deep"), outside temporal subordinate clauses ("After the hole was drilled, ...");
+      or "we" with one and a word of another time ("we'll mount a new bit next week"), or any
+      non-"you" subject of a past-tense main verb ("The last robot drilled too deep"), outside
+      temporal subordinate clauses ("After the hole was drilled, ...");
     - a statement of state: a finite "be" as the only verb, with a subject ("The hole is already there");
     - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
     """
