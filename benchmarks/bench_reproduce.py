@@ -2,9 +2,9 @@
 
 Each run is a child process (``python -m exeplan.cli reproduce --workspace TMP ...``) on a fresh
 temporary workspace; the re-run uses the same workspace, so every stage should be reused. Peak memory
-is the child's own ``ru_maxrss`` as :func:`os.wait4` reports it for that one child (it covers the
-child's own waited-for children too), so the two runs are measured apart -- ``RUSAGE_CHILDREN`` would
-give the maximum over every child this process ever had. psutil is not installed, and is not needed.
+is ``RUSAGE_CHILDREN.ru_maxrss`` measured by a small wrapper interpreter that starts the command
+(see ``_MEASURE``), one wrapper per run, so the two runs are measured apart and the figure is not
+inflated by this process's own memory. psutil is not installed, and is not needed.
 
 Quick mode runs the small crowd (``--workers 60 --volunteers 5 --n-unlabelled 150 --bootstrap 50``).
 """
@@ -27,16 +27,25 @@ QUICK_ARGS: tuple[str, ...] = ("--workers", "60", "--volunteers", "5", "--n-unla
 MAX_SECONDS, MAX_BYTES, MAX_CACHED_SECONDS = 600.0, 4 * 1024**3, 15.0
 
 
+#: Runs the command given as its arguments and prints the peak RSS (kB) of it and its children. A small
+#: fresh interpreter forks the measured process: a child forked straight from this (large) process
+#: would count the pages it shares with it until exec, so its ``ru_maxrss`` would be this process's.
+_MEASURE = ("import resource, subprocess, sys; rc = subprocess.call(sys.argv[1:]); "
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(rc)")
+
+
 def _run_child(args: list[str], log: Path, env: dict[str, str]) -> tuple[float, int, int]:
     """``(wall seconds, peak RSS in bytes, return code)`` of one child process, output to ``log``."""
     t0 = time.perf_counter()
     with log.open("w") as out:
-        p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, env=env, cwd=log.parent)
-        # wait4 gives this child's rusage alone (Popen.wait would reap it without one).
-        _, status, usage = os.wait4(p.pid, 0)
-        p.returncode = os.waitstatus_to_exitcode(status)
+        p = subprocess.run([sys.executable, "-c", _MEASURE, *args], stdout=out, stderr=subprocess.PIPE, env=env,
+                           cwd=log.parent, text=True)
     wall = time.perf_counter() - t0
-    return wall, int(usage.ru_maxrss) * 1024, p.returncode  # Linux: ru_maxrss is in kilobytes
+    lines = p.stderr.strip().splitlines()
+    with log.open("a") as out:  # the command's own stderr, then the measurement line
+        out.write(p.stderr)
+    peak_kb = int(lines[-1]) if lines and lines[-1].isdigit() else 0
+    return wall, peak_kb * 1024, p.returncode  # Linux: ru_maxrss is in kilobytes
 
 
 def run(quick: bool = False) -> dict[str, Any]:
