@@ -69,6 +69,37 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
 ]
 
 
+#: More of my own sentences, varied verbs and framings, to check that the rules keep real steps.
+OOD: list[tuple[str, tuple[str, ...]]] = [
+ ("Bore a hole in the middle of the board.", (D,)),
+ ("Perforate the plate at the upper right and then wipe away the shavings.", (D, C)),
+ ("We will drill a hole at the center now.", (D,)),
+ ("Without delay, drill a hole at the bottom right.", (D,)),
+ ("Leave no dust behind at the center spot.", (C,)),
+ ("Are you able to bore a hole at the upper right?", (D,)),
+ ("The first step is to drill a hole at the center, the second is to tighten a screw in it.", (D, I)),
+ ("Your job is to clean the upper right spot.", (C,)),
+ ("Never mind the dust on the floor, clean the spot at the center.", (C,)),
+ ("Drop a screw into the hole at the center and tighten it.", (I,)),
+ ("Ignore the clutter and wipe the bottom right spot.", (C,)),
+ ("Make a hole at the center. Then bolt a screw into it.", (D, I)),
+ ("Pop a screw into the existing hole at the upper right.", (I,)),
+ ("Drill a hole, but do it slowly, at the bottom right.", (D,)),
+ ("Robot, drill into the board at the center, and when that is done, clean up the chips.", (D, C)),
+ ("Start with a hole at the center, then clean the spot.", (D, C)),
+ ("The board needs a hole at the upper right; please bore one.", (D,)),
+ ("There is dust at the center, wipe it off.", (C,)),
+ ("A screw must be fastened at the center after a hole is drilled.", (D, I)),
+ ("Could you tighten a screw at the bottom right once the hole is bored?", (D, I)),
+ ("We need a hole at the upper right, so drill one please.", (D,)),
+ ("I want a clean spot at the center.", (C,)),
+ ("Clean the center spot and do not forget the corners.", (C,)),
+ ("Drill the hole, then there is no more work.", (D,)),
+ ("Is it possible to drill a hole at the center?", (D,)),
+ ("First drill a hole at the center. After that, I will check it. Then insert a screw.", (D, I)),
+]
+
+
 def _half(worker: str) -> int:
     return int(hashlib.sha1(worker.encode()).hexdigest(), 16) % 2
 
@@ -124,9 +155,13 @@ def main(argv: list[str] | None = None) -> int:
         if not ok:
             failed.append({"class": cls, "text": text, "want": list(want), "got": list(plan.subgoals),
                            "acts": [list(s.mes.act) for s in plan.steps]})
-    result = {"dev_instructions": n, "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
+    ood_plans = planner.plan_many([(f"ood{i}", t, None) for i, (t, _) in enumerate(OOD)])
+    ood_wrong = [{"text": t, "want": list(w), "got": list(p.subgoals)}
+                 for (t, w), p in zip(OOD, ood_plans, strict=True) if tuple(p.subgoals) != w]
+    result = {"dev_instructions": n, "own_sentences": f"{len(OOD) - len(ood_wrong)}/{len(OOD)}",
+              "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
               "executable": round(exe / n, 4), "cases": {k: f"{a}/{b}" for k, (a, b) in per_class.items()},
-              "failed_cases": failed, "wrong_sequences": wrong,
+              "failed_cases": failed, "own_sentences_wrong": ood_wrong, "wrong_sequences": wrong,
               "not_executable": not_executable}
     print(json.dumps({k: v for k, v in result.items() if k not in ("wrong_sequences", "not_executable")}, indent=1))
     if args.out:
