@@ -10,6 +10,8 @@ import pytest
 
 import exeplan.collection.amt_format as amt_format
 import exeplan.collection.sentences as sentences
+import exeplan.metrics as metrics
+import exeplan.paper as paper
 import exeplan.plans as plans
 import exeplan.vocabulary as vocabulary
 import exeplan.workspace as workspace
@@ -30,7 +32,7 @@ from exeplan.workspace import StageCache, Workspace, atomic_write_text, content_
 from exeplan.world import World, WorldError, apply, goal_holds, violations
 
 
-@pytest.mark.parametrize("module", [vocabulary, world, plans, workspace, amt_format, sentences])
+@pytest.mark.parametrize("module", [vocabulary, world, plans, workspace, amt_format, sentences, metrics, paper])
 def test_doctests(module: object) -> None:
     result = doctest.testmod(module)  # type: ignore[arg-type]
     assert result.attempted > 0 and result.failed == 0
