@@ -104,6 +104,10 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         "\"on the simulated crowd\".",
         "",
         "## Table 3: formula detection (instruction disambiguation)",
+        "",
+        "Each detector (self-trained by Algorithm 1 from the same 50 seed clauses) labels the lab clauses; the "
+        "planner's disambiguation turns the labels into sub-goals in execution order (temporal cues, negation), "
+        "whose consecutive pairs are the transitions. Scored per formula over instructions.",
     ]
     for clf in ("SVM", "NB"):
         for space in ("TC", "nonTC"):
