@@ -7,9 +7,9 @@ examples), 4x and 16x. Ours: :class:`~exeplan.training.ssvm.OneSlackSSVM` on
 the n-slack QP with every task enumerated, solved once by cvxpy/Clarabel:
 
 - at 1x with the project's reference :func:`~exeplan.training.ssvm.n_slack_objective` (what the tests
-  check against; it builds a dense example-selection matrix);
-- at every size with :func:`n_slack_sparse`, the same QP with the slack picked by index instead (the
-  dense matrix would need ~35 GB at 16x), so the baseline is not slowed by its own construction.
+  check against; until commit cda0aaa it built a dense example-selection matrix, ~35 GB at 16x);
+- at every size with :func:`n_slack_sparse`, the same QP with the slack picked by index (what the
+  reference does since cda0aaa), so the baseline is not slowed by its own construction.
 
 At 1x the two sides alternate for three rounds and the best time of each is kept; at 4x and 16x ours
 runs three times (best kept) and the sparse baseline once.
