@@ -6,46 +6,22 @@ examples), 4x and 16x. Ours: :class:`~exeplan.training.ssvm.OneSlackSSVM` on
 :class:`~exeplan.planning.mln.PlanModel` (C=1, tol=1e-4, as ``exeplan train``). Baseline: the same SVM as
 the n-slack QP with every task enumerated, solved once by cvxpy/Clarabel:
 
-- at 1x with the project's reference :func:`~exeplan.training.ssvm.n_slack_objective` (what the tests
-  check against; until commit cda0aaa it built a dense example-selection matrix, ~35 GB at 16x);
-- at every size with :func:`n_slack_sparse`, the same QP with the slack picked by index (what the
-  reference does since cda0aaa), so the baseline is not slowed by its own construction.
+with :func:`~exeplan.training.ssvm.n_slack_objective`, the project's reference (what the tests check
+against; its slacks are picked by index, so its construction stays linear in the examples).
 
 At 1x the two sides alternate for three rounds and the best time of each is kept; at 4x and 16x ours
-runs three times (best kept) and the sparse baseline once.
+runs three times (best kept) and the baseline once.
 """
 
 from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Sequence
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 
 from benchmarks._data import DEFAULT_WORKERS, fitted_exponent, progress, ssvm_examples, target
-
-
-def n_slack_sparse(model: Any, X: Sequence[np.ndarray], Y: Sequence[str], C: float,
-                   candidates: Sequence[str], solver: str = "CLARABEL") -> tuple[np.ndarray, float]:
-    """The n-slack QP of :func:`~exeplan.training.ssvm.n_slack_objective`, slack by index: ``(w, objective)``."""
-    X, Y = list(X), list(Y)
-    n, d = len(X), int(model.size_joint_feature)
-    rows, rhs, owner = [], [], []
-    for i, (x, y) in enumerate(zip(X, Y, strict=True)):
-        pt = model.joint_feature(x, y)
-        for c in candidates:
-            rows.append(pt - model.joint_feature(x, c))
-            rhs.append(model.loss(y, c))
-            owner.append(i)
-    w = cp.Variable(d)
-    xi = cp.Variable(n, nonneg=True)
-    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(w) + (C / n) * cp.sum(xi)),
-                      [np.array(rows) @ w >= np.array(rhs) - xi[np.array(owner)]])
-    prob.solve(solver=solver)
-    return np.asarray(w.value, dtype=float), float(prob.value)
 
 
 def _one_slack(X: list[np.ndarray], Y: list[str]) -> tuple[Any, Any, float]:
@@ -79,43 +55,34 @@ def run(quick: bool = False) -> dict[str, Any]:
     for factor in (1, 4, 16):
         X, Y = ssvm_examples(base * factor)
         n = len(X)
-        best_one, best_sparse, best_ref = float("inf"), float("inf"), float("inf")
-        gap = ref_gap = float("nan")
+        best_one, best_ref = float("inf"), float("inf")
+        gap = float("nan")
         for r in range(rounds):
             # Ours is cheap: best of ``rounds`` at every size (one 16x round is at the mercy of the
-            # machine's load); the baselines alternate with it at 1x and run once at 4x and 16x.
+            # machine's load); the baseline alternates with it at 1x and runs once at 4x and 16x.
             svm, model, t_one = _one_slack(X, Y)
             best_one = min(best_one, t_one)
             if r == 0 or factor == 1:
                 t0 = time.perf_counter()
-                _, obj = n_slack_sparse(model, X, Y, 1.0, TASKS)
-                best_sparse = min(best_sparse, time.perf_counter() - t0)
-                gap = svm.objective_ - obj
-            if factor == 1:
-                t0 = time.perf_counter()
                 _, ref = n_slack_objective(model, X, Y, 1.0, TASKS)
                 best_ref = min(best_ref, time.perf_counter() - t0)
-                ref_gap = svm.objective_ - ref
+                gap = svm.objective_ - ref
             progress(f"ssvm {factor}x ({n} examples) round {r + 1}: 1-slack {t_one:.2f} s "
-                     f"({svm.n_iter_} iterations), n-slack {best_sparse:.2f} s")
+                     f"({svm.n_iter_} iterations), n-slack {best_ref:.2f} s")
         sizes.append(n)
         times.append(best_one)
         out |= {f"n_examples_{factor}x": n, f"one_slack_seconds_{factor}x": round(best_one, 4),
-                f"iterations_{factor}x": svm.n_iter_, f"n_slack_seconds_{factor}x": round(best_sparse, 4),
-                f"speedup_sparse_{factor}x": round(best_sparse / best_one, 2),
+                f"iterations_{factor}x": svm.n_iter_, f"n_slack_seconds_{factor}x": round(best_ref, 4),
+                f"speedup_{factor}x": round(best_ref / best_one, 2),
                 f"objective_{factor}x": round(svm.objective_, 6), f"objective_gap_{factor}x": gap}
-        if factor == 1:
-            out |= {"n_slack_reference_seconds_1x": round(best_ref, 4), "speedup_1x": round(best_ref / best_one, 2),
-                    "objective_gap_reference_1x": ref_gap}
     exponent = fitted_exponent(sizes, times)
     out["time_exponent"] = round(exponent, 3)
-    worst_gap = max(abs(out["objective_gap_1x"]), abs(out["objective_gap_reference_1x"]))
+    worst_gap = max(abs(out[f"objective_gap_{f}x"]) for f in (1, 4, 16))
     out["targets"] = {
-        "speedup_at_1x": target(">= 5x faster than the n-slack QP (reference) at 2400", out["speedup_1x"],
+        "speedup_at_1x": target(">= 5x faster than the n-slack QP at 2400", out["speedup_1x"],
                                 out["speedup_1x"] >= 5),
-        "objective_at_1x": target("|objective - n-slack objective| <= 1e-3", worst_gap, worst_gap <= 1e-3),
-        "linear_growth": target("fitted log-log exponent of time <= 1 (1x, 4x, 16x)", exponent,
-                                exponent <= 1.0 + 0.1),  # 0.1: timing noise on a shared machine
+        "objective": target("|objective - n-slack objective| <= 1e-3", worst_gap, worst_gap <= 1e-3),
+        "linear_growth": target("fitted log-log exponent of time <= 1 (1x, 4x, 16x)", exponent, exponent <= 1.0),
     }
     return out
 
