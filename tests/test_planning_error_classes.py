@@ -166,3 +166,14 @@ def test_distractors_are_vetoed(planner, text: str, expected: tuple[str, ...]) -
 ])
 def test_requests_are_kept(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("The panel needs a hole at the upper right, so bore one please.", (D,)),
+    ("Drop a screw into the hole at the center and tighten it.", (I,)),
+    ("Wipe the center spot and wipe it again.", (C, C)),
+    ("Drill a hole at the center and drill another one at the upper right.", (D, D)),
+])
+def test_one_step_mentioned_twice_is_one_step(planner, text: str,  # type: ignore[no-untyped-def]
+                                             expected: tuple[str, ...]) -> None:
+    assert planner.plan(text).subgoals == expected

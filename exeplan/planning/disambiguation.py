@@ -475,6 +475,22 @@ _PREPARATORY = re.compile(r"^\W*(?:and\s+|then\s+|first\s+|now\s+|please\s+)*(?:
                           r"(?:\s+(?:from|off|out of)\s+(?:the\s+)?\w+)?\W*$")
 
 
+# A statement of need ("the board needs a hole at the upper right") or a back-reference ("and tighten
+# it", "so drill one") next to a step of the same sub-goal in the same sentence is that step mentioned
+# twice; "again", "another", "twice" or a spot of its own make it a second step.
+_NEED = re.compile(r"^\W*(?:the \w+|this \w+|that \w+|it|we|i|our \w+)\s+(?:really\s+|still\s+|also\s+)?"
+                   r"(?:needs?|requires?|wants?|should get|must get)\b")
+_BACKREF = re.compile(r"\b(?:it|them|one|that one|this one)\W*(?:please\W*)?$")
+_REPEAT = re.compile(r"\b(?:again|another|twice|once more|second|more than once|as well|too|also)\b")
+
+
+def _same_step(text: str) -> bool:
+    t = _norm(text)
+    if _REPEAT.search(t) or LEXICON.find("spot", t):
+        return False
+    return bool(_NEED.search(t) or _BACKREF.search(t.rstrip(" .!")))
+
+
 # --- the skeleton ------------------------------------------------------------------------------------------
 
 def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
@@ -527,8 +543,8 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     for idx, ev in enumerate(events):
         prev = merged[-1] if merged else None
         nxt = events[idx + 1] if idx + 1 < len(events) else None
-        lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None) \
-            and _cue(ev.texts[0]) is None
+        lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None
+                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
         elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
