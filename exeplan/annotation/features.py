@@ -92,6 +92,7 @@ from functools import cache
 
 import numpy as np
 import scipy.sparse as sp
+from sklearn import get_config
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.feature_extraction import DictVectorizer
 
@@ -371,15 +372,21 @@ def tc_features(unit: Unit, units: Sequence[Unit] | None = None, index: int | No
         units, index = [unit], 0
     elif index is None:
         index = list(units).index(unit)
-    toks = unit.tokens
     spans = keyword_spans(unit)
-    f = basic_features(unit)
-    f.update(keyword_features(unit, spans))
     prev_sg = candidate_subgoal(units[index - 1]) if index > 0 else None
     next_sg = candidate_subgoal(units[index + 1]) if index + 1 < len(units) else None
+    return _tc_features(unit, spans, _main_keyword(unit, spans), prev_sg, next_sg)
+
+
+def _tc_features(unit: Unit, spans: list[tuple[int, int, str]], main: tuple[int, str] | None,
+                 prev_sg: str | None, next_sg: str | None) -> dict[str, float]:
+    """:func:`tc_features` given the unit's keyword spans and main keyword and its neighbours' candidate
+    sub-goals (:class:`UnitVectorizer` computes those once per unit, not once more per neighbour)."""
+    toks = unit.tokens
+    f = basic_features(unit)
+    f.update(keyword_features(unit, spans))
     f[f"preSubg={_task(prev_sg)}"] = 1.0
     f[f"nextSubg={_task(next_sg)}"] = 1.0
-    main = _main_keyword(unit, spans)
     content = [t for t in toks if t.dep != "punct"]
     if main is not None:
         i = main[0]
@@ -471,28 +478,72 @@ class UnitVectorizer(BaseEstimator, TransformerMixin):
     def _dicts(self, items: Sequence[Unit]) -> list[dict[str, float]]:
         if self.features not in FEATURE_SPACES:
             raise ValueError(f"features must be one of {sorted(FEATURE_SPACES)}, not {self.features!r}")
-        fn = FEATURE_SPACES[self.features]
-        return [fn(u, us, k) for u, us, k in with_context(items)]
+        context = with_context(items)
+        if self.features != "tc":
+            fn = FEATURE_SPACES[self.features]
+            return [fn(u, us, k) for u, us, k in context]
+        # tc_features(u, us, k), with each unit's keyword spans and main keyword found once (tc_features
+        # alone finds its neighbours' again for their candidate sub-goals).
+        main: dict[int, tuple[list[tuple[int, int, str]], tuple[int, str] | None]] = {}
+        for u, _, _ in context:
+            if id(u) not in main:
+                spans = keyword_spans(u)
+                main[id(u)] = (spans, _main_keyword(u, spans))
+
+        def candidate(u: Unit) -> str | None:
+            m = main[id(u)][1]
+            return None if m is None else m[1]
+
+        out = []
+        for u, us, k in context:
+            spans, m = main[id(u)]
+            out.append(_tc_features(u, spans, m, candidate(us[k - 1]) if k > 0 else None,
+                                    candidate(us[k + 1]) if k + 1 < len(us) else None))
+        return out
 
     def fit(self, items: Sequence[Unit], y: object = None) -> UnitVectorizer:
-        self.vectorizer_ = DictVectorizer(dtype=np.float64, sort=True).fit(self._dicts(items))
+        self.vectorizer_ = _fit_vectorizer(self._dicts(items))
         return self
 
     def fit_transform(self, items: Sequence[Unit], y: object = None, **fit_params: object) -> sp.csr_matrix:
         """``fit(items).transform(items)`` with the feature dicts computed once (they are most of the cost)."""
         dicts = self._dicts(items)
-        self.vectorizer_ = DictVectorizer(dtype=np.float64, sort=True).fit(dicts)
+        self.vectorizer_ = _fit_vectorizer(dicts)
         return self._matrix(dicts)
 
     def transform(self, items: Sequence[Unit]) -> sp.csr_matrix:
         return self._matrix(self._dicts(items))
 
     def _matrix(self, dicts: list[dict[str, float]]) -> sp.csr_matrix:
-        X = self.vectorizer_.transform(dicts).tocsr()
-        # liblinear accepts 32-bit indices only.
-        X.indices = X.indices.astype(np.int32, copy=False)
-        X.indptr = X.indptr.astype(np.int32, copy=False)
-        return X
+        # ``DictVectorizer.transform`` of these dicts, without its per-value type dispatch: every value
+        # of a feature dict is a float, so each key is its own feature name. Columns sorted per row, as
+        # ``DictVectorizer`` leaves them; 32-bit indices, the only ones liblinear accepts.
+        if not dicts:
+            raise ValueError("Sample sequence X is empty.")
+        vocab = self.vectorizer_.vocabulary_
+        indptr = [0]
+        indices: list[int] = []
+        data: list[float] = []
+        for d in dicts:
+            row = {vocab[k]: v for k, v in d.items() if k in vocab}
+            cols = sorted(row)
+            indices.extend(cols)
+            data.extend(map(row.__getitem__, cols))
+            indptr.append(len(indices))
+        X = sp.csr_matrix((np.array(data, dtype=np.float64), np.array(indices, dtype=np.int32),
+                           np.array(indptr, dtype=np.int32)), shape=(len(dicts), len(vocab)))
+        X.has_sorted_indices = True
+        return sp.csr_array(X) if get_config().get("sparse_interface") == "sparray" else X
 
     def get_feature_names_out(self, input_features: object = None) -> np.ndarray:
         return self.vectorizer_.get_feature_names_out()
+
+
+def _fit_vectorizer(dicts: list[dict[str, float]]) -> DictVectorizer:
+    """``DictVectorizer(dtype=np.float64, sort=True).fit(dicts)`` for dicts whose values are all floats:
+    the feature names are the sorted keys (what ``fit`` finds, without its per-value type dispatch)."""
+    vectorizer = DictVectorizer(dtype=np.float64, sort=True)
+    names = sorted(set().union(*dicts))
+    vectorizer.feature_names_ = names
+    vectorizer.vocabulary_ = {f: i for i, f in enumerate(names)}
+    return vectorizer

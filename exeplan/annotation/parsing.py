@@ -60,7 +60,7 @@ import json
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -178,6 +178,7 @@ def base_keyword(word: str) -> str | None:
     return w if w in kws else None
 
 
+@lru_cache(maxsize=1 << 16)
 def normalise_word(text: str, lemma: str) -> str:
     """The paper's word normalisation: the lemma, with sub-goal keywords reduced to their base form.
 
@@ -186,6 +187,8 @@ def normalise_word(text: str, lemma: str) -> str:
 
     >>> normalise_word("drilling", "drilling"), normalise_word("drills", "drill"), normalise_word("I", "I")
     ('drill', 'drill', 'i')
+
+    Memoised (a pure function of its words and the lexicon): a sentence's words mostly repeat.
     """
     lem = lemma.lower()
     # The lemma first: spaCy already maps irregular forms ("swept" -> "sweep").
@@ -229,6 +232,8 @@ _OWN_ARGS = frozenset({"dobj", "obj", "prep", "dative", "attr", "acomp", "xcomp"
                        "nsubjpass", "oprd", "npadvmod", "advmod", "agent"})
 _CLAUSE_DEPS = frozenset({"advcl", "parataxis"})
 _EDGE_DEPS = frozenset({"cc", "punct"})
+#: The relations of the tokens that can start a clause, besides the root (see ``clause_heads``).
+_CANDIDATE_DEPS = frozenset({"advcl", "parataxis", "conj", "dep", "prep"})
 
 
 def _is_verb(tag: str) -> bool:
@@ -247,6 +252,14 @@ def _subtree(children: Sequence[Sequence[int]], i: int) -> list[int]:
     return sorted(out)
 
 
+def _children_of(heads: Sequence[int]) -> list[list[int]]:
+    children: list[list[int]] = [[] for _ in heads]
+    for i, h in enumerate(heads):
+        if h != i:
+            children[h].append(i)
+    return children
+
+
 def clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int],
                  norms: Sequence[str] | None = None) -> list[bool]:
     """Which tokens head a clause (see the module docstring), from tags, deps and sentence heads.
@@ -254,11 +267,12 @@ def clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int],
     ``norms`` (normalised words) lets the rule keep a coordinated clause without any task keyword
     ("... and keep the tools away") with its neighbour: it cannot carry a second sub-goal.
     """
+    return _clause_heads(tags, deps, heads, norms, _children_of(heads))
+
+
+def _clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int], norms: Sequence[str] | None,
+                  children: Sequence[Sequence[int]]) -> list[bool]:
     n = len(tags)
-    children: list[list[int]] = [[] for _ in range(n)]
-    for i, h in enumerate(heads):
-        if h != i:
-            children[h].append(i)
     kws = _keyword_words()
 
     def has_keyword(i: int) -> bool:
@@ -278,6 +292,8 @@ def clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int],
     for i in range(n):
         if heads[i] == i:
             starts[i] = True
+            continue
+        if deps[i] not in _CANDIDATE_DEPS:  # every rule below needs one of these relations
             continue
         verb = _is_verb(tags[i])
         kids = children[i]
@@ -320,25 +336,30 @@ def segment_clauses(tags: Sequence[str], deps: Sequence[str], heads: Sequence[in
     ...                 [0, 2, 0, 0, 5, 0, 7, 5, 0])
     [[0, 1, 2], [4, 5, 6, 7, 8]]
     """
-    n = len(tags)
-    if n == 0:
+    if not tags:
         return []
-    starts = clause_heads(tags, deps, heads, norms)
-    children: list[list[int]] = [[] for _ in range(n)]
-    for i, h in enumerate(heads):
-        if h != i:
-            children[h].append(i)
+    children = _children_of(heads)
+    return _segment(deps, heads, norms, _clause_heads(tags, deps, heads, norms, children), children)
+
+
+def _segment(deps: Sequence[str], heads: Sequence[int], norms: Sequence[str] | None, starts: Sequence[bool],
+             children: Sequence[Sequence[int]]) -> list[list[int]]:
+    """:func:`segment_clauses` given the clause heads and the children lists (``units_of_sentence``
+    needs both too, so they are computed once)."""
+    n = len(deps)
     cuts = {0}
     for i in range(n):
         if starts[i] and heads[i] != i:
             sub = _subtree(children, i)
             cuts.add(sub[0])
             cuts.add(sub[-1] + 1)
-    if norms is not None:
-        cuts |= _connective_cuts(norms, cuts)
+    # Recomputing the connective cuts against ``cuts | connective`` gives ``connective`` again
+    # (``_connective_cuts`` already sees its earlier cuts, and bounds above by every connective),
+    # so they are computed once.
+    connective = _connective_cuts(norms, cuts) if norms is not None else set()
+    cuts |= connective
     bounds = sorted(c for c in cuts if c < n)
     segs = [list(range(a, b)) for a, b in zip(bounds, [*bounds[1:], n], strict=True)]
-    connective = _connective_cuts(norms, cuts) if norms is not None else set()
     merged: list[list[int]] = []
     for seg in segs:
         if merged and not any(starts[i] for i in seg) and seg[0] not in connective:
@@ -365,6 +386,7 @@ _CONNECTIVES: tuple[tuple[str, ...], ...] = (
     ("after", "that"), ("after", "this"), ("follow", "by"), ("then",), ("afterwards",), ("afterward",),
     ("next",), ("finally",), ("lastly",), ("subsequently",), ("once",), ("after",), ("before",),
 )
+_CONNECTIVE_FIRST = frozenset(conn[0] for conn in _CONNECTIVES)
 
 
 def _connective_cuts(norms: Sequence[str], cuts: set[int]) -> set[int]:
@@ -377,6 +399,8 @@ def _connective_cuts(norms: Sequence[str], cuts: set[int]) -> set[int]:
     kws = _keyword_words()
     found = set()
     for j in range(1, n):
+        if norms[j] not in _CONNECTIVE_FIRST:  # most words start no connective
+            continue
         for conn in _CONNECTIVES:
             if tuple(norms[j:j + len(conn)]) == conn:
                 if conn == ("next",) and j + 1 < n and norms[j + 1] == "to":
@@ -415,7 +439,12 @@ _CACHE_SCHEMA = pa.schema([("key", pa.string()), ("text", pa.string()), ("tokens
 
 def _doc_rows(doc: Any) -> list[list[Any]]:
     """A spaCy doc as compact rows ``[text, lemma, tag, pos, dep, head, idx, whitespace]``."""
-    return [[t.text, t.lemma_, t.tag_, t.pos_, t.dep_, t.head.i, t.idx, t.whitespace_] for t in doc]
+    from spacy.attrs import HEAD
+
+    # Head indices from the doc's array (offsets to the head): ``t.head.i`` builds a Token per token.
+    heads = (doc.to_array(HEAD).astype("int64") + range(len(doc))).tolist() if len(doc) else []
+    return [[t.text, t.lemma_, t.tag_, t.pos_, t.dep_, h, t.idx, t.whitespace_]
+            for t, h in zip(doc, heads, strict=True)]
 
 
 class Parser:
@@ -502,11 +531,12 @@ class Parser:
                 from tqdm.auto import tqdm
 
                 docs = tqdm(docs, total=len(todo), desc="parsing", unit="sent")
+            key_of = dict(zip(sentences, keys, strict=True))
             fresh = []
             for s, doc in zip(todo, docs, strict=True):
                 rows = _doc_rows(doc)
-                memo[self._key(s)] = rows
-                fresh.append((self._key(s), s, rows))
+                memo[key_of[s]] = rows
+                fresh.append((key_of[s], s, rows))
             self._write_shard(fresh)
         return [memo[k] for k in keys]
 
@@ -561,9 +591,10 @@ def units_of_sentence(instruction_id: str, sentence_index: int, sentence: str,
     deps = [r[4] for r in rows]
     heads = [int(r[5]) for r in rows]
     norms = [normalise_word(r[0], r[1]) for r in rows]
-    starts = clause_heads(tags, deps, heads, norms)
+    children = _children_of(heads)
+    starts = _clause_heads(tags, deps, heads, norms, children)
     units = []
-    for ui, group in enumerate(segment_clauses(tags, deps, heads, norms)):
+    for ui, group in enumerate(_segment(deps, heads, norms, starts, children)):
         pos_in = {g: k for k, g in enumerate(group)}
         root = pos_in[clause_root(group, heads, starts)]
         start = rows[group[0]][6]
