@@ -302,44 +302,6 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
 
     flags = {k: negated(k) for k in positions}
     return all(flags[k] or flags.get(toks[k].head, False) for k in positions)
-    kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
-    own = [m for m in kws if m.value == label] if label else []
-    picked = (own or kws)[:1]
-    if not picked:
-        return False
-    k = picked[0].start
-    if k >= len(toks):
-        return False
-
-    def children(i: int) -> list[Any]:
-        return [t for t in toks if t.head == i and t.i != i]
-
-    kw = toks[k]
-    head = toks[kw.head] if 0 <= kw.head < len(toks) else kw
-    lemma = head.lemma.lower()
-    kids_kw = children(k)
-    kids_head = children(head.i) if head is not kw else []
-    # "Don't forget to clean", "never fail to wipe": a negated reminder verb anywhere keeps the step.
-    if any(t.lemma.lower() in _REMINDER_LEMMAS and any(c.dep == "neg" for c in children(t.i))
-           for t in toks):
-        return False
-    # English puts the negation before its verb: "Drill a hole, not too fast" does not negate the drill.
-    if any(c.dep == "neg" and c.i < k for c in kids_kw) and kw.tag.startswith("VB"):
-        return True
-    if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw:
-        head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
-        if lemma in _OMISSION_LEMMAS and not head_neg:
-            return True
-        waived = lemma in _WAIVER_LEMMAS or (head.tag in ("VBN", "JJ") and lemma.endswith(("ed", "ary")))
-        if waived and head_neg:
-            return True
-        # "Don't put a hole there", "do not make a hole": the keyword noun is the object of a negated verb.
-        if kw.dep == "dobj" and head_neg and head.tag.startswith("VB"):
-            return True
-    if any(c.dep == "det" and c.text.lower() == "no" for c in kids_kw):
-        return head is kw or lemma in _WAIVER_LEMMAS or kw.dep in ("ROOT", "npadvmod", "dobj")
-    return False
-
 
 def own_keywords(text: str) -> list[str]:
     """The sub-goal keywords of ``text`` outside tool names ("drilling machine" names a tool).
