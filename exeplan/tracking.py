@@ -41,27 +41,37 @@ def _quiet_mlflow() -> None:
     os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
 
 
+_MLFLOW_ENV = ("MLFLOW_TRACKING_URI", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME")
+
+
 def use_workspace(workspace: Workspace) -> str:
-    """Point MLflow at the workspace's store and select the ``exeplan`` experiment; returns the URI."""
+    """Point MLflow at the workspace's store and select the ``exeplan`` experiment; returns the URI.
+
+    MLflow's ``set_tracking_uri`` and ``set_experiment`` also write ``MLFLOW_TRACKING_URI`` and
+    ``MLFLOW_EXPERIMENT_ID`` into the environment (for child processes). They are put back as the user
+    had them: otherwise the next workspace in this process, or a child process, would take this one's
+    store or an experiment id its own store does not have.
+    """
     import mlflow
 
     _quiet_mlflow()
+    users = {k: os.environ.get(k) for k in _MLFLOW_ENV}
     uri = workspace.mlflow_uri
-    # MLflow also writes the URI into MLFLOW_TRACKING_URI (for child processes); put the user's own
-    # value back, or the next workspace in this process would take this one's store for the user's.
-    users = os.environ.get("MLFLOW_TRACKING_URI")
-    mlflow.set_tracking_uri(uri)
-    if users is None:
-        os.environ.pop("MLFLOW_TRACKING_URI", None)
-    else:
-        os.environ["MLFLOW_TRACKING_URI"] = users
-    if any(os.environ.get(v) for v in ("MLFLOW_RUN_ID", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME")):
-        return uri  # launched by `mlflow run` (or told which experiment): keep the run and experiment it chose
-    if mlflow.get_experiment_by_name(EXPERIMENT) is None:
-        artifact_root = None if os.environ.get("MLFLOW_TRACKING_URI") else workspace.mlflow_artifacts.as_uri()
-        mlflow.create_experiment(EXPERIMENT, artifact_location=artifact_root)
-    mlflow.set_experiment(EXPERIMENT)
-    return uri
+    try:
+        mlflow.set_tracking_uri(uri)
+        if os.environ.get("MLFLOW_RUN_ID") or users["MLFLOW_EXPERIMENT_ID"] or users["MLFLOW_EXPERIMENT_NAME"]:
+            return uri  # launched by `mlflow run` (or told which experiment): keep the run and experiment it chose
+        if mlflow.get_experiment_by_name(EXPERIMENT) is None:
+            artifact_root = None if users["MLFLOW_TRACKING_URI"] else workspace.mlflow_artifacts.as_uri()
+            mlflow.create_experiment(EXPERIMENT, artifact_location=artifact_root)
+        mlflow.set_experiment(EXPERIMENT)
+        return uri
+    finally:
+        for key, value in users.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 @contextmanager

@@ -13,11 +13,13 @@ from exeplan.workspace import Workspace
 
 
 def test_each_workspace_keeps_its_own_store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    for var in ("MLFLOW_TRACKING_URI", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME", "MLFLOW_RUN_ID"):
+        monkeypatch.delenv(var, raising=False)
     a, b = Workspace(tmp_path / "a"), Workspace(tmp_path / "b")
     with tracking.run(a, "first", params={"x": 1}) as run_a, tracking.run(a, "child") as child:
         tracking.log_metrics({"m": 1.0})
-    assert "MLFLOW_TRACKING_URI" not in os.environ  # mlflow's export was undone
+    # MLflow's exports were undone: a child process would otherwise inherit this store's experiment id.
+    assert "MLFLOW_TRACKING_URI" not in os.environ and "MLFLOW_EXPERIMENT_ID" not in os.environ
     with tracking.run(b, "second"):
         pass
     assert (tmp_path / "a" / "mlflow.db").exists() and (tmp_path / "b" / "mlflow.db").exists()
