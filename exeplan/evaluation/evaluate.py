@@ -128,6 +128,11 @@ def reaches_goal(plan: Plan, gold: Gold) -> bool:
         if step.mes.loc is None or violations(step.subgoal, step.mes.loc, step.mes.tool, world):
             return False
         world = apply(step.subgoal, step.mes.loc, world)
+    return goal_met(world, gold)
+
+
+def goal_met(world: World, gold: Gold) -> bool:
+    """Whether ``world`` has every spot state of ``gold.goal``."""
     return all(getattr(world.spots[s], attr) == want for s, state in gold.goal.items()
                for attr, want in state.items())
 

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from exeplan.evaluation.evaluate import Gold, parse_gold, reaches_goal
+from exeplan.evaluation.evaluate import Gold, goal_met, parse_gold, reaches_goal
 from exeplan.metrics import (
     bootstrap_ci,
     flatten,
@@ -44,6 +44,7 @@ from exeplan.metrics import (
 from exeplan.plans import Plan
 from exeplan.vocabulary import LABELS, TASKS
 from exeplan.workspace import StageCache, Workspace, atomic_open, content_hash
+from exeplan.world import World
 
 Log = Callable[[str], None]
 
@@ -424,10 +425,8 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
 
 
 def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
-    if not final_world:
-        return False
-    spots = final_world.get("spots", {})
-    return all(spots.get(s, {}).get(attr) == want for s, state in gold.goal.items() for attr, want in state.items())
+    """Whether the world the simulation read back has the gold goal."""
+    return bool(final_world) and goal_met(World.from_json(final_world), gold)
 
 
 def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[dict[str, Any], dict[str, Any]]:
