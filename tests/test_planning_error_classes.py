@@ -105,6 +105,15 @@ def test_cue_table_has_the_five_meanings() -> None:
     ("Right after drilling a hole at the center, clean away the chips.", (D, C)),
     ("Once you have cleaned the bottom right spot, drill a hole there.", (C, D)),
     ("Install a screw at the center; ahead of that, drill a hole.", (D, I)),
+    # "after" as an adverb ("then right after <imperative>") keeps mention order.
+    ("Hey Baxter, drill a hole in the middle, then right after wipe the chips away.", (D, C)),
+    ("Drill a hole at the center and then right after put a screw in.", (D, I)),
+    # The robot's name or an interjection before the cue ("Okay Baxter, before you ...").
+    ("Okay Baxter, before you put a screw in at the center, I want you to drill a hole there.", (D, I)),
+    ("So robot, ahead of cleaning the center, go ahead and drill a hole there.", (D, C)),
+    # A clause that opens with "first"/"to wrap up" frames what follows it in its sentence.
+    ("Drill a hole at the center. To wrap up, put a screw in, and then right after wipe the spot.", (D, I, C)),
+    ("Install a screw at the center. First clean the spot and then drill a hole.", (C, D, I)),
 ])
 def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected
@@ -143,6 +152,42 @@ def test_taking_the_screw_is_part_of_the_install(planner) -> None:  # type: igno
 
 
 # --- 4. duplicates and distractors ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text", [
+    "Robot, bore a hole at the center.",  # "bore" is also the past of "bear"
+    "Hey there robot, bore a hole right through the middle of the board.",
+])
+def test_bore_is_an_imperative_not_a_past_tense(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == (D,)
+
+
+class _OtherDetector:
+    """A detector that never saw the verbs of the text: it calls every unit Other."""
+
+    def predict(self, units):  # type: ignore[no-untyped-def]
+        return ["Other"] * len(units)
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Pierce the board at the center.", (D,)),
+    ("Okay Baxter, perforate the middle of the board with the driller.", (D,)),
+    ("Okay, the first thing is to pierce the board at the bottom right.", (D,)),
+    ("Scrub the upper right spot, please.", (C,)),
+    # No step: a subject other than the robot, a tool as the object, a negation, a statement of state.
+    ("I bored a hole there yesterday.", ()),
+    ("First I will install a drill on your arm.", ()),
+    ("Remove the tools from the board.", ()),
+    ("Don't perforate the board at the upper right.", ()),
+    ("Eh, the drill is missing.", ()),
+])
+def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, ...]) -> None:
+    from planning_helpers import WEIGHTS
+
+    from exeplan.planning.planner import Planner
+
+    p = Planner(detector=_OtherDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
+    assert p.plan(text).subgoals == expected
+
 
 @pytest.mark.parametrize(("text", "expected"), [
     ("Fix a screw into the hole at the center. Hmm, where have the screws gone?", (I,)),

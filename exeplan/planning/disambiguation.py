@@ -86,8 +86,10 @@ class Skeleton:
 
 # --- cues ------------------------------------------------------------------------------------------------
 
-# A clause's lead: list markers ("1-", "Step 2:"), connectives, then the cue word.
-_LEAD = (r"^\W*(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+# A clause's lead: an interjection or the robot's name ("Hey Baxter, ", "Okay robot, "), list markers ("1-",
+# "Step 2:"), connectives, then the cue word.
+_VOCATIVE = r"(?:(?:hey|hi|hello|okay|ok|so|alright|all right|right|um|uh|well|oh|there|baxter|robot)\b\W+)*"
+_LEAD = (r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
          r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?")
 
 #: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing
@@ -121,18 +123,33 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
 }
 
 
-def _alternation(meaning: str) -> str:
-    # Longest first, so that "first of all" wins over "first".
-    return "|".join(sorted(CUE_TABLE[meaning], key=len, reverse=True))
+#: Sub-goal keywords that are only nouns ("hole", "dirt"): "after dust is gone" still opens a clause.
+_STEP_NOUNS = frozenset({"hole", "dirt", "debris", "chips", "shavings"})
+
+
+def _alternation(meaning: str, patterns: dict[str, str] | None = None) -> str:
+    # Longest first, so that "first of all" wins over "first"; ``patterns`` refines a phrase's regex.
+    return "|".join((patterns or {}).get(p, p) for p in sorted(CUE_TABLE[meaning], key=len, reverse=True))
 
 
 _BEFORE_START = re.compile(_LEAD + r"(?:" + _alternation("sub-before") + r")\b"
                            r"(?!\s+(?:that|this|it|doing so|you do that|doing that|time)\b)")
-_AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after") + r")\b"
-                          r"(?!\s+(?:that|this|it)\b)")
+#: Base forms of the sub-goal verbs ("wipe", "dust", "bore"; not "drilled", "wiping" or the nouns).
+STEP_VERBS: frozenset[str] = frozenset(
+    w for exprs in LEXICON.entries["subgoal"].values() for e in exprs for w in words(e)[:1]
+    if not w.endswith(("ed", "ing", "s")) and w not in _STEP_NOUNS and w not in ("swept", "got", "gotten"))
+# "then right after wipe the chips": "after" as an adverb (afterwards) before an imperative opens no
+# subordinate clause ("after wiping", "after you wipe", "after the dust is gone" do).
+_ADVERB_AFTER = (r"after(?!\s*,?\s*(?:please\s+)?(?:"
+                 + "|".join(sorted(STEP_VERBS | {"put", "take", "make", "use", "go", "get"}, key=len, reverse=True))
+                 + r")\b)")
+_AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
+                          + r")\b(?!\s+(?:that|this|it)\b)")
 _BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
 _FIRST = re.compile(r"\b(?:" + _alternation("first") + r")\b")
 _FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
+_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("first") + r")\b")
+_OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
 # Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
 _NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
                        r"not necessary to|should not|shouldn'?t|must not|mustn'?t|not|there is no|there'?s no|"
@@ -562,8 +579,15 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             order[i - 1], order[i] = order[i], order[i - 1]
         i += 1
 
-    # Rule 3: "first" / "finally" (stable).
-    order = [e for _, e in sorted(enumerate(order), key=lambda t: (_rank(t[1].texts[0]), t[0]))]
+    # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
+    # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
+    ranks = [_rank(e.texts[0]) for e in order]
+    for i in range(1, len(order)):
+        prev = order[i - 1]
+        if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
+                and (_OPENS_FIRST.search(_norm(prev.texts[0])) or _OPENS_LAST.search(_norm(prev.texts[0])))):
+            ranks[i] = ranks[i - 1]
+    order = [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
     order = _attach(order, extras)
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
 

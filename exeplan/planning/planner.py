@@ -31,6 +31,7 @@ from typing import Any
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.planning.disambiguation import (
+    STEP_VERBS,
     Skeleton,
     cue_of,
     is_negated,
@@ -126,6 +127,18 @@ _REQUEST = re.compile(r"^(?:can|could|would|will|won't|are|were)\s+you\b|^(?:wou
 _OTHER_TIME = frozenset({"later", "tomorrow", "tonight", "someday", "sometime", "next", "soon", "afterwards",
                          "eventually", "lunch", "week", "month", "year", "monday", "friday"})
 _FUTURE = frozenset({"will", "'ll", "shall", "gonna"})
+#: Names of the robot addressed: "Hey robot, bore a hole" parses the vocative "robot" as the subject.
+_ADDRESSEE = frozenset({"robot", "baxter"})
+
+
+def _addressed(x: Any, toks: Sequence[Any]) -> bool:
+    """Whether a subject token is the robot addressed: "you", or a bare name before a comma ("Hey robot,
+    bore ..."; not "the old robot drilled too deep")."""
+    if x.text.lower() == "you":
+        return True
+    if x.text.lower() not in _ADDRESSEE or any(c.head == x.i and c.dep in ("det", "amod", "poss") for c in toks):
+        return False
+    return x.i + 1 < len(toks) and toks[x.i + 1].text == ","
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -178,8 +191,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
             return "chit-chat (first person, future)"
         # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
         # with a subject before the verb that is not the robot addressed ("you").
-        past = root.tag == "VBD" and root.text.lower() != root.lemma.lower()
-        if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not subj_words & {"you"}
+        # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
+        past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
+                and root.text.lower() not in STEP_VERBS)
+        if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
                 and not asked):
             return "chit-chat (past tense)"
         # "The hole is already there", "the brush is wet": a finite "be" as the main verb, with the keyword
@@ -236,6 +251,43 @@ def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
     own = set(own_keywords(text))
     if len(own) == 1 and any(t.tag.startswith("VB") for u in units for t in u.tokens):
         return own.pop()
+    return label
+
+
+#: Subjects of "the first thing is to drill", "your job is to wipe": the copula introduces the step.
+_STEP_NOUNS_OF_BE = frozenset({"thing", "step", "task", "job", "part", "order", "plan", "idea"})
+
+
+def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
+    """A sub-goal verb in the imperative names its step even when the detector, which never saw the verb
+    in training, calls the clause Other ("Baxter, perforate the board"; "the first thing is to pierce
+    the board"). Not a verb with a subject ("I will drill"), a negated one, or one whose object is a
+    tool or part ("remove the tools"); the distractor checks apply as to any step."""
+    if label != OTHER:
+        return label
+    for toks, t in ((list(u.tokens), t) for u in units for t in u.tokens):
+        if not (t.tag == "VB" and t.text.lower() in STEP_VERBS):
+            continue
+        kids = [x for x in toks if x.head == t.i and x.i != t.i]
+        if t.head == t.i:  # the clause's main verb, with no subject but the robot addressed
+            if any(x.dep in ("nsubj", "nsubjpass") and not _addressed(x, toks) for x in kids):
+                continue
+        elif t.dep == "xcomp" and 0 <= t.head < len(toks):  # "the first thing is to perforate ..."
+            be = toks[t.head]
+            if not (be.lemma.lower() == "be" and be.head == be.i and any(
+                    x.head == be.i and x.dep == "nsubj" and x.lemma.lower() in _STEP_NOUNS_OF_BE for x in toks)):
+                continue
+        else:
+            continue
+        if any(x.dep == "dobj" and (x.text.lower() in _PARTS or x.lemma.lower() == "tool") for x in kids):
+            continue
+        found = {m.value for m in LEXICON.find("subgoal", [t.text.lower()])}
+        if len(found) != 1:
+            continue
+        sub = found.pop()
+        if negated_by_parse(toks, sub) or is_negated(text, sub) or distractor_reason(text, sub, units):
+            continue
+        return sub
     return label
 
 
@@ -322,7 +374,7 @@ class Planner:
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
         if self.keyword_check:
-            labels = [_subordinate_step(u.text, consistent_label(u.text, lab, [u]), [u])
+            labels = [_imperative_step(u.text, _subordinate_step(u.text, consistent_label(u.text, lab, [u]), [u]), [u])
                       for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
@@ -354,7 +406,7 @@ class Planner:
                 j += len(us)
                 label = next((g for g in got if g in SUBGOALS), OTHER)
                 if self.keyword_check:
-                    label = _subordinate_step(text, consistent_label(text, label, us), us)
+                    label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, us), us), us)
                 # A piece without a keyword of its own is no step ("and keep the tools away").
                 per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
                 part_units[pi][ui][pj] = us
