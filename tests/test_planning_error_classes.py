@@ -197,6 +197,11 @@ def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, 
     ("Clean the bottom right spot. Yesterday the old robot drilled too deep.", (C,)),
     ("Install a screw at the upper right spot. The hole is already there.", (I,)),
     ("Drill a hole at the center. We'll mount a fresh drill bit on you next week.", (D,)),
+    ("Drill a hole at the center. Eh, the drill is missing.", (D,)),  # the paper's Table 4 example
+    ("Drill a hole. The screws are gone.", (D,)),
+    ("Install a screw at the center. The hole is drilled already.", (I,)),
+    ("Wait, I need to remove the tools on the surface. Drill a hole at the center.", (D,)),  # Table 4
+    ("Remove the dust at the center, then clean the brush.", (C,)),
 ])
 def test_distractors_are_vetoed(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected
@@ -208,6 +213,8 @@ def test_distractors_are_vetoed(planner, text: str, expected: tuple[str, ...]) -
     ("I will need you to drill a hole at the center.", (D,)),
     ("Please put a screw in the hole at the center.", (I,)),
     ("After the hole was drilled, clean the spot at the center.", (D, C)),
+    ("Clean the spot. The hole should be drilled at the center.", (C, D)),
+    ("Remove the tools and the dust from the center spot.", (C,)),
 ])
 def test_requests_are_kept(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected

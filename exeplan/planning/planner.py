@@ -47,7 +47,7 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 from exeplan.plans import Plan
-from exeplan.vocabulary import INSTALL, LEXICON, OTHER, SUBGOALS
+from exeplan.vocabulary import CLEAN, INSTALL, LEXICON, OTHER, SUBGOALS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -139,6 +139,9 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
     if x.text.lower() not in _ADDRESSEE or any(c.head == x.i and c.dep in ("det", "amod", "poss") for c in toks):
         return False
     return x.i + 1 < len(toks) and toks[x.i + 1].text == ","
+#: What a CleanSpot removes ("remove the dust"; "remove the tools" moves tools).
+_CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
+                          "particle", "powder", "grime", "crumb"})
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -201,8 +204,22 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
         if (root.lemma.lower() == "be" and root.tag in ("VBZ", "VBP", "VBD")
                 and any(x.dep in ("nsubj", "expl") for x in kids) and not asked
-                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i for x in toks)):
+                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp" for x in toks)):
+            return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
+        # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
+        # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
+        be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
+                  and x.tag in ("VBZ", "VBP", "VBD")]
+        if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
+                and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
+                and not any(x.tag == "MD" for x in toks)):
             return "a statement of state"
+        # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot.
+        if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks):
+            verbs = [x for x in toks if x.tag.startswith("VB") and LEXICON.find("subgoal", [x.text.lower()])]
+            if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
+                                 for o in toks) for v in verbs):
+                return "a cleaning verb with a tool as its object"
         if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
             objs = [x for x in kids if x.dep == "dobj"]
             if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
