@@ -9,8 +9,11 @@
   precision and recall over the instructions of each gold task; executable proportion = the share of
   those instructions' plans with ``executable: true``; ``Average`` is the mean over tasks.
 
-A ratio with an empty denominator is 0.0 (as scikit-learn's ``zero_division=0``), and a formula that
-occurs in neither gold nor predictions is left out of Table 3 rather than scored.
+In Tables 4 and 5 a ratio with an empty denominator is 0.0 (as scikit-learn's ``zero_division=0``). In
+Table 3 a formula that no gold instruction has (the lab tasks never install before drilling) has no
+recall, and one never predicted has no precision: the cell is null (``None``, "–" in the reports) and the
+``Average`` is over the defined cells; a false detection of such a formula still counts against its
+precision. A formula that occurs in neither gold nor predictions is left out.
 
 Examples
 --------
@@ -41,7 +44,12 @@ def _mean(values: Iterable[float]) -> float:
 
 
 def formula_detection(gold: Sequence[Iterable[str]], predicted: Sequence[Iterable[str]]) -> Nested:
-    """Table 3 for one detector: per formula precision and recall over instructions, and ``Average``."""
+    """Table 3 for one detector: per formula precision and recall over instructions, and ``Average``.
+
+    >>> t = formula_detection([["DrillHole"], ["DrillHole"]], [["DrillHole"], ["InstallScrew"]])
+    >>> t["DrillHole"], t["InstallScrew"], t["Average"]
+    ({'precision': 1.0, 'recall': 0.5}, {'precision': 0.0, 'recall': None}, {'precision': 0.5, 'recall': 0.5})
+    """
     if len(gold) != len(predicted):
         raise ValueError(f"{len(gold)} gold instructions but {len(predicted)} predictions")
     gold_sets = [set(g) for g in gold]
@@ -53,8 +61,9 @@ def formula_detection(gold: Sequence[Iterable[str]], predicted: Sequence[Iterabl
         if n_gold == 0 and n_pred == 0:
             continue
         hit = sum(f in g and f in p for g, p in zip(gold_sets, pred_sets, strict=True))
-        table[f] = {"precision": _ratio(hit, n_pred), "recall": _ratio(hit, n_gold)}
-    table["Average"] = {k: _mean(v[k] for v in table.values()) for k in ("precision", "recall")}
+        # A formula no instruction has has no recall, one never predicted no precision: null, not 0.
+        table[f] = {"precision": hit / n_pred if n_pred else None, "recall": hit / n_gold if n_gold else None}
+    table["Average"] = {k: _mean(v[k] for v in table.values() if v[k] is not None) for k in ("precision", "recall")}
     return table
 
 

@@ -93,8 +93,11 @@ def run(workspace: Workspace, name: str, *, params: Mapping[str, Any] | None = N
         yield active
 
 
-def log_metrics(metrics: Mapping[str, float], step: int | None = None) -> None:
-    """Log numbers to the active run (names must follow MLflow's rules; see ``metric_name``)."""
+def log_metrics(metrics: Mapping[str, float | None], step: int | None = None) -> None:
+    """Log numbers to the active run (names must follow MLflow's rules; see ``metric_name``).
+
+    An undefined value (``None``: a Table 3 recall of a formula no gold instruction has) is not logged.
+    """
     import mlflow
 
-    mlflow.log_metrics({k: float(v) for k, v in metrics.items()}, step=step)
+    mlflow.log_metrics({k: float(v) for k, v in metrics.items() if v is not None}, step=step)

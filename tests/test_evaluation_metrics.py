@@ -23,9 +23,17 @@ def test_formula_detection_counts_per_instruction() -> None:
     t = formula_detection(gold, pred)
     assert t["DrillHole"] == {"precision": 1.0, "recall": 1.0}
     assert t["InstallScrew"] == {"precision": 0.5, "recall": 1.0}
-    assert t["tranDC"] == {"precision": 0.0, "recall": 0.0}
+    # Never predicted: no precision (null), and the average is over the defined cells.
+    assert t["tranDC"] == {"precision": None, "recall": 0.0}
     assert "tranID" not in t  # neither in gold nor predicted: not scored
-    assert t["Average"]["precision"] == pytest.approx((1 + 1 + 0.5 + 0) / 4)
+    assert t["Average"]["precision"] == pytest.approx((1 + 1 + 0.5) / 3)
+    assert t["Average"]["recall"] == pytest.approx((1 + 1 + 1 + 0) / 4)
+
+
+def test_a_false_detection_of_a_formula_no_gold_has_costs_precision_only() -> None:
+    t = formula_detection([["DrillHole"], ["DrillHole"]], [["DrillHole"], ["DrillHole", "tranID"]])
+    assert t["tranID"] == {"precision": 0.0, "recall": None}
+    assert t["Average"] == {"precision": 0.5, "recall": 1.0}
 
 
 def test_mes_mapping_is_micro_within_task() -> None:

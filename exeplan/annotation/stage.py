@@ -264,7 +264,7 @@ def format_table3(table: dict[str, Any], paper: dict[str, Any] = PAPER_TABLE3) -
             ours = table.get(c, {}).get(f, {}).get(r)
             ref = paper.get(c, {}).get(f, {}).get(r)
             for m in ("precision", "recall"):
-                o = "  -  " if ours is None else f"{ours[m]:.2f}"
+                o = "  -  " if ours is None or ours[m] is None else f"{ours[m]:.2f}"
                 p = "  -  " if ref is None else f"{ref[m]:.2f}"
                 cells.append(f"{o + ' (' + p + ')':>15}")
         lines.append(f"{r:14}" + "".join(cells))

@@ -216,16 +216,6 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     return 0
 
 
-def _planning_order() -> Any:
-    """The planning stage's execution order of labelled units (its temporal cues), if available."""
-    try:
-        from exeplan.planning.disambiguation import skeleton_from_labels
-    except ImportError:
-        return None
-    return lambda units, labels: list(skeleton_from_labels([u.text for u in units], labels,
-                                                           [u.sentence_index for u in units]).subgoals)
-
-
 def _evaluate(args: argparse.Namespace) -> int:
     from exeplan.annotation import stage
     from exeplan.annotation.parsing import Parser
@@ -236,26 +226,33 @@ def _evaluate(args: argparse.Namespace) -> int:
     detector = _load_detector(ws, args.detector)
     report: dict[str, Any] = {}
     if (ws.crowd / "lab.jsonl").exists():
-        records = stage.read_lab(ws)
-        tables: dict[str, Any] = {"SVM": {}, "NB": {}}
-        for path in sorted((ws.models / "annotation").glob("detector-*-*.json")):
-            _, clf, feats = path.stem.split("-")
-            from exeplan.annotation.detector import SubgoalDetector
+        from exeplan.annotation.detector import SubgoalDetector
+        from exeplan.metrics import formula_detection
+        from exeplan.planning.planner import disambiguate
+        from exeplan.vocabulary import formulas_of
 
-            tables[stage.CLASSIFIER_NAMES[clf]][stage.FEATURE_SPACE_NAMES[feats]] = stage.lab_table(
-                records, SubgoalDetector.load(path), parser)
+        records = stage.read_lab(ws)
+        detectors = {(stage.CLASSIFIER_NAMES[clf], stage.FEATURE_SPACE_NAMES[feats]): SubgoalDetector.load(path)
+                     for path in sorted((ws.models / "annotation").glob("detector-*-*.json"))
+                     for _, clf, feats in [path.stem.split("-")]}
         if args.detector:
-            tables = {"SVM": {"TC": stage.lab_table(records, detector, parser)}, "NB": {}}
+            detectors = {("SVM", "TC"): detector}
+        # Table 3 as ``exeplan reproduce`` computes it: each detector's labels through the planner's
+        # disambiguation (temporal order, negation, consistency checks); then the detector alone.
+        parsed = parser.parse_instructions([str(r["text"]) for r in records], ids=[str(r["id"]) for r in records])
+        gold = [formulas_of(r["gold"]["subgoals"]) for r in records]
+        tables: dict[str, Any] = {"SVM": {}, "NB": {}}
+        alone: dict[str, Any] = {"SVM": {}, "NB": {}}
+        for (clf, feats), det in detectors.items():
+            tables[clf][feats] = formula_detection(gold, [s.formulas for s in disambiguate(det, parsed, parser)])
+            alone[clf][feats] = stage.lab_table(records, det, parser)
         report["lab_table3"] = tables
-        print(f"Lab set ({len(records)} instructions), formula detection per instruction, transitions in "
-              "mention order:")
+        report["lab_table3_detector_alone"] = alone
+        print(f"Lab set ({len(records)} instructions), formula detection per instruction (Table 3): each "
+              "detector's labels through the planner's disambiguation, as in 'exeplan reproduce':")
         print(stage.format_table3(tables))
-        order = _planning_order()
-        if order is not None:
-            ordered = {"SVM": {"TC": stage.lab_table(records, detector, parser, order=order)}, "NB": {}}
-            report["lab_table3_temporal_order"] = ordered
-            print("\nThe same detector with the planning stage's temporal-cue ordering (SVM TC column):")
-            print(stage.format_table3(ordered))
+        print("\nThe detectors alone (sub-goals as labelled, transitions in mention order):")
+        print(stage.format_table3(alone))
     else:
         print(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
     hur = stage.huric_report(detector, parser, args.huric)

@@ -339,6 +339,7 @@ class _Evidence:
     detected: dict[tuple[str, str], list[tuple[str, ...]]]  # Table 3 column -> formulas per instruction
     plans: dict[str, list[Plan]]
     validated: dict[str, list[bool]]
+    gold_formula_tasks: list[str | None]  # the MLN's task for each instruction's *gold* formulas
 
     def tables(self, idx: Sequence[int]) -> dict[str, Any]:
         golds = [self.golds[i] for i in idx]
@@ -395,23 +396,26 @@ class _Evidence:
                 "validated_proportion": float(np.mean([self.validated[m][i] for i in idx]))
                 if self.validated.get(m) else None,
             }
+        # Plan identification with the gold sub-goals: what the MLN weights can reach from formulas alone
+        # (some sub-goal sequences fit two tasks: "drill, then clean" is a drill task for most workers).
+        out["gold_formulas"] = plan_identification([self.golds[i].task for i in idx],
+                                                   [self.gold_formula_tasks[i] for i in idx])["Average"]
         return out
 
 
 def _evidence(ws: Workspace, parser: Any) -> _Evidence:
     from exeplan.annotation.detector import SubgoalDetector
-    from exeplan.planning.planner import Planner
+    from exeplan.planning.mln import FormulaWeights, phi
+    from exeplan.planning.planner import disambiguate, weights_path
 
     lab = _read_jsonl(ws.crowd / "lab.jsonl")
     golds = [parse_gold(r, f"{ws.crowd / 'lab.jsonl'}:{i}") for i, r in enumerate(lab, 1)]
     parsed = parser.parse_instructions([g.text for g in golds], ids=[g.id for g in golds])
-    base = Planner.load(ws)
     detected: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     for clf, space, c, f in DETECTORS:
         det = SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json")
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
-        planner = Planner(detector=det, weights=base.weights, knowledge=base.knowledge, parser=parser)
-        detected[(clf, space)] = [s.formulas for s in planner.skeletons(parsed)]
+        detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
     plans = {m: [Plan.from_json(d) for d in _read_jsonl(ws.reports / f"plans_{m}.jsonl")] for m in METHODS}
     validated: dict[str, list[bool]] = {}
     for m in METHODS:
@@ -421,7 +425,9 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
             validated[m] = [bool(p.executable and by_id.get(p.id, {}).get("success")
                                  and _final_reaches(by_id[p.id].get("final_world"), g))
                             for p, g in zip(plans[m], golds, strict=True)]
-    return _Evidence(golds, detected, plans, validated)
+    weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
+    gold_tasks = [weights.task_of(phi(g.formulas)) if g.formulas else None for g in golds]
+    return _Evidence(golds, detected, plans, validated, gold_tasks)
 
 
 def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:

@@ -27,8 +27,8 @@ _WHY: tuple[tuple[tuple[str, ...], str], ...] = (
                                "and miss paraphrases without a keyword"),
     (("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' reads as clean), so its numbers "
                             "follow how often our lab plans end in another task's sub-goal"),
-    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights over the detected formulas; on "
-                            "our lab set they separate the tasks more cleanly than on the paper's"),
+    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights over the detected formulas, and "
+                            "some sub-goal sequences fit two tasks (see the bound with the gold sub-goals above)"),
     (("table5", "literal"), "LI's MES are literal keyword matches over our lab set's phrasings"),
     (("table5", "*", "*", "executable_proportion"), "a plan is executable only with a complete MES for every step "
                                                     "and its hard preconditions met; the share depends on how "
@@ -94,6 +94,7 @@ def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
 def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str:
     """``tables.md``: each of the paper's tables beside ours, cell by cell."""
     iv = extras["intervals"]
+    biv = extras["beyond_intervals"]
     n = extras["n_lab_instructions"]
     out = [
         "# exePlan reproduced on the simulated crowd",
@@ -107,7 +108,9 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         "",
         "Each detector (self-trained by Algorithm 1 from the same 50 seed clauses) labels the lab clauses; the "
         "planner's disambiguation turns the labels into sub-goals in execution order (temporal cues, negation), "
-        "whose consecutive pairs are the transitions. Scored per formula over instructions.",
+        "whose consecutive pairs are the transitions. Scored per formula over instructions; \"–\" is an "
+        "undefined cell (recall of a formula no lab instruction has, precision of one never predicted), left out "
+        "of the Average.",
     ]
     for clf in ("SVM", "NB"):
         for space in ("TC", "nonTC"):
@@ -122,6 +125,15 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         out += ["", f"### {title}", "", markdown_table(rows, ("precision", "recall"),
                                                         paper=_paper_rows(("table4", m), rows),
                                                         ci=_ci_rows(iv, ("table4", m)))]
+    ceiling = extras["beyond"].get("gold_formulas")
+    if ceiling:
+        lo_p, hi_p = biv.get("gold_formulas.precision", (float("nan"),) * 2)
+        lo_r, hi_r = biv.get("gold_formulas.recall", (float("nan"),) * 2)
+        out += ["", f"With the *gold* sub-goals in place of the detected ones, the same MLN weights identify the "
+                f"task with average precision {ceiling['precision']:.2f} [{lo_p:.2f}, {hi_p:.2f}] and recall "
+                f"{ceiling['recall']:.2f} [{lo_r:.2f}, {hi_r:.2f}]: the bound of plan identification from formulas "
+                "alone, since some sub-goal sequences fit two tasks (\"drill a hole, then clean the spot\" is a "
+                "drill task for most of the crowd and a clean task for some)."]
     out += ["", "## Table 5: MES mapping and executable plans"]
     cols = ("mes_precision", "mes_recall", "executable_proportion")
     for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
@@ -136,8 +148,8 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         out.append(f"| {m} | {ex[m]:.2f} [{lo:.2f}, {hi:.2f}] (paper {paper_value(('executability', m)):.2f}) |")
     out += ["", "## Beyond the paper", "",
             "| | executable and reaching the gold goal | validated in simulation |", "|---|---|---|"]
-    biv = extras["beyond_intervals"]
-    for m, b in extras["beyond"].items():
+    for m in ("literal", "exeplan"):
+        b = extras["beyond"][m]
         cells = []
         for k in ("executable_and_correct", "validated_proportion"):
             v = b.get(k)

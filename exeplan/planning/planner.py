@@ -308,6 +308,12 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
     return label
 
 
+def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
+    """The detector's label after the planner's keyword checks: :func:`consistent_label`, then a
+    temporal subordinate clause or an imperative step verb the detector took for Other."""
+    return _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
+
+
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
     verb that is one ("dirt and chips" is a list of things, not a step)."""
@@ -391,8 +397,7 @@ class Planner:
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
         if self.keyword_check:
-            labels = [_imperative_step(u.text, _subordinate_step(u.text, consistent_label(u.text, lab, [u]), [u]), [u])
-                      for u, lab in zip(units, labels, strict=True)]
+            labels = [checked_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
@@ -423,7 +428,7 @@ class Planner:
                 j += len(us)
                 label = next((g for g in got if g in SUBGOALS), OTHER)
                 if self.keyword_check:
-                    label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, us), us), us)
+                    label = checked_label(text, label, us)
                 # A piece without a keyword of its own is no step ("and keep the tools away").
                 per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
                 part_units[pi][ui][pj] = us
@@ -504,3 +509,13 @@ class Planner:
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:
         """The plan for one instruction (DESIGN 5.1)."""
         return self.plan_many([(id, text, world)])[0]
+
+
+def disambiguate(detector: Any, parsed: Sequence[ParsedInstruction], parser: Parser | None = None) -> list[Skeleton]:
+    """The planner's disambiguation with any detector's unit labels: Table 3's predictions.
+
+    Skeletons need neither MLN weights nor a knowledge base, so any detector (the four self-trained
+    ones of Table 3, a person's) is scored by the same order, negation and consistency rules.
+    """
+    planner = Planner(detector=detector, weights=FormulaWeights.uniform(), knowledge=KnowledgeBase(), parser=parser)
+    return planner.skeletons(parsed)
