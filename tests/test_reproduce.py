@@ -66,8 +66,11 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert "(paper 0.99)" in md  # SVM-TC average precision of Table 3 beside ours
     assert "## Where we differ from the paper" in md
     assert "With the *gold* sub-goals in place of the detected ones" in md  # the bound of Table 4
-    ceiling = json.loads((reports / "intervals.json").read_text())["beyond"]["gold_formulas"]
+    beyond = json.loads((reports / "intervals.json").read_text())["beyond"]
+    ceiling = beyond["gold_formulas"]
     assert 0.0 < ceiling["precision"] <= 1.0 and 0.0 < ceiling["recall"] <= 1.0
+    assert set(beyond["table3_without_checks"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+    assert "### Table 3 without the planner's keyword checks" in md
     intervals = json.loads((reports / "intervals.json").read_text())["intervals"]
     lo, hi = intervals["table4.exeplan.Average.precision"]
     assert 0.0 <= lo <= hi <= 1.0

@@ -337,6 +337,7 @@ class _Evidence:
 
     golds: list[Gold]
     detected: dict[tuple[str, str], list[tuple[str, ...]]]  # Table 3 column -> formulas per instruction
+    unchecked: dict[tuple[str, str], list[tuple[str, ...]]]  # the same without the planner's keyword checks
     plans: dict[str, list[Plan]]
     validated: dict[str, list[bool]]
     gold_formula_tasks: list[str | None]  # the MLN's task for each instruction's *gold* formulas
@@ -396,6 +397,11 @@ class _Evidence:
                 "validated_proportion": float(np.mean([self.validated[m][i] for i in idx]))
                 if self.validated.get(m) else None,
             }
+        # Table 3's averages without the planner's keyword checks: what the detectors themselves contribute.
+        out["table3_without_checks"] = {
+            f"{clf} {space}": formula_detection([self.golds[i].formulas for i in idx],
+                                                [det[i] for i in idx])["Average"]
+            for (clf, space), det in self.unchecked.items()}
         # Plan identification with the gold sub-goals: what the MLN weights can reach from formulas alone
         # (some sub-goal sequences fit two tasks: "drill, then clean" is a drill task for most workers).
         out["gold_formulas"] = plan_identification([self.golds[i].task for i in idx],
@@ -412,10 +418,12 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
     golds = [parse_gold(r, f"{ws.crowd / 'lab.jsonl'}:{i}") for i, r in enumerate(lab, 1)]
     parsed = parser.parse_instructions([g.text for g in golds], ids=[g.id for g in golds])
     detected: dict[tuple[str, str], list[tuple[str, ...]]] = {}
+    unchecked: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     for clf, space, c, f in DETECTORS:
         det = SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json")
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
         detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
+        unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False)]
     plans = {m: [Plan.from_json(d) for d in _read_jsonl(ws.reports / f"plans_{m}.jsonl")] for m in METHODS}
     validated: dict[str, list[bool]] = {}
     for m in METHODS:
@@ -427,7 +435,7 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
                             for p, g in zip(plans[m], golds, strict=True)]
     weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
     gold_tasks = [weights.task_of(phi(g.formulas)) if g.formulas else None for g in golds]
-    return _Evidence(golds, detected, plans, validated, gold_tasks)
+    return _Evidence(golds, detected, unchecked, plans, validated, gold_tasks)
 
 
 def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:

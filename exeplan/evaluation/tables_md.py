@@ -119,6 +119,18 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
             out += ["", f"### {clf}, {space} features", "",
                     markdown_table(rows, ("precision", "recall"), paper=_paper_rows(prefix, rows),
                                    ci=_ci_rows(iv, prefix))]
+    unchecked = extras["beyond"].get("table3_without_checks")
+    if unchecked:
+        out += ["", "### Table 3 without the planner's keyword checks (beyond the paper)", "",
+                "The same detectors and disambiguation with the consistency checks off (distractor vetoes, keyword "
+                "corrections, imperative step verbs): the averages show what each detector contributes itself.", "",
+                "| | precision | recall |", "|---|---|---|"]
+        for name, avg in unchecked.items():
+            cells = []
+            for k in ("precision", "recall"):
+                lo, hi = biv.get(f"table3_without_checks.{name.replace(' ', '_')}.{k}", (float("nan"),) * 2)
+                cells.append(f"{avg[k]:.2f} [{lo:.2f}, {hi:.2f}]")
+            out.append(f"| {name} | " + " | ".join(cells) + " |")
     out += ["", "## Table 4: plan identification"]
     for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
         rows = tables["table4"][m]

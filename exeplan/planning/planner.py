@@ -511,11 +511,14 @@ class Planner:
         return self.plan_many([(id, text, world)])[0]
 
 
-def disambiguate(detector: Any, parsed: Sequence[ParsedInstruction], parser: Parser | None = None) -> list[Skeleton]:
+def disambiguate(detector: Any, parsed: Sequence[ParsedInstruction], parser: Parser | None = None,
+                 keyword_check: bool = True) -> list[Skeleton]:
     """The planner's disambiguation with any detector's unit labels: Table 3's predictions.
 
     Skeletons need neither MLN weights nor a knowledge base, so any detector (the four self-trained
-    ones of Table 3, a person's) is scored by the same order, negation and consistency rules.
+    ones of Table 3, a person's) is scored by the same order, negation and consistency rules;
+    ``keyword_check=False`` leaves the detector's labels as they are (the ablation of the checks).
     """
-    planner = Planner(detector=detector, weights=FormulaWeights.uniform(), knowledge=KnowledgeBase(), parser=parser)
+    planner = Planner(detector=detector, weights=FormulaWeights.uniform(), knowledge=KnowledgeBase(), parser=parser,
+                      keyword_check=keyword_check)
     return planner.skeletons(parsed)

@@ -141,7 +141,7 @@ def tables_section(ws: Workspace) -> None:
     if isinstance(beyond, Mapping):
         rows = [{"method": m, "executable and reaching the gold goal": v.get("executable_and_correct"),
                  "validated in simulation": v.get("validated_proportion")}
-                for m, v in beyond.items() if isinstance(v, Mapping) and m != "gold_formulas"]
+                for m, v in beyond.items() if isinstance(v, Mapping) and m in ("literal", "exeplan")]
         if rows:
             st.markdown("**Beyond the paper** (share of lab plans; validated = executable, run in the MuJoCo "
                         "workcell and reaching the gold goal; empty when reproduce ran without simulation)")
