@@ -114,6 +114,11 @@ def test_cue_table_has_the_five_meanings() -> None:
     # A clause that opens with "first"/"to wrap up" frames what follows it in its sentence.
     ("Drill a hole at the center. To wrap up, put a screw in, and then right after wipe the spot.", (D, I, C)),
     ("Install a screw at the center. First clean the spot and then drill a hole.", (C, D, I)),
+    # "before anything else" is "first", not a subordinate clause.
+    ("Drill a hole at the center. Before anything else, wipe the spot.", (C, D)),
+    ("Okay, before anything else, drill a hole in the middle, then right after brush the chips off.", (D, C)),
+    # A tool clause before the cue is its own piece: the cue still opens the step after it.
+    ("Wipe the center spot, take the rag for it, but only after you've drilled a hole there.", (D, C)),
 ])
 def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected

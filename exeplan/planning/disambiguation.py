@@ -115,7 +115,8 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
     "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
               "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
-              "initially"),
+              "initially", "before anything else", "before everything else", "before all else",
+              "first and foremost"),
     "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
              "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
              "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
@@ -132,8 +133,10 @@ def _alternation(meaning: str, patterns: dict[str, str] | None = None) -> str:
     return "|".join((patterns or {}).get(p, p) for p in sorted(CUE_TABLE[meaning], key=len, reverse=True))
 
 
+# "before anything else" is a "first" cue, not a subordinate clause.
 _BEFORE_START = re.compile(_LEAD + r"(?:" + _alternation("sub-before") + r")\b"
-                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that|time)\b)")
+                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that|time|anything|everything"
+                           r"|all else)\b)")
 #: Base forms of the sub-goal verbs ("wipe", "dust", "bore"; not "drilled", "wiping" or the nouns).
 STEP_VERBS: frozenset[str] = frozenset(
     w for exprs in LEXICON.entries["subgoal"].values() for e in exprs for w in words(e)[:1]
@@ -497,7 +500,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     extras: list[tuple[int, str]] = []
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
-            if _states_mes(text):
+            if states_mes(text):
                 extras.append((pos, text))
             continue
         ev = Event(label, (text,), sent[pos], pos)
@@ -598,7 +601,7 @@ _MES_CLAUSE = re.compile(r"^\W*(?:(?:step\s*)?\d+\W*)?(?:and\s+|then\s+|also\s+)
                          r"|\byou(?:'ll| will)? need\b|\byou should use\b")
 
 
-def _states_mes(text: str) -> bool:
+def states_mes(text: str) -> bool:
     """Whether a clause without a sub-goal gives a step's tool or requirement (not a remark or question)."""
     t = _norm(text)
     if "?" in t or is_negated(t) or not _MES_CLAUSE.search(t):

@@ -40,6 +40,7 @@ from exeplan.planning.disambiguation import (
     rank_of,
     skeleton_from_labels,
     split_clause,
+    states_mes,
 )
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
@@ -86,7 +87,12 @@ def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
             # A bare cue ("ahead of that", "to wrap up") opens the step after it: glue it forward, or the
             # cue would order the step before it.
             step_follows = any(lab in SUBGOALS for _, lab in parts[idx + 1:])
-            if out and not (step_follows and _bare_cue(text)):
+            if not out and step_follows and states_mes(text):
+                # "use your sweeper for it, but only after you've installed a screw": the tool clause is
+                # its own piece (attached to the step it serves), so that the cue opens the step after it.
+                out.append((text, OTHER))
+                out_units.append(list(pu))
+            elif out and not (step_follows and _bare_cue(text)):
                 out[-1] = (f"{out[-1][0]}, {text}", out[-1][1])
                 out_units[-1] = [*out_units[-1], *pu]
             else:
