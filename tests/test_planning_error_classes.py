@@ -119,6 +119,8 @@ def test_cue_table_has_the_five_meanings() -> None:
     ("Okay, before anything else, drill a hole in the middle, then right after brush the chips off.", (D, C)),
     # A tool clause before the cue is its own piece: the cue still opens the step after it.
     ("Wipe the center spot, take the rag for it, but only after you've drilled a hole there.", (D, C)),
+    # The tagger reads "bore" after "first of all" as a noun; it governs its object as a verb does.
+    ("Sweep the center spot, but first of all bore a little hole in the middle bit.", (D, C)),
 ])
 def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected

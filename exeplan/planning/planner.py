@@ -327,7 +327,11 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     # The tagger often takes an imperative first word for a noun ("Brush the spot"): count it as a verb.
     lead = [t.text.lower() for t in toks if t.text[:1].isalpha() and t.text.lower() not in _LEAD_WORDS]
     first = lead[0] if lead else ""
-    imperative = first in _TOOL_VERBS or base_keyword(first) is not None
+    # ... or, after a cue ("but first of all bore a hole"), a step verb the tagger took for a noun that
+    # still governs an object.
+    governs = any(t.text.lower() in STEP_VERBS and any(c.head == t.i and c.dep == "dobj" for c in u.tokens)
+                  for u in units for t in u.tokens)
+    imperative = first in _TOOL_VERBS or base_keyword(first) is not None or governs
     if not imperative and not any(t.tag.startswith("VB") or t.tag == "MD" for t in toks):
         return False
     if own_keywords(text):
