@@ -29,6 +29,8 @@ HEADLINES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Table 3 SVM-nonTC recall", ("table3", "SVM", "nonTC", "Average", "recall")),
     ("Table 3 NB-TC precision", ("table3", "NB", "TC", "Average", "precision")),
     ("Table 3 NB-TC recall", ("table3", "NB", "TC", "Average", "recall")),
+    ("Table 3 NB-nonTC precision", ("table3", "NB", "nonTC", "Average", "precision")),
+    ("Table 3 NB-nonTC recall", ("table3", "NB", "nonTC", "Average", "recall")),
     ("Table 4 exePlan precision", ("table4", "exeplan", "Average", "precision")),
     ("Table 4 exePlan recall", ("table4", "exeplan", "Average", "recall")),
     ("Table 4 LI precision", ("table4", "literal", "Average", "precision")),
@@ -37,6 +39,12 @@ HEADLINES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Table 5 exePlan MES recall", ("table5", "exeplan", "Average", "mes_recall")),
     ("executable exePlan", ("executability", "exeplan")),
     ("executable LI", ("executability", "literal")),
+)
+#: The same from ``reports/intervals.json`` (numbers beyond the paper).
+BEYOND: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("Table 4 bound with gold sub-goals, precision", ("gold_formulas", "precision")),
+    ("Table 4 bound with gold sub-goals, recall", ("gold_formulas", "recall")),
+    ("exePlan validated in MuJoCo", ("exeplan", "validated_proportion")),
 )
 
 
@@ -56,7 +64,9 @@ def run_seed(root: Path, seed: int) -> dict[str, float]:
     if rc != 0:
         raise SystemExit(f"seed {seed}: exeplan reproduce failed (exit {rc}); see {log}")
     tables = json.loads((ws / "reports" / "tables.json").read_text(encoding="utf-8"))
-    return {label: _get(tables, path) for label, path in HEADLINES}
+    beyond = json.loads((ws / "reports" / "intervals.json").read_text(encoding="utf-8"))["beyond"]
+    return {**{label: _get(tables, path) for label, path in HEADLINES},
+            **{label: _get(beyond, path) for label, path in BEYOND}}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         per_seed[seed] = run_seed(root, seed)
     summary = {label: {"mean": float(np.mean([r[label] for r in per_seed.values()])),
                        "min": min(r[label] for r in per_seed.values()),
-                       "max": max(r[label] for r in per_seed.values())} for label, _ in HEADLINES}
+                       "max": max(r[label] for r in per_seed.values())} for label, _ in (*HEADLINES, *BEYOND)}
     result = {"seeds": args.seeds, "per_seed": per_seed, "summary": summary}
     if args.out:
         args.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
