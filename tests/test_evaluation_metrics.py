@@ -119,3 +119,25 @@ def test_evaluate_cli(tmp_path: Path) -> None:
     assert result["correct_executable_proportion"] == 0.5
     direct = evaluate(read_gold(gold), {})
     assert direct["executable_proportion"] == 0.0
+
+
+def test_orderings_report_holds_ties_and_failures() -> None:
+    from exeplan.evaluation.tables_md import orderings
+
+    def cols(p: float, r: float) -> dict:
+        return {"Average": {"precision": p, "recall": r}}
+
+    def mes(p: float, r: float) -> dict:
+        return {"Average": {"mes_precision": p, "mes_recall": r}}
+
+    tables = {"table3": {"SVM": {"TC": cols(1.0, 1.0), "nonTC": cols(1.0, 1.0)},
+                         "NB": {"TC": cols(0.8, 0.9), "nonTC": cols(0.9, 0.9)}},
+              "table4": {"exeplan": cols(0.95, 0.95), "literal": cols(0.7, 0.6)},
+              "table5": {"exeplan": mes(1.0, 0.98), "literal": mes(0.9, 0.8)},
+              "executability": {"literal": 0.0, "exeplan": 0.97}}
+    got = {name: holds for name, holds, _ in orderings(tables)}
+    assert got["Table 3: TC above nonTC (SVM)"] is None  # 1.00 against 1.00: a tie
+    assert got["Table 3: TC above nonTC (NB)"] is False
+    assert got["Table 3: SVM at least NB (TC)"] is True
+    assert got["Table 4: exePlan above LI"] and got["Table 5: exePlan above LI (MES)"]
+    assert got["Executable plans: LI at most 0.10, exePlan at least 0.95"] is True

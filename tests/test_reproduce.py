@@ -71,6 +71,7 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert 0.0 < ceiling["precision"] <= 1.0 and 0.0 < ceiling["recall"] <= 1.0
     assert set(beyond["table3_without_checks"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
     assert "### Table 3 without the planner's keyword checks" in md
+    assert "## The paper's orderings" in md and "- Table 4: exePlan above LI: " in md
     intervals = json.loads((reports / "intervals.json").read_text())["intervals"]
     lo, hi = intervals["table4.exeplan.Average.precision"]
     assert 0.0 <= lo <= hi <= 1.0

@@ -91,6 +91,53 @@ def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
     return lines
 
 
+def _mean_pr(cells: Mapping[str, Any], p: str = "precision", r: str = "recall") -> float:
+    return (float(cells[p]) + float(cells[r])) / 2
+
+
+#: Why an ordering of the paper may not hold on the simulated lab set (by ordering name).
+_ORDER_WHY: dict[str, str] = {
+    "Table 3: TC above nonTC (SVM)": "the planner's keyword checks veto most of the distractors that keyword-only "
+                                     "features take for sub-goals, so at the instruction level nonTC catches up "
+                                     "(see the averages without the checks)",
+    "Table 3: TC above nonTC (NB)": "Naive Bayes counts the TC space's many correlated features (keyword, its "
+                                    "dependencies, the neighbouring sub-goals) as independent evidence, so it is "
+                                    "overconfident and calls filler clauses next to a step ('Okay, go ahead.') "
+                                    "sub-goals; with keyword features alone it has less to over-count",
+    "Table 3: SVM at least NB (TC)": "with few lab instructions per formula one error moves an average by 0.02",
+    "Table 4: exePlan above LI": "",
+    "Table 5: exePlan above LI (MES)": "",
+    "Executable plans: LI at most 0.10, exePlan at least 0.95": "a plan is executable only with a complete MES "
+                                                                "and its hard preconditions met",
+}
+
+
+def orderings(tables: Mapping[str, Any]) -> list[tuple[str, bool | None, str]]:
+    """The paper's qualitative findings, checked on our tables: ``(ordering, holds, the numbers)``;
+    ``holds`` is None for a tie of two error-free columns (1.00 against 1.00)."""
+    t3, t4, t5, ex = tables["table3"], tables["table4"], tables["table5"], tables["executability"]
+
+    def avg3(clf: str, space: str) -> float:
+        return _mean_pr(t3[clf][space]["Average"])
+
+    out = []
+    for clf in ("SVM", "NB"):
+        tc, non = avg3(clf, "TC"), avg3(clf, "nonTC")
+        holds = None if tc == non == 1.0 else tc > non
+        out.append((f"Table 3: TC above nonTC ({clf})", holds, f"{tc:.3f} vs {non:.3f}"))
+    svm, nb = avg3("SVM", "TC"), avg3("NB", "TC")
+    out.append(("Table 3: SVM at least NB (TC)", svm >= nb, f"{svm:.3f} vs {nb:.3f}"))
+    e4, l4 = _mean_pr(t4["exeplan"]["Average"]), _mean_pr(t4["literal"]["Average"])
+    out.append(("Table 4: exePlan above LI", e4 > l4, f"{e4:.3f} vs {l4:.3f}"))
+    e5 = _mean_pr(t5["exeplan"]["Average"], "mes_precision", "mes_recall")
+    l5 = _mean_pr(t5["literal"]["Average"], "mes_precision", "mes_recall")
+    out.append(("Table 5: exePlan above LI (MES)", e5 > l5, f"{e5:.3f} vs {l5:.3f}"))
+    out.append(("Executable plans: LI at most 0.10, exePlan at least 0.95",
+                ex["literal"] <= 0.10 and ex["exeplan"] >= 0.95,
+                f"LI {ex['literal']:.2f}, exePlan {ex['exeplan']:.2f}"))
+    return out
+
+
 def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str:
     """``tables.md``: each of the paper's tables beside ours, cell by cell."""
     iv = extras["intervals"]
@@ -170,7 +217,15 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         out.append(f"| {m} | " + " | ".join(cells) + " |")
     out += ["", "*Validated*: the plan is executable, ran in the MuJoCo workcell without a failure, and the "
             "world read back from the simulation has the gold goal.", "",
-            "## Where we differ from the paper", ""]
+            "## The paper's orderings", "",
+            "Each average below is the mean of the average precision and recall.", ""]
+    for name, holds, numbers in orderings(tables):
+        if holds is None:
+            out.append(f"- {name}: a tie ({numbers}): neither column errs on this lab set.")
+            continue
+        reason = "" if holds else f" Why not: {_ORDER_WHY.get(name) or 'see the tables above'}."
+        out.append(f"- {name}: {'holds' if holds else 'does not hold'} ({numbers}).{reason}")
+    out += ["", "## Where we differ from the paper", ""]
     diffs = differences(tables, iv, extras.get("counts"))
     out += diffs or ["Every paper number lies inside our 95% interval."]
     out += ["", "## Figures", "",
