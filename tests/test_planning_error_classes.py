@@ -121,6 +121,10 @@ def test_cue_table_has_the_five_meanings() -> None:
     ("Wipe the center spot, take the rag for it, but only after you've drilled a hole there.", (D, C)),
     # The tagger reads "bore" after "first of all" as a noun; it governs its object as a verb does.
     ("Sweep the center spot, but first of all bore a little hole in the middle bit.", (D, C)),
+    # "first" after another step of its sentence means before that step, not before every step.
+    ("Clean the spot, then drill a hole at the center. Fix a screw in it, but first of all wipe the chips.",
+     (C, D, C, I)),
+    ("Drill a hole at the center. Put a screw in, first blow the dust away.", (D, C, I)),
 ])
 def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected

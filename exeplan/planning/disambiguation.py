@@ -575,16 +575,22 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             continue
         i += 1
 
-    # Rule 2: "before that" moves a step before the step mentioned just before it.
+    # Rule 2: "before that" moves a step before the step mentioned just before it. So does a clause that
+    # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
+    # the chips" (the parser often leaves the "but" with the clause before).
+    after_a_step = {e.position for e in order
+                    if _OPENS_FIRST.search(_norm(e.texts[0])) and _cue(e.texts[0]) is None
+                    and any(o.sentence == e.sentence and o.position < e.position for o in order)}
     i = 1
     while i < len(order):
-        if _cue(order[i].texts[0]) == "before-that" and order[i - 1].position < order[i].position:
+        before_that = _cue(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
+        if before_that and order[i - 1].position < order[i].position:
             order[i - 1], order[i] = order[i], order[i - 1]
         i += 1
 
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
-    ranks = [_rank(e.texts[0]) for e in order]
+    ranks = [1 if e.position in after_a_step else _rank(e.texts[0]) for e in order]
     for i in range(1, len(order)):
         prev = order[i - 1]
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence

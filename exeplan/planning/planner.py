@@ -3,7 +3,10 @@
 Pipeline per instruction:
 
 1. Disambiguation: parse into clause units (:class:`exeplan.annotation.parsing.Parser`), label each
-   with the trained sub-goal detector, order the sub-goals (:mod:`exeplan.planning.disambiguation`).
+   with the trained sub-goal detector, check the labels against the parse and the keywords
+   (:func:`checked_label`, :func:`distractor_reason`: the detector sees words, not speech acts), order
+   the sub-goals (:mod:`exeplan.planning.disambiguation`). :func:`disambiguate` runs this for any
+   detector (Table 3).
 2. Task identification: ``argmax_y W_y . phi(x)`` with the learned MLN weights (eq. 7); no task when
    the instruction grounds no formula.
 3. The literal plan (what the text states) is assessed (:mod:`exeplan.planning.executability`); when
@@ -145,6 +148,8 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
     if x.text.lower() not in _ADDRESSEE or any(c.head == x.i and c.dep in ("det", "amod", "poss") for c in toks):
         return False
     return x.i + 1 < len(toks) and toks[x.i + 1].text == ","
+
+
 #: What a CleanSpot removes ("remove the dust"; "remove the tools" moves tools).
 _CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
                           "particle", "powder", "grime", "crumb"})
@@ -169,8 +174,14 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
       or "we" with one and a word of another time ("we'll mount a new bit next week"), or any
       non-"you" subject of a past-tense main verb ("The last robot drilled too deep"), outside
       temporal subordinate clauses ("After the hole was drilled, ...");
-    - a statement of state: a finite "be" as the only verb, with a subject ("The hole is already there");
+    - a statement of state: a finite "be" as the only verb, with a subject ("The hole is already there",
+      "the drill is missing"), or a participle or adjective after a finite "be" with a noun subject and
+      no modal ("the screws are gone", "the hole is drilled already"; not "the hole should be drilled");
+    - a cleaning verb whose objects are all tools ("I need to remove the tools on the surface");
     - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
+
+    The robot addressed by name ("Hey robot, bore a hole") is not a subject of chit-chat, and "bore" is
+    the imperative, not the past of "bear".
     """
     if label not in SUBGOALS:
         return None
