@@ -181,6 +181,12 @@ def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, wor
     assert t4.loc["drill", "precision (paper)"] in (0.80, 0.95)
     assert t4["precision 95% CI"].str.match(r"^\[\d\.\d\d, \d\.\d\d\]$").all()
     assert len(texts(at, "metric")) == 2  # executable plans, literal and exePlan
+    orders = frames(at, "ordering")
+    assert orders and "Table 4: exePlan above LI" in set(orders[0]["ordering"])
+    assert set(orders[0]["verdict"]) <= {"holds", "does not hold", "tie (no errors)"}
+    unchecked = frames(at, "detector")
+    assert unchecked and set(unchecked[0]["detector"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+    assert any("bound of plan identification" in t for t in texts(at, "caption"))
 
 
 def test_evaluation_error_browser_filters(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:

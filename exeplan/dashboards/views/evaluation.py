@@ -106,6 +106,15 @@ def side_by_side(ours: Mapping[str, Any], prefix: tuple[str, ...], rows: tuple[s
     return pd.DataFrame(out)
 
 
+def orderings_frame(tables: Mapping[str, Any]) -> pd.DataFrame:
+    """The paper's orderings checked on ``tables`` (:func:`exeplan.evaluation.tables_md.orderings`)."""
+    from exeplan.evaluation.tables_md import orderings
+
+    verdict = {True: "holds", False: "does not hold", None: "tie (no errors)"}
+    return pd.DataFrame([{"ordering": name, "verdict": verdict[holds], "numbers": numbers}
+                         for name, holds, numbers in orderings(tables)])
+
+
 def show_table(df: pd.DataFrame, key: str) -> None:
     if df.empty:
         st.caption("(no rows)")
@@ -146,11 +155,19 @@ def tables_section(ws: Workspace) -> None:
             st.markdown("**Beyond the paper** (share of lab plans; validated = executable, run in the MuJoCo "
                         "workcell and reaching the gold goal; empty when reproduce ran without simulation)")
             show_table(pd.DataFrame(rows), key="beyond")
+    if all(k in tables for k in ("table3", "table4", "table5", "executability")):
+        st.markdown("**The paper's orderings** (each average is the mean of average precision and recall)")
+        show_table(orderings_frame(tables), key="orderings")
     t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
     with t3:
         table3 = tables.get("table3", {})
         if not table3:
             not_yet("Table 3", "exeplan reproduce")
+        unchecked = beyond.get("table3_without_checks") if isinstance(beyond, Mapping) else None
+        if isinstance(unchecked, Mapping) and unchecked:
+            st.markdown("**Averages without the planner's keyword checks** (what each detector contributes itself)")
+            show_table(pd.DataFrame([{"detector": k, "precision": v.get("precision"), "recall": v.get("recall")}
+                                     for k, v in unchecked.items()]), key="t3.unchecked")
         for clf in ("SVM", "NB"):
             for space in ("TC", "nonTC"):
                 ours = table3.get(clf, {}).get(space)
@@ -162,6 +179,11 @@ def tables_section(ws: Workspace) -> None:
         table4 = tables.get("table4", {})
         if not table4:
             not_yet("Table 4", "exeplan reproduce")
+        bound = beyond.get("gold_formulas") if isinstance(beyond, Mapping) else None
+        if isinstance(bound, Mapping):
+            st.caption(f"With the gold sub-goals, the same MLN weights reach precision {bound['precision']:.2f} and "
+                       f"recall {bound['recall']:.2f}: the bound of plan identification from formulas alone (some "
+                       "sub-goal sequences fit two tasks).")
         for m in METHODS:
             if table4.get(m):
                 st.markdown(f"**{m}**")
