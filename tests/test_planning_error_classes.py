@@ -108,6 +108,7 @@ def test_cue_table_has_the_five_meanings() -> None:
     # "after" as an adverb ("then right after <imperative>") keeps mention order.
     ("Hey Baxter, drill a hole in the middle, then right after wipe the chips away.", (D, C)),
     ("Drill a hole at the center and then right after put a screw in.", (D, I)),
+    ("Drill a hole at the center. Last, wipe the chips away, then just after slot a screw in.", (D, C, I)),
     # The robot's name or an interjection before the cue ("Okay Baxter, before you ...").
     ("Okay Baxter, before you put a screw in at the center, I want you to drill a hole there.", (D, I)),
     ("So robot, ahead of cleaning the center, go ahead and drill a hole there.", (D, C)),

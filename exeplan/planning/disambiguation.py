@@ -89,8 +89,8 @@ class Skeleton:
 # A clause's lead: an interjection or the robot's name ("Hey Baxter, ", "Okay robot, "), list markers ("1-",
 # "Step 2:"), connectives, then the cue word.
 _VOCATIVE = r"(?:(?:hey|hi|hello|okay|ok|so|alright|all right|right|um|uh|well|oh|there|baxter|robot)\b\W+)*"
-_LEAD = (r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
-         r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?")
+_LEAD_HEAD = r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+_LEAD = _LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?"
 
 #: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing
 #: is a row, not a new rule:
@@ -146,6 +146,13 @@ STEP_VERBS: frozenset[str] = frozenset(
 _ADVERB_AFTER = (r"after(?!\s*,?\s*(?:please\s+)?(?:"
                  + "|".join(sorted(STEP_VERBS | {"put", "take", "make", "use", "go", "get"}, key=len, reverse=True))
                  + r")\b)")
+# "then right after pop a screw in": "right/just/immediately after" before a word that cannot open a
+# clause or a noun phrase (a pronoun, a determiner, a gerund) is "right afterwards", whatever the verb.
+_CLAUSE_OPENERS = ("you", "we", "i", "it", "they", "he", "she", "the", "a", "an", "this", "that", "these",
+                   "those", "my", "your", "our", "its", "their", "each", "every", "all", "both", "having",
+                   "being", "one", "two", "some", "any", "no", "finishing", "completing")
+_AFTERWARDS = re.compile(_LEAD_HEAD + r"(?:right|just|immediately|straight|directly)\s+after\s*,?\s+"
+                         r"(?!(?:" + "|".join(_CLAUSE_OPENERS) + r")\b)(?!\w+ing\b)[a-z]")
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|it)\b)")
 _BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
@@ -349,7 +356,7 @@ def _cue(text: str) -> str | None:
         return "before-that"
     if _BEFORE_START.search(t):
         return "before"
-    if _AFTER_START.search(t):
+    if _AFTER_START.search(t) and not _AFTERWARDS.search(t):
         return "after"
     return None
 
@@ -475,6 +482,25 @@ def _same_step(text: str) -> bool:
 
 # --- the skeleton ------------------------------------------------------------------------------------------
 
+_TRAILING_ADVERB = re.compile(r"(?:\bthen|\band|,)\s+(right|just|immediately|straight|directly)\W*$", re.IGNORECASE)
+_OPENS_AFTER = re.compile(r"^\W*after\b", re.IGNORECASE)
+
+
+def _rejoin_adverbs(texts: Sequence[str]) -> list[str]:
+    """Give a clause that opens with "after" the adverb the parser left at the end of the clause before
+    ("..., then right" | "after pop a screw in"), so that "right after" reads as "right afterwards".
+
+    >>> _rejoin_adverbs(["Wipe the chips away, then right", "after pop a screw in."])
+    ['Wipe the chips away, then right', 'right after pop a screw in.']
+    """
+    out = list(texts)
+    for i in range(1, len(out)):
+        m = _TRAILING_ADVERB.search(texts[i - 1])
+        if m and _OPENS_AFTER.search(texts[i]):
+            out[i] = f"{m.group(1)} {texts[i].lstrip()}"
+    return out
+
+
 def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                          sentences: Sequence[int] | None = None,
                          negated: Sequence[bool] | None = None) -> Skeleton:
@@ -494,6 +520,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     """
     if len(texts) != len(labels):
         raise ValueError("one label per unit")
+    texts = _rejoin_adverbs(texts)
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
     events: list[Event] = []
     dropped: list[Event] = []
