@@ -185,12 +185,16 @@ class _OtherDetector:
     ("Okay Baxter, perforate the middle of the board with the driller.", (D,)),
     ("Okay, the first thing is to pierce the board at the bottom right.", (D,)),
     ("Scrub the upper right spot, please.", (C,)),
+    ("Okay, before anything else, make a tiny hole! Then put a screw in it.", (D,)),  # Other labels the rest
+    ("Cut a small round hole at the center.", (D,)),
     # No step: a subject other than the robot, a tool as the object, a negation, a statement of state.
     ("I bored a hole there yesterday.", ()),
     ("First I will install a drill on your arm.", ()),
     ("Remove the tools from the board.", ()),
     ("Don't perforate the board at the upper right.", ()),
     ("Eh, the drill is missing.", ()),
+    ("I made a hole there yesterday.", ()),
+    ("Don't make a hole at the upper right.", ()),
 ])
 def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, ...]) -> None:
     from planning_helpers import WEIGHTS

@@ -51,7 +51,7 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 from exeplan.plans import Plan
-from exeplan.vocabulary import CLEAN, INSTALL, LEXICON, OTHER, SUBGOALS
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -288,6 +288,8 @@ def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
     return label
 
 
+#: Verbs that make a hole when a hole is their object ("make a little hole", "poke a hole").
+_MAKING_VERBS = frozenset({"make", "create", "cut", "poke", "open", "put", "form", "produce"})
 #: Subjects of "the first thing is to drill", "your job is to wipe": the copula introduces the step.
 _STEP_NOUNS_OF_BE = frozenset({"thing", "step", "task", "job", "part", "order", "plan", "idea"})
 
@@ -300,9 +302,12 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
     if label != OTHER:
         return label
     for toks, t in ((list(u.tokens), t) for u in units for t in u.tokens):
-        if not (t.tag == "VB" and t.text.lower() in STEP_VERBS):
-            continue
         kids = [x for x in toks if x.head == t.i and x.i != t.i]
+        # "make a little hole", "cut a small hole": a verb of making with a hole as its object drills.
+        makes_hole = t.lemma.lower() in _MAKING_VERBS and any(x.dep == "dobj" and x.lemma.lower() == "hole"
+                                                              for x in kids)
+        if not (t.tag == "VB" and (t.text.lower() in STEP_VERBS or makes_hole)):
+            continue
         if t.head == t.i:  # the clause's main verb, with no subject but the robot addressed
             if any(x.dep in ("nsubj", "nsubjpass") and not _addressed(x, toks) for x in kids):
                 continue
@@ -315,7 +320,7 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
             continue
         if any(x.dep == "dobj" and (x.text.lower() in _PARTS or x.lemma.lower() == "tool") for x in kids):
             continue
-        found = {m.value for m in LEXICON.find("subgoal", [t.text.lower()])}
+        found = {DRILL} if makes_hole else {m.value for m in LEXICON.find("subgoal", [t.text.lower()])}
         if len(found) != 1:
             continue
         sub = found.pop()
