@@ -17,25 +17,35 @@ from exeplan.paper import paper_value
 from exeplan.vocabulary import LABELS, TASKS
 from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
 
-# Why a cell of ours can differ from the paper's: the most specific matching pattern wins ("*" = any).
-_WHY: tuple[tuple[tuple[str, ...], str], ...] = (
-    (("table3",), "the lab set is simulated from phrasings the crowd never used, not the paper's volunteers' "
-                  "speech, and with few instructions per formula one error moves a cell by 0.1 or more"),
-    (("table3", "*", "*", "tran*"), "a transition is right only when both sub-goals and their order are: one "
-                                    "spurious or missed sub-goal makes a wrong transition"),
-    (("table3", "*", "nonTC"), "keyword-only features take distractors ('the drill is missing') for sub-goals "
-                               "and miss paraphrases without a keyword"),
-    (("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' reads as clean), so its numbers "
-                            "follow how often our lab plans end in another task's sub-goal"),
-    (("table4", "exeplan"), "exePlan's task comes from the learned MLN weights over the detected formulas, and "
-                            "some sub-goal sequences fit two tasks (see the bound with the gold sub-goals above)"),
-    (("table5", "literal"), "LI's MES are literal keyword matches over our lab set's phrasings"),
-    (("table5", "*", "*", "executable_proportion"), "a plan is executable only with a complete MES for every step "
-                                                    "and its hard preconditions met; the share depends on how "
-                                                    "much the lab texts leave unstated"),
-    (("table5", "exeplan"), "exePlan's MES precision and recall depend on the lexicon covering the lab phrasings"),
-    (("executability",), "a plan is executable only with a complete MES for every step and its hard "
-                         "preconditions met; the share depends on how much the lab texts leave unstated"),
+# Why a cell of ours can differ from the paper's, by side ("higher", "lower" or "*" for either): the most
+# specific matching pattern of that side wins ("*" = any key).
+_EXECUTABLE_HIGHER = ("every lab world has the tools and spot states its steps need once interpretation has filled the "
+                      "MES and added the inferred steps, so no plan is blocked")
+_EXECUTABLE_LOWER = ("a plan is executable only with a complete MES for every step and its hard preconditions met; "
+                     "LI fills nothing, and no lab instruction states every MES of every step")
+_WHY: tuple[tuple[str, tuple[str, ...], str], ...] = (
+    ("lower", ("table3",), "the lab set is simulated from phrasings the crowd never used, not the paper's volunteers' "
+                           "speech, and with few instructions per formula one error moves a cell by 0.1 or more"),
+    ("lower", ("table3", "*", "*", "tran*"), "a transition is right only when both sub-goals and their order are: "
+                                             "one spurious or missed sub-goal makes a wrong transition"),
+    ("lower", ("table3", "*", "nonTC"), "keyword-only features take distractors ('the drill is missing') for "
+                                        "sub-goals and miss paraphrases without a keyword"),
+    ("higher", ("table3",), "the planner's consistency checks (distractor vetoes, keyword corrections, imperative step "
+                            "verbs) fix most of the detector's slips before a formula is counted (see the averages "
+                            "without the checks), and 60 lab instructions leave few chances to err"),
+    ("*", ("table4", "literal"), "LI takes the last sub-goal's task ('drill -> clean' reads as clean), so its numbers "
+                                 "follow how often our lab plans end in another task's sub-goal"),
+    ("*", ("table4", "exeplan"), "exePlan's task comes from the learned MLN weights over the detected formulas, and "
+                                 "some sub-goal sequences fit two tasks (see the bound with the gold sub-goals above)"),
+    ("*", ("table5", "literal"), "LI's MES are literal keyword matches over our lab set's phrasings"),
+    ("higher", ("table5", "exeplan"), "the lab phrasings' spots, tools and requirements are in the lexicon or among "
+                                      "the variants learned from the crowd's MES answers"),
+    ("lower", ("table5", "exeplan"), "exePlan's MES precision and recall depend on the lexicon covering the lab "
+                                     "phrasings"),
+    ("higher", ("table5", "*", "*", "executable_proportion"), _EXECUTABLE_HIGHER),
+    ("lower", ("table5", "*", "*", "executable_proportion"), _EXECUTABLE_LOWER),
+    ("higher", ("executability",), _EXECUTABLE_HIGHER),
+    ("lower", ("executability",), _EXECUTABLE_LOWER),
 )
 
 
@@ -44,14 +54,16 @@ def _matches(pattern: tuple[str, ...], path: tuple[str, ...]) -> bool:
         p == "*" or p == k or (p.endswith("*") and k.startswith(p[:-1])) for p, k in zip(pattern, path, strict=False))
 
 
-def _why(path: tuple[str, ...]) -> str:
-    """The reason of the most specific pattern that matches ``path``.
+def _why(path: tuple[str, ...], side: str = "lower") -> str:
+    """The reason of the most specific pattern that matches ``path`` for a cell ``side`` of the paper's.
 
     >>> _why(("table3", "SVM", "TC", "tranCD", "precision")).startswith("a transition")
     True
+    >>> _why(("table3", "SVM", "TC", "tranCD", "precision"), "higher").startswith("the planner's")
+    True
     """
-    fitting = [(sum(p != "*" for p in pattern), len(pattern), reason) for pattern, reason in _WHY
-               if _matches(pattern, path)]
+    fitting = [(sum(p != "*" for p in pattern), len(pattern), reason) for s, pattern, reason in _WHY
+               if s in (side, "*") and _matches(pattern, path)]
     return max(fitting)[2] if fitting else ""
 
 
@@ -87,7 +99,7 @@ def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
             behind = f" ({counts[name]})" if counts and name in counts else ""
             side = "higher" if ours > paper else "lower"
             lines.append(f"- `{name}`: ours {ours:.2f}{behind} [{lo:.2f}, {hi:.2f}] is {side} than the paper's "
-                         f"{paper:.2f}: {_why(path)}.")
+                         f"{paper:.2f}: {_why(path, side)}.")
     return lines
 
 
