@@ -12,10 +12,16 @@ Order rules, applied in this order:
    When that neighbour has the same sub-goal, the subordinate clause only refers to the step ("Drill a
    hole. Once the hole is drilled, ...") and is merged into it.
 2. "before that", "before doing so", "prior to that", "but first": the step goes before the previous
-   step.
-3. "first", "to begin", "start by" put a step before every step without such a cue; "finally",
-   "lastly", "in the end", "at last" after every step without one (a stable sort, so mention order
-   decides the rest).
+   step; so does a clause that opens with "first" after another step of its sentence ("Install a
+   screw, first of all wipe off the chips").
+3. "first", "to begin", "start by", "before anything else" put a step before every step without such a
+   cue; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
+   mention order decides the rest). A clause that opens with such a cue frames the rest of its
+   sentence ("To wrap up, tighten a screw, then dust the spot": both last, in that order).
+
+"after" before an imperative, and "right/just/immediately after" before a word that opens no clause,
+mean "right afterwards" ("..., then right after pop a screw in"): mention order. Interjections and the
+robot's name before a cue are skipped ("Okay Baxter, before you drill, ...").
 
 The cue phrases and their meanings are one table, :data:`CUE_TABLE` ("ahead of", "only after you've",
 "to wrap up", "the first thing is to", ...). Inside one clause, a temporal preposition or marker with
