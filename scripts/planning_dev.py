@@ -9,6 +9,12 @@ detector is fitted on the gold-matched units of the workers whose id hashes to t
 planner (with the workspace's MLN weights and knowledge base) then plans the other half's honest
 instructions. Reported: the share of instructions whose instructed sub-goal sequence equals the gold
 one, task accuracy, the executable share, and the hand-written cases of the four error classes.
+
+It also reports a training-side Table 3: the four self-trained detectors of ``exeplan reproduce``
+(``models/annotation/detector-*.json``) on the same held-out half, through the planner's
+disambiguation with and without its keyword checks -- the orderings of the paper's Table 3 measured
+away from the lab set. (Self-training saw these instructions' clauses unlabelled in its pool; their
+labels it never saw, apart from its 50 seed clauses, a few of which may fall in this half.)
 """
 
 from __future__ import annotations
@@ -24,9 +30,11 @@ import pandas as pd
 from exeplan.annotation.data import match_gold, read_gold_units, store_instructions
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import Parser
+from exeplan.metrics import formula_detection
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights
-from exeplan.planning.planner import Planner, weights_path
+from exeplan.planning.planner import Planner, disambiguate, weights_path
+from exeplan.vocabulary import formulas_of
 from exeplan.workspace import Workspace
 
 C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741
@@ -104,6 +112,24 @@ def _half(worker: str) -> int:
     return int(hashlib.sha1(worker.encode()).hexdigest(), 16) % 2
 
 
+def _table3_dev(ws: Workspace, dev: list, gold: list[list[str]], parser: Parser) -> dict[str, object]:
+    """Average precision / recall of each self-trained detector on ``dev``, with and without the checks."""
+    out: dict[str, object] = {}
+    for clf in ("svm", "nb"):
+        for feats in ("tc", "nontc"):
+            path = ws.models / "annotation" / f"detector-{clf}-{feats}.json"
+            if not path.exists():
+                continue
+            det = SubgoalDetector.load(path)
+            for check in (True, False):
+                sks = disambiguate(det, dev, parser, keyword_check=check)
+                avg = formula_detection([formulas_of(g) for g in gold], [sk.formulas for sk in sks])["Average"]
+                key = f"{clf}-{feats}" + ("" if check else " (no checks)")
+                out[key] = {k: round(v, 4) for k, v in avg.items()} | {
+                    "mean": round((avg["precision"] + avg["recall"]) / 2, 4)}
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("workspace")
@@ -158,10 +184,11 @@ def main(argv: list[str] | None = None) -> int:
     ood_plans = planner.plan_many([(f"ood{i}", t, None) for i, (t, _) in enumerate(OOD)])
     ood_wrong = [{"text": t, "want": list(w), "got": list(p.subgoals)}
                  for (t, w), p in zip(OOD, ood_plans, strict=True) if tuple(p.subgoals) != w]
+    table3 = _table3_dev(ws, dev, [list(by_id.loc[p.instruction_id, "subgoals"]) for p in dev], parser)
     result = {"dev_instructions": n, "own_sentences": f"{len(OOD) - len(ood_wrong)}/{len(OOD)}",
               "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
               "executable": round(exe / n, 4), "cases": {k: f"{a}/{b}" for k, (a, b) in per_class.items()},
-              "failed_cases": failed, "own_sentences_wrong": ood_wrong, "wrong_sequences": wrong,
+              "table3_dev": table3, "failed_cases": failed, "own_sentences_wrong": ood_wrong, "wrong_sequences": wrong,
               "not_executable": not_executable}
     print(json.dumps({k: v for k, v in result.items() if k not in ("wrong_sequences", "not_executable")}, indent=1))
     if args.out:

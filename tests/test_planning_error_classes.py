@@ -205,6 +205,36 @@ def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, 
     assert p.plan(text).subgoals == expected
 
 
+class _ContextDetector:
+    """Naive Bayes's slip on context features: a unit without a keyword is called InstallScrew (as
+    "That's all." after a screw is), a unit with one its first keyword's sub-goal."""
+
+    def predict(self, units):  # type: ignore[no-untyped-def]
+        from exeplan.vocabulary import LEXICON
+
+        return [next((m.value for m in LEXICON.find("subgoal", u.text)), I) for u in units]
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # A clause with no noun and no verb beyond be / do / go / have names no step ...
+    ("Drill a hole at the center. That's all.", (D,)),
+    ("Clean the spot at the upper right. That's it!", (C,)),
+    ("Okay, go ahead. Drill a hole at the center.", (D,)),
+    ("Drill a hole at the bottom right. Do it now.", (D,)),
+    ("Wipe the center spot. Yes, that is it.", (C,)),
+    # ... but one with content keeps the detector's label.
+    ("Drill a hole at the center. Then fasten it.", (D, I)),
+    ("Clean the spot at the center, then put one in.", (C, I)),
+])
+def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, ...]) -> None:
+    from planning_helpers import WEIGHTS
+
+    from exeplan.planning.planner import Planner
+
+    p = Planner(detector=_ContextDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
+    assert p.plan(text).subgoals == expected
+
+
 @pytest.mark.parametrize(("text", "expected"), [
     ("Fix a screw into the hole at the center. Hmm, where have the screws gone?", (I,)),
     ("Wipe the upper right spot. Is the brush still clean?", (C,)),

@@ -332,8 +332,23 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
 
 def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     """The detector's label after the planner's keyword checks: :func:`consistent_label`, then a
-    temporal subordinate clause or an imperative step verb the detector took for Other."""
-    return _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
+    temporal subordinate clause or an imperative step verb the detector took for Other; a clause
+    without content (:func:`_has_content`) is Other."""
+    label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
+    return label if label not in SUBGOALS or _has_content(units) else OTHER
+
+
+#: Verbs too light to name a step on their own ("That's all.", "Okay, go ahead.", "do it now").
+_LIGHT_VERBS = frozenset({"be", "do", "go", "have"})
+
+
+def _has_content(units: Sequence[Any]) -> bool:
+    """Whether a clause has a noun, or a verb beyond the light ones: one with neither ("That's it!",
+    "Okay, go ahead.") names no step, whatever its neighbours suggest to a detector that weighs
+    context features (Naive Bayes reads "That's all." after a screw as InstallScrew)."""
+    toks = [t for u in units for t in u.tokens]
+    return not toks or any(t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS)
+                           for t in toks)
 
 
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
