@@ -95,3 +95,26 @@ def test_a_spotless_instruction_has_a_world_that_singles_the_target_out(lab):
                  if (first == "CleanSpot" and st.dirty) or (first == "DrillHole" and not st.hole)
                  or (first == "InstallScrew" and st.hole and not st.screw)}
         assert needs == {line["gold"]["spot"]}, line["id"]
+
+
+def test_one_volunteer_in_twenty_describes_every_step_action_by_action():
+    """The paper's 3% of executable literal plans: a thorough volunteer states a complete MES (spot,
+    tool, every action) for each step, and the literal baseline can execute such an instruction."""
+    from exeplan.planning.literal import LiteralPlanner
+    from exeplan.vocabulary import ACTIONS_FOR
+
+    lines = generate_lab(np.random.default_rng(11), volunteers=20)
+    thorough = [x for x in lines if any(t.startswith("lab/thorough/") for t in x["gold"]["templates"])]
+    assert {x["volunteer"] for x in thorough} == {thorough[0]["volunteer"]} and len(thorough) == 3
+    literal = LiteralPlanner()
+    for x in thorough:
+        g = x["gold"]
+        assert [t for t in g["templates"] if t.startswith("lab/thorough/")] == [
+            f"lab/thorough/{s}" for s in g["subgoals"]]  # a sentence per step, in execution order
+        assert {(s, k) for s, k, _ in g["mes"]} == {(s, k) for s in g["subgoals"] for k in ("loc", "tool")}
+        plan = literal.plan(x["text"], x["world"], x["id"])
+        assert plan.subgoals == tuple(g["subgoals"])
+        assert all(st.mes.act == ACTIONS_FOR[st.subgoal] for st in plan.steps), x["text"]
+    # Nobody else does: the other volunteers leave the actions to the robot.
+    assert all(not s.mes.act for x in lines if x not in thorough
+               for s in literal.plan(x["text"], x["world"]).steps)

@@ -205,6 +205,42 @@ def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, 
     assert p.plan(text).subgoals == expected
 
 
+class _OwnKeywordDetector:
+    """Labels a unit with its first sub-goal keyword outside tool names ("set the power drill down" is
+    Other), as the trained detectors do."""
+
+    def predict(self, units):  # type: ignore[no-untyped-def]
+        from exeplan.planning.disambiguation import own_keywords
+
+        return [next(iter(own_keywords(u.text)), "Other") for u in units]
+
+
+@pytest.mark.parametrize(("text", "expected", "mes"), [
+    # Readying the next step's tool in the same sentence is part of that step: its spot and tool count.
+    ("Hey robot, set the power drill down at the center spot, drill a hole, and then retract it.", (D,),
+     {(D, "loc", "center"), (D, "tool", "driller")}),
+    ("Robot, position the cordless drill at the bottom right, bore a hole and retract it.", (D,),
+     {(D, "loc", "bottom-right"), (D, "tool", "driller")}),
+    ("Alright, put the screw gun at the upper right, and then fasten a screw.", (I,),
+     {(I, "loc", "upper-right"), (I, "tool", "screwdriver")}),
+    # Not another step's tool.
+    ("Hey robot, set the power drill down at the center spot, wipe off the dust, and then retract it.", (C,),
+     set()),
+    # "take a screw" after the robot's name is the install's first action, not a second install.
+    ("Okay Baxter, take a screw, position it at the center, install it with the screwdriver, and then "
+     "retract it.", (I,), {(I, "loc", "center"), (I, "tool", "screwdriver")}),
+])
+def test_readying_a_tool_is_part_of_the_step(text: str, expected: tuple[str, ...],
+                                            mes: set[tuple[str, str, str]]) -> None:
+    from planning_helpers import WEIGHTS
+
+    from exeplan.planning.planner import Planner
+
+    p = Planner(detector=_OwnKeywordDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
+    assert p.plan(text).subgoals == expected
+    assert set(p.plan(text).mentioned_mes) == mes
+
+
 class _ContextDetector:
     """Naive Bayes's slip on context features: a unit without a keyword is called InstallScrew (as
     "That's all." after a screw is), a unit with one its first keyword's sub-goal."""

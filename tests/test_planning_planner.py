@@ -101,5 +101,9 @@ def test_literal_baseline_states_only_what_is_said() -> None:
     assert p.subgoals == ("DrillHole",) and p.task == "drill" and not p.executable
     q = lp.plan("Place the driller at the center, drill and leave.", id="m")
     assert q.executable and q.steps[0].mes.act == ("place", "drill", "leave")
+    # An install stated action by action: "take" is the sequence's "take screw".
+    world = {"spots": {"center": {"dirty": False, "hole": True, "screw": False}}}
+    s = lp.plan("Take a screw, put it at the center, install it with the screwdriver, and then retract it.", world)
+    assert s.steps[0].mes.act == ("take screw", "place", "install", "leave") and s.executable
     r = lp.plan("Wipe the spot. Then drill a hole.")
     assert r.task == "drill" and r.method == "literal" and all(s.origin == "instructed" for s in r.steps)

@@ -95,8 +95,8 @@ class Skeleton:
 # A clause's lead: an interjection or the robot's name ("Hey Baxter, ", "Okay robot, "), list markers ("1-",
 # "Step 2:"), connectives, then the cue word.
 _VOCATIVE = r"(?:(?:hey|hi|hello|okay|ok|so|alright|all right|right|um|uh|well|oh|there|baxter|robot)\b\W+)*"
-_LEAD_HEAD = r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
-_LEAD = _LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?"
+LEAD_HEAD = r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+_LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?"
 
 #: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing
 #: is a row, not a new rule:
@@ -157,7 +157,7 @@ _ADVERB_AFTER = (r"after(?!\s*,?\s*(?:please\s+)?(?:"
 _CLAUSE_OPENERS = ("you", "we", "i", "it", "they", "he", "she", "the", "a", "an", "this", "that", "these",
                    "those", "my", "your", "our", "its", "their", "each", "every", "all", "both", "having",
                    "being", "one", "two", "some", "any", "no", "finishing", "completing")
-_AFTERWARDS = re.compile(_LEAD_HEAD + r"(?:right|just|immediately|straight|directly)\s+after\s*,?\s+"
+_AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|directly)\s+after\s*,?\s+"
                          r"(?!(?:" + "|".join(_CLAUSE_OPENERS) + r")\b)(?!\w+ing\b)[a-z]")
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|it)\b)")
@@ -465,7 +465,8 @@ def split_clause(text: str) -> list[str]:
 
 # A clause that states only the first action of an install ("take a screw", "pick up one screw") is
 # part of the install step next to it, not a second install (the action sequence's "take screw").
-_PREPARATORY = re.compile(r"^\W*(?:and\s+|then\s+|first\s+|now\s+|please\s+)*(?:take|pick up|pick|grab|get|fetch)"
+_PREPARATORY = re.compile(r"^\W*" + _VOCATIVE + r"(?:and\s+|then\s+|first\s+|now\s+|please\s+)*"
+                          r"(?:take|pick up|pick|grab|get|fetch)"
                           r"\s+(?:a|the|one|another|some)?\s*(?:new\s+|single\s+|fresh\s+)?screws?"
                           r"(?:\s+(?:from|off|out of)\s+(?:the\s+)?\w+)?\W*$")
 

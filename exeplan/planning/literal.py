@@ -31,7 +31,7 @@ from exeplan.world import World
 
 _ACT_WORDS = {"place": {"place", "put", "position"}, "sweep": {"sweep", "clean", "wipe", "rub"},
               "drill": {"drill"}, "install": {"install"}, "leave": {"leave", "retract"},
-              "take screw": set()}
+              "take screw": {"take", "grab", "pick"}}
 
 
 @dataclass(frozen=True, slots=True)

@@ -34,6 +34,7 @@ from typing import Any
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.planning.disambiguation import (
+    LEAD_HEAD,
     STEP_VERBS,
     Skeleton,
     cue_of,
@@ -51,7 +52,7 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 from exeplan.plans import Plan
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -338,6 +339,27 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     return label if label not in SUBGOALS or _has_content(units) else OTHER
 
 
+#: "put the power drill at the center, drill a hole ...": readying the next step's tool.
+_READIES = re.compile(LEAD_HEAD + r"(?:please\s+)?(?:place|put|position|set|take|grab|pick up|get|fetch|use)\b")
+
+
+def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[str]:
+    """Labels in which a clause that readies the next step's tool in the same sentence ("put the drill
+    gun at the bottom right, drill a hole") carries that step's label, so that disambiguation joins it
+    to the step (its spot and tool are the step's). Not a tool of another step ("put the brush away,
+    drill a hole"), nor a clause with a sub-goal keyword of its own."""
+    out = list(labels)
+    for k in range(len(out) - 1):
+        nxt = out[k + 1]
+        if out[k] != OTHER or nxt not in SUBGOALS or sentences[k] != sentences[k + 1]:
+            continue
+        text = texts[k]
+        tools = {m.value for m in LEXICON.find("tool", text)}
+        if tools & set(TOOLS_FOR[nxt]) and not own_keywords(text) and _READIES.search(text.lower()):
+            out[k] = nxt
+    return out
+
+
 #: Verbs too light to name a step on their own ("That's all.", "Okay, go ahead.", "do it now").
 _LIGHT_VERBS = frozenset({"be", "do", "go", "have"})
 
@@ -499,6 +521,8 @@ class Planner:
                     negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
                         negated_by_parse(x.tokens, lab) for x in us
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+            if self.keyword_check:
+                labs = _with_tool_preparations(texts, labs, sents)
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 

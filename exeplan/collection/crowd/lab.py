@@ -198,6 +198,34 @@ class LabRenderer(Composer):
         return b.build()
 
 
+    def thorough(self, step: _Step, opening: str | None) -> Sentence:
+        """One step described action by action, with its spot and tool: "Put the power drill over at
+        the top right one, drill a hole, and then retract it." (what a thorough volunteer says)."""
+        rng, sg = self.rng, step.subgoal
+        tool = self._tool_choice(sg)
+        b = SentenceBuilder(f"lab/thorough/{sg}")
+        b.unit(sg, step.index)
+        if opening:
+            b.lit(opening)
+        place = pick(rng, ("place ", "put ", "position "))
+        if sg == INSTALL:  # take a screw, place it, install it with the tool, leave
+            b.lit("take a screw, " + place + "it ")
+            b.slot("LOC", self._loc_phrase(step.spot))
+            b.lit(", install it with ")
+            b.slot("TOOL", self._tool_phrase(tool))
+        else:  # place the tool, drill / sweep, leave
+            b.lit(place)
+            b.slot("TOOL", self._tool_phrase(tool))
+            b.lit(" ")
+            b.slot("LOC", self._loc_phrase(step.spot))
+            b.lit(", " + ("drill a hole" if sg == DRILL else pick(rng, ("sweep the dust off", "sweep it clean"))))
+        b.lit(", and then retract it")
+        b.sep(".")
+        step.tool = tool
+        step.mes.extend([(sg, "loc", step.spot), (sg, "tool", tool)])
+        return b.build()
+
+
 def _lab_other(text: str, template: str) -> Sentence:
     b = SentenceBuilder(template)
     b.unit(OTHER)
@@ -207,13 +235,21 @@ def _lab_other(text: str, template: str) -> Sentence:
 
 
 def lab_instruction(rng: np.random.Generator, habits: Habits, opening: str, plan: Sequence[str],
-                    spot: str) -> tuple[str, tuple[Sentence, ...], tuple[tuple[str, str, str], ...], dict[int, str]]:
-    """One volunteer's spoken instruction: text, sentences, stated MES triples, stated tools per step."""
+                    spot: str, thorough: bool = False,
+                    ) -> tuple[str, tuple[Sentence, ...], tuple[tuple[str, str, str], ...], dict[int, str]]:
+    """One volunteer's spoken instruction: text, sentences, stated MES triples, stated tools per step.
+
+    A ``thorough`` volunteer describes every step action by action, in a sentence of its own, with its
+    spot and tool (:meth:`LabRenderer.thorough`).
+    """
     r = LabRenderer(rng, habits, LAB_BANKS)
     steps = plan_steps(plan, spot)
     sentences: list[Sentence] = []
     i = 0
     n = len(steps)
+    while thorough and i < n:
+        sentences.append(r.thorough(steps[i], opening if i == 0 else None))
+        i += 1
     while i < n:
         opening = opening if i == 0 else None
         if i + 1 < n and chance(rng, 0.35):
@@ -242,16 +278,24 @@ def lab_instruction(rng: np.random.Generator, habits: Habits, opening: str, plan
     return text, tuple(sentences), mes, {st.index: st.tool for st in steps if st.tool}
 
 
+#: The share of volunteers who describe every step action by action, with its spot and tool (one of
+#: the twenty). The paper found 3% of literal plans executable: so a few of its volunteers stated a
+#: complete MES for every step, which only such a description does.
+THOROUGH_SHARE: Final = 0.05
+
+
 def generate_lab(rng: np.random.Generator, volunteers: int = 20) -> list[dict[str, Any]]:
-    """The lab set: ``volunteers`` x 3 tasks, as ``exeplan plan`` input lines with gold."""
+    """The lab set: ``volunteers`` x 3 tasks, as ``exeplan plan`` input lines with gold; the thorough
+    volunteers (:data:`THOROUGH_SHARE`) describe each step action by action."""
     lines: list[dict[str, Any]] = []
+    thorough = set(rng.permutation(volunteers)[: round(volunteers * THOROUGH_SHARE)].tolist())
     for v in range(volunteers):
         habits = _volunteer_habits(rng)
         opening = pick(rng, OPENINGS)
         for task in TASKS:
             spot = pick(rng, ("center", "upper-right", "bottom-right"))
             plan = sample_plan(rng, task)
-            text, sentences, mes, tools = lab_instruction(rng, habits, opening, plan, spot)
+            text, sentences, mes, tools = lab_instruction(rng, habits, opening, plan, spot, v in thorough)
             names_spot = any(t[1] == "loc" for t in mes)
             world = sample_world(rng, plan, spot, tools, sensor_singles_out=not names_spot)
             lines.append({
