@@ -22,7 +22,10 @@ from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
 _EXECUTABLE_HIGHER = ("every lab world has the tools and spot states its steps need once interpretation has filled the "
                       "MES and added the inferred steps, so no plan is blocked")
 _EXECUTABLE_LOWER = ("a plan is executable only with a complete MES for every step and its hard preconditions met; "
-                     "LI fills nothing, and no lab instruction states every MES of every step")
+                     "LI fills nothing, so only an instruction that states every step's spot, tool and actions (one "
+                     "volunteer in twenty does) can be, and with 60 lab plans one plan moves the share by 0.017")
+_LITERAL_EXECUTABLE_HIGHER = ("one volunteer in twenty states every step's spot, tool and actions, and LI executes "
+                              "what such an instruction says; with 60 lab plans one plan moves the share by 0.017")
 _WHY: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ("lower", ("table3",), "the lab set is simulated from phrasings the crowd never used, not the paper's volunteers' "
                            "speech, and with few instructions per formula one error moves a cell by 0.1 or more"),
@@ -44,7 +47,9 @@ _WHY: tuple[tuple[str, tuple[str, ...], str], ...] = (
                                      "phrasings"),
     ("higher", ("table5", "*", "*", "executable_proportion"), _EXECUTABLE_HIGHER),
     ("lower", ("table5", "*", "*", "executable_proportion"), _EXECUTABLE_LOWER),
+    ("higher", ("table5", "literal", "*", "executable_proportion"), _LITERAL_EXECUTABLE_HIGHER),
     ("higher", ("executability",), _EXECUTABLE_HIGHER),
+    ("higher", ("executability", "literal"), _LITERAL_EXECUTABLE_HIGHER),
     ("lower", ("executability",), _EXECUTABLE_LOWER),
 )
 
@@ -60,6 +65,8 @@ def _why(path: tuple[str, ...], side: str = "lower") -> str:
     >>> _why(("table3", "SVM", "TC", "tranCD", "precision")).startswith("a transition")
     True
     >>> _why(("table3", "SVM", "TC", "tranCD", "precision"), "higher").startswith("the planner's")
+    True
+    >>> _why(("executability", "literal"), "higher").startswith("one volunteer in twenty")
     True
     """
     fitting = [(sum(p != "*" for p in pattern), len(pattern), reason) for s, pattern, reason in _WHY

@@ -7,7 +7,10 @@ crowd never writes), other location, tool and requirement phrasings ("over at th
 "grab the cordless drill and ...", "nice and slow"). The canonical meaning is the same, and every
 location, tool and requirement expression is one that :data:`exeplan.vocabulary.LEXICON` knows. So
 accuracy measured on the lab set is generalisation, not recall of the generator; a test checks that
-lab and training share no template id, no normalised template and no sentence.
+lab and training share no template id, no normalised template and no sentence. One volunteer in
+twenty is thorough and describes every step action by action, with its spot and tool
+(:data:`THOROUGH_SHARE`): the only instructions the literal baseline can execute, as a few of the
+paper's volunteers' were (3%).
 
 Each line is an input of ``exeplan plan`` plus gold: ``{"id", "text", "world", "volunteer", "gold":
 {"task", "subgoals", "mes", "goal", "templates"}}``.
