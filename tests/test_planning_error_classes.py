@@ -173,6 +173,15 @@ def test_bore_is_an_imperative_not_a_past_tense(planner, text: str) -> None:  # 
     assert planner.plan(text).subgoals == (D,)
 
 
+def _planner_with(detector):  # type: ignore[no-untyped-def]
+    """The planner with a stand-in detector (the label checks are under test, not the detector)."""
+    from planning_helpers import WEIGHTS
+
+    from exeplan.planning.planner import Planner
+
+    return Planner(detector=detector, weights=WEIGHTS, knowledge=KnowledgeBase())
+
+
 class _OtherDetector:
     """A detector that never saw the verbs of the text: it calls every unit Other."""
 
@@ -197,11 +206,7 @@ class _OtherDetector:
     ("Don't make a hole at the upper right.", ()),
 ])
 def test_an_imperative_step_verb_names_its_step(text: str, expected: tuple[str, ...]) -> None:
-    from planning_helpers import WEIGHTS
-
-    from exeplan.planning.planner import Planner
-
-    p = Planner(detector=_OtherDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
+    p = _planner_with(_OtherDetector())
     assert p.plan(text).subgoals == expected
 
 
@@ -232,13 +237,10 @@ class _OwnKeywordDetector:
 ])
 def test_readying_a_tool_is_part_of_the_step(text: str, expected: tuple[str, ...],
                                             mes: set[tuple[str, str, str]]) -> None:
-    from planning_helpers import WEIGHTS
-
-    from exeplan.planning.planner import Planner
-
-    p = Planner(detector=_OwnKeywordDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
-    assert p.plan(text).subgoals == expected
-    assert set(p.plan(text).mentioned_mes) == mes
+    p = _planner_with(_OwnKeywordDetector())
+    plan = p.plan(text)
+    assert plan.subgoals == expected
+    assert set(plan.mentioned_mes) == mes
 
 
 class _ContextDetector:
@@ -263,11 +265,7 @@ class _ContextDetector:
     ("Clean the spot at the center, then put one in.", (C, I)),
 ])
 def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, ...]) -> None:
-    from planning_helpers import WEIGHTS
-
-    from exeplan.planning.planner import Planner
-
-    p = Planner(detector=_ContextDetector(), weights=WEIGHTS, knowledge=KnowledgeBase())  # type: ignore[arg-type]
+    p = _planner_with(_ContextDetector())
     assert p.plan(text).subgoals == expected
 
 
