@@ -184,8 +184,13 @@ def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, wor
     orders = frames(at, "ordering")
     assert orders and "Table 4: exePlan above LI" in set(orders[0]["ordering"])
     assert set(orders[0]["verdict"]) <= {"holds", "does not hold", "tie (no errors)"}
-    unchecked = frames(at, "detector")
-    assert unchecked and set(unchecked[0]["detector"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+    assert any("difference" in n for n in orders[0]["numbers"])  # the paired interval of a difference
+    detectors = {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+    unchecked = [f for f in frames(at, "detector") if "recall 95% CI" not in f]
+    assert unchecked and set(unchecked[0]["detector"]) == detectors
+    heldout = [f for f in frames(at, "detector") if "recall 95% CI" in f]
+    assert heldout and set(heldout[0]["detector"]) == detectors
+    assert heldout[0]["recall 95% CI"].str.match(r"^\[\d\.\d{3}, \d\.\d{3}\]$").all()
     assert any("bound of plan identification" in t for t in texts(at, "caption"))
 
 

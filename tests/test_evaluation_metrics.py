@@ -141,3 +141,28 @@ def test_orderings_report_holds_ties_and_failures() -> None:
     assert got["Table 3: SVM at least NB (TC)"] is True
     assert got["Table 4: exePlan above LI"] and got["Table 5: exePlan above LI (MES)"]
     assert got["Executable plans: LI at most 0.10, exePlan at least 0.95"] is True
+
+
+def test_orderings_say_when_a_difference_is_within_the_noise() -> None:
+    from exeplan.evaluation.tables_md import ordering_differences, orderings
+
+    def cols(p: float, r: float) -> dict:
+        return {"Average": {"precision": p, "recall": r}}
+
+    tables = {"table3": {"SVM": {"TC": cols(0.98, 0.96), "nonTC": cols(0.9, 0.9)},
+                         "NB": {"TC": cols(0.95, 0.95), "nonTC": cols(0.96, 0.95)}},
+              "table4": {"exeplan": cols(0.95, 0.95), "literal": cols(0.7, 0.6)},
+              "table5": {"exeplan": {"Average": {"mes_precision": 1.0, "mes_recall": 0.98}},
+                         "literal": {"Average": {"mes_precision": 0.9, "mes_recall": 0.8}}},
+              "executability": {"literal": 0.05, "exeplan": 0.97}}
+    d = ordering_differences(tables)
+    assert d["Table 3: TC above nonTC (SVM)"] == pytest.approx(0.07)
+    assert d["Table 3: TC above nonTC (NB)"] == pytest.approx(-0.005)
+    assert d["Table 3: SVM at least NB (TC)"] == pytest.approx(0.02)
+    intervals = {"Table 3: TC above nonTC (SVM)": [0.03, 0.11], "Table 3: TC above nonTC (NB)": [-0.03, 0.02]}
+    got = {name: (holds, numbers) for name, holds, numbers in orderings(tables, intervals)}
+    holds, numbers = got["Table 3: TC above nonTC (SVM)"]
+    assert holds and "difference +0.070 [+0.030, +0.110]" in numbers and "not distinguishable" not in numbers
+    holds, numbers = got["Table 3: TC above nonTC (NB)"]
+    assert holds is False and "difference -0.005 [-0.030, +0.020]" in numbers and "not distinguishable" in numbers
+    assert "difference" not in got["Table 4: exePlan above LI"][1]  # no interval given for it

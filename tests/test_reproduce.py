@@ -72,6 +72,16 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert set(beyond["table3_without_checks"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
     assert "### Table 3 without the planner's keyword checks" in md
     assert "## The paper's orderings" in md and "- Table 4: exePlan above LI: " in md
+    # Paired intervals of the orderings' differences, and Table 3 on the crowd's held-out instructions.
+    saved = json.loads((reports / "intervals.json").read_text())
+    assert set(saved["ordering_intervals"]) >= {"Table 3: TC above nonTC (NB)", "Table 4: exePlan above LI"}
+    lo4, hi4 = saved["ordering_intervals"]["Table 4: exePlan above LI"]
+    assert -1.0 <= lo4 <= hi4 <= 1.0 and "; difference " in md
+    held = saved["heldout_table3"]
+    split = json.loads((reports / "annotation_table3.json").read_text())["split"]
+    assert split["labelled_instructions"] and held["n_instructions"] > 0
+    assert set(held["averages"]) == set(held["intervals"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+    assert "### Table 3 on the crowd's held-out instructions" in md
     intervals = json.loads((reports / "intervals.json").read_text())["intervals"]
     lo, hi = intervals["table4.exeplan.Average.precision"]
     assert 0.0 <= lo <= hi <= 1.0

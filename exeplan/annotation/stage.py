@@ -232,6 +232,8 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0,
                     tracking.log_metrics({f"lab_{clf}_{feats}_{f}_{m}": v[m] for f, v in table.items()
                                           for m in ("precision", "recall")})
 
+    # The instructions that hold a seed or test clause: the held-out evaluation leaves them out.
+    labelled_instructions = sorted({corpus.units[i].instruction_id for i in (*split.seed, *split.test)})
     t0 = time.perf_counter()
     if track:
         from exeplan import tracking
@@ -244,7 +246,8 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0,
         body()
     report = {"table3": out, "selftrain": curves, "seconds": time.perf_counter() - t0,
               "n_lab_instructions": len(records), "split": {"seed": len(split.seed), "pool": len(split.pool),
-                                                            "test": len(split.test)}}
+                                                            "test": len(split.test),
+                                                            "labelled_instructions": labelled_instructions}}
     atomic_write_json(workspace.reports / "annotation_table3.json", report)
     return report
 

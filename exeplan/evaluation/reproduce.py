@@ -453,11 +453,19 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
     ci = bootstrap_ci(n, ev.tables, rng=rng, n_resamples=config.bootstrap)
     beyond = _round(ev.beyond(everything))
     beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
+    from exeplan.evaluation.heldout import heldout_table3
+    from exeplan.evaluation.tables_md import ordering_differences
+
+    ordering_ci = bootstrap_ci(n, lambda idx: ordering_differences(ev.tables(idx)), rng=rng,
+                               n_resamples=config.bootstrap)
+    heldout = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}
     extras = {"n_lab_instructions": n,
               "intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in ci.items()},
               "beyond": beyond,
               "beyond_intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in beyond_ci.items()},
+              "ordering_intervals": {name[0]: [round(lo, 4), round(hi, 4)] for name, (lo, hi) in ordering_ci.items()},
+              "heldout_table3": heldout,
               "confusion": confusion, "labels": list(LABELS), "counts": ev.counts()}
     return tables, extras

@@ -7,7 +7,7 @@ where the paper's number lies outside our interval, with the reason such a cell 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from exeplan.evaluation.figures import confusion_counts, confusion_figure, learning_curve_figure, top_features_figure
@@ -131,26 +131,76 @@ _ORDER_WHY: dict[str, str] = {
 }
 
 
-def orderings(tables: Mapping[str, Any]) -> list[tuple[str, bool | None, str]]:
+#: The Table 3 orderings of the paper: (first, second) detector, the first expected above (or, for
+#: "at least", not below) the second.
+TABLE3_ORDERINGS: dict[str, tuple[str, str]] = {"Table 3: TC above nonTC (SVM)": ("SVM TC", "SVM nonTC"),
+                                                "Table 3: TC above nonTC (NB)": ("NB TC", "NB nonTC"),
+                                                "Table 3: SVM at least NB (TC)": ("SVM TC", "NB TC")}
+
+
+def table3_values(averages: Mapping[str, Mapping[str, float]]) -> dict[str, tuple[float, float]]:
+    """Each Table 3 ordering's two means of (precision, recall), from ``{"SVM TC": Average, ...}``."""
+    return {name: (_mean_pr(averages[a]), _mean_pr(averages[b])) for name, (a, b) in TABLE3_ORDERINGS.items()}
+
+
+def table3_differences(averages: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
+    """The Table 3 orderings as "first minus second" of the mean of precision and recall."""
+    return {name: a - b for name, (a, b) in table3_values(averages).items()}
+
+
+def _table3_averages(tables: Mapping[str, Any]) -> dict[str, Mapping[str, float]]:
+    return {f"{clf} {space}": tables["table3"][clf][space]["Average"] for clf in ("SVM", "NB")
+            for space in ("TC", "nonTC")}
+
+
+def ordering_differences(tables: Mapping[str, Any]) -> dict[str, float]:
+    """Each comparative ordering of the paper as "first minus second" (mean of precision and recall):
+    positive when the paper's ordering holds. Bootstrapped on the same resamples for both columns,
+    it gives a paired interval of the difference (``extras["ordering_intervals"]``)."""
+    return {name: a - b for name, (a, b) in _ordering_values(tables).items()}
+
+
+def _ordering_values(tables: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    """The two sides of each comparative ordering (Tables 3, 4 and 5)."""
+    t4, t5 = tables["table4"], tables["table5"]
+    values = table3_values(_table3_averages(tables))
+    values["Table 4: exePlan above LI"] = (_mean_pr(t4["exeplan"]["Average"]), _mean_pr(t4["literal"]["Average"]))
+    values["Table 5: exePlan above LI (MES)"] = (_mean_pr(t5["exeplan"]["Average"], "mes_precision", "mes_recall"),
+                                                 _mean_pr(t5["literal"]["Average"], "mes_precision", "mes_recall"))
+    return values
+
+
+#: The orderings that allow a tie ("at least"); the others need the first above the second.
+_AT_LEAST = frozenset({"Table 3: SVM at least NB (TC)"})
+
+
+def _verdicts(values: Mapping[str, tuple[float, float]],
+              intervals: Mapping[str, Sequence[float]] | None) -> list[tuple[str, bool | None, str]]:
+    """``(ordering, holds, numbers)`` for each ``ordering: (first, second)``; with the paired interval of
+    the difference when ``intervals`` has it."""
+    out: list[tuple[str, bool | None, str]] = []
+    for name, (a, b) in values.items():
+        d = a - b
+        holds: bool | None = None if a == b == 1.0 else (d >= 0 if name in _AT_LEAST else d > 0)
+        numbers = f"{a:.3f} vs {b:.3f}"
+        iv = (intervals or {}).get(name)
+        if iv is not None and holds is not None:
+            lo, hi = iv
+            noise = " (0 is inside: not distinguishable on this set)" if lo <= 0 <= hi else ""
+            numbers += f"; difference {d:+.3f} [{lo:+.3f}, {hi:+.3f}]{noise}"
+        out.append((name, holds, numbers))
+    return out
+
+
+def orderings(tables: Mapping[str, Any],
+              intervals: Mapping[str, Sequence[float]] | None = None) -> list[tuple[str, bool | None, str]]:
     """The paper's qualitative findings, checked on our tables: ``(ordering, holds, the numbers)``;
-    ``holds`` is None for a tie of two error-free columns (1.00 against 1.00)."""
-    t3, t4, t5, ex = tables["table3"], tables["table4"], tables["table5"], tables["executability"]
-
-    def avg3(clf: str, space: str) -> float:
-        return _mean_pr(t3[clf][space]["Average"])
-
-    out = []
-    for clf in ("SVM", "NB"):
-        tc, non = avg3(clf, "TC"), avg3(clf, "nonTC")
-        holds = None if tc == non == 1.0 else tc > non
-        out.append((f"Table 3: TC above nonTC ({clf})", holds, f"{tc:.3f} vs {non:.3f}"))
-    svm, nb = avg3("SVM", "TC"), avg3("NB", "TC")
-    out.append(("Table 3: SVM at least NB (TC)", svm >= nb, f"{svm:.3f} vs {nb:.3f}"))
-    e4, l4 = _mean_pr(t4["exeplan"]["Average"]), _mean_pr(t4["literal"]["Average"])
-    out.append(("Table 4: exePlan above LI", e4 > l4, f"{e4:.3f} vs {l4:.3f}"))
-    e5 = _mean_pr(t5["exeplan"]["Average"], "mes_precision", "mes_recall")
-    l5 = _mean_pr(t5["literal"]["Average"], "mes_precision", "mes_recall")
-    out.append(("Table 5: exePlan above LI (MES)", e5 > l5, f"{e5:.3f} vs {l5:.3f}"))
+    ``holds`` is None for a tie of two error-free columns (1.00 against 1.00). With ``intervals`` (the
+    paired bootstrap intervals of :func:`ordering_differences`), the numbers say whether the difference
+    is distinguishable from 0."""
+    ex = tables["executability"]
+    values = _ordering_values(tables)
+    out = _verdicts(values, intervals)
     out.append(("Executable plans: LI at most 0.10, exePlan at least 0.95",
                 ex["literal"] <= 0.10 and ex["exeplan"] >= 0.95,
                 f"LI {ex['literal']:.2f}, exePlan {ex['exeplan']:.2f}"))
@@ -237,13 +287,37 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
     out += ["", "*Validated*: the plan is executable, ran in the MuJoCo workcell without a failure, and the "
             "world read back from the simulation has the gold goal.", "",
             "## The paper's orderings", "",
-            "Each average below is the mean of the average precision and recall.", ""]
-    for name, holds, numbers in orderings(tables):
+            "Each average below is the mean of the average precision and recall; the difference's interval "
+            "is a paired bootstrap (both columns on the same resampled instructions).", ""]
+    for name, holds, numbers in orderings(tables, extras.get("ordering_intervals")):
         if holds is None:
             out.append(f"- {name}: a tie ({numbers}): neither column errs on this lab set.")
             continue
-        reason = "" if holds else f" Why not: {_ORDER_WHY.get(name) or 'see the tables above'}."
+        lo, hi = extras.get("ordering_intervals", {}).get(name, (1.0, 1.0))
+        if holds:
+            reason = ""
+        elif lo <= 0 <= hi:
+            reason = (f" Why not: the difference is within the bootstrap noise of {n} lab instructions"
+                      + (" (see the crowd's held-out instructions below)." if name in TABLE3_ORDERINGS else "."))
+        else:
+            reason = f" Why not: {_ORDER_WHY.get(name) or 'see the tables above'}."
         out.append(f"- {name}: {'holds' if holds else 'does not hold'} ({numbers}).{reason}")
+    held = extras.get("heldout_table3")
+    if held:
+        out += ["", "### Table 3 on the crowd's held-out instructions (beyond the paper)", "",
+                f"The four detectors and the same disambiguation on the {held['n_instructions']} honest crowd "
+                "instructions that hold none of self-training's labelled clauses (training phrasings, so "
+                "in-distribution; the lab set above measures generalisation). With this many instructions the "
+                "orderings can be told apart from a tie.", "",
+                "| | precision | recall |", "|---|---|---|"]
+        for name, avg in held["averages"].items():
+            (plo, phi), (rlo, rhi) = held["intervals"][name]["precision"], held["intervals"][name]["recall"]
+            out.append(f"| {name} | {avg['precision']:.3f} [{plo:.3f}, {phi:.3f}] | "
+                       f"{avg['recall']:.3f} [{rlo:.3f}, {rhi:.3f}] |")
+        out.append("")
+        avgs = held["averages"]
+        for name, holds, numbers in _verdicts(table3_values(avgs), held["difference_intervals"]):
+            out.append(f"- {name}: {'holds' if holds else 'does not hold'} ({numbers}).")
     out += ["", "## Where we differ from the paper", ""]
     diffs = differences(tables, iv, extras.get("counts"))
     out += diffs or ["Every paper number lies inside our 95% interval."]
@@ -262,7 +336,9 @@ def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str,
     reports = ws.reports
     atomic_write_json(reports / "tables.json", tables)
     atomic_write_json(reports / "intervals.json", {"intervals": extras["intervals"], "beyond": extras["beyond"],
-                                                   "beyond_intervals": extras["beyond_intervals"]})
+                                                   "beyond_intervals": extras["beyond_intervals"],
+                                                   "ordering_intervals": extras.get("ordering_intervals", {}),
+                                                   "heldout_table3": extras.get("heldout_table3")})
     atomic_write_text(reports / "tables.md", render_markdown(tables, extras))
 
     detector = SubgoalDetector.load(ws.models / "annotation" / "detector-svm-tc.json")

@@ -106,13 +106,23 @@ def side_by_side(ours: Mapping[str, Any], prefix: tuple[str, ...], rows: tuple[s
     return pd.DataFrame(out)
 
 
-def orderings_frame(tables: Mapping[str, Any]) -> pd.DataFrame:
-    """The paper's orderings checked on ``tables`` (:func:`exeplan.evaluation.tables_md.orderings`)."""
+def orderings_frame(tables: Mapping[str, Any], intervals: Mapping[str, Any] | None = None) -> pd.DataFrame:
+    """The paper's orderings checked on ``tables`` (:func:`exeplan.evaluation.tables_md.orderings`), with
+    the paired intervals of the differences when ``intervals`` has them."""
     from exeplan.evaluation.tables_md import orderings
 
     verdict = {True: "holds", False: "does not hold", None: "tie (no errors)"}
     return pd.DataFrame([{"ordering": name, "verdict": verdict[holds], "numbers": numbers}
-                         for name, holds, numbers in orderings(tables)])
+                         for name, holds, numbers in orderings(tables, intervals)])
+
+
+def heldout_frame(held: Mapping[str, Any]) -> pd.DataFrame:
+    """The four detectors on the crowd's held-out instructions, with their 95% intervals."""
+    return pd.DataFrame([{"detector": name, "precision": avg["precision"],
+                          "precision 95% CI": "[{:.3f}, {:.3f}]".format(*held["intervals"][name]["precision"]),
+                          "recall": avg["recall"],
+                          "recall 95% CI": "[{:.3f}, {:.3f}]".format(*held["intervals"][name]["recall"])}
+                         for name, avg in held["averages"].items()])
 
 
 def show_table(df: pd.DataFrame, key: str) -> None:
@@ -156,8 +166,15 @@ def tables_section(ws: Workspace) -> None:
                         "workcell and reaching the gold goal; empty when reproduce ran without simulation)")
             show_table(pd.DataFrame(rows), key="beyond")
     if all(k in tables for k in ("table3", "table4", "table5", "executability")):
-        st.markdown("**The paper's orderings** (each average is the mean of average precision and recall)")
-        show_table(orderings_frame(tables), key="orderings")
+        st.markdown("**The paper's orderings** (each average is the mean of average precision and recall; the "
+                    "difference's interval is a paired bootstrap)")
+        ordering_ci = ci.get("ordering_intervals") if isinstance(ci, Mapping) else None
+        show_table(orderings_frame(tables, ordering_ci), key="orderings")
+    held = ci.get("heldout_table3") if isinstance(ci, Mapping) else None
+    if isinstance(held, Mapping) and held.get("averages"):
+        st.markdown(f"**Table 3 on the crowd's {held['n_instructions']} held-out instructions** (beyond the "
+                    "paper: in-distribution, many instructions, so the orderings can be told apart from a tie)")
+        show_table(heldout_frame(held), key="t3.heldout")
     t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
     with t3:
         table3 = tables.get("table3", {})

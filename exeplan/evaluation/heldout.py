@@ -1,0 +1,118 @@
+"""Table 3 on the crowd's own held-out instructions (beyond the paper).
+
+The lab set has 60 instructions: one error moves a Table 3 average by a few hundredths, so its
+orderings (TC above nonTC, SVM at least NB) are often not distinguishable from a tie. The crowd's
+instructions are many, and the self-trained detectors never saw their labels: Algorithm 1 had only its
+seed and test clauses labelled. So the same four detectors, through the same disambiguation, are
+scored on every honest crowd instruction that holds none of those labelled clauses. These instructions
+come from the training phrasings (in-distribution; the lab set measures generalisation), and their
+clauses were in self-training's unlabelled pool.
+
+- :func:`heldout_instructions` -- the parsed held-out instructions and their gold formulas.
+- :func:`detection_averages` -- Table 3's Average for many resamples at once (one matrix product).
+- :func:`heldout_table3` -- the averages, their bootstrap intervals and the paired intervals of the
+  orderings' differences.
+
+Examples
+--------
+>>> import numpy as np
+>>> gold = [["DrillHole"], ["CleanSpot"], ["DrillHole"]]
+>>> predicted = [["DrillHole"], ["DrillHole"], ["DrillHole"]]
+>>> detection_averages(gold, predicted, np.ones((1, 3)))
+{'precision': [0.6666666666666666], 'recall': [0.75]}
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from exeplan.vocabulary import FORMULAS, formulas_of
+from exeplan.workspace import Workspace
+
+#: The four detectors of Table 3: (name in the reports, classifier, feature space).
+DETECTORS: tuple[tuple[str, str, str], ...] = (("SVM TC", "svm", "tc"), ("SVM nonTC", "svm", "nontc"),
+                                               ("NB TC", "nb", "tc"), ("NB nonTC", "nb", "nontc"))
+
+
+def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tuple[str, ...]]]:
+    """The store's honest instructions (not spam, not flagged) with no clause that self-training had
+    labelled, parsed, and their gold formulas."""
+    from exeplan.annotation.data import store_instructions
+
+    gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
+    gold = gold[~gold["is_spam"]]
+    subgoals = dict(zip(gold["assignment_id"].astype(str), gold["subgoals"], strict=True))
+    split = json.loads((ws.reports / "annotation_table3.json").read_text(encoding="utf-8"))["split"]
+    labelled = set(split.get("labelled_instructions", ()))
+    parsed = [p for p in store_instructions(ws, parser)
+              if p.instruction_id in subgoals and p.instruction_id not in labelled]
+    return parsed, [tuple(formulas_of(list(subgoals[p.instruction_id]))) for p in parsed]
+
+
+def detection_averages(gold: Sequence[Iterable[str]], predicted: Sequence[Iterable[str]],
+                       weights: np.ndarray) -> dict[str, list[float]]:
+    """Table 3's ``Average`` precision and recall for each row of ``weights`` (how often each instruction
+    is drawn), as :func:`exeplan.metrics.formula_detection` computes it for one sample: a formula's
+    precision counts where it was predicted, its recall where it is in the gold, and the Average is over
+    the formulas where each is defined."""
+    g = np.array([[f in set(x) for f in FORMULAS] for x in gold], dtype=float).reshape(len(gold), len(FORMULAS))
+    p = np.array([[f in set(x) for f in FORMULAS] for x in predicted], dtype=float).reshape(g.shape)
+    n_gold, n_pred, hit = weights @ g, weights @ p, weights @ (g * p)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        precision = np.where(n_pred > 0, hit / n_pred, np.nan)
+        recall = np.where(n_gold > 0, hit / n_gold, np.nan)
+
+    def avg(m: np.ndarray) -> list[float]:
+        defined = ~np.isnan(m)
+        return [float(row[d].mean()) if d.any() else 0.0 for row, d in zip(m, defined, strict=True)]
+
+    return {"precision": avg(precision), "recall": avg(recall)}
+
+
+def _resample_weights(n: int, n_resamples: int, rng: np.random.Generator) -> np.ndarray:
+    """Row ``b``: how often each of ``n`` items is drawn in bootstrap resample ``b``."""
+    draws = rng.integers(0, n, size=(n_resamples, n))
+    weights = np.zeros((n_resamples, n))
+    np.add.at(weights, (np.repeat(np.arange(n_resamples), n), draws.ravel()), 1.0)
+    return weights
+
+
+def _interval(values: Sequence[float], level: float = 0.95) -> list[float]:
+    a = (1.0 - level) / 2.0
+    return [round(float(np.quantile(values, a)), 4), round(float(np.quantile(values, 1.0 - a)), 4)]
+
+
+def heldout_table3(ws: Workspace, parser: Any, rng: np.random.Generator, n_resamples: int = 1000) -> dict[str, Any]:
+    """The four detectors' Table 3 averages on the held-out crowd instructions, with bootstrap intervals.
+
+    Returns ``{"n_instructions", "averages": {detector: {"precision", "recall"}}, "intervals": {detector:
+    {"precision": [lo, hi], "recall": [lo, hi]}}, "differences": {ordering: d}, "difference_intervals":
+    {ordering: [lo, hi]}}``; the orderings are those of Table 3 in :mod:`exeplan.evaluation.tables_md`,
+    their intervals paired (every detector scored on the same resamples).
+    """
+    from exeplan.annotation.detector import SubgoalDetector
+    from exeplan.evaluation.tables_md import table3_differences
+    from exeplan.planning.planner import disambiguate
+
+    parsed, gold = heldout_instructions(ws, parser)
+    n = len(parsed)
+    predicted = {name: [s.formulas for s in disambiguate(
+        SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json"), parsed, parser)]
+        for name, c, f in DETECTORS}
+    full = {name: detection_averages(gold, pred, np.ones((1, n))) for name, pred in predicted.items()}
+    weights = _resample_weights(n, n_resamples, rng)
+    boot = {name: detection_averages(gold, pred, weights) for name, pred in predicted.items()}
+    averages = {name: {k: round(v[0], 4) for k, v in a.items()} for name, a in full.items()}
+    per_resample = [table3_differences({name: {k: boot[name][k][b] for k in ("precision", "recall")}
+                                        for name in boot}) for b in range(n_resamples)]
+    differences = table3_differences(averages)
+    return {"n_instructions": n, "averages": averages,
+            "intervals": {name: {k: _interval(v) for k, v in b.items()} for name, b in boot.items()},
+            "differences": {k: round(v, 4) for k, v in differences.items()},
+            "difference_intervals": {k: _interval([r[k] for r in per_resample]) for k in differences}}
+
