@@ -196,7 +196,14 @@ class _OtherDetector:
     ("Scrub the upper right spot, please.", (C,)),
     ("Okay, before anything else, make a tiny hole! Then put a screw in it.", (D,)),  # Other labels the rest
     ("Cut a small round hole at the center.", (D,)),
+    # A tool verb names its step; the tagger's noun at the start of a sentence is still the imperative.
+    ("Kindly brush the upper right spot.", (C,)),
+    ("Brush the spot at the center.", (C,)),
+    ("Drill into the board at the center.", (D,)),
+    ("Vacuum the bottom right spot, please.", (C,)),
     # No step: a subject other than the robot, a tool as the object, a negation, a statement of state.
+    ("Drill bits are in the box.", ()),
+    ("Brush and rag are on the table.", ()),
     ("I bored a hole there yesterday.", ()),
     ("First I will install a drill on your arm.", ()),
     ("Remove the tools from the board.", ()),

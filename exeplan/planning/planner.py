@@ -295,6 +295,14 @@ _MAKING_VERBS = frozenset({"make", "create", "cut", "poke", "open", "put", "form
 _STEP_NOUNS_OF_BE = frozenset({"thing", "step", "task", "job", "part", "order", "plan", "idea"})
 
 
+def _verb_tagged_as_noun(t: Any, toks: Sequence[Any]) -> bool:
+    """The tagger's slip on an opening imperative: "Brush the spot." and "Drill into the board." come
+    out as a noun at the root, with the object or the preposition the verb governs as its dependent."""
+    first = next((x for x in toks if x.text[:1].isalpha() and x.text.lower() not in _LEAD_WORDS), None)
+    return (first is t and t.head == t.i and t.tag.startswith("NN")
+            and any(x.head == t.i and x.dep in ("dobj", "prep", "appos", "prt") for x in toks))
+
+
 def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
     """A sub-goal verb in the imperative names its step even when the detector, which never saw the verb
     in training, calls the clause Other ("Baxter, perforate the board"; "the first thing is to pierce
@@ -307,7 +315,7 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
         # "make a little hole", "cut a small hole": a verb of making with a hole as its object drills.
         makes_hole = t.lemma.lower() in _MAKING_VERBS and any(x.dep == "dobj" and x.lemma.lower() == "hole"
                                                               for x in kids)
-        if not (t.tag == "VB" and (t.text.lower() in STEP_VERBS or makes_hole)):
+        if not ((t.tag == "VB" or _verb_tagged_as_noun(t, toks)) and (t.text.lower() in STEP_VERBS or makes_hole)):
             continue
         if t.head == t.i:  # the clause's main verb, with no subject but the robot addressed
             if any(x.dep in ("nsubj", "nsubjpass") and not _addressed(x, toks) for x in kids):
@@ -321,7 +329,9 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
             continue
         if any(x.dep == "dobj" and (x.text.lower() in _PARTS or x.lemma.lower() == "tool") for x in kids):
             continue
-        found = {DRILL} if makes_hole else {m.value for m in LEXICON.find("subgoal", [t.text.lower()])}
+        word = t.text.lower()
+        found = {DRILL} if makes_hole else ({m.value for m in LEXICON.find("subgoal", [word])}
+                                            or ({_TOOL_VERB_SUBGOAL[word]} if word in _TOOL_VERB_SUBGOAL else set()))
         if len(found) != 1:
             continue
         sub = found.pop()
