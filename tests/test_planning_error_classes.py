@@ -44,6 +44,11 @@ def parser() -> Parser:
     ("without cleaning the spot first", C),
     ("omit the dusting step", C),
     ("don't bother with brushing", C),
+    # A waived infinitive whose object is the keyword, the negation further back.
+    ("there's no reason to add a screw", I),
+    ("you don't have to create one hole", D),
+    ("it is not necessary to drive a screw in", I),
+    ("no need to put a new screw in afterwards", I),
 ])
 def test_negation_forms(text: str, label: str) -> None:
     assert is_negated(text, label)
@@ -56,6 +61,8 @@ def test_negation_forms(text: str, label: str) -> None:
     ("drill a hole, not too fast", D),
     ("make one hole and keep unnecessary tools away", D),
     ("install the screw without drilling", I),  # the drill is waived, not the install
+    ("you have to make a hole", D),
+    ("no need to wait before you put a screw in", I),
 ])
 def test_not_negations(text: str, label: str) -> None:
     assert not is_negated(text, label)

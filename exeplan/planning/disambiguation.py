@@ -207,11 +207,23 @@ def _fix_contractions(text: str) -> str:
     return re.sub(r"\b(don|doesn|shouldn|needn|isn|aren|won|wouldn|there|it) (t|s)\b", r"\1'\2", text)
 
 
+#: A waived infinitive whose object is the keyword: "there is no reason to add a screw", "you don't
+#: have to create one hole", "it's not necessary to drive a screw in" (the verb is no keyword, so the
+#: negation stands further back than the few words the look-back reads).
+_WAIVED_INFINITIVE = re.compile(
+    r"\b(?:no need|no reason|not necessary|not needed|not required|unnecessary|needless|"
+    r"(?:do|does|did)(?: not|n't) (?:have|need)|(?:don|doesn|didn)'t (?:have|need)|need not|needn't)"
+    r" to (?:add|put|set|create|make|cut|drive|insert|place|open|punch|fix|mount|fasten|get|do|have)"
+    r"(?: (?:a|an|the|one|any|another|some|new|small|little|round|single|tiny|extra|second|more|in|up|off))*$")
+
+
 def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     """Whether the keyword at ``toks[start:end]`` is negated, looking back no further than ``floor``."""
     head = _fix_contractions(" ".join(toks[max(floor, start - 4): start]))
     # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
     if _NEGATION.search(head):
+        return True
+    if _WAIVED_INFINITIVE.search(_fix_contractions(" ".join(toks[max(floor, start - 9): start]))):
         return True
     om = list(_OMISSION.finditer(head))
     if om and all(w in _GAP for w in head[om[-1].end():].split()):
