@@ -133,6 +133,9 @@ def test_cue_table_has_the_five_meanings() -> None:
     ("Clean the spot, then drill a hole at the center. Fix a screw in it, but first of all wipe the chips.",
      (C, D, C, I)),
     ("Drill a hole at the center. Put a screw in, first blow the dust away.", (D, C, I)),
+    # A "please" before the cue.
+    ("Tighten a screw at the upper right, please once you have bored a hole there.", (D, I)),
+    ("Clean the spot at the center please after you drill a hole there.", (D, C)),
 ])
 def test_temporal_cues(planner, text: str, expected: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == expected

@@ -93,9 +93,10 @@ class Skeleton:
 # --- cues ------------------------------------------------------------------------------------------------
 
 # A clause's lead: an interjection or the robot's name ("Hey Baxter, ", "Okay robot, "), list markers ("1-",
-# "Step 2:"), connectives, then the cue word.
+# "Step 2:"), connectives, a "please", then the cue word.
 _VOCATIVE = r"(?:(?:hey|hi|hello|okay|ok|so|alright|all right|right|um|uh|well|oh|there|baxter|robot)\b\W+)*"
-LEAD_HEAD = r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+LEAD_HEAD = (r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
+             r"(?:please\s+|kindly\s+)?")
 _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?"
 
 #: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing

@@ -350,7 +350,7 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
 
 
 #: "put the power drill at the center, drill a hole ...": readying the next step's tool.
-_READIES = re.compile(LEAD_HEAD + r"(?:please\s+)?(?:place|put|position|set|take|grab|pick up|get|fetch|use)\b")
+_READIES = re.compile(LEAD_HEAD + r"(?:place|put|position|set|take|grab|pick up|get|fetch|use)\b")
 
 
 def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[str]:
