@@ -4,9 +4,10 @@ The lab set has 60 instructions: one error moves a Table 3 average by a few hund
 orderings (TC above nonTC, SVM at least NB) are often not distinguishable from a tie. The crowd's
 instructions are many, and the self-trained detectors never saw their labels: Algorithm 1 had only its
 seed and test clauses labelled. So the same four detectors, through the same disambiguation, are
-scored on every honest crowd instruction that holds none of those labelled clauses. These instructions
-come from the training phrasings (in-distribution; the lab set measures generalisation), and their
-clauses were in self-training's unlabelled pool.
+scored on every honest crowd instruction that holds none of those labelled clauses, spelling normalised
+as the planner does (the crowd types; the lab volunteers speak). These instructions come from the
+training phrasings (in-distribution; the lab set measures generalisation), and their clauses were in
+self-training's unlabelled pool.
 
 - :func:`heldout_instructions` -- the parsed held-out instructions and their gold formulas.
 - :func:`detection_averages` -- Table 3's Average for many resamples at once (one matrix product).
@@ -41,16 +42,19 @@ DETECTORS: tuple[tuple[str, str, str], ...] = (("SVM TC", "svm", "tc"), ("SVM no
 
 def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tuple[str, ...]]]:
     """The store's honest instructions (not spam, not flagged) with no clause that self-training had
-    labelled, parsed, and their gold formulas."""
+    labelled, parsed as the planner reads them (spelling normalised), and their gold formulas."""
     from exeplan.annotation.data import store_instructions
+    from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
 
     gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
     gold = gold[~gold["is_spam"]]
     subgoals = dict(zip(gold["assignment_id"].astype(str), gold["subgoals"], strict=True))
     split = json.loads((ws.reports / "annotation_table3.json").read_text(encoding="utf-8"))["split"]
     labelled = set(split.get("labelled_instructions", ()))
-    parsed = [p for p in store_instructions(ws, parser)
-              if p.instruction_id in subgoals and p.instruction_id not in labelled]
+    kept = [p for p in store_instructions(ws, parser)
+            if p.instruction_id in subgoals and p.instruction_id not in labelled]
+    spelling = SpellingNormaliser(spacy_vocabulary())
+    parsed = parser.parse_instructions([spelling(p.text) for p in kept], ids=[p.instruction_id for p in kept])
     return parsed, [tuple(formulas_of(list(subgoals[p.instruction_id]))) for p in parsed]
 
 
