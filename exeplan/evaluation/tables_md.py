@@ -120,9 +120,9 @@ _ORDER_WHY: dict[str, str] = {
                                      "features take for sub-goals, so at the instruction level nonTC catches up "
                                      "(see the averages without the checks)",
     "Table 3: TC above nonTC (NB)": "Naive Bayes counts the TC space's many correlated features (keyword, its "
-                                    "dependencies, the neighbouring sub-goals) as independent evidence, so it is "
-                                    "overconfident and calls filler clauses next to a step ('Okay, go ahead.') "
-                                    "sub-goals; with keyword features alone it has less to over-count",
+                                    "dependencies, the neighbouring sub-goals) as independent evidence, so on a "
+                                    "short clause the neighbours' features can outvote the clause's own words; "
+                                    "with keyword features alone it has less to over-count",
     "Table 3: SVM at least NB (TC)": "with few lab instructions per formula one error moves an average by 0.02",
     "Table 4: exePlan above LI": "",
     "Table 5: exePlan above LI (MES)": "",
