@@ -4,7 +4,8 @@ Pipeline per instruction:
 
 1. Disambiguation: parse into clause units (:class:`exeplan.annotation.parsing.Parser`), label each
    with the trained sub-goal detector, check the labels against the parse and the keywords
-   (:func:`checked_label`, :func:`distractor_reason`: the detector sees words, not speech acts), order
+   (:func:`checked_label`, :func:`distractor_reason`: the detector sees words, not speech acts), join
+   a clause that readies the next step's tool to that step (:func:`_with_tool_preparations`), order
    the sub-goals (:mod:`exeplan.planning.disambiguation`). :func:`disambiguate` runs this for any
    detector (Table 3).
 2. Task identification: ``argmax_y W_y . phi(x)`` with the learned MLN weights (eq. 7); no task when
@@ -306,8 +307,9 @@ def _verb_tagged_as_noun(t: Any, toks: Sequence[Any]) -> bool:
 def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
     """A sub-goal verb in the imperative names its step even when the detector, which never saw the verb
     in training, calls the clause Other ("Baxter, perforate the board"; "the first thing is to pierce
-    the board"). Not a verb with a subject ("I will drill"), a negated one, or one whose object is a
-    tool or part ("remove the tools"); the distractor checks apply as to any step."""
+    the board"; a tool verb: "kindly brush the spot"; an opening imperative the tagger took for a noun:
+    "Drill into the board."). Not a verb with a subject ("I will drill"), a negated one, or one whose
+    object is a tool or part ("remove the tools"); the distractor checks apply as to any step."""
     if label != OTHER:
         return label
     for toks, t in ((list(u.tokens), t) for u in units for t in u.tokens):
