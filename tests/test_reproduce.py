@@ -106,6 +106,8 @@ def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type
     tables = json.loads((ws / "reports" / "tables.json").read_text())
     assert metrics["table4.exeplan.drill.precision"] == pytest.approx(tables["table4"]["exeplan"]["drill"]["precision"])
     assert "table3.SVM.TC.Average.recall" in metrics
+    held = json.loads((ws / "reports" / "intervals.json").read_text())["heldout_table3"]["averages"]
+    assert metrics["heldout.table3.NB_nonTC.precision"] == pytest.approx(held["NB nonTC"]["precision"])
     assert parent.data.params["seed"] == "7"
 
 

@@ -309,6 +309,11 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
             body()
             result.tables = json.loads((workspace.reports / "tables.json").read_text(encoding="utf-8"))
             tracking.log_metrics({metric_name(p): v for p, v in flatten(result.tables).items()})
+            # Beyond the paper: Table 3 on the crowd's held-out instructions ("heldout.table3.SVM_TC.recall").
+            held = json.loads((workspace.reports / "intervals.json").read_text(encoding="utf-8")).get("heldout_table3")
+            if held:
+                tracking.log_metrics({metric_name(("heldout", "table3", d, k)): v
+                                      for d, avg in held["averages"].items() for k, v in avg.items()})
             tracking.log_metrics({"reproduce_seconds": time.perf_counter() - start,
                                   "stages_reused": len(result.reused)})
             import mlflow
