@@ -30,6 +30,7 @@ import pandas as pd
 from exeplan.annotation.data import match_gold, read_gold_units, store_instructions
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import Parser
+from exeplan.annotation.stage import selftrained_detector_path
 from exeplan.metrics import formula_detection
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights
@@ -117,7 +118,7 @@ def _table3_dev(ws: Workspace, dev: list, gold: list[list[str]], parser: Parser)
     out: dict[str, object] = {}
     for clf in ("svm", "nb"):
         for feats in ("tc", "nontc"):
-            path = ws.models / "annotation" / f"detector-{clf}-{feats}.json"
+            path = selftrained_detector_path(ws, clf, feats)
             if not path.exists():
                 continue
             det = SubgoalDetector.load(path)

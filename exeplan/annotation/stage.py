@@ -23,6 +23,7 @@ import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,6 +51,14 @@ PAPER_TABLE3: dict[str, Any] = PAPER["table3"]
 
 CLASSIFIER_NAMES = {"svm": "SVM", "nb": "NB"}
 FEATURE_SPACE_NAMES = {"tc": "TC", "nontc": "nonTC"}
+#: The four detectors of Table 3: (classifier name, feature space name, classifier, features).
+DETECTORS: tuple[tuple[str, str, str, str], ...] = tuple(
+    (CLASSIFIER_NAMES[c], FEATURE_SPACE_NAMES[f], c, f) for c in CLASSIFIER_NAMES for f in FEATURE_SPACE_NAMES)
+
+
+def selftrained_detector_path(workspace: Workspace, classifier: str, features: str) -> Path:
+    """Where :func:`table3` keeps a self-trained detector: ``models/annotation/detector-svm-tc.json``."""
+    return workspace.models / "annotation" / f"detector-{classifier}-{features}.json"
 
 
 @dataclass(frozen=True)
@@ -220,7 +229,7 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0,
             for feats in ("tc", "nontc"):
                 run = run_selftrain(corpus, split, classifier=clf, features=feats, mode=mode, C=C, alpha=alpha,
                                     eval_every=eval_every, workspace=workspace, track=track, log=log)
-                run.detector.save(workspace.models / "annotation" / f"detector-{clf}-{feats}.json")
+                run.detector.save(selftrained_detector_path(workspace, clf, feats))
                 table = lab_table(records, run.detector, parser)
                 out[CLASSIFIER_NAMES[clf]][FEATURE_SPACE_NAMES[feats]] = table
                 curves[f"{clf}-{feats}"] = {"curve": run.result.curve, "fits": run.result.n_fits,

@@ -140,7 +140,7 @@ def _selftrain(args: argparse.Namespace) -> int:
                 run = stage.run_selftrain(corpus, split, classifier=c, features=f, mode=args.mode, C=args.C,
                                           alpha=args.alpha, eval_every=args.eval_every, workspace=ws,
                                           track=not args.no_track)
-                path = run.detector.save(ws.models / "annotation" / f"detector-{c}-{f}.json")
+                path = run.detector.save(stage.selftrained_detector_path(ws, c, f))
                 print(f"saved {path}")
                 if records is not None:
                     avg = stage.lab_table(records, run.detector, parser)["Average"]

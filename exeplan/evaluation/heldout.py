@@ -35,10 +35,6 @@ import pandas as pd
 from exeplan.vocabulary import FORMULAS, formulas_of
 from exeplan.workspace import Workspace
 
-#: The four detectors of Table 3: (name in the reports, classifier, feature space).
-DETECTORS: tuple[tuple[str, str, str], ...] = (("SVM TC", "svm", "tc"), ("SVM nonTC", "svm", "nontc"),
-                                               ("NB TC", "nb", "tc"), ("NB nonTC", "nb", "nontc"))
-
 
 def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tuple[str, ...]]]:
     """The store's honest instructions (not spam, not flagged) with no clause that self-training had
@@ -100,14 +96,15 @@ def heldout_table3(ws: Workspace, parser: Any, rng: np.random.Generator, n_resam
     their intervals paired (every detector scored on the same resamples).
     """
     from exeplan.annotation.detector import SubgoalDetector
+    from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
     from exeplan.evaluation.tables_md import table3_differences
     from exeplan.planning.planner import disambiguate
 
     parsed, gold = heldout_instructions(ws, parser)
     n = len(parsed)
-    predicted = {name: [s.formulas for s in disambiguate(
-        SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json"), parsed, parser)]
-        for name, c, f in DETECTORS}
+    predicted = {f"{clf} {space}": [s.formulas for s in disambiguate(
+        SubgoalDetector.load(selftrained_detector_path(ws, c, f)), parsed, parser)]
+        for clf, space, c, f in DETECTORS}
     full = {name: detection_averages(gold, pred, np.ones((1, n))) for name, pred in predicted.items()}
     weights = _resample_weights(n, n_resamples, rng)
     boot = {name: detection_averages(gold, pred, weights) for name, pred in predicted.items()}

@@ -49,10 +49,6 @@ from exeplan.world import World
 Log = Callable[[str], None]
 
 #: Table 3's columns: (classifier, feature space) as ``tables.json`` names them, and as the stages do.
-DETECTORS: tuple[tuple[str, str, str, str], ...] = (
-    ("SVM", "TC", "svm", "tc"), ("SVM", "nonTC", "svm", "nontc"),
-    ("NB", "TC", "nb", "tc"), ("NB", "nonTC", "nb", "nontc"),
-)
 METHODS: tuple[str, ...] = ("literal", "exeplan")
 
 
@@ -187,10 +183,11 @@ class _Run:
 
     def train(self) -> str:
         from exeplan.annotation.detector import SubgoalDetector
+        from exeplan.annotation.stage import selftrained_detector_path
         from exeplan.training.pipeline import TrainConfig, train
 
         c = self.config
-        detector = SubgoalDetector.load(self.ws.models / "annotation" / "detector-svm-tc.json")
+        detector = SubgoalDetector.load(selftrained_detector_path(self.ws, "svm", "tc"))
         result = train(self.ws, TrainConfig(C=c.C, tol=c.tol, max_iter=c.max_iter, seed=c.seed,
                                             labels="selftrain", n_seed=c.n_seed, detector_C=c.detector_C),
                        log=lambda _m: None, detector=detector)
@@ -234,11 +231,13 @@ class _Run:
 
 
 def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Path]]:
+    from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
+
     return {
         "crowd": [ws.crowd / "manifest.json", ws.crowd / "lab.jsonl"],
         "ingest": [ws.store / "instructions.parquet"],
         "parse": [ws.cache / "parse"],
-        "selftrain": [ws.models / "annotation" / f"detector-{c}-{f}.json" for _, _, c, f in DETECTORS],
+        "selftrain": [selftrained_detector_path(ws, c, f) for _, _, c, f in DETECTORS],
         "train": [ws.models / "detector.json", ws.models / "mln_weights.json", ws.models / "knowledge.json"],
         "plan": [ws.reports / f"plans_{m}.jsonl" for m in METHODS],
         "simulate": [ws.reports / f"sim_{m}.jsonl" for m in METHODS] if config.simulate else [],
@@ -416,6 +415,7 @@ class _Evidence:
 
 def _evidence(ws: Workspace, parser: Any) -> _Evidence:
     from exeplan.annotation.detector import SubgoalDetector
+    from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
     from exeplan.planning.mln import FormulaWeights, phi
     from exeplan.planning.planner import disambiguate, weights_path
 
@@ -425,7 +425,7 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
     detected: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     unchecked: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     for clf, space, c, f in DETECTORS:
-        det = SubgoalDetector.load(ws.models / "annotation" / f"detector-{c}-{f}.json")
+        det = SubgoalDetector.load(selftrained_detector_path(ws, c, f))
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
         detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
         unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False)]

@@ -332,6 +332,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
 def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str, Any]) -> None:
     """Write ``tables.json``, ``intervals.json``, ``tables.md`` and the figures into ``ws.reports``."""
     from exeplan.annotation.detector import SubgoalDetector
+    from exeplan.annotation.stage import selftrained_detector_path
 
     reports = ws.reports
     atomic_write_json(reports / "tables.json", tables)
@@ -341,7 +342,7 @@ def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str,
                                                    "heldout_table3": extras.get("heldout_table3")})
     atomic_write_text(reports / "tables.md", render_markdown(tables, extras))
 
-    detector = SubgoalDetector.load(ws.models / "annotation" / "detector-svm-tc.json")
+    detector = SubgoalDetector.load(selftrained_detector_path(ws, "svm", "tc"))
     top_features_figure({label: detector.top_features(label, k=20) for label in LABELS},
                         reports / "fig7_top_features.png")
     selftrain = json.loads((reports / "annotation_table3.json").read_text(encoding="utf-8"))["selftrain"]
