@@ -454,15 +454,20 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
     n = len(ev.golds)
     everything = np.arange(n)
     tables = _round(ev.tables(everything))
-    rng = np.random.default_rng(config.seed)
-    ci = bootstrap_ci(n, ev.tables, rng=rng, n_resamples=config.bootstrap)
-    beyond = _round(ev.beyond(everything))
-    beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     from exeplan.evaluation.heldout import heldout_table3
     from exeplan.evaluation.tables_md import ordering_differences
 
-    ordering_ci = bootstrap_ci(n, lambda idx: ordering_differences(ev.tables(idx)), rng=rng,
-                               n_resamples=config.bootstrap)
+    def tables_and_orderings(idx: np.ndarray) -> dict[str, Any]:
+        # One pass per resample: the orderings' differences are paired with the tables they come from.
+        t = ev.tables(idx)
+        return {"tables": t, "orderings": ordering_differences(t)}
+
+    rng = np.random.default_rng(config.seed)
+    both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap)
+    ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "tables"}
+    ordering_ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "orderings"}
+    beyond = _round(ev.beyond(everything))
+    beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     heldout = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}

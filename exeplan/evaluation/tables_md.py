@@ -170,6 +170,9 @@ def _ordering_values(tables: Mapping[str, Any]) -> dict[str, tuple[float, float]
     return values
 
 
+#: How a verdict of :func:`orderings` reads (None: both columns error-free).
+VERDICTS: dict[bool | None, str] = {True: "holds", False: "does not hold", None: "tie (no errors)"}
+
 #: The orderings that allow a tie ("at least"); the others need the first above the second.
 _AT_LEAST = frozenset({"Table 3: SVM at least NB (TC)"})
 
@@ -301,7 +304,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
                       + (" (see the crowd's held-out instructions below)." if name in TABLE3_ORDERINGS else "."))
         else:
             reason = f" Why not: {_ORDER_WHY.get(name) or 'see the tables above'}."
-        out.append(f"- {name}: {'holds' if holds else 'does not hold'} ({numbers}).{reason}")
+        out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).{reason}")
     held = extras.get("heldout_table3")
     if held:
         out += ["", "### Table 3 on the crowd's held-out instructions (beyond the paper)", "",
@@ -317,7 +320,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         out.append("")
         avgs = held["averages"]
         for name, holds, numbers in _verdicts(table3_values(avgs), held["difference_intervals"]):
-            out.append(f"- {name}: {'holds' if holds else 'does not hold'} ({numbers}).")
+            out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).")
     out += ["", "## Where we differ from the paper", ""]
     diffs = differences(tables, iv, extras.get("counts"))
     out += diffs or ["Every paper number lies inside our 95% interval."]

@@ -109,10 +109,9 @@ def side_by_side(ours: Mapping[str, Any], prefix: tuple[str, ...], rows: tuple[s
 def orderings_frame(tables: Mapping[str, Any], intervals: Mapping[str, Any] | None = None) -> pd.DataFrame:
     """The paper's orderings checked on ``tables`` (:func:`exeplan.evaluation.tables_md.orderings`), with
     the paired intervals of the differences when ``intervals`` has them."""
-    from exeplan.evaluation.tables_md import orderings
+    from exeplan.evaluation.tables_md import VERDICTS, orderings
 
-    verdict = {True: "holds", False: "does not hold", None: "tie (no errors)"}
-    return pd.DataFrame([{"ordering": name, "verdict": verdict[holds], "numbers": numbers}
+    return pd.DataFrame([{"ordering": name, "verdict": VERDICTS[holds], "numbers": numbers}
                          for name, holds, numbers in orderings(tables, intervals)])
 
 
