@@ -286,6 +286,39 @@ def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, 
     assert p.plan(text).subgoals == expected
 
 
+class _ToolTaskDetector:
+    """Naive Bayes's slip on the task-centered features: a clause that only names a tool is called the
+    tool's sub-goal ("You need the electric drill." is DrillHole); a clause with a keyword its sub-goal."""
+
+    def predict(self, units):  # type: ignore[no-untyped-def]
+        from exeplan.vocabulary import LEXICON, TOOLS_FOR
+
+        def label(text: str) -> str:
+            tools = {m.value for m in LEXICON.find("tool", text)}
+            by_tool = [s for s, ts in TOOLS_FOR.items() if tools & set(ts)]
+            by_keyword = [m.value for m in LEXICON.find("subgoal", text)]
+            return next(iter(by_tool or by_keyword), "Other")
+
+        return [label(u.text) for u in units]
+
+
+@pytest.mark.parametrize(("text", "expected", "tool"), [
+    # A clause that only names the tool of a step named elsewhere gives that step's tool ...
+    ("Drill a hole at the center and then install the screw. For this use a power drill. Finally wipe "
+     "away the chips.", (D, I, C), (D, "tool", "driller")),
+    ("Create a small hole at the bottom right, then clean up the dirt. You need the electric drill.", (D, C),
+     (D, "tool", "driller")),
+    ("Open a hole at the center and after that rub the spot clean. Use a driller.", (D, C), (D, "tool", "driller")),
+    # ... but the only clause of its sub-goal is the step, and so is one that says it repeats.
+    ("Use the brush on the upper right spot.", (C,), (C, "tool", "brush")),
+    ("Clean the center spot. Drill a hole there. Then use the brush again.", (C, D, C), (C, "tool", "brush")),
+])
+def test_a_tool_clause_is_no_second_step(text: str, expected: tuple[str, ...], tool: tuple[str, str, str]) -> None:
+    plan = _planner_with(_ToolTaskDetector()).plan(text)
+    assert plan.subgoals == expected
+    assert tool in set(plan.mentioned_mes)
+
+
 @pytest.mark.parametrize(("text", "expected"), [
     ("Fix a screw into the hole at the center. Hmm, where have the screws gone?", (I,)),
     ("Wipe the upper right spot. Is the brush still clean?", (C,)),

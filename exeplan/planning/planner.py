@@ -372,6 +372,24 @@ def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentenc
     return out
 
 
+#: Words that make a tool clause a step of its own again ("then use the vacuum again").
+_REPEATS = re.compile(r"\b(?:again|once more|one more time|a second time)\b")
+
+
+def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str]) -> list[str]:
+    """Labels in which a clause that only names a tool ("For this use a power drill.", "You need the
+    electric drill.") is no second step when another clause names that step by its own keyword: it gives
+    the tool of that step (disambiguation attaches it there). A detector that weighs the tool's task
+    (Naive Bayes in the task-centered space) calls such a clause the tool's sub-goal, and the step then
+    seems to come twice ("drill, install, use a drill" is not drill, install, drill). Kept as a step:
+    a clause with a sub-goal keyword of its own, one that says it repeats ("use the vacuum again"), and
+    the only clause of its sub-goal ("Use the brush on the upper right spot.")."""
+    named = {lab for text, lab in zip(texts, labels, strict=True) if lab in own_keywords(text)}
+    return [OTHER if (lab in named and not own_keywords(text) and states_mes(text)
+                      and not _REPEATS.search(text.lower())) else lab
+            for text, lab in zip(texts, labels, strict=True)]
+
+
 #: Verbs too light to name a step on their own ("That's all.", "Okay, go ahead.", "do it now").
 _LIGHT_VERBS = frozenset({"be", "do", "go", "have"})
 
@@ -534,7 +552,7 @@ class Planner:
                         negated_by_parse(x.tokens, lab) for x in us
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
             if self.keyword_check:
-                labs = _with_tool_preparations(texts, labs, sents)
+                labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 
