@@ -260,6 +260,19 @@ def test_readying_a_tool_is_part_of_the_step(text: str, expected: tuple[str, ...
     assert set(plan.mentioned_mes) == mes
 
 
+@pytest.mark.parametrize(("text", "expected"), [
+    # An elliptical temporal clause names its step by its verb, which the tagger calls an adjective.
+    ("Before you insert, create a drilled hole at the upper right with your power drill please.", (D, I)),
+    ("Before you clear, set a screw in at the center using the electric screwdriver.", (I, C)),
+    ("After you've wiped, drill a hole at the center.", (C, D)),
+    # A light verb names nothing; a verb with its object is no ellipsis.
+    ("Before you go, drill a hole at the center.", (D,)),
+    ("Before you insert the screw, drill a hole at the center.", (D, I)),
+])
+def test_an_elliptical_temporal_clause_names_its_step(text: str, expected: tuple[str, ...]) -> None:
+    assert _planner_with(_OwnKeywordDetector()).plan(text).subgoals == expected
+
+
 class _ContextDetector:
     """Naive Bayes's slip on context features: a unit without a keyword is called InstallScrew (as
     "That's all." after a screw is), a unit with one its first keyword's sub-goal."""

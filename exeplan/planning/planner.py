@@ -285,9 +285,30 @@ def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
     if label != OTHER or cue_of(text) not in ("before", "after"):
         return label
     own = set(own_keywords(text))
-    if len(own) == 1 and any(t.tag.startswith("VB") for u in units for t in u.tokens):
+    if len(own) == 1 and _has_verb(text, units):
         return own.pop()
     return label
+
+
+#: An elliptical temporal clause cut off its main clause: "Before you insert", "after you've cleared".
+_ELLIPTICAL = re.compile(LEAD_HEAD + r"(?:before|after|once|when|until|as soon as)\s+(?:you|we)\s+"
+                         r"(?:'ve\s+|have\s+)?([a-z]+)\W*$")
+
+
+def _elliptical_verb(text: str) -> str | None:
+    """The verb of an elliptical temporal clause: after "before you" comes the verb, although the
+    tagger, seeing no object, often calls it an adjective ("Before you insert, drill a hole": insert/JJ).
+
+    >>> _elliptical_verb("Before you insert"), _elliptical_verb("Before you insert the screw")
+    ('insert', None)
+    """
+    m = _ELLIPTICAL.search(text.lower())
+    return m.group(1) if m else None
+
+
+def _has_verb(text: str, units: Sequence[Any]) -> bool:
+    """Whether a clause has a verb: one the tagger found, or an elliptical clause's (:func:`_elliptical_verb`)."""
+    return any(t.tag.startswith("VB") for u in units for t in u.tokens) or _elliptical_verb(text) is not None
 
 
 #: Verbs that make a hole when a hole is their object ("make a little hole", "poke a hole").
@@ -348,7 +369,7 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     temporal subordinate clause or an imperative step verb the detector took for Other; a clause
     without content (:func:`_has_content`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
-    return label if label not in SUBGOALS or _has_content(units) else OTHER
+    return label if label not in SUBGOALS or _has_content(text, units) else OTHER
 
 
 #: "put the power drill at the center, drill a hole ...": readying the next step's tool.
@@ -394,13 +415,14 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str]) -
 _LIGHT_VERBS = frozenset({"be", "do", "go", "have"})
 
 
-def _has_content(units: Sequence[Any]) -> bool:
+def _has_content(text: str, units: Sequence[Any]) -> bool:
     """Whether a clause has a noun, or a verb beyond the light ones: one with neither ("That's it!",
     "Okay, go ahead.") names no step, whatever its neighbours suggest to a detector that weighs
     context features (Naive Bayes reads "That's all." after a screw as InstallScrew)."""
     toks = [t for u in units for t in u.tokens]
-    return not toks or any(t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS)
-                           for t in toks)
+    elliptical = _elliptical_verb(text)
+    return not toks or (elliptical is not None and elliptical not in _LIGHT_VERBS) or any(
+        t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS) for t in toks)
 
 
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
@@ -415,7 +437,7 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     governs = any(t.text.lower() in STEP_VERBS and any(c.head == t.i and c.dep == "dobj" for c in u.tokens)
                   for u in units for t in u.tokens)
     imperative = first in _TOOL_VERBS or base_keyword(first) is not None or governs
-    if not imperative and not any(t.tag.startswith("VB") or t.tag == "MD" for t in toks):
+    if not imperative and not any(t.tag == "MD" for t in toks) and not _has_verb(text, units):
         return False
     if own_keywords(text):
         return True
