@@ -299,6 +299,20 @@ def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, 
     assert p.plan(text).subgoals == expected
 
 
+@pytest.mark.parametrize(("text", "expected", "mes"), [
+    # A requirement whose verb is the clause's asks how the step before it is done ...
+    ("Drill a hole at the center, and keep the tools away.", (D,), (D, "req", "keep tools away")),
+    ("Punch a hole at the center please and keep the tools away, after that mount a screw in the hole.", (D, I),
+     (D, "req", "keep tools away")),
+    # ... a step verb beside a requirement is still a step.
+    ("Drill a hole at the center. Gently, put one in.", (D, I), (I, "req", "slowly")),
+])
+def test_a_requirement_clause_is_no_step(text: str, expected: tuple[str, ...], mes: tuple[str, str, str]) -> None:
+    plan = _planner_with(_ContextDetector()).plan(text)
+    assert plan.subgoals == expected
+    assert mes in set(plan.mentioned_mes)
+
+
 class _ToolTaskDetector:
     """Naive Bayes's slip on the task-centered features: a clause that only names a tool is called the
     tool's sub-goal ("You need the electric drill." is DrillHole); a clause with a keyword its sub-goal."""

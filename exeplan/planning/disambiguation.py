@@ -648,9 +648,10 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
 
 
-# "For this use the soft brush", "You will need the drilling arm", "Do it slowly": MES for a step.
+# "For this use the soft brush", "You will need the drilling arm", "Do it slowly", "and keep the tools
+# away": MES for a step.
 _MES_CLAUSE = re.compile(r"^\W*(?:(?:step\s*)?\d+\W*)?(?:and\s+|then\s+|also\s+)?(?:for (?:this|that|it),?\s+)?"
-                         r"(?:please\s+|kindly\s+)?(?:use|using|take|grab|with|do (?:it|this|that|so)|go)\b"
+                         r"(?:please\s+|kindly\s+)?(?:use|using|take|grab|with|do (?:it|this|that|so)|go|keep)\b"
                          r"|\byou(?:'ll| will)? need\b|\byou should use\b")
 
 

@@ -51,7 +51,7 @@ from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
-from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
+from exeplan.planning.spelling import SpellingNormaliser, english_words
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
 from exeplan.workspace import Workspace
@@ -367,9 +367,25 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
 def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     """The detector's label after the planner's keyword checks: :func:`consistent_label`, then a
     temporal subordinate clause or an imperative step verb the detector took for Other; a clause
-    without content (:func:`_has_content`) is Other."""
+    without content (:func:`_has_content`) or only a requirement (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
-    return label if label not in SUBGOALS or _has_content(text, units) else OTHER
+    if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
+        return OTHER
+    return label
+
+
+def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:
+    """Whether a clause without a sub-goal keyword of its own is a requirement whose verb is the
+    clause's ("keep the tools away"): it asks how a step is done, it is not one (the detector may read
+    "tools ... away" as a cleaning). "Gently, put one in" is a step: its verb is outside the requirement."""
+    if own_keywords(text):
+        return False
+    for u in units:
+        toks = [t.text.lower() for t in u.tokens]
+        roots = {t.i for t in u.tokens if t.head == t.i}
+        if any(roots & set(range(m.start, m.end)) for m in LEXICON.find("req", toks)):
+            return True
+    return False
 
 
 #: "put the power drill at the center, drill a hole ...": readying the next step's tool.
@@ -608,7 +624,7 @@ class Planner:
 
     @cached_property
     def spelling(self) -> SpellingNormaliser:
-        return SpellingNormaliser(spacy_vocabulary())
+        return SpellingNormaliser(english_words())
 
     def disambiguate(self, texts: Sequence[str], ids: Sequence[str] | None = None) -> list[Skeleton]:
         """Spelling normalisation, parsing, detection and ordering for instruction texts."""
