@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from exeplan.planning.planner import consistent_label
-from exeplan.planning.spelling import SpellingNormaliser
+from exeplan.planning.spelling import SpellingNormaliser, english_words
 
-KNOWN = {"put", "the", "in", "a", "whole", "board", "with", "brush", "clan", "start", "creating"}
+KNOWN = {"put", "the", "in", "a", "whole", "board", "with", "brush", "clan", "start", "creating", "open", "small",
+         "up", "area", "ant"}
 
 
 def test_misspelt_task_words_are_corrected_and_known_words_kept() -> None:
@@ -15,6 +16,24 @@ def test_misspelt_task_words_are_corrected_and_known_words_kept() -> None:
     assert norm("the whole board") == "the whole board"
     assert norm("Scerwdriver") == "Screwdriver"
     assert norm("creaing") == "creaing"  # too far from "cleaning" to guess
+
+
+def test_three_letter_words_with_a_dropped_letter_are_corrected_when_one_word_fits() -> None:
+    norm = SpellingNormaliser(known=lambda w: w in KNOWN)
+    assert norm("open a small hle") == "open a small hole"
+    assert norm("Tdy up the area") == "Tidy up the area"
+    assert norm("put a hoe in") == "put a hoe in"  # "hole" or "hose": no guess
+    assert norm("ant") == "ant"  # a known word
+    assert norm("the brd") == "the brd"  # no four-letter task word drops to it with its first letter kept
+
+
+def test_english_words_are_a_dictionary_not_the_parser_vocabulary() -> None:
+    known = english_words()
+    assert known("whole") and known("hole") and known("board")
+    assert not known("hle") and not known("holle")  # typos the parser's string store holds
+    assert not known("sot")  # a rare word beside "spot": more likely a typo
+    norm = SpellingNormaliser(known=known)
+    assert norm("Firstly, open a hle, then brush the sot there.") == "Firstly, open a hole, then brush the spot there."
 
 
 def test_keyword_consistency_of_detector_labels() -> None:

@@ -40,7 +40,7 @@ def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tu
     """The store's honest instructions (not spam, not flagged) with no clause that self-training had
     labelled, parsed as the planner reads them (spelling normalised), and their gold formulas."""
     from exeplan.annotation.data import store_instructions
-    from exeplan.planning.spelling import SpellingNormaliser, spacy_vocabulary
+    from exeplan.planning.spelling import SpellingNormaliser, english_words
 
     gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
     gold = gold[~gold["is_spam"]]
@@ -49,7 +49,7 @@ def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tu
     labelled = set(split.get("labelled_instructions", ()))
     kept = [p for p in store_instructions(ws, parser)
             if p.instruction_id in subgoals and p.instruction_id not in labelled]
-    spelling = SpellingNormaliser(spacy_vocabulary())
+    spelling = SpellingNormaliser(english_words())
     parsed = parser.parse_instructions([spelling(p.text) for p in kept], ids=[p.instruction_id for p in kept])
     return parsed, [tuple(formulas_of(list(subgoals[p.instruction_id]))) for p in parsed]
 

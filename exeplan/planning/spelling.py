@@ -1,21 +1,26 @@
 """Spelling normalisation of task words before parsing (the paper's word normalisation, extended).
 
-Workers misspell the words that matter ("screew", "holle", "cleaninng"); a misspelt keyword defeats the
-keyword features of the detector and the lexicon. A word is corrected only when
+Workers misspell the words that matter ("screew", "holle", "cleaninng", "a small hle"); a misspelt
+keyword defeats the keyword features of the detector and the lexicon. A word is corrected only when
 
-- it is not an English word the parser's vocabulary knows (spaCy's string store), and
-- it is close (``difflib`` ratio >= ``cutoff``, 0.85, or the same letters with two swapped; same
-  first letter; at least 4 letters) to one
-  single-word expression of the lexicon's sub-goal, tool, spot or requirement categories,
+- it is not an English word (:func:`english_words`: the word-frequency list of ``pyspellchecker``, words
+  used at least once in a million; rarer ones, "hoe" or "sot" beside a task word, are more likely
+  typos), and
+- it is close to one single-word expression of the lexicon's sub-goal, tool, spot or requirement
+  categories: ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a
+  word of three letters, a four-letter expression with one letter dropped ("hle", "sot", "wie"); with
+  the same first letter,
 
 and it is replaced by that expression, keeping its capitalisation. Known words are never touched
 ("whole" stays "whole", though it is close to "hole").
 
 Examples
 --------
->>> norm = SpellingNormaliser(known=lambda w: w in {"a", "the", "put", "in", "whole"})
+>>> norm = SpellingNormaliser(known=lambda w: w in {"a", "the", "put", "in", "whole", "small"})
 >>> norm("Put the screew in the holle")
 'Put the screw in the hole'
+>>> norm("a small hle")
+'a small hole'
 >>> norm("the whole")
 'the whole'
 """
@@ -63,15 +68,30 @@ class SpellingNormaliser:
                     out.update(w for w in words(e) if len(w) >= 4 and w.isalpha())
         return sorted(out)
 
+    @cached_property
+    def _dropped_letter(self) -> dict[str, list[str]]:
+        """Three-letter spellings of the four-letter targets with one letter (not the first) dropped."""
+        out: dict[str, list[str]] = {}
+        for t in self.targets:
+            if len(t) == 4:
+                for k in range(1, 4):
+                    out.setdefault(t[:k] + t[k + 1:], []).append(t)
+        return out
+
     def correct(self, word: str) -> str:
         """The correction of one word (itself when none applies)."""
         low = word.lower()
-        if len(low) < 4 or low in self.targets or self.known(low):
+        if len(low) < 3 or low in self.targets or self.known(low):
             return word
-        # Two letters swapped ("drlil") keep every letter: accept those even below the cutoff.
-        swapped = [t for t in self.targets if len(t) == len(low) and sorted(t) == sorted(low) and t[0] == low[0]]
-        cands = swapped or [t for t in difflib.get_close_matches(low, self.targets, n=3, cutoff=self.cutoff)
-                            if t[0] == low[0]]
+        if len(low) == 3:
+            # Too short for a similarity ratio: only a dropped letter, and only when one word fits.
+            cands = sorted(set(self._dropped_letter.get(low, ())))
+            cands = cands if len(cands) == 1 else []
+        else:
+            # Two letters swapped ("drlil") keep every letter: accept those even below the cutoff.
+            swapped = [t for t in self.targets if len(t) == len(low) and sorted(t) == sorted(low) and t[0] == low[0]]
+            cands = swapped or [t for t in difflib.get_close_matches(low, self.targets, n=3, cutoff=self.cutoff)
+                                if t[0] == low[0]]
         if not cands:
             return word
         best = cands[0]
@@ -81,9 +101,16 @@ class SpellingNormaliser:
         return _WORD.sub(lambda m: self.correct(m.group(0)), text)
 
 
-def spacy_vocabulary() -> Callable[[str], bool]:
-    """``known(word)`` from the English model's string store (the words the parser has seen)."""
-    from exeplan.annotation.parsing import load_model
+#: The least frequency (share of running words) of a word that is never corrected.
+MIN_FREQUENCY = 1e-6
 
-    strings = load_model().vocab.strings
-    return lambda w: w in strings
+
+def english_words(min_frequency: float = MIN_FREQUENCY) -> Callable[[str], bool]:
+    """``known(word)``: whether a lower-cased word is English, used at least ``min_frequency`` of the
+    time in ``pyspellchecker``'s English word-frequency list (shipped with the package: nothing is
+    fetched). Not spaCy's string store: it holds the training corpus's tokens, typos ("hle") included.
+    """
+    from spellchecker import SpellChecker
+
+    checker = SpellChecker(language="en", distance=1)
+    return lambda w: checker.word_usage_frequency(w) >= min_frequency
