@@ -273,6 +273,26 @@ def test_an_elliptical_temporal_clause_names_its_step(text: str, expected: tuple
     assert _planner_with(_OwnKeywordDetector()).plan(text).subgoals == expected
 
 
+@pytest.mark.parametrize(("text", "expected"), [
+    # A tool verb in a temporal clause names its step, as in an imperative.
+    ("Drive a screw into the hole at the center after you brush the spot there.", (C, I)),
+    # A step's gerund after "start by" is the step, whatever the detector says of the clause.
+    # An opening imperative the tagger took for a noun, after "but first", is a step.
+    ("Clean up the dust using the old rag, but first place a screw in with the power screwdriver please.", (I, C)),
+])
+def test_steps_the_detector_misses_in_their_verbs(text: str, expected: tuple[str, ...]) -> None:
+    assert _planner_with(_OwnKeywordDetector()).plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Start by drilling the board at the center spot.", (D,)),
+    ("Begin by brushing the spot at the center.", (C,)),
+    ("Start by not drilling anything.", ()),
+])
+def test_a_steps_gerund_after_start_by_is_the_step(text: str, expected: tuple[str, ...]) -> None:
+    assert _planner_with(_OtherDetector()).plan(text).subgoals == expected
+
+
 class _ContextDetector:
     """Naive Bayes's slip on context features: a unit without a keyword is called InstallScrew (as
     "That's all." after a screw is), a unit with one its first keyword's sub-goal."""

@@ -271,20 +271,26 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
     """
     if label not in SUBGOALS:
         return label
-    own = set(own_keywords(text))
-    own |= {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
-            if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+    own = step_words(text, units)
     if not own or label in own:
         return label
     return own.pop() if len(own) == 1 else label
 
 
+def step_words(text: str, units: Sequence[Any] = ()) -> set[str]:
+    """The sub-goals a clause's own words name: its keywords outside tool names, and a verb that is also
+    a tool ("brush the spot", "after you vacuum the area")."""
+    return set(own_keywords(text)) | {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
+                                      if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+
+
 def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
     """A temporal subordinate clause with the keyword of one sub-goal and a verb names that step, even
-    when the detector calls it Other ("After the hole has been drilled", "When the drilling is done")."""
+    when the detector calls it Other ("After the hole has been drilled", "When the drilling is done",
+    "after you brush the spot")."""
     if label != OTHER or cue_of(text) not in ("before", "after"):
         return label
-    own = set(own_keywords(text))
+    own = step_words(text, units)
     if len(own) == 1 and _has_verb(text, units):
         return own.pop()
     return label
@@ -364,11 +370,41 @@ def _imperative_step(text: str, label: str, units: Sequence[Any]) -> str:
     return label
 
 
+#: Verbs that a step's gerund follows with "by" ("Start by drilling the board", "finish by wiping it").
+_OPENING_VERBS = frozenset({"start", "begin", "finish", "end", "proceed", "continue"})
+
+
+def _step_by_gerund(text: str, label: str, units: Sequence[Any]) -> str:
+    """"Start by drilling the board at the center": the gerund after "by" under a verb of starting or
+    finishing is the step, even when the detector calls the clause Other (its root verb is "start")."""
+    if label != OTHER:
+        return label
+    for toks in (list(u.tokens) for u in units):
+        for t in toks:
+            if t.tag != "VBG" or t.dep != "pcomp" or not 0 <= t.head < len(toks):
+                continue
+            by = toks[t.head]
+            if (by.text.lower() != "by" or not 0 <= by.head < len(toks)
+                    or toks[by.head].lemma.lower() not in _OPENING_VERBS):
+                continue
+            base = base_keyword(t.text)
+            found = {m.value for m in LEXICON.find("subgoal", [base])} if base else set()
+            if not found and t.lemma.lower() in _TOOL_VERB_SUBGOAL:  # "start by brushing the spot"
+                found = {_TOOL_VERB_SUBGOAL[t.lemma.lower()]}
+            if len(found) == 1:
+                sub = found.pop()
+                if not (negated_by_parse(toks, sub) or is_negated(text, sub) or distractor_reason(text, sub, units)):
+                    return sub
+    return label
+
+
 def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     """The detector's label after the planner's keyword checks: :func:`consistent_label`, then a
-    temporal subordinate clause or an imperative step verb the detector took for Other; a clause
+    temporal subordinate clause, an imperative step verb or a step's gerund after "start by" the
+    detector took for Other; a clause
     without content (:func:`_has_content`) or only a requirement (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
+    label = _step_by_gerund(text, label, units)
     if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
         return OTHER
     return label
@@ -453,7 +489,10 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     governs = any(t.text.lower() in STEP_VERBS and any(c.head == t.i and c.dep == "dobj" for c in u.tokens)
                   for u in units for t in u.tokens)
     imperative = first in _TOOL_VERBS or base_keyword(first) is not None or governs
-    if not imperative and not any(t.tag == "MD" for t in toks) and not _has_verb(text, units):
+    # An opening imperative the tagger took for a noun is a verb ("but first place a screw in": place/NN),
+    # though not a step without a keyword ("steps: in the northeast").
+    slipped = any(_verb_tagged_as_noun(t, list(u.tokens)) for u in units for t in u.tokens)
+    if not (imperative or slipped or any(t.tag == "MD" for t in toks) or _has_verb(text, units)):
         return False
     if own_keywords(text):
         return True
