@@ -86,3 +86,17 @@ def test_precision_scores() -> None:
 def test_bad_mode() -> None:
     with pytest.raises(ValueError, match="mode"):
         self_train(np.eye(2), ["Other", "DrillHole"], np.eye(2), np.eye(2), ["Other", "DrillHole"], mode="x")
+
+
+def test_the_svm_is_the_same_whatever_the_global_random_state(data: tuple) -> None:
+    # The dual solver shuffles samples; unseeded, it drew from NumPy's global state, so each process
+    # trained another detector. The keyword-only space (collinear KW / KWpos features) showed it most.
+    from exeplan.annotation.detector import make_classifier
+
+    units, labels = flat(Parser(progress=False))
+    X = UnitVectorizer("nontc").fit(units).transform(units)
+    fits = []
+    for state in (1, 2):
+        np.random.seed(state)
+        fits.append(make_classifier("svm").fit(X, labels).coef_)
+    np.testing.assert_array_equal(fits[0], fits[1])

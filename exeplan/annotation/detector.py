@@ -53,7 +53,10 @@ def make_classifier(classifier: str, C: float = 1.0, alpha: float = 0.1) -> Any:
     """The scikit-learn estimator behind a detector (``"svm"``: linear SVM, ``"nb"``: multinomial NB)."""
     if classifier == "svm":
         # One-vs-rest hinge-loss SVM (eq. 1 of the paper per class); dual solver: few samples, many features.
-        return LinearSVC(C=C, loss="hinge", dual=True, max_iter=20000, tol=1e-5)
+        # A fixed random_state: the dual coordinate descent visits samples in a random order, and with
+        # collinear features (KW=x and KWpos=x/VB) the optimum's weights are not unique, so an unseeded
+        # solver gave each process another detector (weights apart by up to 1.0 in the nonTC space).
+        return LinearSVC(C=C, loss="hinge", dual=True, max_iter=20000, tol=1e-5, random_state=0)
     if classifier == "nb":
         return MultinomialNB(alpha=alpha)
     raise ValueError(f"classifier must be 'svm' or 'nb', not {classifier!r}")
