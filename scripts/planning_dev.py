@@ -13,7 +13,8 @@ one, task accuracy, the executable share, and the hand-written cases of the four
 It also reports a training-side Table 3: the four self-trained detectors of ``exeplan reproduce``
 (``models/annotation/detector-*.json``) on the same held-out half, through the planner's
 disambiguation with and without its keyword checks -- the orderings of the paper's Table 3 measured
-away from the lab set. (Self-training saw these instructions' clauses unlabelled in its pool; their
+away from the lab set -- and how often each makes a step of a spoken remark without a keyword put
+between two steps (:data:`REMARKS`). (Self-training saw these instructions' clauses unlabelled in its pool; their
 labels it never saw, apart from its 50 seed clauses, a few of which may fall in this half.)
 """
 
@@ -109,6 +110,48 @@ OOD: list[tuple[str, tuple[str, ...]]] = [
 ]
 
 
+#: Spoken remarks without a sub-goal keyword, as people say them to a robot between two steps. Each is put
+#: between the two steps of each of :data:`REMARK_FRAMES`; a detector (through the planner's checks) that
+#: makes a step of it has a false detection (the context features' pull on a clause with no keyword).
+REMARKS: tuple[str, ...] = (
+    "Move your arm back a little.", "Now wait a second.", "Okay, next.", "Go back to the start position.",
+    "Lift it up.", "Look at the board.", "Careful there.", "Put everything back.", "Return to your home position.",
+    "Let me think.", "Hmm, let's see.", "Good job.", "Perfect.", "You're doing great.", "Move to the left a bit.",
+    "Rotate your wrist.", "Lower the arm.", "Raise the gripper.", "Step back.", "Turn around.", "Stop there.",
+    "That looks fine.", "Wait until it stops spinning.", "Make sure nothing is in the way.", "Check that it worked.",
+    "Now move over to the same spot.", "Bring the arm up.", "Put it down on the table.", "Release it.",
+    "Let go of it.", "Hold it steady.", "Open your gripper.", "Close your gripper.", "Pull it out.",
+    "Take your time.", "Watch out for the edge.", "Don't touch anything else.", "Be careful with the board.",
+    "Right, moving on.", "Nice, that's done.", "Alright, now the next part.", "Then back off.",
+    "Pick it up again.", "Set it aside.", "Put the tool back in the rack.", "Switch it off.", "Turn it on.",
+    "Head to the next spot.", "Go to the upper right spot.", "Go over there.",
+)
+REMARK_FRAMES: tuple[tuple[str, str], ...] = (
+    ("Drill a hole at the center.", "Then clean the spot."),
+    ("Wipe the upper right spot.", "After that, drill a hole there."),
+    ("Drill a hole at the bottom right.", "Then install a screw in it."),
+)
+
+
+def _remarks_made_steps(ws: Workspace, parser: Parser) -> dict[str, str]:
+    """For each self-trained detector: of the remark instructions, how many have another sub-goal
+    sequence than the same two steps without the remark."""
+    texts = [f"{a} {r} {b}" for a, b in REMARK_FRAMES for r in REMARKS]
+    bare = [f"{a} {b}" for a, b in REMARK_FRAMES for _ in REMARKS]
+    with_remark = parser.parse_instructions(texts, ids=[str(i) for i in range(len(texts))])
+    without = parser.parse_instructions(bare, ids=[str(i) for i in range(len(bare))])
+    out = {}
+    for clf in ("svm", "nb"):
+        for feats in ("tc", "nontc"):
+            path = selftrained_detector_path(ws, clf, feats)
+            if path.exists():
+                det = SubgoalDetector.load(path)
+                got = [sk.subgoals for sk in disambiguate(det, with_remark, parser)]
+                want = [sk.subgoals for sk in disambiguate(det, without, parser)]
+                out[f"{clf}-{feats}"] = f"{sum(g != w for g, w in zip(got, want, strict=True))}/{len(texts)}"
+    return out
+
+
 def _half(worker: str) -> int:
     return int(hashlib.sha1(worker.encode()).hexdigest(), 16) % 2
 
@@ -189,7 +232,8 @@ def main(argv: list[str] | None = None) -> int:
     result = {"dev_instructions": n, "own_sentences": f"{len(OOD) - len(ood_wrong)}/{len(OOD)}",
               "sequence_accuracy": round(seq / n, 4), "task_accuracy": round(task / n, 4),
               "executable": round(exe / n, 4), "cases": {k: f"{a}/{b}" for k, (a, b) in per_class.items()},
-              "table3_dev": table3, "failed_cases": failed, "own_sentences_wrong": ood_wrong, "wrong_sequences": wrong,
+              "table3_dev": table3, "remarks_made_steps": _remarks_made_steps(ws, parser), "failed_cases": failed,
+              "own_sentences_wrong": ood_wrong, "wrong_sequences": wrong,
               "not_executable": not_executable}
     print(json.dumps({k: v for k, v in result.items() if k not in ("wrong_sequences", "not_executable")}, indent=1))
     if args.out:

@@ -145,3 +145,20 @@ def test_load_refuses_other_files(tmp_path) -> None:
     p.write_text(json.dumps({"format": "something else"}))
     with pytest.raises(ValueError, match="not a sub-goal detector"):
         SubgoalDetector.load(p)
+
+
+def test_naive_bayes_is_linear_and_counts_absent_features() -> None:
+    import scipy.sparse as sp
+
+    from exeplan.annotation.detector import linear_parameters, make_classifier
+
+    # Feature 0 is in every A and no B; feature 1 is in half of each (it says nothing).
+    X = sp.csr_matrix(np.array([[1, 1], [1, 0], [1, 1], [1, 0], [0, 1], [0, 0], [0, 1], [0, 0]], dtype=float))
+    y = np.array(["A"] * 4 + ["B"] * 4)
+    model = make_classifier("nb", alpha=0.1).fit(X, y)
+    W, b = linear_parameters(model, 2)
+    Z = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    np.testing.assert_allclose(Z @ W.T + b, model.predict_joint_log_proba(Z))
+    # A sample without feature 0 is a B: its absence is the evidence (a multinomial model, which
+    # reads only the features present, would call the empty sample a tie).
+    assert list(model.predict(Z)) == ["A", "B", "B"]

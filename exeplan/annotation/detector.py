@@ -11,10 +11,18 @@ Public API (stable; the planning stage builds on it)
 Pass the units of whole instructions to ``fit``/``predict``: the previous/next sub-goal features of a
 unit come from the other units with the same ``instruction_id`` in the same call.
 
-Both classifiers are linear in the feature vector (a linear SVM: ``w.x + b``; multinomial Naive Bayes:
-``log P(x|y) + log P(y)`` is ``x . log theta_y + log prior_y``), so a trained detector is stored as
-plain JSON -- feature names, a weight matrix and intercepts -- never as a pickle, and loading a file
-cannot run code.
+Both classifiers are linear in the feature vector (a linear SVM: ``w.x + b``; Bernoulli Naive Bayes:
+``log P(x|y) + log P(y)`` is ``x . log(p_y / (1 - p_y)) + sum log(1 - p_y) + log prior_y``), so a trained
+detector is stored as plain JSON -- feature names, a weight matrix and intercepts -- never as a pickle,
+and loading a file cannot run code.
+
+Naive Bayes is the Bernoulli event model because every feature is a binary indicator (``KW=drill``,
+``preSubg=drill``), and because under it the *absence* of a feature is evidence too: a DrillHole unit
+nearly always has a drill keyword, so a unit without one ("Step back.", "Release it.") is unlikely to
+be a DrillHole whatever its neighbours. The multinomial model counts only the features present; with
+the task-centered space's context features (the neighbours' sub-goals) it called 68 of 150 such
+spoken remarks between two steps a step (the Bernoulli model 3, the SVMs 0), and its Algorithm 1 test
+precision on the crowd was lower at every one of seven seeds checked (0.90 against 0.98 at seed 7).
 
 Examples
 --------
@@ -38,7 +46,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from sklearn.base import BaseEstimator, ClassifierMixin
-from sklearn.naive_bayes import MultinomialNB
+from sklearn.naive_bayes import BernoulliNB
 from sklearn.svm import LinearSVC
 
 from exeplan.annotation.features import FEATURE_NAMES, UnitVectorizer
@@ -50,7 +58,7 @@ FORMAT = "exeplan.subgoal-detector/1"
 
 
 def make_classifier(classifier: str, C: float = 1.0, alpha: float = 0.1) -> Any:
-    """The scikit-learn estimator behind a detector (``"svm"``: linear SVM, ``"nb"``: multinomial NB)."""
+    """The scikit-learn estimator behind a detector (``"svm"``: linear SVM, ``"nb"``: Bernoulli NB)."""
     if classifier == "svm":
         # One-vs-rest hinge-loss SVM (eq. 1 of the paper per class); dual solver: few samples, many features.
         # A fixed random_state: the dual coordinate descent visits samples in a random order, and with
@@ -58,14 +66,17 @@ def make_classifier(classifier: str, C: float = 1.0, alpha: float = 0.1) -> Any:
         # solver gave each process another detector (weights apart by up to 1.0 in the nonTC space).
         return LinearSVC(C=C, loss="hinge", dual=True, max_iter=20000, tol=1e-5, random_state=0)
     if classifier == "nb":
-        return MultinomialNB(alpha=alpha)
+        return BernoulliNB(alpha=alpha)
     raise ValueError(f"classifier must be 'svm' or 'nb', not {classifier!r}")
 
 
 def linear_parameters(model: Any, n_classes: int) -> tuple[np.ndarray, np.ndarray]:
     """``(W, b)`` with one row per class such that the decision is ``X @ W.T + b``."""
-    if isinstance(model, MultinomialNB):
-        return np.asarray(model.feature_log_prob_), np.asarray(model.class_log_prior_)
+    if isinstance(model, BernoulliNB):
+        # log P(x|y) = sum_j x_j log p_yj + (1 - x_j) log(1 - p_yj): linear in x.
+        log_p = np.asarray(model.feature_log_prob_)
+        log_not_p = np.log1p(-np.exp(log_p))
+        return log_p - log_not_p, np.asarray(model.class_log_prior_) + log_not_p.sum(axis=1)
     coef = np.asarray(model.coef_)
     intercept = np.atleast_1d(np.asarray(model.intercept_, dtype=float))
     if n_classes == 2 and coef.shape[0] == 1:  # binary sklearn models keep one row for classes_[1]
@@ -80,7 +91,7 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
     Parameters
     ----------
     classifier : {"svm", "nb"}
-        Linear SVM (the paper's smSVM) or multinomial Naive Bayes (the paper's NB baseline).
+        Linear SVM (the paper's smSVM) or Bernoulli Naive Bayes (the paper's NB baseline; module docstring).
     features : {"tc", "nontc"}
         Task-centered or keyword-only feature space (:mod:`exeplan.annotation.features`).
     C : float
@@ -166,7 +177,8 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
         """The ``k`` features that most favour ``label`` (the paper's Fig. 7).
 
         For the SVM: the largest weights of the class's hyperplane. For NB: the largest log-ratio
-        ``log theta_label - mean_c log theta_c`` (how much more likely the feature is under the label).
+        ``w_label - mean_c w_c`` of the weights ``log(p / (1 - p))`` (how much more its presence favours the
+        label).
         Returns ``[(feature name, weight)]``, strongest first.
         """
         self._check()

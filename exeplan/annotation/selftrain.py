@@ -40,7 +40,6 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from sklearn.naive_bayes import MultinomialNB
 
 from exeplan.annotation.detector import linear_parameters, make_classifier
 from exeplan.vocabulary import LABELS
@@ -179,7 +178,7 @@ def self_train(X_seed: sp.spmatrix, y_seed: Sequence[str], X_pool: sp.spmatrix, 
         order = np.asarray(added)
     elif classifier == "nb" and mode == "fast":
         # Adding a unit adds its counts: partial_fit is the faithful retraining, exactly.
-        m = MultinomialNB(alpha=alpha)
+        m = make_classifier("nb", alpha=alpha)
         m.partial_fit(X_seed, y_seed, classes=classes)
         n_fits = 1
         for i in range(n_pool):
