@@ -293,6 +293,27 @@ def test_a_steps_gerund_after_start_by_is_the_step(text: str, expected: tuple[st
     assert _planner_with(_OtherDetector()).plan(text).subgoals == expected
 
 
+class _LastKeywordDetector:
+    """A keyword-only detector's slip: a unit with keywords of two sub-goals gets its last keyword's
+    ("clean the hole" is a DrillHole)."""
+
+    def predict(self, units):  # type: ignore[no-untyped-def]
+        from exeplan.planning.disambiguation import own_keywords
+
+        return [(own_keywords(u.text) or ["Other"])[-1] for u in units]
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Clean the hole at the center.", (C,)),
+    ("Wipe the dust out of the drilled hole at the center.", (C,)),
+    ("Screw a screw into the drilled hole at the center.", (I,)),
+    ("Blow the dust out of the hole at the center.", (C,)),
+    ("Drill a hole at the center where you cleaned.", (D,)),
+])
+def test_the_main_verb_names_the_step(text: str, expected: tuple[str, ...]) -> None:
+    assert _planner_with(_LastKeywordDetector()).plan(text).subgoals == expected
+
+
 class _ContextDetector:
     """Naive Bayes's slip on context features: a unit without a keyword is called InstallScrew (as
     "That's all." after a screw is), a unit with one its first keyword's sub-goal."""

@@ -267,14 +267,40 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
     A sub-goal label stays when the unit has a keyword of that sub-goal (outside tool names, or a
     verb that is also a tool: "brush the spot"), or no sub-goal keyword at all (the detector may know
     words the lexicon does not). When the unit's own keywords all name one *other* sub-goal, that one
-    is taken ("Bore through the board" is a drill whatever the detector says).
+    is taken ("Bore through the board" is a drill whatever the detector says); so is the sub-goal of
+    the main verb when it is among the keywords ("clean the hole" is a clean, though "hole" is a drill's).
     """
     if label not in SUBGOALS:
         return label
     own = step_words(text, units)
+    root = _main_verb_subgoal(units)
+    if root is not None and root != label and root in own:
+        return root  # "clean the hole": the verb names the action, its object is where it is done
     if not own or label in own:
         return label
     return own.pop() if len(own) == 1 else label
+
+
+def _main_verb_subgoal(units: Sequence[Any]) -> str | None:
+    """The sub-goal the clause's main verb names, when it is a keyword ("clean", "bore") or a tool verb
+    ("brush"), and the clause's units agree on one. A keyword-only detector weighs "clean" and "hole"
+    in "clean the hole" alike; the verb says what is done."""
+    found: set[str] = set()
+    for u in units:
+        toks = list(u.tokens)
+        for t in toks:
+            # The tagger's slips on an opening imperative: a noun, or an adjective with an object ("Clean/JJ
+            # the hole").
+            slip = _verb_tagged_as_noun(t, toks) or (t.tag == "JJ" and any(x.head == t.i and x.dep == "dobj"
+                                                                             for x in toks))
+            if t.head != t.i or not (t.tag.startswith("VB") or slip):
+                continue
+            base = base_keyword(t.text)
+            subs = {m.value for m in LEXICON.find("subgoal", [base])} if base else set()
+            if not subs and t.lemma.lower() in _TOOL_VERB_SUBGOAL:
+                subs = {_TOOL_VERB_SUBGOAL[t.lemma.lower()]}
+            found |= subs
+    return found.pop() if len(found) == 1 else None
 
 
 def step_words(text: str, units: Sequence[Any] = ()) -> set[str]:
