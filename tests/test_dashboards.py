@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import json
 import shutil
 from pathlib import Path
 
@@ -186,11 +187,15 @@ def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, wor
     assert set(orders[0]["verdict"]) <= {"holds", "does not hold", "tie (no errors)"}
     assert any("difference" in n for n in orders[0]["numbers"])  # the paired interval of a difference
     detectors = {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
-    unchecked = [f for f in frames(at, "detector") if "recall 95% CI" not in f]
+    unchecked = [f for f in frames(at, "detector") if "recall" in f and "recall 95% CI" not in f]
     assert unchecked and set(unchecked[0]["detector"]) == detectors
     heldout = [f for f in frames(at, "detector") if "recall 95% CI" in f]
     assert heldout and set(heldout[0]["detector"]) == detectors
     assert heldout[0]["recall 95% CI"].str.match(r"^\[\d\.\d{3}, \d\.\d{3}\]$").all()
+    if json.loads((workspace / "reports" / "intervals.json").read_text()).get("huric_detections"):
+        huric = [f for f in frames(at, "detector") if "through the planner's checks" in f]
+        assert huric and set(huric[0]["detector"]) == detectors
+        assert huric[0]["through the planner's checks"].between(0, 1).all()
     assert any("bound of plan identification" in t for t in texts(at, "caption"))
 
 

@@ -82,6 +82,15 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert split["labelled_instructions"] and held["n_instructions"] > 0
     assert set(held["averages"]) == set(held["intervals"]) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
     assert "### Table 3 on the crowd's held-out instructions" in md
+    # False detections on HuRIC's real commands, per detector (or the reason they are missing).
+    huric = saved["huric_detections"]
+    if huric is None:
+        assert "HuRIC was not found" in md
+    else:
+        assert set(huric) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
+        assert all(0 <= c["raw"] <= c["n_commands"] and 0 <= c["checked"] <= c["n_commands"] > 600
+                   for c in huric.values())
+        assert "### False detections on HuRIC's real robot commands" in md
     intervals = json.loads((reports / "intervals.json").read_text())["intervals"]
     lo, hi = intervals["table4.exeplan.Average.precision"]
     assert 0.0 <= lo <= hi <= 1.0
@@ -108,6 +117,10 @@ def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type
     assert "table3.SVM.TC.Average.recall" in metrics
     held = json.loads((ws / "reports" / "intervals.json").read_text())["heldout_table3"]["averages"]
     assert metrics["heldout.table3.NB_nonTC.precision"] == pytest.approx(held["NB nonTC"]["precision"])
+    huric = json.loads((ws / "reports" / "intervals.json").read_text())["huric_detections"]
+    if huric is not None:
+        c = huric["NB TC"]
+        assert metrics["huric.NB_TC.checked"] == pytest.approx(c["checked"] / c["n_commands"])
     assert parent.data.params["seed"] == "7"
 
 

@@ -313,6 +313,12 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
             if held:
                 tracking.log_metrics({metric_name(("heldout", "table3", d, k)): v
                                       for d, avg in held["averages"].items() for k, v in avg.items()})
+            # ... and the share of HuRIC's real commands each detector finds a sub-goal in ("huric.SVM_TC.checked").
+            huric = json.loads((workspace.reports / "intervals.json").read_text(encoding="utf-8")).get(
+                "huric_detections")
+            if huric:
+                tracking.log_metrics({metric_name(("huric", d, k)): c[k] / c["n_commands"]
+                                      for d, c in huric.items() for k in ("raw", "checked")})
             tracking.log_metrics({"reproduce_seconds": time.perf_counter() - start,
                                   "stages_reused": len(result.reused)})
             import mlflow
@@ -469,6 +475,9 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
     beyond = _round(ev.beyond(everything))
     beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     heldout = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
+    from exeplan.evaluation.out_of_domain import huric_false_detections
+
+    huric = huric_false_detections(ws, parser)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}
     extras = {"n_lab_instructions": n,
@@ -477,5 +486,6 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
               "beyond_intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in beyond_ci.items()},
               "ordering_intervals": {name[0]: [round(lo, 4), round(hi, 4)] for name, (lo, hi) in ordering_ci.items()},
               "heldout_table3": heldout,
+              "huric_detections": huric,
               "confusion": confusion, "labels": list(LABELS), "counts": ev.counts()}
     return tables, extras

@@ -321,6 +321,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         avgs = held["averages"]
         for name, holds, numbers in _verdicts(table3_values(avgs), held["difference_intervals"]):
             out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).")
+    out += _huric_section(extras.get("huric_detections"))
     out += ["", "## Where we differ from the paper", ""]
     diffs = differences(tables, iv, extras.get("counts"))
     out += diffs or ["Every paper number lies inside our 95% interval."]
@@ -330,6 +331,21 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
             "- `selftrain_learning_curve.png`: test precision during self-training (Algorithm 1)",
             "- `confusion_tasks.png`: plan identification confusion matrices (LI and exePlan)", ""]
     return "\n".join(out)
+
+
+def _huric_section(counts: Mapping[str, Mapping[str, int]] | None) -> list[str]:
+    """The false detections of the four detectors on HuRIC's real commands, or why there are none."""
+    out = ["", "### False detections on HuRIC's real robot commands (beyond the paper)", ""]
+    if not counts:
+        return [*out, "HuRIC was not found (`../shared/corpora/huric` or `$EXEPLAN_HURIC`): not measured."]
+    n = next(iter(counts.values()))["n_commands"]
+    out += [f"The share of HuRIC's {n} real commands to a house service robot (almost all outside the drill / "
+            "clean / install domain, so nearly every sub-goal found is false) in which a detector finds a "
+            "sub-goal: by its own unit labels, and through the planner's disambiguation and checks.", "",
+            "| | own labels | through the checks |", "|---|---|---|"]
+    for name, c in counts.items():
+        out.append(f"| {name} | {c['raw'] / n:.3f} ({c['raw']}) | {c['checked'] / n:.3f} ({c['checked']}) |")
+    return out
 
 
 def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str, Any]) -> None:
@@ -342,7 +358,8 @@ def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str,
     atomic_write_json(reports / "intervals.json", {"intervals": extras["intervals"], "beyond": extras["beyond"],
                                                    "beyond_intervals": extras["beyond_intervals"],
                                                    "ordering_intervals": extras.get("ordering_intervals", {}),
-                                                   "heldout_table3": extras.get("heldout_table3")})
+                                                   "heldout_table3": extras.get("heldout_table3"),
+                                                   "huric_detections": extras.get("huric_detections")})
     atomic_write_text(reports / "tables.md", render_markdown(tables, extras))
 
     detector = SubgoalDetector.load(selftrained_detector_path(ws, "svm", "tc"))

@@ -124,6 +124,13 @@ def heldout_frame(held: Mapping[str, Any]) -> pd.DataFrame:
                          for name, avg in held["averages"].items()])
 
 
+def huric_frame(counts: Mapping[str, Mapping[str, int]]) -> pd.DataFrame:
+    """The share of HuRIC's real commands in which each detector finds a sub-goal (false detections)."""
+    return pd.DataFrame([{"detector": name, "HuRIC commands with a sub-goal (own labels)": c["raw"] / c["n_commands"],
+                          "through the planner's checks": c["checked"] / c["n_commands"]}
+                         for name, c in counts.items()])
+
+
 def show_table(df: pd.DataFrame, key: str) -> None:
     if df.empty:
         st.caption("(no rows)")
@@ -174,6 +181,12 @@ def tables_section(ws: Workspace) -> None:
         st.markdown(f"**Table 3 on the crowd's {held['n_instructions']} held-out instructions** (beyond the "
                     "paper: in-distribution, many instructions, so the orderings can be told apart from a tie)")
         show_table(heldout_frame(held), key="t3.heldout")
+    huric = ci.get("huric_detections") if isinstance(ci, Mapping) else None
+    if isinstance(huric, Mapping) and huric:
+        n = next(iter(huric.values()))["n_commands"]
+        st.markdown(f"**False detections on HuRIC's {n} real robot commands** (beyond the paper: almost all lie "
+                    "outside the drill / clean / install domain, so a sub-goal found is nearly always false)")
+        show_table(huric_frame(huric), key="t3.huric")
     t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
     with t3:
         table3 = tables.get("table3", {})
