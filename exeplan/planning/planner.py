@@ -293,14 +293,19 @@ def _main_verb_subgoal(units: Sequence[Any]) -> str | None:
             # the hole").
             slip = _verb_tagged_as_noun(t, toks) or (t.tag == "JJ" and any(x.head == t.i and x.dep == "dobj"
                                                                              for x in toks))
-            if t.head != t.i or not (t.tag.startswith("VB") or slip):
-                continue
-            base = base_keyword(t.text)
-            subs = {m.value for m in LEXICON.find("subgoal", [base])} if base else set()
-            if not subs and t.lemma.lower() in _TOOL_VERB_SUBGOAL:
-                subs = {_TOOL_VERB_SUBGOAL[t.lemma.lower()]}
-            found |= subs
+            if t.head == t.i and (t.tag.startswith("VB") or slip):
+                found |= _verb_subgoals(t)
     return found.pop() if len(found) == 1 else None
+
+
+def _verb_subgoals(t: Any) -> set[str]:
+    """The sub-goals a verb token names: as a keyword in any inflection ("drilling", "cleaned"), or as
+    a tool verb ("brushing")."""
+    base = base_keyword(t.text)
+    subs = {m.value for m in LEXICON.find("subgoal", [base])} if base else set()
+    if not subs and t.lemma.lower() in _TOOL_VERB_SUBGOAL:
+        subs = {_TOOL_VERB_SUBGOAL[t.lemma.lower()]}
+    return subs
 
 
 def step_words(text: str, units: Sequence[Any] = ()) -> set[str]:
@@ -413,10 +418,7 @@ def _step_by_gerund(text: str, label: str, units: Sequence[Any]) -> str:
             if (by.text.lower() != "by" or not 0 <= by.head < len(toks)
                     or toks[by.head].lemma.lower() not in _OPENING_VERBS):
                 continue
-            base = base_keyword(t.text)
-            found = {m.value for m in LEXICON.find("subgoal", [base])} if base else set()
-            if not found and t.lemma.lower() in _TOOL_VERB_SUBGOAL:  # "start by brushing the spot"
-                found = {_TOOL_VERB_SUBGOAL[t.lemma.lower()]}
+            found = _verb_subgoals(t)  # "start by drilling", "start by brushing the spot"
             if len(found) == 1:
                 sub = found.pop()
                 if not (negated_by_parse(toks, sub) or is_negated(text, sub) or distractor_reason(text, sub, units)):
@@ -427,8 +429,8 @@ def _step_by_gerund(text: str, label: str, units: Sequence[Any]) -> str:
 def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     """The detector's label after the planner's keyword checks: :func:`consistent_label`, then a
     temporal subordinate clause, an imperative step verb or a step's gerund after "start by" the
-    detector took for Other; a clause
-    without content (:func:`_has_content`) or only a requirement (:func:`_only_a_requirement`) is Other."""
+    detector took for Other; a clause without content (:func:`_has_content`) or only a requirement
+    (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
     label = _step_by_gerund(text, label, units)
     if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
