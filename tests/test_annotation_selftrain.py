@@ -88,7 +88,7 @@ def test_bad_mode() -> None:
         self_train(np.eye(2), ["Other", "DrillHole"], np.eye(2), np.eye(2), ["Other", "DrillHole"], mode="x")
 
 
-def test_the_svm_is_the_same_whatever_the_global_random_state(data: tuple) -> None:
+def test_the_svm_is_the_same_whatever_the_global_random_state() -> None:
     # The dual solver shuffles samples; unseeded, it drew from NumPy's global state, so each process
     # trained another detector. The keyword-only space (collinear KW / KWpos features) showed it most.
     from exeplan.annotation.detector import make_classifier

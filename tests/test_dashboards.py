@@ -192,10 +192,12 @@ def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, wor
     heldout = [f for f in frames(at, "detector") if "recall 95% CI" in f]
     assert heldout and set(heldout[0]["detector"]) == detectors
     assert heldout[0]["recall 95% CI"].str.match(r"^\[\d\.\d{3}, \d\.\d{3}\]$").all()
+    huric = [f for f in frames(at, "detector") if "through the planner's checks" in f]
     if json.loads((workspace / "reports" / "intervals.json").read_text()).get("huric_detections"):
-        huric = [f for f in frames(at, "detector") if "through the planner's checks" in f]
         assert huric and set(huric[0]["detector"]) == detectors
         assert huric[0]["through the planner's checks"].between(0, 1).all()
+    else:  # reproduce found no HuRIC: no table, rather than an empty one
+        assert not huric
     assert any("bound of plan identification" in t for t in texts(at, "caption"))
 
 

@@ -117,6 +117,18 @@ def parser_accuracy(commands: Sequence[HuricCommand], model: str | None = None, 
             "uas": head_ok / n if n else 0.0, "uas_no_punct": head_ok_np / n_np if n_np else 0.0}
 
 
+def subgoal_units(parsed: Sequence[Any], detector: Any) -> dict[str, list[tuple[str, str]]]:
+    """``{instruction id: [(unit text, sub-goal label), ...]}``: the units ``detector`` labels with a
+    sub-goal, in one call for all units (empty lists are left out)."""
+    units = [u for ins in parsed for u in ins.units]
+    labels = detector.predict(units) if units else []
+    out: dict[str, list[tuple[str, str]]] = {}
+    for u, lab in zip(units, labels, strict=True):
+        if lab != "Other":
+            out.setdefault(u.instruction_id, []).append((u.text, lab))
+    return out
+
+
 def false_detections(commands: Sequence[HuricCommand], detector: SubgoalDetector, parser: Parser
                      ) -> dict[str, Any]:
     """Commands in which ``detector`` finds a sub-goal: their share and the list.
@@ -125,16 +137,9 @@ def false_detections(commands: Sequence[HuricCommand], detector: SubgoalDetector
     [[unit text, label], ...]}]}``.
     """
     parsed = parser.parse_instructions([c.sentence for c in commands], ids=[c.id for c in commands])
-    units = [u for ins in parsed for u in ins.units]
-    labels = detector.predict(units) if units else []
-    by_ins: dict[str, list[tuple[str, str]]] = {}
-    for u, lab in zip(units, labels, strict=True):
-        by_ins.setdefault(u.instruction_id, []).append((u.text, lab))
-    detected = []
-    for c in commands:
-        found = [(t, lab) for t, lab in by_ins.get(c.id, []) if lab != "Other"]
-        if found:
-            detected.append({"id": c.id, "sentence": c.sentence, "units": [list(x) for x in found]})
+    found = subgoal_units(parsed, detector)
+    detected = [{"id": c.id, "sentence": c.sentence, "units": [list(x) for x in found[c.id]]}
+                for c in commands if found.get(c.id)]
     n = len(commands)
     return {"n_commands": n, "n_detected": len(detected), "share": len(detected) / n if n else 0.0,
             "detected": detected}

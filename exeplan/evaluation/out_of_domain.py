@@ -28,12 +28,13 @@ from exeplan.workspace import Workspace
 def false_detections(detectors: Mapping[str, Any], sentences: Sequence[str], parser: Any) -> dict[str, dict[str, int]]:
     """For each named detector: the commands in which it labels a unit with a sub-goal (``raw``) and
     those in which the planner's disambiguation keeps a sub-goal (``checked``), of ``n_commands``."""
+    from exeplan.annotation.huric import subgoal_units
     from exeplan.planning.planner import disambiguate
 
     parsed = parser.parse_instructions(list(sentences), ids=[f"ood{i}" for i in range(len(sentences))])
     out = {}
     for name, det in detectors.items():
-        raw = sum(any(label != "Other" for label in det.predict(list(p.units))) for p in parsed if p.units)
+        raw = len(subgoal_units(parsed, det))
         checked = sum(bool(sk.subgoals) for sk in disambiguate(det, parsed, parser))
         out[name] = {"raw": int(raw), "checked": int(checked), "n_commands": len(parsed)}
     return out
