@@ -24,6 +24,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
@@ -121,8 +122,17 @@ def flatten(tree: Mapping[str, Any], prefix: tuple[str, ...] = ()) -> dict[tuple
 
 
 def metric_name(path: tuple[str, ...]) -> str:
-    """A stable MLflow metric name for a table cell: ``table4.exeplan.drill.precision``."""
-    return ".".join(p.replace(" ", "_") for p in path)
+    """A stable MLflow metric name for a table cell: ``table4.exeplan.drill.precision``; characters MLflow
+    refuses in a name (a comma, an apostrophe) become ``_``.
+
+    >>> metric_name(("by_writer_kind", "conditions, negation", "exeplan"))
+    'by_writer_kind.conditions__negation.exeplan'
+    """
+    return ".".join(_UNSAFE.sub("_", p.replace(" ", "_")) for p in path)
+
+
+#: What MLflow does not allow in a metric name (it allows alphanumerics, ``_ - . / :`` and spaces).
+_UNSAFE = re.compile(r"[^\w\-./: ]")
 
 
 def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, Any]], *,

@@ -14,6 +14,7 @@ from streamlit.testing.v1 import AppTest
 import exeplan.dashboards as dashboards
 from exeplan.annotation.data import read_labels
 from exeplan.cli import main as exeplan
+from exeplan.collection.volunteers import read_split
 from exeplan.commands.dashboard import app_path, streamlit_command
 from exeplan.dashboards.app import PAGES
 from exeplan.dashboards.common import md_escape, workspace_argument
@@ -199,6 +200,12 @@ def test_evaluation_tables_beside_the_paper(monkeypatch: pytest.MonkeyPatch, wor
     else:  # reproduce found no HuRIC: no table, rather than an empty one
         assert not huric
     assert any("bound of plan identification" in t for t in texts(at, "caption"))
+    assert any(t.startswith("On the volunteers lab set (") for t in texts(at, "caption"))
+    side = [f for f in frames(at, "number") if "generated" in f]
+    assert side and {"volunteers", "volunteers 95% CI", "generated"} <= set(side[0])
+    assert "executable and reaching the gold goal, exePlan" in set(side[0]["number"])
+    kinds = frames(at, "kind of writer")
+    assert kinds and kinds[0]["n"].sum() == len(read_split("lab"))
 
 
 def test_evaluation_error_browser_filters(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:

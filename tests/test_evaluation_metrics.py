@@ -166,3 +166,25 @@ def test_orderings_say_when_a_difference_is_within_the_noise() -> None:
     holds, numbers = got["Table 3: TC above nonTC (NB)"]
     assert holds is False and "difference -0.005 [-0.030, +0.020]" in numbers and "not distinguishable" in numbers
     assert "difference" not in got["Table 4: exePlan above LI"][1]  # no interval given for it
+
+
+def test_evaluate_cli_by_writer_kind(tmp_path: Path) -> None:
+    from exeplan.collection.volunteers import writers
+
+    terse = next(w for w in writers() if w.kind == "terse operator")
+    gold = tmp_path / "gold.jsonl"
+    plans = tmp_path / "plans.jsonl"
+    gold.write_text(json.dumps({**_gold_line(), "writer": terse.writer}) + "\n"
+                    + json.dumps(_gold_line(id="g2")) + "\n")
+    plans.write_text(json.dumps(_drill_plan().to_json()) + "\n" + json.dumps({"id": "g2", "error": "no text"}) + "\n")
+    out = tmp_path / "r.json"
+    proc = subprocess.run([sys.executable, "-m", "exeplan.cli", "evaluate", "--gold", str(gold), "--plans",
+                           str(plans), "--out", str(out), "--by", "writer"], capture_output=True, text=True,
+                          check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "By writer kind" in proc.stdout and "| terse operator |" in proc.stdout
+    groups = json.loads(out.read_text())["by"]["groups"]
+    assert set(groups) == {"terse operator", "unknown writer"}
+    assert groups["terse operator"]["n"] == 1 and groups["terse operator"]["correct_executable_proportion"] == 1.0
+    assert groups["unknown writer"]["executable_proportion"] == 0.0
+    assert json.loads(out.read_text())["exact_subgoal_sequence"] == 0.5

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from exeplan.collection.volunteers import read_split, writer_kinds
 from exeplan.vocabulary import TASKS
 
 ARGS = ["--workers", "60", "--volunteers", "5", "--n-unlabelled", "150", "--bootstrap", "50"]
@@ -37,7 +38,12 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, subprocess.Com
 def test_tables_json_has_every_key_of_the_contract(runs) -> None:  # type: ignore[no-untyped-def]
     ws, first, _, _ = runs
     t = json.loads((ws / "reports" / "tables.json").read_text())
-    assert list(t) == ["table3", "table4", "table5", "executability"]
+    assert list(t) == ["table3", "table4", "table5", "executability", "lab"]
+    # The default lab set is the volunteers' (written blind); the generated one is beside it, in the same shape.
+    assert t["lab"] == {"name": "volunteers", "n": len(read_split("lab"))}
+    generated = json.loads((ws / "reports" / "tables_generated_lab.json").read_text())
+    assert list(generated) == list(t) and generated["lab"] == {"name": "generated", "n": 15}
+    assert set(generated["table4"]["exeplan"]) == {*TASKS, "Average"}
     for clf in ("SVM", "NB"):
         for space in ("TC", "nonTC"):
             col = t["table3"][clf][space]
@@ -96,6 +102,17 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert 0.0 <= lo <= hi <= 1.0
     sims = [json.loads(line) for line in (reports / "sim_exeplan.jsonl").read_text().splitlines()]
     assert sims and set(sims[0]) == {"id", "success", "final_world", "failure", "events", "sim_seconds"}
+    assert len(sims) == len(read_split("lab"))
+    assert (reports / "generated_lab" / "sim_exeplan.jsonl").exists()
+    # The lab sets side by side, and the volunteers' lab set per kind of writer.
+    assert "## The lab sets side by side" in md and "| | volunteers | generated |" in md
+    by_kind = saved["by_writer_kind"]
+    lab_kinds = {writer_kinds()[r["writer"]] for r in read_split("lab")}
+    assert set(by_kind) == lab_kinds and sum(k["n"] for k in by_kind.values()) == len(read_split("lab"))
+    for row in by_kind.values():
+        assert 0.0 <= row["exeplan"]["executable_and_correct"] <= row["exeplan"]["executable"] <= 1.0
+    assert "## By kind of writer (exePlan)" in md
+    assert 0.0 <= saved["beyond"]["exeplan"]["exact_subgoal_sequence"] <= 1.0
 
 
 def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type: ignore[no-untyped-def]
@@ -121,6 +138,11 @@ def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type
     if huric is not None:
         c = huric["NB TC"]
         assert metrics["huric.NB_TC.checked"] == pytest.approx(c["checked"] / c["n_commands"])
+    generated = json.loads((ws / "reports" / "tables_generated_lab.json").read_text())
+    assert metrics["generated_lab.table4.exeplan.Average.recall"] == pytest.approx(
+        generated["table4"]["exeplan"]["Average"]["recall"])
+    assert metrics["by_writer_kind.terse_operator.n"] == 30
+    assert "by_writer_kind.conditions__negation__ordering.exeplan.executable_and_correct" in metrics
     assert parent.data.params["seed"] == "7"
 
 

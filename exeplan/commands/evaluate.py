@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
 from exeplan.commands import UserError
-from exeplan.evaluation.evaluate import EvaluationInputError, evaluate, read_gold, read_plans
+from exeplan.evaluation.evaluate import GROUPINGS, EvaluationInputError, evaluate, evaluate_by, read_gold, read_plans
 from exeplan.evaluation.report import markdown_table
 from exeplan.workspace import atomic_write_json
 
@@ -20,14 +21,33 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--gold", required=True, metavar="FILE.jsonl", help="instructions with gold")
     p.add_argument("--plans", required=True, metavar="FILE.jsonl", help="output of 'exeplan plan'")
     p.add_argument("--out", metavar="FILE.json", help="also write the results as JSON")
+    p.add_argument("--by", choices=GROUPINGS,
+                   help="also a table per group: 'writer' (kind of writer, from each line's \"writer\"; the "
+                        "volunteers' corpus names its writers' kinds) or 'task' (the gold task)")
     p.set_defaults(func=run)
+
+
+def _group_table(groups: dict[str, dict[str, Any]]) -> str:
+    """One row per group: its size and headline numbers."""
+    rows = {}
+    for name, r in groups.items():
+        f, t, m = r["formulas"]["Average"], r["plan_identification"]["Average"], r["mes_mapping"]["Average"]
+        rows[name] = {"n": r["n"], "formulas P": f.get("precision"), "formulas R": f.get("recall"),
+                      "plan P": t.get("precision"), "plan R": t.get("recall"),
+                      "MES P": m.get("mes_precision"), "MES R": m.get("mes_recall"),
+                      "exact sequence": r["exact_subgoal_sequence"], "executable": r["executable_proportion"],
+                      "reaching goal": r["correct_executable_proportion"]}
+    cols = ("n", "formulas P", "formulas R", "plan P", "plan R", "MES P", "MES R", "exact sequence",
+            "executable", "reaching goal")
+    return markdown_table(rows, cols)
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        result = evaluate(read_gold(args.gold), read_plans(args.plans))
+        golds, plans = read_gold(args.gold), read_plans(args.plans)
     except EvaluationInputError as e:
         raise UserError(str(e)) from None
+    result: dict[str, Any] = evaluate(golds, plans)
     print(f"{result['n']} instructions, {result['missing']} without a plan\n")
     print("Plan identification (Table 4)\n")
     print(markdown_table(result["plan_identification"], ("precision", "recall")))
@@ -36,7 +56,14 @@ def run(args: argparse.Namespace) -> int:
     print("\nFormula detection (Table 3)\n")
     print(markdown_table(result["formulas"], ("precision", "recall")))
     print(f"\nexecutable: {result['executable_proportion']:.3f}   "
-          f"executable and reaching the gold goal: {result['correct_executable_proportion']:.3f}")
+          f"executable and reaching the gold goal: {result['correct_executable_proportion']:.3f}   "
+          f"exact sub-goal sequence: {result['exact_subgoal_sequence']:.3f}")
+    if args.by:
+        from exeplan.collection.volunteers import writer_kinds
+
+        result["by"] = {"grouping": args.by, "groups": evaluate_by(golds, plans, args.by, writer_kinds())}
+        print(f"\nBy {args.by}{' kind' if args.by == 'writer' else ''}\n")
+        print(_group_table(result["by"]["groups"]))
     if args.out:
         atomic_write_json(args.out, result)
     else:

@@ -40,6 +40,7 @@ class Gold:
     subgoals: tuple[str, ...]
     mes: frozenset[tuple[str, str, str]]
     goal: Mapping[str, Mapping[str, bool]]
+    writer: str | None = None  # who wrote the text, where the gold file says (the volunteers' corpus does)
 
     @property
     def formulas(self) -> list[str]:
@@ -89,8 +90,10 @@ def parse_gold(obj: Any, where: str = "gold") -> Gold:
         world = World.from_json(obj.get("world"))
     except WorldError as e:
         raise EvaluationInputError(f"{where}: field 'world': {e}") from None
+    writer = obj.get("writer")
     return Gold(id=str(obj["id"]), text=str(obj["text"]), world=world, task=g["task"],
-                subgoals=tuple(subgoals), mes=frozenset(mes), goal=goal)
+                subgoals=tuple(subgoals), mes=frozenset(mes), goal=goal,
+                writer=None if writer is None else str(writer))
 
 
 def read_gold(path: str | Path) -> list[Gold]:
@@ -157,4 +160,31 @@ def evaluate(golds: Sequence[Gold], plans: Mapping[str, Plan | str]) -> dict[str
         "mes_mapping": mes_mapping([g.task for g in golds], [g.mes for g in golds], mentioned, executable),
         "executable_proportion": sum(executable) / n if n else 0.0,
         "correct_executable_proportion": sum(reached) / n if n else 0.0,
+        "exact_subgoal_sequence": sum(bool(p) and tuple(p.subgoals) == g.subgoals
+                                      for p, g in zip(ok, golds, strict=True)) / n if n else 0.0,
     }
+
+
+#: What ``exeplan evaluate --by`` can group instructions by.
+GROUPINGS: tuple[str, ...] = ("writer", "task")
+
+
+def group_key(gold: Gold, by: str, kinds: Mapping[str, str] | None = None) -> str:
+    """The group of one instruction: its gold task, or its writer's kind (``kinds``: writer id -> kind; a
+    writer not in it is its own group, an instruction without a writer is ``unknown writer``)."""
+    if by == "task":
+        return gold.task
+    if by == "writer":
+        if gold.writer is None:
+            return "unknown writer"
+        return (kinds or {}).get(gold.writer, f"writer {gold.writer}")
+    raise ValueError(f"cannot group by {by!r} (one of {', '.join(GROUPINGS)})")
+
+
+def evaluate_by(golds: Sequence[Gold], plans: Mapping[str, Plan | str], by: str,
+                kinds: Mapping[str, str] | None = None) -> dict[str, dict[str, Any]]:
+    """:func:`evaluate` per group of :func:`group_key`, groups in sorted order."""
+    groups: dict[str, list[Gold]] = {}
+    for g in golds:
+        groups.setdefault(group_key(g, by, kinds), []).append(g)
+    return {k: evaluate(groups[k], plans) for k in sorted(groups)}

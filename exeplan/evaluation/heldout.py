@@ -38,9 +38,9 @@ from exeplan.workspace import Workspace
 
 def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tuple[str, ...]]]:
     """The store's honest instructions (not spam, not flagged) with no clause that self-training had
-    labelled, parsed as the planner reads them (spelling normalised), and their gold formulas."""
+    labelled, parsed as the planner reads them (normalised), and their gold formulas."""
     from exeplan.annotation.data import store_instructions
-    from exeplan.planning.spelling import SpellingNormaliser, english_words
+    from exeplan.planning.normaliser import planner_normaliser
 
     gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
     gold = gold[~gold["is_spam"]]
@@ -49,8 +49,8 @@ def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tu
     labelled = set(split.get("labelled_instructions", ()))
     kept = [p for p in store_instructions(ws, parser)
             if p.instruction_id in subgoals and p.instruction_id not in labelled]
-    spelling = SpellingNormaliser(english_words())
-    parsed = parser.parse_instructions([spelling(p.text) for p in kept], ids=[p.instruction_id for p in kept])
+    normalise = planner_normaliser()
+    parsed = parser.parse_instructions([normalise(p.text) for p in kept], ids=[p.instruction_id for p in kept])
     return parsed, [tuple(formulas_of(list(subgoals[p.instruction_id]))) for p in parsed]
 
 

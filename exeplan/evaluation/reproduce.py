@@ -48,8 +48,39 @@ from exeplan.world import World
 
 Log = Callable[[str], None]
 
-#: Table 3's columns: (classifier, feature space) as ``tables.json`` names them, and as the stages do.
+#: The planning methods of Tables 4 and 5, as ``tables.json`` names them.
 METHODS: tuple[str, ...] = ("literal", "exeplan")
+
+
+@dataclass(frozen=True, slots=True)
+class LabSet:
+    """One evaluation set of ``reproduce``: where its gold is and where its plans, results and tables go.
+
+    The first of :func:`lab_sets` is the default lab set (``tables.json``); the others are reported beside it.
+    """
+
+    name: str
+    gold: Path
+    out: Path
+    tables: Path
+    intervals: Path
+
+    def plans(self, method: str) -> Path:
+        return self.out / f"plans_{method}.jsonl"
+
+    def sims(self, method: str) -> Path:
+        return self.out / f"sim_{method}.jsonl"
+
+
+def lab_sets(ws: Workspace) -> tuple[LabSet, ...]:
+    """The volunteers' lab set (written blind; the default, DESIGN 10) and the generated one beside it."""
+    from exeplan.collection.volunteers import split_path
+
+    generated = ws.reports / "generated_lab"
+    return (LabSet("volunteers", split_path("lab"), ws.reports, ws.reports / "tables.json",
+                   ws.reports / "intervals.json"),
+            LabSet("generated", ws.crowd / "lab.jsonl", generated, ws.reports / "tables_generated_lab.json",
+                   generated / "intervals.json"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,37 +228,46 @@ class _Run:
         from exeplan.planning.literal import LiteralPlanner
         from exeplan.planning.planner import Planner
 
-        lab = _read_jsonl(self.ws.crowd / "lab.jsonl")
-        items = [(str(r["id"]), str(r["text"]), r.get("world")) for r in lab]
         planners = {"exeplan": Planner.load(self.ws), "literal": LiteralPlanner()}
         out = []
-        for method, planner in planners.items():
-            plans = [planner.plan(text, world, id=pid) for pid, text, world in items]
-            _write_jsonl(self.ws.reports / f"plans_{method}.jsonl", [p.to_json() for p in plans])
-            out.append(f"{method} {sum(p.executable for p in plans)}/{len(plans)} executable")
+        for lab in lab_sets(self.ws):
+            items = [(str(r["id"]), str(r["text"]), r.get("world")) for r in _read_jsonl(lab.gold)]
+            for method, planner in planners.items():
+                plans = [planner.plan(text, world, id=pid) for pid, text, world in items]
+                _write_jsonl(lab.plans(method), [p.to_json() for p in plans])
+                out.append(f"{lab.name} {method} {sum(p.executable for p in plans)}/{len(plans)} executable")
         return ", ".join(out)
 
     def simulate(self) -> str:
         from exeplan.simulation.validate import validate_plan
 
         out = []
-        for method in METHODS:
-            plans = [Plan.from_json(d) for d in _read_jsonl(self.ws.reports / f"plans_{method}.jsonl")]
-            # Only plans that claim to be executable go to the robot; the others get a notice instead.
-            results = [validate_plan(p).to_json() if p.executable else
-                       {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
-                        "events": [], "sim_seconds": 0.0} for p in plans]
-            _write_jsonl(self.ws.reports / f"sim_{method}.jsonl", results)
-            out.append(f"{method} {sum(r['success'] for r in results)}/{len(results)} succeeded")
+        for lab in lab_sets(self.ws):
+            for method in METHODS:
+                plans = [Plan.from_json(d) for d in _read_jsonl(lab.plans(method))]
+                # Only plans that claim to be executable go to the robot; the others get a notice instead.
+                results = [validate_plan(p).to_json() if p.executable else
+                           {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
+                            "events": [], "sim_seconds": 0.0} for p in plans]
+                _write_jsonl(lab.sims(method), results)
+                out.append(f"{lab.name} {method} {sum(r['success'] for r in results)}/{len(results)} succeeded")
         return ", ".join(out)
 
     def report(self) -> str:
-        tables, extras = build_tables(self.ws, self.parser, self.config)
-        from exeplan.evaluation.tables_md import write_reports
+        from exeplan.evaluation.tables_md import intervals_json, write_reports
+        from exeplan.workspace import atomic_write_json
 
-        write_reports(self.ws, tables, extras)
-        return (f"exePlan executable {tables['executability']['exeplan']:.2f}, literal "
-                f"{tables['executability']['literal']:.2f}; reports in {self.ws.reports}")
+        default, *others = lab_sets(self.ws)
+        tables, extras = build_tables(self.ws, self.parser, self.config, default, corpus_checks=True)
+        beside = {lab.name: build_tables(self.ws, self.parser, self.config, lab) for lab in others}
+        for lab in others:
+            atomic_write_json(lab.tables, beside[lab.name][0])
+            atomic_write_json(lab.intervals, intervals_json(beside[lab.name][1]))
+        write_reports(self.ws, tables, extras, beside=beside)
+        g = beside["generated"][0]["executability"]
+        return (f"volunteers' lab: exePlan executable {tables['executability']['exeplan']:.2f}, literal "
+                f"{tables['executability']['literal']:.2f}; generated lab: {g['exeplan']:.2f} / {g['literal']:.2f}; "
+                f"reports in {self.ws.reports}")
 
 
 def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Path]]:
@@ -239,9 +279,9 @@ def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Pat
         "parse": [ws.cache / "parse"],
         "selftrain": [selftrained_detector_path(ws, c, f) for _, _, c, f in DETECTORS],
         "train": [ws.models / "detector.json", ws.models / "mln_weights.json", ws.models / "knowledge.json"],
-        "plan": [ws.reports / f"plans_{m}.jsonl" for m in METHODS],
-        "simulate": [ws.reports / f"sim_{m}.jsonl" for m in METHODS] if config.simulate else [],
-        "report": [ws.reports / "tables.json", ws.reports / "tables.md"],
+        "plan": [lab.plans(m) for lab in lab_sets(ws) for m in METHODS],
+        "simulate": [lab.sims(m) for lab in lab_sets(ws) for m in METHODS] if config.simulate else [],
+        "report": [lab.tables for lab in lab_sets(ws)] + [ws.reports / "tables.md"],
     }
 
 
@@ -254,10 +294,17 @@ def _stage_params(config: ReproduceConfig) -> dict[str, dict[str, Any]]:
         "parse": {},
         "selftrain": pick("seed", "n_seed", "n_unlabelled", "n_test", "selftrain_mode", "detector_C"),
         "train": pick("seed", "C", "tol", "max_iter"),
-        "plan": {},
+        # The volunteers' corpus is package data, not code: its hash makes a changed corpus re-plan.
+        "plan": {"volunteers_lab": _volunteers_hash()},
         "simulate": pick("simulate"),
         "report": pick("seed", "bootstrap"),
     }
+
+
+def _volunteers_hash() -> str:
+    from exeplan.collection.volunteers import HERE, split_path
+
+    return content_hash(split_path("lab"), HERE / "writers.json")[:16]
 
 
 STAGES: tuple[str, ...] = ("crowd", "ingest", "parse", "selftrain", "train", "plan", "simulate", "report")
@@ -319,6 +366,15 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
             if huric:
                 tracking.log_metrics({metric_name(("huric", d, k)): c[k] / c["n_commands"]
                                       for d, c in huric.items() for k in ("raw", "checked")})
+            # The lab sets beside the default one ("generated_lab.table4.exeplan.Average.precision"), and the
+            # default one per kind of writer ("by_writer_kind.terse_operator.exeplan.executable_and_correct").
+            for lab in lab_sets(workspace)[1:]:
+                beside = json.loads(lab.tables.read_text(encoding="utf-8"))
+                tracking.log_metrics({metric_name((f"{lab.name}_lab", *p)): v for p, v in flatten(beside).items()})
+            by_kind = json.loads((workspace.reports / "intervals.json").read_text(encoding="utf-8")).get(
+                "by_writer_kind") or {}
+            tracking.log_metrics({metric_name(("by_writer_kind", kind, *p)): v
+                                  for kind, row in by_kind.items() for p, v in flatten(row).items()})
             tracking.log_metrics({"reproduce_seconds": time.perf_counter() - start,
                                   "stages_reused": len(result.reused)})
             import mlflow
@@ -351,6 +407,7 @@ class _Evidence:
     plans: dict[str, list[Plan]]
     validated: dict[str, list[bool]]
     gold_formula_tasks: list[str | None]  # the MLN's task for each instruction's *gold* formulas
+    kinds: list[str | None]  # the kind of writer of each instruction (None on the generated lab set)
 
     def tables(self, idx: Sequence[int]) -> dict[str, Any]:
         golds = [self.golds[i] for i in idx]
@@ -396,17 +453,10 @@ class _Evidence:
         return out
 
     def beyond(self, idx: Sequence[int]) -> dict[str, Any]:
-        """Numbers beyond the paper: correct executable plans and the validated proportion."""
+        """Numbers beyond the paper: correct executable plans, exact sub-goal sequences, the validated proportion."""
         out: dict[str, Any] = {}
         for m in METHODS:
-            plans = [self.plans[m][i] for i in idx]
-            golds = [self.golds[i] for i in idx]
-            out[m] = {
-                "executable_and_correct": float(np.mean([p.executable and reaches_goal(p, g)
-                                                         for p, g in zip(plans, golds, strict=True)])),
-                "validated_proportion": float(np.mean([self.validated[m][i] for i in idx]))
-                if self.validated.get(m) else None,
-            }
+            out[m] = self._outcomes(m, idx)
         # Table 3's averages without the planner's keyword checks: what the detectors themselves contribute.
         out["table3_without_checks"] = {
             f"{clf} {space}": formula_detection([self.golds[i].formulas for i in idx],
@@ -418,16 +468,52 @@ class _Evidence:
                                                    [self.gold_formula_tasks[i] for i in idx])["Average"]
         return out
 
+    def _outcomes(self, method: str, idx: Sequence[int]) -> dict[str, Any]:
+        """The share of ``method``'s plans that are executable and reach the gold goal, whose sub-goals are the
+        gold's in order, and that the simulation validated."""
+        plans = [self.plans[method][i] for i in idx]
+        golds = [self.golds[i] for i in idx]
+        pairs = list(zip(plans, golds, strict=True))
+        return {
+            "executable_and_correct": float(np.mean([p.executable and reaches_goal(p, g) for p, g in pairs])),
+            "exact_subgoal_sequence": float(np.mean([tuple(p.subgoals) == g.subgoals for p, g in pairs])),
+            "validated_proportion": float(np.mean([self.validated[method][i] for i in idx]))
+            if self.validated.get(method) else None,
+        }
 
-def _evidence(ws: Workspace, parser: Any) -> _Evidence:
+    def by_kind(self) -> dict[str, dict[str, Any]]:
+        """Per kind of writer: how many instructions, and for each method its plans' outcomes, executable share
+        and formula detection (averages)."""
+        out: dict[str, dict[str, Any]] = {}
+        for kind in sorted({k for k in self.kinds if k is not None}):
+            idx = [i for i, k in enumerate(self.kinds) if k == kind]
+            row: dict[str, Any] = {"n": len(idx)}
+            for m in METHODS:
+                plans = [self.plans[m][i] for i in idx]
+                row[m] = {**self._outcomes(m, idx),
+                          "executable": float(np.mean([p.executable for p in plans])),
+                          "formulas": formula_detection([self.golds[i].formulas for i in idx],
+                                                        [p.formulas for p in plans])["Average"]}
+            out[kind] = row
+        return out
+
+
+def _evidence(ws: Workspace, parser: Any, lab: LabSet) -> _Evidence:
     from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
+    from exeplan.collection.volunteers import writer_kinds
     from exeplan.planning.mln import FormulaWeights, phi
     from exeplan.planning.planner import disambiguate, weights_path
 
-    lab = _read_jsonl(ws.crowd / "lab.jsonl")
-    golds = [parse_gold(r, f"{ws.crowd / 'lab.jsonl'}:{i}") for i, r in enumerate(lab, 1)]
-    parsed = parser.parse_instructions([g.text for g in golds], ids=[g.id for g in golds])
+    records = _read_jsonl(lab.gold)
+    golds = [parse_gold(r, f"{lab.gold}:{i}") for i, r in enumerate(records, 1)]
+    kind_of = writer_kinds()
+    kinds = [kind_of.get(str(r["writer"])) if "writer" in r else None for r in records]
+    from exeplan.planning.normaliser import planner_normaliser
+
+    # Table 3 reads the instructions as the planner does (normalised), whichever detector labels them.
+    normalise = planner_normaliser()
+    parsed = parser.parse_instructions([normalise(g.text) for g in golds], ids=[g.id for g in golds])
     detected: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     unchecked: dict[tuple[str, str], list[tuple[str, ...]]] = {}
     for clf, space, c, f in DETECTORS:
@@ -435,10 +521,10 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
         detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
         unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False)]
-    plans = {m: [Plan.from_json(d) for d in _read_jsonl(ws.reports / f"plans_{m}.jsonl")] for m in METHODS}
+    plans = {m: [Plan.from_json(d) for d in _read_jsonl(lab.plans(m))] for m in METHODS}
     validated: dict[str, list[bool]] = {}
     for m in METHODS:
-        sim = ws.reports / f"sim_{m}.jsonl"
+        sim = lab.sims(m)
         if sim.exists():
             by_id = {r["id"]: r for r in _read_jsonl(sim)}
             validated[m] = [bool(p.executable and by_id.get(p.id, {}).get("success")
@@ -446,7 +532,7 @@ def _evidence(ws: Workspace, parser: Any) -> _Evidence:
                             for p, g in zip(plans[m], golds, strict=True)]
     weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
     gold_tasks = [weights.task_of(phi(g.formulas)) if g.formulas else None for g in golds]
-    return _Evidence(golds, detected, unchecked, plans, validated, gold_tasks)
+    return _Evidence(golds, detected, unchecked, plans, validated, gold_tasks, kinds)
 
 
 def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
@@ -454,13 +540,15 @@ def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
     return bool(final_world) and goal_met(World.from_json(final_world), gold)
 
 
-def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``tables.json`` (DESIGN 5.2, rounded to 4 places) and the extras: intervals, beyond-paper numbers."""
-    ev = _evidence(ws, parser)
+def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSet,
+                 corpus_checks: bool = False) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``tables.json`` (DESIGN 5.2, rounded to 4 places, naming its lab set) and the extras: intervals,
+    beyond-paper numbers, per kind of writer. ``corpus_checks`` adds what does not depend on the lab set
+    (Table 3 on the crowd's held-out instructions, false detections on HuRIC), once per run."""
+    ev = _evidence(ws, parser, lab)
     n = len(ev.golds)
     everything = np.arange(n)
-    tables = _round(ev.tables(everything))
-    from exeplan.evaluation.heldout import heldout_table3
+    tables = {**_round(ev.tables(everything)), "lab": {"name": lab.name, "n": n}}
     from exeplan.evaluation.tables_md import ordering_differences
 
     def tables_and_orderings(idx: np.ndarray) -> dict[str, Any]:
@@ -474,18 +562,19 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig) -> tuple[d
     ordering_ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "orderings"}
     beyond = _round(ev.beyond(everything))
     beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
-    heldout = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
-    from exeplan.evaluation.out_of_domain import huric_false_detections
-
-    huric = huric_false_detections(ws, parser)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}
-    extras = {"n_lab_instructions": n,
+    extras = {"lab": lab.name, "n_lab_instructions": n,
               "intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in ci.items()},
               "beyond": beyond,
               "beyond_intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in beyond_ci.items()},
               "ordering_intervals": {name[0]: [round(lo, 4), round(hi, 4)] for name, (lo, hi) in ordering_ci.items()},
-              "heldout_table3": heldout,
-              "huric_detections": huric,
+              "by_writer_kind": _round(ev.by_kind()),
               "confusion": confusion, "labels": list(LABELS), "counts": ev.counts()}
+    if corpus_checks:
+        from exeplan.evaluation.heldout import heldout_table3
+        from exeplan.evaluation.out_of_domain import huric_false_detections
+
+        extras["heldout_table3"] = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
+        extras["huric_detections"] = huric_false_detections(ws, parser)
     return tables, extras

@@ -54,12 +54,29 @@ _WHY: tuple[tuple[str, tuple[str, ...], str], ...] = (
 )
 
 
+#: Reasons that hold on one lab set only; on that set they win over :data:`_WHY`'s of the same pattern.
+_WHY_ON: dict[str, tuple[tuple[str, tuple[str, ...], str], ...]] = {
+    "volunteers": (
+        ("lower", ("table3",), "the volunteers wrote blind, in styles the simulated training crowd does not have "
+                               "(fragments, shorthand, lists, corrections, goal statements, dictation): see the "
+                               "table by kind of writer"),
+        ("lower", ("table5", "exeplan"), "the volunteers describe, abbreviate and compose spots, tools and "
+                                         "requirements in ways the lexicon does not cover"),
+        ("lower", ("table5", "*", "*", "executable_proportion"), "a plan is executable only with a complete MES and "
+                                                                 "its hard preconditions met; a missed or spurious "
+                                                                 "sub-goal or an unresolved spot blocks it"),
+        ("lower", ("executability",), "a plan is executable only with a complete MES and its hard preconditions met; "
+                                      "a missed or spurious sub-goal or an unresolved spot blocks it"),
+    ),
+}
+
+
 def _matches(pattern: tuple[str, ...], path: tuple[str, ...]) -> bool:
     return len(path) >= len(pattern) and all(
         p == "*" or p == k or (p.endswith("*") and k.startswith(p[:-1])) for p, k in zip(pattern, path, strict=False))
 
 
-def _why(path: tuple[str, ...], side: str = "lower") -> str:
+def _why(path: tuple[str, ...], side: str = "lower", lab: str | None = None) -> str:
     """The reason of the most specific pattern that matches ``path`` for a cell ``side`` of the paper's.
 
     >>> _why(("table3", "SVM", "TC", "tranCD", "precision")).startswith("a transition")
@@ -68,10 +85,13 @@ def _why(path: tuple[str, ...], side: str = "lower") -> str:
     True
     >>> _why(("executability", "literal"), "higher").startswith("one volunteer in twenty")
     True
+    >>> _why(("table3", "SVM", "TC", "Average", "recall"), "lower", "volunteers").startswith("the volunteers wrote")
+    True
     """
-    fitting = [(sum(p != "*" for p in pattern), len(pattern), reason) for s, pattern, reason in _WHY
+    rules = [(0, *r) for r in _WHY] + [(1, *r) for r in _WHY_ON.get(lab or "", ())]
+    fitting = [(sum(p != "*" for p in pattern), len(pattern), own, reason) for own, s, pattern, reason in rules
                if s in (side, "*") and _matches(pattern, path)]
-    return max(fitting)[2] if fitting else ""
+    return max(fitting)[3] if fitting else ""
 
 
 def _ci_rows(intervals: Mapping[str, list[float]],
@@ -92,7 +112,7 @@ def _paper_rows(prefix: tuple[str, ...], rows: Mapping[str, Mapping[str, Any]]) 
 
 
 def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
-                counts: Mapping[str, str] | None = None) -> list[str]:
+                counts: Mapping[str, str] | None = None, lab: str | None = None) -> list[str]:
     """One line per cell whose paper value lies outside our 95% interval: the counts behind it and why."""
     lines = []
     for path, ours in flatten(tables).items():
@@ -106,7 +126,7 @@ def differences(tables: Mapping[str, Any], intervals: Mapping[str, list[float]],
             behind = f" ({counts[name]})" if counts and name in counts else ""
             side = "higher" if ours > paper else "lower"
             lines.append(f"- `{name}`: ours {ours:.2f}{behind} [{lo:.2f}, {hi:.2f}] is {side} than the paper's "
-                         f"{paper:.2f}: {_why(path, side)}.")
+                         f"{paper:.2f}: {_why(path, side, lab)}.")
     return lines
 
 
@@ -210,18 +230,31 @@ def orderings(tables: Mapping[str, Any],
     return out
 
 
-def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str:
-    """``tables.md``: each of the paper's tables beside ours, cell by cell."""
+#: How ``tables.md`` describes each lab set.
+LAB_DESCRIPTIONS: dict[str, str] = {
+    "volunteers": ("the volunteers' lab set ({n} instructions written blind by writers of many kinds who saw only "
+                   "the HIT prompt, the domain and a world, never the generator or the rules; "
+                   "`exeplan/collection/volunteers/DATA_CARD.md`)"),
+    "generated": ("the generated lab set ({n} instructions the simulated crowd's composer wrote from templates the "
+                  "training crowd never uses; it shares the composer and the lexicon, so it cannot show how the "
+                  "method reads people)"),
+}
+
+
+def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
+                    beside: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]] | None = None) -> str:
+    """``tables.md``: each of the paper's tables beside ours, cell by cell; the lab sets of ``beside`` in a
+    comparison of the headline numbers; the default lab set per kind of writer."""
     iv = extras["intervals"]
     biv = extras["beyond_intervals"]
     n = extras["n_lab_instructions"]
+    lab = extras.get("lab", "generated")
     out = [
-        "# exePlan reproduced on the simulated crowd",
+        "# exePlan reproduced",
         "",
-        f"All numbers are on the simulated lab set ({n} instructions from phrasings the training crowd never "
-        "used), with bootstrap 95% intervals over instructions in brackets and the paper's number in "
-        "parentheses. The corpus is the simulated crowd, not the paper's AMT workers: read them as "
-        "\"on the simulated crowd\".",
+        f"All numbers are on {LAB_DESCRIPTIONS[lab].format(n=n)}, with bootstrap 95% intervals over "
+        "instructions in brackets and the paper's number in parentheses. The training corpus is the simulated "
+        "crowd, not the paper's AMT workers.",
         "",
         "## Table 3: formula detection (instruction disambiguation)",
         "",
@@ -322,8 +355,10 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> str
         for name, holds, numbers in _verdicts(table3_values(avgs), held["difference_intervals"]):
             out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).")
     out += _huric_section(extras.get("huric_detections"))
+    out += _beside_section(tables, extras, beside or {})
+    out += _writer_kind_section(extras.get("by_writer_kind") or {})
     out += ["", "## Where we differ from the paper", ""]
-    diffs = differences(tables, iv, extras.get("counts"))
+    diffs = differences(tables, iv, extras.get("counts"), lab)
     out += diffs or ["Every paper number lies inside our 95% interval."]
     out += ["", "## Figures", "",
             "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
@@ -348,19 +383,93 @@ def _huric_section(counts: Mapping[str, Mapping[str, int]] | None) -> list[str]:
     return out
 
 
-def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str, Any]) -> None:
-    """Write ``tables.json``, ``intervals.json``, ``tables.md`` and the figures into ``ws.reports``."""
+def intervals_json(extras: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``intervals.json`` of one lab set: intervals, beyond-paper numbers and the per-writer-kind table."""
+    return {"lab": extras.get("lab"), "intervals": extras["intervals"], "beyond": extras["beyond"],
+            "beyond_intervals": extras["beyond_intervals"],
+            "ordering_intervals": extras.get("ordering_intervals", {}),
+            "by_writer_kind": extras.get("by_writer_kind", {}),
+            "heldout_table3": extras.get("heldout_table3"),
+            "huric_detections": extras.get("huric_detections")}
+
+
+#: The headline numbers compared across lab sets: (label, path in tables.json or ("beyond", ...) in extras).
+HEADLINES: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("formula detection P, SVM TC (exePlan)", ("table3", "SVM", "TC", "Average", "precision")),
+    ("formula detection R, SVM TC (exePlan)", ("table3", "SVM", "TC", "Average", "recall")),
+    ("plan identification P, exePlan", ("table4", "exeplan", "Average", "precision")),
+    ("plan identification R, exePlan", ("table4", "exeplan", "Average", "recall")),
+    ("MES mapping P, exePlan", ("table5", "exeplan", "Average", "mes_precision")),
+    ("MES mapping R, exePlan", ("table5", "exeplan", "Average", "mes_recall")),
+    ("executable, exePlan", ("executability", "exeplan")),
+    ("executable, literal", ("executability", "literal")),
+    ("executable and reaching the gold goal, exePlan", ("beyond", "exeplan", "executable_and_correct")),
+    ("exact sub-goal sequence, exePlan", ("beyond", "exeplan", "exact_subgoal_sequence")),
+    ("validated in simulation, exePlan", ("beyond", "exeplan", "validated_proportion")),
+)
+
+
+def headline(tables: Mapping[str, Any], extras: Mapping[str, Any], path: tuple[str, ...]) -> tuple[Any, Any]:
+    """A headline number of one lab set and its 95% interval (None where there is none)."""
+    if path[0] == "beyond":
+        tree: Any = extras["beyond"]
+        for k in path[1:]:
+            tree = (tree or {}).get(k)
+        return tree, extras["beyond_intervals"].get(metric_name(path[1:]))
+    tree = tables
+    for k in path:
+        tree = (tree or {}).get(k)
+    return tree, extras["intervals"].get(metric_name(path))
+
+
+def _cell(value: Any, ci: Any) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else f"{value:.2f}"
+
+
+def _beside_section(tables: Mapping[str, Any], extras: Mapping[str, Any],
+                    beside: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]]) -> list[str]:
+    """The headline numbers of the default lab set with those of the lab sets reported beside it."""
+    if not beside:
+        return []
+    sets = {extras.get("lab", "lab"): (tables, extras), **beside}
+    out = ["", "## The lab sets side by side", "",
+           "The same models on each lab set. " + " ".join(
+               f"*{name}*: {LAB_DESCRIPTIONS.get(name, name).format(n=x['n_lab_instructions'])}."
+               for name, (_, x) in sets.items()), "",
+           "| | " + " | ".join(sets) + " |", "|---" * (len(sets) + 1) + "|"]
+    for label, path in HEADLINES:
+        out.append(f"| {label} | " + " | ".join(_cell(*headline(t, x, path)) for t, x in sets.values()) + " |")
+    return out
+
+
+def _writer_kind_section(by_kind: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The default lab set per kind of writer (exePlan, and the literal baseline's executable share)."""
+    if not by_kind:
+        return []
+    out = ["", "## By kind of writer (exePlan)", "",
+           "| kind of writer | n | formulas P / R | exact sub-goal sequence | executable | executable and reaching "
+           "the goal | literal: executable |", "|---|---|---|---|---|---|---|"]
+    for kind, row in by_kind.items():
+        e, f = row["exeplan"], row["exeplan"]["formulas"]
+        out.append(f"| {kind} | {row['n']} | {f['precision']:.2f} / {f['recall']:.2f} | "
+                   f"{e['exact_subgoal_sequence']:.2f} | {e['executable']:.2f} | {e['executable_and_correct']:.2f} | "
+                   f"{row['literal']['executable']:.2f} |")
+    return out
+
+
+def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str, Any],
+                  beside: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]] | None = None) -> None:
+    """Write ``tables.json``, ``intervals.json``, ``tables.md`` and the figures into ``ws.reports``; the lab
+    sets of ``beside`` (name -> (tables, extras)) are compared in ``tables.md`` (their files are the caller's)."""
     from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.stage import selftrained_detector_path
 
     reports = ws.reports
     atomic_write_json(reports / "tables.json", tables)
-    atomic_write_json(reports / "intervals.json", {"intervals": extras["intervals"], "beyond": extras["beyond"],
-                                                   "beyond_intervals": extras["beyond_intervals"],
-                                                   "ordering_intervals": extras.get("ordering_intervals", {}),
-                                                   "heldout_table3": extras.get("heldout_table3"),
-                                                   "huric_detections": extras.get("huric_detections")})
-    atomic_write_text(reports / "tables.md", render_markdown(tables, extras))
+    atomic_write_json(reports / "intervals.json", intervals_json(extras))
+    atomic_write_text(reports / "tables.md", render_markdown(tables, extras, beside))
 
     detector = SubgoalDetector.load(selftrained_detector_path(ws, "svm", "tc"))
     top_features_figure({label: detector.top_features(label, k=20) for label in LABELS},
@@ -396,4 +505,4 @@ def print_tables(tables: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["differences", "print_tables", "render_markdown", "write_reports"]
+__all__ = ["differences", "headline", "intervals_json", "print_tables", "render_markdown", "write_reports"]

@@ -51,7 +51,7 @@ from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
-from exeplan.planning.spelling import SpellingNormaliser, english_words
+from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
 from exeplan.workspace import Workspace
@@ -690,20 +690,21 @@ class Planner:
                     executability=a.score, executable=a.executable, notice=notice, world=w)
 
     @cached_property
-    def spelling(self) -> SpellingNormaliser:
-        return SpellingNormaliser(english_words())
+    def normalise(self) -> Normaliser:
+        """The first component: shorthand, order signs, fillers, homophones, then misspellings."""
+        return planner_normaliser()
 
     def disambiguate(self, texts: Sequence[str], ids: Sequence[str] | None = None) -> list[Skeleton]:
-        """Spelling normalisation, parsing, detection and ordering for instruction texts."""
+        """Normalisation, parsing, detection and ordering for instruction texts."""
         assert self.parser is not None
-        fixed = [self.spelling(t) for t in texts]
+        fixed = [self.normalise(t) for t in texts]
         ids = list(ids) if ids is not None else [str(i) for i in range(len(texts))]
         return self.skeletons(self.parser.parse_instructions(fixed, ids=ids))
 
     def plan_many(self, items: Sequence[tuple[str, str, WorldLike]]) -> list[Plan]:
         """Plans for ``(id, text, world)`` items, parsing and detecting in one batch."""
         skeletons = self.disambiguate([t for _, t, _ in items], [i for i, _, _ in items])
-        return [self.plan_skeleton(sk, self.spelling(text), world, id)
+        return [self.plan_skeleton(sk, self.normalise(text), world, id)
                 for sk, (id, text, world) in zip(skeletons, items, strict=True)]
 
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:

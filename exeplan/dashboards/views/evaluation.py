@@ -5,8 +5,11 @@ confidence intervals of the reports folder's CI file where there is one; the pap
 :data:`exeplan.paper.PAPER`. Before ``reproduce`` has run, Table 3 is taken from the
 annotation stage's report (``reports/annotation_table3.json``) when that exists.
 
-The confusion matrices and the error browser compare the lab set's gold (``crowd/lab.jsonl``, read with
-:func:`exeplan.evaluation.evaluate.read_gold`) with plans: the plan files ``reproduce`` wrote, or, on
+The tables are on the default lab set, the volunteers' (written blind; DESIGN 10); the generated lab set's
+headline numbers stand beside them (``reports/tables_generated_lab.json``), and the default lab set's numbers
+per kind of writer below. The volunteers' lab set is read only through aggregate numbers, so the confusion
+matrices and the error browser are the *generated* lab set's: its gold (``crowd/lab.jsonl``, read with
+:func:`exeplan.evaluation.evaluate.read_gold`) against the plan files ``reproduce`` wrote for it, or, on
 request, plans made now with the workspace's models (:class:`exeplan.planning.planner.Planner` and the
 :class:`~exeplan.planning.literal.LiteralPlanner` baseline).
 """
@@ -139,6 +142,53 @@ def show_table(df: pd.DataFrame, key: str) -> None:
     st.dataframe(df.style.format("{:.2f}", subset=numeric, na_rep="–"), hide_index=True, width="stretch", key=key)
 
 
+def lab_sets_frame(sets: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]]) -> pd.DataFrame:
+    """The headline numbers (:data:`exeplan.evaluation.tables_md.HEADLINES`) of each lab set, with intervals."""
+    from exeplan.evaluation.tables_md import HEADLINES, headline
+
+    rows = []
+    for label, path in HEADLINES:
+        row: dict[str, Any] = {"number": label}
+        for name, (t, x) in sets.items():
+            value, iv = headline(t, x, path)
+            row[name] = value
+            row[f"{name} 95% CI"] = f"[{iv[0]:.2f}, {iv[1]:.2f}]" if iv else ""
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def writer_kind_frame(by_kind: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
+    """exePlan's numbers per kind of writer of the default lab set."""
+    return pd.DataFrame([{"kind of writer": kind, "n": row["n"],
+                          "formulas precision": row["exeplan"]["formulas"].get("precision"),
+                          "formulas recall": row["exeplan"]["formulas"].get("recall"),
+                          "exact sub-goal sequence": row["exeplan"]["exact_subgoal_sequence"],
+                          "executable": row["exeplan"]["executable"],
+                          "executable and reaching the goal": row["exeplan"]["executable_and_correct"]}
+                         for kind, row in by_kind.items()])
+
+
+def lab_sets_section(ws: Workspace, tables: Mapping[str, Any], ci: Any) -> None:
+    """The default lab set beside the others ``reproduce`` reported, and per kind of writer."""
+    from exeplan.evaluation.reproduce import lab_sets
+
+    if not isinstance(ci, Mapping) or not isinstance(tables.get("lab"), Mapping):
+        return
+    sets = {str(tables["lab"].get("name")): (tables, ci)}
+    for lab in lab_sets(ws)[1:]:
+        t, x = read_json(lab.tables), read_json(lab.intervals)
+        if isinstance(t, Mapping) and isinstance(x, Mapping):
+            sets[lab.name] = (t, x)
+    if len(sets) > 1:
+        st.markdown("**The lab sets side by side** (the same models; the volunteers wrote blind, the generated "
+                    "lab set shares the simulated crowd's composer and lexicon)")
+        show_table(lab_sets_frame(sets), key="labsets")
+    by_kind = ci.get("by_writer_kind")
+    if isinstance(by_kind, Mapping) and by_kind:
+        st.markdown("**exePlan by kind of writer** (the default lab set)")
+        show_table(writer_kind_frame(by_kind), key="bykind")
+
+
 def tables_section(ws: Workspace) -> None:
     tables = read_json(ws.reports / "tables.json")
     ci_path = ci_file(ws)
@@ -162,6 +212,10 @@ def tables_section(ws: Workspace) -> None:
                 paper = paper_value(("executability", m))
                 col.metric(f"executable plans ({m})", f"{ex[m]:.2f}",
                            help=f"the paper: {paper:.2f}" if paper is not None else None)
+    lab = tables.get("lab") if isinstance(tables, Mapping) else None
+    if isinstance(lab, Mapping):
+        st.caption(f"On the {md_escape(str(lab.get('name')))} lab set ({lab.get('n')} instructions).")
+    lab_sets_section(ws, tables, ci)
     beyond = ci.get("beyond") if isinstance(ci, Mapping) else None
     if isinstance(beyond, Mapping):
         rows = [{"method": m, "executable and reaching the gold goal": v.get("executable_and_correct"),
@@ -232,16 +286,24 @@ def tables_section(ws: Workspace) -> None:
 
 # --- plans of the lab set ------------------------------------------------------------------------
 
+def _generated(ws: Workspace) -> Any:
+    """The generated lab set's files (the one whose errors the page shows)."""
+    from exeplan.evaluation.reproduce import lab_sets
+
+    return next(lab for lab in lab_sets(ws) if lab.name == "generated")
+
+
 def plan_files(ws: Workspace) -> dict[str, Path]:
-    """The plan files ``reproduce`` wrote (``reports/plans_<method>.jsonl``), by method."""
-    return {m: ws.reports / f"plans_{m}.jsonl" for m in METHODS if (ws.reports / f"plans_{m}.jsonl").exists()}
+    """The plan files ``reproduce`` wrote for the generated lab set, by method."""
+    lab = _generated(ws)
+    return {m: lab.plans(m) for m in METHODS if lab.plans(m).exists()}
 
 
 def sim_results(ws: Workspace) -> dict[str, dict[str, dict[str, Any]]]:
-    """``{method: {id: result line}}`` from ``reports/sim_<method>.jsonl`` (DESIGN 5.3), where they exist."""
+    """``{method: {id: result line}}`` of the generated lab set's simulation (DESIGN 5.3), where they exist."""
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for m in METHODS:
-        p = ws.reports / f"sim_{m}.jsonl"
+        p = _generated(ws).sims(m)
         if p.exists():
             lines = [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
             out[m] = {str(r.get("id")): r for r in lines if isinstance(r, Mapping)}
@@ -396,6 +458,9 @@ def lab_section(ws: Workspace) -> None:
     except (EvaluationInputError, ValueError, OSError) as e:  # e.g. a plan file being rewritten
         st.error(f"The lab set or its plans cannot be read: {md_escape(str(e))}")
         return
+    st.caption("The confusion matrices and the error browser are the generated lab set's: the volunteers' lab set "
+               "is read only through aggregate numbers. To read errors on text written blind, plan the volunteers' "
+               "dev set (exeplan/collection/volunteers/dev.jsonl) and run `exeplan evaluate --by writer`.")
     confusion_section(df)
     error_browser(df)
 

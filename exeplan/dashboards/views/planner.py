@@ -256,7 +256,7 @@ def main() -> None:
     # same text) only tells which clauses stated which step.
     plan = planner.plan(text, world, id=PLAN_ID)
     skeleton = planner.disambiguate([text], [PLAN_ID])[0]
-    read_as = planner.spelling(text)
+    read_as = planner.normalise(text)
     left, right = st.columns(2)
     with left:
         show_subgoals(text, read_as, skeleton)

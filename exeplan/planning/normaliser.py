@@ -1,0 +1,147 @@
+"""The normaliser: the first component of the language path, before the one parse.
+
+People type shorthand ("drill BR n screw in w/ driver pls"), arrows and plus signs for order ("wipe -> drill"),
+and a speech recognizer writes fillers and homophones ("um drill a whole in the bottom write"). The parser and
+the lexicon know none of these, so they are rewritten first, token by token, by the rules of
+``patterns/normalise.json``: a table of token sequences and what they stand for, with the contexts a rewrite
+needs (a previous or next token), and for every rule texts it must change and texts it must leave alone. The
+tokens are spaCy's (a blank English tokenizer: no model, no parse). Misspelt task words are then corrected by
+the one fuzzy matcher, :class:`~exeplan.planning.spelling.SpellingNormaliser`.
+
+Examples
+--------
+>>> norm = Normaliser(spelling=None)
+>>> norm("drill BR n screw in w/ driver pls")
+'drill bottom right and screw in with driver please'
+>>> norm("um wipe ctr -> drill a whole")
+'wipe center, then drill a hole'
+>>> norm("clean the whole spot")
+'clean the whole spot'
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+PATTERNS = Path(__file__).resolve().parent / "patterns" / "normalise.json"
+
+#: Context words with a meaning of their own: a text's or sentence's edge, and any alphabetic word.
+END, WORD = "END", "WORD"
+_SENTENCE_END = frozenset({".", "!", "?", "\n", ";"})
+
+
+@dataclass(frozen=True, slots=True)
+class Rewrite:
+    """One rule of the table: ``tokens`` stand for ``to`` (see ``patterns/normalise.json``)."""
+
+    name: str
+    tokens: tuple[str, ...]
+    to: str
+    case: bool = False
+    after: frozenset[str] = frozenset()
+    before: frozenset[str] = frozenset()
+    not_before: frozenset[str] = frozenset()
+    examples: tuple[str, ...] = ()
+    counterexamples: tuple[str, ...] = ()
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> Rewrite:
+        return cls(name=d["name"], tokens=tuple(d["tokens"]), to=d["to"], case=bool(d.get("case")),
+                   after=frozenset(d.get("after", ())), before=frozenset(d.get("before", ())),
+                   not_before=frozenset(d.get("not_before", ())), examples=tuple(d.get("examples", ())),
+                   counterexamples=tuple(d.get("counterexamples", ())))
+
+    def matches(self, words: Sequence[str], i: int) -> bool:
+        """Whether the rule matches the tokens ``words`` at ``i`` (its tokens and its context)."""
+        n = len(self.tokens)
+        got = words[i:i + n]
+        if len(got) < n or any((w if self.case else w.lower()) != t for w, t in zip(got, self.tokens, strict=True)):
+            return False
+        prev = words[i - 1] if i > 0 else None
+        nxt = words[i + n] if i + n < len(words) else None
+        if self.after and not _fits(prev, self.after):
+            return False
+        if self.before and not _fits(nxt, self.before):
+            return False
+        return not (self.not_before and nxt is not None and nxt.lower() in self.not_before)
+
+
+def _fits(word: str | None, allowed: frozenset[str]) -> bool:
+    if word is None or word.strip() == "" or word in _SENTENCE_END:
+        return END in allowed
+    return word.lower() in allowed or (WORD in allowed and word.isalpha())
+
+
+@cache
+def load_rules(path: Path = PATTERNS) -> tuple[Rewrite, ...]:
+    """The rewrites of a pattern file, longest token sequences first (so "->" wins over "-")."""
+    rules = [Rewrite.from_json(r) for r in json.loads(path.read_text(encoding="utf-8"))["rules"]]
+    return tuple(sorted(rules, key=lambda r: -len(r.tokens)))
+
+
+@cache
+def _tokenizer() -> Any:
+    import spacy
+
+    return spacy.blank("en").tokenizer
+
+
+@dataclass
+class Normaliser:
+    """Rewrites shorthand, order signs, fillers and homophones, then corrects misspelt task words.
+
+    Parameters
+    ----------
+    rules : sequence of Rewrite
+        The rewrites (default: ``patterns/normalise.json``).
+    spelling : callable or None
+        The misspelling corrector run after the rewrites (``None``: none).
+    """
+
+    rules: Sequence[Rewrite] = field(default_factory=load_rules)
+    spelling: Callable[[str], str] | None = None
+
+    def rewrite(self, text: str) -> str:
+        """The text with the table's rewrites applied (no spelling correction)."""
+        doc = _tokenizer()(text)
+        words = [t.text for t in doc]
+        out: list[str] = []
+        i = 0
+        while i < len(doc):
+            rule = next((r for r in self.rules if r.matches(words, i)), None)
+            if rule is None:
+                out.append(doc[i].text_with_ws)
+                i += 1
+                continue
+            end = i + len(rule.tokens)
+            if not rule.to and end < len(doc) and doc[end].text == ",":  # "um, drill": the filler's comma too
+                end += 1
+            last = doc[end - 1]
+            if rule.to[:1] in {",", ".", ";"} and out:  # "wipe -> drill": no space before the comma
+                out[-1] = out[-1].rstrip()
+            if rule.to:
+                out.append(rule.to + last.whitespace_)
+            elif out and not last.whitespace_:
+                out[-1] = out[-1].rstrip()
+            i = end
+        return "".join(out).strip()
+
+    def __call__(self, text: str) -> str:
+        fixed = self.rewrite(text)
+        return self.spelling(fixed) if self.spelling is not None else fixed
+
+
+def planner_normaliser() -> Normaliser:
+    """The normaliser the planner reads every instruction with: the table's rewrites, then the misspelling
+    corrector over the English word list."""
+    from exeplan.planning.spelling import SpellingNormaliser, english_words
+
+    return Normaliser(spelling=SpellingNormaliser(english_words()))
+
+
+__all__ = ["PATTERNS", "Normaliser", "Rewrite", "load_rules", "planner_normaliser"]
