@@ -27,7 +27,7 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -48,10 +48,11 @@ from exeplan.planning.disambiguation import (
     states_mes,
 )
 from exeplan.planning.executability import assess
-from exeplan.planning.interpretation import Interpreter
+from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
+from exeplan.planning.resolver import keep, mention_spots
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
 from exeplan.workspace import Workspace
@@ -667,11 +668,26 @@ class Planner:
             return None
         return self.weights.task_of(phi(skeleton.formulas))
 
-    def plan_skeleton(self, skeleton: Skeleton, text: str, world: WorldLike = None, id: str = "") -> Plan:
-        """Interpretation and executability for one disambiguated instruction."""
-        w = _world(world)
-        task = self.task_of(skeleton)
+    def resolve(self, skeleton: Skeleton, text: str, world: World) -> tuple[Skeleton, Stated]:
+        """The step resolver (:mod:`exeplan.planning.resolver`): one step per intended action, by the spots
+        the mentions are at and the world; with what the text states for each kept step."""
         stated = self.interpreter.extract(skeleton, text)
+        spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
+        kept = keep(skeleton.subgoals, spots, world)
+        if len(kept) == len(skeleton.events):
+            return skeleton, stated
+        events = skeleton.events
+        absorbed = {j for js in kept.values() for j in js}
+        steps = tuple(replace(events[i], texts=tuple(t for j in js for t in events[j].texts)) for i, js in kept.items())
+        skeleton = replace(skeleton, events=steps,
+                           dropped=skeleton.dropped + tuple(e for i, e in enumerate(events) if i not in absorbed))
+        return skeleton, self.interpreter.extract(skeleton, text)
+
+    def plan_skeleton(self, skeleton: Skeleton, text: str, world: WorldLike = None, id: str = "") -> Plan:
+        """Step resolution, interpretation and executability for one disambiguated instruction."""
+        w = _world(world)
+        skeleton, stated = self.resolve(skeleton, text, w)
+        task = self.task_of(skeleton)
         steps = stated.literal_steps()
         a = assess(task, steps, w, self.weights)
         if not a.executable:  # interpretation is triggered (paper 3.3)

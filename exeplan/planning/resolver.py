@@ -1,0 +1,85 @@
+"""The step resolver: one step per intended action, decided with the world's rules (DESIGN section 3).
+
+Disambiguation finds every clause that names a sub-goal, but people name one action several times ("We need
+a screw in the centre ... then put the screw in"), describe the board with the same words ("There's already a
+hole at the bottom right", "it's dirty around the screw"), and make steps conditional on it ("drill unless
+there's a hole"). The resolver reads the mentions with the spots they are at and the world the sensor
+reported:
+
+1. Each mention's spot is the one its text states, else the spot of the mention before it (the text goes on
+   about the same spot), else the first spot the instruction states.
+2. A mention of a sub-goal at a spot where the same sub-goal is mentioned again later, with nothing between
+   them that undoes its effect (only a drill undoes a clean: it leaves chips), is the same step: the later
+   mention is kept (the first is often the goal, "we need a screw ...", the later one the step in its place).
+3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
+   (their effects cannot be undone): the text describes the board or states a condition the world has met.
+   A clean of a clean spot is kept: people ask for one "anyway".
+
+What a merged mention or a description states (its spot, a tool) is said of the step that absorbs it.
+
+Examples
+--------
+>>> from exeplan.world import World
+>>> world = World.from_json({"spots": {"center": {"hole": True}}})
+>>> keep(["InstallScrew", "DrillHole", "InstallScrew"], ["center"] * 3, World())
+{1: [1], 2: [0, 2]}
+>>> keep(["DrillHole", "InstallScrew"], ["center"] * 2, world)
+{1: [0, 1]}
+>>> keep(["CleanSpot", "DrillHole", "CleanSpot"], ["center"] * 3, World())
+{0: [0], 1: [1], 2: [2]}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL
+from exeplan.world import World
+
+#: The sub-goals whose effect no step undoes, and the spot state that is their effect.
+_PERMANENT = {DRILL: "hole", INSTALL: "screw"}
+#: What undoes a sub-goal's effect at the same spot.
+_UNDONE_BY = {CLEAN: {DRILL}, DRILL: set(), INSTALL: set()}
+
+
+def mention_spots(stated: Sequence[str | None], positions: Sequence[int]) -> list[str | None]:
+    """Each mention's spot (rule 1): stated, else the previous mention's (in mention order), else the first
+    stated spot of the instruction."""
+    order = sorted(range(len(stated)), key=lambda i: positions[i])
+    first = next((stated[i] for i in order if stated[i]), None)
+    out: list[str | None] = [None] * len(stated)
+    previous = first
+    for i in order:
+        previous = stated[i] or previous
+        out[i] = previous
+    return out
+
+
+def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World) -> dict[int, list[int]]:
+    """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3), each with
+    the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at its
+    spot that come before it (what they state, a spot or a tool, is said of that step)."""
+    kept: dict[int, list[int]] = {}
+    pending: list[int] = []  # mentions waiting for the step they belong to
+    described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
+    for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
+        if sg in _PERMANENT and spot is not None and getattr(world.spots[spot], _PERMANENT[sg]):
+            pending.append(i)  # rule 3: the board already is so
+            described.add(i)
+            continue
+        later_same = False
+        for j in range(i + 1, len(subgoals)):
+            if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
+                break
+            if subgoals[j] == sg and spots[j] == spot:
+                later_same = True
+                break
+        if later_same:
+            pending.append(i)
+            continue
+        kept[i] = [j for j in pending if spots[j] in (spot, None) and (j in described or subgoals[j] == sg)] + [i]
+        pending = [j for j in pending if j not in kept[i]]
+    return kept
+
+
+__all__ = ["keep", "mention_spots"]
