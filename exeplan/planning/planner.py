@@ -53,6 +53,7 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.resolver import keep, mention_spots
+from exeplan.planning.step_patterns import LEAD_WORDS, TOOL_VERB_SUBGOAL, pattern_step
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
 from exeplan.workspace import Workspace
@@ -250,16 +251,13 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
 
 
 #: Words that may come before an imperative verb ("and then please brush ...").
-_LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next",
-                         "now", "finally", "lastly", "first", "firstly", "afterwards", "so", "just", "step",
-                         "last", "second", "third", "to", "begin", "start", "with", "by", "followed"})
+_LEAD_WORDS = LEAD_WORDS
 
 #: Tool names that are also verbs of a step ("brush the spot", "vacuum the area").
 _TOOL_VERBS = frozenset({"brush", "vacuum", "hoover", "blow", "drill", "screw", "sweep", "mop"})
 
 
-_TOOL_VERB_SUBGOAL = {"brush": "CleanSpot", "vacuum": "CleanSpot", "hoover": "CleanSpot", "blow": "CleanSpot",
-                      "sweep": "CleanSpot", "mop": "CleanSpot", "drill": "DrillHole", "screw": "InstallScrew"}
+_TOOL_VERB_SUBGOAL = TOOL_VERB_SUBGOAL
 
 
 def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
@@ -434,9 +432,17 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
     label = _step_by_gerund(text, label, units)
+    if label == OTHER:  # a fragment, a goal or a passive the detector never saw (patterns/steps.json)
+        label = pattern_step(text, units, vetoed=_vetoed) or OTHER
     if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
         return OTHER
     return label
+
+
+def _vetoed(text: str, sub: str, units: Sequence[Any]) -> bool:
+    """Whether a step the clause names is negated or a distractor (a question, chit-chat, a state)."""
+    return (is_negated(text, sub) or any(negated_by_parse(list(u.tokens), sub) for u in units)
+            or distractor_reason(text, sub, units) is not None)
 
 
 def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:

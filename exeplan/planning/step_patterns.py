@@ -1,0 +1,153 @@
+"""Step patterns: clause shapes that name a step, as spaCy ``Matcher`` patterns in a file.
+
+The detector learned the simulated crowd's clauses; people also write fragments ("bottom right drill",
+"drill center please", whose "drill" the tagger calls a noun), goals ("Upper right needs drilling", "a hole
+has to be drilled first", "I'd like a hole drilled") and passives. ``patterns/steps.json`` holds those shapes
+as Matcher patterns, each with clauses it must and must not name a step in (the tests run them all). The
+patterns run over the clause's own parse: a spaCy ``Doc`` is rebuilt from the parsed tokens (words, tags,
+lemmas, dependencies), so nothing is parsed twice.
+
+A matched clause names its step only when the label was Other and the planner's checks let it: no negation
+of the keyword, no distractor reason (a question, chit-chat, a statement of state).
+
+Examples
+--------
+>>> from exeplan.annotation.parsing import Parser
+>>> units = Parser(progress=False).parse_instructions(["bottom right drill"])[0].units
+>>> pattern_step(units[0].text, list(units))
+'DrillHole'
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from exeplan.vocabulary import LEXICON, SUBGOALS, words
+
+PATTERNS = Path(__file__).resolve().parent / "patterns" / "steps.json"
+
+#: Sub-goal keywords that are nouns, never the verb of a step ("hole at the center" is no drill).
+_NOUN_KEYWORDS = frozenset({"hole", "dirt", "debris", "chips", "shavings"})
+#: Tool names that are also verbs of a step, and the step.
+TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot", "hoover": "CleanSpot",
+                                     "blow": "CleanSpot", "sweep": "CleanSpot", "mop": "CleanSpot",
+                                     "drill": "DrillHole", "screw": "InstallScrew"}
+#: Words that may open an imperative ("and then please brush ...").
+LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next", "now",
+                        "finally", "lastly", "first", "firstly", "afterwards", "so", "just", "step", "last",
+                        "second", "third", "to", "begin", "start", "with", "by", "followed", "okay", "ok"})
+
+
+@cache
+def step_keywords() -> dict[str, str]:
+    """Single-word step keywords (the lexicon's, but its nouns, and the tool verbs) -> their sub-goal."""
+    out = dict(TOOL_VERB_SUBGOAL)
+    for sg in SUBGOALS:
+        for expr in LEXICON.expressions("subgoal", sg):
+            ws = words(expr)
+            if len(ws) == 1 and ws[0] not in _NOUN_KEYWORDS:
+                out.setdefault(ws[0], sg)
+    return out
+
+
+@cache
+def _spot_words() -> tuple[str, ...]:
+    return tuple(sorted({words(e)[-1] for v in LEXICON.values("spot") for e in LEXICON.expressions("spot", v)}))
+
+
+@dataclass(frozen=True)
+class StepPattern:
+    """One pattern of ``patterns/steps.json``."""
+
+    name: str
+    pattern: tuple[dict[str, Any], ...]
+    anchor: str | None
+    subgoal: str | None
+    examples: tuple[tuple[str, str], ...]
+    counterexamples: tuple[str, ...]
+
+
+def _expand(node: Any) -> Any:
+    """A pattern with its placeholders ($STEP, $LEAD, $SPOT) replaced by their word lists."""
+    table = {"$STEP": sorted(step_keywords()), "$LEAD": sorted(LEAD_WORDS), "$SPOT": list(_spot_words())}
+    if isinstance(node, str) and node in table:
+        return table[node]
+    if isinstance(node, dict):
+        return {k: _expand(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_expand(v) for v in node]
+    return node
+
+
+@cache
+def load_patterns(path: Path = PATTERNS) -> tuple[StepPattern, ...]:
+    data = json.loads(path.read_text(encoding="utf-8"))["patterns"]
+    return tuple(StepPattern(name=p["name"], pattern=tuple(_expand(p["pattern"])), anchor=p.get("anchor"),
+                             subgoal=p.get("subgoal"), examples=tuple(tuple(e) for e in p.get("examples", ())),
+                             counterexamples=tuple(p.get("counterexamples", ()))) for p in data)
+
+
+@cache
+def _matcher() -> tuple[Any, Any]:
+    import spacy
+    from spacy.matcher import Matcher
+
+    vocab = spacy.blank("en").vocab
+    matcher = Matcher(vocab)
+    for k, p in enumerate(load_patterns()):
+        matcher.add(str(k), [list(p.pattern)])
+    return vocab, matcher
+
+
+def unit_doc(unit: Any, vocab: Any) -> Any:
+    """A spaCy ``Doc`` of one parsed clause (its tokens' words, tags, lemmas and dependencies)."""
+    from spacy.tokens import Doc
+
+    toks = list(unit.tokens)
+    return Doc(vocab, words=[t.text for t in toks], tags=[t.tag for t in toks], pos=[t.pos for t in toks],
+               lemmas=[t.lemma for t in toks], deps=[t.dep for t in toks],
+               heads=[t.head if 0 <= t.head < len(toks) else t.i for t in toks])
+
+
+def _anchored(doc: Any, start: int, end: int, anchor: str | None) -> bool:
+    first = next((t.i for t in doc if not t.is_punct), 0)
+    last = next((t.i for t in reversed(doc) if not t.is_punct), len(doc) - 1)
+    return (anchor not in ("start", "both") or start <= first) and (anchor not in ("end", "both") or end > last)
+
+
+def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
+    """``(sub-goal, pattern name)`` for every pattern match in the clause's units."""
+    vocab, matcher = _matcher()
+    patterns = load_patterns()
+    keywords = step_keywords()
+    out: list[tuple[str, str]] = []
+    for u in units:
+        doc = unit_doc(u, vocab)
+        for key, start, end in matcher(doc):
+            p = patterns[int(vocab.strings[key])]
+            if not _anchored(doc, start, end, p.anchor):
+                continue
+            sub = p.subgoal or next((keywords[t.lower_] for t in doc[start:end] if t.lower_ in keywords), None)
+            if sub is not None:
+                out.append((sub, p.name))
+    return out
+
+
+def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Sequence[Any]], bool] | None = None,
+                 ) -> str | None:
+    """The step a clause names by a pattern (one sub-goal only), unless ``vetoed(text, subgoal, units)``
+    (the planner's negation and distractor checks); None when there is none."""
+    found = {sub for sub, _ in matched_steps(units)}
+    if len(found) != 1:
+        return None
+    sub = found.pop()
+    return None if vetoed is not None and vetoed(text, sub, units) else sub
+
+
+__all__ = ["LEAD_WORDS", "PATTERNS", "TOOL_VERB_SUBGOAL", "StepPattern", "load_patterns", "matched_steps",
+           "pattern_step", "step_keywords", "unit_doc"]
