@@ -52,10 +52,10 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
-from exeplan.planning.resolver import keep, mention_spots
+from exeplan.planning.resolver import AGAIN_WORDS, keep, mention_spots
 from exeplan.planning.step_patterns import LEAD_WORDS, TOOL_VERB_SUBGOAL, pattern_step
 from exeplan.plans import Plan
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, words
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -679,7 +679,8 @@ class Planner:
         the mentions are at and the world; with what the text states for each kept step."""
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
-        kept = keep(skeleton.subgoals, spots, world)
+        again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
+        kept = keep(skeleton.subgoals, spots, world, again)
         if len(kept) == len(skeleton.events):
             return skeleton, stated
         events = skeleton.events

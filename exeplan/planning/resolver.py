@@ -11,6 +11,7 @@ reported:
 2. A mention of a sub-goal at a spot where the same sub-goal is mentioned again later, with nothing between
    them that undoes its effect (only a drill undoes a clean: it leaves chips), is the same step: the later
    mention is kept (the first is often the goal, "we need a screw ...", the later one the step in its place).
+   A later mention that says it is another one ("wipe it again", "twice") is a step of its own.
 3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
    (their effects cannot be undone): the text describes the board or states a condition the world has met.
    A clean of a clean spot is kept: people ask for one "anyway".
@@ -55,7 +56,12 @@ def mention_spots(stated: Sequence[str | None], positions: Sequence[int]) -> lis
     return out
 
 
-def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World) -> dict[int, list[int]]:
+#: Words that make a mention another performance of a step, not a repeat of its mention.
+AGAIN_WORDS = frozenset({"again", "twice", "another"})
+
+
+def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
+         again: Sequence[bool] | None = None) -> dict[int, list[int]]:
     """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3), each with
     the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at its
     spot that come before it (what they state, a spot or a tool, is said of that step)."""
@@ -72,7 +78,7 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World) -> 
             if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
                 break
             if subgoals[j] == sg and spots[j] == spot:
-                later_same = True
+                later_same = not (again and again[j])
                 break
         if later_same:
             pending.append(i)

@@ -1,0 +1,65 @@
+"""The step resolver: one step per intended action, by the mentions' spots and the world's rules.
+
+The sentences are written for these tests (each kind of phrasing with two or more wordings), not taken from
+any lab set.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.resolver import keep, mention_spots
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+from exeplan.world import World
+
+HOLE_AT_CENTER = {"spots": {"center": {"hole": True}}}
+SCREW_UPPER_RIGHT = {"spots": {"upper-right": {"dirty": True, "hole": True, "screw": True}}}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("text", "world", "expected"), [
+    # A goal stated first and the step in its place later: one step, in the later place.
+    ("We need a screw in the center. There is no hole yet, so drill one first. Then put the screw in.", None, (D, I)),
+    ("I want a hole at the bottom right. Wipe it first, then drill the hole.", {"spots": {"bottom-right": {
+        "dirty": True}}}, (C, D)),
+    # A description of the board with a task word is no step when the board already is so.
+    ("There's already a hole at the center, so just put a screw in it.", HOLE_AT_CENTER, (I,)),
+    ("The center has a hole already. Install a screw there.", HOLE_AT_CENTER, (I,)),
+    ("Clean the upper right, carefully around the screw that is in it.", SCREW_UPPER_RIGHT, (C,)),
+    # A condition the world has met.
+    ("Drill a hole in the center unless there is one already.", HOLE_AT_CENTER, ()),
+    # Said again, but meant again: two steps.
+    ("Wipe the center spot and wipe it again.", None, (C, C)),
+    ("Clean the center, drill a hole there, then clean it once more.", None, (C, D, C)),
+    # The same sub-goal at two spots is two steps.
+    ("Clean the center, then clean the upper right.", None, (C, C)),
+])
+def test_one_step_per_intended_action(planner, text: str, world: dict | None,  # type: ignore[no-untyped-def]
+                                      expected: tuple[str, ...]) -> None:
+    assert planner.plan(text, world).subgoals == expected
+
+
+def test_what_a_merged_mention_states_goes_to_its_step(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("We need a screw in the center. Drill a hole first, then put the screw in.")
+    assert plan.subgoals == (D, I)
+    assert (I, "loc", "center") in plan.mentioned_mes  # said in the goal, kept with the step
+
+
+def test_mention_spots_carry_the_previous_spot() -> None:
+    assert mention_spots([None, "center", None, "upper-right"], [0, 1, 2, 3]) == [
+        "center", "center", "center", "upper-right"]
+    assert mention_spots(["center", None], [1, 0]) == ["center", "center"]
+
+
+def test_keep_by_the_world() -> None:
+    world = World.from_json(HOLE_AT_CENTER)
+    assert keep([D, I], ["center", "center"], world) == {1: [0, 1]}
+    assert keep([I, I], ["center", "upper-right"], world) == {0: [0], 1: [1]}
+    assert keep([C, C], ["center", "center"], World(), again=[False, True]) == {0: [0], 1: [1]}
