@@ -44,6 +44,10 @@ def test_tables_json_has_every_key_of_the_contract(runs) -> None:  # type: ignor
     generated = json.loads((ws / "reports" / "tables_generated_lab.json").read_text())
     assert list(generated) == list(t) and generated["lab"] == {"name": "generated", "n": 15}
     assert set(generated["table4"]["exeplan"]) == {*TASKS, "Average"}
+    # The practitioner's baseline beside the paper's: a Table 3 column, a Table 4 and 5 method.
+    baseline = t["table3"]["tfidf-svm"]["words+chars"]
+    assert {"CleanSpot", "DrillHole", "InstallScrew", "Average"} <= set(baseline)
+    assert set(t["table4"]["tfidf-svm"]) == {*TASKS, "Average"} and 0.0 <= t["executability"]["tfidf-svm"] <= 1.0
     for clf in ("SVM", "NB"):
         for space in ("TC", "nonTC"):
             col = t["table3"][clf][space]
@@ -113,6 +117,10 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
         assert 0.0 <= row["exeplan"]["executable_and_correct"] <= row["exeplan"]["executable"] <= 1.0
     assert "## By kind of writer (exePlan)" in md
     assert 0.0 <= saved["beyond"]["exeplan"]["exact_subgoal_sequence"] <= 1.0
+    assert 0.0 <= saved["beyond"]["tfidf-svm"]["exact_subgoal_sequence"] <= 1.0
+    assert saved["beyond"]["tfidf-svm"]["validated_proportion"] is None  # only LI and exePlan go to MuJoCo
+    assert "### The practitioner's baseline (tfidf-svm; beyond the paper)" in md
+    assert "exact sub-goal sequence, tfidf-svm" in md
 
 
 def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type: ignore[no-untyped-def]

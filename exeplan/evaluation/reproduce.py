@@ -48,8 +48,13 @@ from exeplan.world import World
 
 Log = Callable[[str], None]
 
-#: The planning methods of Tables 4 and 5, as ``tables.json`` names them.
+#: The planning methods of the paper's Tables 4 and 5, as ``tables.json`` names them (validated in MuJoCo).
 METHODS: tuple[str, ...] = ("literal", "exeplan")
+#: The practitioner's baseline (:mod:`exeplan.annotation.tfidf_baseline`): its clauses' sub-goals in mention
+#: order through exePlan's interpretation and MLN; a Table 3 column and a method of Tables 4 and 5.
+BASELINE: str = "tfidf-svm"
+#: Every method ``reproduce`` plans the lab sets with.
+PLANNED: tuple[str, ...] = (*METHODS, BASELINE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -228,12 +233,18 @@ class _Run:
         from exeplan.planning.literal import LiteralPlanner
         from exeplan.planning.planner import Planner
 
-        planners = {"exeplan": Planner.load(self.ws), "literal": LiteralPlanner()}
+        exeplan = Planner.load(self.ws)
+        planners = {"exeplan": exeplan, "literal": LiteralPlanner()}
+        baseline = practitioners_baseline(self.ws)
         out = []
         for lab in lab_sets(self.ws):
             items = [(str(r["id"]), str(r["text"]), r.get("world")) for r in _read_jsonl(lab.gold)]
-            for method, planner in planners.items():
-                plans = [planner.plan(text, world, id=pid) for pid, text, world in items]
+            made = {method: [planner.plan(text, world, id=pid) for pid, text, world in items]
+                    for method, planner in planners.items()}
+            clauses = baseline.labelled_clauses([text for _, text, _ in items])
+            made[BASELINE] = [exeplan.plan_clauses(row, text, world, pid, method=BASELINE)
+                              for row, (pid, text, world) in zip(clauses, items, strict=True)]
+            for method, plans in made.items():
                 _write_jsonl(lab.plans(method), [p.to_json() for p in plans])
                 out.append(f"{lab.name} {method} {sum(p.executable for p in plans)}/{len(plans)} executable")
         return ", ".join(out)
@@ -270,6 +281,18 @@ class _Run:
                 f"reports in {self.ws.reports}")
 
 
+def practitioners_baseline(ws: Workspace) -> Any:
+    """The ``tfidf-svm`` baseline fitted on the simulated crowd's gold clause labels (honest workers only)."""
+    import pandas as pd
+
+    from exeplan.annotation.tfidf_baseline import TfidfClauseBaseline
+
+    units = pd.read_parquet(ws.crowd / "gold_units.parquet")
+    spam = pd.read_parquet(ws.crowd / "gold_instructions.parquet").query("is_spam")["assignment_id"]
+    units = units[~units["assignment_id"].isin(set(spam))]
+    return TfidfClauseBaseline().fit(units["text"].astype(str), units["label"].astype(str))
+
+
 def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Path]]:
     from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
 
@@ -279,7 +302,7 @@ def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Pat
         "parse": [ws.cache / "parse"],
         "selftrain": [selftrained_detector_path(ws, c, f) for _, _, c, f in DETECTORS],
         "train": [ws.models / "detector.json", ws.models / "mln_weights.json", ws.models / "knowledge.json"],
-        "plan": [lab.plans(m) for lab in lab_sets(ws) for m in METHODS],
+        "plan": [lab.plans(m) for lab in lab_sets(ws) for m in PLANNED],
         "simulate": [lab.sims(m) for lab in lab_sets(ws) for m in METHODS] if config.simulate else [],
         "report": [lab.tables for lab in lab_sets(ws)] + [ws.reports / "tables.md"],
     }
@@ -414,11 +437,11 @@ class _Evidence:
         gold_formulas = [g.formulas for g in golds]
         t3: dict[str, Any] = {"SVM": {}, "NB": {}}
         for (clf, space), detected in self.detected.items():
-            t3[clf][space] = formula_detection(gold_formulas, [detected[i] for i in idx])
+            t3.setdefault(clf, {})[space] = formula_detection(gold_formulas, [detected[i] for i in idx])
         t4: dict[str, Any] = {}
         t5: dict[str, Any] = {}
         execut: dict[str, float] = {}
-        for m in METHODS:
+        for m in PLANNED:
             plans = [self.plans[m][i] for i in idx]
             t4[m] = plan_identification([g.task for g in golds], [p.task for p in plans])
             t5[m] = mes_mapping([g.task for g in golds], [g.mes for g in golds], [p.mentioned_mes for p in plans],
@@ -436,7 +459,7 @@ class _Evidence:
                 hit = sum(f in g and f in d for g, d in zip(gold_f, det, strict=True))
                 out[f"table3.{clf}.{space}.{f}.precision"] = f"{hit} of {sum(f in d for d in det)} detections right"
                 out[f"table3.{clf}.{space}.{f}.recall"] = f"{hit} of {sum(f in g for g in gold_f)} instructions found"
-        for m in METHODS:
+        for m in PLANNED:
             plans = self.plans[m]
             for t in TASKS:
                 hit = sum(g.task == t and p.task == t for g, p in zip(self.golds, plans, strict=True))
@@ -455,7 +478,7 @@ class _Evidence:
     def beyond(self, idx: Sequence[int]) -> dict[str, Any]:
         """Numbers beyond the paper: correct executable plans, exact sub-goal sequences, the validated proportion."""
         out: dict[str, Any] = {}
-        for m in METHODS:
+        for m in PLANNED:
             out[m] = self._outcomes(m, idx)
         # Table 3's averages without the planner's keyword checks: what the detectors themselves contribute.
         out["table3_without_checks"] = {
@@ -488,7 +511,7 @@ class _Evidence:
         for kind in sorted({k for k in self.kinds if k is not None}):
             idx = [i for i, k in enumerate(self.kinds) if k == kind]
             row: dict[str, Any] = {"n": len(idx)}
-            for m in METHODS:
+            for m in PLANNED:
                 plans = [self.plans[m][i] for i in idx]
                 row[m] = {**self._outcomes(m, idx),
                           "executable": float(np.mean([p.executable for p in plans])),
@@ -521,7 +544,9 @@ def _evidence(ws: Workspace, parser: Any, lab: LabSet) -> _Evidence:
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
         detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
         unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False)]
-    plans = {m: [Plan.from_json(d) for d in _read_jsonl(lab.plans(m))] for m in METHODS}
+    plans = {m: [Plan.from_json(d) for d in _read_jsonl(lab.plans(m))] for m in PLANNED}
+    # The practitioner's baseline: its own clauses and labels, in mention order (no disambiguation).
+    detected[(BASELINE, "words+chars")] = [p.formulas for p in plans[BASELINE]]
     validated: dict[str, list[bool]] = {}
     for m in METHODS:
         sim = lab.sims(m)
@@ -563,7 +588,7 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSe
     beyond = _round(ev.beyond(everything))
     beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
-                     "predicted": [p.task for p in ev.plans[m]]} for m in METHODS}
+                     "predicted": [p.task for p in ev.plans[m]]} for m in PLANNED}
     extras = {"lab": lab.name, "n_lab_instructions": n,
               "intervals": {metric_name(p): [round(lo, 4), round(hi, 4)] for p, (lo, hi) in ci.items()},
               "beyond": beyond,

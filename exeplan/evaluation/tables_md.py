@@ -241,6 +241,12 @@ LAB_DESCRIPTIONS: dict[str, str] = {
 }
 
 
+#: The planning methods of Tables 4 and 5 and their titles, in the order the reports show them.
+_METHOD_TITLES: tuple[tuple[str, str], ...] = (
+    ("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan"),
+    ("tfidf-svm", "The practitioner's baseline (tfidf-svm: its clauses' sub-goals through exePlan's interpretation)"))
+
+
 def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                     beside: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]] | None = None) -> str:
     """``tables.md``: each of the paper's tables beside ours, cell by cell; the lab sets of ``beside`` in a
@@ -271,6 +277,14 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
             out += ["", f"### {clf}, {space} features", "",
                     markdown_table(rows, ("precision", "recall"), paper=_paper_rows(prefix, rows),
                                    ci=_ci_rows(iv, prefix))]
+    baseline = tables["table3"].get("tfidf-svm", {}).get("words+chars")
+    if baseline:
+        out += ["", "### The practitioner's baseline (tfidf-svm; beyond the paper)", "",
+                "TF-IDF word 1-2-grams and character 2-5-grams with a linear SVM, trained fully supervised on the "
+                "simulated crowd's gold clause labels; clauses cut at punctuation, \"then\", arrows and list "
+                "markers; sub-goals in mention order (`exeplan.annotation.tfidf_baseline`).", "",
+                markdown_table(baseline, ("precision", "recall"),
+                               ci=_ci_rows(iv, ("table3", "tfidf-svm", "words+chars")))]
     unchecked = extras["beyond"].get("table3_without_checks")
     if unchecked:
         out += ["", "### Table 3 without the planner's keyword checks (beyond the paper)", "",
@@ -284,7 +298,9 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                 cells.append(f"{avg[k]:.2f} [{lo:.2f}, {hi:.2f}]")
             out.append(f"| {name} | " + " | ".join(cells) + " |")
     out += ["", "## Table 4: plan identification"]
-    for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
+    for m, title in _METHOD_TITLES:
+        if m not in tables["table4"]:
+            continue
         rows = tables["table4"][m]
         out += ["", f"### {title}", "", markdown_table(rows, ("precision", "recall"),
                                                         paper=_paper_rows(("table4", m), rows),
@@ -300,7 +316,9 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                 "drill task for most of the crowd and a clean task for some)."]
     out += ["", "## Table 5: MES mapping and executable plans"]
     cols = ("mes_precision", "mes_recall", "executable_proportion")
-    for m, title in (("literal", "Literal interpretation (LI)"), ("exeplan", "exePlan")):
+    for m, title in _METHOD_TITLES:
+        if m not in tables["table5"]:
+            continue
         rows = tables["table5"][m]
         out += ["", f"### {title}", "", markdown_table(rows, cols, paper=_paper_rows(("table5", m), rows),
                                                         ci=_ci_rows(iv, ("table5", m)))]
@@ -311,11 +329,12 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
         lo, hi = iv.get(f"executability.{m}", (float("nan"), float("nan")))
         out.append(f"| {m} | {ex[m]:.2f} [{lo:.2f}, {hi:.2f}] (paper {paper_value(('executability', m)):.2f}) |")
     out += ["", "## Beyond the paper", "",
-            "| | executable and reaching the gold goal | validated in simulation |", "|---|---|---|"]
-    for m in ("literal", "exeplan"):
+            "| | executable and reaching the gold goal | exact sub-goal sequence | validated in simulation |",
+            "|---|---|---|---|"]
+    for m in (m for m, _ in _METHOD_TITLES if m in extras["beyond"]):
         b = extras["beyond"][m]
         cells = []
-        for k in ("executable_and_correct", "validated_proportion"):
+        for k in ("executable_and_correct", "exact_subgoal_sequence", "validated_proportion"):
             v = b.get(k)
             lo, hi = biv.get(f"{m}.{k}", (None, None))
             cells.append("not run" if v is None else f"{v:.2f} [{lo:.2f}, {hi:.2f}]")
@@ -364,7 +383,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
             "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
             "- `fig9_mln_weights.png`: the learned MLN formula weights per task (paper Fig. 9)",
             "- `selftrain_learning_curve.png`: test precision during self-training (Algorithm 1)",
-            "- `confusion_tasks.png`: plan identification confusion matrices (LI and exePlan)", ""]
+            "- `confusion_tasks.png`: plan identification confusion matrices (LI, exePlan, tfidf-svm)", ""]
     return "\n".join(out)
 
 
@@ -406,6 +425,10 @@ HEADLINES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("executable and reaching the gold goal, exePlan", ("beyond", "exeplan", "executable_and_correct")),
     ("exact sub-goal sequence, exePlan", ("beyond", "exeplan", "exact_subgoal_sequence")),
     ("validated in simulation, exePlan", ("beyond", "exeplan", "validated_proportion")),
+    ("formula detection P, tfidf-svm", ("table3", "tfidf-svm", "words+chars", "Average", "precision")),
+    ("formula detection R, tfidf-svm", ("table3", "tfidf-svm", "words+chars", "Average", "recall")),
+    ("executable and reaching the gold goal, tfidf-svm", ("beyond", "tfidf-svm", "executable_and_correct")),
+    ("exact sub-goal sequence, tfidf-svm", ("beyond", "tfidf-svm", "exact_subgoal_sequence")),
 )
 
 
@@ -450,12 +473,14 @@ def _writer_kind_section(by_kind: Mapping[str, Mapping[str, Any]]) -> list[str]:
         return []
     out = ["", "## By kind of writer (exePlan)", "",
            "| kind of writer | n | formulas P / R | exact sub-goal sequence | executable | executable and reaching "
-           "the goal | literal: executable |", "|---|---|---|---|---|---|---|"]
+           "the goal | tfidf-svm: exact / reaching the goal | literal: executable |", "|---" * 8 + "|"]
     for kind, row in by_kind.items():
         e, f = row["exeplan"], row["exeplan"]["formulas"]
+        b = row.get("tfidf-svm")
+        base = f"{b['exact_subgoal_sequence']:.2f} / {b['executable_and_correct']:.2f}" if b else "–"
         out.append(f"| {kind} | {row['n']} | {f['precision']:.2f} / {f['recall']:.2f} | "
                    f"{e['exact_subgoal_sequence']:.2f} | {e['executable']:.2f} | {e['executable_and_correct']:.2f} | "
-                   f"{row['literal']['executable']:.2f} |")
+                   f"{base} | {row['literal']['executable']:.2f} |")
     return out
 
 
@@ -502,6 +527,13 @@ def print_tables(tables: Mapping[str, Any]) -> str:
     ex = tables["executability"]
     lines.append(f"Executable plans: literal {ex['literal']:.2f} (paper 0.03), exePlan {ex['exeplan']:.2f} "
                  f"(paper 0.95)")
+    base = tables["table3"].get("tfidf-svm", {}).get("words+chars", {}).get("Average")
+    if base:
+        lines.append(f"Practitioner's baseline (tfidf-svm): formula detection {base['precision']:.2f} / "
+                     f"{base['recall']:.2f}, executable {ex.get('tfidf-svm', 0.0):.2f}")
+    lab = tables.get("lab")
+    if isinstance(lab, Mapping):
+        lines.insert(0, f"On the {lab['name']} lab set ({lab['n']} instructions):")
     return "\n".join(lines)
 
 

@@ -37,6 +37,7 @@ from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     STEP_VERBS,
+    Event,
     Skeleton,
     cue_of,
     is_negated,
@@ -690,10 +691,15 @@ class Planner:
                            dropped=skeleton.dropped + tuple(e for i, e in enumerate(events) if i not in absorbed))
         return skeleton, self.interpreter.extract(skeleton, text)
 
-    def plan_skeleton(self, skeleton: Skeleton, text: str, world: WorldLike = None, id: str = "") -> Plan:
-        """Step resolution, interpretation and executability for one disambiguated instruction."""
+    def plan_skeleton(self, skeleton: Skeleton, text: str, world: WorldLike = None, id: str = "",
+                      resolve: bool = True) -> Plan:
+        """Step resolution (unless ``resolve`` is False), interpretation and executability for one
+        disambiguated instruction."""
         w = _world(world)
-        skeleton, stated = self.resolve(skeleton, text, w)
+        if resolve:
+            skeleton, stated = self.resolve(skeleton, text, w)
+        else:
+            stated = self.interpreter.extract(skeleton, text)
         task = self.task_of(skeleton)
         steps = stated.literal_steps()
         a = assess(task, steps, w, self.weights)
@@ -733,6 +739,15 @@ class Planner:
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:
         """The plan for one instruction (DESIGN 5.1)."""
         return self.plan_many([(id, text, world)])[0]
+
+    def plan_clauses(self, clauses: Sequence[tuple[str, str]], text: str, world: WorldLike = None, id: str = "",
+                     method: str | None = None) -> Plan:
+        """A plan from another detector's labelled clauses, its sub-goals in mention order, through this
+        planner's interpretation, MLN and executability (no step resolution): how a baseline's detection
+        fares downstream."""
+        events = tuple(Event(sub, (clause,), 0, k) for k, (clause, sub) in enumerate(clauses) if sub in SUBGOALS)
+        plan = self.plan_skeleton(Skeleton(events=events), text, world, id, resolve=False)
+        return replace(plan, method=method) if method else plan
 
 
 def disambiguate(detector: Any, parsed: Sequence[ParsedInstruction], parser: Parser | None = None,
