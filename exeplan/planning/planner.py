@@ -54,7 +54,13 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.resolver import AGAIN_WORDS, keep, mention_spots
-from exeplan.planning.step_patterns import LEAD_WORDS, TOOL_VERB_SUBGOAL, pattern_step
+from exeplan.planning.step_patterns import (
+    LEAD_WORDS,
+    TOOL_VERB_SUBGOAL,
+    matched_steps,
+    pattern_step,
+    step_keywords,
+)
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, words
 from exeplan.workspace import Workspace
@@ -224,8 +230,11 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
             return "chit-chat (past tense)"
         # "The hole is already there", "the brush is wet": a finite "be" as the main verb, with the keyword
         # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
+        # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
+        # its verb for an adjective ("it's dirty so clean/JJ it").
+        slipped = bool(matched_steps([u]))
         if (root.lemma.lower() == "be" and root.tag in ("VBZ", "VBP", "VBD")
-                and any(x.dep in ("nsubj", "expl") for x in kids) and not asked
+                and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
                 and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp" for x in toks)):
             return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
         # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
@@ -510,7 +519,8 @@ def _has_content(text: str, units: Sequence[Any]) -> bool:
     toks = [t for u in units for t in u.tokens]
     elliptical = _elliptical_verb(text)
     return not toks or (elliptical is not None and elliptical not in _LIGHT_VERBS) or any(
-        t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS) for t in toks)
+        t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS)
+        or t.text.lower() in step_keywords() for t in toks)  # "Clean." (the tagger: an adjective) names its step
 
 
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:

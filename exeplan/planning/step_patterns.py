@@ -36,6 +36,7 @@ _NOUN_KEYWORDS = frozenset({"hole", "dirt", "debris", "chips", "shavings"})
 #: Tool names that are also verbs of a step, and the step.
 TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot", "hoover": "CleanSpot",
                                      "blow": "CleanSpot", "sweep": "CleanSpot", "mop": "CleanSpot",
+                                     "broom": "CleanSpot", "hose": "CleanSpot",
                                      "drill": "DrillHole", "screw": "InstallScrew"}
 #: Words that may open an imperative ("and then please brush ...").
 LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next", "now",
