@@ -544,11 +544,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
     events: list[Event] = []
     dropped: list[Event] = []
-    extras: list[tuple[int, str]] = []
+    extras: list[tuple[int, str, int]] = []
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
-            if states_mes(text):
-                extras.append((pos, text))
+            if states_mes(text) or spot_context(text) is not None:
+                extras.append((pos, text, sent[pos]))
             continue
         ev = Event(label, (text,), sent[pos], pos)
         if is_negated(text, label) or (negated is not None and negated[pos]):
@@ -655,27 +655,55 @@ _MES_CLAUSE = re.compile(r"^\W*(?:(?:step\s*)?\d+\W*)?(?:and\s+|then\s+|also\s+)
                          r"|\byou(?:'ll| will)? need\b|\byou should use\b")
 
 
+#: Words that say a tool is not there to use ("the brush is missing", "no cloth on the rack").
+_ABSENT = frozenset({"missing", "gone", "absent", "broken", "unavailable", "lost", "away", "no", "not", "isn't",
+                     "isnt", "aren't", "without"})
+
+
 def states_mes(text: str) -> bool:
-    """Whether a clause without a sub-goal gives a step's tool or requirement (not a remark or question)."""
+    """Whether a clause without a sub-goal gives a step's tool or requirement (not a remark or question):
+    "Perhaps use the cloth", "A brush should do the trick", "Nice and slowly", "be careful"; not "the brush
+    is missing" or "No cloth on the rack"."""
     t = _norm(text)
-    if "?" in t or is_negated(t) or not _MES_CLAUSE.search(t):
+    if "?" in t or is_negated(t):
         return False
-    return bool(LEXICON.find("tool", t) or LEXICON.find("req", t))
+    if LEXICON.find("req", t):
+        return True
+    return bool(LEXICON.find("tool", t)) and (_MES_CLAUSE.search(t) is not None or not _ABSENT & set(words(t)))
 
 
-def _attach(order: list[Event], extras: list[tuple[int, str]]) -> list[Event]:
-    """Add each MES clause to the step it serves: the nearest step mentioned before it that its tool
-    fits (the nearest after it when none), or for a requirement alone the step just before it."""
+def spot_context(text: str) -> str | None:
+    """``"heading"`` for a clause without a step that names one spot as a heading ("Sequence for bottom-right:",
+    "ctr:"), ``"spot"`` for one that describes it ("Center is dirty.", "UR no hole yet"), else None. What it
+    names is the spot of the step it introduces (a heading: of the steps under it)."""
+    t = _norm(text)
+    if "?" in t or len({m.value for m in LEXICON.find("spot", t)}) != 1:
+        return None
+    return "heading" if text.rstrip().endswith(":") else "spot"
+
+
+def _attach(order: list[Event], extras: list[tuple[int, str, int]]) -> list[Event]:
+    """Add each MES clause to the step it serves: of the steps its tool fits, one of its own sentence (the
+    nearest before it, else the nearest after: "Gently, put one in"), else the nearest step mentioned before
+    it, else the nearest after; a spot described, to the next step; a heading, to every step after it."""
     if not extras or not order:
         return order
     from exeplan.vocabulary import TOOLS_FOR
 
     out = list(order)
-    for pos, text in extras:
+    for pos, text, sentence in extras:
+        context = None if states_mes(text) else spot_context(text)
+        if context is not None:  # a spot described or a heading: the step(s) it introduces
+            later = sorted((i for i, e in enumerate(out) if e.position > pos), key=lambda i: out[i].position)
+            for i in later if context == "heading" else later[:1]:
+                e = out[i]
+                out[i] = Event(e.subgoal, (*e.texts, text), e.sentence, e.position)
+            continue
         tools = {m.value for m in LEXICON.find("tool", text)}
         fits = [i for i, e in enumerate(out) if not tools or tools & set(TOOLS_FOR[e.subgoal])]
-        before = [i for i in fits if out[i].position < pos]
-        after = [i for i in fits if out[i].position > pos]
+        own = [i for i in fits if out[i].sentence == sentence]
+        before = [i for i in own or fits if out[i].position < pos]
+        after = [i for i in own or fits if out[i].position > pos]
         target = (max(before, key=lambda i: out[i].position) if before else
                   min(after, key=lambda i: out[i].position) if after else None)
         if target is not None:

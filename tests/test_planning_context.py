@@ -1,0 +1,59 @@
+"""Clauses without a step that say something of a step: a tool, a requirement, the spot described or a heading.
+
+Sentences written for these tests (two or more wordings of each kind).
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.disambiguation import spot_context, states_mes
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Perhaps use the cloth.", True), ("A brush should do the trick.", True), ("Nice and slowly.", True),
+    ("Go slow, please.", True),
+    ("The brush is missing.", False), ("No cloth on the rack today.", False), ("Is the brush wet?", False),
+])
+def test_states_mes(text: str, expected: bool) -> None:
+    assert states_mes(text) is expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Sequence for bottom-right:", "heading"), ("Center spot:", "heading"),
+    ("The center is dirty.", "spot"), ("Upper right has no hole yet.", "spot"),
+    ("Thank you.", None), ("The center and the upper right are dirty.", None), ("Is the center dirty?", None),
+])
+def test_spot_context(text: str, expected: str | None) -> None:
+    assert spot_context(text) == expected
+
+
+@pytest.mark.parametrize(("text", "mes"), [
+    ("Please drill a hole in the center. Be precise about it.", (D, "req", "precisely")),
+    ("Clean the upper right. Perhaps use the cloth.", (C, "tool", "cloth")),
+    ("Gently, put a screw in at the center.", (I, "req", "slowly")),
+])
+def test_a_tool_or_requirement_said_apart_goes_to_its_step(planner, text: str,  # type: ignore[no-untyped-def]
+                                                           mes: tuple[str, str, str]) -> None:
+    assert mes in set(planner.plan(text).mentioned_mes)
+
+
+def test_a_described_spot_goes_to_the_next_step(planner) -> None:  # type: ignore[no-untyped-def]
+    for text in ("The bottom right is dirty. Wipe it off.", "Bottom right dirty. wipe it"):
+        plan = planner.plan(text)
+        assert plan.subgoals == (C,) and (C, "loc", "bottom-right") in set(plan.mentioned_mes), text
+
+
+def test_a_heading_goes_to_every_step_under_it(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("Sequence for bottom-right:\n1. Clean the spot.\n2. Drill a hole.")
+    assert plan.subgoals == (C, D)
+    assert {(C, "loc", "bottom-right"), (D, "loc", "bottom-right")} <= set(plan.mentioned_mes)
