@@ -542,8 +542,11 @@ def _evidence(ws: Workspace, parser: Any, lab: LabSet) -> _Evidence:
     for clf, space, c, f in DETECTORS:
         det = SubgoalDetector.load(selftrained_detector_path(ws, c, f))
         # Disambiguation (order cues, negation) is the planner's, whichever detector labels the units.
-        detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser)]
-        unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False)]
+        # ... and the step resolver, with each instruction's world.
+        worlds = [g.world for g in golds]
+        detected[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, worlds=worlds)]
+        unchecked[(clf, space)] = [s.formulas for s in disambiguate(det, parsed, parser, keyword_check=False,
+                                                                    worlds=worlds)]
     plans = {m: [Plan.from_json(d) for d in _read_jsonl(lab.plans(m))] for m in PLANNED}
     # The practitioner's baseline: its own clauses and labels, in mention order (no disambiguation).
     detected[(BASELINE, "words+chars")] = [p.formulas for p in plans[BASELINE]]

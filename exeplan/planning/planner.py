@@ -761,13 +761,17 @@ class Planner:
 
 
 def disambiguate(detector: Any, parsed: Sequence[ParsedInstruction], parser: Parser | None = None,
-                 keyword_check: bool = True) -> list[Skeleton]:
+                 keyword_check: bool = True, worlds: Sequence[WorldLike] | None = None) -> list[Skeleton]:
     """The planner's disambiguation with any detector's unit labels: Table 3's predictions.
 
     Skeletons need neither MLN weights nor a knowledge base, so any detector (the four self-trained
     ones of Table 3, a person's) is scored by the same order, negation and consistency rules;
-    ``keyword_check=False`` leaves the detector's labels as they are (the ablation of the checks).
+    ``keyword_check=False`` leaves the detector's labels as they are (the ablation of the checks). With
+    ``worlds`` (one per instruction), the step resolver runs too, as in :meth:`Planner.plan_skeleton`.
     """
     planner = Planner(detector=detector, weights=FormulaWeights.uniform(), knowledge=KnowledgeBase(), parser=parser,
                       keyword_check=keyword_check)
-    return planner.skeletons(parsed)
+    skeletons = planner.skeletons(parsed)
+    if worlds is None:
+        return skeletons
+    return [planner.resolve(sk, p.text, _world(w))[0] for sk, p, w in zip(skeletons, parsed, worlds, strict=True)]
