@@ -1,0 +1,66 @@
+"""The development loop on text written blind: plan the volunteers' dev set and read its errors.
+
+    python scripts/volunteers_dev.py [--workspace DIR] [--errors errors.jsonl] [--baseline]
+
+Plans ``exeplan/collection/volunteers/dev.jsonl`` with the workspace's models (after ``exeplan reproduce``),
+prints the headline numbers overall and per kind of writer, and with ``--errors`` writes one line per
+instruction whose sub-goal sequence, goal or MES differ from the gold, for reading. ``--baseline`` adds the
+practitioner's baseline (tfidf-svm). This script reads the **dev** set only: the lab set is read through the
+aggregate numbers of ``exeplan reproduce`` alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from exeplan.collection.volunteers import read_split, writer_kinds
+from exeplan.evaluation.evaluate import evaluate, evaluate_by, parse_gold, reaches_goal
+from exeplan.evaluation.reproduce import BASELINE, practitioners_baseline
+from exeplan.planning.planner import Planner
+from exeplan.workspace import Workspace
+
+
+def _line(name: str, r: dict) -> str:
+    f, t, m = r["formulas"]["Average"], r["plan_identification"]["Average"], r["mes_mapping"]["Average"]
+    return (f"{name:<34} n {r['n']:>3}  formulas {f['precision']:.3f}/{f['recall']:.3f}  plan {t['precision']:.3f}/"
+            f"{t['recall']:.3f}  MES {m['mes_precision']:.3f}/{m['mes_recall']:.3f}  exact "
+            f"{r['exact_subgoal_sequence']:.3f}  executable {r['executable_proportion']:.3f}  reaching the goal "
+            f"{r['correct_executable_proportion']:.3f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--workspace", default="workspace")
+    ap.add_argument("--errors", type=Path)
+    ap.add_argument("--baseline", action="store_true")
+    args = ap.parse_args()
+    ws = Workspace(Path(args.workspace))
+    golds = [parse_gold(r, f"dev:{r['id']}") for r in read_split("dev")]
+    planner = Planner.load(ws)
+    plans = {p.id: p for p in planner.plan_many([(g.id, g.text, g.world) for g in golds])}
+    print(_line("exePlan, all", evaluate(golds, plans)))
+    for kind, r in evaluate_by(golds, plans, "writer", writer_kinds()).items():
+        print(_line(f"  {kind}", r))
+    if args.baseline:
+        rows = practitioners_baseline(ws).labelled_clauses([g.text for g in golds])
+        base = {g.id: planner.plan_clauses(row, g.text, g.world, g.id, method=BASELINE)
+                for g, row in zip(golds, rows, strict=True)}
+        print(_line(f"{BASELINE}, all", evaluate(golds, base)))
+    if args.errors:
+        out = []
+        for g in golds:
+            p = plans[g.id]
+            stated = {tuple(x) for x in p.mentioned_mes}
+            reached = p.executable and reaches_goal(p, g)
+            if tuple(p.subgoals) != g.subgoals or not reached or stated != set(g.mes):
+                out.append({"id": g.id, "text": g.text, "gold": list(g.subgoals), "got": list(p.subgoals),
+                            "reached": reached, "notice": p.notice, "mes_missed": sorted(set(g.mes) - stated),
+                            "mes_extra": sorted(stated - set(g.mes))})
+        args.errors.write_text("".join(json.dumps(o, ensure_ascii=False) + "\n" for o in out), encoding="utf-8")
+        print(f"{len(out)} dev instructions with an error: {args.errors}")
+
+
+if __name__ == "__main__":
+    main()
