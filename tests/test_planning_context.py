@@ -31,6 +31,7 @@ def test_states_mes(text: str, expected: bool) -> None:
 @pytest.mark.parametrize(("text", "expected"), [
     ("Sequence for bottom-right:", "heading"), ("Center spot:", "heading"),
     ("The center is dirty.", "spot"), ("Upper right has no hole yet.", "spot"),
+    ("sorry, I mean the center spot.", "repair"), ("Actually, the upper right.", "repair"),
     ("Thank you.", None), ("The center and the upper right are dirty.", None), ("Is the center dirty?", None),
 ])
 def test_spot_context(text: str, expected: str | None) -> None:
@@ -57,3 +58,21 @@ def test_a_heading_goes_to_every_step_under_it(planner) -> None:  # type: ignore
     plan = planner.plan("Sequence for bottom-right:\n1. Clean the spot.\n2. Drill a hole.")
     assert plan.subgoals == (C, D)
     assert {(C, "loc", "bottom-right"), (D, "loc", "bottom-right")} <= set(plan.mentioned_mes)
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("Wipe the bottom right... sorry, I mean the center spot.", "center"),
+    ("Drill at the upper right, no wait, the bottom right.", "bottom-right"),
+])
+def test_a_self_repair_takes_the_spot_back(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text)
+    assert len(plan.steps) >= 1 and plan.steps[-1].mes.loc == spot
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    ("Clean the center. The rag isn't there, so use the cloth instead.", "cloth"),
+    ("Sweep the center; the broom is missing, take the sweeper.", "sweeper"),
+    ("Sweep the center with the brush, no, the broom.", "broom"),
+])
+def test_a_tool_said_absent_is_not_the_steps(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).steps[0].mes.tool == tool

@@ -672,14 +672,22 @@ def states_mes(text: str) -> bool:
     return bool(LEXICON.find("tool", t)) and (_MES_CLAUSE.search(t) is not None or not _ABSENT & set(words(t)))
 
 
+#: Words of a self-repair between two mentions: "the bottom-right... sorry, I mean the center".
+REPAIR_WORDS = frozenset({"sorry", "mean", "wait", "actually", "rather", "correction", "oops", "no"})
+
+
 def spot_context(text: str) -> str | None:
     """``"heading"`` for a clause without a step that names one spot as a heading ("Sequence for bottom-right:",
-    "ctr:"), ``"spot"`` for one that describes it ("Center is dirty.", "UR no hole yet"), else None. What it
-    names is the spot of the step it introduces (a heading: of the steps under it)."""
+    "ctr:"), ``"repair"`` for one that corrects the spot just said ("sorry, I mean the center"), ``"spot"`` for
+    one that describes it ("Center is dirty.", "UR no hole yet"), else None. A heading's spot is that of the
+    steps under it, a repair's that of the step before it, a description's that of the step after it."""
     t = _norm(text)
     if "?" in t or len({m.value for m in LEXICON.find("spot", t)}) != 1:
         return None
-    return "heading" if text.rstrip().endswith(":") else "spot"
+    if text.rstrip().endswith(":"):
+        return "heading"
+    ws = words(t)
+    return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
 
 
 def _attach(order: list[Event], extras: list[tuple[int, str, int]]) -> list[Event]:
@@ -693,9 +701,11 @@ def _attach(order: list[Event], extras: list[tuple[int, str, int]]) -> list[Even
     out = list(order)
     for pos, text, sentence in extras:
         context = None if states_mes(text) else spot_context(text)
-        if context is not None:  # a spot described or a heading: the step(s) it introduces
+        if context is not None:  # a spot described, a heading or a repair: the step(s) it speaks of
             later = sorted((i for i, e in enumerate(out) if e.position > pos), key=lambda i: out[i].position)
-            for i in later if context == "heading" else later[:1]:
+            earlier = sorted((i for i, e in enumerate(out) if e.position < pos), key=lambda i: -out[i].position)
+            targets = {"heading": later, "spot": later[:1], "repair": earlier[:1]}[context]
+            for i in targets:
                 e = out[i]
                 out[i] = Event(e.subgoal, (*e.texts, text), e.sentence, e.position)
             continue

@@ -125,7 +125,11 @@ class Normaliser:
             if rule.to[:1] in {",", ".", ";"} and out:  # "wipe -> drill": no space before the comma
                 out[-1] = out[-1].rstrip()
             if rule.to:
-                out.append(rule.to + last.whitespace_)
+                to = rule.to
+                opening = i == 0 or words[i - 1] in _SENTENCE_END
+                if opening and doc[i].text[:1].isupper() and to[:1].isalpha():  # "Dont drill" -> "Don't drill"
+                    to = to[0].upper() + to[1:]
+                out.append(to + last.whitespace_)
             elif out and not last.whitespace_:
                 out[-1] = out[-1].rstrip()
             i = end
