@@ -291,9 +291,11 @@ def test_error_browser_shows_simulation_failures(monkeypatch: pytest.MonkeyPatch
 
     ws = tmp_path / "ws"
     shutil.copytree(workspace, ws)
-    plans = [json.loads(line) for line in (ws / "reports" / "plans_exeplan.jsonl").read_text().splitlines()]
+    # The error browser is the generated lab set's (the volunteers' lab set is read through its numbers only).
+    generated = ws / "reports" / "generated_lab"
+    plans = [json.loads(line) for line in (generated / "plans_exeplan.jsonl").read_text().splitlines()]
     executable = next(p for p in plans if p.get("executable"))
-    (ws / "reports" / "sim_exeplan.jsonl").write_text(json.dumps(
+    (generated / "sim_exeplan.jsonl").write_text(json.dumps(
         {"id": executable["id"], "success": False, "final_world": None, "failure": "collision: test",
          "events": [], "sim_seconds": 1.0}) + "\n")
     at = open_page(monkeypatch, ws, "evaluation")
@@ -308,7 +310,7 @@ def test_half_written_files_give_errors_not_exceptions(monkeypatch: pytest.Monke
     ws = tmp_path / "ws"
     shutil.copytree(workspace, ws)
     (ws / "models" / "mln_weights.json").write_text('{"tasks": [')
-    with (ws / "reports" / "plans_exeplan.jsonl").open("a") as fh:
+    with (ws / "reports" / "generated_lab" / "plans_exeplan.jsonl").open("a") as fh:
         fh.write("{not json\n")
     (ws / "reports" / "tables.json").write_text("{")
     for script, _, _ in PAGES:

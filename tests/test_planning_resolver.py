@@ -63,3 +63,18 @@ def test_keep_by_the_world() -> None:
     assert keep([D, I], ["center", "center"], world) == {1: [0, 1]}
     assert keep([I, I], ["center", "upper-right"], world) == {0: [0], 1: [1]}
     assert keep([C, C], ["center", "center"], World(), again=[False, True]) == {0: [0], 1: [1]}
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # An install said before the drill at its spot runs after it (it needs the hole).
+    ("Put a screw in the center. Oh, and drill the hole there first.", (D, I)),
+    ("Install a screw at the upper right, then drill the hole at the upper right.", (D, I)),
+    # ... at another spot the order stays.
+    ("Install a screw at the center, then drill a hole at the upper right.", (I, D)),
+    # "do that first" sends the step before it to the front.
+    ("Screw one into the center. It's dusty, so sweep it, yeah, do that first.", (C, I)),
+    ("Drill at the bottom right. Wipe it off, do it first.", (C, D)),
+])
+def test_the_order_the_world_and_back_references_ask_for(planner, text: str,  # type: ignore[no-untyped-def]
+                                                        expected: tuple[str, ...]) -> None:
+    assert planner.plan(text).subgoals == expected

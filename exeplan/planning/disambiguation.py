@@ -385,6 +385,11 @@ def rank_of(text: str) -> int:
     return _rank(text)
 
 
+#: A clause that sends the step before it to the front: "do that first", "that one first", "do it first".
+_DO_THAT_FIRST = re.compile(r"\b(?:do|doing)\s+(?:that|this|it)\s+(?:one\s+)?first\b"
+                            r"|^\W*(?:that|this)\s+(?:one\s+)?first\b")
+
+
 def _rank(text: str) -> int:
     t = _norm(text)
     if _BUT_FIRST.search(t):
@@ -545,8 +550,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     events: list[Event] = []
     dropped: list[Event] = []
     extras: list[tuple[int, str, int]] = []
+    done_first: set[int] = set()  # clauses that put the step before them first ("..., do that first")
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
+            if _DO_THAT_FIRST.search(_norm(text)):
+                done_first.add(pos)
             if states_mes(text) or spot_context(text) is not None:
                 extras.append((pos, text, sent[pos]))
             continue
@@ -637,7 +645,9 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
 
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
-    ranks = [1 if e.position in after_a_step else _rank(e.texts[0]) for e in order]
+    # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
+    firsts = {max((e.position for e in order if e.position < pos), default=-1) for pos in done_first}
+    ranks = [0 if e.position in firsts else 1 if e.position in after_a_step else _rank(e.texts[0]) for e in order]
     for i in range(1, len(order)):
         prev = order[i - 1]
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence

@@ -53,7 +53,7 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
-from exeplan.planning.resolver import AGAIN_WORDS, keep, mention_spots
+from exeplan.planning.resolver import AGAIN_WORDS, drill_before_install, keep, mention_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
     TOOL_VERB_SUBGOAL,
@@ -692,12 +692,13 @@ class Planner:
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
         kept = keep(skeleton.subgoals, spots, world, again)
-        if len(kept) == len(skeleton.events):
+        order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
+        if len(kept) == len(skeleton.events) and order == sorted(order):
             return skeleton, stated
         events = skeleton.events
         absorbed = {j for js in kept.values() for j in js}
-        steps = tuple(replace(events[i], texts=tuple(t for j in js for t in events[j].texts)) for i, js in kept.items())
-        skeleton = replace(skeleton, events=steps,
+        steps = [replace(events[i], texts=tuple(t for j in js for t in events[j].texts)) for i, js in kept.items()]
+        skeleton = replace(skeleton, events=tuple(steps[k] for k in order),
                            dropped=skeleton.dropped + tuple(e for i, e in enumerate(events) if i not in absorbed))
         return skeleton, self.interpreter.extract(skeleton, text)
 

@@ -18,6 +18,9 @@ reported:
 
 What a merged mention or a description states (its spot, a tool) is said of the step that absorbs it.
 
+4. An install put before a drill at the same spot runs after that drill, whatever the cues said: it needs
+   the hole, and no drill goes where a screw is ("put a screw in the centre, oh, and drill the hole there").
+
 Examples
 --------
 >>> from exeplan.world import World
@@ -88,4 +91,21 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     return kept
 
 
-__all__ = ["keep", "mention_spots"]
+def drill_before_install(subgoals: Sequence[str], spots: Sequence[str | None]) -> list[int]:
+    """The order of the steps (indices) with each install moved after a later drill at its spot (rule 4).
+
+    >>> drill_before_install(["CleanSpot", "InstallScrew", "DrillHole"], ["center"] * 3)
+    [0, 2, 1]
+    >>> drill_before_install(["InstallScrew", "DrillHole"], ["center", "upper-right"])
+    [0, 1]
+    """
+    order = list(range(len(subgoals)))
+    for i in [k for k, sg in enumerate(subgoals) if sg == INSTALL]:
+        later = [k for k in order[order.index(i) + 1:] if subgoals[k] == DRILL and spots[k] == spots[i]]
+        if later and spots[i] is not None:
+            order.remove(i)
+            order.insert(order.index(later[-1]) + 1, i)
+    return order
+
+
+__all__ = ["drill_before_install", "keep", "mention_spots"]
