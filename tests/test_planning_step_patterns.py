@@ -33,3 +33,15 @@ def test_the_planners_checks_veto_a_matched_step() -> None:
     text = "the center does not need cleaning"
     assert ("CleanSpot", "a need of the gerund") in matched_steps(_units(text))  # the shape matches ...
     assert pattern_step(text, _units(text), vetoed=_vetoed) is None  # ... but the keyword is negated
+
+
+def test_a_terse_piece_of_a_step_shape_is_cut_off_as_a_step() -> None:
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from planning_helpers import keyword_planner
+
+    planner = keyword_planner()
+    assert planner.plan("center drill, clean up after with the rag").subgoals == ("DrillHole", "CleanSpot")
+    assert planner.plan("upper right drill, then screw in").subgoals == ("DrillHole", "InstallScrew")

@@ -106,6 +106,12 @@ class Normaliser:
     rules: Sequence[Rewrite] = field(default_factory=load_rules)
     spelling: Callable[[str], str] | None = None
 
+    def __post_init__(self) -> None:
+        # The rules by their first token (lower-cased), longest first: a token is checked against its own.
+        self._by_first: dict[str, list[Rewrite]] = {}
+        for r in self.rules:
+            self._by_first.setdefault(r.tokens[0].lower(), []).append(r)
+
     def rewrite(self, text: str) -> str:
         """The text with the table's rewrites applied (no spelling correction)."""
         doc = _tokenizer()(text)
@@ -113,7 +119,8 @@ class Normaliser:
         out: list[str] = []
         i = 0
         while i < len(doc):
-            rule = next((r for r in self.rules if r.matches(words, i)), None)
+            candidates = self._by_first.get(words[i].lower(), ())
+            rule = next((r for r in candidates if r.matches(words, i)), None)
             if rule is None:
                 out.append(doc[i].text_with_ws)
                 i += 1

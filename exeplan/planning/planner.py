@@ -242,6 +242,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
                   and x.tag in ("VBZ", "VBP", "VBD")]
         if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
+                and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
                 and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
                 and not any(x.tag == "MD" for x in toks)):
             return "a statement of state"
@@ -527,6 +528,8 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
     verb that is one ("dirt and chips" is a list of things, not a step)."""
     toks = [t for u in units for t in u.tokens]
+    if matched_steps(units):  # a step's shape (patterns/steps.json): "center drill", "then drill"
+        return True
     # The tagger often takes an imperative first word for a noun ("Brush the spot"): count it as a verb.
     lead = [t.text.lower() for t in toks if t.text[:1].isalpha() and t.text.lower() not in _LEAD_WORDS]
     first = lead[0] if lead else ""

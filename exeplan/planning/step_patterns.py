@@ -23,7 +23,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -123,20 +123,30 @@ def _anchored(doc: Any, start: int, end: int, anchor: str | None) -> bool:
 
 def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
     """``(sub-goal, pattern name)`` for every pattern match in the clause's units."""
+    return [m for u in units for m in _unit_matches(u)]
+
+
+@lru_cache(maxsize=4096)
+def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
+    """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
+    keywords = step_keywords()
+    if not any(t.text.lower() in keywords or t.text.lower() in _HOLE_SCREW for t in unit.tokens):
+        return ()  # every pattern needs a step keyword, a hole or a screw
     vocab, matcher = _matcher()
     patterns = load_patterns()
-    keywords = step_keywords()
+    doc = unit_doc(unit, vocab)
     out: list[tuple[str, str]] = []
-    for u in units:
-        doc = unit_doc(u, vocab)
-        for key, start, end in matcher(doc):
-            p = patterns[int(vocab.strings[key])]
-            if not _anchored(doc, start, end, p.anchor):
-                continue
-            sub = p.subgoal or next((keywords[t.lower_] for t in doc[start:end] if t.lower_ in keywords), None)
-            if sub is not None:
-                out.append((sub, p.name))
-    return out
+    for key, start, end in matcher(doc):
+        p = patterns[int(vocab.strings[key])]
+        if not _anchored(doc, start, end, p.anchor):
+            continue
+        sub = p.subgoal or next((keywords[t.lower_] for t in doc[start:end] if t.lower_ in keywords), None)
+        if sub is not None:
+            out.append((sub, p.name))
+    return tuple(out)
+
+
+_HOLE_SCREW = frozenset({"hole", "holes", "screw", "screws"})
 
 
 def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Sequence[Any]], bool] | None = None,
