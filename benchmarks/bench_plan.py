@@ -9,6 +9,11 @@ in-memory memo of sentences, so planning a text twice would time a cache hit.
 Each instruction is planned by the literal baseline (:class:`~exeplan.planning.literal.LiteralPlanner`)
 and by exePlan one after the other, so both see the same machine load. BLAS/OpenMP pools are limited
 to one thread: the target is per core.
+
+The cost of the language path's components of 2026-12-17 (the normaliser's rewrite table, the step
+patterns, the step resolver) is measured in the same loop: the same planner with them switched off (the
+spelling corrector alone, no pattern steps, no resolution) plans each instruction too, and
+``language_ratio_p50`` is exePlan's p50 over that one's (target: at most 1.2).
 """
 
 from __future__ import annotations
@@ -46,11 +51,12 @@ def run(quick: bool = False) -> dict[str, Any]:
     planner = Planner(detector=loaded.detector, weights=loaded.weights, knowledge=loaded.knowledge,
                       parser=Parser(progress=False))
     literal = LiteralPlanner()
+    without = _without_new_components(loaded)
     unseen = crowd(max(20, (n + 40) // 3 + 10), seed=1234)  # not the training crowd's seed
     items = [(i, t, json.loads(w)) for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)]
     warm, timed = items[:20], items[20:20 + n]
 
-    ours, base, ours_cpu = [], [], []  # ours_cpu: this process's CPU time per call (one core's work)
+    ours, base, ours_cpu, lean = [], [], [], []  # ours_cpu: this process's CPU time per call (one core's work)
     with threadpool_limits(1):
         for iid, text, world in warm:  # warm-up: spaCy, the spelling normaliser, first-call allocations
             planner.plan(text, world, id=iid)
@@ -63,9 +69,13 @@ def run(quick: bool = False) -> dict[str, Any]:
             t1, c1 = time.perf_counter(), time.process_time()
             planner.plan(text, world, id=iid)
             t2, c2 = time.perf_counter(), time.process_time()
+            with _no_pattern_steps():
+                without.plan(text + " ", world, id=iid)  # another text: no memo hit from the call before
+            t3 = time.perf_counter()
             base.append(t1 - t0)
             ours.append(t2 - t1)
             ours_cpu.append(c2 - c1)
+            lean.append(t3 - t2)
         wall_all, cpu_all = time.perf_counter() - t_all, time.process_time() - c0
     o, b = np.array(ours) * 1000, np.array(base) * 1000
     p50, p99 = float(np.percentile(o, 50)), float(np.percentile(o, 99))
@@ -87,6 +97,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "literal_p99_ms": round(float(np.percentile(b, 99)), 3),
         "literal_plans_per_second": round(len(b) / (b.sum() / 1000), 2),
         "ratio_p50": round(p50 / float(np.percentile(b, 50)), 2),
+        "without_new_components_p50_ms": round(float(np.percentile(np.array(lean) * 1000, 50)), 3),
+        "language_ratio_p50": round(p50 / float(np.percentile(np.array(lean) * 1000, 50)), 3),
         # Both planners' CPU time over their wall time: below 1 means the machine was busy.
         "cpu_share": round(cpu_all / wall_all, 3),
         "training_workspace": str(ws),
@@ -96,8 +108,39 @@ def run(quick: bool = False) -> dict[str, Any]:
             # On a shared machine the wall clock includes waiting for a core; CPU time is one core's work.
             "p50_latency_cpu": target("p50 <= 15 ms CPU per instruction", cpu50, cpu50 <= 15),
             "p99_latency_cpu": target("p99 <= 50 ms CPU per instruction", cpu99, cpu99 <= 50),
+            "language_components": target("p50 <= 1.2x the planner without the 2026-12-17 language components",
+                                          p50 / float(np.percentile(np.array(lean) * 1000, 50)),
+                                          p50 <= 1.2 * float(np.percentile(np.array(lean) * 1000, 50))),
         },
     }
+
+
+def _without_new_components(loaded: Any) -> Any:
+    """The same planner with the spelling corrector as its only normaliser and no step resolution."""
+    from exeplan.annotation.parsing import Parser
+    from exeplan.planning.planner import Planner
+    from exeplan.planning.spelling import SpellingNormaliser, english_words
+
+    lean = Planner(detector=loaded.detector, weights=loaded.weights, knowledge=loaded.knowledge,
+                   parser=Parser(progress=False))
+    lean.__dict__["normalise"] = SpellingNormaliser(english_words())  # the cached property, set
+    lean.resolve = lambda sk, text, world: (sk, lean.interpreter.extract(sk, text))  # type: ignore[method-assign]
+    return lean
+
+
+class _no_pattern_steps:
+    """While active, the planner's checks find no pattern step (``patterns/steps.json`` switched off)."""
+
+    def __enter__(self) -> None:
+        from exeplan.planning import planner
+
+        self._saved = planner.pattern_step
+        planner.pattern_step = lambda *a, **k: None
+
+    def __exit__(self, *exc: object) -> None:
+        from exeplan.planning import planner
+
+        planner.pattern_step = self._saved
 
 
 if __name__ == "__main__":  # pragma: no cover
