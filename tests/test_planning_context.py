@@ -32,6 +32,8 @@ def test_states_mes(text: str, expected: bool) -> None:
     ("Sequence for bottom-right:", "heading"), ("Center spot:", "heading"),
     ("The center is dirty.", "spot"), ("Upper right has no hole yet.", "spot"),
     ("sorry, I mean the center spot.", "repair"), ("Actually, the upper right.", "repair"),
+    ("Bottom right again.", "heading"), ("the center spot now", "heading"),
+    ("upper right is done, now the bottom right.", "spot"),
     ("Thank you.", None), ("The center and the upper right are dirty.", None), ("Is the center dirty?", None),
 ])
 def test_spot_context(text: str, expected: str | None) -> None:
@@ -76,3 +78,18 @@ def test_a_self_repair_takes_the_spot_back(planner, text: str, spot: str) -> Non
 ])
 def test_a_tool_said_absent_is_not_the_steps(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).steps[0].mes.tool == tool
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("Upper right is done, now the bottom right. Drill a hole there.", "bottom-right"),
+    ("The center has its screw already, now do the upper right. Wipe it.", "upper-right"),
+])
+def test_now_moves_the_talk_to_the_next_spot(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text)
+    assert plan.steps and plan.steps[-1].mes.loc == spot
+
+
+def test_a_spot_named_alone_heads_the_steps_after_it(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("Bottom right again. Wipe it first, then drill it.")
+    assert plan.subgoals == (C, D)
+    assert {(C, "loc", "bottom-right"), (D, "loc", "bottom-right")} <= set(plan.mentioned_mes)

@@ -692,12 +692,22 @@ def spot_context(text: str) -> str | None:
     one that describes it ("Center is dirty.", "UR no hole yet"), else None. A heading's spot is that of the
     steps under it, a repair's that of the step before it, a description's that of the step after it."""
     t = _norm(text)
-    if "?" in t or len({m.value for m in LEXICON.find("spot", t)}) != 1:
-        return None
-    if text.rstrip().endswith(":"):
-        return "heading"
+    spots = LEXICON.find("spot", t)
     ws = words(t)
+    if "?" in t or not spots:
+        return None
+    if len({m.value for m in spots}) > 1 and not _FOCUS & set(ws[spots[0].end:spots[-1].start]):
+        return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
+    if text.rstrip().endswith(":") or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
+        return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
+
+
+#: Words that move the talk from one spot to the next: "upper right is done, now the bottom right".
+_FOCUS = frozenset({"now", "instead"})
+#: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").
+_SPOT_WORDS = frozenset({"the", "spot", "again", "now", "then", "ok", "okay", "so", "this", "time", "one", "first",
+                         "next", "and", "at", "on", "for", "in"})
 
 
 def _attach(order: list[Event], extras: list[tuple[int, str, int]]) -> list[Event]:

@@ -81,9 +81,14 @@ _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
 
 
+#: Words that move the talk on to the next mention: "upper right is done, now the bottom right".
+FOCUS_WORDS = frozenset({"now", "instead"})
+
+
 def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]:
-    """The mentions without those a self-repair takes back: a mention followed, before the next mention of the
-    same category, by a repair word ("drill at the upper right... no wait, bottom-right").
+    """The mentions without those a self-repair or a move to the next takes back: a mention followed, before
+    the next mention of the same category, by a repair word ("drill at the upper right... no wait,
+    bottom-right") or "now" / "instead" ("upper right is done, now the bottom right").
 
     >>> from exeplan.vocabulary import LEXICON
     >>> toks = words("wipe the bottom right, sorry, I mean the center")
@@ -93,7 +98,7 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]
     out = []
     for k, m in enumerate(mentions):
         nxt = mentions[k + 1] if k + 1 < len(mentions) else None
-        if nxt is not None and m.value != nxt.value and REPAIR_WORDS & set(toks[m.end:nxt.start]):
+        if nxt is not None and m.value != nxt.value and (REPAIR_WORDS | FOCUS_WORDS) & set(toks[m.end:nxt.start]):
             continue
         out.append(m)
     return out

@@ -38,6 +38,8 @@ TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot"
                                      "blow": "CleanSpot", "sweep": "CleanSpot", "mop": "CleanSpot",
                                      "broom": "CleanSpot", "hose": "CleanSpot",
                                      "drill": "DrillHole", "screw": "InstallScrew"}
+#: Past forms of step keywords that do not end in "-ed" ("swept"): no imperative opens with them.
+_IRREGULAR_PAST = frozenset({"swept", "bored", "got", "gotten"})
 #: Words that may open an imperative ("and then please brush ...").
 LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next", "now",
                         "finally", "lastly", "first", "firstly", "afterwards", "so", "just", "step", "last",
@@ -75,7 +77,9 @@ class StepPattern:
 
 def _expand(node: Any) -> Any:
     """A pattern with its placeholders ($STEP, $LEAD, $SPOT) replaced by their word lists."""
-    table = {"$STEP": sorted(step_keywords()), "$LEAD": sorted(LEAD_WORDS), "$SPOT": list(_spot_words())}
+    base = sorted(w for w in step_keywords() if not w.endswith(("ed", "ing")) and w not in _IRREGULAR_PAST)
+    table = {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$LEAD": sorted(LEAD_WORDS),
+             "$SPOT": list(_spot_words())}
     if isinstance(node, str) and node in table:
         return table[node]
     if isinstance(node, dict):
@@ -130,8 +134,8 @@ def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
 def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
     """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
     keywords = step_keywords()
-    if not any(t.text.lower() in keywords or t.text.lower() in _HOLE_SCREW for t in unit.tokens):
-        return ()  # every pattern needs a step keyword, a hole or a screw
+    if not any(t.text.lower() in keywords or t.text.lower() in _PATTERN_NOUNS for t in unit.tokens):
+        return ()  # every pattern needs a step keyword or one of these nouns
     vocab, matcher = _matcher()
     patterns = load_patterns()
     doc = unit_doc(unit, vocab)
@@ -146,7 +150,9 @@ def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
     return tuple(out)
 
 
-_HOLE_SCREW = frozenset({"hole", "holes", "screw", "screws"})
+#: The nouns the patterns without a step keyword start from ("a hole drilled", "the chips cleared away").
+_PATTERN_NOUNS = frozenset({"hole", "holes", "screw", "screws", "chips", "dust", "debris", "dirt", "shavings", "mess",
+                            "bits"})
 
 
 def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Sequence[Any]], bool] | None = None,
