@@ -264,11 +264,9 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
 #: Words that may come before an imperative verb ("and then please brush ...").
 _LEAD_WORDS = LEAD_WORDS
 
-#: Tool names that are also verbs of a step ("brush the spot", "vacuum the area").
-_TOOL_VERBS = frozenset({"brush", "vacuum", "hoover", "blow", "drill", "screw", "sweep", "mop"})
-
-
+#: Tool names that are also verbs of a step ("brush the spot", "vacuum the area"), and their steps.
 _TOOL_VERB_SUBGOAL = TOOL_VERB_SUBGOAL
+_TOOL_VERBS = frozenset(TOOL_VERB_SUBGOAL)
 
 
 def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
