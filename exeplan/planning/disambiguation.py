@@ -56,7 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from exeplan.vocabulary import LEXICON, SUBGOALS, formulas_of, words
+from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
 
 
 @dataclass(frozen=True, slots=True)
@@ -665,11 +665,6 @@ _MES_CLAUSE = re.compile(r"^\W*(?:(?:step\s*)?\d+\W*)?(?:and\s+|then\s+|also\s+)
                          r"|\byou(?:'ll| will)? need\b|\byou should use\b")
 
 
-#: Words that say a tool is not there to use ("the brush is missing", "no cloth on the rack").
-_ABSENT = frozenset({"missing", "gone", "absent", "broken", "unavailable", "lost", "away", "no", "not", "isn't",
-                     "isnt", "aren't", "without"})
-
-
 def states_mes(text: str) -> bool:
     """Whether a clause without a sub-goal gives a step's tool or requirement (not a remark or question):
     "Perhaps use the cloth", "A brush should do the trick", "Nice and slowly", "be careful"; not "the brush
@@ -679,11 +674,61 @@ def states_mes(text: str) -> bool:
         return False
     if LEXICON.find("req", t):
         return True
-    return bool(LEXICON.find("tool", t)) and (_MES_CLAUSE.search(t) is not None or not _ABSENT & set(words(t)))
+    toks = words(t)
+    tools = LEXICON.find("tool", toks)
+    return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(said_absent(m, toks) for m in tools))
 
 
 #: Words of a self-repair between two mentions: "the bottom-right... sorry, I mean the center".
 REPAIR_WORDS = frozenset({"sorry", "mean", "wait", "actually", "rather", "correction", "oops", "no"})
+#: Words that move the talk on to the next mention: "upper right is done, now the bottom right".
+FOCUS_WORDS = frozenset({"now", "instead"})
+
+
+#: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
+#: there"), and the verbs "not" must follow for that ("with the brush, not the rag" is no absence).
+ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
+_BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
+ABSENT_BEFORE = frozenset({"no", "without"})
+
+
+def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]:
+    """The mentions without those a self-repair or a move to the next takes back: a mention followed, before
+    the next mention of the same category, by a repair word ("drill at the upper right... no wait,
+    bottom-right") or "now" / "instead" ("upper right is done, now the bottom right").
+
+    >>> from exeplan.vocabulary import LEXICON
+    >>> toks = words("wipe the bottom right, sorry, I mean the center")
+    >>> [m.value for m in corrected(LEXICON.find("spot", toks), toks)]
+    ['center']
+    """
+    out = []
+    for k, m in enumerate(mentions):
+        nxt = mentions[k + 1] if k + 1 < len(mentions) else None
+        if nxt is not None and m.value != nxt.value and (REPAIR_WORDS | FOCUS_WORDS) & set(toks[m.end:nxt.start]):
+            continue
+        out.append(m)
+    return out
+
+
+def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:
+    """Whether the text says the tool of mention ``m`` is not there ("the rag isn't there", "no brush"); a
+    "no" before it that repairs a tool just named ("the brush, no, the broom": ``repaired``) does not.
+
+    >>> from exeplan.vocabulary import LEXICON
+    >>> toks = words("the rag isn't there so use the cloth")
+    >>> [said_absent(m, toks) for m in LEXICON.find("tool", toks)]
+    [True, False]
+    >>> toks = words("sweep it with the brush no the broom")
+    >>> [m.value for m in corrected(LEXICON.find("tool", toks), toks)]
+    ['broom']
+    """
+    after = toks[m.end:m.end + 3]  # words() splits "isn't" into "isn", "t"
+    before = set(toks[max(0, m.start - 2):m.start])
+    negated_be = bool(after) and after[0] in _BE and bool({"not", "t"} & set(after))
+    return bool(ABSENT_WORDS & set(after)) or negated_be or bool(ABSENT_BEFORE & before and not repaired)
+
+
 
 
 def spot_context(text: str) -> str | None:
@@ -696,15 +741,13 @@ def spot_context(text: str) -> str | None:
     ws = words(t)
     if "?" in t or not spots:
         return None
-    if len({m.value for m in spots}) > 1 and not _FOCUS & set(ws[spots[0].end:spots[-1].start]):
+    if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
         return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
     if text.rstrip().endswith(":") or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
         return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
 
 
-#: Words that move the talk from one spot to the next: "upper right is done, now the bottom right".
-_FOCUS = frozenset({"now", "instead"})
 #: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").
 _SPOT_WORDS = frozenset({"the", "spot", "again", "now", "then", "ok", "okay", "so", "this", "time", "one", "first",
                          "next", "and", "at", "on", "for", "in"})

@@ -45,7 +45,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
-from exeplan.planning.disambiguation import REPAIR_WORDS, Skeleton
+from exeplan.planning.disambiguation import Skeleton, corrected, said_absent
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
@@ -56,7 +56,6 @@ from exeplan.vocabulary import (
     SPOTS,
     TOOLS_FOR,
     Lexicon,
-    Mention,
     words,
 )
 from exeplan.world import World, apply, violations
@@ -72,54 +71,6 @@ _COREF = re.compile(r"\b(?:there|it|same (?:spot|place|point|location)|that (?:s
                     r"|the hole|the spot|the area|the surface|the place|where)\b")
 _CONDITIONAL = re.compile(r"\b(?:if|only when|only if|make sure|ensure|check that|check whether|as long as"
                           r"|provided|unless)\b")
-
-
-#: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
-#: there"), and the verbs "not" must follow for that ("with the brush, not the rag" is no absence).
-ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
-_BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
-ABSENT_BEFORE = frozenset({"no", "without"})
-
-
-#: Words that move the talk on to the next mention: "upper right is done, now the bottom right".
-FOCUS_WORDS = frozenset({"now", "instead"})
-
-
-def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]:
-    """The mentions without those a self-repair or a move to the next takes back: a mention followed, before
-    the next mention of the same category, by a repair word ("drill at the upper right... no wait,
-    bottom-right") or "now" / "instead" ("upper right is done, now the bottom right").
-
-    >>> from exeplan.vocabulary import LEXICON
-    >>> toks = words("wipe the bottom right, sorry, I mean the center")
-    >>> [m.value for m in corrected(LEXICON.find("spot", toks), toks)]
-    ['center']
-    """
-    out = []
-    for k, m in enumerate(mentions):
-        nxt = mentions[k + 1] if k + 1 < len(mentions) else None
-        if nxt is not None and m.value != nxt.value and (REPAIR_WORDS | FOCUS_WORDS) & set(toks[m.end:nxt.start]):
-            continue
-        out.append(m)
-    return out
-
-
-def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:
-    """Whether the text says the tool of mention ``m`` is not there ("the rag isn't there", "no brush"); a
-    "no" before it that repairs a tool just named ("the brush, no, the broom": ``repaired``) does not.
-
-    >>> from exeplan.vocabulary import LEXICON
-    >>> toks = words("the rag isn't there so use the cloth")
-    >>> [said_absent(m, toks) for m in LEXICON.find("tool", toks)]
-    [True, False]
-    >>> toks = words("sweep it with the brush no the broom")
-    >>> [m.value for m in corrected(LEXICON.find("tool", toks), toks)]
-    ['broom']
-    """
-    after = toks[m.end:m.end + 3]  # words() splits "isn't" into "isn", "t"
-    before = set(toks[max(0, m.start - 2):m.start])
-    negated_be = bool(after) and after[0] in _BE and bool({"not", "t"} & set(after))
-    return bool(ABSENT_WORDS & set(after)) or negated_be or bool(ABSENT_BEFORE & before and not repaired)
 
 
 @dataclass(frozen=True, slots=True)

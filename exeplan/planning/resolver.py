@@ -15,11 +15,10 @@ reported:
 3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
    (their effects cannot be undone): the text describes the board or states a condition the world has met.
    A clean of a clean spot is kept: people ask for one "anyway".
-
-What a merged mention or a description states (its spot, a tool) is said of the step that absorbs it.
-
 4. An install put before a drill at the same spot runs after that drill, whatever the cues said: it needs
    the hole, and no drill goes where a screw is ("put a screw in the centre, oh, and drill the hole there").
+
+What a merged mention or a description states (its spot, a tool) is said of the step that absorbs it.
 
 Examples
 --------

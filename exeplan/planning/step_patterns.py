@@ -38,6 +38,9 @@ TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot"
                                      "blow": "CleanSpot", "sweep": "CleanSpot", "mop": "CleanSpot",
                                      "broom": "CleanSpot", "hose": "CleanSpot",
                                      "drill": "DrillHole", "screw": "InstallScrew"}
+#: The nouns the patterns without a step keyword start from ("a hole drilled", "the chips cleared away").
+_PATTERN_NOUNS = frozenset({"hole", "holes", "screw", "screws", "chips", "dust", "debris", "dirt", "shavings", "mess",
+                            "bits"})
 #: Past forms of step keywords that do not end in "-ed" ("swept"): no imperative opens with them.
 _IRREGULAR_PAST = frozenset({"swept", "bored", "got", "gotten"})
 #: Words that may open an imperative ("and then please brush ...").
@@ -75,11 +78,17 @@ class StepPattern:
     counterexamples: tuple[str, ...]
 
 
-def _expand(node: Any) -> Any:
-    """A pattern with its placeholders ($STEP, $LEAD, $SPOT) replaced by their word lists."""
+@cache
+def _placeholders() -> dict[str, list[str]]:
+    """The word lists the patterns' placeholders stand for."""
     base = sorted(w for w in step_keywords() if not w.endswith(("ed", "ing")) and w not in _IRREGULAR_PAST)
-    table = {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$LEAD": sorted(LEAD_WORDS),
-             "$SPOT": list(_spot_words())}
+    return {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$LEAD": sorted(LEAD_WORDS),
+            "$SPOT": list(_spot_words())}
+
+
+def _expand(node: Any) -> Any:
+    """A pattern with its placeholders ($STEP, $STEP_BASE, $LEAD, $SPOT) replaced by their word lists."""
+    table = _placeholders()
     if isinstance(node, str) and node in table:
         return table[node]
     if isinstance(node, dict):
@@ -149,10 +158,6 @@ def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
             out.append((sub, p.name))
     return tuple(out)
 
-
-#: The nouns the patterns without a step keyword start from ("a hole drilled", "the chips cleared away").
-_PATTERN_NOUNS = frozenset({"hole", "holes", "screw", "screws", "chips", "dust", "debris", "dirt", "shavings", "mess",
-                            "bits"})
 
 
 def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Sequence[Any]], bool] | None = None,
