@@ -429,7 +429,8 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 # Connectives that open a second step inside one parsed clause (the parser left them together).
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
-                    r"|first\b|once you|once the|after you|before you|when you|as soon as|prior to|after that"
+                    r"|first\b(?!\s*(?:[,.;!?]|$))"  # "broom it first, then drill": "first" ends the clause before
+                    r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing)\b)", re.IGNORECASE)
 # "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so

@@ -34,6 +34,7 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
+from exeplan.planning.conditions import conditional
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     STEP_VERBS,
@@ -547,6 +548,13 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
                              for t in toks)
 
 
+def _conditional(event: Event) -> bool:
+    """Whether the board decides an event (:func:`~exeplan.planning.conditions.conditional`): its own clause
+    makes it conditional and no other clause of it asks for the step outright ("Verify the spot is clean"
+    with "remove the chips using the brush" is a step)."""
+    return conditional(event.texts[0]) and not any(own_keywords(t) and not conditional(t) for t in event.texts[1:])
+
+
 def _world(world: WorldLike) -> World:
     return world if isinstance(world, World) else World.from_json(world)
 
@@ -692,7 +700,7 @@ class Planner:
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
-        kept = keep(skeleton.subgoals, spots, world, again)
+        kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events])
         order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
         if len(kept) == len(skeleton.events) and order == sorted(order):
             return skeleton, stated
@@ -709,7 +717,12 @@ class Planner:
         disambiguated instruction."""
         w = _world(world)
         if resolve:
+            asked = skeleton
             skeleton, stated = self.resolve(skeleton, text, w)
+            if asked.events and not skeleton.events:  # every step asked for, the board already is so
+                return Plan(id=id, method=self.method, task=self.task_of(asked), subgoals=(), formulas=(),
+                            mentioned_mes=(), steps=(), executability=1.0, executable=True, world=w,
+                            notice=f"nothing to do: the board already is as asked ({', '.join(asked.subgoals)})")
         else:
             stated = self.interpreter.extract(skeleton, text)
         task = self.task_of(skeleton)

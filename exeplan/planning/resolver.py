@@ -15,6 +15,10 @@ reported:
 3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
    (their effects cannot be undone): the text describes the board or states a condition the world has met.
    A clean of a clean spot is kept: people ask for one "anyway".
+3a. A mention the text makes conditional on the board ("if it's dirty, wipe it", "make sure it's clean", "it's
+   already clean": :mod:`exeplan.planning.conditions`) is a step only when the board the writer sees (the
+   world the sensor reported) needs it; otherwise it describes the board (what it states goes to the next
+   step). A check after the steps that meet it ("clean it, then confirm it is clean") is a repeat (rule 2).
 4. An install put before a drill at the same spot runs after that drill, whatever the cues said: it needs
    the hole, and no drill goes where a screw is ("put a screw in the centre, oh, and drill the hole there").
 
@@ -30,12 +34,15 @@ Examples
 {1: [0, 1]}
 >>> keep(["CleanSpot", "DrillHole", "CleanSpot"], ["center"] * 3, World())
 {0: [0], 1: [1], 2: [2]}
+>>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[True, False])  # "make sure it's clean"
+{1: [0, 1]}
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+from exeplan.planning.conditions import needed
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
 from exeplan.world import World
 
@@ -63,20 +70,25 @@ AGAIN_WORDS = frozenset({"again", "twice", "another"})
 
 
 def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
-         again: Sequence[bool] | None = None) -> dict[int, list[int]]:
-    """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3), each with
-    the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at its
-    spot that come before it (what they state, a spot or a tool, is said of that step)."""
+         again: Sequence[bool] | None = None, conditional: Sequence[bool] | None = None) -> dict[int, list[int]]:
+    """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
+    with the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at
+    its spot that come before it (what they state, a spot or a tool, is said of that step)."""
     kept: dict[int, list[int]] = {}
     pending: list[int] = []  # mentions waiting for the step they belong to
     described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
+    met = [spot is not None and ((sg in _PERMANENT and getattr(world.spots[spot], _PERMANENT[sg]))
+                                 or (bool(conditional) and conditional[i] and not needed(sg, spot, world)))
+           for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True))]  # rules 3, 3a: the board already is so
     for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
-        if sg in _PERMANENT and spot is not None and getattr(world.spots[spot], _PERMANENT[sg]):
-            pending.append(i)  # rule 3: the board already is so
+        if met[i]:
+            pending.append(i)
             described.add(i)
             continue
         later_same = False
         for j in range(i + 1, len(subgoals)):
+            if met[j]:
+                continue  # a description of the board, no repeat of the step ("..., then check it is clean")
             if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
                 break
             if subgoals[j] == sg and spots[j] == spot:

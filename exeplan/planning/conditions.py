@@ -1,0 +1,72 @@
+"""World conditions: the clauses whose step the board decides.
+
+People make steps conditional on the board ("if it's dirty, wipe it first", "drill unless there's a hole"),
+ask for a check instead of an action ("make sure it's clean before you start", "confirm the spot is clean"),
+or say the board already is so ("it's already clean, go right ahead"). The detector sees the step's keyword in
+each; the annotation guide counts such a step only when the world makes the condition true. This component
+marks those clauses (Matcher patterns in ``patterns/conditions.json``, each with sentences it must and must not
+match); the step resolver (:func:`exeplan.planning.resolver.keep`) keeps a marked step only when the board the
+writer sees lacks the step's effect.
+
+Examples
+--------
+>>> conditional("if it is dirty, wipe it with the cloth")
+True
+>>> conditional("wipe it with the cloth")
+False
+>>> from exeplan.world import World
+>>> needed("CleanSpot", "center", World())  # a clean spot needs no conditional clean
+False
+"""
+
+from __future__ import annotations
+
+import json
+from functools import cache, lru_cache
+from pathlib import Path
+from typing import Any
+
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL, words
+from exeplan.world import World
+
+PATTERNS = Path(__file__).resolve().parent / "patterns" / "conditions.json"
+
+
+@cache
+def load_patterns(path: Path = PATTERNS) -> tuple[dict[str, Any], ...]:
+    """The patterns of ``patterns/conditions.json`` (name, pattern, examples, counterexamples)."""
+    return tuple(json.loads(path.read_text(encoding="utf-8"))["patterns"])
+
+
+@cache
+def _matcher() -> tuple[Any, Any]:
+    import spacy
+    from spacy.matcher import Matcher
+
+    vocab = spacy.blank("en").vocab
+    matcher = Matcher(vocab)
+    for p in load_patterns():
+        matcher.add(p["name"], [p["pattern"]])
+    return vocab, matcher
+
+
+@lru_cache(maxsize=4096)
+def conditional(clause: str) -> bool:
+    """Whether a clause makes its step depend on the board (a condition, a check, "already so")."""
+    from spacy.tokens import Doc
+
+    toks = words(clause)
+    if not toks:
+        return False
+    vocab, matcher = _matcher()
+    return bool(matcher(Doc(vocab, words=toks)))
+
+
+def needed(subgoal: str, spot: str, world: World) -> bool:
+    """Whether the board lacks the effect of ``subgoal`` at ``spot``: a dirty spot needs a clean, a spot without
+    a hole a drill, a spot without a screw an install."""
+    state = world.spots[spot]
+    return {CLEAN: state.dirty, DRILL: not state.hole, INSTALL: not state.screw}.get(subgoal, True)
+
+
+__all__ = ["PATTERNS", "conditional", "load_patterns", "needed"]
