@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import keyword_planner
 
-from exeplan.planning.conditions import conditional, load_patterns, needed
+from exeplan.planning.conditions import CONDITIONS, conditional, needed
 from exeplan.planning.resolver import keep
 from exeplan.vocabulary import CLEAN as C
 from exeplan.vocabulary import DRILL as D
@@ -23,23 +23,13 @@ def planner():  # type: ignore[no-untyped-def]
     return keyword_planner()
 
 
-@pytest.mark.parametrize("pattern", load_patterns(), ids=lambda p: p["name"])
+@pytest.mark.parametrize("pattern", CONDITIONS.patterns, ids=lambda p: p["name"])
 def test_every_condition_pattern_matches_its_examples_and_not_its_counterexamples(pattern: dict) -> None:
     assert len(pattern["examples"]) >= 2 and pattern["counterexamples"]
-    from spacy.matcher import Matcher
-    from spacy.tokens import Doc
-
-    from exeplan.planning.conditions import _matcher
-    from exeplan.vocabulary import words
-
-    vocab, _ = _matcher()
-    one = Matcher(vocab)
-    one.add(pattern["name"], [pattern["pattern"]])
     for text in pattern["examples"]:
-        assert one(Doc(vocab, words=words(text))), text
-        assert conditional(text), text
+        assert CONDITIONS.match_one(pattern, text) and conditional(text), text
     for text in pattern["counterexamples"]:
-        assert not one(Doc(vocab, words=words(text))), text
+        assert not CONDITIONS.match_one(pattern, text), text
 
 
 def test_needed_reads_the_effect_of_each_step() -> None:

@@ -21,45 +21,20 @@ False
 
 from __future__ import annotations
 
-import json
-from functools import cache, lru_cache
 from pathlib import Path
-from typing import Any
 
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, words
+from exeplan.planning.word_patterns import WordPatterns
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL
 from exeplan.world import World
 
 PATTERNS = Path(__file__).resolve().parent / "patterns" / "conditions.json"
+#: The condition, check, precondition and "already so" patterns.
+CONDITIONS = WordPatterns(PATTERNS)
 
 
-@cache
-def load_patterns(path: Path = PATTERNS) -> tuple[dict[str, Any], ...]:
-    """The patterns of ``patterns/conditions.json`` (name, pattern, examples, counterexamples)."""
-    return tuple(json.loads(path.read_text(encoding="utf-8"))["patterns"])
-
-
-@cache
-def _matcher() -> tuple[Any, Any]:
-    import spacy
-    from spacy.matcher import Matcher
-
-    vocab = spacy.blank("en").vocab
-    matcher = Matcher(vocab)
-    for p in load_patterns():
-        matcher.add(p["name"], [p["pattern"]])
-    return vocab, matcher
-
-
-@lru_cache(maxsize=4096)
 def conditional(clause: str) -> bool:
     """Whether a clause makes its step depend on the board (a condition, a check, "already so")."""
-    from spacy.tokens import Doc
-
-    toks = words(clause)
-    if not toks:
-        return False
-    vocab, matcher = _matcher()
-    return bool(matcher(Doc(vocab, words=toks)))
+    return bool(CONDITIONS.matches(clause))
 
 
 def needed(subgoal: str, spot: str, world: World) -> bool:
@@ -69,4 +44,4 @@ def needed(subgoal: str, spot: str, world: World) -> bool:
     return {CLEAN: state.dirty, DRILL: not state.hole, INSTALL: not state.screw}.get(subgoal, True)
 
 
-__all__ = ["PATTERNS", "conditional", "load_patterns", "needed"]
+__all__ = ["CONDITIONS", "PATTERNS", "conditional", "needed"]

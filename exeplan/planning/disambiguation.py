@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan.planning.spot_scope import heading
 from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
 
 
@@ -744,7 +745,7 @@ def spot_context(text: str) -> str | None:
         return None
     if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
         return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
-    if text.rstrip().endswith(":") or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
+    if heading(text) is not None or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
         return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
 

@@ -55,6 +55,7 @@ from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.resolver import AGAIN_WORDS, drill_before_install, keep, mention_spots
+from exeplan.planning.spot_scope import ScopedStep, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
     TOOL_VERB_SUBGOAL,
@@ -696,18 +697,25 @@ class Planner:
 
     def resolve(self, skeleton: Skeleton, text: str, world: World) -> tuple[Skeleton, Stated]:
         """The step resolver (:mod:`exeplan.planning.resolver`): one step per intended action, by the spots
-        the mentions are at and the world; with what the text states for each kept step."""
+        the mentions are at and the world; then the spot scope (:mod:`exeplan.planning.spot_scope`): where
+        the text states each kept step's spot. With what the text states for each kept step."""
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
         kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events])
         order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
-        if len(kept) == len(skeleton.events) and order == sorted(order):
-            return skeleton, stated
         events = skeleton.events
         absorbed = {j for js in kept.values() for j in js}
         steps = [replace(events[i], texts=tuple(t for j in js for t in events[j].texts)) for i, js in kept.items()]
-        skeleton = replace(skeleton, events=tuple(steps[k] for k in order),
+        step_spots = [spots[i] for i in kept]
+        steps, step_spots = [steps[k] for k in order], [step_spots[k] for k in order]
+        scoped = scoped_spots([ScopedStep(e.subgoal, e.texts, e.position, e.sentence, spot)
+                               for e, spot in zip(steps, step_spots, strict=True)],
+                              [(e.sentence, t) for e in events for t in e.texts])
+        steps = [replace(e, texts=(*e.texts, phrase)) if phrase else e for e, phrase in zip(steps, scoped, strict=True)]
+        if tuple(steps) == events:
+            return skeleton, stated
+        skeleton = replace(skeleton, events=tuple(steps),
                            dropped=skeleton.dropped + tuple(e for i, e in enumerate(events) if i not in absorbed))
         return skeleton, self.interpreter.extract(skeleton, text)
 

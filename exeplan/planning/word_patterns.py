@@ -1,0 +1,71 @@
+"""Word patterns: the phrase matcher the language path's small pattern files share.
+
+A pattern file (``patterns/conditions.json``, ``patterns/states.json``) holds spaCy ``Matcher`` patterns over a
+clause's lower-cased words (:func:`exeplan.vocabulary.words`: the same tokens the lexicon matches), each with
+sentences it must match (``examples``) and must not (``counterexamples``); the tests run them all. Matching needs
+no parse: a ``Doc`` is made from the words alone.
+
+Examples
+--------
+>>> from exeplan.planning.conditions import PATTERNS
+>>> [p["name"] for p in WordPatterns(PATTERNS).matches("if it is dirty, make sure to wipe it")]
+['a condition', 'a check']
+"""
+
+from __future__ import annotations
+
+import json
+from functools import cached_property, lru_cache
+from pathlib import Path
+from typing import Any
+
+from exeplan.vocabulary import words
+
+
+class WordPatterns:
+    """The patterns of one file and a matcher over them.
+
+    Parameters
+    ----------
+    path : Path
+        A JSON file ``{"about": ..., "patterns": [{"name", "pattern", "examples", "counterexamples", ...}]}``.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    @cached_property
+    def patterns(self) -> tuple[dict[str, Any], ...]:
+        return tuple(json.loads(self.path.read_text(encoding="utf-8"))["patterns"])
+
+    @cached_property
+    def _matcher(self) -> tuple[Any, Any]:
+        import spacy
+        from spacy.matcher import Matcher
+
+        vocab = spacy.blank("en").vocab
+        matcher = Matcher(vocab)
+        for k, p in enumerate(self.patterns):
+            matcher.add(str(k), [p["pattern"]])
+        return vocab, matcher
+
+    def matches(self, text: str) -> list[dict[str, Any]]:
+        """The patterns that match ``text`` (each once, in file order)."""
+        return [self.patterns[k] for k in self._matched(text)]
+
+    def match_one(self, pattern: dict[str, Any], text: str) -> bool:
+        """Whether the single ``pattern`` matches ``text`` (the tests' check of each pattern's examples)."""
+        return any(self.patterns[k] is pattern for k in self._matched(text))
+
+    @lru_cache(maxsize=4096)  # noqa: B019 - one instance per pattern file, for the process's life
+    def _matched(self, text: str) -> tuple[int, ...]:
+        from spacy.tokens import Doc
+
+        toks = words(text)
+        if not toks:
+            return ()
+        vocab, matcher = self._matcher
+        return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
+
+
+__all__ = ["WordPatterns"]
