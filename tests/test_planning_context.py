@@ -93,3 +93,28 @@ def test_a_spot_named_alone_heads_the_steps_after_it(planner) -> None:  # type: 
     plan = planner.plan("Bottom right again. Wipe it first, then drill it.")
     assert plan.subgoals == (C, D)
     assert {(C, "loc", "bottom-right"), (D, "loc", "bottom-right")} <= set(plan.mentioned_mes)
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    ("sweep the bottom right with the brush, no, the broom", "broom"),
+    ("okay so wipe the center with the rag uh no the cloth", "cloth"),
+])
+def test_a_repaired_tool_is_no_tool_being_cleaned(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}})
+    assert plan.subgoals == (C,)
+    assert (C, "tool", tool) in plan.mentioned_mes
+
+
+def test_cleaning_a_tool_is_still_no_clean_step(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Clean the brush. Then drill a hole at the center.").subgoals == (D,)
+    assert planner.plan("Please clean the brush first.").subgoals == ()
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("sweeper on bottom right -> drill", (C, D)),
+    ("Use the drilling machine on the center spot, then wipe the shavings off with a rag.", (D, C)),
+    ("center is dusty. air hose it", (C,)),
+])
+def test_a_tool_standing_for_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    dirty = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}}
+    assert planner.plan(text, dirty).subgoals == expected

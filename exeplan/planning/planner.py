@@ -248,8 +248,9 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
                 and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
                 and not any(x.tag == "MD" for x in toks)):
             return "a statement of state"
-        # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot.
-        if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks):
+        # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
+        # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
+        if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text):
             verbs = [x for x in toks if x.tag.startswith("VB") and LEXICON.find("subgoal", [x.text.lower()])]
             if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
                                  for o in toks) for v in verbs):

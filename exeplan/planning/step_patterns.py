@@ -27,7 +27,7 @@ from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
-from exeplan.vocabulary import LEXICON, SUBGOALS, words
+from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, words
 
 PATTERNS = Path(__file__).resolve().parent / "patterns" / "steps.json"
 
@@ -123,9 +123,24 @@ def unit_doc(unit: Any, vocab: Any) -> Any:
     from spacy.tokens import Doc
 
     toks = list(unit.tokens)
-    return Doc(vocab, words=[t.text for t in toks], tags=[t.tag for t in toks], pos=[t.pos for t in toks],
-               lemmas=[t.lemma for t in toks], deps=[t.dep for t in toks],
-               heads=[t.head if 0 <= t.head < len(toks) else t.i for t in toks])
+    doc = Doc(vocab, words=[t.text for t in toks], tags=[t.tag for t in toks], pos=[t.pos for t in toks],
+              lemmas=[t.lemma for t in toks], deps=[t.dep for t in toks],
+              heads=[t.head if 0 <= t.head < len(toks) else t.i for t in toks])
+    _mark_mentions(doc)
+    return doc
+
+
+def _mark_mentions(doc: Any) -> None:
+    """Set the ``NORM`` of the tokens of every tool and spot the lexicon finds to ``TOOL`` / ``SPOT``, so that a
+    pattern can name "a tool" or "a spot" however it is worded ("the drilling machine", "bottom-right")."""
+    kept = [t for t in doc if not t.is_punct]
+    found = [t.text.lower() for t in kept]
+    for category, norm in (("tool", "TOOL"), ("spot", "SPOT")):
+        for m in LEXICON.find(category, found):
+            for t in kept[m.start:m.end]:
+                t.norm_ = norm
+            for t in doc[kept[m.start].i:kept[m.end - 1].i + 1]:  # the hyphen of "bottom-right" too
+                t.norm_ = norm
 
 
 def _anchored(doc: Any, start: int, end: int, anchor: str | None) -> bool:
@@ -143,8 +158,9 @@ def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
 def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
     """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
     keywords = step_keywords()
-    if not any(t.text.lower() in keywords or t.text.lower() in _PATTERN_NOUNS for t in unit.tokens):
-        return ()  # every pattern needs a step keyword or one of these nouns
+    if not any(t.text.lower() in keywords or t.text.lower() in _PATTERN_NOUNS for t in unit.tokens) and not \
+            LEXICON.find("tool", [t.text.lower() for t in unit.tokens]):
+        return ()  # every pattern needs a step keyword, one of these nouns or a tool
     vocab, matcher = _matcher()
     patterns = load_patterns()
     doc = unit_doc(unit, vocab)
@@ -153,11 +169,21 @@ def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
         p = patterns[int(vocab.strings[key])]
         if not _anchored(doc, start, end, p.anchor):
             continue
-        sub = p.subgoal or next((keywords[t.lower_] for t in doc[start:end] if t.lower_ in keywords), None)
+        if p.subgoal == "by tool":  # a tool standing for its step ("sweeper on the bottom right")
+            sub = _tool_subgoal(doc[start:end])
+        else:
+            sub = p.subgoal or next((keywords[t.lower_] for t in doc[start:end] if t.lower_ in keywords), None)
         if sub is not None:
             out.append((sub, p.name))
     return tuple(out)
 
+
+
+def _tool_subgoal(span: Any) -> str | None:
+    """The sub-goal of the one tool a span names (the step that tool is for), else None."""
+    tools = {m.value for m in LEXICON.find("tool", [t.text.lower() for t in span if t.norm_ == "TOOL"])}
+    subs = {sg for sg in SUBGOALS for tool in tools if tool in TOOLS_FOR[sg]}
+    return subs.pop() if len(subs) == 1 else None
 
 
 def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Sequence[Any]], bool] | None = None,
