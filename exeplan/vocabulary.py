@@ -17,7 +17,7 @@ Examples
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 from typing import Final, Literal
@@ -198,6 +198,56 @@ def words(text: str) -> list[str]:
     return _WORD.findall(text.lower())
 
 
+#: The spot grammar (:func:`composed_spots`): each spot of the board by its one vertical coordinate (the board
+#: has one spot per height, so "the upper one", "nearest the bottom edge on the right", "right-hand side at the
+#: top" each name one spot), the words that make a coordinate a spot's name, and the side the spots are on.
+SPOT_COORDINATES: Final[Mapping[str, frozenset[str]]] = {
+    "upper-right": frozenset({"top", "upper", "uppermost", "topmost", "higher", "highest", "north"}),
+    "bottom-right": frozenset({"bottom", "lower", "lowest", "bottommost", "south"}),
+}
+SPOT_HEADS: Final = frozenset({"one", "spot", "corner", "edge", "side", "position", "point", "location", "place"})
+SPOT_SIDE: Final = frozenset({"right", "righthand", "rightmost", "east"})
+#: Words that put a description off the board ("the lower left"): no spot is composed near them.
+_OFF_BOARD: Final = frozenset({"left", "lefthand", "leftmost", "west"})
+_SPOT_WINDOW: Final = 5
+
+
+def composed_spots(toks: Sequence[str], taken: Sequence[bool] = ()) -> list[Mention]:
+    """Spots described by their coordinate rather than named (the spot grammar, :data:`SPOT_COORDINATES`): a
+    vertical word followed by a spot's head word ("the upper one", "the bottom edge") or with the right side
+    within a few words ("right-hand side at the top", "over at the top, right-hand side"), none of the words
+    taken by a named spot and no left side near.
+
+    >>> [(m.value, m.expression) for m in composed_spots(words("the spot nearest the bottom edge on the right"))]
+    [('bottom-right', 'bottom edge')]
+    >>> [m.value for m in composed_spots(words("do the upper one first"))]
+    ['upper-right']
+    >>> composed_spots(words("wipe from the top down")), composed_spots(words("the lower left"))
+    ([], [])
+    """
+    free = [not t for t in taken] if taken else [True] * len(toks)
+    out: list[Mention] = []
+    for i, w in enumerate(toks):
+        spot = next((s for s, ws in SPOT_COORDINATES.items() if w in ws), None)
+        if spot is None or not free[i]:
+            continue
+        near = range(max(0, i - _SPOT_WINDOW), min(len(toks), i + _SPOT_WINDOW + 1))
+        if any(toks[j] in _OFF_BOARD for j in near):
+            continue
+        if i + 1 < len(toks) and toks[i + 1] in SPOT_HEADS and free[i + 1]:
+            j = i + 1
+        else:
+            j = next((j for j in near if toks[j] in SPOT_SIDE and free[j]), -1)
+            if j < 0:
+                continue
+        start, end = min(i, j), max(i, j) + 1
+        if not all(free[start:end]):
+            continue
+        free[start:end] = [False] * (end - start)
+        out.append(Mention("spot", spot, " ".join(toks[start:end]), start, end))
+    return out
+
+
 class Lexicon:
     """Maps expressions onto canonical values, by category, with longest-match-first phrase matching.
 
@@ -257,6 +307,8 @@ class Lexicon:
                 if toks[i] == phrase[0] and tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
                     taken[i : i + n] = [True] * n
                     found.append(Mention(category, value, expr, i, i + n))
+        if category == "spot":
+            found.extend(composed_spots(toks, taken))
         return sorted(found, key=lambda m: m.start)
 
     def canonical(self, category: str, expression: str) -> str | None:

@@ -118,3 +118,19 @@ def test_cleaning_a_tool_is_still_no_clean_step(planner) -> None:  # type: ignor
 def test_a_tool_standing_for_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     dirty = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}}
     assert planner.plan(text, dirty).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("Drill at the spot nearest the bottom edge on the right.", "bottom-right"),
+    ("Drill a hole on the right-hand side at the top.", "upper-right"),
+    ("both right spots are free. drill the upper one", "upper-right"),
+    ("drill the lower one please", "bottom-right"),
+])
+def test_a_spot_described_by_its_coordinate(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text)
+    assert plan.subgoals == (D,) and (D, "loc", spot) in plan.mentioned_mes
+
+
+def test_no_spot_is_composed_off_the_board_or_from_a_direction(planner) -> None:  # type: ignore[no-untyped-def]
+    assert not any(k == "loc" for _, k, _ in planner.plan("Drill at the lower left.").mentioned_mes)
+    assert not any(k == "loc" for _, k, _ in planner.plan("Wipe the spot from the top down.").mentioned_mes)
