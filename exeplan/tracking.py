@@ -8,14 +8,15 @@ from __future__ import annotations
 
 import logging
 import os
+import sqlite3
 import subprocess
 import warnings
 from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from pathlib import Path
 from typing import Any
 
-from exeplan.workspace import Workspace
+from exeplan.workspace import Workspace, file_lock
 
 EXPERIMENT = "exeplan"
 
@@ -43,9 +44,20 @@ def _quiet_mlflow() -> None:
 
 _MLFLOW_ENV = ("MLFLOW_TRACKING_URI", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME")
 
+#: The lock file beside ``mlflow.db`` under which the store is created, migrated and pointed at the workspace.
+LOCK_FILE = ".mlflow.lock"
+
+#: The columns of MLflow's SQL store that hold an absolute artifact location under the experiment's root.
+_ARTIFACT_COLUMNS = (("runs", "artifact_uri"), ("logged_models", "artifact_location"))
+
 
 def use_workspace(workspace: Workspace) -> str:
     """Point MLflow at the workspace's store and select the ``exeplan`` experiment; returns the URI.
+
+    The first use of a store creates its tables and runs MLflow's migrations; two processes doing that
+    at once fail one of them ("duplicate column name"), so it happens under a lock in the workspace
+    (:data:`LOCK_FILE`). Under the same lock the experiment's artifact location is made this
+    workspace's ``mlartifacts/`` (see :func:`_repoint_artifacts`).
 
     MLflow's ``set_tracking_uri`` and ``set_experiment`` also write ``MLFLOW_TRACKING_URI`` and
     ``MLFLOW_EXPERIMENT_ID`` into the environment (for child processes). They are put back as the user
@@ -57,14 +69,19 @@ def use_workspace(workspace: Workspace) -> str:
     _quiet_mlflow()
     users = {k: os.environ.get(k) for k in _MLFLOW_ENV}
     uri = workspace.mlflow_uri
+    own_store = not users["MLFLOW_TRACKING_URI"]
     try:
-        mlflow.set_tracking_uri(uri)
-        if os.environ.get("MLFLOW_RUN_ID") or users["MLFLOW_EXPERIMENT_ID"] or users["MLFLOW_EXPERIMENT_NAME"]:
-            return uri  # launched by `mlflow run` (or told which experiment): keep the run and experiment it chose
-        if mlflow.get_experiment_by_name(EXPERIMENT) is None:
-            artifact_root = None if users["MLFLOW_TRACKING_URI"] else workspace.mlflow_artifacts.as_uri()
-            mlflow.create_experiment(EXPERIMENT, artifact_location=artifact_root)
-        mlflow.set_experiment(EXPERIMENT)
+        with file_lock(workspace.root / LOCK_FILE):
+            mlflow.set_tracking_uri(uri)
+            experiment = mlflow.get_experiment_by_name(EXPERIMENT)  # the store's first use creates it
+            if os.environ.get("MLFLOW_RUN_ID") or users["MLFLOW_EXPERIMENT_ID"] or users["MLFLOW_EXPERIMENT_NAME"]:
+                return uri  # launched by `mlflow run` (or told which experiment): keep the run and experiment it chose
+            root = workspace.mlflow_artifacts.as_uri()
+            if experiment is None:
+                mlflow.create_experiment(EXPERIMENT, artifact_location=root if own_store else None)
+            elif own_store and experiment.artifact_location != root:
+                _repoint_artifacts(workspace.mlflow_db, experiment.experiment_id, experiment.artifact_location, root)
+            mlflow.set_experiment(EXPERIMENT)
         return uri
     finally:
         for key, value in users.items():
@@ -72,6 +89,30 @@ def use_workspace(workspace: Workspace) -> str:
                 os.environ.pop(key, None)
             else:
                 os.environ[key] = value
+
+
+def _repoint_artifacts(db: Path, experiment_id: str, old_root: str, new_root: str) -> None:
+    """Make the experiment's artifact root ``new_root`` in the SQLite store ``db``.
+
+    MLflow keeps an experiment's artifact root as an absolute URI, and gives each new run the URI
+    under it, so a copied or moved workspace would write its new runs' artifacts into the original's
+    ``mlartifacts/``. MLflow has no call to change an experiment's location, hence the SQL. The
+    runs' (and logged models') URIs under the old root move too when that root was a workspace's
+    ``mlartifacts`` (whose files the copy holds), so that the copy reads its own artifacts.
+    """
+    with closing(sqlite3.connect(db, timeout=60)) as con, con:
+        con.execute("UPDATE experiments SET artifact_location = ? WHERE experiment_id = ?",
+                    (new_root, int(experiment_id)))
+        if not old_root.rstrip("/").endswith("/mlartifacts"):
+            return
+        tables = {row[0] for row in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        prefix = old_root.rstrip("/") + "/"
+        for table, column in _ARTIFACT_COLUMNS:
+            if table in tables:
+                # The names are the fixed ones above; substr, not LIKE, since a path may hold LIKE's _ and %.
+                con.execute(f"UPDATE {table} SET {column} = ? || substr({column}, ?) "
+                            f"WHERE experiment_id = ? AND substr({column}, 1, ?) = ?",
+                            (new_root.rstrip("/") + "/", len(prefix) + 1, int(experiment_id), len(prefix), prefix))
 
 
 @contextmanager

@@ -33,6 +33,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
+try:  # POSIX; elsewhere the locks below guard nothing
+    import fcntl
+except ImportError:  # pragma: no cover
+    fcntl = None  # type: ignore[assignment]
+
 ENV_VAR = "EXEPLAN_WORKSPACE"
 DEFAULT_DIR = "workspace"
 
@@ -88,8 +93,13 @@ class Workspace:
         env = os.environ.get("MLFLOW_TRACKING_URI")
         if env:
             return env
+        return f"sqlite:///{self.mlflow_db}"
+
+    @property
+    def mlflow_db(self) -> Path:
+        """The workspace's own MLflow tracking store (a SQLite file; used unless ``$MLFLOW_TRACKING_URI``)."""
         self.root.mkdir(parents=True, exist_ok=True)
-        return f"sqlite:///{self.root / 'mlflow.db'}"
+        return self.root / "mlflow.db"
 
     @property
     def mlflow_artifacts(self) -> Path:
@@ -157,6 +167,25 @@ def atomic_open(target: str | os.PathLike[str], mode: str = "w", **kwargs: Any) 
         kwargs.setdefault("encoding", "utf-8")
     with atomic_path(target) as tmp, open(tmp, mode, **kwargs) as fh:
         yield fh
+
+
+@contextmanager
+def file_lock(path: str | os.PathLike[str]) -> Iterator[None]:
+    """Hold an exclusive advisory lock (``fcntl.flock``) on ``path``, created if missing, for the block.
+
+    Processes that take the same lock run their blocks one after the other; the lock goes with the
+    file descriptor, so a process that dies releases it.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a+") as fh:
+        if fcntl is not None:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            if fcntl is not None:
+                fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 # --- content hashing and stage caching ------------------------------------------------------------------

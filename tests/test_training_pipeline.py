@@ -48,3 +48,27 @@ def test_train_with_self_trained_labels(tmp_path: Path) -> None:
     assert models_present(ws) and result.run_id is None
     info = json.loads((ws.models / "training.json").read_text())
     assert info["config"]["labels"] == "selftrain" and info["n_units"] > 100
+
+
+@pytest.mark.slow
+def test_train_in_a_copied_workspace_leaves_the_original_untouched(tmp_path: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """Point 5 of issue 18: the copy's mlflow.db pointed at the original's mlartifacts/."""
+    import shutil
+
+    import mlflow
+
+    for var in ("MLFLOW_TRACKING_URI", "MLFLOW_EXPERIMENT_ID", "MLFLOW_EXPERIMENT_NAME", "MLFLOW_RUN_ID"):
+        monkeypatch.delenv(var, raising=False)
+    original, copy = Workspace(tmp_path / "original"), Workspace(tmp_path / "copy")
+    train(original, TrainConfig(seed=3, crowd_workers=40), log=lambda m: None)
+    shutil.copytree(original.root, copy.root)
+    before = {p: p.read_bytes() for p in sorted(original.root.rglob("*")) if p.is_file()}
+
+    result = train(copy, TrainConfig(seed=3, crowd_workers=40), log=lambda m: None)
+
+    after = {p: p.read_bytes() for p in sorted(original.root.rglob("*")) if p.is_file()}
+    assert after == before
+    run = mlflow.MlflowClient(tracking_uri=copy.mlflow_uri).get_run(result.run_id)
+    assert Path(run.info.artifact_uri.removeprefix("file://")).is_relative_to(copy.root)
+    assert (copy.mlflow_artifacts / result.run_id / "artifacts" / "models" / "mln_weights.json").is_file()
