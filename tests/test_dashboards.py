@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import json
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
@@ -324,3 +325,69 @@ def test_cli_refuses_a_missing_workspace_and_a_bad_port(tmp_path: Path, capsys: 
     assert "does not exist" in capsys.readouterr().err
     assert exeplan(["dashboard", "--workspace", str(tmp_path), "--port", "0"]) == 2
     assert "--port" in capsys.readouterr().err
+
+
+def _children(pid: int) -> set[int]:
+    """The PIDs whose parent is ``pid`` (from /proc)."""
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # the process ended meanwhile
+            continue
+        if int(fields[1]) == pid:
+            found.add(int(stat.parent.name))
+    return found
+
+
+def _answers(port: int) -> bool:
+    import socket
+
+    try:
+        with socket.create_connection(("127.0.0.1", port), timeout=1):
+            return True
+    except OSError:
+        return False
+
+
+def _wait_for(condition: Callable[[], bool], seconds: float) -> bool:
+    import time
+
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return condition()
+
+
+@pytest.mark.slow
+def test_sigterm_to_the_dashboard_stops_the_server(tmp_path: Path) -> None:
+    """Point 10 of issue 18: ``kill`` on the PID of ``exeplan dashboard`` left its Streamlit child serving."""
+    import contextlib
+    import os
+    import signal
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as s:  # a free port
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        filter(None, [str(Path(dashboards.__file__).resolve().parents[2]), os.environ.get("PYTHONPATH")])))
+    (tmp_path / "ws").mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "exeplan.cli", "dashboard", "--workspace", str(tmp_path / "ws"),
+                             "--port", str(port)], env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert _wait_for(lambda: _answers(port), 90), "the dashboard never answered"
+        children = _children(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+        assert _wait_for(lambda: not _answers(port), 30), "the port still answers after SIGTERM"
+        assert _wait_for(lambda: not any(Path(f"/proc/{c}").exists() for c in children), 30), children
+    finally:  # on failure, end what this test started (its own session), nothing else
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)

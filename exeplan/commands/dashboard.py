@@ -37,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "(labelling with dependency trees, self-training curve, crowd agreement), training (MLflow\n"
                     "runs, MLN weights, top features), evaluation (Tables 3-5 beside the paper, confusion\n"
                     "matrices, error browser), the planner (type an instruction, set the world, validate the\n"
-                    "plan in simulation) and export. Stop it with Ctrl+C.",
+                    "plan in simulation) and export. Stop it with Ctrl+C (or a SIGTERM to its PID).",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(p)
     p.add_argument("--port", type=int, default=DEFAULT_PORT, metavar="N",
@@ -54,5 +54,17 @@ def _run(args: argparse.Namespace) -> int:
     # The workspace goes both as the script's argument and in the environment, so that every page
     # (and any child process) finds it.
     env = dict(os.environ, **{ENV_VAR: str(ws.root)})
-    print(f"exeplan dashboard on http://127.0.0.1:{args.port} (workspace {ws.root}); stop with Ctrl+C")
-    return subprocess.run(streamlit_command(ws.root, args.port), env=env, check=False).returncode
+    print(f"exeplan dashboard on http://127.0.0.1:{args.port} (workspace {ws.root}); stop with Ctrl+C",
+          flush=True)
+    return start_streamlit(streamlit_command(ws.root, args.port), env)
+
+
+def start_streamlit(command: list[str], env: dict[str, str]) -> int:
+    """Run Streamlit in place of this process (POSIX), so that a signal to its PID stops the server.
+
+    A child process would keep serving after ``kill`` on the ``exeplan dashboard`` PID. Where there is
+    no real ``exec`` (Windows spawns a new process), Streamlit runs as a child and its exit code is returned.
+    """
+    if os.name == "posix":
+        os.execve(command[0], command, env)  # does not return
+    return subprocess.run(command, env=env, check=False).returncode
