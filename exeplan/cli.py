@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 from exeplan import __version__
 from exeplan.commands import UserError
+from exeplan.modelfiles import ModelError
 
 #: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
 COMMAND_MODULES: tuple[str, ...] = (
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except UserError as e:
+    except (UserError, ModelError) as e:  # a damaged model file is the user's to fix (retrain), as a bad option
         print(f"exeplan: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -37,7 +37,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -51,10 +50,32 @@ from sklearn.svm import LinearSVC
 
 from exeplan.annotation.features import FEATURE_NAMES, UnitVectorizer
 from exeplan.annotation.parsing import Unit
+from exeplan.modelfiles import check_finite, model_file, read_model_json
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import atomic_write_json
 
 FORMAT = "exeplan.subgoal-detector/1"
+
+
+def check_detector_dict(d: dict[str, Any]) -> None:
+    """Raise ``ValueError`` unless ``d`` is a detector of this :data:`FORMAT` with consistent shapes.
+
+    One row of weights and one intercept per class, one name per feature, and every stored index a
+    feature's: a file that breaks any of these would fail (or, worse, predict) far from its cause.
+    """
+    if d.get("format") != FORMAT:
+        raise ValueError(f"not a sub-goal detector file (format {d.get('format')!r}, expected {FORMAT!r})")
+    n_classes, n_features = len(d["classes"]), int(d["n_features"])
+    if n_classes < 2 or len(d["coef"]) != n_classes or len(d["intercept"]) != n_classes:
+        raise ValueError(f"wrong shape: {n_classes} classes, {len(d['coef'])} weight rows, "
+                         f"{len(d['intercept'])} intercepts (one row and one intercept per class, at least 2)")
+    if len(d["feature_names"]) != n_features:
+        raise ValueError(f"wrong shape: {len(d['feature_names'])} feature names for n_features {n_features}")
+    for r, row in enumerate(d["coef"]):
+        index, value = row["index"], row["value"]
+        if len(index) != len(value) or any(not isinstance(j, int) or not 0 <= j < n_features for j in index):
+            raise ValueError(f"wrong shape: coef[{r}] has {len(index)} indices for {len(value)} values, "
+                             f"or an index outside 0..{n_features - 1}")
 
 
 def make_classifier(classifier: str, C: float = 1.0, alpha: float = 0.1) -> Any:
@@ -218,8 +239,7 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SubgoalDetector:
-        if d.get("format") != FORMAT:
-            raise ValueError(f"not a sub-goal detector file (format {d.get('format')!r}, expected {FORMAT!r})")
+        check_detector_dict(d)
         det = cls(**d["params"])
         names = list(d["feature_names"])
         coef = np.zeros((len(d["classes"]), int(d["n_features"])))
@@ -241,5 +261,15 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> SubgoalDetector:
-        """Read a detector written by :meth:`save` (plain JSON; no code is run)."""
-        return cls.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))
+        """Read a detector written by :meth:`save` (plain JSON; no code is run).
+
+        Raises :class:`~exeplan.modelfiles.ModelError`, naming the file, if it is unreadable, truncated, of
+        another format, of the wrong shape or holds a non-finite weight.
+        """
+        data = read_model_json(path)
+        with model_file(path):
+            check_detector_dict(data)
+            check_finite(data["intercept"], path, "intercept")
+            for r, row in enumerate(data["coef"]):
+                check_finite(row["value"], path, f"coef[{r}].value")
+            return cls.from_dict(data)

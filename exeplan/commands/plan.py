@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from collections.abc import Iterator
 from typing import Any
 
@@ -22,8 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "plan", help="turn instructions into machine-executable plans",
         description="Read one instruction per line ({\"id\", \"text\", \"world\"}) and write one plan per line, "
                     "in input order (DESIGN section 5.1). A bad line gets {\"id\", \"error\"} and the run goes "
-                    "on. Without a trained model in the workspace, the default one is trained first from "
-                    "the simulated crowd.")
+                    "on. The models come from the workspace (made by 'exeplan train' or 'exeplan reproduce'); "
+                    "without them, or with a damaged model file, the command stops and says so.")
     p.add_argument("--in", dest="inp", required=True, metavar="instructions.jsonl")
     p.add_argument("--out", required=True, metavar="plans.jsonl")
     p.add_argument("--method", choices=("exeplan", "literal"), default="exeplan",
@@ -72,20 +71,18 @@ def _chunks(items: list[Any], n: int) -> Iterator[list[Any]]:
 def run(args: argparse.Namespace) -> int:
     # Imported here, not at the top: every ``exeplan`` command imports this module to build its parser.
     from exeplan.planning.literal import LiteralPlanner
-    from exeplan.planning.planner import Planner, models_present
+    from exeplan.planning.planner import ModelsMissing, Planner
 
     lines = _read(args.inp)
     ws = workspace_of(args)
     if args.method == "literal":
         planner: Any = LiteralPlanner()
     else:
-        if not models_present(ws):
-            print(f"exeplan plan: no trained model in {ws.models}; training the default one from the "
-                  "simulated crowd first (exeplan train)", file=sys.stderr)
-            from exeplan.training.pipeline import train
-
-            train(ws, log=lambda m: print(f"  {m}", file=sys.stderr))
-        planner = Planner.load(ws)
+        # Never trained here: training would overwrite the workspace's other models behind the user's back.
+        try:
+            planner = Planner.load(ws)
+        except ModelsMissing as e:
+            raise UserError(str(e)) from None
 
     rows: list[dict[str, Any] | None] = []
     todo: list[tuple[int, str, str, World]] = []

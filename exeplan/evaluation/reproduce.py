@@ -525,7 +525,7 @@ def _evidence(ws: Workspace, parser: Any, lab: LabSet) -> _Evidence:
     from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
     from exeplan.collection.volunteers import writer_kinds
-    from exeplan.planning.mln import FormulaWeights, phi
+    from exeplan.planning.mln import load_weights, phi
     from exeplan.planning.planner import disambiguate, weights_path
 
     records = _read_jsonl(lab.gold)
@@ -558,7 +558,7 @@ def _evidence(ws: Workspace, parser: Any, lab: LabSet) -> _Evidence:
             validated[m] = [bool(p.executable and by_id.get(p.id, {}).get("success")
                                  and _final_reaches(by_id[p.id].get("final_world"), g))
                             for p, g in zip(plans[m], golds, strict=True)]
-    weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
+    weights = load_weights(weights_path(ws))
     gold_tasks = [weights.task_of(phi(g.formulas)) if g.formulas else None for g in golds]
     return _Evidence(golds, detected, unchecked, plans, validated, gold_tasks, kinds)
 

@@ -28,7 +28,6 @@ Examples
 from __future__ import annotations
 
 import difflib
-import json
 import os
 import re
 from collections import Counter
@@ -38,6 +37,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
+from exeplan.modelfiles import model_file, read_model_json
 from exeplan.vocabulary import (
     ACTIONS_FOR,
     LEXICON,
@@ -316,7 +316,26 @@ class KnowledgeBase:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> KnowledgeBase:
-        return cls.from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+        """The knowledge base stored at ``path``; :class:`~exeplan.modelfiles.ModelError`, naming the file,
+        if it is unreadable, truncated, of another format or holds a count that is not a whole number >= 0."""
+        data = read_model_json(path)
+        with model_file(path):
+            kb = cls.from_json(data)
+            check_counts(kb)
+        return kb
+
+
+def check_counts(kb: KnowledgeBase) -> None:
+    """Raise ``ValueError`` unless every count of ``kb`` is a whole number >= 0 (the shares divide by them)."""
+    for sg, by_type in kb.n_answers.items():
+        for mes_type, n in by_type.items():
+            if not isinstance(n, int) or isinstance(n, bool) or n < 0:
+                raise ValueError(f"n_answers[{sg!r}][{mes_type!r}] is {n!r}, not a whole number >= 0")
+    for sg, by_type in kb.values.items():
+        for mes_type, by_value in by_type.items():
+            for value, (count, expressions) in by_value.items():
+                if count < 0 or any(not isinstance(c, int) or c < 0 for c in expressions.values()):
+                    raise ValueError(f"values[{sg!r}][{mes_type!r}][{value!r}] has a count below 0 or not whole")
 
 
 def merge_actions(subgoal: str, stated: Sequence[str]) -> tuple[str, ...]:

@@ -44,6 +44,7 @@ Examples
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
@@ -52,6 +53,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from exeplan.modelfiles import check_finite, model_file, read_model_json
 from exeplan.vocabulary import FORMULAS, SUBGOAL_OF_TASK, SUBGOALS, TASKS, formulas_of, transition_ends
 
 FloatArray = NDArray[np.float64]
@@ -290,5 +292,21 @@ class FormulaWeights:
         formulas = tuple(data["formulas"])
         if formulas != FORMULAS:
             raise ValueError("the weight table's formulas are not the 9 of Table 1 in order")
+        if sorted(tasks) != sorted(TASKS):
+            raise ValueError(f"the weight table's tasks are {list(tasks)}, not the 3 tasks {list(TASKS)}")
         table = tuple(tuple(float(data["weights"][t][f]) for f in formulas) for t in tasks)
         return cls(table=table, tasks=tasks, formulas=formulas)
+
+
+def load_weights(path: str | os.PathLike[str]) -> FormulaWeights:
+    """The weight table stored at ``path`` (``models/mln_weights.json``).
+
+    Raises :class:`~exeplan.modelfiles.ModelError`, naming the file, if it is unreadable, truncated, of
+    the wrong tasks or formulas, or holds a non-finite weight (a NaN row made every plan "drill").
+    """
+    data = read_model_json(path)
+    with model_file(path):
+        weights = FormulaWeights.from_json(data)
+    for task, row in zip(weights.tasks, weights.table, strict=True):
+        check_finite(row, path, f"the row of task {task!r}")
+    return weights

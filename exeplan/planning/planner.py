@@ -24,7 +24,6 @@ The learned state is read from the workspace (DESIGN 9: planning never imports t
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -51,7 +50,7 @@ from exeplan.planning.disambiguation import (
 from exeplan.planning.executability import assess
 from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
-from exeplan.planning.mln import FormulaWeights, phi
+from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.resolver import AGAIN_WORDS, drill_before_install, keep, mention_spots
 from exeplan.planning.step_patterns import (
@@ -596,10 +595,12 @@ class Planner:
     def load(cls, workspace: Workspace | str | Path) -> Planner:
         """The planner with the models stored in ``workspace`` (raises :class:`ModelsMissing`)."""
         ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-        if not models_present(ws):
-            raise ModelsMissing(f"no trained models in {ws.models} (run 'exeplan train')")
+        missing = [p.name for p in (detector_path(ws), weights_path(ws), knowledge_path(ws)) if not p.exists()]
+        if missing:
+            raise ModelsMissing(f"no trained models in {ws.models} ({', '.join(missing)} missing): make them "
+                                "with `exeplan train` (or `exeplan reproduce`)")
         detector = SubgoalDetector.load(detector_path(ws))
-        weights = FormulaWeights.from_json(json.loads(weights_path(ws).read_text(encoding="utf-8")))
+        weights = load_weights(weights_path(ws))  # raises ModelError naming the file, as the other loaders
         knowledge = KnowledgeBase.load(knowledge_path(ws))
         return cls(detector=detector, weights=weights, knowledge=knowledge, parser=Parser(ws, progress=False))
 

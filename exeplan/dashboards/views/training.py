@@ -102,12 +102,12 @@ def weights_section(ws: Workspace) -> None:
         not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
         return
     try:
-        from exeplan.planning.mln import FormulaWeights
+        from exeplan.planning.mln import load_weights
     except ImportError as e:
         stage_missing("The plan model", e)
         return
     try:
-        weights = FormulaWeights.from_json(json.loads(path.read_text(encoding="utf-8")))
+        weights = load_weights(path)
     except (OSError, ValueError, KeyError) as e:  # half-written, or of another version
         st.error(f"{path} cannot be read ({type(e).__name__}: {md_escape(str(e))}); run `exeplan train` again.")
         return
