@@ -268,8 +268,7 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
         """
         data = read_model_json(path)
         with model_file(path):
-            check_detector_dict(data)
-            check_finite(data["intercept"], path, "intercept")
-            for r, row in enumerate(data["coef"]):
-                check_finite(row["value"], path, f"coef[{r}].value")
-            return cls.from_dict(data)
+            det = cls.from_dict(data)
+        check_finite(det.intercept_, path, "intercept")
+        check_finite(det.coef_.ravel(), path, "coef")
+        return det
