@@ -58,6 +58,8 @@ class MES:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> MES:
+        if not isinstance(data, Mapping):  # e.g. a list: it has no keys to read (an AttributeError before)
+            raise PlanFormatError(f"a step's mes must be a JSON object, got {type(data).__name__}")
         unknown = set(data) - set(MES_TYPES)
         if unknown:
             raise PlanFormatError(f"unknown MES type(s): {', '.join(sorted(unknown))}")
@@ -89,6 +91,8 @@ class Step:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> Step:
+        if not isinstance(data, Mapping):
+            raise PlanFormatError(f"a step must be a JSON object, got {type(data).__name__}")
         try:
             return cls(subgoal=data["subgoal"], origin=data.get("origin", "instructed"),
                        mes=MES.from_json(data.get("mes") or {}))

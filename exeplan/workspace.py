@@ -26,9 +26,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import tempfile
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -105,6 +106,13 @@ class Workspace:
 
 # --- atomic writes ----------------------------------------------------------------------------------
 
+def _plain_mode(path: Path) -> None:
+    """mkstemp makes a file private (0600); give it the mode a plain open() would (0666 less the umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
 @contextmanager
 def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; on success it replaces ``target`` in one rename.
@@ -116,10 +124,7 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     os.close(fd)
     tmp_path = Path(tmp)
-    # mkstemp makes the file private (0600); give it the mode a plain open() would (0666 less the umask).
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)
+    _plain_mode(tmp_path)
     try:
         yield tmp_path
         os.replace(tmp_path, target)
@@ -157,6 +162,86 @@ def atomic_open(target: str | os.PathLike[str], mode: str = "w", **kwargs: Any) 
         kwargs.setdefault("encoding", "utf-8")
     with atomic_path(target) as tmp, open(tmp, mode, **kwargs) as fh:
         yield fh
+
+
+# --- output files of the commands (--out) --------------------------------------------------------------
+
+class OutputPathError(ValueError):
+    """An output path that cannot be written (found before any work is done)."""
+
+
+def check_output_file(path: str | os.PathLike[str], option: str = "--out") -> Path:
+    """The file an output option names, checked before the work starts; write to the path it returns.
+
+    A symlink is written through: the path returned is the link's final target, so the link stays a
+    link and its target gets the new content (as a shell's ``>`` would). Refused, with a message that
+    names ``option`` and the path: a folder; anything that is not a regular file (a device such as
+    ``/dev/full`` or ``/dev/null``, a pipe, a socket: the atomic rename would replace it, and a device
+    would swallow the output); a read-only file; a folder that does not exist or is not writable (tried
+    by creating and removing a temporary file in it, so a read-only mount is found too).
+
+    Raises
+    ------
+    OutputPathError
+        Saying what is wrong.
+    """
+    given = Path(path).expanduser()
+    target = Path(os.path.realpath(given))
+    via = f" (the symlink {given} points to {target})" if target != given.absolute() and given.is_symlink() else ""
+    where = f"cannot write {option} {given}{via}"
+    if target.is_dir():
+        raise OutputPathError(f"{where}: it is a folder, not a file")
+    if target.exists():
+        if not stat.S_ISREG(target.stat().st_mode):
+            raise OutputPathError(f"{where}: it is not a regular file (a device, pipe or socket); give a file path")
+        if not os.access(target, os.W_OK):
+            raise OutputPathError(f"{where}: the file is read-only")
+    folder = target.parent
+    if not folder.is_dir():
+        raise OutputPathError(f"{where}: the folder {folder} does not exist" if not folder.exists()
+                              else f"{where}: {folder} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=folder)
+    except OSError as e:
+        raise OutputPathError(f"{where}: cannot create a file in {folder} ({e.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
+    return target
+
+
+def partial_path(target: str | os.PathLike[str]) -> Path:
+    """Where :func:`incremental_open` keeps what was written when the writing fails: ``TARGET.partial``."""
+    target = Path(target)
+    return target.with_name(target.name + ".partial")
+
+
+@contextmanager
+def incremental_open(target: str | os.PathLike[str]) -> Iterator[IO[str]]:
+    """A text file written line by line beside ``target`` and renamed onto it at a clean exit.
+
+    Every line is flushed to the operating system as it is written (line buffering), so what was done
+    survives a crash. ``target`` itself only ever holds a complete output. If the block raises (an error,
+    Ctrl-C), the lines written so far are kept in :func:`partial_path` (``TARGET.partial``, replacing an
+    older one; empty if nothing was written) and ``target`` is left as it was; a clean exit removes an
+    older ``TARGET.partial``. A process
+    killed outright leaves them in the temporary file ``TARGET.XXXXXXXX.partial`` beside it.
+    """
+    target = Path(target)
+    fd, tmp = tempfile.mkstemp(prefix=f"{target.name}.", suffix=".partial", dir=target.parent)
+    tmp_path = Path(tmp)
+    _plain_mode(tmp_path)
+    fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n", buffering=1)
+    try:
+        yield fh
+        fh.close()
+        os.replace(tmp_path, target)
+    except BaseException:
+        with suppress(OSError):  # a failed final flush (a full disk) must not hide the first error
+            fh.close()
+        os.replace(tmp_path, partial_path(target))
+        raise
+    with suppress(FileNotFoundError):  # a complete output makes an earlier run's partial one obsolete
+        partial_path(target).unlink()
 
 
 # --- content hashing and stage caching ------------------------------------------------------------------

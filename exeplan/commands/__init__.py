@@ -6,8 +6,14 @@ These are faces over the stages' public functions: they parse arguments, call, a
 from __future__ import annotations
 
 import argparse
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO
 
-from exeplan.workspace import Workspace
+from exeplan.workspace import OutputPathError, Workspace, check_output_file, incremental_open, partial_path
 
 
 class UserError(Exception):
@@ -22,3 +28,36 @@ def add_workspace_argument(parser: argparse.ArgumentParser) -> None:
 
 def workspace_of(args: argparse.Namespace) -> Workspace:
     return Workspace.resolve(getattr(args, "workspace", None))
+
+
+def output_file(path: str | os.PathLike[str], option: str = "--out") -> Path:
+    """The checked file an output option names (:func:`exeplan.workspace.check_output_file`), before any work.
+
+    Write to the path returned: for a symlink it is the link's target, so the link is kept.
+    """
+    try:
+        return check_output_file(path, option)
+    except OutputPathError as e:
+        raise UserError(str(e)) from None
+
+
+@contextmanager
+def writing(out: Path) -> Iterator[IO[str]]:
+    """:func:`exeplan.workspace.incremental_open` for a command's JSON Lines output.
+
+    A failure says where the lines written before it are kept (``OUT.partial``); an unreadable input
+    (:class:`exeplan.lines.LineReadError`) or an unwritable output becomes a :class:`UserError`.
+    """
+    from exeplan.lines import LineReadError  # here: every command imports this module, few read lines
+
+    try:
+        with incremental_open(out) as fh:
+            yield fh
+    except BaseException as e:
+        if partial_path(out).exists():
+            print(f"exeplan: the lines written before the failure are kept in {partial_path(out)}", file=sys.stderr)
+        if isinstance(e, LineReadError):
+            raise UserError(str(e)) from None
+        if isinstance(e, OSError):
+            raise UserError(f"cannot write {out}: {e}") from None
+        raise

@@ -12,7 +12,7 @@ import argparse
 from collections.abc import Callable
 from pathlib import Path
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, output_file, workspace_of
 
 
 def _parser(group: argparse._SubParsersAction, name: str, summary: str, description: str,
@@ -137,7 +137,7 @@ def _run_review(args: argparse.Namespace) -> int:
     from exeplan.collection.store import CorpusStore
 
     ws = workspace_of(args)
-    out = Path(args.out) if args.out else ws.reports / "review.csv"
+    out = output_file(args.out) if args.out else ws.reports / "review.csv"  # checked before the work starts
     store = CorpusStore(ws)
     if store.is_empty():
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from exeplan.commands import UserError
+from exeplan.commands import UserError, output_file
 from exeplan.evaluation.evaluate import GROUPINGS, EvaluationInputError, evaluate, evaluate_by, read_gold, read_plans
 from exeplan.evaluation.report import markdown_table
 from exeplan.workspace import atomic_write_json
@@ -43,6 +43,7 @@ def _group_table(groups: dict[str, dict[str, Any]]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    out = output_file(args.out) if args.out else None  # checked before the work starts
     try:
         golds, plans = read_gold(args.gold), read_plans(args.plans)
     except EvaluationInputError as e:
@@ -64,8 +65,8 @@ def run(args: argparse.Namespace) -> int:
         result["by"] = {"grouping": args.by, "groups": evaluate_by(golds, plans, args.by, writer_kinds())}
         print(f"\nBy {args.by}{' kind' if args.by == 'writer' else ''}\n")
         print(_group_table(result["by"]["groups"]))
-    if args.out:
-        atomic_write_json(args.out, result)
+    if out is not None:
+        atomic_write_json(out, result)
     else:
         json.dumps(result)  # fail loudly here, not later, if the result is not serialisable
     return 0

@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, output_file, workspace_of, writing
+from exeplan.limits import (
+    MAX_INSTRUCTION_CHARS,
+    MAX_LINE_BYTES,
+    MAX_PLAN_STEPS,
+    InputTooLarge,
+    check_instruction,
+    positive_int,
+)
+from exeplan.lines import InputLine, dump_line, line_id, parse_object, read_lines
 from exeplan.plans import error_line
-from exeplan.workspace import atomic_open
 from exeplan.world import World, WorldError
 
 #: Instructions planned per batch (parsing and detection run once per batch).
@@ -32,98 +40,125 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="also validate each plan in the MuJoCo workcell (results as 'exeplan simulate' writes them)")
     p.add_argument("--sim-out", metavar="RESULTS.jsonl", default=None,
                    help="where --simulate writes its results (default: OUT with .sim.jsonl)")
+    p.add_argument("--max-instruction-chars", type=positive_int, default=MAX_INSTRUCTION_CHARS, metavar="N",
+                   help="a longer instruction gets an error line instead of a plan (default: %(default)s)")
+    p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
+                   help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
     add_workspace_argument(p)
     p.set_defaults(func=run)
 
 
-def _read(path: str) -> list[str]:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return fh.read().splitlines()
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserError(f"cannot read {path}: {e}") from None
+def parse_line(line: InputLine, max_chars: int = MAX_INSTRUCTION_CHARS
+               ) -> tuple[str | None, str | None, World | None, str | None]:
+    """``(id, text, world, error)`` of one input line; ``error`` says what is wrong with a bad line.
 
-
-def parse_line(line: str, number: int) -> tuple[str | None, str | None, World | None, str | None]:
-    """``(id, text, world, error)`` of one input line; ``error`` says what is wrong with a bad line."""
+    The line is checked against ``instruction.schema.json`` (:mod:`exeplan.schemas`) and its text
+    against ``max_chars`` (:func:`exeplan.limits.check_instruction`); ``id`` is the line's id as a
+    string (the line number when it has none).
+    """
+    where = f"line {line.number}"
+    if line.text is None:
+        return None, None, None, f"{where}: {line.problem}"
+    obj, why = parse_object(line.text, "instruction")
+    given = obj.get("id") if obj is not None else None
+    # A line without an id is named by its number; one whose id is unusable carries none.
+    the_id = line_id(obj, default=str(line.number) if obj is not None and given is None else None)
+    if why is not None:
+        return the_id, None, None, f"{where}: {why}"
+    assert obj is not None
+    text = obj["text"]
     try:
-        obj = json.loads(line)
-    except json.JSONDecodeError as e:
-        return None, None, None, f"line {number} is not JSON: {e.msg}"
-    if not isinstance(obj, dict):
-        return None, None, None, f"line {number} is not a JSON object"
-    line_id = obj.get("id")
-    line_id = str(line_id) if line_id is not None else str(number)
-    text = obj.get("text")
-    if not isinstance(text, str) or not text.strip():
-        return line_id, None, None, "no text (the line needs a non-empty string \"text\")"
-    try:
+        check_instruction(text, max_chars)
         world = World.from_json(obj.get("world"))
+    except InputTooLarge as e:
+        return the_id, None, None, f"{where}: {e}"
     except WorldError as e:
-        return line_id, None, None, f"bad world: {e}"
-    return line_id, text, world, None
+        return the_id, None, None, f"{where}: bad world: {e}"
+    return the_id, text, world, None
 
 
-def _chunks(items: list[Any], n: int) -> Iterator[list[Any]]:
-    for i in range(0, len(items), n):
-        yield items[i:i + n]
+def _plan_batch(planner: Any, lines: list[InputLine], max_chars: int) -> list[dict[str, Any]]:
+    """The output rows of a batch of input lines, in their order: a plan or an error line each."""
+    rows: list[dict[str, Any] | None] = []
+    todo: list[tuple[int, str, str, World]] = []
+    for line in lines:
+        line_id_, text, world, error = parse_line(line, max_chars)
+        if error is not None:
+            rows.append(error_line(line_id_, error))
+        else:
+            rows.append(None)
+            todo.append((len(rows) - 1, line_id_, text, world))  # type: ignore[arg-type]
+    if not todo:
+        return rows  # type: ignore[return-value]
+    items = [(i, t, w) for _, i, t, w in todo]
+    try:
+        plans = planner.plan_many(items) if hasattr(planner, "plan_many") else \
+            [planner.plan(t, w, id=i) for i, t, w in items]
+        for (pos, *_), plan in zip(todo, plans, strict=True):
+            rows[pos] = plan.to_json()
+    except Exception:  # one bad instruction must not lose the batch: retry one by one
+        for pos, i, t, w in todo:
+            try:
+                rows[pos] = planner.plan(t, w, id=i).to_json()
+            except Exception as e:  # reported in the line; the run goes on
+                rows[pos] = error_line(i, f"planning failed: {type(e).__name__}: {e}")
+    return rows  # type: ignore[return-value]
 
 
-def run(args: argparse.Namespace) -> int:
+def _batches(lines: Iterator[InputLine], n: int) -> Iterator[list[InputLine]]:
+    batch: list[InputLine] = []
+    for line in lines:
+        batch.append(line)
+        if len(batch) == n:
+            yield batch
+            batch = []
+    if batch:
+        yield batch
+
+
+def _load_planner(args: argparse.Namespace) -> Any:
     # Imported here, not at the top: every ``exeplan`` command imports this module to build its parser.
     from exeplan.planning.literal import LiteralPlanner
     from exeplan.planning.planner import Planner, models_present
 
-    lines = _read(args.inp)
-    ws = workspace_of(args)
     if args.method == "literal":
-        planner: Any = LiteralPlanner()
-    else:
-        if not models_present(ws):
-            print(f"exeplan plan: no trained model in {ws.models}; training the default one from the "
-                  "simulated crowd first (exeplan train)", file=sys.stderr)
-            from exeplan.training.pipeline import train
+        return LiteralPlanner()
+    ws = workspace_of(args)
+    if not models_present(ws):
+        print(f"exeplan plan: no trained model in {ws.models}; training the default one from the "
+              "simulated crowd first (exeplan train)", file=sys.stderr)
+        from exeplan.training.pipeline import train
 
-            train(ws, log=lambda m: print(f"  {m}", file=sys.stderr))
-        planner = Planner.load(ws)
+        train(ws, log=lambda m: print(f"  {m}", file=sys.stderr))
+    return Planner.load(ws)
 
-    rows: list[dict[str, Any] | None] = []
-    todo: list[tuple[int, str, str, World]] = []
-    for n, line in enumerate(lines, start=1):
-        if not line.strip():
-            continue
-        line_id, text, world, error = parse_line(line, n)
-        if error is not None:
-            rows.append(error_line(line_id, error))
-        else:
-            rows.append(None)
-            todo.append((len(rows) - 1, line_id, text, world))  # type: ignore[arg-type]
 
-    for chunk in _chunks(todo, BATCH):
-        items = [(i, t, w) for _, i, t, w in chunk]
-        try:
-            plans = planner.plan_many(items) if hasattr(planner, "plan_many") else \
-                [planner.plan(t, w, id=i) for i, t, w in items]
-            for (pos, *_), plan in zip(chunk, plans, strict=True):
-                rows[pos] = plan.to_json()
-        except Exception:  # one bad instruction must not lose the batch: retry one by one
-            for pos, i, t, w in chunk:
-                try:
-                    rows[pos] = planner.plan(t, w, id=i).to_json()
-                except Exception as e:  # reported in the line; the run goes on
-                    rows[pos] = error_line(i, f"planning failed: {type(e).__name__}: {e}")
-
+def _open_input(path: str, max_instruction_chars: int) -> Iterator[InputLine]:
+    # A line holds the text JSON-escaped (up to 12 bytes a character, as a surrogate pair) and a world.
     try:
-        with atomic_open(args.out) as fh:
-            for row in rows:
-                fh.write(json.dumps(row, ensure_ascii=False) + "\n")
+        return read_lines(path, max(MAX_LINE_BYTES, 12 * max_instruction_chars + 10_000))
     except OSError as e:
-        raise UserError(f"cannot write {args.out}: {e}") from None
-    n_err = sum(1 for r in rows if r is not None and "error" in r)
-    n_exec = sum(1 for r in rows if r is not None and r.get("executable"))
-    print(f"{len(rows)} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
-    if args.simulate:
-        _simulate([r for r in rows if r is not None], args.sim_out or _sim_path(args.out))
+        raise UserError(f"cannot read {path}: {e}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    # Every path is checked before the (long) work starts.
+    out = output_file(args.out)
+    sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
+    lines = _open_input(args.inp, args.max_instruction_chars)
+    planner = _load_planner(args)
+    rows: list[dict[str, Any]] = []
+    n = n_err = n_exec = 0
+    with writing(out) as fh:
+        for batch in _batches(lines, BATCH):
+            for row in _plan_batch(planner, batch, args.max_instruction_chars):
+                fh.write(dump_line(row, error_line(None, "the plan cannot be written as UTF-8")))
+                n, n_err, n_exec = n + 1, n_err + ("error" in row), n_exec + bool(row.get("executable"))
+                if args.simulate:
+                    rows.append(row)
+    print(f"{n} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
+    if sim_out is not None:
+        _simulate(rows, sim_out, args.max_steps)
     return 0
 
 
@@ -131,18 +166,17 @@ def _sim_path(out: str) -> str:
     return (out[: -len(".jsonl")] if out.endswith(".jsonl") else out) + ".sim.jsonl"
 
 
-def _simulate(rows: list[dict[str, Any]], out: str) -> None:
+def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
     """Validate the plans in the workcell; a line that was an error gets a failure line, as in ``simulate``."""
     from exeplan.simulation.render import select_gl_backend
 
     select_gl_backend()  # before mujoco is imported
     from exeplan.simulation.validate import validate_json
 
-    results = [validate_json(row, where=f"line {n}: ").to_json() for n, row in enumerate(rows, start=1)]
-    try:
-        with atomic_open(out) as fh:
-            for r in results:
-                fh.write(json.dumps(r, ensure_ascii=False) + "\n")
-    except OSError as e:
-        raise UserError(f"cannot write {out}: {e}") from None
-    print(f"simulated {len(results)} plans -> {out}: {sum(r['success'] for r in results)} reached their goal")
+    n = ok = 0
+    with writing(out) as fh:
+        for number, row in enumerate(rows, start=1):
+            result = validate_json(row, where=f"line {number}: ", max_steps=max_steps).to_json()
+            fh.write(dump_line(result, {**result, "id": None}))
+            n, ok = n + 1, ok + result["success"]
+    print(f"simulated {n} plans -> {out}: {ok} reached their goal")

@@ -2,20 +2,21 @@
 
 Each input line is an output line of ``exeplan plan``; each output line, in input order, is
 ``{"id", "success", "final_world", "failure", "events", "sim_seconds"}``. A line that is not a plan
-gets a failure line and the run goes on; the exit status is non-zero only when the files themselves
-cannot be read or written.
+gets a failure line and the run goes on (each line is checked against ``plan.schema.json``; a plan of
+more than ``--max-steps`` steps is not run); the exit status is non-zero only when the files themselves
+cannot be read or written. Results are written line by line beside the output and renamed onto it at
+the end (``RESULTS.jsonl.partial`` keeps what was done if the run fails).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
-from pathlib import Path
 
-from exeplan.commands import UserError
-from exeplan.workspace import atomic_open
+from exeplan.commands import UserError, output_file, writing
+from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
+from exeplan.lines import dump_line, read_lines
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -35,10 +36,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="move the board by this many metres (e.g. 0.6 0 0 puts it out of the arm's reach)")
     p.add_argument("--no-preconditions", action="store_true",
                    help="do not check hard preconditions before each step; let the physics show what happens")
+    p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
+                   help="a plan with more steps gets a failure line and is not run (default: %(default)s)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    # Both files are checked before the (long) work starts.
+    out = output_file(args.out)
+    max_steps = getattr(args, "max_steps", MAX_PLAN_STEPS)
+    try:  # a step's JSON is a few hundred bytes; a line of many steps may be long
+        lines = read_lines(args.inp, max(MAX_LINE_BYTES, 20_000 * max_steps))
+    except OSError as e:
+        raise UserError(f"cannot read {args.inp}: {e}") from None
     # The GL backend must be chosen before mujoco is imported, so the simulation is imported here.
     from exeplan.simulation.render import rendering_problem, select_gl_backend
 
@@ -53,22 +63,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
     from exeplan.simulation.validate import validate_lines
 
-    try:
-        lines = Path(args.inp).read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserError(f"cannot read {args.inp}: {e}") from None
     n = ok = 0
-    try:
-        with atomic_open(args.out) as fh:
-            for result in validate_lines(lines, args.render, viewer=args.viewer,
-                                         check_preconditions=not args.no_preconditions,
-                                         board_offset=args.board_offset):
-                fh.write(json.dumps(result.to_json(), ensure_ascii=False) + "\n")
-                n += 1
-                ok += result.success
-                status = "ok" if result.success else result.failure
-                print(f"{result.id}: {status}", file=sys.stderr)
-    except OSError as e:
-        raise UserError(f"cannot write {args.out}: {e}") from None
+    with writing(out) as fh:
+        for result in validate_lines(lines, args.render, viewer=args.viewer,
+                                     check_preconditions=not args.no_preconditions,
+                                     board_offset=args.board_offset, max_steps=max_steps):
+            row = result.to_json()
+            fh.write(dump_line(row, {**row, "id": None}))
+            n += 1
+            ok += result.success
+            status = "ok" if result.success else result.failure
+            print(f"{result.id}: {status}", file=sys.stderr)
     print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
     return 0

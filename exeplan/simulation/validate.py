@@ -47,7 +47,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import time
 import traceback
@@ -60,6 +59,9 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from exeplan.limits import MAX_PLAN_STEPS, check_steps
+from exeplan.lines import InputLine, check_object, loads
+from exeplan.lines import line_id as dict_id
 from exeplan.plans import Plan, PlanFormatError, Step
 from exeplan.simulation.control import Arm, StepFailure
 from exeplan.simulation.workcell import (
@@ -599,34 +601,54 @@ def validate_plan(plan: Plan, render_dir: str | Path | None = None, *, config: C
 
 
 def validate_json(data: Mapping[str, Any] | str, render_dir: str | Path | None = None, *,
-                  where: str = "", **kw: Any) -> SimResult:
+                  where: str = "", max_steps: int = MAX_PLAN_STEPS, **kw: Any) -> SimResult:
     """Validate one plan line (a JSON object or its text); a malformed line becomes a failure result.
 
-    ``where`` (e.g. ``"line 3: "``) prefixes the messages of lines that are not plans.
+    The line is checked against ``plan.schema.json`` (:mod:`exeplan.schemas`) first, and a plan of more
+    than ``max_steps`` steps is not run (:func:`exeplan.limits.check_steps`). ``where`` (e.g.
+    ``"line 3: "``) prefixes the messages of lines that are not plans.
 
     >>> validate_json("{not json").failure
     'bad plan: the line is not JSON (Expecting property name enclosed in double quotes)'
+    >>> validate_json({"id": "p", "steps": [{"subgoal": "CleanSpot", "mes": ["loc"]}]}).failure
+    'bad plan: steps[0].mes must be an object or null, got an array'
     """
-    line_id: str | None = None
+    if isinstance(data, str):
+        obj, why = loads(data)
+        if why is not None:
+            return _bad(None, f"{where}{why}")
+        data = obj
+    line_id = dict_id(data) if isinstance(data, Mapping) else None
     try:
-        if isinstance(data, str):
-            try:
-                data = json.loads(data)
-            except json.JSONDecodeError as e:
-                return SimResult(None, False, None, f"bad plan: {where}the line is not JSON ({e.msg})",
-                                 failure_kind="bad plan")
-        if isinstance(data, Mapping) and data.get("id") is not None:
-            line_id = str(data["id"])
+        if isinstance(data, Mapping) and "error" in data:
+            raise PlanFormatError(f"the planner could not plan this line: {data['error']}")
+        why = check_object(data, "plan")
+        if why is not None:
+            raise PlanFormatError(why)
+        check_steps(len(data["steps"]), max_steps)
         plan = Plan.from_json(data)
     except (PlanFormatError, ValueError, TypeError) as e:
-        return SimResult(line_id, False, None, f"bad plan: {where}{e}", failure_kind="bad plan")
+        return _bad(line_id, f"{where}{e}")
     return validate_plan(plan, render_dir, **kw)
 
 
-def validate_lines(lines: Iterable[str], render_dir: str | Path | None = None, **kw: Any) -> Iterator[SimResult]:
-    """Validate JSON Lines one by one (blank lines are skipped); for ``exeplan simulate``."""
+def _bad(line_id: str | None, message: str) -> SimResult:
+    return SimResult(line_id, False, None, f"bad plan: {message}", failure_kind="bad plan")
+
+
+def validate_lines(lines: Iterable[str | InputLine], render_dir: str | Path | None = None,
+                   **kw: Any) -> Iterator[SimResult]:
+    """Validate JSON Lines one by one (blank lines are skipped); for ``exeplan simulate``.
+
+    ``lines`` are texts (numbered from 1) or :class:`exeplan.lines.InputLine` (from :func:`read_lines`).
+    """
     for number, line in enumerate(lines, 1):
-        if line.strip():
+        if isinstance(line, InputLine):
+            if line.text is None:
+                yield _bad(None, f"line {line.number}: {line.problem}")
+            else:
+                yield validate_json(line.text, render_dir, where=f"line {line.number}: ", **kw)
+        elif line.strip():
             yield validate_json(line, render_dir, where=f"line {number}: ", **kw)
 
 
