@@ -10,6 +10,7 @@ import doctest
 import json
 import os
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -295,12 +296,17 @@ def test_simulate_killed_outright_leaves_its_flushed_lines_beside_the_target(tmp
 def instructions(tmp_path: Path) -> Path:
     inp = tmp_path / "in.jsonl"
     inp.write_text(json.dumps({"id": "a", "text": "Drill a hole at the center."}) + "\n")
+    # Devices are reached through links and pipes in tmp_path only: code that wrongly replaced its --out
+    # would replace these, never a real /dev/full (as root, the old code's rename did exactly that).
+    (tmp_path / "to-full").symlink_to("/dev/full")
+    os.mkfifo(tmp_path / "fifo")
     return inp
 
 
 @pytest.mark.parametrize(("out", "message"), [
-    ("/dev/full", "cannot write --out /dev/full: it is not a regular file"),
-    ("/dev/null", "cannot write --out /dev/null: it is not a regular file"),
+    ("{tmp}/to-full", "cannot write --out {tmp}/to-full (the symlink {tmp}/to-full points to /dev/full): "
+                      "it is not a regular file"),
+    ("{tmp}/fifo", "cannot write --out {tmp}/fifo: it is not a regular file"),
     ("{tmp}", "it is a folder, not a file"),
     ("{tmp}/missing/out.jsonl", "the folder {tmp}/missing does not exist"),
 ])
@@ -311,6 +317,7 @@ def test_plan_refuses_a_bad_out_before_any_work(tmp_path: Path, instructions: Pa
                 timeout=60)
     assert r.returncode == 2 and message.format(tmp=tmp_path) in r.stderr, r.stderr
     assert "Traceback" not in r.stderr and not (ws / "models").exists()
+    assert (tmp_path / "to-full").is_symlink() and stat.S_ISFIFO((tmp_path / "fifo").lstat().st_mode)
 
 
 def test_a_symlink_out_is_written_through_and_stays_a_link(tmp_path: Path, instructions: Path) -> None:
@@ -327,23 +334,24 @@ def test_a_symlink_out_is_written_through_and_stays_a_link(tmp_path: Path, instr
 
 
 def test_a_symlink_into_a_device_is_refused(tmp_path: Path, instructions: Path) -> None:
-    link = tmp_path / "full.jsonl"
-    link.symlink_to("/dev/full")
+    link = tmp_path / "to-full"
     r = exeplan("plan", "--in", str(instructions), "--out", str(link), "--method", "literal")
     assert r.returncode == 2 and f"the symlink {link} points to /dev/full" in r.stderr
     assert "not a regular file" in r.stderr and link.is_symlink()
 
 
 @pytest.mark.parametrize("command", [
-    ["simulate", "--in", "{inp}", "--out", "/dev/full"],
-    ["plan", "--in", "{inp}", "--method", "literal", "--out", "{tmp}/p.jsonl", "--simulate", "--sim-out", "/dev/full"],
-    ["evaluate", "--gold", "{inp}", "--plans", "{inp}", "--out", "/dev/full"],
-    ["collection", "review", "--workspace", "{tmp}/ws", "--out", "/dev/full"],
+    ["simulate", "--in", "{inp}", "--out", "{tmp}/to-full"],
+    ["plan", "--in", "{inp}", "--method", "literal", "--out", "{tmp}/p.jsonl", "--simulate", "--sim-out", "{tmp}/fifo"],
+    ["evaluate", "--gold", "{inp}", "--plans", "{inp}", "--out", "{tmp}/fifo"],
+    ["collection", "review", "--workspace", "{tmp}/ws", "--out", "{tmp}/to-full"],
 ])
 def test_every_command_with_an_out_file_checks_it_first(tmp_path: Path, instructions: Path,
                                                         command: list[str]) -> None:
     args = [a.format(inp=instructions, tmp=tmp_path) for a in command]
     r = exeplan(*args)
     option = "--sim-out" if "--sim-out" in args else "--out"
-    assert r.returncode == 2 and f"cannot write {option} /dev/full: it is not a regular file" in r.stderr, r.stderr
-    assert not (tmp_path / "p.jsonl").exists()
+    assert r.returncode == 2 and f"cannot write {option} {args[-1]}" in r.stderr, r.stderr
+    assert "it is not a regular file" in r.stderr
+    assert not (tmp_path / "p.jsonl").exists()  # plan --simulate checked --sim-out before planning
+    assert (tmp_path / "to-full").is_symlink() and stat.S_ISFIFO((tmp_path / "fifo").lstat().st_mode)
