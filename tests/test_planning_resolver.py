@@ -78,3 +78,16 @@ def test_keep_by_the_world() -> None:
 def test_the_order_the_world_and_back_references_ask_for(planner, text: str,  # type: ignore[no-untyped-def]
                                                         expected: tuple[str, ...]) -> None:
     assert planner.plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("The center should end up with a screw in it, hole drilled first and then the screw installed.", (D, I)),
+    ("I want a screw at the center. A hole has to be drilled first and the chips cleared away before the screw "
+     "goes in.", (D, C, I)),
+])
+def test_reduced_passives_of_a_goal_are_steps(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == expected
+
+
+def test_past_narration_with_an_agent_is_still_no_step(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Yesterday the old robot drilled too deep. Clean the center now.").subgoals == (C,)

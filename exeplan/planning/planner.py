@@ -165,6 +165,8 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
 #: What a CleanSpot removes ("remove the dust"; "remove the tools" moves tools).
 _CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
                           "particle", "powder", "grime", "crumb"})
+#: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent.
+_PATIENTS = _CLEAN_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -226,8 +228,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
         past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
                 and root.text.lower() not in STEP_VERBS)
+        # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
+        # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
-                and not asked):
+                and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
             return "chit-chat (past tense)"
         # "The hole is already there", "the brush is wet": a finite "be" as the main verb, with the keyword
         # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
