@@ -134,3 +134,17 @@ def test_a_spot_described_by_its_coordinate(planner, text: str, spot: str) -> No
 def test_no_spot_is_composed_off_the_board_or_from_a_direction(planner) -> None:  # type: ignore[no-untyped-def]
     assert not any(k == "loc" for _, k, _ in planner.plan("Drill at the lower left.").mentioned_mes)
     assert not any(k == "loc" for _, k, _ in planner.plan("Wipe the spot from the top down.").mentioned_mes)
+
+
+@pytest.mark.parametrize("text", ["The center is dirty, so first clean with the brush and then drill a hole.",
+                                  "Center is dusty, so wipe it with the brush, then drill."])
+def test_a_statement_of_state_glued_to_a_step_does_not_veto_it(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, {"spots": {"center": {"dirty": True}}})
+    assert plan.subgoals == (C, D) and (C, "tool", "brush") in plan.mentioned_mes
+
+
+@pytest.mark.parametrize("text", ["Clean the center with the brush. No cloth in the rack, the brush is fine.",
+                                  "Wipe the center with the brush. No rag today, so the brush it is."])
+def test_a_no_that_opens_another_clause_repairs_nothing(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, {"spots": {"center": {"dirty": True}}})
+    assert (C, "tool", "brush") in plan.mentioned_mes

@@ -428,12 +428,15 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 
 
 # Connectives that open a second step inside one parsed clause (the parser left them together).
-_SPLIT = re.compile(r"(?<!\bbut)(?<!\band),?\s+(?=(?:but\s+|and\s+)?(?:only\s+|just\s+|right\s+)?"
+_SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
                     r"|first\b(?!\s*(?:[,.;!?]|$))"  # "broom it first, then drill": "first" ends the clause before
                     r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
-                    r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing)\b)", re.IGNORECASE)
+                    r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
+                    # "Bottom right is dirty, so clean it": the step after a statement of the board's state
+                    r"|(?<=,\s)so\s+(?:please\s+)?(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
+                    re.IGNORECASE)
 # "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so
 # that its negation drops only it.
 _BUT_NOT = re.compile(r",?\s+(?=but\s+(?:please\s+)?(?:do not|don'?t|never|no need|there'?s no|there is no|skip"
@@ -694,7 +697,7 @@ _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
 
 
-def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]:
+def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozenset[int] = frozenset()) -> list[Mention]:
     """The mentions without those a self-repair or a move to the next takes back: a mention followed, before
     the next mention of the same category, by a repair word ("drill at the upper right... no wait,
     bottom-right") or "now" / "instead" ("upper right is done, now the bottom right").
@@ -703,11 +706,21 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]
     >>> toks = words("wipe the bottom right, sorry, I mean the center")
     >>> [m.value for m in corrected(LEXICON.find("spot", toks), toks)]
     ['center']
+
+    A bare "no" repairs inside its clause only: ``breaks`` are the word indices where another clause begins
+    ("... with the brush. No cloth in the rack" takes nothing back; "... the bottom-right. Sorry, I mean the
+    center" does).
     """
     out = []
     for k, m in enumerate(mentions):
         nxt = mentions[k + 1] if k + 1 < len(mentions) else None
-        if nxt is not None and m.value != nxt.value and (REPAIR_WORDS | FOCUS_WORDS) & set(toks[m.end:nxt.start]):
+        if nxt is None or m.value == nxt.value:
+            out.append(m)
+            continue
+        between = set(toks[m.end:nxt.start])
+        if any(m.end <= b <= nxt.start for b in breaks):
+            between.discard("no")
+        if (REPAIR_WORDS | FOCUS_WORDS) & between:
             continue
         out.append(m)
     return out

@@ -56,6 +56,7 @@ from exeplan.vocabulary import (
     SPOTS,
     TOOLS_FOR,
     Lexicon,
+    Mention,
     words,
 )
 from exeplan.world import World, apply, violations
@@ -135,6 +136,15 @@ def _all_lexicon_words() -> frozenset[str]:
 _KNOWN_WORDS = _all_lexicon_words()
 
 
+def _clause_breaks(texts: Sequence[str]) -> frozenset[int]:
+    """The word indices (in ``words(" ".join(texts))``) where each clause after the first begins."""
+    starts, n = [], 0
+    for t in texts:
+        starts.append(n)
+        n += len(words(t))
+    return frozenset(starts[1:])
+
+
 @dataclass
 class Interpreter:
     """Extracts and fills MES for a plan skeleton.
@@ -164,13 +174,15 @@ class Interpreter:
         return self.knowledge.lexicon()
 
     # -- extraction ---------------------------------------------------------------------------------------
-    def stated_mes(self, subgoal: str, text: str) -> tuple[MES, tuple[str, ...], str | None]:
-        """The MES ``text`` states for ``subgoal``, the stated types, and an unknown spot phrase if any."""
+    def stated_mes(self, subgoal: str, text: str, breaks: frozenset[int] = frozenset()
+                   ) -> tuple[MES, tuple[str, ...], str | None]:
+        """The MES ``text`` states for ``subgoal``, the stated types, and an unknown spot phrase if any
+        (``breaks``: the word indices where another of the step's clauses begins; no repair crosses one)."""
         toks = words(text)
         lex = self.lexicon
         spots = [m for m in lex.find("spot", toks)]
         taken = {i for m in spots for i in range(m.start, m.end)}
-        spots = corrected(spots, toks)
+        spots = corrected(spots, toks, breaks)
         loc = spots[0].value if spots else None
         unknown = None
         if loc is None:
@@ -181,8 +193,12 @@ class Interpreter:
                 hit = _UNKNOWN_SPOT.search(" ".join(toks))
                 unknown = hit.group(0) if hit else None
         mentioned = extract(subgoal, "tool", toks, lex)
-        tools = [m for m in corrected(mentioned, toks)
-                 if not said_absent(m, toks, any(0 <= m.start - o.end <= 3 for o in mentioned if o is not m))]
+
+        def repairs(m: Mention) -> bool:  # a tool named just before in its clause ("the brush, no, the broom")
+            return any(0 <= m.start - o.end <= 3 and not any(o.end <= b <= m.start for b in breaks)
+                       for o in mentioned if o is not m)
+
+        tools = [m for m in corrected(mentioned, toks, breaks) if not said_absent(m, toks, repairs(m))]
         tool = tools[0].value if tools else None
         if tool is None:
             taken_t = {i for m in lex.find("tool", toks) for i in range(m.start, m.end)}
@@ -213,7 +229,7 @@ class Interpreter:
         steps = []
         triples: list[Triple] = []
         for ev in skeleton.events:
-            mes, stated, unknown = self.stated_mes(ev.subgoal, ev.text)
+            mes, stated, unknown = self.stated_mes(ev.subgoal, ev.text, _clause_breaks(ev.texts))
             coref = bool(_COREF.search(" ".join(words(ev.text))))
             steps.append(StatedStep(ev.subgoal, ev.text, mes, stated, unknown, coref))
             if mes.loc:

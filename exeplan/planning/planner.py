@@ -675,13 +675,20 @@ class Planner:
                     glued, gunits = _glue(parts, pus)  # type: ignore[misc]
                 else:
                     glued, gunits = parts, pus
+                # The pieces that name the step, parsed on their own: a statement of state glued to them
+                # ("Bottom right is dirty, so first clean with brush") does not veto the step.
+                pieces = [(t, pu) for (t, lab), pu in zip(parts, pus, strict=True) if lab in SUBGOALS] \
+                    if len(parts) > 1 else []
                 if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
                     # (or the step a piece named in a unit the detector saw as a whole as Other:
                     # "here are the steps: punch a small hole").
                     glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
                     gunits = [[u]]
+                else:
+                    pieces = []
                 for (text, lab), us in zip(glued, gunits, strict=True):
-                    if self.keyword_check and distractor_reason(text, lab, us) is not None:
+                    if self.keyword_check and distractor_reason(text, lab, us) is not None and not any(
+                            distractor_reason(t, lab, pu) is None for t, pu in pieces):
                         lab = OTHER  # the planner's consistency check vetoes the detector's step
                     texts.append(text)
                     labs.append(lab)
