@@ -198,6 +198,13 @@ def words(text: str) -> list[str]:
     return _WORD.findall(text.lower())
 
 
+#: The things of the workcell a step may act on besides its spots ("wipe the surface", "drill the plate"): a
+#: step verb whose object is none of these (nor a spot, tool or dirt) is about something else ("wash the
+#: dishes"); the spelling corrector knows them too ("suurface").
+WORKCELL_NOUNS: Final = frozenset({"spot", "spots", "surface", "area", "board", "plate", "panel", "piece", "workpiece",
+                                   "part", "position", "point", "place", "location", "corner", "side", "hole", "holes",
+                                   "screw", "screws", "center", "centre", "middle", "top", "bottom", "right"})
+
 #: The spot grammar (:func:`composed_spots`): each spot of the board by its one vertical coordinate (the board
 #: has one spot per height, so "the upper one", "nearest the bottom edge on the right", "right-hand side at the
 #: top" each name one spot), the words that make a coordinate a spot's name, and the side the spots are on.

@@ -148,3 +148,18 @@ def test_a_statement_of_state_glued_to_a_step_does_not_veto_it(planner, text: st
 def test_a_no_that_opens_another_clause_repairs_nothing(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     plan = planner.plan(text, {"spots": {"center": {"dirty": True}}})
     assert (C, "tool", "brush") in plan.mentioned_mes
+
+
+@pytest.mark.parametrize("text", ["Wash the dishes in the sink.", "Please clean the kitchen table.",
+                                  "Go and screw the lid on the jar."])
+def test_a_step_verb_on_a_thing_outside_the_workcell_is_no_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == ()
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Wipe the surface with the rag.", (C,)),          # a thing of the workcell, no spot named
+    ("Clean the grease off the center.", (C,)),        # dirt by another name, at a spot
+    ("next rub the suurface clean with the rag", (C,)),  # misspelt: the spelling corrector knows the word
+])
+def test_a_step_on_the_workcell_stays(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, {"spots": {"center": {"dirty": True}}}).subgoals == expected

@@ -63,7 +63,7 @@ from exeplan.planning.step_patterns import (
     step_keywords,
 )
 from exeplan.plans import Plan
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, words
+from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, WORKCELL_NOUNS, words
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -167,6 +167,9 @@ _CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", 
                           "particle", "powder", "grime", "crumb"})
 #: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent.
 _PATIENTS = _CLEAN_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
+#: What a step verb may take as its object besides the workcell's things ("wipe the chips", "do the rest").
+_STEP_OBJECTS = WORKCELL_NOUNS | _PATIENTS | {"one", "thing", "bit", "bits", "job", "step", "task", "work",
+                                              "everything", "rest"}
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -273,6 +276,21 @@ _LEAD_WORDS = LEAD_WORDS
 #: Tool names that are also verbs of a step ("brush the spot", "vacuum the area"), and their steps.
 _TOOL_VERB_SUBGOAL = TOOL_VERB_SUBGOAL
 _TOOL_VERBS = frozenset(TOOL_VERB_SUBGOAL)
+
+
+def outside_the_workcell(units: Sequence[Any]) -> bool:
+    """Whether a clause's step verbs all take an object that is no thing of the workcell ("wash the dishes",
+    "clean the kitchen table"): not a spot, tool, requirement, dirt or :data:`~exeplan.vocabulary.WORKCELL_NOUNS`.
+    The planner asks it of instructions that name no spot at all, where such a clause is about something else;
+    dirt has too many names ("the grease", "the gunk") to ask it of the workcell's own instructions."""
+    for u in units:
+        toks = list(u.tokens)
+        verbs = [x for x in toks if x.tag.startswith("VB") and LEXICON.find("subgoal", [x.text.lower()])]
+        objects = [o for v in verbs for o in toks if o.head == v.i and o.dep == "dobj"]
+        if not objects or not all(o.tag.startswith("NN") and o.lemma.lower() not in _STEP_OBJECTS and not any(
+                LEXICON.find(c, [o.text.lower()]) for c in ("tool", "req", "spot")) for o in objects):
+            return False
+    return bool(units)
 
 
 def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
@@ -670,6 +688,7 @@ class Planner:
             labs: list[str] = []
             sents: list[int] = []
             negs: list[bool] = []
+            off_board = not LEXICON.find("spot", p.text)
             for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
                 if len(parts) > 1:
                     glued, gunits = _glue(parts, pus)  # type: ignore[misc]
@@ -690,6 +709,8 @@ class Planner:
                     if self.keyword_check and distractor_reason(text, lab, us) is not None and not any(
                             distractor_reason(t, lab, pu) is None for t, pu in pieces):
                         lab = OTHER  # the planner's consistency check vetoes the detector's step
+                    if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
+                        lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
                     texts.append(text)
                     labs.append(lab)
                     sents.append(u.sentence_index)

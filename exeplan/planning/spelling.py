@@ -7,7 +7,8 @@ keyword defeats the keyword features of the detector and the lexicon. A word is 
   used at least once in a million; rarer ones, "hoe" or "sot" beside a task word, are more likely
   typos), and
 - it is close to one single-word expression of the lexicon's sub-goal, tool, spot or requirement
-  categories: ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a
+  categories, or to a thing of the workcell (:data:`~exeplan.vocabulary.WORKCELL_NOUNS`: "suurface"):
+  ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a
   word of three letters, a four-letter expression with one letter dropped ("hle", "sot", "wie"); with
   the same first letter,
 
@@ -33,7 +34,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from exeplan.vocabulary import LEXICON, Lexicon, words
+from exeplan.vocabulary import LEXICON, WORKCELL_NOUNS, Lexicon, words
 
 _WORD = re.compile(r"[A-Za-z]+")
 _CATEGORIES = ("subgoal", "tool", "spot", "req")
@@ -66,6 +67,7 @@ class SpellingNormaliser:
             for v in self.lexicon.values(cat):
                 for e in self.lexicon.expressions(cat, v):
                     out.update(w for w in words(e) if len(w) >= 4 and w.isalpha())
+        out.update(w for w in WORKCELL_NOUNS if len(w) >= 4)
         return sorted(out)
 
     @cached_property
