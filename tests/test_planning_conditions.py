@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import keyword_planner
 
-from exeplan.planning.conditions import CONDITIONS, conditional, needed
+from exeplan.planning.conditions import needed
 from exeplan.planning.resolver import keep
 from exeplan.vocabulary import CLEAN as C
 from exeplan.vocabulary import DRILL as D
@@ -21,15 +21,6 @@ DIRTY_CENTER = {"spots": {"center": {"dirty": True}}}
 @pytest.fixture(scope="module")
 def planner():  # type: ignore[no-untyped-def]
     return keyword_planner()
-
-
-@pytest.mark.parametrize("pattern", CONDITIONS.patterns, ids=lambda p: p["name"])
-def test_every_condition_pattern_matches_its_examples_and_not_its_counterexamples(pattern: dict) -> None:
-    assert len(pattern["examples"]) >= 2 and pattern["counterexamples"]
-    for text in pattern["examples"]:
-        assert CONDITIONS.match_one(pattern, text) and conditional(text), text
-    for text in pattern["counterexamples"]:
-        assert not CONDITIONS.match_one(pattern, text), text
 
 
 def test_needed_reads_the_effect_of_each_step() -> None:

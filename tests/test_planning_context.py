@@ -163,3 +163,16 @@ def test_a_step_verb_on_a_thing_outside_the_workcell_is_no_step(planner, text: s
 ])
 def test_a_step_on_the_workcell_stays(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, {"spots": {"center": {"dirty": True}}}).subgoals == expected
+
+
+@pytest.mark.parametrize("text", ["Install a screw at the center. Keep the other tools clear of the spot.",
+                                  "Put a screw in the center hole. Then put the screwdriver back.",
+                                  "Screw one in at the center. Afterwards move the tools out of the way."])
+def test_moving_the_tools_is_no_clean_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, {"spots": {"center": {"hole": True}}}).subgoals == (I,)
+
+
+@pytest.mark.parametrize("text", ["Drill the center. Then you are finished, clean up is not needed.",
+                                  "Drill a hole at the center; the clean up afterwards can be skipped."])
+def test_a_clean_up_waived(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == (D,)

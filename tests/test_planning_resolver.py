@@ -91,3 +91,18 @@ def test_reduced_passives_of_a_goal_are_steps(planner, text: str, expected: tupl
 
 def test_past_narration_with_an_agent_is_still_no_step(planner) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan("Yesterday the old robot drilled too deep. Clean the center now.").subgoals == (C,)
+
+
+@pytest.mark.parametrize(("text", "expected", "tool"), [
+    ("center: clean, drill, then screw. use cloth for cleaning", (C, D, I), "cloth"),
+    ("Wipe the center, drill a hole there and put a screw in. For the wiping take the rag.", (C, D, I), "rag"),
+])
+def test_a_tool_named_for_a_step_is_that_step(planner, text: str, expected: tuple,  # type: ignore[no-untyped-def]
+                                             tool: str) -> None:
+    plan = planner.plan(text, {"spots": {"center": {"dirty": True}}})
+    assert plan.subgoals == expected and (C, "tool", tool) in plan.mentioned_mes
+
+
+def test_a_tool_note_without_its_step_is_the_step() -> None:
+    from exeplan.planning.resolver import merge_instrumental
+    assert merge_instrumental([D, C], [False, True]) == {}

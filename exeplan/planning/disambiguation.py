@@ -181,8 +181,9 @@ _OMISSION = re.compile(r"\b(?:skip|skips|skipping|skipped|omit|omits|omitting|le
                        r"without|never mind|avoid|avoiding|refrain from|pass on|dispense with|do without|"
                        r"no longer|rather than|instead of)\b")
 #: Waivers after the keyword: "the drilling is not needed", "a hole isn't required", "cleaning is
-#: unnecessary", "drilling can be skipped", "no cleaning needed".
-_WAIVER_AFTER = re.compile(r"^(?:(?:step|part|stage|job|work|bit|itself|again|this time)\s+)?"
+#: unnecessary", "drilling can be skipped", "no cleaning needed", "clean up is not needed".
+_WAIVER_AFTER = re.compile(r"^(?:(?:up|off|out|down)\s+)?"
+                           r"(?:(?:step|part|stage|job|work|bit|itself|again|this time)\s+)?"
                            r"(?:is|are|was|will be|would be|'s|isn'?t|aren'?t|won'?t be|"
                            r"wouldn'?t be|can be|may be|should be)?\s*(?:not\s+|n't\s+|never\s+)?"
                            r"(?:be\s+)?(?:needed|required|necessary|unnecessary|needless|wanted|"

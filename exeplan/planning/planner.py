@@ -53,7 +53,14 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
-from exeplan.planning.resolver import AGAIN_WORDS, drill_before_install, keep, mention_spots
+from exeplan.planning.resolver import (
+    AGAIN_WORDS,
+    drill_before_install,
+    instrumental,
+    keep,
+    mention_spots,
+    merge_instrumental,
+)
 from exeplan.planning.spot_scope import ScopedStep, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
@@ -170,6 +177,8 @@ _PATIENTS = _CLEAN_NOUNS | {"hole", "screw", "spot", "surface", "area", "board",
 #: What a step verb may take as its object besides the workcell's things ("wipe the chips", "do the rest").
 _STEP_OBJECTS = WORKCELL_NOUNS | _PATIENTS | {"one", "thing", "bit", "bits", "job", "step", "task", "work",
                                               "everything", "rest"}
+#: Verbs that take a tool to do a step with it ("use the brush on the center").
+_TOOL_USE = frozenset({"use", "take", "grab", "get", "apply", "run", "pick", "employ"})
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -257,10 +266,17 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
         # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
         if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text):
-            verbs = [x for x in toks if x.tag.startswith("VB") and LEXICON.find("subgoal", [x.text.lower()])]
+            verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
+                     and LEXICON.find("subgoal", [x.text.lower()])]
             if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
                                  for o in toks) for v in verbs):
                 return "a cleaning verb with a tool as its object"
+        # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
+        if (label == CLEAN and root.lemma.lower() not in _TOOL_USE and not LEXICON.find("subgoal", [root.text.lower()])
+                and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text)
+                and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
+                        for o in kids)):
+            return "the tools moved, not the spot cleaned"
         if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
             objs = [x for x in kids if x.dep == "dobj"]
             if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
@@ -571,6 +587,18 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
                              for t in toks)
 
 
+def _with_tool_notes_merged(skeleton: Skeleton) -> Skeleton:
+    """The skeleton with each mention that only names a tool for a step ("use cloth for cleaning") merged into
+    the mention of that step (:func:`~exeplan.planning.resolver.merge_instrumental`)."""
+    notes = merge_instrumental(skeleton.subgoals, [instrumental(e.texts[0]) for e in skeleton.events])
+    if not notes:
+        return skeleton
+    events = list(skeleton.events)
+    for i, j in notes.items():
+        events[j] = replace(events[j], texts=(*events[j].texts, *events[i].texts))
+    return replace(skeleton, events=tuple(e for k, e in enumerate(events) if k not in notes))
+
+
 def _conditional(event: Event) -> bool:
     """Whether the board decides an event (:func:`~exeplan.planning.conditions.conditional`): its own clause
     makes it conditional and no other clause of it asks for the step outright ("Verify the spot is clean"
@@ -733,6 +761,7 @@ class Planner:
         """The step resolver (:mod:`exeplan.planning.resolver`): one step per intended action, by the spots
         the mentions are at and the world; then the spot scope (:mod:`exeplan.planning.spot_scope`): where
         the text states each kept step's spot. With what the text states for each kept step."""
+        skeleton = _with_tool_notes_merged(skeleton)
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]

@@ -6,6 +6,8 @@ hole at the bottom right", "it's dirty around the screw"), and make steps condit
 there's a hole"). The resolver reads the mentions with the spots they are at and the world the sensor
 reported:
 
+0. A mention that names a tool for a step ("use cloth for cleaning": ``patterns/instruments.json``) is the same
+   step as the nearest other mention of its sub-goal, wherever that one stands (:func:`merge_instrumental`).
 1. Each mention's spot is the one its text states, else the spot of the mention before it (the text goes on
    about the same spot), else the first spot the instruction states.
 2. A mention of a sub-goal at a spot where the same sub-goal is mentioned again later, with nothing between
@@ -41,8 +43,10 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 from exeplan.planning.conditions import needed
+from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
 from exeplan.world import World
 
@@ -50,6 +54,30 @@ from exeplan.world import World
 _PERMANENT = {DRILL: "hole", INSTALL: "screw"}
 #: What undoes a sub-goal's effect at the same spot.
 _UNDONE_BY = {CLEAN: {DRILL}, DRILL: set(), INSTALL: set()}
+
+
+#: Clauses that name a tool for a step rather than ask for one (rule 0).
+INSTRUMENTS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "instruments.json")
+
+
+def instrumental(clause: str) -> bool:
+    """Whether a clause names a tool for a step rather than asks for the step ("use cloth for cleaning")."""
+    return bool(INSTRUMENTS.matches(clause))
+
+
+def merge_instrumental(subgoals: Sequence[str], tool_notes: Sequence[bool]) -> dict[int, int]:
+    """Rule 0: for each mention that only names a tool for its step, the other mention (index) of the same
+    sub-goal it belongs to, the nearest in mention order; a tool note with no such mention is a step itself.
+
+    >>> merge_instrumental(["CleanSpot", "DrillHole", "InstallScrew", "CleanSpot"], [False, False, False, True])
+    {3: 0}
+    """
+    out: dict[int, int] = {}
+    for i, (sg, note) in enumerate(zip(subgoals, tool_notes, strict=True)):
+        others = [j for j, (g, n) in enumerate(zip(subgoals, tool_notes, strict=True)) if g == sg and not n]
+        if note and others:
+            out[i] = min(others, key=lambda j: abs(j - i))
+    return out
 
 
 def mention_spots(stated: Sequence[str | None], positions: Sequence[int]) -> list[str | None]:
@@ -119,4 +147,4 @@ def drill_before_install(subgoals: Sequence[str], spots: Sequence[str | None]) -
     return order
 
 
-__all__ = ["drill_before_install", "keep", "mention_spots"]
+__all__ = ["INSTRUMENTS", "drill_before_install", "instrumental", "keep", "mention_spots", "merge_instrumental"]
