@@ -1,19 +1,30 @@
 """The exePlan planner: text (+ world) -> :class:`exeplan.plans.Plan` (DESIGN 4, 5.1).
 
-Pipeline per instruction:
+The language path, in the order data flows (each component in its own module, its rules as data in
+``planning/patterns/``; :meth:`Planner.plan_many` runs them)::
 
-1. Disambiguation: parse into clause units (:class:`exeplan.annotation.parsing.Parser`), label each
-   with the trained sub-goal detector, check the labels against the parse and the keywords
-   (:func:`checked_label`, :func:`distractor_reason`: the detector sees words, not speech acts), join
-   a clause that readies the next step's tool to that step (:func:`_with_tool_preparations`), order
-   the sub-goals (:mod:`exeplan.planning.disambiguation`). :func:`disambiguate` runs this for any
-   detector (Table 3).
-2. Task identification: ``argmax_y W_y . phi(x)`` with the learned MLN weights (eq. 7); no task when
-   the instruction grounds no formula.
-3. The literal plan (what the text states) is assessed (:mod:`exeplan.planning.executability`); when
-   it is not executable, interpretation is triggered (:mod:`exeplan.planning.interpretation`: MES
-   filling, inferred steps) and the interpreted plan is assessed; if it is still not executable, the
-   plan carries the notice that says why.
+    normaliser       normaliser.py, spelling.py       shorthand, arrows, fillers, homophones, misspellings
+    parser           annotation/parsing.py             one spaCy parse, cut into clause units
+    sub-goal detector annotation/detector.py           the paper's SVM over the TC features (a label per unit)
+    checks           this module                       the detector sees words, not speech acts: questions,
+                                                       chit-chat, statements of state, tools moved, things
+                                                       outside the workcell (distractor_reason); step shapes
+                                                       it never saw (step_patterns.py, patterns/steps.json)
+    orderer          disambiguation.py                 temporal cues, negations and waivers -> the skeleton
+    step resolver    resolver.py, conditions.py        one step per intended action: tool notes merged
+                                                       (patterns/instruments.json), repeats merged, what the
+                                                       board already is or a condition it decides
+                                                       (patterns/conditions.json), drills before installs
+    spot scope       spot_scope.py                     where the text states each step's spot: headings,
+                                                       descriptions (patterns/states.json), passive subjects
+    MES extractor    interpretation.py                 spot, tool and requirement per step
+    MLN              mln.py                            the task: argmax_y W_y . phi(x) (eq. 7)
+    executability    executability.py                  hard constraints and the score; when the literal plan
+                                                       is not executable, interpretation fills the MES and
+                                                       infers steps, and the notice says why if it still fails
+
+:func:`disambiguate` runs the checks, the orderer and (given worlds) the resolver over any detector's labels
+(Table 3). A plan whose every step the board already meets is executable with nothing to do.
 
 The learned state is read from the workspace (DESIGN 9: planning never imports training)::
 
