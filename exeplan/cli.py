@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from exeplan import __version__
+from exeplan.collection.versions import StoreError
 from exeplan.commands import UserError
 
 #: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
@@ -47,6 +48,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except UserError as e:
+        print(f"exeplan: error: {e}", file=sys.stderr)
+        return 2
+    except StoreError as e:  # a damaged corpus store, wherever it is read: say how to repair it
         print(f"exeplan: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

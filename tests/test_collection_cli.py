@@ -33,7 +33,9 @@ def run(*args: str, ws: Path, check: bool = True) -> subprocess.CompletedProcess
 
 
 def snapshot(ws: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in (ws / "store").glob("*.parquet")}
+    """Every file of the store but its lock (pointer, versions, manifests), by path."""
+    store = ws / "store"
+    return {str(p.relative_to(store)): p.read_bytes() for p in store.rglob("*") if p.is_file() and p.name != ".lock"}
 
 
 def test_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -56,8 +58,11 @@ def test_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert "assignments: 11 new, 0 updated, 0 unchanged" in first.stdout
     assert "9 instructions, 15 sentences, 10 MES answers, 11 workers" in first.stdout
     store = snapshot(ws)
-    assert set(store) == {f"{t}.parquet" for t in ("assignments", "instructions", "sentences", "mes_answers",
-                                                    "qc_flags", "workers")}
+    assert set(store) == {"CURRENT", "versions/v000001/manifest.json"} | {
+        f"versions/v000001/{t}.parquet" for t in ("assignments", "instructions", "sentences", "mes_answers",
+                                                  "qc_flags", "workers")}
+    assert main(["collection", "verify", *w]) == 0
+    assert "version v000001: consistent" in capsys.readouterr().out
 
     assert main(["collection", "ingest", "--quiet", *w, *FILES]) == 0
     assert "0 new, 0 updated, 11 unchanged (store not rewritten)" in capsys.readouterr().out

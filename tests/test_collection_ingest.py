@@ -19,7 +19,10 @@ FLAT, TASK_ANSWERS, MES = (FIXTURES / n for n in ("amt_plan_flat.csv", "amt_plan
 
 
 def store_bytes(store: CorpusStore) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(store.folder.glob("*.parquet"))}
+    """Every file of the store (pointer, versions, manifests), by path: what an idempotent ingest keeps."""
+    files = sorted(p for p in store.folder.rglob("*") if p.is_file() and p.name != ".lock")
+    assert files, "the store has no files"
+    return {str(p.relative_to(store.folder)): p.read_bytes() for p in files}
 
 
 @pytest.fixture
@@ -111,14 +114,16 @@ def test_html_and_script_are_stored_as_plain_text(filled: CorpusStore) -> None:
 
 def test_readable_by_duckdb_and_pandas(filled: CorpusStore) -> None:
     duckdb = pytest.importorskip("duckdb")
-    folder = filled.folder
-    (n,), = duckdb.sql(f"select count(*) from '{folder / 'sentences.parquet'}'").fetchall()
-    assert n == len(pd.read_parquet(folder / "sentences.parquet"))
-    rows = duckdb.sql(f"""select i.task, count(*) from '{folder / 'instructions.parquet'}' i
-                          join '{folder / 'assignments.parquet'}' a on a.assignment_id = i.instruction_id
+    version = filled.snapshot()  # one committed version: its tables are plain Parquet files
+    sentences, instructions, assignments = (filled.path(n, version) for n in ("sentences", "instructions",
+                                                                                  "assignments"))
+    (n,), = duckdb.sql(f"select count(*) from '{sentences}'").fetchall()
+    assert n == len(pd.read_parquet(sentences))
+    rows = duckdb.sql(f"""select i.task, count(*) from '{instructions}' i
+                          join '{assignments}' a on a.assignment_id = i.instruction_id
                           group by i.task order by i.task""").fetchall()
     assert rows == [("clean", 2), ("drill", 3), ("install", 4)]
-    ts = duckdb.sql(f"select submit_time from '{folder / 'assignments.parquet'}' limit 1").fetchall()[0][0]
+    ts = duckdb.sql(f"select submit_time from '{assignments}' limit 1").fetchall()[0][0]
     assert ts.tzinfo is not None
 
 

@@ -173,7 +173,7 @@ def test_the_store_ingests_the_crowd(crowd_dir, tmp_path):
 
     store = store_mod.CorpusStore(Workspace(tmp_path))
     store.ingest(sorted(crowd_dir.glob("*.csv")), progress=False)
-    sentences = pd.read_parquet(tmp_path / "store" / "sentences.parquet")
+    sentences = store.table("sentences")
     units = pd.read_parquet(crowd_dir / "gold_units.parquet")
     assert len(sentences) == units.groupby(["assignment_id", "sentence_index"]).ngroups
 

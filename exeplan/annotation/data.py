@@ -50,8 +50,9 @@ def flagged_assignments(workspace: Workspace) -> set[str]:
     fast worker, a low approval rate) does not make an honest instruction spam.
     """
     from exeplan.collection.quality import REJECT_FLAGS
+    from exeplan.collection.store import CorpusStore
 
-    p = workspace.store / "qc_flags.parquet"
+    p = CorpusStore(workspace).path("qc_flags")  # through the store's pointer
     if not p.exists():
         return set()
     flags = pd.read_parquet(p, columns=["assignment_id", "flag"])
@@ -61,7 +62,9 @@ def flagged_assignments(workspace: Workspace) -> set[str]:
 def store_instructions(workspace: Workspace, parser: Parser | None = None, *, drop_flagged: bool = True,
                        task: str | None = None) -> list[ParsedInstruction]:
     """The store's instructions parsed into units (``instruction_id`` as ids)."""
-    path = workspace.store / "instructions.parquet"
+    from exeplan.collection.store import CorpusStore
+
+    path = CorpusStore(workspace).path("instructions")  # through the store's pointer
     if not path.exists():
         raise FileNotFoundError(f"{path} does not exist: run the collection stage (simulate + ingest) first")
     df = pd.read_parquet(path)

@@ -575,7 +575,9 @@ class Parser:
         ws = workspace or self.workspace
         if ws is None:
             raise ValueError("parse_store needs a workspace")
-        path = ws.store / "instructions.parquet"
+        from exeplan.collection.store import CorpusStore
+
+        path = CorpusStore(ws).path("instructions")  # through the store's pointer: one committed version
         if not path.exists():
             raise FileNotFoundError(f"{path} does not exist: ingest the crowd's batches into the store first")
         df = pd.read_parquet(path, columns=["instruction_id", "text"])

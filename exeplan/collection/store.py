@@ -7,11 +7,15 @@ Tables (schemas in :data:`SCHEMAS`, documented in docs/CONTRACTS.md):
 - ``qc_flags``, ``workers``: quality control (:mod:`exeplan.collection.quality`), derived too.
 
 Ingesting is all-or-nothing per call: every file is read and validated first (and merged against
-the stored assignments in memory); only then are the tables written, each atomically (a temporary
-file renamed over the old one), the assignments last. A failure before that leaves every table as it
-was. Should a crash fall between two renames, the derived tables are recomputed from the assignments
-by the next ingest or by :meth:`CorpusStore.rebuild`. Tables are written only when something
-changed, and deterministically, so ingesting a file twice leaves the store's bytes as they were.
+the stored assignments in memory); only then are the tables written, all of them as one commit of a
+new store version (:mod:`exeplan.collection.versions`: the tables and a manifest in a new folder, then
+one atomic rename of the ``CURRENT`` pointer). A failure or a crash at any point leaves the store at
+its old version or its new one, never a mix; readers resolve the pointer once and read one version.
+The previous version is kept for repair (:meth:`CorpusStore.repair`, ``exeplan collection verify
+--repair``); older ones and stale temporaries are removed after the next commit. Tables are written
+only when something changed, and deterministically, so ingesting a file twice leaves the store's bytes
+as they were. A store in the flat layout of earlier releases (``store/<table>.parquet``) is read as it
+is and migrated by its next ingest.
 
 Examples
 --------
@@ -32,7 +36,7 @@ import json
 import sys
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, Literal
 
@@ -40,11 +44,21 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from exeplan.collection.ingest import MAX_TEXT_CHARS, Assignment, IngestError, plain_text, read_batch
-from exeplan.collection.quality import REJECT_FLAGS, QualityControl, WorkerSummary, prepare
+from exeplan.collection.ingest import (
+    MAX_FILE_BYTES,
+    MAX_TEXT_CHARS,
+    Assignment,
+    IngestError,
+    hash_content,
+    plain_text,
+    read_batch,
+    same_line_ends,
+)
+from exeplan.collection.quality import REJECT_FLAGS, QualityControl, WorkerSummary, default_checks, prepare
 from exeplan.collection.sentences import split_sentences
+from exeplan.collection.versions import Hook, StoreError, Version, VersionedFolder
 from exeplan.vocabulary import MES_TYPES
-from exeplan.workspace import Workspace, atomic_path
+from exeplan.workspace import Workspace
 
 try:  # POSIX; elsewhere concurrent ingests are not guarded
     import fcntl
@@ -116,6 +130,8 @@ class IngestReport:
     n_workers: int
     n_predicted_spammers: int
     written: bool
+    #: The store was in the flat layout of earlier releases and is now versioned.
+    migrated: bool = False
 
     @property
     def new(self) -> int:
@@ -136,7 +152,8 @@ class IngestReport:
         lines += [f"error: {e}" for e in self.errors]
         lines.append(f"files: {len(self.files)} ingested, {len(self.errors)} rejected; assignments: "
                      f"{self.new} new, {self.updated} updated, {self.unchanged} unchanged"
-                     + ("" if self.written else " (store not rewritten)"))
+                     + ("" if self.written else " (store not rewritten)")
+                     + (" (store migrated to the versioned layout)" if self.migrated else ""))
         lines.append(f"store: {self.n_assignments} assignments, {self.n_instructions} instructions, "
                      f"{self.n_sentences} sentences, {self.n_mes_answers} MES answers, {self.n_workers} "
                      f"workers")
@@ -167,13 +184,15 @@ def _frame(name: str, rows: Sequence[Mapping[str, object]] | pd.DataFrame) -> pd
 
 
 def derive_tables(assignments: pd.DataFrame, qc: QualityControl | None = None,
-                  summary: WorkerSummary | None = None) -> dict[str, pd.DataFrame]:
+                  summary: WorkerSummary | None = None, *, max_chars: int = MAX_TEXT_CHARS,
+                  ) -> dict[str, pd.DataFrame]:
     """The corpus and quality tables computed from the assignments table.
 
     Plan answers become ``instructions`` (plain text, see :func:`~exeplan.collection.ingest.plain_text`)
     and their ``sentences``; MES answers become ``mes_answers`` (one row per MES field present).
-    Answers longer than :data:`~exeplan.collection.ingest.MAX_TEXT_CHARS` stay out of the corpus
-    (quality control flags them ``oversized``).
+    An answer longer than ``max_chars`` stays out of the corpus, whole (never truncated); it stays in
+    the assignments, and the default checks flag it ``oversized``
+    (:class:`~exeplan.collection.quality.Oversized`, with the same cap).
     """
     instructions, sentences, mes = [], [], []
     for a in assignments.itertuples(index=False):
@@ -181,7 +200,7 @@ def derive_tables(assignments: pd.DataFrame, qc: QualityControl | None = None,
         inputs = json.loads(a.inputs_json)
         if a.question_type == "plan":
             text = plain_text(answers.get("instructions", ""))
-            if len(text) > MAX_TEXT_CHARS:
+            if len(text) > max_chars:
                 continue
             instructions.append({"instruction_id": a.assignment_id, "worker_id": a.worker_id,
                                  "task": inputs.get("task") or None, "spot": inputs.get("spot") or None,
@@ -192,7 +211,7 @@ def derive_tables(assignments: pd.DataFrame, qc: QualityControl | None = None,
             for mes_type in MES_TYPES:
                 if mes_type in answers:
                     text = plain_text(answers[mes_type])
-                    if len(text) <= MAX_TEXT_CHARS:
+                    if len(text) <= max_chars:
                         mes.append({"assignment_id": a.assignment_id, "worker_id": a.worker_id,
                                     "subgoal": inputs.get("subgoal") or None, "mes_type": mes_type,
                                     "text": text})
@@ -202,6 +221,117 @@ def derive_tables(assignments: pd.DataFrame, qc: QualityControl | None = None,
     return {"instructions": _frame("instructions", instructions), "sentences": _frame("sentences", sentences),
             "mes_answers": _frame("mes_answers", mes), "qc_flags": _frame("qc_flags", flags),
             "workers": _frame("workers", workers)}
+
+
+def _read_table(version: Version, name: str) -> pd.DataFrame:
+    """Table ``name`` of ``version``; a file missing from a committed version raises FileNotFoundError."""
+    p = version.path(name)
+    if not p.exists():
+        if version.name is not None:
+            raise FileNotFoundError(f"{p}: missing from store version {version.name}")
+        return _frame(name, [])
+    return pq.read_table(p, schema=SCHEMAS[name]).to_pandas()
+
+
+def _missing(child: pd.Series, parent: Iterable[object]) -> list[str]:
+    return sorted(set(child.dropna().astype(str)) - {str(x) for x in parent})
+
+
+def _listed(ids: Sequence[str], n: int = 3) -> str:
+    return ", ".join(ids[:n]) + (f" and {len(ids) - n} more" if len(ids) > n else "")
+
+
+def consistency_problems(tables: Mapping[str, pd.DataFrame]) -> list[str]:
+    """What contradicts between the store's tables (empty: consistent).
+
+    Every instruction is a plan assignment of the same worker; every sentence belongs to an
+    instruction; every MES answer and flag to an assignment; the workers table lists exactly the
+    assignments' workers with their assignment counts; keys are unique.
+    """
+    a, out = tables["assignments"], []
+    for name, key in (("assignments", "assignment_id"), ("instructions", "instruction_id"),
+                      ("sentences", "sentence_id"), ("workers", "worker_id")):
+        dup = tables[name][key][tables[name][key].duplicated()].astype(str).tolist()
+        if dup:
+            out.append(f"{name}: {len(dup)} repeated {key} ({_listed(dup)})")
+    plans = a[a["question_type"] == "plan"]
+    worker_of = dict(zip(a["assignment_id"], a["worker_id"], strict=True))
+    for name, key, parents, what in (
+            ("instructions", "instruction_id", plans["assignment_id"], "plan-level assignment"),
+            ("sentences", "instruction_id", tables["instructions"]["instruction_id"], "instruction"),
+            ("mes_answers", "assignment_id", a.loc[a["question_type"] == "mes", "assignment_id"],
+             "MES-level assignment"),
+            ("qc_flags", "assignment_id", a["assignment_id"], "assignment")):
+        orphans = _missing(tables[name][key], parents)
+        if orphans:
+            out.append(f"{name}: {len(orphans)} {key} without their {what} ({_listed(orphans)})")
+    for name, key in (("instructions", "instruction_id"), ("mes_answers", "assignment_id")):
+        t = tables[name]
+        wrong = sorted({str(k) for k, w in zip(t[key], t["worker_id"], strict=True)
+                        if k in worker_of and worker_of[k] != w})
+        if wrong:
+            out.append(f"{name}: {len(wrong)} rows name another worker than their assignment ({_listed(wrong)})")
+    counts = a["worker_id"].value_counts()
+    listed = dict(zip(tables["workers"]["worker_id"], tables["workers"]["n_assignments"], strict=True))
+    if set(listed) != set(counts.index):
+        gone, extra = sorted(set(counts.index) - set(listed)), sorted(set(listed) - set(counts.index))
+        out.append(f"workers: {len(gone)} workers of the assignments missing, {len(extra)} listed without "
+                   f"assignments ({_listed(gone + extra)})")
+    else:
+        off = sorted(w for w, n in listed.items() if int(n) != int(counts[w]))
+        if off:
+            out.append(f"workers: n_assignments disagrees with the assignments for {len(off)} workers "
+                       f"({_listed(off)})")
+    return out
+
+
+def version_problems(version: Version) -> list[str]:
+    """Everything wrong with one store version: its files against the manifest (sizes, checksums, row
+    counts), unreadable tables, and the tables' consistency with each other."""
+    out = version.problems()
+    tables: dict[str, pd.DataFrame] = {}
+    for name in SCHEMAS:
+        try:
+            tables[name] = _read_table(version, name)
+        except (OSError, pa.ArrowException, ValueError) as e:
+            out.append(f"{version.path(name)}: cannot be read as table {name!r} ({e})")
+            continue
+        if version.manifest is not None:
+            rows = version.manifest["tables"].get(name, {}).get("rows")
+            if rows is not None and rows != len(tables[name]):
+                out.append(f"{version.path(name)}: {len(tables[name])} rows, the manifest says {rows}")
+    if len(tables) == len(SCHEMAS):
+        out += consistency_problems(tables)
+    return list(dict.fromkeys(out))
+
+
+@dataclass(frozen=True, slots=True)
+class VerifyReport:
+    """The outcome of :meth:`CorpusStore.verify` or :meth:`CorpusStore.repair`."""
+
+    #: The version checked (None: the flat layout of earlier releases, or an unreadable pointer).
+    version: str | None
+    #: What was wrong (empty: the store is consistent).
+    problems: tuple[str, ...]
+    #: What the repair did (None: no repair was made or none worked).
+    repaired: str | None = None
+    #: What is still wrong after a repair.
+    remaining: tuple[str, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        """Consistent now (from the start, or after a repair that worked)."""
+        return not self.problems or (self.repaired is not None and not self.remaining)
+
+    def summary(self) -> str:
+        where = f"version {self.version}" if self.version else "the store (flat layout or no version)"
+        if not self.problems:
+            return f"{where}: consistent"
+        lines = [f"{where}: {len(self.problems)} problems"] + [f"  {p}" for p in self.problems]
+        if self.repaired:
+            lines.append(f"repaired: {self.repaired}")
+        lines += [f"still wrong: {p}" for p in self.remaining]
+        return "\n".join(lines)
 
 
 OnError = Literal["raise", "skip"]
@@ -219,11 +349,19 @@ class CorpusStore:
         The checks run after each ingest (default: :func:`~exeplan.collection.quality.default_checks`).
     summary : WorkerSummary, optional
         The per-worker summary (its ``spam_rate`` decides predicted spammers).
+    max_answer_chars : int
+        The longest answer (plain text) that enters the corpus tables; longer ones stay in the
+        assignments and are flagged ``oversized`` (the default checks use the same cap).
+    hook : callable, optional
+        Called after each step of a commit (:data:`~exeplan.collection.versions.Hook`; tests inject
+        crashes with it).
     """
 
     workspace: Workspace | str | Path
     qc: QualityControl | None = None
     summary: WorkerSummary | None = None
+    max_answer_chars: int = MAX_TEXT_CHARS
+    hook: Hook | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.workspace, Workspace):
@@ -238,41 +376,66 @@ class CorpusStore:
         assert isinstance(self.workspace, Workspace)
         return self.workspace.store
 
-    def path(self, name: str) -> Path:
-        """The Parquet file of table ``name``."""
+    def versions(self) -> VersionedFolder:
+        """The store's versioned folder (the ``CURRENT`` pointer and ``versions/``)."""
+        return VersionedFolder(self.folder, tuple(SCHEMAS), hook=self.hook)
+
+    def snapshot(self) -> Version:
+        """The current version: read several tables from it to see one consistent store."""
+        return self.versions().current()
+
+    def path(self, name: str, version: Version | None = None) -> Path:
+        """The Parquet file of table ``name`` in the current version (or in ``version``)."""
         if name not in SCHEMAS:
             raise KeyError(f"no table {name!r}; tables: {', '.join(SCHEMAS)}")
-        return self.folder / f"{name}.parquet"
+        return (version or self.snapshot()).path(name)
 
-    def table(self, name: str) -> pd.DataFrame:
-        """Table ``name`` as a DataFrame (empty, with its columns, before the first ingest)."""
-        p = self.path(name)
-        if not p.exists():
-            return _frame(name, [])
-        return pq.read_table(p, schema=SCHEMAS[name]).to_pandas()
+    def table(self, name: str, version: Version | None = None) -> pd.DataFrame:
+        """Table ``name`` as a DataFrame (empty, with its columns, before the first ingest).
+
+        Without ``version``, of the current version; should a writer have removed that version
+        between resolving the pointer and reading (two commits in the meantime), it is read again.
+        """
+        if version is not None:
+            return _read_table(version, name)
+        try:
+            return _read_table(self.snapshot(), name)
+        except FileNotFoundError:
+            return _read_table(self.snapshot(), name)
+
+    def tables(self, names: Iterable[str] | None = None) -> dict[str, pd.DataFrame]:
+        """Several tables of one version (all of them by default)."""
+        version = self.snapshot()
+        return {n: self.table(n, version) for n in (names or SCHEMAS)}
 
     def is_empty(self) -> bool:
-        return not self.path("assignments").exists() or pq.ParquetFile(self.path("assignments")
-                                                                       ).metadata.num_rows == 0
+        p = self.path("assignments")
+        return not p.exists() or pq.ParquetFile(p).metadata.num_rows == 0
 
     # --- writing --------------------------------------------------------------------------------------
 
-    def _write(self, tables: Mapping[str, pd.DataFrame]) -> None:
-        # Write every table to a temporary file first, then rename them in DERIVED order with the
-        # assignments last: a failure while writing leaves every old table in place.
-        order = [n for n in (*DERIVED, "assignments") if n in tables]
-        with _AtomicGroup([self.path(n) for n in order]) as tmps:
-            for name, tmp in zip(order, tmps, strict=True):
-                table = pa.Table.from_pandas(tables[name][SCHEMAS[name].names], schema=SCHEMAS[name],
-                                             preserve_index=False).replace_schema_metadata(None)
-                # No pandas metadata and fixed options: the same rows give the same bytes.
-                pq.write_table(table, tmp, compression="zstd", write_statistics=False)
+    def _write(self, tables: Mapping[str, pd.DataFrame]) -> Version:
+        """Commit ``tables`` (all of them) as the store's new version."""
+        def write(name: str, path: Path) -> None:
+            table = pa.Table.from_pandas(tables[name][SCHEMAS[name].names], schema=SCHEMAS[name],
+                                         preserve_index=False).replace_schema_metadata(None)
+            # No pandas metadata and fixed options: the same rows give the same bytes.
+            pq.write_table(table, path, compression="zstd", write_statistics=False)
+
+        return self.versions().commit(write, rows={n: len(t) for n, t in tables.items()},
+                                      info={"max_answer_chars": self.max_answer_chars})
+
+    def _derive(self, assignments: pd.DataFrame) -> dict[str, pd.DataFrame]:
+        """Every table, the derived ones computed from ``assignments`` with this store's settings."""
+        qc = self.qc or QualityControl(default_checks(max_answer_chars=self.max_answer_chars))
+        return {**derive_tables(assignments, qc, self.summary, max_chars=self.max_answer_chars),
+                "assignments": assignments}
 
     @contextmanager
     def _locked(self) -> Iterator[None]:
         # One writer at a time (a CLI ingest and a dashboard, say): read, merge and write under an
         # exclusive lock so that neither overwrites the other's new rows. Readers need no lock, since
-        # every table is replaced by a rename.
+        # a version is switched by one rename.
         with open(self.folder / ".lock", "a+") as fh:
             if fcntl is not None:
                 fcntl.flock(fh, fcntl.LOCK_EX)
@@ -285,12 +448,77 @@ class CorpusStore:
     def rebuild(self) -> dict[str, int]:
         """Recompute the derived tables from the stored assignments; returns their row counts."""
         with self._locked():
-            tables = derive_tables(self.table("assignments"), self.qc, self.summary)
+            tables = self._derive(self.table("assignments"))
             self._write(tables)
-        return {n: len(t) for n, t in tables.items()}
+        return {n: len(t) for n, t in tables.items() if n != "assignments"}
+
+    # --- checking and repairing -----------------------------------------------------------------------
+
+    def verify(self) -> VerifyReport:
+        """Check the current version: its files against the manifest and the tables against each other."""
+        return self._verify()
+
+    def _verify(self) -> VerifyReport:
+        folder = self.versions()
+        try:
+            version = folder.current()
+        except StoreError as e:
+            return VerifyReport(None, (str(e),))
+        return VerifyReport(version.name, tuple(version_problems(version)))
+
+    def repair(self) -> VerifyReport:
+        """Verify, and repair an inconsistent store.
+
+        With the current version's assignments intact (their checksum matches the manifest), the
+        derived tables are rebuilt from them and committed as a new version: nothing is lost.
+        Otherwise the newest older version that verifies is made current again (the ingests since
+        must be repeated; the report says so). Returns the report of the check before the repair,
+        with ``repaired`` saying what was done (None: nothing could be) and ``remaining`` what is
+        still wrong.
+        """
+        with self._locked():
+            before = self._verify()
+            if before.ok:
+                return before
+            action = self._rebuild_from_intact() or self._roll_back(before.version)
+            after = self._verify()
+            return VerifyReport(before.version, before.problems, action if after.ok else None, after.problems)
+
+    def _rebuild_from_intact(self) -> str | None:
+        try:
+            version = self.versions().current()
+        except StoreError:
+            return None
+        if any(p.startswith(str(version.path("assignments"))) for p in version.problems()):
+            return None
+        try:
+            assignments = _read_table(version, "assignments")
+        except (OSError, pa.ArrowException, StoreError):
+            return None
+        if assignments["assignment_id"].duplicated().any():
+            return None
+        new = self._write(self._derive(assignments))
+        where = f"version {version.name}" if version.name else "the flat layout"
+        return (f"rebuilt the derived tables from the {len(assignments)} assignments of {where} "
+                f"(now version {new.name})")
+
+    def _roll_back(self, broken: str | None) -> str | None:
+        folder = self.versions()
+        for name in folder.committed():
+            if name == broken:
+                continue
+            try:
+                candidate = folder.open(name)
+            except StoreError:
+                continue
+            if not version_problems(candidate):
+                folder.point(name)
+                return (f"rolled back to version {name}, the last good one; ingests after it are lost: "
+                        "ingest their batch files again")
+        return None
 
     def ingest(self, paths: Iterable[str | Path], *, on_error: OnError = "raise",
-               progress: bool = False) -> IngestReport:
+               progress: bool = False, max_file_bytes: int = MAX_FILE_BYTES) -> IngestReport:
         """Ingest batch-results CSV files.
 
         Parameters
@@ -302,15 +530,18 @@ class CorpusStore:
             nothing is written. ``"skip"``: malformed files are left out, listed in ``errors``.
         progress : bool
             Show a progress bar (tqdm, on stderr).
+        max_file_bytes : int
+            The largest batch file read (larger ones are malformed files, refused unread).
 
         Returns
         -------
         IngestReport
         """
         with self._locked():
-            return self._ingest([Path(p) for p in paths], on_error, progress)
+            return self._ingest([Path(p) for p in paths], on_error, progress, max_file_bytes)
 
-    def _ingest(self, paths: list[Path], on_error: OnError, progress: bool) -> IngestReport:
+    def _ingest(self, paths: list[Path], on_error: OnError, progress: bool, max_file_bytes: int,
+                ) -> IngestReport:
         from tqdm.auto import tqdm
 
         stored = self.table("assignments")
@@ -320,7 +551,7 @@ class CorpusStore:
         errors: list[str] = []
         for path in tqdm(paths, desc="ingest", unit="file", disable=not progress):
             try:
-                batch = read_batch(path)
+                batch = read_batch(path, max_bytes=max_file_bytes)
                 staged, report = self._merge(path, batch.assignments, current)
             except IngestError as e:
                 if on_error == "raise":
@@ -333,15 +564,20 @@ class CorpusStore:
                 current[key] = rec
             reports.append(report)
         changed = any(r.new or r.updated for r in reports)
-        if changed:
+        # A store in the flat layout of earlier releases is migrated by its first ingest (its derived
+        # tables rebuilt from the assignments, which also mends what a crash between renames left).
+        migrate = not stored.empty and self.versions().pointer() is None
+        if changed or migrate:
             assignments = _frame("assignments", [current[k] for k in order])
             if progress:
                 print(f"quality control and corpus tables over {len(assignments)} assignments ...",
                       file=sys.stderr)
-            tables = {**derive_tables(assignments, self.qc, self.summary), "assignments": assignments}
+            tables = self._derive(assignments)
             self._write(tables)
         else:
-            tables = {n: self.table(n) for n in SCHEMAS}
+            tables = self.tables()
+            # What a crash after an earlier commit left behind goes now, even when nothing is written.
+            self.versions().clean()
         flags = tables["qc_flags"]
         return IngestReport(
             files=tuple(reports), errors=tuple(errors), n_assignments=len(tables["assignments"]),
@@ -351,7 +587,7 @@ class CorpusStore:
             n_rejecting=flags.loc[flags["flag"].isin(REJECT_FLAGS), "assignment_id"].nunique(),
             n_workers=len(tables["workers"]),
             n_predicted_spammers=int((tables["workers"]["flag_rate"] >= self._spam_rate).sum()),
-            written=changed)
+            written=changed or migrate, migrated=migrate)
 
     @staticmethod
     def _merge(path: Path, assignments: Sequence[Assignment], current: Mapping[str, dict[str, object]],
@@ -365,15 +601,18 @@ class CorpusStore:
             if old is None:
                 staged[a.assignment_id] = rec
                 new += 1
-            elif old["content_hash"] != a.content_hash:
-                raw_old = json.loads(str(old["raw_json"]))
-                differ = sorted(k for k in set(raw_old) | set(a.raw) if raw_old.get(k) != a.raw.get(k))
+            elif old["content_hash"] != a.content_hash and hash_content(_raw(old)) != a.content_hash:
+                # (The second test: a hash stored by an earlier release, before line ends were
+                # normalised, is computed again from the stored row.)
+                raw_old = _raw(old)
+                differ = sorted(k for k in set(raw_old) | set(a.raw)
+                                if same_line_ends(raw_old.get(k, "")) != same_line_ends(a.raw.get(k, "")))
                 raise IngestError(path, f"AssignmentId {a.assignment_id!r} is already stored (from "
                                         f"{old['batch_file']}, line {old['line']}) with different content "
                                         f"(columns {', '.join(differ[:5])} differ); AMT never changes an "
                                         "answer, so one of the files is not what AMT wrote",
                                   line=a.line, column="AssignmentId")
-            elif (old["raw_json"] != rec["raw_json"] or old["status"] != rec["status"]
+            elif (not _same_raw(old, rec) or old["status"] != rec["status"]
                   or not _same_float(old["lifetime_approval_rate"], rec["lifetime_approval_rate"])):
                 # Status, approval rates or HIT extensions changed: take the newer values, keep the
                 # provenance (file and line) of the first ingest.
@@ -384,27 +623,19 @@ class CorpusStore:
         return staged, FileReport(str(path), len(assignments), new, updated, unchanged)
 
 
+def _raw(rec: Mapping[str, object]) -> dict[str, str]:
+    return json.loads(str(rec["raw_json"]))
+
+
+def _same_raw(old: Mapping[str, object], new: Mapping[str, object]) -> bool:
+    """The same row, line ends aside (a copy of a file saved with CRLF instead of LF is no update)."""
+    if old["raw_json"] == new["raw_json"]:
+        return True
+    a, b = _raw(old), _raw(new)
+    return a.keys() == b.keys() and all(same_line_ends(a[k]) == same_line_ends(b[k]) for k in a)
+
+
 def _same_float(a: object, b: object) -> bool:
     if a is None or b is None or pd.isna(a) or pd.isna(b):
         return (a is None or pd.isna(a)) and (b is None or pd.isna(b))
     return float(a) == float(b)
-
-
-class _AtomicGroup:
-    """Temporary paths for several targets, renamed onto them together on success."""
-
-    def __init__(self, targets: Sequence[Path]) -> None:
-        self.targets = list(targets)
-        self._ctx = [atomic_path(t) for t in self.targets]
-
-    def __enter__(self) -> list[Path]:
-        self._entered = []
-        for c in self._ctx:
-            self._entered.append(c.__enter__())
-        return self._entered
-
-    def __exit__(self, *exc: object) -> None:
-        # atomic_path renames on a clean exit and removes its temporary file on an error; exiting
-        # the contexts in order makes the renames follow the targets' order.
-        for c in self._ctx:
-            c.__exit__(*exc)

@@ -71,8 +71,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _require_store(ws: Any) -> None:
-    if not (ws.store / "instructions.parquet").exists():
-        raise UserError(f"{ws.store / 'instructions.parquet'} does not exist: simulate/ingest the corpus first "
+    from exeplan.collection.store import CorpusStore
+
+    path = CorpusStore(ws).path("instructions")
+    if not path.exists():
+        raise UserError(f"{path} does not exist: simulate/ingest the corpus first "
                         "(`exeplan collection ...`)")
 
 

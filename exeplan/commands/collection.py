@@ -98,6 +98,11 @@ def _add_ingest(group: argparse._SubParsersAction) -> None:
     p.add_argument("--skip-bad", action="store_true",
                    help="ingest the valid files and report the malformed ones (default: reject all)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--max-file-mb", type=float, default=200, metavar="MB",
+                   help="refuse batch files larger than this, unread (default: 200)")
+    p.add_argument("--max-answer-chars", type=int, default=20_000, metavar="N",
+                   help="answers longer than this (as plain text) stay out of the corpus tables, whole, and "
+                        "are flagged 'oversized' (default: 20000)")
     p.set_defaults(func=_run_ingest)
 
 
@@ -105,10 +110,12 @@ def _run_ingest(args: argparse.Namespace) -> int:
     from exeplan.collection.ingest import IngestError
     from exeplan.collection.store import CorpusStore
 
-    store = CorpusStore(workspace_of(args))
+    if args.max_file_mb <= 0 or args.max_answer_chars < 1:
+        raise UserError("--max-file-mb and --max-answer-chars must be positive")
+    store = CorpusStore(workspace_of(args), max_answer_chars=args.max_answer_chars)
     try:
         report = store.ingest([Path(f) for f in args.files], on_error="skip" if args.skip_bad else "raise",
-                              progress=not args.quiet)
+                              progress=not args.quiet, max_file_bytes=round(args.max_file_mb * 1024 * 1024))
     except IngestError as e:
         raise UserError(f"{e}\nnothing was written; the store is unchanged") from e
     print(report.summary())
@@ -146,9 +153,35 @@ def _run_review(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- verify -----------------------------------------------------------------------------------------
+
+def _add_verify(group: argparse._SubParsersAction) -> None:
+    p = _parser(group, "verify", "check the corpus store's consistency (and repair it with --repair)",
+                "Check the corpus store's current version: every table file against the version's\n"
+                "manifest (present, size, SHA-256, row count) and the tables against each other (every\n"
+                "instruction has its plan-level assignment, sentences and MES answers point at existing\n"
+                "instructions and assignments, the workers table matches the assignments).\n"
+                "With --repair, an inconsistent store is mended: the derived tables are rebuilt from the\n"
+                "assignments when those are intact, else the last good version is made current again.\n"
+                "Exit code 0: consistent (or repaired); 1: inconsistent and not repaired.")
+    p.add_argument("--repair", action="store_true", help="repair an inconsistent store")
+    p.set_defaults(func=_run_verify)
+
+
+def _run_verify(args: argparse.Namespace) -> int:
+    from exeplan.collection.store import CorpusStore
+
+    store = CorpusStore(workspace_of(args))
+    report = store.repair() if args.repair else store.verify()
+    print(report.summary())
+    if not report.ok and not args.repair:
+        print("run `exeplan collection verify --repair` to repair it")
+    return 0 if report.ok else 1
+
+
 #: The subcommands of ``exeplan collection``, in the order ``--help`` lists them (the pipeline's order).
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_hits, _add_simulate, _add_ingest,
-                                                                   _add_review]
+                                                                   _add_verify, _add_review]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -295,10 +295,11 @@ def practitioners_baseline(ws: Workspace) -> Any:
 
 def _stage_outputs(ws: Workspace, config: ReproduceConfig) -> dict[str, list[Path]]:
     from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
+    from exeplan.collection.store import CorpusStore
 
     return {
         "crowd": [ws.crowd / "manifest.json", ws.crowd / "lab.jsonl"],
-        "ingest": [ws.store / "instructions.parquet"],
+        "ingest": [CorpusStore(ws).path("instructions")],
         "parse": [ws.cache / "parse"],
         "selftrain": [selftrained_detector_path(ws, c, f) for _, _, c, f in DETECTORS],
         "train": [ws.models / "detector.json", ws.models / "mln_weights.json", ws.models / "knowledge.json"],

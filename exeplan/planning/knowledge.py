@@ -347,7 +347,9 @@ def read_mes_answers(workspace: Workspace) -> list[tuple[str, str, str]]:
     the assignments quality control flagged), else the simulated crowd's ``mes_batch_*.csv`` files."""
     import pandas as pd
 
-    table = workspace.root / "store" / "mes_answers.parquet"
+    from exeplan.collection.store import CorpusStore
+
+    table = CorpusStore(workspace).path("mes_answers")  # through the store's version pointer
     if table.exists():
         from exeplan.annotation.data import flagged_assignments
 

@@ -26,6 +26,7 @@ import streamlit as st
 from exeplan.annotation.data import current_labels, label_counts, read_labels, remove_last_label, save_label
 from exeplan.annotation.parsing import Unit
 from exeplan.collection.sentences import split_sentences
+from exeplan.collection.store import CorpusStore
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import Workspace
@@ -90,12 +91,13 @@ def _undo(ws: Workspace) -> None:
 
 def labelling_section(ws: Workspace) -> None:
     st.subheader("Label units")
-    if not (ws.store / "instructions.parquet").exists():
+    store = CorpusStore(ws)
+    if not store.path("instructions").exists():
         not_yet("the corpus store", "exeplan collection ingest FILE.csv")
         return
     st.session_state.setdefault("label.history", [])
     st.session_state.setdefault("label.skipped", [])
-    key = mtimes(ws.store / "instructions.parquet", ws.store / "qc_flags.parquet", ws.models / "detector.json")
+    key = mtimes(store.path("instructions"), store.path("qc_flags"), ws.models / "detector.json")
     texts, units = _units(str(ws.root), key)
     done = current_labels(ws)
     skipped = set(st.session_state["label.skipped"])

@@ -13,7 +13,7 @@ from exeplan.workspace import Workspace
 #: (what, path under the workspace, the command that makes it, the page that shows it).
 ARTIFACTS: tuple[tuple[str, str, str, str], ...] = (
     ("AMT batch results of the simulated crowd", "crowd/manifest.json", "exeplan collection simulate", "Collection"),
-    ("the corpus store", "store/assignments.parquet", "exeplan collection ingest WORKSPACE/crowd/*.csv",
+    ("the corpus store", "store/CURRENT", "exeplan collection ingest WORKSPACE/crowd/*.csv",
      "Collection"),
     ("labels made by people", "store/labels.parquet", "the Annotation page or exeplan annotate label",
      "Annotation"),
