@@ -19,7 +19,10 @@ What real files do, and how it is handled:
   plain text (tags dropped, script and style contents dropped) wherever the text is used;
 - answers far longer than any instruction (a 1 MB paste): read, kept in ``answers_json``, flagged
   by quality control and left out of the corpus tables (see :data:`MAX_TEXT_CHARS`);
-- UTF-16 or Latin-1 bytes, an empty file, an unterminated quote: :class:`IngestError`.
+- a file over :data:`MAX_FILE_BYTES`, a device (``/dev/zero``), a binary file (NUL bytes; an Excel
+  workbook), UTF-16 or Latin-1 bytes, an empty file, an unterminated quote: :class:`IngestError`;
+- CRLF, LF or CR line ends: the same content (:func:`hash_content` compares values with their line
+  breaks normalised, so a copy saved with other line ends is not mistaken for a changed answer).
 
 Examples
 --------
@@ -47,6 +50,7 @@ import hashlib
 import io
 import json
 import re
+import stat
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -75,6 +79,9 @@ QuestionType = Literal["plan", "mes", "label", "unknown"]
 MAX_TEXT_CHARS: Final = 20_000
 #: Largest CSV field read at all (the csv module's default limit, 128 KiB, would crash on a 1 MB answer).
 MAX_FIELD_CHARS: Final = 64 * 1024 * 1024
+#: Largest batch file read (``exeplan collection ingest --max-file-mb``): real batch-results files are a
+#: few MB; a bigger one is refused before it is read, and no read goes past the cap (a pipe, a growing file).
+MAX_FILE_BYTES: Final = 200 * 1024 * 1024
 
 #: Columns AMT may change between two downloads of the same assignment: a change here is an update
 #: (status after review, the worker's current approval rates, HIT extensions), not a conflict.
@@ -223,10 +230,62 @@ def _field_limit(limit: int) -> Iterator[None]:
         csv.field_size_limit(old)
 
 
+def read_bounded(path: Path, max_bytes: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of ``path``, refusing a device, a file over ``max_bytes``, or a read that passes it."""
+    try:
+        info = path.stat()
+        if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode):
+            raise IngestError(path, "a device, not a batch-results file")
+        if stat.S_ISREG(info.st_mode) and info.st_size > max_bytes:
+            raise IngestError(path, f"the file has {info.st_size:,} bytes, more than the cap of "
+                                    f"{_mb(max_bytes)} (raise it with --max-file-mb if the file is genuine)")
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)  # never more than the cap, whatever the file claims
+    except OSError as e:
+        raise IngestError(path, f"cannot read the file: {e.strerror or e}") from None
+    if len(data) > max_bytes:
+        raise IngestError(path, f"more than the cap of {_mb(max_bytes)} could be read (a pipe or a growing "
+                                "file?); raise it with --max-file-mb if the file is genuine")
+    return data
+
+
+def _mb(n: int) -> str:
+    return f"{n / 1024 / 1024:.4g} MB"
+
+
+def _is_utf16(sample: bytes) -> bool:
+    """A UTF-16 byte-order mark, or text where every other byte is NUL (ASCII as UTF-16 without one)."""
+    if sample.startswith((b"\xff\xfe", b"\xfe\xff")):
+        return True
+    even, odd = sample[0::2], sample[1::2]
+    return len(odd) >= 2 and max(even.count(0) / len(even), odd.count(0) / len(odd)) > 0.9
+
+
+#: Signatures of files people send instead of a CSV.
+_MAGIC: Final = ((b"PK\x03\x04", "a ZIP archive (an Excel .xlsx workbook?)"),
+                 (b"\xd0\xcf\x11\xe0", "an old Excel .xls workbook"), (b"%PDF", "a PDF document"),
+                 (b"\x89PNG", "a PNG image"), (b"\x1f\x8b", "a gzip archive"))
+
+
+def _binary_kind(data: bytes) -> str | None:
+    """What a binary file is (None: it looks like text). UTF-16 text is not binary."""
+    for magic, what in _MAGIC:
+        if data.startswith(magic):
+            return what
+    nul = data.find(b"\x00")
+    if nul >= 0 and not _is_utf16(data[:4096]):
+        return f"a binary file (a NUL byte at offset {nul:,})"
+    return None
+
+
 def _decode(path: Path, data: bytes) -> str:
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in data[:4096]:
-        raise IngestError(path, "the file is UTF-16 encoded (it has a UTF-16 byte-order mark or NUL "
-                                "bytes); AMT writes UTF-8: save it again as 'CSV UTF-8'", line=1)
+    kind = _binary_kind(data)
+    if kind is not None:
+        raise IngestError(path, f"{kind}, not a CSV text file; AMT's batch results are a CSV file "
+                                "(download it again, or save it as 'CSV UTF-8')", line=1)
+    if _is_utf16(data[:4096]):
+        raise IngestError(path, "the file is UTF-16 encoded (it has a UTF-16 byte-order mark or every "
+                                "other byte is NUL); AMT writes UTF-8: save it again as 'CSV UTF-8'", line=1)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
@@ -312,9 +371,19 @@ def question_type(inputs: Mapping[str, str], answers: Mapping[str, str]) -> Ques
     return "unknown"
 
 
+def same_line_ends(value: str) -> str:
+    r"""``value`` with CRLF and CR line breaks as LF (a file saved on another system has other ones).
+
+    >>> same_line_ends("Drill.\r\nClean.\rDone.")
+    'Drill.\nClean.\nDone.'
+    """
+    return value.replace("\r\n", "\n").replace("\r", "\n")
+
+
 def hash_content(raw: Mapping[str, str]) -> str:
-    """SHA-256 of the columns AMT never changes for an assignment (all but :data:`MUTABLE_COLUMNS`)."""
-    stable = {k: v for k, v in raw.items() if k not in MUTABLE_COLUMNS}
+    """SHA-256 of the columns AMT never changes for an assignment (all but :data:`MUTABLE_COLUMNS`),
+    line ends normalised (:func:`same_line_ends`): a CRLF copy of a file has the same content."""
+    stable = {k: same_line_ends(v) for k, v in raw.items() if k not in MUTABLE_COLUMNS}
     return hashlib.sha256(json.dumps(stable, sort_keys=True, ensure_ascii=False).encode()).hexdigest()
 
 
@@ -356,13 +425,15 @@ def _rate(value: str) -> float | None:
     return None if total == 0 else rate
 
 
-def read_batch(path: str | Path) -> Batch:
+def read_batch(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> Batch:
     """Read and validate one batch-results CSV file; raise :class:`IngestError` on the first problem.
 
     Parameters
     ----------
     path : str or Path
         The file.
+    max_bytes : int
+        The largest file read (:data:`MAX_FILE_BYTES`); a larger one is refused unread.
 
     Returns
     -------
@@ -370,10 +441,7 @@ def read_batch(path: str | Path) -> Batch:
         Its header and assignments; nothing is written anywhere.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise IngestError(path, f"cannot read the file: {e.strerror or e}") from None
+    data = read_bounded(path, max_bytes)
     if not data.strip(b" \t\r\n\xef\xbb\xbf"):
         raise IngestError(path, "the file is empty (no header, no rows)", line=1)
     text = _decode(path, data)

@@ -438,15 +438,32 @@ class NearDuplicate:
 
 @dataclass(frozen=True)
 class Oversized:
-    """Flags answers longer than :data:`~exeplan.collection.ingest.MAX_TEXT_CHARS` (kept out of the corpus)."""
+    """Flags answers with a field longer than ``max_chars`` (as plain text): the corpus leaves such a
+    field out whole, never truncated (:func:`exeplan.collection.store.derive_tables`, same cap)."""
 
     max_chars: int = MAX_TEXT_CHARS
 
     def fit_predict(self, data: pd.DataFrame) -> pd.DataFrame:
-        n = data["text"].str.len()
-        hit = data[n > self.max_chars]
-        return _flags(hit, "oversized", (f"the answer has {k:,} characters (at most {self.max_chars:,} "
-                                         "enter the corpus)" for k in n[hit.index]))
+        if "answers_json" in data:
+            longest = [longest_field(a) for a in data["answers_json"]]
+        else:
+            longest = [("answer", len(t)) for t in data["text"]]
+        over = [k > self.max_chars for _, k in longest]
+        hit = data[over]
+        return _flags(hit, "oversized", (f"the answer {f!r} has {k:,} characters; at most {self.max_chars:,} "
+                                         "enter the corpus, so it is left out of the corpus tables"
+                                         for (f, k), o in zip(longest, over, strict=True) if o))
+
+
+def longest_field(answers_json: str) -> tuple[str, int]:
+    """(name, length) of the longest answer field as plain text.
+
+    >>> longest_field('{"loc": "the center", "tool": "a drill"}')
+    ('loc', 10)
+    """
+    answers = json.loads(answers_json)
+    sizes = [(k, len(plain_text(v))) for k, v in answers.items() if isinstance(v, str)]
+    return max(sizes, key=lambda kv: kv[1], default=("", 0))
 
 
 @dataclass(frozen=True)
@@ -459,10 +476,11 @@ class HtmlMarkup:
                                            for _ in range(len(hit))))
 
 
-def default_checks() -> list[Check]:
-    """The checks :class:`QualityControl` runs unless told otherwise."""
+def default_checks(max_answer_chars: int = MAX_TEXT_CHARS) -> list[Check]:
+    """The checks :class:`QualityControl` runs unless told otherwise (``max_answer_chars``: the cap of
+    :class:`Oversized`, the same as the store's)."""
     return [TooFast(), LowApproval(), Rushed(), CopiedPrompt(), Gibberish(), OffTopic(), NearDuplicate(),
-            Oversized(), HtmlMarkup()]
+            Oversized(max_answer_chars), HtmlMarkup()]
 
 
 @dataclass
