@@ -32,6 +32,7 @@ import hmac
 import json
 import re
 import secrets
+import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +46,7 @@ import pyarrow.parquet as pq
 from exeplan import __version__
 from exeplan.collection.quality import REJECT_FLAGS
 from exeplan.collection.store import CorpusStore
+from exeplan.spreadsheet import escape_frame
 from exeplan.workspace import Workspace, atomic_open, atomic_path, atomic_write_bytes, atomic_write_text
 
 Format = Literal["parquet", "jsonl", "csv"]
@@ -109,16 +111,16 @@ def _anonymise(df: pd.DataFrame, hasher: WorkerHasher) -> pd.DataFrame:
 def corpus_tables(workspace: Workspace) -> dict[str, pd.DataFrame]:
     """The tables to export, before anonymisation (store tables, gold where present, labels)."""
     store = CorpusStore(workspace)
-    assignments = store.table("assignments")
-    flags = store.table("qc_flags")
+    version = store.snapshot()  # every table from one committed version
+    assignments, flags, instructions = (store.table(n, version) for n in ("assignments", "qc_flags",
+                                                                          "instructions"))
     per = flags.groupby("assignment_id")["flag"].agg(lambda f: sorted(set(f))).to_dict()
     status = dict(zip(assignments["assignment_id"], assignments["status"], strict=True))
-    instructions = store.table("instructions")
     instructions["status"] = [status.get(i) for i in instructions["instruction_id"]]
     instructions["qc_flags"] = [per.get(i, []) for i in instructions["instruction_id"]]
     instructions["rejecting_flag"] = [bool(set(f) & REJECT_FLAGS) for f in instructions["qc_flags"]]
-    tables = {"instructions": instructions, "sentences": store.table("sentences"),
-              "mes_answers": store.table("mes_answers"), "workers": store.table("workers")}
+    tables = {"instructions": instructions, "sentences": store.table("sentences", version),
+              "mes_answers": store.table("mes_answers", version), "workers": store.table("workers", version)}
     for name in GOLD_TABLES:
         p = workspace.root / "crowd" / f"{name}.parquet"
         if p.exists():
@@ -127,6 +129,53 @@ def corpus_tables(workspace: Workspace) -> dict[str, pd.DataFrame]:
     if labels.exists():
         tables["labels"] = pd.read_parquet(labels)
     return tables
+
+
+#: Workspace folders an export must never write into (``store/`` would be overwritten with the
+#: anonymised tables, losing every worker ID; the others hold inputs and models).
+PROTECTED_FOLDERS: Final[tuple[str, ...]] = ("store", "crowd", "models", "cache", "hits", "mlartifacts")
+
+
+class ExportTargetError(ValueError):
+    """An ``--out`` the export refuses: inside the workspace's data, a file, or not writable."""
+
+
+def check_export_target(workspace: Workspace, out: str | Path) -> Path:
+    """The export folder ``out``, created, after checking it is a place an export may write.
+
+    Refused (:class:`ExportTargetError`, one line naming the path): the workspace root itself, a
+    folder in or under one of :data:`PROTECTED_FOLDERS` (symbolic links followed), an existing
+    regular file (or a path under one), and a folder that cannot be created or written to.
+
+    >>> import tempfile, pathlib
+    >>> ws = Workspace(pathlib.Path(tempfile.mkdtemp()))
+    >>> check_export_target(ws, ws.root / "store" / "x")
+    Traceback (most recent call last):
+    ...
+    exeplan.collection.export.ExportTargetError: --out ... is inside the workspace's store/ folder; ...
+    """
+    given = Path(out).expanduser()
+    target = given.resolve()
+    root = workspace.root.resolve()
+    if target == root:
+        raise ExportTargetError(f"--out {given} is the workspace {root} itself; export into a folder of its "
+                                "own (default: WORKSPACE/export)")
+    for name in PROTECTED_FOLDERS:
+        folder = (root / name).resolve()
+        if target == folder or folder in target.parents:
+            raise ExportTargetError(f"--out {given} is inside the workspace's {name}/ folder; the export would "
+                                    f"overwrite its data: choose another folder (default: {root / 'export'})")
+    existing = next(p for p in (target, *target.parents) if p.exists())
+    if not existing.is_dir():
+        raise ExportTargetError(f"--out {given}: {existing} is a file, not a folder; give a folder to "
+                                "export into")
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=target):
+            pass  # can files be created here? (os.access alone is wrong for root and read-only mounts)
+    except OSError as e:
+        raise ExportTargetError(f"--out {given} is not writable: {e.strerror or e}") from None
+    return target
 
 
 def _jsonable(v: object) -> object:
@@ -156,11 +205,13 @@ def _write_table(df: pd.DataFrame, path: Path, fmt: str) -> None:
         text = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
         atomic_write_bytes(path, text.encode("utf-8"))
         return
-    # CSV: lists and objects as JSON, so that they survive the round trip.
+    # CSV: lists and objects as JSON, so that they survive the round trip; cells a spreadsheet would
+    # run as formulas escaped (exeplan.spreadsheet), since people open this file in one.
     flat = pd.DataFrame([{k: json.dumps(v, ensure_ascii=False) if isinstance(v, list | dict) else v
                           for k, v in r.items()} for r in records], columns=df.columns)
     with atomic_open(path, "w", newline="") as fh:
-        flat.to_csv(fh, index=False)
+        # CRLF (RFC 4180) also makes the writer quote a lone carriage return inside a value.
+        escape_frame(flat).to_csv(fh, index=False, lineterminator="\r\n")
 
 
 def export_dataset(workspace: Workspace | str | Path, out: str | Path | None = None,
@@ -171,6 +222,7 @@ def export_dataset(workspace: Workspace | str | Path, out: str | Path | None = N
     ----------
     workspace : Workspace or path
     out : path, optional
+        Checked first by :func:`check_export_target` (raises :class:`ExportTargetError`).
     fmt : {"parquet", "jsonl", "csv"}
 
     Returns
@@ -180,7 +232,7 @@ def export_dataset(workspace: Workspace | str | Path, out: str | Path | None = N
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, not {fmt!r}")
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-    out = Path(out) if out is not None else ws.export
+    out = check_export_target(ws, out) if out is not None else ws.export
     hasher = WorkerHasher.of_workspace(ws)
     raw = corpus_tables(ws)
     tables = {name: _anonymise(df, hasher) for name, df in raw.items()}

@@ -267,6 +267,8 @@ def _row_name(row: Mapping[str, str]) -> str:
 
 
 def _csv(rows: Sequence[Mapping[str, str]]) -> str:
+    # Verbatim, not spreadsheet-escaped (exeplan.spreadsheet): AMT pastes each cell into the HIT page,
+    # where an escaping quote would show to the worker. Do not open this file in a spreadsheet.
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Final
 
 from exeplan.collection.amt_format import ANSWER_PREFIX, HEADER_END, HEADER_START, INPUT_PREFIX
 from exeplan.collection.quality import REJECT_FLAGS
+from exeplan.spreadsheet import escape_cell
 from exeplan.workspace import atomic_open
 
 if TYPE_CHECKING:
@@ -55,11 +56,12 @@ def reject_reason(flags: Iterable[str]) -> str:
 
 def review_rows(store: CorpusStore, batch: str | None = None) -> tuple[list[str], list[dict[str, str]]]:
     """(columns, rows) of the review file: the Submitted assignments with ``Approve`` or ``Reject``."""
-    assignments = store.table("assignments")
+    version = store.snapshot()  # both tables from one committed version
+    assignments = store.table("assignments", version)
     if batch is not None:
         assignments = assignments[assignments["batch_file"] == Path(batch).name]
     assignments = assignments[assignments["status"] == "Submitted"]
-    flags = store.table("qc_flags")
+    flags = store.table("qc_flags", version)
     rejecting = flags[flags["flag"].isin(REJECT_FLAGS)].groupby("assignment_id")["flag"].agg(list).to_dict()
     raws = [json.loads(r) for r in assignments["raw_json"]]
     extra: dict[str, None] = {}
@@ -114,7 +116,9 @@ def write_review_rows(out: str | Path, columns: Sequence[str], rows: Sequence[di
         writer = csv.DictWriter(fh, fieldnames=list(columns), quoting=csv.QUOTE_ALL, lineterminator="\r\n",
                                 extrasaction="ignore")
         writer.writeheader()
-        writer.writerows(rows)
+        # People open the review file in a spreadsheet before uploading it: answers that would run as
+        # formulas are escaped (exeplan.spreadsheet); AMT reads only AssignmentId, Approve and Reject.
+        writer.writerows({k: escape_cell(v) for k, v in row.items()} for row in rows)
     n_reject = sum(1 for r in rows if r.get("Reject", "").strip())
     return {"approve": len(rows) - n_reject, "reject": n_reject}
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from exeplan.commands import UserError, add_workspace_argument, workspace_of
 
@@ -26,14 +25,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from exeplan.collection.export import export_dataset
+    from exeplan.collection.export import ExportTargetError, check_export_target, export_dataset
     from exeplan.collection.store import CorpusStore
 
     ws = workspace_of(args)
+    try:  # before any work: a refused --out costs nothing
+        out = check_export_target(ws, args.out) if args.out else ws.export
+    except ExportTargetError as e:
+        raise UserError(str(e)) from None
     store = CorpusStore(ws)
     if store.is_empty():
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
-    out = Path(args.out) if args.out else ws.export
     result = export_dataset(ws, out, fmt=args.format)
     for name, n in result.counts.items():
         print(f"{name}: {n} rows")

@@ -42,6 +42,7 @@ from exeplan.annotation.parsing import ParsedInstruction, Parser
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path, read_mes_answers
 from exeplan.planning.mln import FormulaWeights, PlanModel, phi
 from exeplan.planning.planner import Planner, detector_path, weights_path
+from exeplan.spreadsheet import escape_row
 from exeplan.training.figures import plot_weights
 from exeplan.training.ssvm import OneSlackSSVM
 from exeplan.vocabulary import FORMULAS, LABELS, TASKS
@@ -109,7 +110,7 @@ class TrainResult:
 def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print, workers: int = 800) -> None:
     """Make sure the store holds the plan-level instructions: generate and ingest the simulated crowd
     when the workspace has none."""
-    if (workspace.root / "store" / "instructions.parquet").exists():
+    if _instructions_path(workspace).exists():
         return
     crowd = workspace.root / "crowd"
     if not sorted(crowd.glob("plan_batch_*.csv")):
@@ -123,8 +124,15 @@ def ensure_corpus(workspace: Workspace, seed: int = 0, log: Log = print, workers
     CorpusStore(workspace).ingest(sorted(crowd.glob("*_batch_*.csv")))
 
 
+def _instructions_path(workspace: Workspace) -> Path:
+    """The store's instructions table, through its version pointer."""
+    from exeplan.collection.store import CorpusStore
+
+    return CorpusStore(workspace).path("instructions")
+
+
 def _instruction_tasks(workspace: Workspace) -> dict[str, str]:
-    df = pd.read_parquet(workspace.root / "store" / "instructions.parquet", columns=["instruction_id", "task"])
+    df = pd.read_parquet(_instructions_path(workspace), columns=["instruction_id", "task"])
     return dict(zip(df["instruction_id"].astype(str), df["task"].astype(str), strict=True))
 
 
@@ -156,9 +164,9 @@ def weights_csv(weights: FormulaWeights) -> str:
     """The weight table as CSV: one row per task, one column per formula."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["task", *weights.formulas])
+    w.writerow(escape_row(["task", *weights.formulas]))
     for t, row in zip(weights.tasks, weights.table, strict=True):
-        w.writerow([t, *(f"{v:.6f}" for v in row)])
+        w.writerow(escape_row([t, *(f"{v:.6f}" for v in row)]))  # numbers stay numbers
     return buf.getvalue()
 
 
@@ -221,7 +229,7 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
     log(f"SSVM: {len(X)} examples, {svm.n_iter_} iterations, gap {svm.gap_:.2e}, training accuracy "
         f"{acc:.3f} -> {weights_path(workspace)}")
 
-    data_hash = content_hash(workspace.root / "store" / "instructions.parquet",
+    data_hash = content_hash(_instructions_path(workspace),
                              sorted(zip([u.key for u in units], labels, strict=True)),
                              [x.tolist() for x in X], Y, knowledge.to_json())
     info = {"config": asdict(config), "data_hash": data_hash, "n_instructions": len(parsed),
