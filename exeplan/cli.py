@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from exeplan import __version__
+from exeplan.collection.versions import StoreError
 from exeplan.commands import UserError
 from exeplan.modelfiles import ModelError
 
@@ -48,6 +49,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (UserError, ModelError) as e:  # a damaged model file is the user's to fix (retrain), as a bad option
+        print(f"exeplan: error: {e}", file=sys.stderr)
+        return 2
+    except StoreError as e:  # a damaged corpus store, wherever it is read: say how to repair it
         print(f"exeplan: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
