@@ -20,7 +20,7 @@ is and migrated by its next ingest.
 Examples
 --------
 >>> import tempfile, pathlib
->>> from exeplan.workspace import Workspace
+>>> from exeplan.workspace import Workspace, file_lock
 >>> store = CorpusStore(Workspace(pathlib.Path(tempfile.mkdtemp())))
 >>> store.is_empty()
 True
@@ -34,8 +34,8 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, Literal
@@ -58,12 +58,7 @@ from exeplan.collection.quality import REJECT_FLAGS, QualityControl, WorkerSumma
 from exeplan.collection.sentences import split_sentences
 from exeplan.collection.versions import Hook, StoreError, Version, VersionedFolder
 from exeplan.vocabulary import MES_TYPES
-from exeplan.workspace import Workspace
-
-try:  # POSIX; elsewhere concurrent ingests are not guarded
-    import fcntl
-except ImportError:  # pragma: no cover
-    fcntl = None  # type: ignore[assignment]
+from exeplan.workspace import Workspace, file_lock
 
 _TS: Final = pa.timestamp("us", tz="UTC")
 
@@ -431,19 +426,11 @@ class CorpusStore:
         return {**derive_tables(assignments, qc, self.summary, max_chars=self.max_answer_chars),
                 "assignments": assignments}
 
-    @contextmanager
-    def _locked(self) -> Iterator[None]:
+    def _locked(self) -> AbstractContextManager[None]:
         # One writer at a time (a CLI ingest and a dashboard, say): read, merge and write under an
         # exclusive lock so that neither overwrites the other's new rows. Readers need no lock, since
         # a version is switched by one rename.
-        with open(self.folder / ".lock", "a+") as fh:
-            if fcntl is not None:
-                fcntl.flock(fh, fcntl.LOCK_EX)
-            try:
-                yield
-            finally:
-                if fcntl is not None:
-                    fcntl.flock(fh, fcntl.LOCK_UN)
+        return file_lock(self.folder / ".lock")
 
     def rebuild(self) -> dict[str, int]:
         """Recompute the derived tables from the stored assignments; returns their row counts."""
