@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from planning_helpers import keyword_planner
 
-from exeplan.planning.normaliser import Normaliser, Rewrite, _tokenizer, load_rules
+from exeplan.planning.normaliser import ClauseBreaks, Normaliser, Rewrite, _tokenizer, load_rules
 
 RULES = load_rules()
 NORM = Normaliser(spelling=None)
@@ -39,3 +40,33 @@ def test_rewrites(text: str, expected: str) -> None:
 def test_spelling_runs_after_the_rewrites() -> None:
     norm = Normaliser(spelling=lambda t: t.replace("drll", "drill"))
     assert norm("drll BR pls") == "drill bottom right please"
+
+
+BREAKS = ClauseBreaks.load()
+
+
+@pytest.mark.parametrize("rule", BREAKS.rules, ids=[r["name"] for r in BREAKS.rules])
+def test_every_clause_break_rule_makes_its_examples_and_leaves_its_counterexamples(rule: dict) -> None:
+    assert len(rule["examples"]) >= 2 and rule["counterexamples"]
+    for text, expected in rule["examples"]:
+        assert BREAKS(text) == expected
+    for text in rule["counterexamples"]:
+        assert BREAKS(text) == text
+
+
+def test_clause_breaks_leave_punctuated_text_alone() -> None:
+    text = "Drill the center, then wipe it. Clean it drill it, don't touch the rest, screw it in."
+    assert BREAKS(text) == text
+
+
+DIRTY = {"spots": {"center": {"dirty": True}, "upper-right": {"dirty": True}}}
+
+
+@pytest.mark.parametrize(("text", "world", "expected"), [
+    ("upper right clean it off drill it then screw it in dont touch the center", DIRTY,
+     ("CleanSpot", "DrillHole", "InstallScrew")),
+    ("center is a mess clean it with the cloth dont touch the screw", DIRTY, ("CleanSpot",)),
+    ("center spot drill it once and then get out of there dont do nothing else", None, ("DrillHole",)),
+])
+def test_run_on_speech_is_read_clause_by_clause(text: str, world: dict | None, expected: tuple) -> None:
+    assert keyword_planner().plan(text, world).subgoals == expected

@@ -105,6 +105,7 @@ class Normaliser:
 
     rules: Sequence[Rewrite] = field(default_factory=load_rules)
     spelling: Callable[[str], str] | None = None
+    breaks: Callable[[str], str] | None = None
 
     def __post_init__(self) -> None:
         # The rules by their first token (lower-cased), longest first: a token is checked against its own.
@@ -144,7 +145,67 @@ class Normaliser:
 
     def __call__(self, text: str) -> str:
         fixed = self.rewrite(text)
+        if self.breaks is not None:
+            fixed = self.breaks(fixed)
         return self.spelling(fixed) if self.spelling is not None else fixed
+
+
+BREAKS = Path(__file__).resolve().parent / "patterns" / "breaks.json"
+_MARKS = frozenset({".", ",", ";", ":", "!", "?", "-", "(", ")"})
+
+
+@dataclass(frozen=True)
+class ClauseBreaks:
+    """Puts back the clause breaks a speech recognizer leaves out (``patterns/breaks.json``): in a text with
+    almost no punctuation, a period before a negated order and a comma before the next step after an object
+    ("clean it drill it screw it in" -> "clean it, drill it, screw it in"), so that the parser and the clause
+    cutter see the clauses a reader hears.
+
+    >>> ClauseBreaks.load()("upper right clean it drill it don't drill the center")
+    "upper right clean it, drill it. don't drill the center"
+    """
+
+    rules: tuple[dict[str, Any], ...]
+    words_per_mark: int
+
+    @classmethod
+    @cache
+    def load(cls, path: Path = BREAKS) -> ClauseBreaks:
+        from exeplan.planning.step_patterns import _placeholders
+
+        data = json.loads(path.read_text(encoding="utf-8"))
+        table = _placeholders()
+
+        def sequences(seqs: list[list[str]]) -> frozenset[tuple[str, ...]]:  # "$STEP_BASE": each of its words
+            return frozenset((w,) for seq in seqs if seq[0] in table for w in table[seq[0]]) | frozenset(
+                tuple(seq) for seq in seqs if seq[0] not in table)
+
+        rules = tuple({**r, "tokens": sequences(r["tokens"])} for r in data["rules"])
+        return cls(rules=rules, words_per_mark=int(data["words_per_mark"]))
+
+    def _fires(self, rule: dict[str, Any], words: Sequence[str], i: int) -> bool:
+        """Whether ``rule`` puts a break before token ``i``."""
+        prev = words[i - 1].lower() if i > 0 else "END"
+        prev = "END" if prev in _MARKS else prev
+        if prev in rule.get("not_after", ()) or ("after" in rule and prev not in rule["after"]):
+            return False
+        if i > 1 and words[i - 2].lower() in rule.get("not_two_after", ()):
+            return False
+        return any(tuple(w.lower() for w in words[i:i + len(seq)]) == seq for seq in rule["tokens"])
+
+    def __call__(self, text: str) -> str:
+        doc = _tokenizer()(text)
+        words = [t.text for t in doc]
+        alpha = sum(w.isalpha() for w in words)
+        if sum(w in _MARKS for w in words) * self.words_per_mark >= max(alpha, 1):
+            return text  # punctuated enough: the writer's own breaks stand
+        out: list[str] = []
+        for i, tok in enumerate(doc):
+            mark = next((r["insert"] for r in self.rules if self._fires(r, words, i)), None)
+            if mark is not None and out:
+                out[-1] = out[-1].rstrip() + mark + " "
+            out.append(tok.text_with_ws)
+        return "".join(out).strip()
 
 
 def planner_normaliser() -> Normaliser:
@@ -152,7 +213,7 @@ def planner_normaliser() -> Normaliser:
     corrector over the English word list."""
     from exeplan.planning.spelling import SpellingNormaliser, english_words
 
-    return Normaliser(spelling=SpellingNormaliser(english_words()))
+    return Normaliser(spelling=SpellingNormaliser(english_words()), breaks=ClauseBreaks.load())
 
 
-__all__ = ["PATTERNS", "Normaliser", "Rewrite", "load_rules", "planner_normaliser"]
+__all__ = ["BREAKS", "PATTERNS", "ClauseBreaks", "Normaliser", "Rewrite", "load_rules", "planner_normaliser"]
