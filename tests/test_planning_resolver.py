@@ -106,3 +106,17 @@ def test_a_tool_named_for_a_step_is_that_step(planner, text: str, expected: tupl
 def test_a_tool_note_without_its_step_is_the_step() -> None:
     from exeplan.planning.resolver import merge_instrumental
     assert merge_instrumental([D, C], [False, True]) == {}
+
+
+@pytest.mark.parametrize("text", [
+    "The result I want is a hole at the bottom right. That spot is dirty, so clean it before you drill. Don't touch "
+    "the center, it has a hole already.",
+    "I want a hole at the bottom right. It's dusty, so wipe it before you drill. The center already has its hole.",
+])
+def test_a_postposed_subordinate_step_stays_in_its_sentence(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {"bottom-right": {"dirty": True}, "center": {"hole": True}}}
+    assert planner.plan(text, world).subgoals == (C, D)
+
+
+def test_an_opening_subordinate_clause_still_refers_to_the_next_sentences_step(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Before you drill, wipe the center. Then drill the hole.").subgoals == (C, D)

@@ -620,13 +620,18 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
 
     # A subordinate clause next to a step of its own sub-goal (in execution order) refers to that step:
     # "Drill a hole. Once the hole is drilled, install ..." or "Before you drill, wipe. Then drill ...".
+    # A subordinate clause after its main clause ("..., so clean it before you drill.") speaks within its
+    # sentence: it is not the step of the next sentence (the step resolver merges repeats at one spot).
+    postposed = {e.position for e in order if _cue(e.texts[0]) in ("before", "after") and any(
+        o.sentence == e.sentence and o.position < e.position and _cue(o.texts[0]) is None for o in order)}
     i = 0
     while i < len(order):
         ev = order[i]
         if _cue(ev.texts[0]) in ("before", "after"):
             for k in (i - 1, i + 1):
                 # Only across sentences: "After you clean the dust, clean the mess" is two steps.
-                if 0 <= k < len(order) and order[k].subgoal == ev.subgoal and order[k].sentence != ev.sentence:
+                if (0 <= k < len(order) and order[k].subgoal == ev.subgoal and order[k].sentence != ev.sentence
+                        and not (ev.position in postposed and order[k].position > ev.position)):
                     other = order[k]
                     order[k] = Event(other.subgoal, (*other.texts, *ev.texts), other.sentence, other.position)
                     del order[i]
