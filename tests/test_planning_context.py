@@ -176,3 +176,16 @@ def test_moving_the_tools_is_no_clean_step(planner, text: str) -> None:  # type:
                                   "Drill a hole at the center; the clean up afterwards can be skipped."])
 def test_a_clean_up_waived(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == (D,)
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("bottom right screw but you gotta drill it first theres nothing there then screw it in", (D, I)),
+    ("Put a screw in the center, but drill it first.", (D, I)),
+])
+def test_a_step_after_but(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text).subgoals == expected
+
+
+def test_a_tool_after_i_mean_is_the_tool_meant_not_an_object(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("drill the center and sweep up after with the broom i mean the sweeper")
+    assert plan.subgoals == (D, C) and (C, "tool", "sweeper") in plan.mentioned_mes

@@ -442,6 +442,10 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s
 # that its negation drops only it.
 _BUT_NOT = re.compile(r",?\s+(?=but\s+(?:please\s+)?(?:do not|don'?t|never|no need|there'?s no|there is no|skip"
                       r"|you (?:do not|don'?t|need not|needn'?t)|it'?s not|it is not|without)\b)", re.IGNORECASE)
+# "bottom right screw but you gotta drill it first": a step of its own after "but" (with or without a modal).
+_BUT_STEP = re.compile(r",?\s+(?=but\s+(?:(?:you|we)\s+(?:gotta|have to|need to|must|should|will have to)\s+)?"
+                       r"(?:please\s+)?(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r")\b)",
+                       re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -473,6 +477,7 @@ def split_clause(text: str) -> list[str]:
     cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _BUT_STEP.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)
     # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
     cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))

@@ -47,6 +47,7 @@ from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.planning.conditions import conditional
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
+    REPAIR_WORDS,
     STEP_VERBS,
     Event,
     Skeleton,
@@ -279,8 +280,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text):
             verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
                      and LEXICON.find("subgoal", [x.text.lower()])]
+            # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
+            repaired = {o.i for o in toks if REPAIR_WORDS & {x.text.lower() for x in toks[max(0, o.i - 3):o.i]}}
             if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
-                                 for o in toks) for v in verbs):
+                                 and o.i not in repaired for o in toks) for v in verbs):
                 return "a cleaning verb with a tool as its object"
         # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
         if (label == CLEAN and root.lemma.lower() not in _TOOL_USE and not LEXICON.find("subgoal", [root.text.lower()])
