@@ -18,13 +18,19 @@ class _Never:
 
 
 def test_false_detections_count_commands_by_own_labels_and_through_the_checks() -> None:
-    commands = ["bring the book to the kitchen", "clean the mirror", "That's all."]
+    commands = ["bring the book to the kitchen", "clean the surface", "That's all."]
     got = false_detections({"always": _Always(), "never": _Never()}, commands, Parser(progress=False))
     # Every command has a DrillHole unit of its own; the checks keep the book (no keyword to contradict),
-    # correct the mirror to a clean (its keyword) and drop the clause without content.
+    # correct the surface to a clean (its keyword) and drop the clause without content.
     assert got["always"] == {"raw": 3, "checked": 2, "n_commands": 3}
     # The checks can also add one: "clean" in the imperative names its step whatever the detector says.
     assert got["never"] == {"raw": 0, "checked": 1, "n_commands": 3}
+
+
+def test_a_step_verb_on_a_household_thing_is_no_false_detection() -> None:
+    got = false_detections({"always": _Always(), "never": _Never()}, ["clean the mirror", "wash the dishes"],
+                           Parser(progress=False))
+    assert got["always"]["checked"] == 0 and got["never"]["checked"] == 0
 
 
 def test_the_huric_section_gives_shares_or_says_why_not() -> None:
