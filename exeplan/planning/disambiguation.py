@@ -431,7 +431,8 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 # Connectives that open a second step inside one parsed clause (the parser left them together).
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
-                    r"|first\b(?!\s*(?:[,.;!?]|$))"  # "broom it first, then drill": "first" ends the clause before
+                    # "broom it first, then drill", "air hose it first then drill": "first" ends the clause before
+                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b))"
                     r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"

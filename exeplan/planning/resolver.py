@@ -97,6 +97,11 @@ def mention_spots(stated: Sequence[str | None], positions: Sequence[int]) -> lis
 AGAIN_WORDS = frozenset({"again", "twice", "another"})
 
 
+def already(subgoal: str, spot: str | None, world: World) -> bool:
+    """Whether the board already has the lasting effect of ``subgoal`` at ``spot`` (rule 3)."""
+    return spot is not None and subgoal in _PERMANENT and bool(getattr(world.spots[spot], _PERMANENT[subgoal]))
+
+
 def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
          again: Sequence[bool] | None = None, conditional: Sequence[bool] | None = None) -> dict[int, list[int]]:
     """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
@@ -105,8 +110,8 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     kept: dict[int, list[int]] = {}
     pending: list[int] = []  # mentions waiting for the step they belong to
     described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
-    met = [spot is not None and ((sg in _PERMANENT and getattr(world.spots[spot], _PERMANENT[sg]))
-                                 or (bool(conditional) and conditional[i] and not needed(sg, spot, world)))
+    met = [already(sg, spot, world) or (spot is not None and bool(conditional) and conditional[i]
+                                         and not needed(sg, spot, world))
            for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True))]  # rules 3, 3a: the board already is so
     for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
         if met[i]:
