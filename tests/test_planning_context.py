@@ -191,7 +191,7 @@ def test_a_tool_after_i_mean_is_the_tool_meant_not_an_object(planner) -> None:  
     assert plan.subgoals == (D, C) and (C, "tool", "sweeper") in plan.mentioned_mes
 
 
-@pytest.mark.parametrize("text", ["bottom right needs a hole but its dirty so air hose it first then drill it",
+@pytest.mark.parametrize("text", ["bottom right needs a hole but its dirty so brush it first then drill it",
                                   "center needs a hole but its dusty so wipe it first then drill it"])
 def test_a_postposed_first_before_then_stays_with_its_clause(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     world = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}}
