@@ -196,3 +196,12 @@ def test_a_tool_after_i_mean_is_the_tool_meant_not_an_object(planner) -> None:  
 def test_a_postposed_first_before_then_stays_with_its_clause(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     world = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}}
     assert planner.plan(text, world).subgoals == (C, D)
+
+
+@pytest.mark.parametrize("text", ["Drill the upper right spot. Afterwards please clean up the mess so it doesn't look "
+                                  "like the center does now.",
+                                  "Drill the upper right, then wipe it so it is cleaner than the center."])
+def test_a_spot_in_a_comparison_is_not_the_steps(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text)
+    assert plan.subgoals == (D, C)
+    assert all(s.mes.loc == "upper-right" for s in plan.steps)

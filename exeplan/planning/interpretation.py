@@ -136,6 +136,19 @@ def _all_lexicon_words() -> frozenset[str]:
 _KNOWN_WORDS = _all_lexicon_words()
 
 
+#: Words before a spot that make it a comparison, not the step's place ("so it doesn't look like the center").
+_COMPARING = frozenset({"like", "than", "unlike"})
+
+
+def _compared(m: Mention, toks: Sequence[str]) -> bool:
+    """Whether a spot mention is the term of a comparison ("so it doesn't look like the center")."""
+    k = m.start - 1
+    while k >= 0 and toks[k] in ("the", "at", "in", "on"):
+        k -= 1  # "like at the center"
+    # ("Same as the bottom right this morning: clean it" names the place: no comparison of places)
+    return k >= 0 and toks[k] in _COMPARING
+
+
 def _clause_breaks(texts: Sequence[str]) -> frozenset[int]:
     """The word indices (in ``words(" ".join(texts))``) where each clause after the first begins."""
     starts, n = [], 0
@@ -180,8 +193,9 @@ class Interpreter:
         (``breaks``: the word indices where another of the step's clauses begins; no repair crosses one)."""
         toks = words(text)
         lex = self.lexicon
-        spots = [m for m in lex.find("spot", toks)]
-        taken = {i for m in spots for i in range(m.start, m.end)}
+        found = lex.find("spot", toks)
+        taken = {i for m in found for i in range(m.start, m.end)}
+        spots = [m for m in found if not _compared(m, toks)]
         spots = corrected(spots, toks, breaks)
         loc = spots[0].value if spots else None
         unknown = None
