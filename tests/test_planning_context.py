@@ -205,3 +205,17 @@ def test_a_spot_in_a_comparison_is_not_the_steps(planner, text: str) -> None:  #
     plan = planner.plan(text)
     assert plan.subgoals == (D, C)
     assert all(s.mes.loc == "upper-right" for s in plan.steps)
+
+
+@pytest.mark.parametrize("text", ["same thing we did at the center, but at the upper right: clean it, drill a hole, "
+                                  "then put the screw in",
+                                  "Like yesterday at the center, but on the upper right: clean, drill, then a screw."])
+def test_but_at_another_spot_moves_the_talk_there(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {"center": {"hole": True, "screw": True}, "upper-right": {"dirty": True}}}
+    plan = planner.plan(text, world)
+    assert plan.subgoals == (C, D, I) and all(s.mes.loc == "upper-right" for s in plan.steps)
+
+
+def test_but_not_a_spot_is_no_move(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("Clean the center, but not the upper right.", {"spots": {"center": {"dirty": True}}})
+    assert plan.subgoals == (C,) and plan.steps[0].mes.loc == "center"

@@ -702,6 +702,8 @@ REPAIR_WORDS = frozenset({"sorry", "mean", "wait", "actually", "rather", "correc
 FOCUS_WORDS = frozenset({"now", "instead"})
 
 
+#: Prepositions of place: "..., but at the upper right" moves the talk to that spot.
+_PLACE_PREPOSITIONS = frozenset({"at", "on", "in", "for", "to"})
 #: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
 #: there"), and the verbs "not" must follow for that ("with the brush, not the rag" is no absence).
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
@@ -732,7 +734,9 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozense
         between = set(toks[m.end:nxt.start])
         if any(m.end <= b <= nxt.start for b in breaks):
             between.discard("no")
-        if (REPAIR_WORDS | FOCUS_WORDS) & between:
+        lead = [w for w in toks[m.end:nxt.start] if w not in ("the", "that", "this")]
+        contrast = "but" in between and bool(lead) and lead[-1] in _PLACE_PREPOSITIONS
+        if (REPAIR_WORDS | FOCUS_WORDS) & between or contrast:  # "same as at the center, but at the upper right"
             continue
         out.append(m)
     return out

@@ -63,9 +63,12 @@ def described_steps(text: str) -> frozenset[str]:
 
 
 def spot_phrase(text: str) -> tuple[str, str] | None:
-    """``(spot, its words)`` when a clause names exactly one spot."""
+    """``(spot, its words)`` when a clause names exactly one spot (after self-repairs and contrasts: "same
+    as at the center, but at the upper right" names the upper right)."""
+    from exeplan.planning.disambiguation import corrected
+
     toks = words(text)
-    mentions = LEXICON.find("spot", toks)
+    mentions = corrected(LEXICON.find("spot", toks), toks)
     if len({m.value for m in mentions}) != 1:
         return None
     m = mentions[0]
