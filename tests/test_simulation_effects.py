@@ -172,3 +172,16 @@ def test_a_screw_off_the_hole_does_not_seat(monkeypatch: pytest.MonkeyPatch) -> 
     install = next(e for e in r.events if e["action"] == "install")
     assert install["seated"] is False and install["misalignment_mm"] > 4
     assert r.final_world["spots"]["center"] == {"dirty": False, "hole": True, "screw": False}
+
+
+def test_a_plan_with_nothing_to_do_succeeds_only_when_it_is_executable() -> None:
+    board = {"spots": {"center": {"dirty": False}}}
+    done = Plan.from_json({"id": "n", "method": "exeplan", "task": "clean", "steps": [], "executable": True,
+                           "executability": 1.0, "notice": "nothing to do: the board already is as asked (CleanSpot)",
+                           "world": board})
+    result = validate_plan(done)
+    assert result.success and result.failure is None
+    assert any(e["action"] == "nothing to do" for e in result.events)
+    empty = Plan.from_json({"id": "e", "method": "exeplan", "task": None, "steps": [], "executable": False,
+                            "executability": 0.0, "world": board})
+    assert not validate_plan(empty).success

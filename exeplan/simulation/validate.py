@@ -503,6 +503,9 @@ class _Execution:
             self.event("failure", kind=f.kind, message=f.message)
             return f.kind, f.message
         if not self.plan.steps:
+            if self.plan.executable:  # "nothing to do: the board already is as asked": the board is the goal
+                self.event("nothing to do", notice=self.plan.notice)
+                return None, None
             return "bad plan", "the plan has no steps"
         spot = goal_spot(self.plan)
         if spot is None or spot not in SPOTS:
