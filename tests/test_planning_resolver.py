@@ -120,3 +120,15 @@ def test_a_postposed_subordinate_step_stays_in_its_sentence(planner, text: str) 
 
 def test_an_opening_subordinate_clause_still_refers_to_the_next_sentences_step(planner) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan("Before you drill, wipe the center. Then drill the hole.").subgoals == (C, D)
+
+
+@pytest.mark.parametrize(("text", "world", "expected"), [
+    ("What I need is a screw in the upper right. The spot is dirty and hasn't been drilled yet, so that should be "
+     "sorted first.", {"spots": {"upper-right": {"dirty": True}}}, (C, D, I)),
+    ("The center spot is dirty and that needs sorting out. A cloth should be used for it.",
+     {"spots": {"center": {"dirty": True}}}, (C,)),
+    ("We want a screw at the center. There's no hole yet, please take care of that first.", None, (D, I)),
+])
+def test_that_needs_doing_asks_for_what_the_description_names(planner, text: str,  # type: ignore[no-untyped-def]
+                                                              world: dict | None, expected: tuple) -> None:
+    assert planner.plan(text, world).subgoals == expected

@@ -6,11 +6,12 @@ from __future__ import annotations
 import pytest
 
 from exeplan.planning.conditions import CONDITIONS
+from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.resolver import INSTRUMENTS
 from exeplan.planning.spot_scope import STATES
 from exeplan.planning.word_patterns import WordPatterns
 
-FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS}
+FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 

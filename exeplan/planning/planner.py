@@ -73,7 +73,7 @@ from exeplan.planning.resolver import (
     mention_spots,
     merge_instrumental,
 )
-from exeplan.planning.spot_scope import ScopedStep, scoped_spots
+from exeplan.planning.spot_scope import ScopedStep, described_steps, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
     TOOL_VERB_SUBGOAL,
@@ -81,6 +81,7 @@ from exeplan.planning.step_patterns import (
     pattern_step,
     step_keywords,
 )
+from exeplan.planning.word_patterns import WordPatterns
 from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, WORKCELL_NOUNS, words
 from exeplan.workspace import Workspace
@@ -613,6 +614,33 @@ def _with_tool_notes_merged(skeleton: Skeleton) -> Skeleton:
     return replace(skeleton, events=tuple(e for k, e in enumerate(events) if k not in notes))
 
 
+#: Clauses that ask for what a description of the board just said needs ("so that should be sorted first").
+ANAPHORA = WordPatterns(Path(__file__).resolve().parent / "patterns" / "anaphora.json")
+
+
+def _with_anaphora_resolved(texts: list[str], labels: list[str], sentences: list[int], negated: list[bool]
+                            ) -> tuple[list[str], list[str], list[int], list[bool]]:
+    """Each clause without a step that asks for what a description needs (:data:`ANAPHORA`: "The spot is dirty
+    and hasn't been drilled yet, so that should be sorted first") is followed by the steps whose state the
+    description names (:func:`~exeplan.planning.spot_scope.described_steps`, in the clause itself or the one
+    before it), in the order the board needs them (clean, drill, install), each stated by the asking words
+    alone ("so that should be sorted first": its cue orders them; the description, kept as it was, gives
+    them its spot)."""
+    out: tuple[list[str], list[str], list[int], list[bool]] = ([], [], [], [])
+    for i, (text, label, sentence, neg) in enumerate(zip(texts, labels, sentences, negated, strict=True)):
+        rows = [(text, label, neg)]
+        # (a clause the detector gave a step only for a word of the description is a description: "hasn't been
+        # drilled yet" is negated, so its label would go)
+        asking = ANAPHORA.tail(text) if label not in SUBGOALS or neg or is_negated(text, label) else None
+        if asking is not None:
+            states = described_steps(text) or (described_steps(texts[i - 1]) if i else frozenset())
+            rows += [(asking, sub, False) for sub in SUBGOALS if sub in states]
+        for row_text, row_label, row_neg in rows:
+            for column, value in zip(out, (row_text, row_label, sentence, row_neg), strict=True):
+                column.append(value)  # type: ignore[attr-defined]
+    return out
+
+
 def _conditional(event: Event) -> bool:
     """Whether the board decides an event (:func:`~exeplan.planning.conditions.conditional`): its own clause
     makes it conditional and no other clause of it asks for the step outright ("Verify the spot is clean"
@@ -762,6 +790,8 @@ class Planner:
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
             if self.keyword_check:
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
+            if self.keyword_check:
+                texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 

@@ -57,6 +57,17 @@ class WordPatterns:
         """Whether the single ``pattern`` matches ``text`` (the tests' check of each pattern's examples)."""
         return any(self.patterns[k] is pattern for k in self._matched(text))
 
+    def tail(self, text: str) -> str | None:
+        """The text's words from the first match on ("so that should be sorted first"), else None."""
+        from spacy.tokens import Doc
+
+        toks = words(text)
+        if not toks:
+            return None
+        vocab, matcher = self._matcher
+        starts = [start for _, start, _ in matcher(Doc(vocab, words=toks))]
+        return " ".join(toks[min(starts):]) if starts else None
+
     @lru_cache(maxsize=4096)  # noqa: B019 - one instance per pattern file, for the process's life
     def _matched(self, text: str) -> tuple[int, ...]:
         from spacy.tokens import Doc
