@@ -132,3 +132,14 @@ def test_an_opening_subordinate_clause_still_refers_to_the_next_sentences_step(p
 def test_that_needs_doing_asks_for_what_the_description_names(planner, text: str,  # type: ignore[no-untyped-def]
                                                               world: dict | None, expected: tuple) -> None:
     assert planner.plan(text, world).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Bottom-right has to have a hole when we're finished. It's dirty at the moment so it should be cleaned before, "
+     "and the dust from the drilling cleaned up after too.", (C, D, C)),
+    ("Drill the center. It is dusty, so wipe it before.", (C, D)),
+    ("Drill the center and clean up the mess after, like before.", (D, C)),  # "like before": as last time
+])
+def test_before_at_the_end_of_a_clause(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}}}
+    assert planner.plan(text, world).subgoals == expected

@@ -120,6 +120,8 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                   "now that", "upon", "on completing", "on finishing"),
     "before-that": (r"before (?:that|this|it|doing so|you do that|doing that|you do so)",
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
+                    # "so it should be cleaned before": an adverb at the clause's end (not "like before")
+                    r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
     "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
               "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
