@@ -219,3 +219,8 @@ def test_but_at_another_spot_moves_the_talk_there(planner, text: str) -> None:  
 def test_but_not_a_spot_is_no_move(planner) -> None:  # type: ignore[no-untyped-def]
     plan = planner.plan("Clean the center, but not the upper right.", {"spots": {"center": {"dirty": True}}})
     assert plan.subgoals == (C,) and plan.steps[0].mes.loc == "center"
+
+
+def test_like_one_spot_but_on_another_is_a_heading_of_the_other(planner) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan("Like the upper right but on the bottom right. Drill then screw.")
+    assert plan.subgoals == (D, I) and all(s.mes.loc == "bottom-right" for s in plan.steps)

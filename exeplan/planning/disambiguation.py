@@ -770,8 +770,8 @@ def spot_context(text: str) -> str | None:
     one that describes it ("Center is dirty.", "UR no hole yet"), else None. A heading's spot is that of the
     steps under it, a repair's that of the step before it, a description's that of the step after it."""
     t = _norm(text)
-    spots = LEXICON.find("spot", t)
     ws = words(t)
+    spots = corrected(LEXICON.find("spot", ws), ws)  # "like the upper right, but on the bottom right"
     if "?" in t or not spots:
         return None
     if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
