@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from exeplan.commands import add_workspace_argument, workspace_of
+from exeplan.limits import positive_int
+from exeplan.parallel import bar_enabled, default_jobs
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -26,6 +28,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the intervals")
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help=f"worker processes for the independent work (the simulate stage's plans; default: "
+                        f"all cores, {default_jobs()} here); the outputs do not depend on N")
+    p.add_argument("--quiet", action="store_true", help="no progress bars on stderr, only the stage lines")
     p.set_defaults(func=run)
 
 
@@ -38,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
                              volunteers=args.volunteers, n_unlabelled=args.n_unlabelled, C=args.C,
                              bootstrap=args.bootstrap, simulate=not args.no_simulate)
     print(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")
-    result = reproduce(ws, config, track=not args.no_track)
+    result = reproduce(ws, config, track=not args.no_track, jobs=args.jobs, progress=bar_enabled(args.quiet))
     print()
     print(print_tables(result.tables))
     reused = result.reused

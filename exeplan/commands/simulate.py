@@ -6,6 +6,11 @@ gets a failure line and the run goes on (each line is checked against ``plan.sch
 more than ``--max-steps`` steps is not run); the exit status is non-zero only when the files themselves
 cannot be read or written. Results are written line by line beside the output and renamed onto it at
 the end (``RESULTS.jsonl.partial`` keeps what was done if the run fails).
+
+``--jobs N`` runs the plans on N worker processes (default: all cores); the output is the same bytes
+for any N, written in input order as soon as each line and those before it are done. On a terminal a
+progress bar (counts, ETA) runs on stderr; ``--quiet``, or a stderr that is not a terminal, leaves
+the per-plan lines and the summary line.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import sys
 from exeplan.commands import UserError, output_file, writing
 from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import dump_line, read_lines
+from exeplan.parallel import bar_enabled, default_jobs, progress, write_above
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -38,6 +44,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="do not check hard preconditions before each step; let the physics show what happens")
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
                    help="a plan with more steps gets a failure line and is not run (default: %(default)s)")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help=f"worker processes simulating plans in parallel (default: all cores, {default_jobs()} "
+                        f"here); the output does not depend on N")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress bar and no per-plan lines on stderr, only the summary line")
     p.set_defaults(func=run)
 
 
@@ -63,16 +74,30 @@ def run(args: argparse.Namespace) -> int:
         print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
     from exeplan.simulation.validate import validate_lines
 
+    quiet = getattr(args, "quiet", False)
+    jobs = 1 if args.viewer else getattr(args, "jobs", None)  # one viewer window, one process
+    show_bar = bar_enabled(quiet)
     n = ok = 0
-    with writing(out) as fh:
-        for result in validate_lines(lines, args.render, viewer=args.viewer,
+    with writing(out) as fh, progress(_count_lines(args.inp) if show_bar else None, "simulate",
+                                      enabled=show_bar) as bar:
+        for result in validate_lines(lines, args.render, jobs=jobs, viewer=args.viewer,
                                      check_preconditions=not args.no_preconditions,
                                      board_offset=args.board_offset, max_steps=max_steps):
             row = result.to_json()
             fh.write(dump_line(row, {**row, "id": None}))
             n += 1
             ok += result.success
-            status = "ok" if result.success else result.failure
-            print(f"{result.id}: {status}", file=sys.stderr)
+            if not quiet:
+                write_above(bar, f"{result.id}: {'ok' if result.success else result.failure}")
+            bar.update(1)
     print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
     return 0
+
+
+def _count_lines(path: str) -> int | None:
+    """The non-blank lines of ``path``, for the bar's total and ETA (``None`` if it cannot be read again)."""
+    try:
+        with open(path, "rb") as fh:
+            return sum(1 for raw in fh if raw.strip())
+    except OSError:
+        return None

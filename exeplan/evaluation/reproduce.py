@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from exeplan.workspace import StageCache, Workspace, atomic_open, content_hash
 from exeplan.world import World
 
 Log = Callable[[str], None]
+T = TypeVar("T")
 
 #: The planning methods of the paper's Tables 4 and 5, as ``tables.json`` names them (validated in MuJoCo).
 METHODS: tuple[str, ...] = ("literal", "exeplan")
@@ -158,6 +159,13 @@ def _read_jsonl(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
 
 
+def _counted(results: Iterator[T], bar: Any) -> Iterator[T]:
+    """``results`` unchanged, one step of ``bar`` for each."""
+    for r in results:
+        bar.update(1)
+        yield r
+
+
 def _write_jsonl(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
     with atomic_open(path) as fh:
         for row in rows:
@@ -167,10 +175,13 @@ def _write_jsonl(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
 class _Run:
     """One reproduce run: the workspace, the configuration and the stages' functions."""
 
-    def __init__(self, workspace: Workspace, config: ReproduceConfig, log: Log) -> None:
+    def __init__(self, workspace: Workspace, config: ReproduceConfig, log: Log, *, jobs: int | None = None,
+                 progress: bool = False) -> None:
         self.ws = workspace
         self.config = config
         self.log = log
+        self.jobs = jobs  # how the work is spread, not what it computes: no stage's key depends on it
+        self.progress = progress
         self._parser: Any = None
 
     @property
@@ -250,16 +261,21 @@ class _Run:
         return ", ".join(out)
 
     def simulate(self) -> str:
-        from exeplan.simulation.validate import validate_plan
+        from exeplan.parallel import ordered_map, progress
+        from exeplan.simulation.validate import validate_plan_json, warm_up
 
-        out = []
-        for lab in lab_sets(self.ws):
-            for method in METHODS:
-                plans = [Plan.from_json(d) for d in _read_jsonl(lab.plans(method))]
-                # Only plans that claim to be executable go to the robot; the others get a notice instead.
-                results = [validate_plan(p).to_json() if p.executable else
+        runs = [(lab, method, [(d, Plan.from_json(d)) for d in _read_jsonl(lab.plans(method))])
+                for lab in lab_sets(self.ws) for method in METHODS]
+        # Only plans that claim to be executable go to the robot; the others get a notice instead. All
+        # the lab sets' plans share one pool, so the workers start once and stay busy to the end.
+        todo = [d for _, _, plans in runs for d, p in plans if p.executable]
+        with progress(len(todo), "simulate", enabled=self.progress) as bar:
+            done = iter(_counted(ordered_map(validate_plan_json, todo, self.jobs, initializer=warm_up), bar))
+            out = []
+            for lab, method, plans in runs:
+                results = [next(done) if p.executable else
                            {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
-                            "events": [], "sim_seconds": 0.0} for p in plans]
+                            "events": [], "sim_seconds": 0.0} for _, p in plans]
                 _write_jsonl(lab.sims(method), results)
                 out.append(f"{lab.name} {method} {sum(r['success'] for r in results)}/{len(results)} succeeded")
         return ", ".join(out)
@@ -335,11 +351,15 @@ STAGES: tuple[str, ...] = ("crowd", "ingest", "parse", "selftrain", "train", "pl
 
 
 def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(), log: Log = print,
-              track: bool = True) -> ReproduceResult:
-    """Run (or reuse) every stage and write the reports; see the module docstring."""
+              track: bool = True, *, jobs: int | None = None, progress: bool = False) -> ReproduceResult:
+    """Run (or reuse) every stage and write the reports; see the module docstring.
+
+    ``jobs`` worker processes share the independent work (default: all cores; the outputs are the same
+    for any number); ``progress`` shows a bar on stderr inside the long stages.
+    """
     from exeplan import tracking
 
-    run = _Run(workspace, config, log)
+    run = _Run(workspace, config, log, jobs=jobs, progress=progress)
     cache = StageCache(workspace)
     outputs = _stage_outputs(workspace, config)
     params = _stage_params(config)

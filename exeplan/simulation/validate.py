@@ -53,6 +53,7 @@ import traceback
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -636,20 +637,52 @@ def _bad(line_id: str | None, message: str) -> SimResult:
     return SimResult(line_id, False, None, f"bad plan: {message}", failure_kind="bad plan")
 
 
-def validate_lines(lines: Iterable[str | InputLine], render_dir: str | Path | None = None,
-                   **kw: Any) -> Iterator[SimResult]:
-    """Validate JSON Lines one by one (blank lines are skipped); for ``exeplan simulate``.
+def validate_lines(lines: Iterable[str | InputLine], render_dir: str | Path | None = None, *,
+                   jobs: int | None = 1, **kw: Any) -> Iterator[SimResult]:
+    """Validate JSON Lines (blank lines are skipped), in input order, on ``jobs`` processes; for ``exeplan simulate``.
 
     ``lines`` are texts (numbered from 1) or :class:`exeplan.lines.InputLine` (from :func:`read_lines`).
+    They are read lazily and each result is yielded as soon as it and those before it are done
+    (:func:`exeplan.parallel.ordered_map`); the results do not depend on ``jobs`` (default 1: this process).
     """
+    from exeplan.parallel import ordered_map
+
+    work = partial(_validate_item, render_dir=render_dir, kw=kw)
+    yield from ordered_map(work, _numbered_lines(lines), jobs, initializer=warm_up)
+
+
+def _numbered_lines(lines: Iterable[str | InputLine]) -> Iterator[InputLine]:
     for number, line in enumerate(lines, 1):
         if isinstance(line, InputLine):
-            if line.text is None:
-                yield _bad(None, f"line {line.number}: {line.problem}")
-            else:
-                yield validate_json(line.text, render_dir, where=f"line {line.number}: ", **kw)
+            yield line
         elif line.strip():
-            yield validate_json(line, render_dir, where=f"line {number}: ", **kw)
+            yield InputLine(number, line)
+
+
+def _validate_item(line: InputLine, render_dir: str | Path | None, kw: Mapping[str, Any]) -> SimResult:
+    """One input line's result (a worker's job: module level, so that it pickles)."""
+    if line.text is None:
+        return _bad(None, f"line {line.number}: {line.problem}")
+    return validate_json(line.text, render_dir, where=f"line {line.number}: ", **kw)
+
+
+def validate_plan_json(data: Mapping[str, Any]) -> dict[str, Any]:
+    """A plan's JSON (as ``Plan.to_json`` wrote it) validated with the defaults; the result's JSON line.
+
+    For the reproduce pipeline's workers: dicts in, dicts out, nothing else to pickle.
+    """
+    return validate_plan(Plan.from_json(data)).to_json()
+
+
+def warm_up() -> None:
+    """A worker's setup, once per process: the imports and the arm model the inverse kinematics uses.
+
+    The workcell itself is compiled per plan (from the plan's world and what it moves, about 6 ms, and
+    a run changes it), so it cannot be shared between plans.
+    """
+    from exeplan.simulation.control import _ik_model
+
+    _ik_model()
 
 
 def simulate_plans(plans: Iterable[Plan | Mapping[str, Any]], render_dir: str | Path | None = None,

@@ -1,0 +1,143 @@
+"""``exeplan simulate --jobs N`` (issue 16, item 2) and its progress bar (item 3), through the real CLI."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import pty
+import struct
+import subprocess
+import sys
+import termios
+import threading
+from pathlib import Path
+
+import pytest
+from sim_plans import plan, step
+
+from exeplan.parallel import bar_enabled, ordered_map
+
+ROOT = Path(__file__).resolve().parents[1]
+#: What a tqdm bar draws (its frame, its fill, its rate); none of it is in a per-plan or summary line.
+BAR_MARKS: tuple[str, ...] = ("\r", "%|", "plan/s", "s/plan", "\u2588")
+
+
+def _env() -> dict[str, str]:
+    # The worktree's package first (the installed one may be another checkout), in the workers too.
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+
+
+def _simulate(*args: str, **kw: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "exeplan.cli", "simulate", *args], text=True, timeout=300,
+                          cwd=ROOT, env=_env(), **kw)  # type: ignore[call-overload]
+
+
+def _plans_file(tmp_path: Path) -> Path:
+    """Five lines: three short plans that run, one that fails at once, one that is not a plan."""
+    lines = [
+        plan("clean", [step("CleanSpot", "center", "brush")], {"spots": {"center": {"dirty": True}}}, "c1"),
+        plan("drill", [step("DrillHole", "bottom-right")], None, "d1"),
+        plan("drill", [step("DrillHole", "center")], {"tools": ["brush"]}, "nodrill"),
+        plan("install", [step("InstallScrew", "center")], {"spots": {"center": {"hole": True}}}, "i1"),
+    ]
+    texts = [json.dumps(p.to_json()) for p in lines]
+    texts.insert(2, "{not a plan")
+    path = tmp_path / "plans.jsonl"
+    path.write_text("\n".join(texts) + "\n", encoding="utf-8")
+    return path
+
+
+@pytest.mark.slow
+def test_simulate_writes_the_same_bytes_with_one_and_two_jobs(tmp_path: Path) -> None:
+    plans = _plans_file(tmp_path)
+    outs = {}
+    for jobs in (1, 2):
+        outs[jobs] = tmp_path / f"results-{jobs}.jsonl"
+        proc = _simulate("--in", str(plans), "--out", str(outs[jobs]), "--jobs", str(jobs), capture_output=True)
+        assert proc.returncode == 0, proc.stderr
+        assert "3/5 plans validated in simulation" in proc.stderr
+    one, two = outs[1].read_bytes(), outs[2].read_bytes()
+    assert one == two
+    rows = [json.loads(x) for x in one.decode().splitlines()]
+    assert [r["id"] for r in rows] == ["c1", "d1", None, "nodrill", "i1"]  # input order, whatever finished first
+    assert [r["success"] for r in rows] == [True, True, False, False, True]
+    assert rows[1]["events"] and rows[1]["sim_seconds"] > 0  # a plan that really ran, in a worker
+
+
+@pytest.mark.slow
+def test_simulate_without_a_terminal_prints_lines_and_no_bar(tmp_path: Path) -> None:
+    plans = _plans_file(tmp_path)
+    proc = _simulate("--in", str(plans), "--out", str(tmp_path / "r.jsonl"), "--jobs", "2", capture_output=True)
+    assert proc.returncode == 0, proc.stderr
+    assert not [m for m in BAR_MARKS if m in proc.stderr], proc.stderr
+    lines = proc.stderr.splitlines()
+    assert lines[-1] == "3/5 plans validated in simulation"
+    assert lines[:2] == ["c1: ok", "d1: ok"]  # one line per plan, in input order, as before
+    assert any(x.startswith("nodrill: missing tool:") for x in lines)
+
+
+def _run_on_a_terminal(*args: str) -> str:
+    """Run ``exeplan simulate`` with stderr on a pseudo-terminal; what it drew there."""
+    master, slave = pty.openpty()
+    # A new pseudo-terminal is 0 columns wide, where tqdm draws nothing: give it a real terminal's size.
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    chunks: list[bytes] = []
+
+    def drain() -> None:
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:  # the child closed the terminal
+                return
+            if not data:
+                return
+            chunks.append(data)
+
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    try:
+        proc = _simulate(*args, stderr=slave, stdout=subprocess.DEVNULL)
+    finally:
+        os.close(slave)
+    reader.join(timeout=10)
+    os.close(master)
+    assert proc.returncode == 0
+    return b"".join(chunks).decode("utf-8", "replace")
+
+
+@pytest.mark.slow
+def test_simulate_on_a_terminal_draws_a_bar_unless_quiet(tmp_path: Path) -> None:
+    plans = _plans_file(tmp_path)
+    shown = _run_on_a_terminal("--in", str(plans), "--out", str(tmp_path / "a.jsonl"), "--jobs", "1")
+    assert "simulate:" in shown and "/5" in shown, shown  # the bar: its name and the count out of the total
+    assert "3/5 plans validated in simulation" in shown
+    quiet = _run_on_a_terminal("--in", str(plans), "--out", str(tmp_path / "b.jsonl"), "--jobs", "1", "--quiet")
+    assert "simulate:" not in quiet and "/5 [" not in quiet, quiet
+    assert quiet.strip().splitlines() == ["3/5 plans validated in simulation"]
+
+
+def test_ordered_map_keeps_input_order_across_processes() -> None:
+    # Items that finish out of order (the first is the slowest) still come back in input order.
+    assert list(ordered_map(_slow_square, [3, 0, 1, 2], jobs=2)) == [9, 0, 1, 4]
+
+
+def _slow_square(x: int) -> int:
+    import time
+
+    time.sleep(0.05 * x)
+    return x * x
+
+
+def test_bar_enabled_needs_a_terminal_and_no_quiet() -> None:
+    class Tty:
+        def isatty(self) -> bool:
+            return True
+
+    class Pipe:
+        def isatty(self) -> bool:
+            return False
+
+    assert bar_enabled(False, Tty())  # type: ignore[arg-type]
+    assert not bar_enabled(True, Tty())  # type: ignore[arg-type]
+    assert not bar_enabled(False, Pipe())  # type: ignore[arg-type]
