@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import closing
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -269,8 +270,9 @@ class _Run:
         # Only plans that claim to be executable go to the robot; the others get a notice instead. All
         # the lab sets' plans share one pool, so the workers start once and stay busy to the end.
         todo = [d for _, _, plans in runs for d, p in plans if p.executable]
-        with progress(len(todo), "simulate", enabled=self.progress) as bar:
-            done = iter(_counted(ordered_map(validate_plan_json, todo, self.jobs, initializer=warm_up), bar))
+        with progress(len(todo), "simulate", enabled=self.progress) as bar, \
+                closing(ordered_map(validate_plan_json, todo, self.jobs, initializer=warm_up)) as results:
+            done = _counted(results, bar)
             out = []
             for lab, method, plans in runs:
                 results = [next(done) if p.executable else
