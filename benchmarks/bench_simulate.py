@@ -14,6 +14,7 @@ True
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 import time
@@ -60,8 +61,9 @@ def run(quick: bool = False) -> dict[str, Any]:
         ``real_time_factor`` (simulated seconds per wall second), ``three_step_wall_seconds`` and
         ``three_step_cpu_seconds`` (the best round of the drill-clean-install plan), ``successes``,
         ``overhead_ratio`` (that plan's wall time over stepping the same model for as long with
-        physics only, measured in the same process), ``targets`` (<= 2 s per three-step plan; faster
-        than real time) and the setup (versions, timestep).
+        physics only, measured in the same process), ``parallel`` (see :func:`parallel_ratio`),
+        ``targets`` (<= 2 s per three-step plan; faster than real time) and the setup (versions,
+        timestep, cores).
     """
     from exeplan.simulation import validate_plan
     from exeplan.simulation.workcell import CellConfig
@@ -95,6 +97,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     mujoco.mj_step(cell.model, cell.data, nstep=steps)
     physics_only = time.perf_counter() - t0
+    parallel = parallel_ratio(todo * 2)
     return {
         "benchmark": "simulate",
         "quick": quick,
@@ -110,6 +113,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "three_step_cpu_seconds": round(best_three[1], 3),
         "physics_only_seconds": round(physics_only, 3),
         "overhead_ratio": round(best_three[0] / physics_only, 2),
+        "parallel": parallel,
+        "jobs2_over_jobs1_wall": parallel["jobs2_over_jobs1_wall"],
         "targets": {
             "three_step_plan_under_2s": {"target": "<= 2 s wall per three-step plan",
                                          "measured": round(best_three[0], 3), "met": best_three[0] <= 2.0},
@@ -117,9 +122,50 @@ def run(quick: bool = False) -> dict[str, Any]:
                                       "measured": round(sim / wall, 2), "met": sim / wall >= 1.0},
         },
         "timestep": CellConfig().timestep,
+        "cpu_count": os.cpu_count(),
         "mujoco": mujoco.__version__,
         "python": platform.python_version(),
     }
+
+
+def parallel_ratio(todo: list[Plan], jobs: int = 2) -> dict[str, Any]:
+    """The same plans simulated on 1 and on ``jobs`` processes, one after the other in this run.
+
+    Both go through :func:`exeplan.parallel.ordered_map` as ``exeplan simulate --jobs`` does: one job in
+    this process (already warm), ``jobs`` workers spawned for the measurement (their start-up, imports
+    and IK model included, as a user pays them). ``jobs2_over_jobs1_wall`` is the wall-time ratio (0.5
+    would be a perfect split on two idle cores); ``identical`` says whether the result lines are equal.
+    ``cpu_share_jobs_N`` is the plans' CPU time over their wall time inside the workers: near 1 when each
+    worker had a core to itself, near 0.5 when something else on the machine took half of it (on a
+    shared machine the ratio alone cannot tell a slow split from a busy machine). ``load_average`` is
+    the 1-minute load before the measurement.
+    """
+    from exeplan.parallel import ordered_map
+    from exeplan.simulation.validate import warm_up
+
+    rows = [p.to_json() for p in todo]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    walls, outs, shares = {}, {}, {}
+    for n in (1, jobs):
+        t0 = time.perf_counter()
+        timed = list(ordered_map(_timed_validate, rows, n, initializer=warm_up))
+        walls[n] = time.perf_counter() - t0
+        outs[n] = [json.dumps(r) for r, _, _ in timed]
+        shares[n] = sum(c for _, _, c in timed) / max(sum(w for _, w, _ in timed), 1e-9)
+    return {"plans": len(rows), "jobs": jobs, "jobs_1_wall_seconds": round(walls[1], 3),
+            f"jobs_{jobs}_wall_seconds": round(walls[jobs], 3),
+            "jobs2_over_jobs1_wall": round(walls[jobs] / walls[1], 3), "identical": outs[1] == outs[jobs],
+            "cpu_share_jobs_1": round(shares[1], 3), f"cpu_share_jobs_{jobs}": round(shares[jobs], 3),
+            "load_average": None if load is None else round(load, 2)}
+
+
+def _timed_validate(row: dict[str, Any]) -> tuple[dict[str, Any], float, float]:
+    """One plan's result line with the wall and CPU seconds it took (module level: a worker's job)."""
+    from exeplan.simulation.validate import validate_plan_json
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    result = validate_plan_json(row)
+    return result, time.perf_counter() - t0, time.process_time() - c0
 
 
 if __name__ == "__main__":  # pragma: no cover

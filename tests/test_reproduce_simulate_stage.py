@@ -1,0 +1,57 @@
+"""The ``simulate`` stage of ``exeplan reproduce`` on worker processes (issue 16, items 2 and 3).
+
+The stage alone, on plans files written here (the whole pipeline is ``tests/test_reproduce.py``'s).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from sim_plans import plan, step
+
+from exeplan.evaluation.reproduce import METHODS, ReproduceConfig, _Run, lab_sets
+from exeplan.workspace import Workspace
+
+
+def _workspace(tmp_path: Path) -> Workspace:
+    """A workspace holding only the plans of both lab sets: two that run, one that fails, one not executable."""
+    ws = Workspace(tmp_path)
+    plans = [
+        plan("clean", [step("CleanSpot", "center", "brush")], {"spots": {"center": {"dirty": True}}}, "c1"),
+        plan("drill", [step("DrillHole", "center")], {"tools": ["brush"]}, "nodrill"),
+        plan("drill", [step("DrillHole", "bottom-right")], None, "d1"),
+    ]
+    rows = [p.to_json() for p in plans]
+    rows.insert(1, {**rows[0], "id": "vague", "executable": False})
+    for lab in lab_sets(ws):
+        lab.out.mkdir(parents=True, exist_ok=True)
+        for method in METHODS:
+            mine = rows if method == "exeplan" else rows[:2]  # the lab sets' files differ in length
+            lab.plans(method).write_text("".join(json.dumps(r) + "\n" for r in mine), encoding="utf-8")
+    return ws
+
+
+def _stage(ws: Workspace, jobs: int, progress: bool = False) -> dict[Path, bytes]:
+    summary = _Run(ws, ReproduceConfig(), lambda _m: None, jobs=jobs, progress=progress).simulate()
+    assert "volunteers exeplan 2/4 succeeded" in summary
+    return {lab.sims(m): lab.sims(m).read_bytes() for lab in lab_sets(ws) for m in METHODS}
+
+
+@pytest.mark.slow
+def test_simulate_stage_writes_the_same_bytes_with_one_and_two_jobs(tmp_path: Path,
+                                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    ws = _workspace(tmp_path)
+    one = _stage(ws, jobs=1)
+    assert capsys.readouterr().err == ""  # no bar unless asked for
+    two = _stage(ws, jobs=2, progress=True)
+    assert one == two
+    drawn = capsys.readouterr().err
+    assert "simulate" in drawn and "/8 [" in drawn  # one bar over every executable plan of the stage
+    for path, data in one.items():
+        rows = [json.loads(x) for x in data.decode().splitlines()]
+        ids = ["c1", "vague", "nodrill", "d1"] if path.name == "sim_exeplan.jsonl" else ["c1", "vague"]
+        assert [r["id"] for r in rows] == ids
+        assert rows[1]["failure"] == "not executable: not run"
+        assert rows[0]["success"] is True
