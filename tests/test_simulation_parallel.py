@@ -141,3 +141,20 @@ def test_bar_enabled_needs_a_terminal_and_no_quiet() -> None:
     assert bar_enabled(False, Tty())  # type: ignore[arg-type]
     assert not bar_enabled(True, Tty())  # type: ignore[arg-type]
     assert not bar_enabled(False, Pipe())  # type: ignore[arg-type]
+
+
+def test_parallel_doctests() -> None:
+    import doctest
+
+    import exeplan.parallel
+
+    result = doctest.testmod(exeplan.parallel)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_simulate_refuses_zero_jobs(capsys: pytest.CaptureFixture[str]) -> None:
+    from exeplan.cli import build_parser
+
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["simulate", "--in", "a", "--out", "b", "--jobs", "0"])
+    assert "argument --jobs: invalid positive_int value: '0'" in capsys.readouterr().err
