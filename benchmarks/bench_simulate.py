@@ -97,7 +97,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     mujoco.mj_step(cell.model, cell.data, nstep=steps)
     physics_only = time.perf_counter() - t0
-    parallel = parallel_ratio(todo * 2)
+    parallel = parallel_ratio(todo * (2 if quick else 4))  # enough plans that start-up is not all
     return {
         "benchmark": "simulate",
         "quick": quick,
