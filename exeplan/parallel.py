@@ -25,7 +25,7 @@ import os
 import sys
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import AbstractContextManager
 from typing import IO, Any, TypeVar
 
@@ -56,44 +56,71 @@ def resolve_jobs(jobs: int | None) -> int:
 
 def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = None,
                 initializer: Callable[[], None] | None = None) -> Iterator[R]:
-    """``func(item)`` for each item, in input order, computed by ``jobs`` worker processes.
+    """``func(item)`` for each item, in input order, computed by ``jobs`` processes (this one among them).
+
+    ``jobs - 1`` workers are spawned; this process, already set up, works too whenever the oldest
+    pending result is not back yet, so nothing waits for the workers to start and a short input costs
+    no more than on one job.
 
     Parameters
     ----------
     func : callable
         A module-level function (it is pickled to the workers), whose result depends on its item only.
     items : iterable
-        Consumed lazily: at most ``WINDOW_PER_JOB * jobs`` items are submitted and not yet yielded.
+        Consumed lazily: at most ``WINDOW_PER_JOB * jobs`` items are taken and not yet yielded.
     jobs : int, optional
-        Worker processes (default: all cores). One runs everything in this process.
+        Processes (default: all cores). One runs everything in this process, with no pool.
     initializer : callable, optional
-        Run once in each worker before its first item (the per-process setup: imports, compiled models);
-        in this process too when ``jobs`` is 1.
+        Run once in each process before its first item (the per-process setup: imports, compiled models).
 
     Yields
     ------
-    The results, in the order of ``items``.
+    The results, in the order of ``items``; each as soon as it and every one before it are done.
     """
     n = resolve_jobs(jobs)
+    if initializer is not None:
+        initializer()
     if n == 1:
-        if initializer is not None:
-            initializer()
         yield from map(func, items)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=initializer) as pool:
-        pending: deque[Future[R]] = deque()
+    with ProcessPoolExecutor(max_workers=n - 1, mp_context=context, initializer=initializer) as pool:
+        slots: deque[Future[R]] = deque()  # one per item taken, in input order
         source = iter(items)
+        more = True
         try:
-            for item in source:
-                pending.append(pool.submit(func, item))
-                if len(pending) >= WINDOW_PER_JOB * n:
-                    yield pending.popleft().result()
-            while pending:
-                yield pending.popleft().result()
+            while more or slots:
+                while slots and slots[0].done():
+                    yield slots.popleft().result()
+                room = WINDOW_PER_JOB * n - len(slots)
+                busy = sum(not f.done() for f in slots)
+                while more and room > 0 and busy < WINDOW_PER_JOB * (n - 1):  # keep the workers fed
+                    more = _take(source, slots, lambda item: pool.submit(func, item))
+                    room, busy = room - 1, busy + 1
+                if more and room > 0:  # the oldest is not back: work here meanwhile
+                    more = _take(source, slots, lambda item: _done(func(item)))
+                elif slots:
+                    wait([slots[0]], return_when=FIRST_COMPLETED)
         finally:  # an error (or a caller that stops early) must not leave queued work running
-            for f in pending:
+            for f in slots:
                 f.cancel()
+
+
+def _take(source: Iterator[T], slots: deque[Future[R]], start: Callable[[T], Future[R]]) -> bool:
+    """Start the next item of ``source`` into ``slots``; ``False`` when there is none left."""
+    try:
+        item = next(source)
+    except StopIteration:
+        return False
+    slots.append(start(item))
+    return True
+
+
+def _done(result: R) -> Future[R]:
+    """A result computed here, as a finished future (it keeps its place among the workers' ones)."""
+    f: Future[R] = Future()
+    f.set_result(result)
+    return f
 
 
 class _NoBar:

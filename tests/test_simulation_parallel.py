@@ -118,15 +118,18 @@ def test_simulate_on_a_terminal_draws_a_bar_unless_quiet(tmp_path: Path) -> None
 
 
 def test_ordered_map_keeps_input_order_across_processes() -> None:
-    # Items that finish out of order (the first is the slowest) still come back in input order.
-    assert list(ordered_map(_slow_square, [3, 0, 1, 2], jobs=2)) == [9, 0, 1, 4]
+    # Items that finish out of order (the first is the slowest) still come back in input order, and
+    # both this process and the spawned worker computed some of them.
+    out = list(ordered_map(_slow_square, [3, 0, 1, 2, 0, 1], jobs=2))
+    assert [r for r, _ in out] == [9, 0, 1, 4, 0, 1]
+    assert os.getpid() in {pid for _, pid in out} and len({pid for _, pid in out}) == 2
 
 
-def _slow_square(x: int) -> int:
+def _slow_square(x: int) -> tuple[int, int]:
     import time
 
     time.sleep(0.05 * x)
-    return x * x
+    return x * x, os.getpid()
 
 
 def test_bar_enabled_needs_a_terminal_and_no_quiet() -> None:
