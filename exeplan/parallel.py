@@ -32,8 +32,11 @@ from typing import IO, Any, TypeVar
 T = TypeVar("T")
 R = TypeVar("R")
 
-#: Items in flight per worker: enough to keep every worker busy while the head of the queue finishes.
+#: Items queued per worker: enough to keep every worker busy while the head of the queue finishes.
 WINDOW_PER_JOB: int = 2
+#: Items taken and not yet yielded, at most (a bound on the results held while the oldest is pending:
+#: this process goes on working meanwhile, e.g. while the workers start, which takes a second or two).
+MAX_PENDING: int = 64
 
 
 def default_jobs() -> int:
@@ -67,7 +70,7 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
     func : callable
         A module-level function (it is pickled to the workers), whose result depends on its item only.
     items : iterable
-        Consumed lazily: at most ``WINDOW_PER_JOB * jobs`` items are taken and not yet yielded.
+        Consumed lazily: at most :data:`MAX_PENDING` items are taken and not yet yielded.
     jobs : int, optional
         Processes (default: all cores). One runs everything in this process, with no pool.
     initializer : callable, optional
@@ -88,13 +91,16 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
         slots: deque[Future[R]] = deque()  # one per item taken, in input order
         source = iter(items)
         more = True
+        # Work goes to the pool once a worker is up: an item queued behind a starting worker would hold
+        # back every result after it, while this process could have done it already.
+        up = pool.submit(_ready)
         try:
             while more or slots:
                 while slots and slots[0].done():
                     yield slots.popleft().result()
-                room = WINDOW_PER_JOB * n - len(slots)
+                room = MAX_PENDING - len(slots)
                 busy = sum(not f.done() for f in slots)
-                while more and room > 0 and busy < WINDOW_PER_JOB * (n - 1):  # keep the workers fed
+                while up.done() and more and room > 0 and busy < WINDOW_PER_JOB * (n - 1):  # feed the workers
                     more = _take(source, slots, lambda item: pool.submit(func, item))
                     room, busy = room - 1, busy + 1
                 if more and room > 0:  # the oldest is not back: work here meanwhile
@@ -104,6 +110,11 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
         finally:  # an error (or a caller that stops early) must not leave queued work running
             for f in slots:
                 f.cancel()
+
+
+def _ready() -> bool:
+    """A worker's first job: none, so that its being done says the worker has started."""
+    return True
 
 
 def _take(source: Iterator[T], slots: deque[Future[R]], start: Callable[[T], Future[R]]) -> bool:
