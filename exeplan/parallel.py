@@ -1,11 +1,11 @@
 """Independent work on several cores, results in input order (issue 16, item 2), and a progress bar.
 
-:func:`ordered_map` applies a picklable function to each item in worker processes (spawned, so that
-MuJoCo, BLAS and spaCy threads of the parent are never forked) and yields the results in input order,
-each as soon as it and every result before it are done: a caller writing line by line stays
-incremental. Only a bounded window of items is in flight, so a long input is never read whole. With
-one job the function runs in this process, with no pool at all; the results are the same either way,
-because each item's work depends on the item alone (the tests compare the bytes for 1 and 2 jobs).
+:func:`ordered_map` applies a picklable function to each item on N processes - this one and N - 1
+workers (spawned, so that MuJoCo, BLAS and spaCy threads of this process are never forked) - and
+yields the results in input order, each as soon as it and every result before it are done: a caller
+writing line by line stays incremental. Only a bounded number of items is taken ahead, so a long
+input is never read whole. With one job there is no pool at all; the results are the same either
+way, because each item's work depends on the item alone (the tests compare the bytes for 1 and 2 jobs).
 
 :func:`progress` is the bar (counts, rate and ETA, on stderr) of a long stage: shown only on a
 terminal and when not asked to be quiet, so logs and pipes keep the one line per stage they had.

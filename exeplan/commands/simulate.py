@@ -7,10 +7,10 @@ more than ``--max-steps`` steps is not run); the exit status is non-zero only wh
 cannot be read or written. Results are written line by line beside the output and renamed onto it at
 the end (``RESULTS.jsonl.partial`` keeps what was done if the run fails).
 
-``--jobs N`` runs the plans on N worker processes (default: all cores); the output is the same bytes
-for any N, written in input order as soon as each line and those before it are done. On a terminal a
-progress bar (counts, ETA) runs on stderr; ``--quiet``, or a stderr that is not a terminal, leaves
-the per-plan lines and the summary line.
+``--jobs N`` runs the plans on N processes (this one and N - 1 workers; default: all cores); the
+output is the same bytes for any N, written in input order as soon as each line and those before it
+are done. On a terminal a progress bar (counts, ETA) runs on stderr; where stderr is not a terminal
+the per-plan lines and the summary line stay as before, and ``--quiet`` leaves the summary line only.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
                    help="a plan with more steps gets a failure line and is not run (default: %(default)s)")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help=f"worker processes simulating plans in parallel (default: all cores, {default_jobs()} "
+                   help=f"processes simulating plans in parallel (default: all cores, {default_jobs()} "
                         f"here); the output does not depend on N")
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar and no per-plan lines on stderr, only the summary line")
