@@ -21,12 +21,15 @@ Examples
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.connection
 import os
 import sys
+import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import AbstractContextManager
+from functools import partial
 from typing import IO, Any, TypeVar
 
 T = TypeVar("T")
@@ -87,7 +90,8 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
         yield from map(func, items)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=n - 1, mp_context=context, initializer=initializer) as pool:
+    setup = partial(_worker_setup, initializer)
+    with ProcessPoolExecutor(max_workers=n - 1, mp_context=context, initializer=setup) as pool:
         slots: deque[Future[R]] = deque()  # one per item taken, in input order
         source = iter(items)
         more = True
@@ -110,6 +114,24 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
         finally:  # an error (or a caller that stops early) must not leave queued work running
             for f in slots:
                 f.cancel()
+
+
+def _worker_setup(initializer: Callable[[], None] | None) -> None:
+    """A worker's start: watch this (its parent) process, then the caller's own set-up.
+
+    A parent killed outright (SIGKILL, the OOM killer) cannot shut its pool down, and a worker waiting
+    for work would wait for ever: the watcher ends the worker when its parent is gone.
+    """
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        threading.Thread(target=_exit_with, args=(parent.sentinel,), daemon=True, name="parent-watch").start()
+    if initializer is not None:
+        initializer()
+
+
+def _exit_with(sentinel: int) -> None:
+    multiprocessing.connection.wait([sentinel])  # readable once the parent has exited
+    os._exit(1)
 
 
 def _ready() -> bool:

@@ -6,11 +6,13 @@ import fcntl
 import json
 import os
 import pty
+import signal
 import struct
 import subprocess
 import sys
 import termios
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -161,3 +163,54 @@ def test_simulate_refuses_zero_jobs(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         build_parser().parse_args(["simulate", "--in", "a", "--out", "b", "--jobs", "0"])
     assert "argument --jobs: invalid positive_int value: '0'" in capsys.readouterr().err
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (read from /proc)."""
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # gone meanwhile
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.slow
+def test_workers_end_when_simulate_is_killed_outright(tmp_path: Path) -> None:
+    # SIGKILL leaves the pool no chance to shut down: the workers must notice and go, not wait for ever.
+    one = plan("clean", [step("CleanSpot", "center", "brush")], {"spots": {"center": {"dirty": True}}}, "c")
+    inp = tmp_path / "plans.jsonl"
+    inp.write_text("".join(json.dumps({**one.to_json(), "id": f"p{i}"}) + "\n" for i in range(200)))
+    proc = subprocess.Popen([sys.executable, "-m", "exeplan.cli", "simulate", "--in", str(inp), "--out",
+                             str(tmp_path / "r.jsonl"), "--jobs", "2"], cwd=ROOT, env=_env(),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not workers:
+            workers = [k for k in _children(proc.pid)
+                       if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()]
+            time.sleep(0.1)
+        assert workers, "no worker process was started"
+        time.sleep(1.0)  # let the worker start its work
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(30)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    left = [w for w in workers if _alive(w)]
+    for w in left:  # do not leave them behind even when the test fails
+        os.kill(w, signal.SIGKILL)
+    assert not left
