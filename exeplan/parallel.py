@@ -29,14 +29,15 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import AbstractContextManager
+from dataclasses import dataclass
 from functools import partial
-from typing import IO, Any, TypeVar
+from typing import IO, Any, Generic, TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
 
 #: Items queued per worker: enough to keep every worker busy while the head of the queue finishes.
-WINDOW_PER_JOB: int = 2
+WINDOW_PER_JOB: int = 4
 #: Items taken and not yet yielded, at most (a bound on the results held while the oldest is pending:
 #: this process goes on working meanwhile, e.g. while the workers start, which takes a second or two).
 MAX_PENDING: int = 64
@@ -92,7 +93,7 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
     context = multiprocessing.get_context("spawn")
     setup = partial(_worker_setup, initializer)
     with ProcessPoolExecutor(max_workers=n - 1, mp_context=context, initializer=setup) as pool:
-        slots: deque[Future[R]] = deque()  # one per item taken, in input order
+        slots: deque[_Slot[T, R]] = deque()  # one per item taken, in input order
         source = iter(items)
         more = True
         # Work goes to the pool once a worker is up: an item queued behind a starting worker would hold
@@ -100,20 +101,51 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
         up = pool.submit(_ready)
         try:
             while more or slots:
-                while slots and slots[0].done():
-                    yield slots.popleft().result()
+                while slots and slots[0].future.done():
+                    yield slots.popleft().future.result()
                 room = MAX_PENDING - len(slots)
-                busy = sum(not f.done() for f in slots)
-                while up.done() and more and room > 0 and busy < WINDOW_PER_JOB * (n - 1):  # feed the workers
-                    more = _take(source, slots, lambda item: pool.submit(func, item))
-                    room, busy = room - 1, busy + 1
+                queued = sum(not slot.future.done() for slot in slots)
+                while up.done() and more and room > 0 and queued < WINDOW_PER_JOB * (n - 1):  # feed the pool
+                    item, more = _next(source)
+                    if more:
+                        slots.append(_Slot(item, pool.submit(func, item)))
+                        room, queued = room - 1, queued + 1
                 if more and room > 0:  # the oldest is not back: work here meanwhile
-                    more = _take(source, slots, lambda item: _done(func(item)))
-                elif slots:
-                    wait([slots[0]], return_when=FIRST_COMPLETED)
+                    item, more = _next(source)
+                    if more:
+                        slots.append(_Slot(item, _done(func(item))))
+                elif slots and not _steal(slots, func):  # nothing new to take: take back what no worker began
+                    wait([slots[0].future], return_when=FIRST_COMPLETED)
         finally:  # an error (or a caller that stops early) must not leave queued work running
-            for f in slots:
-                f.cancel()
+            for slot in slots:
+                slot.future.cancel()
+
+
+@dataclass(slots=True)
+class _Slot(Generic[T, R]):
+    """An item taken from the input and its (coming) result."""
+
+    item: T
+    future: Future[R]
+
+
+def _next(source: Iterator[T]) -> tuple[T | None, bool]:
+    """The next item of ``source`` and ``True``, or ``(None, False)`` at its end."""
+    for item in source:
+        return item, True
+    return None, False
+
+
+def _steal(slots: deque[_Slot[T, R]], func: Callable[[T], R]) -> bool:
+    """Compute here the oldest item still queued for a worker (not begun); ``False`` if there is none.
+
+    At the end of the input this keeps this process busy instead of waiting for a worker's queue.
+    """
+    for slot in slots:
+        if slot.future.cancel():  # succeeds only while no worker has taken the item
+            slot.future = _done(func(slot.item))
+            return True
+    return False
 
 
 def _worker_setup(initializer: Callable[[], None] | None) -> None:
@@ -136,16 +168,6 @@ def _exit_with(sentinel: int) -> None:
 
 def _ready() -> bool:
     """A worker's first job: none, so that its being done says the worker has started."""
-    return True
-
-
-def _take(source: Iterator[T], slots: deque[Future[R]], start: Callable[[T], Future[R]]) -> bool:
-    """Start the next item of ``source`` into ``slots``; ``False`` when there is none left."""
-    try:
-        item = next(source)
-    except StopIteration:
-        return False
-    slots.append(start(item))
     return True
 
 

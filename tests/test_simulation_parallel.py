@@ -122,15 +122,16 @@ def test_simulate_on_a_terminal_draws_a_bar_unless_quiet(tmp_path: Path) -> None
 def test_ordered_map_keeps_input_order_across_processes() -> None:
     # Items that finish out of order (the first is the slowest) still come back in input order, and
     # both this process and the spawned worker computed some of them.
-    out = list(ordered_map(_slow_square, [3, 0, 1, 2, 0, 1], jobs=2))
-    assert [r for r, _ in out] == [9, 0, 1, 4, 0, 1]
+    # (2.4 s of work in all: the worker is up well before the end, whatever the machine's load.)
+    out = list(ordered_map(_slow_square, [3, 0, 1, 2] * 4, jobs=2))
+    assert [r for r, _ in out] == [9, 0, 1, 4] * 4
     assert os.getpid() in {pid for _, pid in out} and len({pid for _, pid in out}) == 2
 
 
 def _slow_square(x: int) -> tuple[int, int]:
     import time
 
-    time.sleep(0.05 * x)
+    time.sleep(0.1 * x)
     return x * x, os.getpid()
 
 
