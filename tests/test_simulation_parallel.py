@@ -215,3 +215,15 @@ def test_workers_end_when_simulate_is_killed_outright(tmp_path: Path) -> None:
     for w in left:  # do not leave them behind even when the test fails
         os.kill(w, signal.SIGKILL)
     assert not left
+
+
+@pytest.mark.slow
+def test_bench_simulate_reports_the_two_job_ratio_machine_readably() -> None:
+    from benchmarks.bench_simulate import parallel_ratio, plans
+
+    figures = parallel_ratio(plans()[:3])
+    assert figures["plans"] == 3 and figures["identical"] is True
+    ratio = figures["jobs_2_wall_seconds"] / figures["jobs_1_wall_seconds"]  # of the rounded times: about
+    assert figures["jobs2_over_jobs1_wall"] == pytest.approx(ratio, rel=0.01)
+    assert 0 < figures["cpu_share_jobs_1"] <= 1.05 and 0 < figures["cpu_share_jobs_2"] <= 1.05
+    json.dumps(figures)  # plain JSON for the suite's results file
