@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import multiprocessing.connection
 import os
@@ -65,9 +66,9 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
                 initializer: Callable[[], None] | None = None) -> Iterator[R]:
     """``func(item)`` for each item, in input order, computed by ``jobs`` processes (this one among them).
 
-    ``jobs - 1`` workers are spawned; this process, already set up, works too whenever the oldest
-    pending result is not back yet, so nothing waits for the workers to start and a short input costs
-    no more than on one job.
+    ``jobs - 1`` workers are spawned once a second item comes (a one-item input never starts them); this
+    process, already set up, works too whenever the oldest pending result is not back yet, so nothing
+    waits for the workers to start.
 
     Parameters
     ----------
@@ -90,12 +91,19 @@ def ordered_map(func: Callable[[T], R], items: Iterable[T], jobs: int | None = N
     if n == 1:
         yield from map(func, items)
         return
+    source = iter(items)
+    first, more = _next(source)
+    if not more:
+        return
+    yield func(first)  # type: ignore[arg-type]  # here, before any pool: a one-item input never starts one
+    second, more = _next(source)
+    if not more:
+        return
+    source = itertools.chain([second], source)  # type: ignore[list-item]
     context = multiprocessing.get_context("spawn")
     setup = partial(_worker_setup, initializer)
     with ProcessPoolExecutor(max_workers=n - 1, mp_context=context, initializer=setup) as pool:
         slots: deque[_Slot[T, R]] = deque()  # one per item taken, in input order
-        source = iter(items)
-        more = True
         # Work goes to the pool once a worker is up: an item queued behind a starting worker would hold
         # back every result after it, while this process could have done it already.
         up = pool.submit(_ready)

@@ -227,3 +227,15 @@ def test_bench_simulate_reports_the_two_job_ratio_machine_readably() -> None:
     assert figures["jobs2_over_jobs1_wall"] == pytest.approx(ratio, rel=0.01)
     assert 0 < figures["cpu_share_jobs_1"] <= 1.05 and 0 < figures["cpu_share_jobs_2"] <= 1.05
     json.dumps(figures)  # plain JSON for the suite's results file
+
+
+def test_a_one_item_input_starts_no_worker(monkeypatch: pytest.MonkeyPatch) -> None:
+    # One plan on all cores must not pay a worker's start-up (about a second) for nothing.
+    import exeplan.parallel
+
+    def no_pool(*_a: object, **_k: object) -> None:
+        raise AssertionError("a pool was started")
+
+    monkeypatch.setattr(exeplan.parallel, "ProcessPoolExecutor", no_pool)
+    assert list(ordered_map(abs, [-4], jobs=2)) == [4]
+    assert list(ordered_map(abs, [], jobs=2)) == []
