@@ -224,3 +224,13 @@ def test_but_not_a_spot_is_no_move(planner) -> None:  # type: ignore[no-untyped-
 def test_like_one_spot_but_on_another_is_a_heading_of_the_other(planner) -> None:  # type: ignore[no-untyped-def]
     plan = planner.plan("Like the upper right but on the bottom right. Drill then screw.")
     assert plan.subgoals == (D, I) and all(s.mes.loc == "bottom-right" for s in plan.steps)
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("Center again. Blow it out with the air hose, like you did bottom right.", "center"),
+    ("Bottom right next. Drill it first same as you did on center.", "bottom-right"),
+])
+def test_a_spot_where_the_step_was_done_before_is_no_target(planner, text: str,  # type: ignore[no-untyped-def]
+                                                            spot: str) -> None:
+    plan = planner.plan(text, {"spots": {"center": {"dirty": True}}})
+    assert plan.steps and all(s.mes.loc == spot for s in plan.steps)

@@ -143,10 +143,16 @@ _COMPARING = frozenset({"like", "than", "unlike"})
 def _compared(m: Mention, toks: Sequence[str]) -> bool:
     """Whether a spot mention is the term of a comparison ("so it doesn't look like the center")."""
     k = m.start - 1
-    while k >= 0 and toks[k] in ("the", "at", "in", "on"):
-        k -= 1  # "like at the center"
-    # ("Same as the bottom right this morning: clean it" names the place: no comparison of places)
-    return k >= 0 and toks[k] in _COMPARING
+    skipped: set[str] = set()
+    while k >= 0 and toks[k] in _BETWEEN_COMPARED:
+        skipped.add(toks[k])
+        k -= 1  # "like at the center", "like you did on the bottom right"
+    # "as" compares only a step done elsewhere ("same as you did on center"); "Same as the bottom right this
+    # morning: clean it" names the place.
+    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and bool(skipped & {"did", "do", "done"})))
+
+
+_BETWEEN_COMPARED = frozenset({"the", "at", "in", "on", "you", "we", "i", "did", "do", "done", "it", "with", "to"})
 
 
 def _clause_breaks(texts: Sequence[str]) -> frozenset[int]:
