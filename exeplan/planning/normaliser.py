@@ -86,9 +86,9 @@ def load_rules(path: Path = PATTERNS) -> tuple[Rewrite, ...]:
 
 @cache
 def _tokenizer() -> Any:
-    import spacy
+    from exeplan.planning.word_patterns import blank_english
 
-    return spacy.blank("en").tokenizer
+    return blank_english().tokenizer
 
 
 @dataclass
@@ -162,7 +162,7 @@ class ClauseBreaks:
     cutter see the clauses a reader hears.
 
     >>> ClauseBreaks.load()("upper right clean it drill it don't drill the center")
-    "upper right clean it, drill it. don't drill the center"
+    "upper right, clean it, drill it. don't drill the center"
     """
 
     rules: tuple[dict[str, Any], ...]

@@ -44,7 +44,7 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
-from exeplan.planning.conditions import conditional
+from exeplan.planning.conditions import CONDITIONS, conditional
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     REPAIR_WORDS,
@@ -67,13 +67,14 @@ from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
+    INSTRUMENTS,
     drill_before_install,
     instrumental,
     keep,
     mention_spots,
     merge_instrumental,
 )
-from exeplan.planning.spot_scope import ScopedStep, described_steps, scoped_spots
+from exeplan.planning.spot_scope import STATES, ScopedStep, described_steps, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
     TOOL_VERB_SUBGOAL,
@@ -692,6 +693,8 @@ class Planner:
         if self.parser is None:
             self.parser = Parser(progress=False)
         self.interpreter = Interpreter(knowledge=self.knowledge, ambiguous_spot=self.ambiguous_spot)
+        for patterns in (CONDITIONS, STATES, INSTRUMENTS, ANAPHORA):  # built now, not inside a first plan
+            patterns.warm()
 
     @classmethod
     def load(cls, workspace: Workspace | str | Path) -> Planner:

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from exeplan.planning.word_patterns import WordPatterns
@@ -53,6 +54,7 @@ class ScopedStep:
     spot: str | None
 
 
+@lru_cache(maxsize=4096)
 def described_steps(text: str) -> frozenset[str]:
     """The sub-goals whose precondition a clause describes ("dirty": CleanSpot; "no hole": DrillHole; "has
     the hole": InstallScrew, unless it also says there is none)."""
@@ -62,6 +64,7 @@ def described_steps(text: str) -> frozenset[str]:
     return frozenset(found)
 
 
+@lru_cache(maxsize=4096)
 def spot_phrase(text: str) -> tuple[str, str] | None:
     """``(spot, its words)`` when a clause names exactly one spot (after self-repairs and contrasts: "same
     as at the center, but at the upper right" names the upper right)."""
@@ -75,6 +78,7 @@ def spot_phrase(text: str) -> tuple[str, str] | None:
     return m.value, " ".join(toks[m.start:m.end])
 
 
+@lru_cache(maxsize=4096)
 def heading(text: str) -> tuple[str, str] | None:
     """The spot of a heading before a colon ("Sequence for bottom-right: 1.", "ctr: clean"): the part before the
     first colon names one spot and no step, and what follows is no description of the board."""

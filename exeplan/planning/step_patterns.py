@@ -108,10 +108,11 @@ def load_patterns(path: Path = PATTERNS) -> tuple[StepPattern, ...]:
 
 @cache
 def _matcher() -> tuple[Any, Any]:
-    import spacy
     from spacy.matcher import Matcher
 
-    vocab = spacy.blank("en").vocab
+    from exeplan.planning.word_patterns import blank_english
+
+    vocab = blank_english().vocab
     matcher = Matcher(vocab)
     for k, p in enumerate(load_patterns()):
         matcher.add(str(k), [list(p.pattern)])

@@ -15,11 +15,20 @@ Examples
 from __future__ import annotations
 
 import json
-from functools import cached_property, lru_cache
+from functools import cache, cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
 from exeplan.vocabulary import words
+
+
+@cache
+def blank_english() -> Any:
+    """The one blank English pipeline (tokenizer and vocabulary, no model) the language path's matchers and the
+    normaliser share: made once, since making one costs about a tenth of a second."""
+    import spacy
+
+    return spacy.blank("en")
 
 
 class WordPatterns:
@@ -40,14 +49,17 @@ class WordPatterns:
 
     @cached_property
     def _matcher(self) -> tuple[Any, Any]:
-        import spacy
         from spacy.matcher import Matcher
 
-        vocab = spacy.blank("en").vocab
+        vocab = blank_english().vocab
         matcher = Matcher(vocab)
         for k, p in enumerate(self.patterns):
             matcher.add(str(k), [p["pattern"]])
         return vocab, matcher
+
+    def warm(self) -> None:
+        """Build the matcher now (it is otherwise built by the first match)."""
+        self._matcher  # noqa: B018 - the cached property, computed
 
     def matches(self, text: str) -> list[dict[str, Any]]:
         """The patterns that match ``text`` (each once, in file order)."""
@@ -79,4 +91,4 @@ class WordPatterns:
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
 
 
-__all__ = ["WordPatterns"]
+__all__ = ["WordPatterns", "blank_english"]
