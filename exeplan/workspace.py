@@ -7,7 +7,7 @@ Layout (documented in the README too)::
       hits/         HIT designs (HTML templates, batch input CSVs, HTMLQuestion XML)
       store/        the corpus store: Parquet tables (assignments, workers, instructions, sentences, ...)
       cache/        parse cache and stage cache markers
-      models/       trained classifiers and MLN weights (JSON / skops, never pickles)
+      models/       trained classifiers and MLN weights (plain JSON, never pickles)
       reports/      tables.json, tables.md, figures
       export/       default target of ``exeplan export``
       mlflow.db     the MLflow tracking store (SQLite), artifacts in mlartifacts/

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+import exeplan
 import exeplan.collection.amt_format as amt_format
 import exeplan.collection.sentences as sentences
 import exeplan.metrics as metrics
@@ -32,7 +33,8 @@ from exeplan.workspace import StageCache, Workspace, atomic_write_text, content_
 from exeplan.world import World, WorldError, apply, goal_holds, violations
 
 
-@pytest.mark.parametrize("module", [vocabulary, world, plans, workspace, amt_format, sentences, metrics, paper])
+@pytest.mark.parametrize("module", [exeplan, vocabulary, world, plans, workspace, amt_format, sentences, metrics,
+                                    paper])
 def test_doctests(module: object) -> None:
     result = doctest.testmod(module)  # type: ignore[arg-type]
     assert result.attempted > 0 and result.failed == 0
@@ -183,3 +185,30 @@ def test_amt_time_round_trips_across_dst() -> None:
     with pytest.raises(ValueError):
         amt_format.parse_reward("three cents")
     assert amt_format.parse_approval_rate("100%") == (1.0, None, None)
+
+
+def test_the_python_api_names_are_importable_from_the_package_and_load_lazily() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, exeplan; assert 'spacy' not in sys.modules and 'sklearn' not in sys.modules; "
+            "from exeplan import Plan, Planner, World, Workspace; "
+            "print(Planner.__module__, Plan.__module__, World.__module__, Workspace.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["exeplan.planning.planner", "exeplan.plans", "exeplan.world", "exeplan.workspace"]
+    with pytest.raises(AttributeError):
+        exeplan.NoSuchThing  # type: ignore[attr-defined]  # noqa: B018
+
+
+def test_python_dash_m_exeplan_is_the_command() -> None:
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "exeplan", "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == f"exeplan {exeplan.__version__}"
+
+
+def test_the_package_says_it_is_typed() -> None:
+    from pathlib import Path
+
+    assert (Path(exeplan.__file__).parent / "py.typed").is_file()
