@@ -277,9 +277,12 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
                 and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
                 and not any(x.tag == "MD" for x in toks)):
             return "a statement of state"
+        # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
+        tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
+            and not LEXICON.find("spot", text)
         # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
         # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
-        if label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text):
+        if tools_only:
             verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
                      and LEXICON.find("subgoal", [x.text.lower()])]
             # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
@@ -288,8 +291,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
                                  and o.i not in repaired for o in toks) for v in verbs):
                 return "a cleaning verb with a tool as its object"
         # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
-        if (label == CLEAN and root.lemma.lower() not in _TOOL_USE and not LEXICON.find("subgoal", [root.text.lower()])
-                and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) and not LEXICON.find("spot", text)
+        if (tools_only and root.lemma.lower() not in _TOOL_USE and not LEXICON.find("subgoal", [root.text.lower()])
                 and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
                         for o in kids)):
             return "the tools moved, not the spot cleaned"
@@ -793,7 +795,6 @@ class Planner:
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
             if self.keyword_check:
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
-            if self.keyword_check:
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
