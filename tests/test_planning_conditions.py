@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import keyword_planner
 
-from exeplan.planning.conditions import needed
+from exeplan.planning.conditions import AS_GIVEN, BEFORE_THE_STEP, deciding_board, needed
 from exeplan.planning.resolver import keep
 from exeplan.vocabulary import CLEAN as C
 from exeplan.vocabulary import DRILL as D
@@ -30,11 +30,39 @@ def test_needed_reads_the_effect_of_each_step() -> None:
 
 
 def test_keep_drops_a_conditional_step_the_board_does_not_need() -> None:
-    assert keep([C, D], ["center"] * 2, World(), conditional=[True, False]) == {1: [0, 1]}
+    assert keep([C, D], ["center"] * 2, World(), conditional=[AS_GIVEN, None]) == {1: [0, 1]}
     dirty = World.from_json(DIRTY_CENTER)
-    assert keep([C, D], ["center"] * 2, dirty, conditional=[True, False]) == {0: [0], 1: [1]}
+    assert keep([C, D], ["center"] * 2, dirty, conditional=[AS_GIVEN, None]) == {0: [0], 1: [1]}
     # A check after the step that meets it is no repeat that would swallow the step.
-    assert keep([C, C], ["center"] * 2, World(), conditional=[False, True]) == {0: [0]}
+    assert keep([C, C], ["center"] * 2, World(), conditional=[None, AS_GIVEN]) == {0: [0]}
+
+
+def test_a_condition_reads_the_board_the_steps_before_it_leave() -> None:
+    clean = World()
+    # "drill, then clean up if needed": drilling leaves chips, so the clean-up is needed.
+    assert keep([D, C], ["center"] * 2, clean, conditional=[None, BEFORE_THE_STEP]) == {0: [0], 1: [1]}
+    # "drill it; the spot is clean already": a statement of the board the writer sees, no step.
+    assert keep([D, C], ["center"] * 2, clean, conditional=[None, AS_GIVEN]) == {0: [0]}
+    # "wipe it, and again if needed": the first wipe leaves it clean.
+    dirty = World.from_json(DIRTY_CENTER)
+    assert keep([C, C], ["center"] * 2, dirty, conditional=[None, BEFORE_THE_STEP]) == {0: [0]}
+
+
+@pytest.mark.parametrize(("clause", "board"), [
+    ("clean up if needed", BEFORE_THE_STEP), ("in case there is dust, brush it off", BEFORE_THE_STEP),
+    ("it's clean already", AS_GIVEN), ("make sure the spot is clean", AS_GIVEN), ("clean the spot", None),
+])
+def test_which_board_decides_a_clause(clause: str, board: str | None) -> None:
+    assert deciding_board(clause) == board
+
+
+@pytest.mark.parametrize(("text", "world", "subgoals"), [
+    ("Drill a hole in the center, then clean up if needed.", None, (D, C)),
+    ("Wipe the center with the cloth, and wipe it again if needed.", DIRTY_CENTER, (C,)),
+    ("Drill the center. It's clean already, so go ahead.", None, (D,)),
+])
+def test_conditions_over_a_plan(planner, text: str, world: dict | None, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, world).subgoals == subgoals
 
 
 @pytest.mark.parametrize(("text", "clean_world", "dirty_world"), [

@@ -22,6 +22,7 @@ False
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Final
 
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
@@ -32,9 +33,28 @@ PATTERNS = Path(__file__).resolve().parent / "patterns" / "conditions.json"
 CONDITIONS = WordPatterns(PATTERNS)
 
 
+#: Which board decides a conditional step: the board the writer sees, or the board as the steps before it
+#: leave it (a pattern's ``"board"``).
+AS_GIVEN: Final = "as given"
+BEFORE_THE_STEP: Final = "before the step"
+
+
 def conditional(clause: str) -> bool:
     """Whether a clause makes its step depend on the board (a condition, a check, "already so")."""
     return bool(CONDITIONS.matches(clause))
+
+
+def deciding_board(clause: str) -> str | None:
+    """Which board decides the clause's step (:data:`AS_GIVEN` or :data:`BEFORE_THE_STEP`), None when the
+    clause is no condition.
+
+    >>> deciding_board("clean up if needed"), deciding_board("it's already clean"), deciding_board("clean it")
+    ('before the step', 'as given', None)
+    """
+    found = CONDITIONS.matches(clause)
+    if not found:
+        return None
+    return BEFORE_THE_STEP if any(p.get("board") == BEFORE_THE_STEP for p in found) else AS_GIVEN
 
 
 def needed(subgoal: str, spot: str, world: World) -> bool:
@@ -44,4 +64,4 @@ def needed(subgoal: str, spot: str, world: World) -> bool:
     return {CLEAN: state.dirty, DRILL: not state.hole, INSTALL: not state.screw}.get(subgoal, True)
 
 
-__all__ = ["CONDITIONS", "PATTERNS", "conditional", "needed"]
+__all__ = ["AS_GIVEN", "BEFORE_THE_STEP", "CONDITIONS", "PATTERNS", "conditional", "deciding_board", "needed"]

@@ -44,7 +44,7 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
-from exeplan.planning.conditions import CONDITIONS, conditional
+from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     REPAIR_WORDS,
@@ -644,11 +644,13 @@ def _with_anaphora_resolved(texts: list[str], labels: list[str], sentences: list
     return out
 
 
-def _conditional(event: Event) -> bool:
-    """Whether the board decides an event (:func:`~exeplan.planning.conditions.conditional`): its own clause
+def _conditional(event: Event) -> str | None:
+    """Which board decides an event (:func:`~exeplan.planning.conditions.deciding_board`), if any: its own clause
     makes it conditional and no other clause of it asks for the step outright ("Verify the spot is clean"
     with "remove the chips using the brush" is a step)."""
-    return conditional(event.texts[0]) and not any(own_keywords(t) and not conditional(t) for t in event.texts[1:])
+    if any(own_keywords(t) and not conditional(t) for t in event.texts[1:]):
+        return None
+    return deciding_board(event.texts[0])
 
 
 def _world(world: WorldLike) -> World:

@@ -36,7 +36,8 @@ Examples
 {1: [0, 1]}
 >>> keep(["CleanSpot", "DrillHole", "CleanSpot"], ["center"] * 3, World())
 {0: [0], 1: [1], 2: [2]}
->>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[True, False])  # "make sure it's clean"
+>>> from exeplan.planning.conditions import AS_GIVEN
+>>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[AS_GIVEN, None])  # "make sure it's clean"
 {1: [0, 1]}
 """
 
@@ -45,10 +46,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from exeplan.planning.conditions import needed
+from exeplan.planning.conditions import BEFORE_THE_STEP, needed
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
-from exeplan.world import World
+from exeplan.world import World, apply
 
 #: The sub-goals whose effect no step undoes, and the spot state that is their effect.
 _PERMANENT = {DRILL: "hole", INSTALL: "screw"}
@@ -102,17 +103,43 @@ def already(subgoal: str, spot: str | None, world: World) -> bool:
     return spot is not None and subgoal in _PERMANENT and bool(getattr(world.spots[spot], _PERMANENT[subgoal]))
 
 
+def _met(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
+         conditional: Sequence[str | None] | None) -> list[bool]:
+    """Per mention, whether the board already is so (rule 3: a lasting effect the board has) or a conditional
+    step's condition is false (rule 3a) on the board *as the steps before it leave it*: "drill, then clean up
+    if needed" cleans (drilling leaves chips), "wipe it, again if needed" wipes once.
+
+    >>> from exeplan.planning.conditions import AS_GIVEN
+    >>> w = World.from_json({"spots": {"center": {"dirty": False}}})
+    >>> _met(["DrillHole", "CleanSpot"], ["center", "center"], w, [None, BEFORE_THE_STEP])
+    [False, False]
+    >>> _met(["DrillHole", "CleanSpot"], ["center", "center"], w, [None, AS_GIVEN])  # "it's clean already"
+    [False, True]
+    >>> _met(["CleanSpot", "CleanSpot"], ["center", "center"], w.with_spot("center", dirty=True),
+    ...      [None, BEFORE_THE_STEP])
+    [False, True]
+    """
+    met: list[bool] = []
+    now = world
+    for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
+        board = (now if conditional[i] == BEFORE_THE_STEP else world) if conditional and conditional[i] else None
+        is_met = already(sg, spot, world) or (spot is not None and board is not None and not needed(sg, spot, board))
+        met.append(is_met)
+        if not is_met and spot is not None:
+            now = apply(sg, spot, now)
+    return met
+
+
 def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
-         again: Sequence[bool] | None = None, conditional: Sequence[bool] | None = None) -> dict[int, list[int]]:
+         again: Sequence[bool] | None = None, conditional: Sequence[str | None] | None = None
+         ) -> dict[int, list[int]]:
     """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
     with the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at
     its spot that come before it (what they state, a spot or a tool, is said of that step)."""
     kept: dict[int, list[int]] = {}
     pending: list[int] = []  # mentions waiting for the step they belong to
     described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
-    met = [already(sg, spot, world) or (spot is not None and bool(conditional) and conditional[i]
-                                         and not needed(sg, spot, world))
-           for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True))]  # rules 3, 3a: the board already is so
+    met = _met(subgoals, spots, world, conditional)
     for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
         if met[i]:
             pending.append(i)
