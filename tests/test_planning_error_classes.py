@@ -427,3 +427,16 @@ def test_requests_are_kept(planner, text: str, expected: tuple[str, ...]) -> Non
 def test_one_step_mentioned_twice_is_one_step(planner, text: str,  # type: ignore[no-untyped-def]
                                              expected: tuple[str, ...]) -> None:
     assert planner.plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # A linking verb ("look", "seem", "appear" as well as "be") with a subject describes the board.
+    ("Install a screw at the center. It looks clean.", (I,)),
+    ("Put a screw in the upper right, the spot seems clean enough.", (I,)),
+    ("Could the upper right end up with a screw? It looks clean but has no hole so far.", (D, I)),  # no clean
+    # With a modal or a wish it is a goal, and asks for its step.
+    ("Drill the center. The spot should look clean after.", (D, C)),
+])
+def test_a_linking_verb_describes_the_board(text: str, expected: tuple[str, ...]) -> None:
+    p = _planner_with(_OwnKeywordDetector())
+    assert p.plan(text).subgoals == expected

@@ -193,6 +193,10 @@ _STEP_OBJECTS = WORKCELL_NOUNS | _PATIENTS | {"one", "thing", "bit", "bits", "jo
                                               "everything", "rest"}
 #: Verbs that take a tool to do a step with it ("use the brush on the center").
 _TOOL_USE = frozenset({"use", "take", "grab", "get", "apply", "run", "pick", "employ"})
+#: Verbs that link a subject to its state ("the hole is clean", "it looks clean", "the spot seems dusty"), and
+#: "have" beside them ("it looks clean but has no hole"): a clause of these alone describes the board.
+_LINKING = frozenset({"be", "look", "seem", "appear"})
+_STATE_VERBS = _LINKING | {"have"}
 #: Objects an install verb takes that are robot or tool parts, not screws ("mount a drill head").
 _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tools", "drill", "driller",
                     "brush", "nozzle", "hose", "cloth", "rag", "broom", "sweeper", "camera", "sensor",
@@ -214,9 +218,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
       or "we" with one and a word of another time ("we'll mount a new bit next week"), or any
       non-"you" subject of a past-tense main verb ("The last robot drilled too deep"), outside
       temporal subordinate clauses ("After the hole was drilled, ...");
-    - a statement of state: a finite "be" as the only verb, with a subject ("The hole is already there",
-      "the drill is missing"), or a participle or adjective after a finite "be" with a noun subject and
-      no modal ("the screws are gone", "the hole is drilled already"; not "the hole should be drilled");
+    - a statement of state: a finite linking verb ("be", "look", "seem") as the only verb, with a subject ("The
+      hole is already there", "the drill is missing", "it looks clean but has no hole"), or a participle or
+      adjective after a finite "be" with a noun subject and no modal ("the screws are gone", "the hole is
+      drilled already"; not "the hole should be drilled");
     - a cleaning verb whose objects are all tools ("I need to remove the tools on the surface");
     - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
 
@@ -259,14 +264,16 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
                 and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
             return "chit-chat (past tense)"
-        # "The hole is already there", "the brush is wet": a finite "be" as the main verb, with the keyword
-        # in its subject, describes a state; no step is asked for (an imperative "be careful" is a VB).
+        # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
+        # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
+        # imperative "be careful" is a VB).
         # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
         # its verb for an adjective ("it's dirty so clean/JJ it").
         slipped = bool(matched_steps([u]))
-        if (root.lemma.lower() == "be" and root.tag in ("VBZ", "VBP", "VBD")
+        if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
                 and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
-                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp" for x in toks)):
+                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
+                            and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
             return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
         # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
         # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
