@@ -49,6 +49,13 @@ def test_missing_model_names_the_package(monkeypatch: pytest.MonkeyPatch) -> Non
     ("Clean and dry the spot.", ["Clean and dry the spot."]),
     ("Use the brush to clean the spot.", ["Use the brush to clean the spot."]),
     ("After drilling, clean the dust with a brush.", ["After drilling, clean the dust with a brush."]),
+    # A statement of the board glued to an imperative is two clauses (the step is not read as a description),
+    # with a tool as the verb too; taking a tool for its step and a condition stay with the step.
+    ("The spot is dusty, clean it with the brush.", ["The spot is dusty", "clean it with the brush."]),
+    ("Everything is messy, brush the center.", ["Everything is messy", "brush the center."]),
+    ("Top right is covered in muck, brush it down.", ["Top right is covered in muck", "brush it down."]),
+    ("Take the sweeper and sweep over it slowly.", ["Take the sweeper and sweep over it slowly."]),
+    ("If it is dirty, clean it.", ["If it is dirty, clean it."]),
 ])
 def test_clause_segmentation(parser: Parser, text: str, units: list[str]) -> None:
     assert [u.text for u in parser.parse_instructions([text])[0].units] == units

@@ -36,7 +36,9 @@ A token starts a new clause when it is a verb (Penn ``VB*``) and
   and both it and its head have their own object or complement
   (``dobj``, ``obj``, ``prep``, ``dative``, ``attr``, ``acomp``, ``xcomp``, ``ccomp``, ``nsubj``,
   ``advmod`` of place/time, ...): "drill a hole and then install a screw" is two clauses, while
-  "clean and dry the spot" (no object of its own) stays one.
+  "clean and dry the spot" (no object of its own) stays one. Both parts must name a step, except when
+  the first is a statement of the board (a subject or a finite "be") and the conjunct an imperative
+  after a comma: "the spot is dusty, clean it" and "top right is covered in muck, brush it down" are two.
 
 Every other token belongs to the clause of its nearest ancestor that starts a clause. Purpose
 clauses ("use a brush to clean the spot") stay with their verb: they state one step.
@@ -144,6 +146,13 @@ def _keyword_words() -> frozenset[str]:
             if " " not in expr:
                 out.add(expr.lower())
     return frozenset(out)
+
+
+@lru_cache(maxsize=1)
+def _tool_words() -> frozenset[str]:
+    """The last words of the lexicon's tool names ("brush", "rag", "hose"): as verbs they name a step."""
+    return frozenset(expr.lower().split()[-1] for value in LEXICON.values("tool")
+                     for expr in LEXICON.expressions("tool", value))
 
 
 _SUFFIXES: tuple[tuple[str, str], ...] = (
@@ -288,6 +297,17 @@ def _clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]
     def own_args(i: int, before: int | None = None) -> bool:
         return any(deps[c] in _OWN_ARGS and (before is None or c < before) for c in children[i])
 
+    def states_before(h: int, i: int) -> bool:
+        # "Top right is covered in muck, brush it down": a statement (a subject or a finite "be" before the
+        # conjunct) glued to an imperative (a base-form verb without a subject) is two clauses, though the
+        # statement names no step: the step must not be read inside a description of the board.
+        finite = tags[h] in ("VBZ", "VBP", "VBD") or any(
+            deps[c] in ("nsubj", "nsubjpass", "expl", "aux", "auxpass") and tags[c] in ("VBZ", "VBP", "VBD")
+            for c in children[h] if c < i)
+        subject = any(deps[c] in ("nsubj", "nsubjpass", "expl") for c in children[h] if c < i)
+        imperative = tags[i] == "VB" and not any(deps[c] in ("nsubj", "nsubjpass", "aux") for c in children[i])
+        return (finite or subject) and imperative and i > 0 and tags[i - 1] in (",", ":", "CC")
+
     starts = [False] * n
     for i in range(n):
         if heads[i] == i:
@@ -314,7 +334,10 @@ def _clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]
             h = heads[i]
             head_is_predicate = _is_verb(tags[h]) or deps[h] == "ROOT"
             starts[i] = (head_is_predicate and own_args(i) and own_args(h, before=i) and has_keyword(i)
-                         and head_part_has_keyword(h, i))
+                         and (head_part_has_keyword(h, i) or states_before(h, i)))
+            # A tool as the imperative ("..., brush it down", "..., rag it off") names its step as well.
+            starts[i] = starts[i] or (head_is_predicate and own_args(i) and own_args(h, before=i)
+                                      and norms is not None and norms[i] in _tool_words() and states_before(h, i))
         elif (deps[i] == "prep" and norms is not None and norms[i] in _TEMPORAL_PREPS and has_keyword(i)
               and any(deps[c] in ("pcomp", "pobj") and _is_verb(tags[c]) and own_args(c) for c in kids)):
             # "after putting a hole there", "before drilling out a hole": a clause inside a phrase.
