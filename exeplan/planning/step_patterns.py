@@ -79,15 +79,29 @@ class StepPattern:
 
 
 @cache
+def nominals(path: Path = PATTERNS) -> dict[str, str]:
+    """The step nouns of work-order style ("removal", "insertion") -> their sub-goal (``steps.json``)."""
+    return dict(json.loads(path.read_text(encoding="utf-8")).get("nominals", {}))
+
+
+@cache
+def _step_words() -> dict[str, str]:
+    """Every word a pattern's step may be: the step keywords and the step nouns, with their sub-goals."""
+    return {**nominals(), **step_keywords()}
+
+
+@cache
 def _placeholders() -> dict[str, list[str]]:
     """The word lists the patterns' placeholders stand for."""
     base = sorted(w for w in step_keywords() if not w.endswith(("ed", "ing")) and w not in _IRREGULAR_PAST)
-    return {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$LEAD": sorted(LEAD_WORDS),
+    nouns = sorted({w for w in step_keywords() if w.endswith("ing")} | set(nominals()))
+    return {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$STEP_NOUN": nouns, "$LEAD": sorted(LEAD_WORDS),
             "$SPOT": list(_spot_words())}
 
 
 def _expand(node: Any) -> Any:
-    """A pattern with its placeholders ($STEP, $STEP_BASE, $LEAD, $SPOT) replaced by their word lists."""
+    """A pattern with its placeholders ($STEP, $STEP_BASE, $STEP_NOUN, $LEAD, $SPOT) replaced by their word
+    lists."""
     table = _placeholders()
     if isinstance(node, str) and node in table:
         return table[node]
@@ -158,7 +172,7 @@ def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
 @lru_cache(maxsize=4096)
 def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
     """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
-    keywords = step_keywords()
+    keywords = _step_words()
     if not any(t.text.lower() in keywords or t.text.lower() in _PATTERN_NOUNS for t in unit.tokens) and not \
             LEXICON.find("tool", [t.text.lower() for t in unit.tokens]):
         return ()  # every pattern needs a step keyword, one of these nouns or a tool
@@ -198,5 +212,5 @@ def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Se
     return None if vetoed is not None and vetoed(text, sub, units) else sub
 
 
-__all__ = ["LEAD_WORDS", "PATTERNS", "TOOL_VERB_SUBGOAL", "StepPattern", "load_patterns", "matched_steps",
+__all__ = ["LEAD_WORDS", "PATTERNS", "TOOL_VERB_SUBGOAL", "StepPattern", "load_patterns", "matched_steps", "nominals",
            "pattern_step", "step_keywords", "unit_doc"]
