@@ -6,12 +6,14 @@ from __future__ import annotations
 import pytest
 
 from exeplan.planning.conditions import CONDITIONS
+from exeplan.planning.goals import GOALS
 from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.resolver import INSTRUMENTS
 from exeplan.planning.spot_scope import STATES
 from exeplan.planning.word_patterns import WordPatterns
 
-FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA}
+FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
+         "goals": GOALS}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 
@@ -30,3 +32,15 @@ def test_every_pattern_matches_its_examples_and_not_its_counterexamples(file: st
 def test_pattern_names_are_unique(patterns: WordPatterns) -> None:
     names = [p["name"] for p in patterns.patterns]
     assert len(names) == len(set(names))
+
+
+def test_every_pattern_file_of_the_language_path_is_tested() -> None:
+    from pathlib import Path
+
+    import exeplan.planning
+
+    here = Path(exeplan.planning.__file__).parent / "patterns"
+    word_pattern_files = {wp.path.name for wp in FILES.values()}
+    # steps.json (tests/test_planning_step_patterns.py), normalise.json and breaks.json have tests of their own.
+    others = {"steps.json", "normalise.json", "breaks.json"}
+    assert {p.name for p in here.glob("*.json")} == word_pattern_files | others

@@ -61,6 +61,7 @@ from exeplan.planning.disambiguation import (
     states_mes,
 )
 from exeplan.planning.executability import assess
+from exeplan.planning.goals import wished_step
 from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
@@ -660,6 +661,22 @@ def _conditional(event: Event) -> str | None:
     return deciding_board(event.texts[0])
 
 
+def _wishes(parsed: Sequence[ParsedInstruction]) -> dict[str, str]:
+    """Per unit (by key), the step a wish, hope or evaluation of a state of the board asks for
+    (:func:`~exeplan.planning.goals.wished_step`: "I'd love the center spotless", "would be great | if the top
+    right had a hole"), read over the unit and the one before it in its sentence."""
+    out: dict[str, str] = {}
+    for p in parsed:
+        before = None
+        for u in p.units:
+            same = before is not None and before.sentence_index == u.sentence_index
+            sub = wished_step(before.text if same and before is not None else "", u.text)
+            if sub is not None:
+                out[u.key] = sub
+            before = u
+    return out
+
+
 def _world(world: WorldLike) -> World:
     return world if isinstance(world, World) else World.from_json(world)
 
@@ -730,8 +747,11 @@ class Planner:
         """
         units = [u for p in parsed for u in p.units]
         labels = self.detector.predict(units) if units else []
+        wished: dict[str, str] = {}  # unit key -> the step a wish for a state of the board asks for
         if self.keyword_check:
             labels = [checked_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
+            wished = _wishes(parsed)
+            labels = [wished.get(u.key, lab) if lab == OTHER else lab for u, lab in zip(units, labels, strict=True)]
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
@@ -790,8 +810,9 @@ class Planner:
                 else:
                     pieces = []
                 for (text, lab), us in zip(glued, gunits, strict=True):
-                    if self.keyword_check and distractor_reason(text, lab, us) is not None and not any(
-                            distractor_reason(t, lab, pu) is None for t, pu in pieces):
+                    if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
+                            text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
+                                                                   for t, pu in pieces):
                         lab = OTHER  # the planner's consistency check vetoes the detector's step
                     if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
                         lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours

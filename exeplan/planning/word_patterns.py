@@ -69,6 +69,17 @@ class WordPatterns:
         """Whether the single ``pattern`` matches ``text`` (the tests' check of each pattern's examples)."""
         return any(self.patterns[k] is pattern for k in self._matched(text))
 
+    def spans(self, text: str) -> list[tuple[dict[str, Any], int, int]]:
+        """``(pattern, start, end)`` of every match, over the text's words (:func:`exeplan.vocabulary.words`)."""
+        from spacy.tokens import Doc
+
+        toks = words(text)
+        if not toks:
+            return []
+        vocab, matcher = self._matcher
+        return [(self.patterns[int(vocab.strings[key])], start, end)
+                for key, start, end in matcher(Doc(vocab, words=toks))]
+
     def tail(self, text: str) -> str | None:
         """The text's words from the first match on ("so that should be sorted first"), else None."""
         from spacy.tokens import Doc

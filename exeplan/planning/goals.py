@@ -1,0 +1,41 @@
+"""Goal statements: a wish for a state of the board asks for the step that makes it.
+
+People who describe the outcome rather than the steps wish ("I'd love the center spotless"), hope ("I hope the
+upper right gets a hole") or evaluate ("it would be great if the bottom right had a screw"). The detector,
+trained on a crowd that writes steps, reads such a clause as a statement of state or as chit-chat, and the
+statement check would veto it; the annotation guide counts the wished state's step. This component finds the
+frames (Matcher patterns in ``patterns/goals.json``, each with sentences it must and must not match) over a
+clause and the clause before it in its sentence, since the parser often cuts the frame off ("Would be lovely |
+if the middle was clean").
+
+Examples
+--------
+>>> wished_step("", "I'd love the center spotless.")
+'CleanSpot'
+>>> wished_step("It would be great", "if the top right had a hole")
+'DrillHole'
+>>> wished_step("", "the center is clean already") is None
+True
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from exeplan.planning.word_patterns import WordPatterns
+from exeplan.vocabulary import words
+
+PATTERNS = Path(__file__).resolve().parent / "patterns" / "goals.json"
+#: The wish, hope and evaluation frames over a state of the board.
+GOALS = WordPatterns(PATTERNS)
+
+
+def wished_step(before: str, clause: str) -> str | None:
+    """The step a wished state asks for when the wish ends in ``clause`` (``before`` is the clause before it in
+    its sentence, or ""); None when there is none or the wishes disagree."""
+    n_before = len(words(before))
+    found = {p["subgoal"] for p, _, end in GOALS.spans(f"{before} {clause}") if end > n_before}
+    return found.pop() if len(found) == 1 else None
+
+
+__all__ = ["GOALS", "PATTERNS", "wished_step"]

@@ -1,0 +1,44 @@
+"""Goal statements: a wish, hope, evaluation or obligation over a state of the board asks for its step.
+
+The sentences are written for these tests (each frame with two or more wordings), not taken from any lab set.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.goals import wished_step
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+
+DIRTY = {"spots": {s: {"dirty": True} for s in ("center", "upper-right", "bottom-right")}}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("before", "clause", "step"), [
+    ("", "I'd love the upper right spotless", C),
+    ("It would be nice", "if the middle one was clean again", C),
+    ("", "hoping the bottom right gets a hole soon", D),
+    ("", "the centre should end up with a screw", I),
+    ("", "the centre is spotless already, I love it", None),  # a statement, no wish over the state
+    ("", "I'd like to know if it has a hole", None),
+])
+def test_the_wished_state_names_its_step(before: str, clause: str, step: str | None) -> None:
+    assert wished_step(before, clause) == step
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("I'd really love the bottom right spotless for the party.", (C,)),
+    ("It would be wonderful if the upper right was clean by tonight.", (C,)),
+    ("Would be great if the center had a hole, slowly please.", (D,)),
+    ("I'd love it if the upper right got a screw, there's a hole already.", (I,)),
+])
+def test_a_goal_statement_plans_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {**DIRTY["spots"], "upper-right": {"dirty": True, "hole": True}}}
+    assert planner.plan(text, world).subgoals == subgoals
