@@ -301,12 +301,12 @@ def _clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]
         # "Top right is covered in muck, brush it down": a statement (a subject or a finite "be" before the
         # conjunct) glued to an imperative (a base-form verb without a subject) is two clauses, though the
         # statement names no step: the step must not be read inside a description of the board.
-        finite = tags[h] in ("VBZ", "VBP", "VBD") or any(
-            deps[c] in ("nsubj", "nsubjpass", "expl", "aux", "auxpass") and tags[c] in ("VBZ", "VBP", "VBD")
-            for c in children[h] if c < i)
+        # (A finite tag alone is no statement: the tagger reads imperatives as VBP, "position it, install it".)
+        finite_be = any(deps[c] in ("aux", "auxpass") and tags[c] in ("VBZ", "VBP", "VBD")
+                        and norms is not None and norms[c] == "be" for c in children[h] if c < i)
         subject = any(deps[c] in ("nsubj", "nsubjpass", "expl") for c in children[h] if c < i)
         imperative = tags[i] == "VB" and not any(deps[c] in ("nsubj", "nsubjpass", "aux") for c in children[i])
-        return (finite or subject) and imperative and i > 0 and tags[i - 1] in (",", ":", "CC")
+        return (finite_be or subject) and imperative and i > 0 and tags[i - 1] in (",", ":", "CC")
 
     starts = [False] * n
     for i in range(n):
