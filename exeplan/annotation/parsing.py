@@ -304,7 +304,11 @@ def _clause_heads(tags: Sequence[str], deps: Sequence[str], heads: Sequence[int]
         # (A finite tag alone is no statement: the tagger reads imperatives as VBP, "position it, install it".)
         finite_be = any(deps[c] in ("aux", "auxpass") and tags[c] in ("VBZ", "VBP", "VBD")
                         and norms is not None and norms[c] == "be" for c in children[h] if c < i)
-        subject = any(deps[c] in ("nsubj", "nsubjpass", "expl") for c in children[h] if c < i)
+        # Not the robot addressed ("before you go and clean it": one step with its cue), nor a subordinate clause.
+        subject = any(deps[c] in ("nsubj", "nsubjpass", "expl") and (norms is None or norms[c] != "you")
+                      for c in children[h] if c < i)
+        if any(deps[c] == "mark" for c in children[h]):
+            return False
         imperative = tags[i] == "VB" and not any(deps[c] in ("nsubj", "nsubjpass", "aux") for c in children[i])
         return (finite_be or subject) and imperative and i > 0 and tags[i - 1] in (",", ":", "CC")
 
