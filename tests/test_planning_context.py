@@ -150,8 +150,17 @@ def test_a_no_that_opens_another_clause_repairs_nothing(planner, text: str) -> N
     assert (C, "tool", "brush") in plan.mentioned_mes
 
 
-@pytest.mark.parametrize("text", ["Wash the dishes in the sink.", "Please clean the kitchen table.",
-                                  "Go and screw the lid on the jar."])
+@pytest.mark.parametrize("text", [
+    "Wash the dishes in the sink.", "Please clean the kitchen table.", "Go and screw the lid on the jar.",
+    # The tagger's slips on an opening imperative, the object as an apposition, a compound that says where:
+    "Vacuum the hallway.", "Clean the garage, please.", "Mop the laundry floor.", "Wipe the kitchen counter top.",
+    # The dirt taken off a surface that is no thing of ours:
+    "Wipe the fingerprints off the fridge door.", "Get the crumbs off the couch.",
+    # Step words that only name a thing:
+    "Take the towels to the washing machine.", "Stack the clean mugs in the cupboard.",
+    # The speaker's own step:
+    "Hand me the nails while I screw the hinge on.",
+])
 def test_a_step_verb_on_a_thing_outside_the_workcell_is_no_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text).subgoals == ()
 
@@ -160,6 +169,8 @@ def test_a_step_verb_on_a_thing_outside_the_workcell_is_no_step(planner, text: s
     ("Wipe the surface with the rag.", (C,)),          # a thing of the workcell, no spot named
     ("Clean the grease off the center.", (C,)),        # dirt by another name, at a spot
     ("next rub the suurface clean with the rag", (C,)),  # misspelt: the spelling corrector knows the word
+    ("Clean center first, then drill.", (C, D)),          # "clean" read as an adjective of a spot is the step
+    ("Wipe the dust off the board.", (C,)),              # the dirt off a thing of the workcell
 ])
 def test_a_step_on_the_workcell_stays(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, {"spots": {"center": {"dirty": True}}}).subgoals == expected

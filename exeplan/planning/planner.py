@@ -265,6 +265,12 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
                 and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
             return "chit-chat (past tense)"
+        # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
+        # is no step for the robot.
+        if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
+                             and toks[x.head].tag in ("VBP", "VBD", "VBZ") and _names_step(toks[x.head], label)
+                             and not any(y.head == x.head and y.tag == "MD" for y in toks) for x in toks):
+            return "the speaker's own step"
         # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
         # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
         # imperative "be careful" is a VB).
@@ -322,17 +328,55 @@ _TOOL_VERBS = frozenset(TOOL_VERB_SUBGOAL)
 
 def outside_the_workcell(units: Sequence[Any]) -> bool:
     """Whether a clause's step verbs all take an object that is no thing of the workcell ("wash the dishes",
-    "clean the kitchen table"): not a spot, tool, requirement, dirt or :data:`~exeplan.vocabulary.WORKCELL_NOUNS`.
-    The planner asks it of instructions that name no spot at all, where such a clause is about something else;
-    dirt has too many names ("the grease", "the gunk") to ask it of the workcell's own instructions."""
+    "clean the kitchen table", "mop the bathroom floor"), or take the dirt off a surface that is not ("wipe
+    the crumbs off the sofa"): not a spot, tool, requirement, dirt or :data:`~exeplan.vocabulary.WORKCELL_NOUNS`
+    (nor one whose compound says where it is: "the stove top"). The planner asks it of instructions that name
+    no spot at all, where such a clause is about something else; dirt has too many names ("the grease", "the
+    gunk") to ask it of the workcell's own instructions. The tagger's slips count: "Clean/JJ the kitchen",
+    "Vacuum/NNP the bedroom" (the object then hangs as an apposition). So does a clause whose step words only
+    name a thing ("put the clothes in the washing machine", "put the clean dishes away")."""
     for u in units:
         toks = list(u.tokens)
-        verbs = [x for x in toks if x.tag.startswith("VB") and LEXICON.find("subgoal", [x.text.lower()])]
-        objects = [o for v in verbs for o in toks if o.head == v.i and o.dep == "dobj"]
-        if not objects or not all(o.tag.startswith("NN") and o.lemma.lower() not in _STEP_OBJECTS and not any(
-                LEXICON.find(c, [o.text.lower()]) for c in ("tool", "req", "spot")) for o in objects):
+        if _names_a_thing(u):
+            continue
+        verbs = [x for x in toks if (x.tag.startswith("VB") or x.head == x.i)
+                 and (LEXICON.find("subgoal", [x.text.lower()]) or x.text.lower() in _TOOL_VERB_SUBGOAL)]
+        objects = [o for v in verbs for o in toks if o.head == v.i and o.dep in ("dobj", "appos", "npadvmod")]
+        surfaces = [o for v in verbs for prep in toks if prep.head == v.i and prep.dep == "prep"
+                    and prep.text.lower() in ("off", "from") for o in toks if o.head == prep.i and o.dep == "pobj"]
+        if not (surfaces and any(_foreign(o, toks) for o in surfaces)) and (
+                not objects or not all(_foreign(o, toks) for o in objects)):
             return False
     return bool(units)
+
+
+def _names_a_thing(unit: Any) -> bool:
+    """Whether the clause's step words all modify a noun that is no thing of ours ("the washing machine", "the
+    clean dishes"; not "clean center", where the tagger read the imperative as an adjective of a spot)."""
+    toks = list(unit.tokens)
+    named = [x for x in toks if any(_names_step(x, sg) for sg in SUBGOALS)]
+    return bool(named) and not matched_steps([unit]) and all(
+        x.dep in ("compound", "amod", "nmod") and 0 <= x.head < len(toks) and x.head != x.i
+        and x.tag in ("NN", "JJ", "VBG") and _foreign(toks[x.head], toks) for x in named)
+
+
+def _names_step(token: Any, subgoal: str) -> bool:
+    """Whether a token is a word of ``subgoal`` (a keyword of the lexicon, inflected or not, or a tool verb)."""
+    word = token.text.lower()
+    base = base_keyword(word) or word
+    return (any(m.value == subgoal for m in LEXICON.find("subgoal", [base]))
+            or _TOOL_VERB_SUBGOAL.get(word) == subgoal)
+
+
+def _foreign(noun: Any, toks: Sequence[Any]) -> bool:
+    """Whether a noun is no thing of the workcell (see :func:`outside_the_workcell`)."""
+    if not noun.tag.startswith("NN") or any(LEXICON.find(c, [noun.text.lower()]) for c in ("tool", "req", "spot")):
+        return False
+    if noun.lemma.lower() not in _STEP_OBJECTS:
+        return True
+    # "the stove top", "the kitchen corner": a compound that is no thing of ours says where the spot is.
+    return any(x.head == noun.i and x.dep == "compound" and x.tag.startswith("NN")
+               and x.lemma.lower() not in _STEP_OBJECTS and not LEXICON.find("spot", [x.text.lower()]) for x in toks)
 
 
 def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
