@@ -305,7 +305,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
                                  and o.i not in repaired for o in toks) for v in verbs):
                 return "a cleaning verb with a tool as its object"
         # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
-        if (tools_only and root.lemma.lower() not in _TOOL_USE and not LEXICON.find("subgoal", [root.text.lower()])
+        # ("give it a brush" gives the brush to the spot: the step, not the tool moved.)
+        to_the_spot = any(x.dep == "dative" and x.text.lower() not in ("me", "us", "him", "her") for x in kids)
+        if (tools_only and not to_the_spot and root.lemma.lower() not in _TOOL_USE
+                and not LEXICON.find("subgoal", [root.text.lower()])
                 and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
                         for o in kids)):
             return "the tools moved, not the spot cleaned"
@@ -341,7 +344,12 @@ def outside_the_workcell(units: Sequence[Any]) -> bool:
             continue
         verbs = [x for x in toks if (x.tag.startswith("VB") or x.head == x.i)
                  and (LEXICON.find("subgoal", [x.text.lower()]) or x.text.lower() in _TOOL_VERB_SUBGOAL)]
-        objects = [o for v in verbs for o in toks if o.head == v.i and o.dep in ("dobj", "appos", "npadvmod")]
+        # (An apposition or adverbial noun is the object only under a verb the tagger took for a noun, in a clause
+        # naming no thing of ours: else it is a time or a name, "drill this time", "Baxter, clear off the dirt".)
+        ours = any(x.lemma.lower() in _STEP_OBJECTS for x in toks)
+        objects = [o for v in verbs for o in toks if o.head == v.i and (
+            o.dep == "dobj" or (o.dep in ("appos", "npadvmod") and not v.tag.startswith("VB") and not ours
+                                and o.tag != "NNP"))]
         surfaces = [o for v in verbs for prep in toks if prep.head == v.i and prep.dep == "prep"
                     and prep.text.lower() in ("off", "from") for o in toks if o.head == prep.i and o.dep == "pobj"]
         if not (surfaces and any(_foreign(o, toks) for o in surfaces)) and (
