@@ -13,7 +13,8 @@ from collections.abc import Sequence
 
 from exeplan import __version__
 from exeplan.collection.versions import StoreError
-from exeplan.commands import UserError
+from exeplan.commands import UserError, extras_needed
+from exeplan.extras import ExtraMissing, extra_of, require
 from exeplan.modelfiles import ModelError
 
 #: The modules of :mod:`exeplan.commands`, in the order ``--help`` lists them (the pipeline's order).
@@ -47,7 +48,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        require(*extras_needed(args), what=getattr(args, "extras_for", None))  # before any work
         return int(args.func(args) or 0)
+    except ExtraMissing as e:
+        print(f"exeplan: error: {e}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as e:  # an optional module imported past the up-front check
+        missing = extra_of(e)
+        if missing is None:
+            raise
+        print(f"exeplan: error: {missing}", file=sys.stderr)
+        return 2
     except (UserError, ModelError) as e:  # a damaged model file is the user's to fix (retrain), as a bad option
         print(f"exeplan: error: {e}", file=sys.stderr)
         return 2

@@ -115,10 +115,13 @@ class Plan:
     executable: bool
     notice: str | None
     world: World
+    #: Who made the plan, as ``(key, value)`` pairs: the exeplan version and the English model that
+    #: parsed (``parser_model``, ``parser_model_version``); written as an object when not empty.
+    provenance: tuple[tuple[str, str], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """The output line of DESIGN section 5.1, keys in the contract's order."""
-        return {
+        out: dict[str, Any] = {
             "id": self.id,
             "method": self.method,
             "task": self.task,
@@ -131,6 +134,9 @@ class Plan:
             "notice": self.notice,
             "world": self.world.to_json(),
         }
+        if self.provenance:
+            out["provenance"] = dict(self.provenance)
+        return out
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> Plan:
@@ -161,7 +167,16 @@ class Plan:
             executable=bool(data.get("executable", False)),
             notice=data.get("notice"),
             world=world,
+            provenance=_provenance(data.get("provenance")),
         )
+
+
+def _provenance(value: Any) -> tuple[tuple[str, str], ...]:
+    if value is None:
+        return ()
+    if not isinstance(value, Mapping):
+        raise PlanFormatError("plan.provenance must be an object")
+    return tuple((str(k), str(v)) for k, v in value.items())
 
 
 def error_line(line_id: str | None, message: str) -> dict[str, Any]:

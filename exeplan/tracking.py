@@ -10,7 +10,6 @@ import logging
 import os
 import sqlite3
 import subprocess
-import warnings
 from collections.abc import Iterator, Mapping
 from contextlib import closing, contextmanager
 from pathlib import Path
@@ -36,9 +35,9 @@ def code_version() -> str:
 
 def _quiet_mlflow() -> None:
     # MLflow's SQLite store logs every schema migration at INFO on first use; users need none of it.
+    # Its warnings are left alone: they are MLflow's to give, and a filter here would hide them process-wide.
     for name in ("mlflow", "alembic", "alembic.runtime.migration"):
         logging.getLogger(name).setLevel(logging.WARNING)
-    warnings.filterwarnings("ignore", module="mlflow")
     os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
 
 
@@ -121,7 +120,9 @@ def run(workspace: Workspace, name: str, *, params: Mapping[str, Any] | None = N
     """An MLflow run with params and the code version.
 
     The run is nested under the active run when there is one (so a stage logs the same way on its
-    own and under ``exeplan reproduce``'s parent run), or when ``nested`` asks for it.
+    own and under ``exeplan reproduce``'s parent run), or when ``nested`` asks for it. A parameter
+    whose value is None (an option left to its default) is not logged: MLflow would store the string
+    ``'None'``.
     """
     import mlflow
 
@@ -130,7 +131,7 @@ def run(workspace: Workspace, name: str, *, params: Mapping[str, Any] | None = N
     with mlflow.start_run(run_name=name, nested=nested or mlflow.active_run() is not None) as active:
         mlflow.set_tags({"exeplan.code_version": code_version(), **(tags or {})})
         if params:
-            mlflow.log_params({k: v for k, v in params.items()})
+            mlflow.log_params({k: v for k, v in params.items() if v is not None})
         yield active
 
 

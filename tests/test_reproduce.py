@@ -141,11 +141,11 @@ def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type
     assert metrics["table4.exeplan.drill.precision"] == pytest.approx(tables["table4"]["exeplan"]["drill"]["precision"])
     assert "table3.SVM.TC.Average.recall" in metrics
     held = json.loads((ws / "reports" / "intervals.json").read_text())["heldout_table3"]["averages"]
-    assert metrics["heldout.table3.NB_nonTC.precision"] == pytest.approx(held["NB nonTC"]["precision"])
+    assert metrics["heldout.table3.NB.nonTC.Average.precision"] == pytest.approx(held["NB nonTC"]["precision"])
     huric = json.loads((ws / "reports" / "intervals.json").read_text())["huric_detections"]
     if huric is not None:
         c = huric["NB TC"]
-        assert metrics["huric.NB_TC.checked"] == pytest.approx(c["checked"] / c["n_commands"])
+        assert metrics["huric.NB.TC.checked"] == pytest.approx(c["checked"] / c["n_commands"])
     generated = json.loads((ws / "reports" / "tables_generated_lab.json").read_text())
     assert metrics["generated_lab.table4.exeplan.Average.recall"] == pytest.approx(
         generated["table4"]["exeplan"]["Average"]["recall"])

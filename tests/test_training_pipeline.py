@@ -31,7 +31,7 @@ def test_train_on_a_small_crowd_and_plan(tmp_path: Path, monkeypatch: pytest.Mon
     mlflow.set_tracking_uri(ws.mlflow_uri)
     run = mlflow.get_run(result.run_id)
     assert {"C", "tol", "seed", "data_hash"} <= set(run.data.params)
-    assert {"ssvm_iterations", "ssvm_final_gap", "train_accuracy"} <= set(run.data.metrics)
+    assert {"ssvm.iterations", "ssvm.final_gap", "ssvm.train_accuracy"} <= set(run.data.metrics)
     arts = {a.path for a in mlflow.MlflowClient().list_artifacts(result.run_id, "models")}
     assert {"models/mln_weights.json", "models/mln_weights.csv", "models/fig9_mln_weights.png",
             "models/detector.json"} <= arts

@@ -129,7 +129,7 @@ def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "sv
     """Algorithm 1 for one classifier / feature space (see :mod:`exeplan.annotation.selftrain`).
 
     With ``track``, the learning curve is logged to MLflow (``workspace``'s store) as the metric series
-    ``selftrain_test_precision`` (and ``selftrain_test_macro_precision``) over the number of additions.
+    ``selftrain.test.precision`` (and ``selftrain.test.macro_precision``) over the number of additions.
     """
     units = corpus.units
     vec = UnitVectorizer(features).fit([units[i] for i in (*split.seed, *split.pool)])
@@ -149,8 +149,8 @@ def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "sv
 
         with tracking.run(workspace, f"selftrain-{classifier}-{features}-{mode}", params=params, nested=True):
             res = go(lambda n, p, m: tracking.log_metrics(
-                {"selftrain_test_precision": p, "selftrain_test_macro_precision": m}, step=n))
-            tracking.log_metrics({"selftrain_seconds": res.seconds, "selftrain_fits": res.n_fits})
+                {"selftrain.test.precision": p, "selftrain.test.macro_precision": m}, step=n))
+            tracking.log_metrics({"selftrain.seconds": res.seconds, "selftrain.fits": res.n_fits})
     else:
         res = go(None)
     known = [k for k, i in enumerate(split.pool) if y[i]]
@@ -237,8 +237,11 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0,
                                             "pool_gold_agreement": run.pool_gold_agreement}
                 if track:
                     from exeplan import tracking
+                    from exeplan.metrics import metric_name
 
-                    tracking.log_metrics({f"lab_{clf}_{feats}_{f}_{m}": v[m] for f, v in table.items()
+                    # The names of tables.json's cells: table3.SVM.TC.Average.recall.
+                    tracking.log_metrics({metric_name(("table3", CLASSIFIER_NAMES[clf], FEATURE_SPACE_NAMES[feats],
+                                                       f, m)): v[m] for f, v in table.items()
                                           for m in ("precision", "recall")})
 
     # The instructions that hold a seed or test clause: the held-out evaluation leaves them out.

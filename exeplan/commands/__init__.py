@@ -8,10 +8,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from exeplan.workspace import OutputPathError, Workspace, check_output_file, incremental_open, partial_path
 
@@ -24,6 +24,25 @@ def add_workspace_argument(parser: argparse.ArgumentParser) -> None:
     """The ``--workspace DIR`` option every job shares."""
     parser.add_argument("--workspace", metavar="DIR", default=None,
                         help="workspace folder (default: $EXEPLAN_WORKSPACE or ./workspace)")
+
+
+#: What a command needs: extra names, or a function of the parsed arguments giving them.
+Needs = tuple[str, ...] | Callable[[argparse.Namespace], Sequence[str]]
+
+
+def needs(parser: argparse.ArgumentParser, extras: Needs) -> None:
+    """Declare the extras (:mod:`exeplan.extras`) a command needs; ``exeplan`` checks them before it runs.
+
+    ``extras`` is a tuple of names, or a function of the parsed arguments (``plan`` needs ``sim`` only
+    with ``--simulate``).
+    """
+    parser.set_defaults(extras=extras, extras_for=parser.prog)
+
+
+def extras_needed(args: argparse.Namespace) -> tuple[str, ...]:
+    """The extras the parsed command needs (none when it declared none)."""
+    declared: Any = getattr(args, "extras", ())
+    return tuple(declared(args) if callable(declared) else declared)
 
 
 def workspace_of(args: argparse.Namespace) -> Workspace:

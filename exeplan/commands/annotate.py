@@ -6,9 +6,14 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
 
 DEFAULT_DETECTOR = Path("models") / "annotation" / "detector-svm-tc.json"
+
+
+def _tracking(args: argparse.Namespace) -> tuple[str, ...]:
+    """MLflow (the train extra) unless ``--no-track``."""
+    return () if args.no_track else ("train",)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,6 +51,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--seed", type=int, default=0)
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     q.set_defaults(func=_selftrain)
+    needs(q, _tracking)
 
     q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
     add_workspace_argument(q)
@@ -61,6 +67,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool")
     q.add_argument("--seed", type=int, default=0)
     q.set_defaults(func=_crowdlabel)
+    needs(q, ("crowd",))
 
     q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
     add_workspace_argument(q)
@@ -68,6 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--huric", default=None, metavar="DIR", help="HuRIC folder (default: ../shared/corpora/huric)")
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     q.set_defaults(func=_evaluate)
+    needs(q, _tracking)
 
 
 def _require_store(ws: Any) -> None:
@@ -274,18 +282,19 @@ def _evaluate(args: argparse.Namespace) -> int:
     atomic_write_json(ws.reports / "annotation_evaluation.json", report)
     if not args.no_track:
         from exeplan import tracking
+        from exeplan.metrics import metric_name
 
         with tracking.run(ws, "annotation-evaluate", params={"detector": args.detector or str(DEFAULT_DETECTOR)}):
             metrics = {}
             if "huric" in report:
-                metrics.update({"huric_pos_accuracy": report["huric"]["parser"]["pos_accuracy"],
-                                "huric_uas": report["huric"]["parser"]["uas"],
-                                "huric_false_detection_share": report["huric"]["detections"]["share"]})
+                metrics.update({"huric.parser.pos_accuracy": report["huric"]["parser"]["pos_accuracy"],
+                                "huric.parser.uas": report["huric"]["parser"]["uas"],
+                                "huric.false_detection_share": report["huric"]["detections"]["share"]})
             for clf, cols in report.get("lab_table3", {}).items():
                 for feats, table in cols.items():
                     for f, v in table.items():
                         for m in ("precision", "recall"):
-                            metrics[f"lab_{clf}_{feats}_{f}_{m}"] = v[m]
+                            metrics[metric_name(("table3", clf, feats, f, m))] = v[m]
             tracking.log_metrics(metrics)
     print(f"wrote {ws.reports / 'annotation_evaluation.json'}")
     return 0

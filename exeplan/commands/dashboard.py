@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
 from exeplan.workspace import ENV_VAR
 
 DEFAULT_PORT = 8501
@@ -43,6 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--port", type=int, default=DEFAULT_PORT, metavar="N",
                    help=f"port on 127.0.0.1 (default: {DEFAULT_PORT})")
     p.set_defaults(func=_run)
+    needs(p, ("dashboard",))
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -7,21 +7,11 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from exeplan.commands import UserError, add_workspace_argument, output_file, workspace_of, writing
-from exeplan.limits import (
-    MAX_INSTRUCTION_CHARS,
-    MAX_LINE_BYTES,
-    MAX_PLAN_STEPS,
-    InputTooLarge,
-    check_instruction,
-    positive_int,
-)
-from exeplan.lines import InputLine, dump_line, line_id, parse_object, read_lines
+from exeplan.commands import UserError, add_workspace_argument, needs, output_file, workspace_of, writing
+from exeplan.limits import MAX_INSTRUCTION_CHARS, MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
+from exeplan.lines import InputLine, dump_line, read_lines
+from exeplan.planlines import BATCH, plan_lines
 from exeplan.plans import error_line
-from exeplan.world import World, WorldError
-
-#: Instructions planned per batch (parsing and detection run once per batch).
-BATCH = 256
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -45,63 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
     add_workspace_argument(p)
     p.set_defaults(func=run)
-
-
-def parse_line(line: InputLine, max_chars: int = MAX_INSTRUCTION_CHARS
-               ) -> tuple[str | None, str | None, World | None, str | None]:
-    """``(id, text, world, error)`` of one input line; ``error`` says what is wrong with a bad line.
-
-    The line is checked against ``instruction.schema.json`` (:mod:`exeplan.schemas`) and its text
-    against ``max_chars`` (:func:`exeplan.limits.check_instruction`); ``id`` is the line's id as a
-    string (the line number when it has none).
-    """
-    where = f"line {line.number}"
-    if line.text is None:
-        return None, None, None, f"{where}: {line.problem}"
-    obj, why = parse_object(line.text, "instruction")
-    given = obj.get("id") if obj is not None else None
-    # A line without an id is named by its number; one whose id is unusable carries none.
-    the_id = line_id(obj, default=str(line.number) if obj is not None and given is None else None)
-    if why is not None:
-        return the_id, None, None, f"{where}: {why}"
-    assert obj is not None
-    text = obj["text"]
-    try:
-        check_instruction(text, max_chars)
-        world = World.from_json(obj.get("world"))
-    except InputTooLarge as e:
-        return the_id, None, None, f"{where}: {e}"
-    except WorldError as e:
-        return the_id, None, None, f"{where}: bad world: {e}"
-    return the_id, text, world, None
-
-
-def _plan_batch(planner: Any, lines: list[InputLine], max_chars: int) -> list[dict[str, Any]]:
-    """The output rows of a batch of input lines, in their order: a plan or an error line each."""
-    rows: list[dict[str, Any] | None] = []
-    todo: list[tuple[int, str, str, World]] = []
-    for line in lines:
-        line_id_, text, world, error = parse_line(line, max_chars)
-        if error is not None:
-            rows.append(error_line(line_id_, error))
-        else:
-            rows.append(None)
-            todo.append((len(rows) - 1, line_id_, text, world))  # type: ignore[arg-type]
-    if not todo:
-        return rows  # type: ignore[return-value]
-    items = [(i, t, w) for _, i, t, w in todo]
-    try:
-        plans = planner.plan_many(items) if hasattr(planner, "plan_many") else \
-            [planner.plan(t, w, id=i) for i, t, w in items]
-        for (pos, *_), plan in zip(todo, plans, strict=True):
-            rows[pos] = plan.to_json()
-    except Exception:  # one bad instruction must not lose the batch: retry one by one
-        for pos, i, t, w in todo:
-            try:
-                rows[pos] = planner.plan(t, w, id=i).to_json()
-            except Exception as e:  # reported in the line; the run goes on
-                rows[pos] = error_line(i, f"planning failed: {type(e).__name__}: {e}")
-    return rows  # type: ignore[return-value]
+    needs(p, lambda a: ("sim",) if a.simulate else ())
 
 
 def _batches(lines: Iterator[InputLine], n: int) -> Iterator[list[InputLine]]:
@@ -147,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     n = n_err = n_exec = 0
     with writing(out) as fh:
         for batch in _batches(lines, BATCH):
-            for row in _plan_batch(planner, batch, args.max_instruction_chars):
+            for row in plan_lines(planner, batch, args.max_instruction_chars):
                 fh.write(dump_line(row, error_line(None, "the plan cannot be written as UTF-8")))
                 n, n_err, n_exec = n + 1, n_err + ("error" in row), n_exec + bool(row.get("executable"))
                 if args.simulate:

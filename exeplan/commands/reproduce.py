@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import add_workspace_argument, workspace_of
+from exeplan.commands import add_workspace_argument, needs, workspace_of
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
 
@@ -33,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                         f"all cores, {default_jobs()} here); the outputs do not depend on N")
     p.add_argument("--quiet", action="store_true", help="no progress bars on stderr, only the stage lines")
     p.set_defaults(func=run)
+    needs(p, lambda a: ("train",) if a.no_simulate else ("train", "sim"))
 
 
 def run(args: argparse.Namespace) -> int:

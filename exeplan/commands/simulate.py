@@ -19,7 +19,7 @@ import argparse
 import os
 import sys
 
-from exeplan.commands import UserError, output_file, writing
+from exeplan.commands import UserError, needs, output_file, writing
 from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import dump_line, read_lines
 from exeplan.parallel import bar_enabled, default_jobs, progress, write_above
@@ -50,6 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar and no per-plan lines on stderr, only the summary line")
     p.set_defaults(func=run)
+    needs(p, ("sim",))
 
 
 def run(args: argparse.Namespace) -> int:

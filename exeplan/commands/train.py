@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -21,6 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_workspace_argument(p)
     p.set_defaults(func=run)
+    needs(p, ("train",))  # cvxpy for the SSVM and matplotlib for its figure, even with --no-track
 
 
 def run(args: argparse.Namespace) -> int:

@@ -396,21 +396,24 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
                 log(f"{prefix} done in {seconds:.1f} s (elapsed {time.perf_counter() - start:.0f} s): {summary}")
 
     if track:
-        run_params = {**{k: v for k, v in asdict(config).items()}, "code_hash": _code_hash()[:16]}
+        from exeplan.annotation.parsing import model_provenance
+
+        run_params = {**asdict(config), "code_hash": _code_hash()[:16], **dict(model_provenance())}
         with tracking.run(workspace, "reproduce", params=run_params) as parent:
             body()
             result.tables = json.loads((workspace.reports / "tables.json").read_text(encoding="utf-8"))
             tracking.log_metrics({metric_name(p): v for p, v in flatten(result.tables).items()})
-            # Beyond the paper: Table 3 on the crowd's held-out instructions ("heldout.table3.SVM_TC.recall").
+            # Beyond the paper: Table 3 on the crowd's held-out instructions ("heldout.table3.SVM.TC.Average.recall",
+            # the cells' names of tables.json behind the set's name).
             held = json.loads((workspace.reports / "intervals.json").read_text(encoding="utf-8")).get("heldout_table3")
             if held:
-                tracking.log_metrics({metric_name(("heldout", "table3", d, k)): v
+                tracking.log_metrics({metric_name(("heldout", "table3", *d.split(), "Average", k)): v
                                       for d, avg in held["averages"].items() for k, v in avg.items()})
-            # ... and the share of HuRIC's real commands each detector finds a sub-goal in ("huric.SVM_TC.checked").
+            # ... and the share of HuRIC's real commands each detector finds a sub-goal in ("huric.SVM.TC.checked").
             huric = json.loads((workspace.reports / "intervals.json").read_text(encoding="utf-8")).get(
                 "huric_detections")
             if huric:
-                tracking.log_metrics({metric_name(("huric", d, k)): c[k] / c["n_commands"]
+                tracking.log_metrics({metric_name(("huric", *d.split(), k)): c[k] / c["n_commands"]
                                       for d, c in huric.items() for k in ("raw", "checked")})
             # The lab sets beside the default one ("generated_lab.table4.exeplan.Average.precision"), and the
             # default one per kind of writer ("by_writer_kind.terse_operator.exeplan.executable_and_correct").
@@ -421,8 +424,8 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
                 "by_writer_kind") or {}
             tracking.log_metrics({metric_name(("by_writer_kind", kind, *p)): v
                                   for kind, row in by_kind.items() for p, v in flatten(row).items()})
-            tracking.log_metrics({"reproduce_seconds": time.perf_counter() - start,
-                                  "stages_reused": len(result.reused)})
+            tracking.log_metrics({"reproduce.seconds": time.perf_counter() - start,
+                                  "reproduce.stages_reused": len(result.reused)})
             import mlflow
 
             mlflow.log_artifacts(str(workspace.reports), artifact_path="reports")

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan import __version__
 from exeplan.collection.sentences import split_sentences
 from exeplan.planning.executability import assess
 from exeplan.plans import MES, Plan, Step, Triple
@@ -71,4 +72,4 @@ class LiteralPlanner:
         return Plan(id=id, method=self.method, task=task, subgoals=tuple(subgoals),
                     formulas=tuple(formulas_of(subgoals)), mentioned_mes=tuple(dict.fromkeys(triples)),
                     steps=tuple(steps), executability=a.score, executable=a.executable, notice=a.notice,
-                    world=w)
+                    world=w, provenance=(("exeplan", __version__),))  # reads words: no parser model

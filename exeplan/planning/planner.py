@@ -706,10 +706,19 @@ class Planner:
         if missing:
             raise ModelsMissing(f"no trained models in {ws.models} ({', '.join(missing)} missing): make them "
                                 "with `exeplan train` (or `exeplan reproduce`)")
-        detector = SubgoalDetector.load(detector_path(ws))
-        weights = load_weights(weights_path(ws))  # raises ModelError naming the file, as the other loaders
-        knowledge = KnowledgeBase.load(knowledge_path(ws))
-        return cls(detector=detector, weights=weights, knowledge=knowledge, parser=Parser(ws, progress=False))
+        return cls.from_files(detector_path(ws), weights_path(ws), knowledge_path(ws),
+                              parser=Parser(ws, progress=False))
+
+    @classmethod
+    def from_files(cls, detector: str | Path, weights: str | Path, knowledge: str | Path,
+                   parser: Parser | None = None) -> Planner:
+        """The planner with the three model files given by path (as the MLflow model holds them).
+
+        Raises :class:`exeplan.modelfiles.ModelError` naming a damaged file.
+        """
+        return cls(detector=SubgoalDetector.load(Path(detector)),
+                   weights=load_weights(Path(weights)),  # raises ModelError naming the file, as the other loaders
+                   knowledge=KnowledgeBase.load(Path(knowledge)), parser=parser)
 
     # -- the stages --------------------------------------------------------------------------------------
     def skeletons(self, parsed: Sequence[ParsedInstruction]) -> list[Skeleton]:
@@ -841,7 +850,8 @@ class Planner:
             if asked.events and not skeleton.events:  # every step asked for, the board already is so
                 return Plan(id=id, method=self.method, task=self.task_of(asked), subgoals=(), formulas=(),
                             mentioned_mes=(), steps=(), executability=1.0, executable=True, world=w,
-                            notice=f"nothing to do: the board already is as asked ({', '.join(asked.subgoals)})")
+                            notice=f"nothing to do: the board already is as asked ({', '.join(asked.subgoals)})",
+                            provenance=self.provenance)
         else:
             stated = self.interpreter.extract(skeleton, text)
         task = self.task_of(skeleton)
@@ -860,7 +870,16 @@ class Planner:
             notice = f"no spot named: please say where{which}; {notice}"
         return Plan(id=id, method=self.method, task=task, subgoals=skeleton.subgoals,
                     formulas=skeleton.formulas, mentioned_mes=stated.mentioned_mes, steps=tuple(steps),
-                    executability=a.score, executable=a.executable, notice=notice, world=w)
+                    executability=a.score, executable=a.executable, notice=notice, world=w,
+                    provenance=self.provenance)
+
+    @cached_property
+    def provenance(self) -> tuple[tuple[str, str], ...]:
+        """Written into every plan: the exeplan version and the English model that parsed."""
+        from exeplan import __version__
+
+        assert self.parser is not None
+        return (("exeplan", __version__), *self.parser.provenance)
 
     @cached_property
     def normalise(self) -> Normaliser:

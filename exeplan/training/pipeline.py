@@ -244,7 +244,8 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
     if track:
         run_id = _log_mlflow(workspace, config, data_hash, svm, acc, det_acc, len(X),
                              [weights_path(workspace), csv_path, fig_path, detector_path(workspace),
-                              knowledge_path(workspace), workspace.models / "training.json"])
+                              knowledge_path(workspace), workspace.models / "training.json"],
+                             parser.provenance)
     return TrainResult(weights=weights, n_instructions=len(parsed), n_examples=len(X), n_units=len(units),
                        ssvm_iterations=svm.n_iter_, ssvm_gap=svm.gap_, ssvm_objective=svm.objective_,
                        ssvm_seconds=svm.fit_seconds_, train_accuracy=acc, detector_accuracy=det_acc,
@@ -252,23 +253,29 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
 
 
 def _log_mlflow(workspace: Workspace, config: TrainConfig, data_hash: str, svm: OneSlackSSVM, acc: float,
-                det_acc: float, n_examples: int, artifacts: list[Path]) -> str:
+                det_acc: float, n_examples: int, artifacts: list[Path],
+                parser_provenance: tuple[tuple[str, str], ...] = ()) -> str:
+    """The train run: params (with the English model that parsed), metrics, the model files as artifacts,
+    the corpus as the run's input and the planner as a registered MLflow model (:mod:`exeplan.mlflow_model`)."""
     import mlflow
 
     from exeplan import tracking
+    from exeplan.mlflow_model import log_corpus, log_planner
 
     params = {"C": config.C, "tol": config.tol, "max_iter": config.max_iter, "seed": config.seed,
               "labels": config.labels, "n_seed": config.n_seed, "detector_C": config.detector_C,
-              "data_hash": data_hash, "n_examples": n_examples}
+              "data_hash": data_hash, "n_examples": n_examples, **dict(parser_provenance)}
     with tracking.run(workspace, "train", params=params) as active:
-        tracking.log_metrics({"ssvm_iterations": svm.n_iter_, "ssvm_final_gap": svm.gap_,
-                              "ssvm_objective": svm.objective_, "ssvm_seconds": svm.fit_seconds_,
-                              "train_accuracy": acc, "detector_train_accuracy": det_acc})
+        tracking.log_metrics({"ssvm.iterations": svm.n_iter_, "ssvm.final_gap": svm.gap_,
+                              "ssvm.objective": svm.objective_, "ssvm.seconds": svm.fit_seconds_,
+                              "ssvm.train_accuracy": acc, "detector.train_accuracy": det_acc})
         for h in svm.history_:
-            mlflow.log_metric("ssvm_violation", h["violation"], step=int(h["iteration"]))
+            mlflow.log_metric("ssvm.violation", h["violation"], step=int(h["iteration"]))
         for p in artifacts:
             if Path(p).exists():
                 mlflow.log_artifact(str(p), artifact_path="models")
+        log_corpus(workspace)
+        log_planner([detector_path(workspace), weights_path(workspace), knowledge_path(workspace)])
         return str(active.info.run_id)
 
 
