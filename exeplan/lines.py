@@ -21,6 +21,7 @@ Examples
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,18 +53,26 @@ def read_lines(path: str | Path, max_bytes: int = MAX_LINE_BYTES) -> Iterator[In
     The file is opened before this returns, so a missing or unreadable file raises ``OSError`` here,
     before any work. A line that is not UTF-8, or longer than ``max_bytes``, comes with a problem
     instead of its text (the long one is skipped unread), so the caller can report it and go on.
+    ``path`` ``-`` (:data:`STDIO`) is the standard input, read as bytes and left open.
     """
+    if str(path) == STDIO:
+        return _lines(sys.stdin.buffer, max_bytes, "the standard input", close=False)
     fh = open(path, "rb")  # noqa: SIM115 - the generator below owns it and closes it
     return _lines(fh, max_bytes, str(path))
 
 
-def _lines(fh: IO[bytes], max_bytes: int, name: str) -> Iterator[InputLine]:
+#: The path that means the standard input (for an input option) or output (for an output option).
+STDIO = "-"
+
+
+def _lines(fh: IO[bytes], max_bytes: int, name: str, close: bool = True) -> Iterator[InputLine]:
     try:
         yield from _numbered(fh, max_bytes)
     except OSError as e:
         raise LineReadError(f"cannot read {name}: {e}") from None
     finally:
-        fh.close()
+        if close:
+            fh.close()
 
 
 def _numbered(fh: IO[bytes], max_bytes: int) -> Iterator[InputLine]:

@@ -51,6 +51,7 @@ def test_the_registered_model_plans_as_exeplan_plan_does(small_workspace: Path, 
     rows[3] = {"id": rows[3]["id"], "text": rows[3]["text"], "world": json.dumps(rows[3]["world"])}  # JSON text too
     rows.append({"id": "no-text", "text": "", "world": None})  # an error line, as exeplan plan writes it
     lines = [{k: v for k, v in r.items() if v is not None} for r in rows]
+    lines[3]["world"] = json.loads(lines[3]["world"])  # the same world, as an object in the file
     (tmp_path / "in.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines), encoding="utf-8")
     assert exeplan(["plan", "--workspace", str(ws), "--in", str(tmp_path / "in.jsonl"),
                     "--out", str(tmp_path / "out.jsonl")]) == 0

@@ -11,7 +11,8 @@ import pytest
 from planning_helpers import ready_workspace
 
 KEYS_5_1 = ["id", "method", "task", "subgoals", "formulas", "mentioned_mes", "steps", "executability",
-            "executable", "notice", "world"]
+            "executable", "notice", "world",
+            "provenance"]  # beyond DESIGN 5.1: what made the plan (issue 19: the English model and its version)
 
 
 def run_plan(*args: str) -> subprocess.CompletedProcess[str]:

@@ -12,7 +12,8 @@ from exeplan.plans import Plan
 from exeplan.world import World
 
 KEYS_5_1 = ["id", "method", "task", "subgoals", "formulas", "mentioned_mes", "steps", "executability",
-            "executable", "notice", "world"]
+            "executable", "notice", "world",
+            "provenance"]  # beyond DESIGN 5.1: what made the plan (issue 19: the English model and its version)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +34,7 @@ def test_fig10_drill_install_clean(planner) -> None:  # type: ignore[no-untyped-
     assert p.steps[0].stated == ("loc",)
 
 
-def test_json_line_has_exactly_the_5_1_keys(planner) -> None:  # type: ignore[no-untyped-def]
+def test_json_line_has_exactly_the_5_1_keys_and_provenance(planner) -> None:  # type: ignore[no-untyped-def]
     line = planner.plan("Drill a hole at the upper right corner.", id="a17").to_json()
     assert list(line) == KEYS_5_1
     assert list(line["steps"][0]) == ["subgoal", "origin", "mes"]

@@ -15,6 +15,10 @@ from typing import IO, Any
 
 from exeplan.workspace import OutputPathError, Workspace, check_output_file, incremental_open, partial_path
 
+#: The path that means the standard input or output, as :data:`exeplan.lines.STDIO` (not imported from
+#: there: every command imports this module, and ``exeplan.lines`` loads the schemas).
+STDIO = "-"
+
 
 class UserError(Exception):
     """An error the user can fix (bad file, bad option); ``exeplan`` prints it without a traceback."""
@@ -52,12 +56,25 @@ def workspace_of(args: argparse.Namespace) -> Workspace:
 def output_file(path: str | os.PathLike[str], option: str = "--out") -> Path:
     """The checked file an output option names (:func:`exeplan.workspace.check_output_file`), before any work.
 
-    Write to the path returned: for a symlink it is the link's target, so the link is kept.
+    Write to the path returned: for a symlink it is the link's target, so the link is kept. ``-``
+    (:data:`exeplan.lines.STDIO`) is the standard output, returned as ``Path("-")`` (see :func:`writing`).
     """
+    if str(path) == STDIO:
+        return Path(STDIO)
     try:
         return check_output_file(path, option)
     except OutputPathError as e:
         raise UserError(str(e)) from None
+
+
+def is_stdout(out: str | os.PathLike[str] | None) -> bool:
+    """Whether an output option names the standard output (``-``)."""
+    return out is not None and str(out) == STDIO
+
+
+def report_stream(out: str | os.PathLike[str] | None) -> IO[str]:
+    """Where a command prints its summary: stderr when its output goes to stdout, else stdout."""
+    return sys.stderr if is_stdout(out) else sys.stdout
 
 
 @contextmanager
@@ -65,10 +82,18 @@ def writing(out: Path) -> Iterator[IO[str]]:
     """:func:`exeplan.workspace.incremental_open` for a command's JSON Lines output.
 
     A failure says where the lines written before it are kept (``OUT.partial``); an unreadable input
-    (:class:`exeplan.lines.LineReadError`) or an unwritable output becomes a :class:`UserError`.
+    (:class:`exeplan.lines.LineReadError`) or an unwritable output becomes a :class:`UserError`. For
+    ``Path("-")`` the lines go to the standard output as they come (no partial file).
     """
     from exeplan.lines import LineReadError  # here: every command imports this module, few read lines
 
+    if is_stdout(out):
+        try:
+            yield sys.stdout
+            sys.stdout.flush()
+        except LineReadError as e:
+            raise UserError(str(e)) from None
+        return
     try:
         with incremental_open(out) as fh:
             yield fh

@@ -27,7 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     q = sub.add_parser("parse", help="parse the store's instructions into units (only new sentences are parsed)")
     add_workspace_argument(q)
-    q.add_argument("--show", type=int, default=0, metavar="N", help="print the units of the first N instructions")
+    q.add_argument("--show", type=int, default=0, metavar="N",
+                   help="print the units of the first N instructions (default: %(default)s, none)")
     q.set_defaults(func=_parse)
 
     q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
@@ -36,36 +37,46 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                    "With --compare, run the faithful and the fast mode and report their agreement.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(q)
-    q.add_argument("--classifier", choices=("svm", "nb", "all"), default="all")
-    q.add_argument("--features", choices=("tc", "nontc", "all"), default="all")
-    q.add_argument("--mode", choices=("faithful", "fast", "batch"), default="fast")
+    q.add_argument("--classifier", choices=("svm", "nb", "all"), default="all",
+                   help="the SVM, naive Bayes or both (default: %(default)s)")
+    q.add_argument("--features", choices=("tc", "nontc", "all"), default="all",
+                   help="task-centered features, bag of words or both (default: %(default)s)")
+    q.add_argument("--mode", choices=("faithful", "fast", "batch"), default="fast",
+                   help="Algorithm 1 as written (refit per addition), the same with warm starts, or in batches "
+                        "(default: %(default)s)")
     q.add_argument("--compare", action="store_true",
                    help="run faithful and fast (SVM, TC) on the same split; report time and label agreement")
-    q.add_argument("--labels", choices=("gold", "file"), default="gold", help="where seed and test labels come from")
-    q.add_argument("--n-seed", type=int, default=50)
-    q.add_argument("--n-unlabelled", type=int, default=4000)
-    q.add_argument("--n-test", type=int, default=50)
-    q.add_argument("--eval-every", type=int, default=100, metavar="K", help="test precision every K additions")
-    q.add_argument("--C", type=float, default=1.0, help="SVM trade-off C")
-    q.add_argument("--alpha", type=float, default=0.1, help="NB smoothing")
-    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--labels", choices=("gold", "file"), default="gold",
+                   help="where seed and test labels come from (default: %(default)s)")
+    q.add_argument("--n-seed", type=int, default=50, help="labelled seed units (default: %(default)s)")
+    q.add_argument("--n-unlabelled", type=int, default=4000,
+                   help="unlabelled units the detector labels itself (default: %(default)s)")
+    q.add_argument("--n-test", type=int, default=50, help="labelled test units (default: %(default)s)")
+    q.add_argument("--eval-every", type=int, default=100, metavar="K",
+                   help="test precision every K additions (default: %(default)s)")
+    q.add_argument("--C", type=float, default=1.0, help="SVM trade-off C (default: %(default)s)")
+    q.add_argument("--alpha", type=float, default=0.1, help="NB smoothing (default: %(default)s)")
+    q.add_argument("--seed", type=int, default=0,
+                   help="seed of the split into seed, pool and test (default: %(default)s)")
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     q.set_defaults(func=_selftrain)
     needs(q, _tracking)
 
     q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
     add_workspace_argument(q)
-    q.add_argument("--annotator", default="annotator", help="your name or id, stored with each answer")
+    q.add_argument("--annotator", default="annotator",
+                   help="your name or id, stored with each answer (default: %(default)s)")
     q.add_argument("--detector", default=None,
                    help=f"detector JSON for the order (default: WORKSPACE/{DEFAULT_DETECTOR})")
-    q.add_argument("--limit", type=int, default=None, help="stop after N answers")
+    q.add_argument("--limit", type=int, default=None, help="stop after N answers (default: no limit)")
     q.set_defaults(func=_label)
 
     q = sub.add_parser("crowdlabel", help="annotation HIT + simulated crowd answers, aggregated with crowd-kit")
     add_workspace_argument(q)
-    q.add_argument("--n-units", type=int, default=500, help="units to send (drawn from those with gold)")
-    q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool")
-    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--n-units", type=int, default=500,
+                   help="units to send (drawn from those with gold; default: %(default)s)")
+    q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool (default: %(default)s)")
+    q.add_argument("--seed", type=int, default=0, help="seed of the draw and the labellers (default: %(default)s)")
     q.set_defaults(func=_crowdlabel)
     needs(q, ("crowd",))
 

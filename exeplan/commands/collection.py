@@ -135,7 +135,7 @@ def _add_review(group: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output CSV (default: WORKSPACE/reports/review.csv)")
     p.add_argument("--batch", metavar="NAME", default=None,
-                   help="only the assignments ingested from this batch file (its file name)")
+                   help="only the assignments ingested from this batch file (its file name; default: every batch)")
     p.set_defaults(func=_run_review)
 
 

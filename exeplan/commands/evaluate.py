@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from exeplan.commands import UserError, output_file
+from exeplan.commands import UserError, is_stdout, output_file, report_stream
 from exeplan.evaluation.evaluate import GROUPINGS, EvaluationInputError, evaluate, evaluate_by, read_gold, read_plans
 from exeplan.evaluation.report import markdown_table
 from exeplan.workspace import atomic_write_json
@@ -18,12 +18,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         description="Compute the paper's metrics (DESIGN section 6) for plans made by 'exeplan plan' against a "
                     "gold file: the input of 'exeplan plan' plus \"gold\": {task, subgoals, mes, goal}. "
                     "Lines are matched by id.")
-    p.add_argument("--gold", required=True, metavar="FILE.jsonl", help="instructions with gold")
-    p.add_argument("--plans", required=True, metavar="FILE.jsonl", help="output of 'exeplan plan'")
-    p.add_argument("--out", metavar="FILE.json", help="also write the results as JSON")
+    p.add_argument("--gold", required=True, metavar="FILE.jsonl", help="instructions with gold ('-': stdin)")
+    p.add_argument("--plans", required=True, metavar="FILE.jsonl", help="output of 'exeplan plan' ('-': stdin)")
+    p.add_argument("--out", metavar="FILE.json",
+                   help="also write the results as JSON ('-': the standard output, the tables then go to stderr; "
+                        "default: none)")
     p.add_argument("--by", choices=GROUPINGS,
                    help="also a table per group: 'writer' (kind of writer, from each line's \"writer\"; the "
-                        "volunteers' corpus names its writers' kinds) or 'task' (the gold task)")
+                        "volunteers' corpus names its writers' kinds) or 'task' (the gold task; default: no groups)")
     p.set_defaults(func=run)
 
 
@@ -44,28 +46,37 @@ def _group_table(groups: dict[str, dict[str, Any]]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     out = output_file(args.out) if args.out else None  # checked before the work starts
+    if args.gold == "-" and args.plans == "-":
+        raise UserError("--gold and --plans cannot both be the standard input")
     try:
         golds, plans = read_gold(args.gold), read_plans(args.plans)
     except EvaluationInputError as e:
         raise UserError(str(e)) from None
     result: dict[str, Any] = evaluate(golds, plans)
-    print(f"{result['n']} instructions, {result['missing']} without a plan\n")
-    print("Plan identification (Table 4)\n")
-    print(markdown_table(result["plan_identification"], ("precision", "recall")))
-    print("\nMES mapping and executable plans (Table 5)\n")
-    print(markdown_table(result["mes_mapping"], ("mes_precision", "mes_recall", "executable_proportion")))
-    print("\nFormula detection (Table 3)\n")
-    print(markdown_table(result["formulas"], ("precision", "recall")))
-    print(f"\nexecutable: {result['executable_proportion']:.3f}   "
+    stream = report_stream(args.out)  # the tables: stderr when the JSON goes to stdout
+
+    def say(text: str) -> None:
+        print(text, file=stream)
+
+    say(f"{result['n']} instructions, {result['missing']} without a plan\n")
+    say("Plan identification (Table 4)\n")
+    say(markdown_table(result["plan_identification"], ("precision", "recall")))
+    say("\nMES mapping and executable plans (Table 5)\n")
+    say(markdown_table(result["mes_mapping"], ("mes_precision", "mes_recall", "executable_proportion")))
+    say("\nFormula detection (Table 3)\n")
+    say(markdown_table(result["formulas"], ("precision", "recall")))
+    say(f"\nexecutable: {result['executable_proportion']:.3f}   "
           f"executable and reaching the gold goal: {result['correct_executable_proportion']:.3f}   "
           f"exact sub-goal sequence: {result['exact_subgoal_sequence']:.3f}")
     if args.by:
         from exeplan.collection.volunteers import writer_kinds
 
         result["by"] = {"grouping": args.by, "groups": evaluate_by(golds, plans, args.by, writer_kinds())}
-        print(f"\nBy {args.by}{' kind' if args.by == 'writer' else ''}\n")
-        print(_group_table(result["by"]["groups"]))
-    if out is not None:
+        say(f"\nBy {args.by}{' kind' if args.by == 'writer' else ''}\n")
+        say(_group_table(result["by"]["groups"]))
+    if is_stdout(out):
+        print(json.dumps(result, indent=2, ensure_ascii=False))
+    elif out is not None:
         atomic_write_json(out, result)
     else:
         json.dumps(result)  # fail loudly here, not later, if the result is not serialisable

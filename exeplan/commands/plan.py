@@ -7,7 +7,16 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from exeplan.commands import UserError, add_workspace_argument, needs, output_file, workspace_of, writing
+from exeplan.commands import (
+    UserError,
+    add_workspace_argument,
+    is_stdout,
+    needs,
+    output_file,
+    report_stream,
+    workspace_of,
+    writing,
+)
 from exeplan.limits import MAX_INSTRUCTION_CHARS, MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import InputLine, dump_line, read_lines
 from exeplan.planlines import BATCH, plan_lines
@@ -21,14 +30,17 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                     "in input order (DESIGN section 5.1). A bad line gets {\"id\", \"error\"} and the run goes "
                     "on. The models come from the workspace (made by 'exeplan train' or 'exeplan reproduce'); "
                     "without them, or with a damaged model file, the command stops and says so.")
-    p.add_argument("--in", dest="inp", required=True, metavar="instructions.jsonl")
-    p.add_argument("--out", required=True, metavar="plans.jsonl")
+    p.add_argument("--in", dest="inp", required=True, metavar="instructions.jsonl",
+                   help="one instruction per line: {\"id\", \"text\", \"world\"} ('-': the standard input)")
+    p.add_argument("--out", required=True, metavar="plans.jsonl",
+                   help="one plan per line, in input order ('-': the standard output; the summary goes to stderr)")
     p.add_argument("--method", choices=("exeplan", "literal"), default="exeplan",
                    help="exePlan (default) or the Literal Interpretation baseline")
     p.add_argument("--simulate", action="store_true",
                    help="also validate each plan in the MuJoCo workcell (results as 'exeplan simulate' writes them)")
     p.add_argument("--sim-out", metavar="RESULTS.jsonl", default=None,
-                   help="where --simulate writes its results (default: OUT with .sim.jsonl)")
+                   help="where --simulate writes its results (default: OUT with .sim.jsonl; required when OUT "
+                        "is '-')")
     p.add_argument("--max-instruction-chars", type=positive_int, default=MAX_INSTRUCTION_CHARS, metavar="N",
                    help="a longer instruction gets an error line instead of a plan (default: %(default)s)")
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
@@ -74,6 +86,10 @@ def _open_input(path: str, max_instruction_chars: int) -> Iterator[InputLine]:
 def run(args: argparse.Namespace) -> int:
     # Every path is checked before the (long) work starts.
     out = output_file(args.out)
+    if args.simulate and is_stdout(args.out) and not args.sim_out:
+        raise UserError("--simulate with --out -: give --sim-out FILE (the results have no default beside stdout)")
+    if args.simulate and is_stdout(args.out) and is_stdout(args.sim_out):
+        raise UserError("--out and --sim-out cannot both be the standard output")
     sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
     lines = _open_input(args.inp, args.max_instruction_chars)
     planner = _load_planner(args)
@@ -86,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
                 n, n_err, n_exec = n + 1, n_err + ("error" in row), n_exec + bool(row.get("executable"))
                 if args.simulate:
                     rows.append(row)
-    print(f"{n} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
+    print(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
+          f"{n_err} errors ({args.method})", file=report_stream(args.out))
     if sim_out is not None:
         _simulate(rows, sim_out, args.max_steps)
     return 0
@@ -109,4 +126,5 @@ def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
             result = validate_json(row, where=f"line {number}: ", max_steps=max_steps).to_json()
             fh.write(dump_line(result, {**result, "id": None}))
             n, ok = n + 1, ok + result["success"]
-    print(f"simulated {n} plans -> {out}: {ok} reached their goal")
+    print(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal",
+          file=report_stream(out))

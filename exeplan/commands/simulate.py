@@ -21,7 +21,7 @@ import sys
 
 from exeplan.commands import UserError, needs, output_file, writing
 from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
-from exeplan.lines import dump_line, read_lines
+from exeplan.lines import STDIO, dump_line, read_lines
 from exeplan.parallel import bar_enabled, default_jobs, progress, write_above
 
 
@@ -33,13 +33,17 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                     "write one result line per plan: success, the final world read from the simulation, "
                     "the failure (unreachable, collision, missing tool, precondition violated, effect not "
                     "achieved, goal not reached, bad plan) and the events.")
-    p.add_argument("--in", dest="inp", required=True, metavar="PLANS.jsonl", help="output of 'exeplan plan'")
-    p.add_argument("--out", required=True, metavar="RESULTS.jsonl", help="one result line per plan")
+    p.add_argument("--in", dest="inp", required=True, metavar="PLANS.jsonl",
+                   help="output of 'exeplan plan' ('-': the standard input)")
+    p.add_argument("--out", required=True, metavar="RESULTS.jsonl",
+                   help="one result line per plan ('-': the standard output)")
     p.add_argument("--render", metavar="DIR", default=None,
-                   help="write key frames (PNG) and an animated GIF per plan into DIR (headless: EGL or OSMesa)")
+                   help="write key frames (PNG) and an animated GIF per plan into DIR (headless: EGL or OSMesa; "
+                        "default: no images)")
     p.add_argument("--viewer", action="store_true", help="show the runs in the MuJoCo viewer (needs a display)")
     p.add_argument("--board-offset", nargs=3, type=float, metavar=("DX", "DY", "DZ"), default=None,
-                   help="move the board by this many metres (e.g. 0.6 0 0 puts it out of the arm's reach)")
+                   help="move the board by this many metres (e.g. 0.6 0 0 puts it out of the arm's reach; "
+                        "default: 0 0 0)")
     p.add_argument("--no-preconditions", action="store_true",
                    help="do not check hard preconditions before each step; let the physics show what happens")
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
@@ -97,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _count_lines(path: str) -> int | None:
     """The non-blank lines of ``path``, for the bar's total and ETA (``None`` if it cannot be read again)."""
+    if path == STDIO:
+        return None  # read once, as it comes
     try:
         with open(path, "rb") as fh:
             return sum(1 for raw in fh if raw.strip())

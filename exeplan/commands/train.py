@@ -17,7 +17,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--max-iter", type=int, default=200, help="most cutting-plane iterations (default 200)")
     p.add_argument("--seed", type=int, default=7, help="random seed (default 7, the simulated crowd's)")
     p.add_argument("--labels", choices=("gold", "selftrain"), default="gold",
-                   help="detector labels: the crowd's gold units, or 50 seeds + self-training (Algorithm 1)")
+                   help="detector labels: the crowd's gold units, or 50 seeds + self-training (Algorithm 1) "
+                        "(default: %(default)s)")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_workspace_argument(p)
     p.set_defaults(func=run)

@@ -14,6 +14,7 @@ The gold file has the input format of ``exeplan plan`` plus ``gold``::
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,8 +49,10 @@ class Gold:
 
 
 def _read_jsonl(path: Path) -> list[tuple[int, Any]]:
+    """The JSON lines of ``path`` (``-``: the standard input), with their numbers."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = (sys.stdin.buffer.read().decode("utf-8") if str(path) == "-" else
+                 path.read_text(encoding="utf-8")).splitlines()
     except (OSError, UnicodeDecodeError) as e:
         raise EvaluationInputError(f"{path}: cannot read: {e}") from None
     out = []
