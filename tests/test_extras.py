@@ -136,3 +136,10 @@ def test_the_official_english_model_is_preferred_when_installed(monkeypatch: pyt
     assert parsing.model_package() == "en_core_web_sm"
     # Not really installed here: no distribution metadata, so its version is unknown (never the repack's).
     assert dict(parsing.model_provenance()) == {"parser_model": "en_core_web_sm", "parser_model_version": "unknown"}
+
+
+def test_doctests() -> None:
+    import doctest
+
+    result = doctest.testmod(extras)
+    assert result.attempted > 0 and result.failed == 0

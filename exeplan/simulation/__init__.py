@@ -7,7 +7,11 @@ Public API: :class:`Workcell`, :class:`CellConfig`, :func:`validate_plan`, :func
 :func:`validate_lines`, :func:`simulate_plans`, :class:`SimResult`.
 """
 
-from exeplan.simulation.render import select_gl_backend
+from exeplan.extras import require
+
+require("sim", what="exeplan.simulation")  # without MuJoCo: the pip line to run, not a bare ImportError
+
+from exeplan.simulation.render import select_gl_backend  # noqa: E402
 
 select_gl_backend(probe=False)
 

@@ -8,3 +8,7 @@ Public API
   :func:`~exeplan.training.ssvm.n_slack_objective`, the same objective solved directly (for checking).
 - :func:`exeplan.training.figures.plot_weights` -- Fig. 9 as PNG.
 """
+
+from exeplan.extras import require
+
+require("train", what="exeplan.training")  # cvxpy, MLflow, matplotlib: the pip line to run when missing
