@@ -9,10 +9,16 @@ The base install (``pip install exeplan``) plans and evaluates. The rest is in e
     crowd      crowd-kit                     exeplan annotate crowdlabel
     all        every extra above
 
-A subcommand says what it needs with ``set_defaults(extras=...)`` (a tuple of extra names, or a function of
-the parsed arguments returning one); :func:`exeplan.cli.main` calls :func:`require` before the command
+To add an extra (``ray``, say): its packages under ``[project.optional-dependencies]`` and in ``all``, its
+import names in :data:`EXTRAS`, and ``needs(parser, ...)`` on the commands that use it
+(``tests/test_extras.py`` checks that the two lists agree).
+
+A subcommand says what it needs with :func:`exeplan.commands.needs` (a tuple of extra names, or a function
+of the parsed arguments returning one); :func:`exeplan.cli.main` calls :func:`require` before the command
 runs, so a missing extra stops the command at once with exit code 2 and the ``pip install`` line to run,
-not after an hour's work. A library caller gets the same message from :func:`require`.
+not after an hour's work; an optional import that still fails later is named the same way
+(:func:`extra_of`). ``exeplan.simulation`` and ``exeplan.training`` call :func:`require` when imported, so
+a library caller gets the same message.
 """
 
 from __future__ import annotations
