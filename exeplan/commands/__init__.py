@@ -8,12 +8,16 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from exeplan.workspace import OutputPathError, Workspace, check_output_file, incremental_open, partial_path
+
+#: The path that means the standard input or output, as :data:`exeplan.lines.STDIO` (not imported from
+#: there: every command imports this module, and ``exeplan.lines`` loads the schemas).
+STDIO = "-"
 
 
 class UserError(Exception):
@@ -26,6 +30,25 @@ def add_workspace_argument(parser: argparse.ArgumentParser) -> None:
                         help="workspace folder (default: $EXEPLAN_WORKSPACE or ./workspace)")
 
 
+#: What a command needs: extra names, or a function of the parsed arguments giving them.
+Needs = tuple[str, ...] | Callable[[argparse.Namespace], Sequence[str]]
+
+
+def needs(parser: argparse.ArgumentParser, extras: Needs) -> None:
+    """Declare the extras (:mod:`exeplan.extras`) a command needs; ``exeplan`` checks them before it runs.
+
+    ``extras`` is a tuple of names, or a function of the parsed arguments (``plan`` needs ``sim`` only
+    with ``--simulate``).
+    """
+    parser.set_defaults(extras=extras, extras_for=parser.prog)
+
+
+def extras_needed(args: argparse.Namespace) -> tuple[str, ...]:
+    """The extras the parsed command needs (none when it declared none)."""
+    declared: Any = getattr(args, "extras", ())
+    return tuple(declared(args) if callable(declared) else declared)
+
+
 def workspace_of(args: argparse.Namespace) -> Workspace:
     return Workspace.resolve(getattr(args, "workspace", None))
 
@@ -33,12 +56,25 @@ def workspace_of(args: argparse.Namespace) -> Workspace:
 def output_file(path: str | os.PathLike[str], option: str = "--out") -> Path:
     """The checked file an output option names (:func:`exeplan.workspace.check_output_file`), before any work.
 
-    Write to the path returned: for a symlink it is the link's target, so the link is kept.
+    Write to the path returned: for a symlink it is the link's target, so the link is kept. ``-``
+    (:data:`exeplan.lines.STDIO`) is the standard output, returned as ``Path("-")`` (see :func:`writing`).
     """
+    if str(path) == STDIO:
+        return Path(STDIO)
     try:
         return check_output_file(path, option)
     except OutputPathError as e:
         raise UserError(str(e)) from None
+
+
+def is_stdout(out: str | os.PathLike[str] | None) -> bool:
+    """Whether an output option names the standard output (``-``)."""
+    return out is not None and str(out) == STDIO
+
+
+def report_stream(out: str | os.PathLike[str] | None) -> IO[str]:
+    """Where a command prints its summary: stderr when its output goes to stdout, else stdout."""
+    return sys.stderr if is_stdout(out) else sys.stdout
 
 
 @contextmanager
@@ -46,10 +82,18 @@ def writing(out: Path) -> Iterator[IO[str]]:
     """:func:`exeplan.workspace.incremental_open` for a command's JSON Lines output.
 
     A failure says where the lines written before it are kept (``OUT.partial``); an unreadable input
-    (:class:`exeplan.lines.LineReadError`) or an unwritable output becomes a :class:`UserError`.
+    (:class:`exeplan.lines.LineReadError`) or an unwritable output becomes a :class:`UserError`. For
+    ``Path("-")`` the lines go to the standard output as they come (no partial file).
     """
     from exeplan.lines import LineReadError  # here: every command imports this module, few read lines
 
+    if is_stdout(out):
+        try:
+            yield sys.stdout
+            sys.stdout.flush()
+        except LineReadError as e:
+            raise UserError(str(e)) from None
+        return
     try:
         with incremental_open(out) as fh:
             yield fh
