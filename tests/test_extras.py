@@ -107,13 +107,15 @@ def test_setup_installs_the_browser_only_for_the_tests() -> None:
     """The README's main command installs [all] and no browser; .ci/run asks for [all,test] and Chromium."""
     setup = (ROOT / "scripts" / "setup").read_text(encoding="utf-8")
     all_line = next(line for line in setup.splitlines() if line.strip().startswith("all)"))
-    test_case = setup[setup.index("  test)"):setup.index("esac")]
+    test_case = setup[setup.index("  test)"):setup.index("esac", setup.index("  test)"))]
     assert 'extras="all"' in all_line and "chromium" not in all_line
     assert 'extras="all,test"' in test_case and "chromium" in test_case
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
-    assert "export EXEPLAN_SETUP=test\nbash scripts/setup && python -m pytest\n" in ci
+    # .ci/run runs the README's test command verbatim, with nothing set before it.
+    assert "\nbash scripts/setup --test && python -m pytest\n" in ci and "EXEPLAN_SETUP" not in ci
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert "bash scripts/setup && exeplan reproduce" in readme and "bash scripts/setup && python -m pytest" in readme
+    assert "bash scripts/setup && exeplan reproduce" in readme
+    assert "bash scripts/setup --test && python -m pytest" in readme
 
 
 def test_plans_record_the_english_model_that_parsed() -> None:
