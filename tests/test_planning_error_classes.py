@@ -440,3 +440,15 @@ def test_one_step_mentioned_twice_is_one_step(planner, text: str,  # type: ignor
 def test_a_linking_verb_describes_the_board(text: str, expected: tuple[str, ...]) -> None:
     p = _planner_with(_OwnKeywordDetector())
     assert p.plan(text).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # A hole or screw that only says which spot is meant is no step.
+    ("Go to the spot under the one with the hole in it. Sweep it clean.", (C,)),
+    ("Find the corner that has the screw. Wipe around it carefully.", (C,)),
+    # A hole or screw wanted is one, whatever describes the spot.
+    ("Drill a hole in the one with no screw.", (D,)),
+])
+def test_a_hole_or_screw_that_describes_a_spot_is_no_step(text: str, expected: tuple[str, ...]) -> None:
+    p = _planner_with(_OwnKeywordDetector())
+    assert p.plan(text).subgoals == expected

@@ -265,6 +265,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
                 and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
             return "chit-chat (past tense)"
+        # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
+        named = [x for x in toks if _names_step(x, label)]
+        if named and not asked and all(_describes_a_spot(x, toks) for x in named):
+            return "a spot described by its hole or screw"
         # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
         # is no step for the robot.
         if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
@@ -366,6 +370,25 @@ def _names_a_thing(unit: Any) -> bool:
     return bool(named) and not matched_steps([unit]) and all(
         x.dep in ("compound", "amod", "nmod") and 0 <= x.head < len(toks) and x.head != x.i
         and x.tag in ("NN", "JJ", "VBG") and _foreign(toks[x.head], toks) for x in named)
+
+
+#: Nouns that stand for a spot in a description ("the one with the hole", "the spot that has a screw").
+_SPOT_NOUNS = frozenset({"one", "spot", "corner", "side", "position", "place", "location", "right", "center",
+                         "centre", "middle"})
+
+
+def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
+    """Whether a word of a step only describes a spot: the object of "with" on a noun ("the one with the hole",
+    "the top right with the screw"), or of a relative clause of having ("the one that has the hole", "which
+    doesn't have a hole yet")."""
+    if token.lemma.lower() not in ("hole", "screw"):
+        return False
+    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
+        noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
+        return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
+    # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
+    return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
 
 
 def _names_step(token: Any, subgoal: str) -> bool:
