@@ -46,6 +46,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         ``selftrain_projected_seconds_16x``; ``targets`` (each exponent <= 1).
     """
     from exeplan.annotation.features import UnitVectorizer
+    from exeplan.annotation.linear_svm import WarmLinearSVC
     from exeplan.annotation.parsing import Parser
     from exeplan.annotation.selftrain import self_train
     from exeplan.planning.mln import PlanModel
@@ -81,7 +82,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         n = pool * f // FACTORS[-1]  # 1/16, 1/4, 1 of the pool
         s = selftrain_inputs(corpus, n)
         t0 = time.perf_counter()
-        res = self_train(s.X_seed, s.y_seed, s.X_pool, s.X_test, s.y_test, mode="fast", eval_every=100)
+        res = self_train(s.X_seed, s.y_seed, s.X_pool, s.X_test, s.y_test, WarmLinearSVC(), mode="fast",
+                         eval_every=100)
         dt = time.perf_counter() - t0
         sizes["selftrain"].append(s.X_pool.shape[0])
         secs["selftrain"].append(dt)

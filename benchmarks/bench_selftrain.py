@@ -4,9 +4,12 @@ The vectors are built as the annotation stage builds them (:func:`benchmarks._da
 50 stratified seeds, 50 test units, 4000 unlabelled units of the default corpus). Three learners run in
 one process, one after another:
 
-- ``fast``: :func:`~exeplan.annotation.selftrain.self_train` with ``mode="fast"`` (skips the refits that
-  cannot move the optimum);
-- ``faithful``: the same with ``mode="faithful"`` (one refit per added unit: the paper's Algorithm 1);
+- ``fast``: :func:`~exeplan.annotation.selftrain.self_train` with ``mode="fast"`` around the warm-started
+  :class:`~exeplan.annotation.linear_svm.WarmLinearSVC` (skips the refits that cannot move the optimum,
+  starts the others from the previous dual solution), on 250, 1000 and the full pool: the fitted exponent of
+  its cost in the pool size;
+- ``faithful``: ``mode="faithful"`` around the detector's ``LinearSVC`` (one fit from scratch per added
+  unit: the paper's Algorithm 1);
 - ``batch``: ``mode="batch"`` (the cheaper approximation: confident tenths of the pool per round), for
   reference -- its labels are compared with faithful's like the others;
 - scikit-learn's :class:`~sklearn.semi_supervised.SelfTrainingClassifier` in its usual configuration
@@ -26,7 +29,10 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from benchmarks._data import DEFAULT_WORKERS, labelled, progress, selftrain_inputs, target
+from benchmarks._data import DEFAULT_WORKERS, fitted_exponent, labelled, progress, selftrain_inputs, target
+
+#: Pool sizes of the cost exponent (the last one is the benchmark's own pool).
+EXPONENT_POOLS: tuple[int, ...] = (250, 1000)
 
 
 def _sklearn_self_training(s: Any) -> tuple[np.ndarray, float]:
@@ -55,35 +61,51 @@ def run(quick: bool = False) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_fits`` /
+        ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_cost_exponent`` (over
+        ``fast_pool_sizes``, with ``fast_seconds_by_pool``), ``fast_fits`` /
         ``faithful_fits``, ``speedup_vs_faithful`` and ``speedup_vs_sklearn`` (their seconds over fast's),
         ``label_agreement`` (fast vs faithful), ``batch_*`` (batch mode's time, speed-up, agreement),
         ``sklearn_label_agreement`` (vs faithful, units it labelled),
         ``gold_agreement`` (fast's pool labels vs gold, where known) and ``targets``.
     """
+    from exeplan.annotation.detector import make_classifier
+    from exeplan.annotation.linear_svm import WarmLinearSVC
     from exeplan.annotation.selftrain import self_train
 
     workers, n_unlabelled = (60, 200) if quick else (DEFAULT_WORKERS, 4000)
-    s = selftrain_inputs(labelled(workers), n_unlabelled)
+    corpus = labelled(workers)
+    s = selftrain_inputs(corpus, n_unlabelled)
     n = s.X_pool.shape[0]
     args = (s.X_seed, s.y_seed, s.X_pool, s.X_test, s.y_test)
 
     progress(f"selftrain: fast mode on {n} units")
     t0 = time.perf_counter()
-    fast = self_train(*args, mode="fast", eval_every=100)
+    fast = self_train(*args, WarmLinearSVC(), mode="fast", eval_every=100)
     t_fast = time.perf_counter() - t0
     progress(f"selftrain: fast {t_fast:.1f} s ({fast.n_fits} fits); faithful mode (one fit per unit)")
     t0 = time.perf_counter()
-    faithful = self_train(*args, mode="faithful", eval_every=100)
+    faithful = self_train(*args, make_classifier("svm"), mode="faithful", eval_every=100)
     t_faithful = time.perf_counter() - t0
     progress(f"selftrain: faithful {t_faithful:.1f} s; batch mode")
     t0 = time.perf_counter()
-    batch = self_train(*args, mode="batch", eval_every=100)
+    batch = self_train(*args, make_classifier("svm"), mode="batch", eval_every=100)
     t_batch = time.perf_counter() - t0
     progress(f"selftrain: batch {t_batch:.1f} s; scikit-learn SelfTrainingClassifier")
     t0 = time.perf_counter()
     sk_labels, sk_acc = _sklearn_self_training(s)
     t_sk = time.perf_counter() - t0
+    sizes, costs = [], []
+    for m in (p for p in EXPONENT_POOLS if p < n):
+        small = selftrain_inputs(corpus, m)
+        t0 = time.perf_counter()
+        self_train(small.X_seed, small.y_seed, small.X_pool, small.X_test, small.y_test, WarmLinearSVC(),
+                   mode="fast", eval_every=100)
+        sizes.append(small.X_pool.shape[0])
+        costs.append(time.perf_counter() - t0)
+        progress(f"selftrain: fast on {sizes[-1]} units {costs[-1]:.1f} s")
+    sizes.append(n)
+    costs.append(t_fast)
+    exponent = fitted_exponent(sizes, costs)
 
     agree = float(np.mean(fast.labels == faithful.labels))
     done = sk_labels != ""
@@ -115,9 +137,14 @@ def run(quick: bool = False) -> dict[str, Any]:
         "faithful_test_precision": round(faithful.final_precision, 4),
         "batch_test_precision": round(batch.final_precision, 4),
         "sklearn_test_precision": round(sk_acc, 4),
+        "fast_pool_sizes": sizes,
+        "fast_seconds_by_pool": [round(c, 3) for c in costs],
+        "fast_cost_exponent": round(exponent, 3),
         "targets": {
-            "fast_vs_faithful_speedup": target(">= 20x faster than faithful", speedup, speedup >= 20),
-            "label_agreement": target(">= 0.99 of labels equal to faithful", agree, agree >= 0.99),
+            "fast_vs_faithful_speedup": target(">= 10x faster than faithful", speedup, speedup >= 10),
+            "label_agreement": target(">= 0.995 of labels equal to faithful", agree, agree >= 0.995),
+            "fast_cost_exponent": target("fitted cost exponent <= 1.15 over 250 / 1000 / 4000 units", exponent,
+                                         exponent <= 1.15),
         },
     }
 

@@ -206,13 +206,18 @@ def bar_enabled(quiet: bool = False, stream: IO[str] | None = None) -> bool:
     return not quiet and callable(isatty) and bool(isatty())
 
 
-def progress(total: int | None, desc: str, *, enabled: bool, unit: str = "plan") -> AbstractContextManager[Any]:
-    """A tqdm bar on stderr with counts, rate and ETA when ``enabled``, else a do-nothing stand-in."""
+def progress(total: int | None, desc: str, *, enabled: bool, unit: str = "plan",
+             position: int | None = None) -> AbstractContextManager[Any]:
+    """A tqdm bar on stderr with counts, rate and ETA when ``enabled``, else a do-nothing stand-in.
+
+    ``position`` is its line among bars shown at once (e.g. by worker processes sharing the terminal).
+    """
     if not enabled:
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True, leave=False)
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True, leave=False,
+                position=position)
 
 
 def write_above(bar: Any, line: str) -> None:

@@ -154,7 +154,13 @@ class SubgoalDetector(ClassifierMixin, BaseEstimator):
         classes = np.array(sorted(set(y)), dtype=object)
         if len(classes) < 2:
             raise ValueError("fit needs at least two different labels")
-        model = make_classifier(self.classifier, self.C, self.alpha).fit(X, y)
+        return self.set_model(vectorizer, make_classifier(self.classifier, self.C, self.alpha).fit(X, y))
+
+    def set_model(self, vectorizer: UnitVectorizer, model: Any) -> SubgoalDetector:
+        """Take the linear form of a fitted linear ``model`` over ``vectorizer``'s features as this detector's.
+
+        The way in for a model fitted elsewhere: self-training's final estimator, for one.
+        """
         self.vectorizer_ = vectorizer
         self.classes_ = np.asarray(model.classes_, dtype=object)
         self.coef_, self.intercept_ = linear_parameters(model, len(self.classes_))

@@ -35,8 +35,9 @@ from exeplan.annotation.data import (
     read_gold_units,
     store_instructions,
 )
-from exeplan.annotation.detector import SubgoalDetector
+from exeplan.annotation.detector import SubgoalDetector, make_classifier
 from exeplan.annotation.features import UnitVectorizer
+from exeplan.annotation.linear_svm import WarmLinearSVC
 from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit
 from exeplan.annotation.selftrain import SelfTrainResult, self_train, stratified_sample
 from exeplan.metrics import formula_detection
@@ -123,14 +124,24 @@ class SelfTrainRun:
     info: dict[str, Any]
 
 
-def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "svm", features: str = "tc",
-                  mode: str = "fast", C: float = 1.0, alpha: float = 0.1, eval_every: int = 100,
-                  workspace: Workspace | None = None, track: bool = False, log: Log = print) -> SelfTrainRun:
-    """Algorithm 1 for one classifier / feature space (see :mod:`exeplan.annotation.selftrain`).
+def selftrain_estimator(classifier: str, mode: str, C: float = 1.0, alpha: float = 0.1) -> Any:
+    """The base estimator of Algorithm 1: in ``fast`` mode the SVM is the warm-started
+    :class:`~exeplan.annotation.linear_svm.WarmLinearSVC` (the same problem as the detector's ``LinearSVC``);
+    otherwise, and for NB, the detector's own (:func:`~exeplan.annotation.detector.make_classifier`)."""
+    if classifier == "svm" and mode == "fast":
+        return WarmLinearSVC(C=C, tol=1e-5)
+    return make_classifier(classifier, C, alpha)
 
-    With ``track``, the learning curve is logged to MLflow (``workspace``'s store) as the metric series
-    ``selftrain_test_precision`` (and ``selftrain_test_macro_precision``) over the number of additions.
+
+def compute_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "svm", features: str = "tc",
+                      mode: str = "fast", C: float = 1.0, alpha: float = 0.1, eval_every: int = 100,
+                      progress: bool = False, position: int | None = None) -> SelfTrainRun:
+    """Algorithm 1 for one classifier / feature space, without logging (what a worker process runs).
+
+    ``progress`` shows a bar of the units added (at ``position`` among others' bars).
     """
+    from exeplan.parallel import progress as bar_of
+
     units = corpus.units
     vec = UnitVectorizer(features).fit([units[i] for i in (*split.seed, *split.pool)])
     X = vec.transform(units)  # all at once: neighbours give preSubg/nextSubg
@@ -138,31 +149,67 @@ def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "sv
     params = {"classifier": classifier, "features": features, "mode": mode, "C": C, "alpha": alpha,
               "n_seed": len(split.seed), "n_unlabelled": len(split.pool), "n_test": len(split.test),
               "eval_every": eval_every, "labels": corpus.source}
-
-    def go(on_point: Callable[[int, float, float], None] | None) -> SelfTrainResult:
-        return self_train(X[split.seed], y[split.seed], X[split.pool], X[split.test], y[split.test],
-                          classifier=classifier, C=C, alpha=alpha, mode=mode, eval_every=eval_every,
-                          on_point=on_point)
-
-    if track and workspace is not None:
-        from exeplan import tracking
-
-        with tracking.run(workspace, f"selftrain-{classifier}-{features}-{mode}", params=params, nested=True):
-            res = go(lambda n, p, m: tracking.log_metrics(
-                {"selftrain_test_precision": p, "selftrain_test_macro_precision": m}, step=n))
-            tracking.log_metrics({"selftrain_seconds": res.seconds, "selftrain_fits": res.n_fits})
-    else:
-        res = go(None)
+    with bar_of(len(split.pool), f"selftrain {classifier}-{features}", enabled=progress, unit="unit",
+                position=position) as bar:
+        res = self_train(X[split.seed], y[split.seed], X[split.pool], X[split.test], y[split.test],
+                         selftrain_estimator(classifier, mode, C, alpha), mode=mode, eval_every=eval_every,
+                         progress=bar.update)
     known = [k for k, i in enumerate(split.pool) if y[i]]
     agree = float(np.mean([res.labels[k] == y[split.pool[k]] for k in known])) if known else float("nan")
-    det = SubgoalDetector(classifier, features, C=C, alpha=alpha)
-    det.vectorizer_ = vec
-    det.classes_ = np.asarray(res.classes, dtype=object)
-    det.coef_, det.intercept_ = np.asarray(res.coef), np.asarray(res.intercept)
-    det.feature_names_ = np.asarray(vec.get_feature_names_out(), dtype=object)
-    log(f"self-training {classifier}/{features} ({mode}): test precision {res.final_precision:.3f}, "
-        f"pool labels = known labels on {agree:.3f}, {res.n_fits} fits, {res.seconds:.1f} s")
+    det = SubgoalDetector(classifier, features, C=C, alpha=alpha).set_model(vec, res.model)
     return SelfTrainRun(det, res, agree, params)
+
+
+def log_selftrain(run: SelfTrainRun, workspace: Workspace) -> None:
+    """The learning curve of ``run`` to MLflow (a nested run): the metric series over the additions."""
+    from exeplan import tracking
+
+    p = run.info
+    with tracking.run(workspace, f"selftrain-{p['classifier']}-{p['features']}-{p['mode']}", params=p, nested=True):
+        for (n, acc), (_, mac) in zip(run.result.curve, run.result.macro_curve, strict=True):
+            tracking.log_metrics({"selftrain_test_precision": acc, "selftrain_test_macro_precision": mac}, step=n)
+        tracking.log_metrics({"selftrain_seconds": run.result.seconds, "selftrain_fits": run.result.n_fits})
+
+
+def selftrain_summary(run: SelfTrainRun) -> str:
+    r, p = run.result, run.info
+    return (f"self-training {p['classifier']}/{p['features']} ({p['mode']}): test precision {r.final_precision:.3f}, "
+            f"pool labels = known labels on {run.pool_gold_agreement:.3f}, {r.n_fits} fits, {r.seconds:.1f} s")
+
+
+def run_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str = "svm", features: str = "tc",
+                  mode: str = "fast", C: float = 1.0, alpha: float = 0.1, eval_every: int = 100,
+                  workspace: Workspace | None = None, track: bool = False, log: Log = print,
+                  progress: bool = False) -> SelfTrainRun:
+    """Algorithm 1 for one classifier / feature space (see :mod:`exeplan.annotation.selftrain`).
+
+    With ``track``, the learning curve is logged to MLflow (``workspace``'s store) as the metric series
+    ``selftrain_test_precision`` (and ``selftrain_test_macro_precision``) over the number of additions.
+    """
+    run = compute_selftrain(corpus, split, classifier=classifier, features=features, mode=mode, C=C, alpha=alpha,
+                            eval_every=eval_every, progress=progress)
+    if track and workspace is not None:
+        log_selftrain(run, workspace)
+    log(selftrain_summary(run))
+    return run
+
+
+def selftrain_all(corpus: LabelledCorpus, split: Split, specs: Sequence[tuple[str, str]], *, jobs: int | None = None,
+                  progress: bool = False, **kwargs: Any) -> list[SelfTrainRun]:
+    """:func:`compute_selftrain` for each ``(classifier, features)`` of ``specs``, on ``jobs`` processes.
+
+    The runs are independent and each is deterministic, so the results (in ``specs`` order) are the same
+    for any number of processes; loky workers, as scikit-learn's own parallelism uses.
+    """
+    from exeplan.parallel import resolve_jobs
+
+    n = min(resolve_jobs(jobs), len(specs))
+    tasks = [dict(classifier=c, features=f, progress=progress, position=k, **kwargs) for k, (c, f) in enumerate(specs)]
+    if n <= 1:
+        return [compute_selftrain(corpus, split, **t) for t in tasks]
+    from joblib import Parallel, delayed
+
+    return list(Parallel(n_jobs=n, backend="loky")(delayed(compute_selftrain)(corpus, split, **t) for t in tasks))
 
 
 # --- the lab set ------------------------------------------------------------------------------------
@@ -209,10 +256,12 @@ def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, pars
 def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0, n_seed: int = 50,
            n_unlabelled: int = 4000, n_test: int = 50, mode: str = "fast", source: str = "gold",
            eval_every: int = 100, C: float = 1.0, alpha: float = 0.1, track: bool = True,
-           log: Log = print) -> dict[str, Any]:
+           log: Log = print, jobs: int | None = None, progress: bool = False) -> dict[str, Any]:
     """The paper's Table 3 on the simulated lab set: SVM / NB x TC / nonTC, each self-trained.
 
-    The same seeds, pool and test units serve all four detectors. Detectors are saved as
+    The same seeds, pool and test units serve all four detectors, self-trained on ``jobs`` processes
+    (default: all cores; the same results for any number), with a progress bar each if ``progress``.
+    Detectors are saved as
     ``models/annotation/detector-<clf>-<features>.json``; the tables as
     ``reports/annotation_table3.json``.
     """
@@ -224,22 +273,27 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0,
     out: dict[str, Any] = {"SVM": {}, "NB": {}}
     curves: dict[str, Any] = {}
 
-    def body() -> None:
-        for clf in ("svm", "nb"):
-            for feats in ("tc", "nontc"):
-                run = run_selftrain(corpus, split, classifier=clf, features=feats, mode=mode, C=C, alpha=alpha,
-                                    eval_every=eval_every, workspace=workspace, track=track, log=log)
-                run.detector.save(selftrained_detector_path(workspace, clf, feats))
-                table = lab_table(records, run.detector, parser)
-                out[CLASSIFIER_NAMES[clf]][FEATURE_SPACE_NAMES[feats]] = table
-                curves[f"{clf}-{feats}"] = {"curve": run.result.curve, "fits": run.result.n_fits,
-                                            "seconds": run.result.seconds,
-                                            "pool_gold_agreement": run.pool_gold_agreement}
-                if track:
-                    from exeplan import tracking
+    # The SVMs first: with two processes they run side by side and the NBs (seconds) follow.
+    specs = [(clf, feats) for clf in ("svm", "nb") for feats in ("tc", "nontc")]
 
-                    tracking.log_metrics({f"lab_{clf}_{feats}_{f}_{m}": v[m] for f, v in table.items()
-                                          for m in ("precision", "recall")})
+    def body() -> None:
+        runs = selftrain_all(corpus, split, specs, jobs=jobs, progress=progress, mode=mode, C=C, alpha=alpha,
+                             eval_every=eval_every)
+        for (clf, feats), run in zip(specs, runs, strict=True):
+            if track:
+                log_selftrain(run, workspace)
+            log(selftrain_summary(run))
+            run.detector.save(selftrained_detector_path(workspace, clf, feats))
+            table = lab_table(records, run.detector, parser)
+            out[CLASSIFIER_NAMES[clf]][FEATURE_SPACE_NAMES[feats]] = table
+            curves[f"{clf}-{feats}"] = {"curve": run.result.curve, "fits": run.result.n_fits,
+                                        "seconds": run.result.seconds,
+                                        "pool_gold_agreement": run.pool_gold_agreement}
+            if track:
+                from exeplan import tracking
+
+                tracking.log_metrics({f"lab_{clf}_{feats}_{f}_{m}": v[m] for f, v in table.items()
+                                      for m in ("precision", "recall")})
 
     # The instructions that hold a seed or test clause: the held-out evaluation leaves them out.
     labelled_instructions = sorted({corpus.units[i].instruction_id for i in (*split.seed, *split.test)})

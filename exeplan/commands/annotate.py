@@ -7,6 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.limits import positive_int
+from exeplan.parallel import bar_enabled, default_jobs
 
 DEFAULT_DETECTOR = Path("models") / "annotation" / "detector-svm-tc.json"
 
@@ -45,6 +47,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--alpha", type=float, default=0.1, help="NB smoothing")
     q.add_argument("--seed", type=int, default=0)
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    q.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help=f"processes for the detectors self-trained side by side (default: all cores, "
+                        f"{default_jobs()} here); the results do not depend on N")
+    q.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
     q.set_defaults(func=_selftrain)
 
     q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
@@ -105,13 +111,14 @@ def _selftrain(args: argparse.Namespace) -> int:
     ws = workspace_of(args)
     _require_store(ws)
     parser = Parser(ws)
+    bar = bar_enabled(args.quiet)
     try:
         if args.compare:
             corpus = stage.labelled_corpus(ws, parser, args.labels)
             split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                               args.n_unlabelled, args.n_test)
             runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
-                                           workspace=ws, track=not args.no_track)
+                                           workspace=ws, track=not args.no_track, progress=bar)
                     for m in ("faithful", "fast", "batch")}
             base = runs["faithful"].result
             summary = {}
@@ -128,7 +135,7 @@ def _selftrain(args: argparse.Namespace) -> int:
             report = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
                                   n_unlabelled=args.n_unlabelled, n_test=args.n_test, mode=args.mode,
                                   source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
-                                  track=not args.no_track)
+                                  track=not args.no_track, jobs=args.jobs, progress=bar)
             print(stage.format_table3(report["table3"]))
             print(f"wrote {ws.reports / 'annotation_table3.json'} and {ws.models / 'annotation'}")
             return 0
@@ -138,16 +145,18 @@ def _selftrain(args: argparse.Namespace) -> int:
         records = stage.read_lab(ws) if (ws.crowd / "lab.jsonl").exists() else None
         clfs = ("svm", "nb") if args.classifier == "all" else (args.classifier,)
         feats = ("tc", "nontc") if args.features == "all" else (args.features,)
-        for c in clfs:
-            for f in feats:
-                run = stage.run_selftrain(corpus, split, classifier=c, features=f, mode=args.mode, C=args.C,
-                                          alpha=args.alpha, eval_every=args.eval_every, workspace=ws,
-                                          track=not args.no_track)
-                path = run.detector.save(stage.selftrained_detector_path(ws, c, f))
-                print(f"saved {path}")
-                if records is not None:
-                    avg = stage.lab_table(records, run.detector, parser)["Average"]
-                    print(f"lab set {c}/{f}: precision {avg['precision']:.3f}, recall {avg['recall']:.3f}")
+        specs = [(c, f) for c in clfs for f in feats]
+        runs = stage.selftrain_all(corpus, split, specs, jobs=args.jobs, progress=bar, mode=args.mode, C=args.C,
+                                   alpha=args.alpha, eval_every=args.eval_every)
+        for (c, f), run in zip(specs, runs, strict=True):
+            if not args.no_track:
+                stage.log_selftrain(run, ws)
+            print(stage.selftrain_summary(run))
+            path = run.detector.save(stage.selftrained_detector_path(ws, c, f))
+            print(f"saved {path}")
+            if records is not None:
+                avg = stage.lab_table(records, run.detector, parser)["Average"]
+                print(f"lab set {c}/{f}: precision {avg['precision']:.3f}, recall {avg['recall']:.3f}")
     except (FileNotFoundError, ValueError) as e:
         raise UserError(str(e)) from e
     return 0

@@ -29,7 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
-                   help=f"processes for the independent work (the simulate stage's plans; default: "
+                   help=f"processes for the independent work (the four self-trained detectors, the plans "
+                        f"simulated, the report's resamples; default: "
                         f"all cores, {default_jobs()} here); the outputs do not depend on N")
     p.add_argument("--quiet", action="store_true", help="no progress bars on stderr, only the stage lines")
     p.set_defaults(func=run)

@@ -225,7 +225,8 @@ class _Run:
 
         c = self.config
         report = table3(self.ws, parser=self.parser, seed=c.seed, n_seed=c.n_seed, n_unlabelled=c.n_unlabelled,
-                        n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=True, log=lambda _m: None)
+                        n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=True, log=lambda _m: None,
+                        jobs=self.jobs, progress=self.progress)
         curves = report["selftrain"]
         return ", ".join(f"{k} test precision {v['curve'][-1][1]:.2f}" for k, v in curves.items())
 

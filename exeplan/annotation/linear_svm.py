@@ -1,0 +1,280 @@
+"""A warm-startable linear SVM: the dual problem of liblinear's solver, keeping its dual variables between fits.
+
+:class:`WarmLinearSVC` solves the problem scikit-learn's ``LinearSVC(loss="hinge", dual=True)`` solves
+(liblinear's ``L2R_L1LOSS_SVC_DUAL``, Hsieh et al. 2008): one-vs-rest (one problem for two classes), for
+each class ``c`` the L1-loss (hinge) SVM ``min 1/2 |w|^2 + 1/2 b^2 + C sum_i max(0, 1 - t_i (w . x_i + b))``
+with ``t_i = +1`` for the class and ``-1`` otherwise; the intercept is a feature of constant value 1
+(``intercept_scaling=1``), so it is regularised as liblinear's is. Its dual is the box-constrained
+quadratic programme
+
+    min_a  1/2 a^T Q a - sum_i a_i,   0 <= a_i <= C,   Q_ij = t_i t_j (x_i . x_j + 1),
+
+and the stopping rule is liblinear's: the spread of the projected gradient over every sample (with 0 in
+it), at most ``tol``. The primal optimum ``w`` is unique, so any solver that meets the rule returns the
+same hyperplanes up to that tolerance (the tests compare with ``LinearSVC``).
+
+Why another solver: with ``warm_start=True`` a fit starts from the previous fit's dual variables (the
+first rows of ``X`` are taken to be the previous fit's samples; new rows start at 0). Self-training adds
+one unit at a time and the optimum barely moves, so a refit is a small correction instead of a solve
+from zero. Any feasible start gives the same optimum, so a warm start changes only the time.
+
+Why not liblinear's coordinate descent itself: on these vectors it needs hundreds to thousands of sweeps
+(``LinearSVC.n_iter_`` is 2750 on 4050 units) -- cheap in C, hopeless one coordinate at a time in
+Python. The same dual is solved here by an active-set method whose steps are vectorised: the gradient of
+every sample is one sparse product; the free variables and the violators are solved for together by
+(preconditioned) conjugate gradients, a handful of matrix products; the step is cut at the first bound.
+
+Examples
+--------
+>>> import numpy as np
+>>> X = np.array([[1.0, 0.0], [0.9, 0.1], [0.0, 1.0], [0.1, 0.9]])
+>>> svm = WarmLinearSVC().fit(X, ["a", "a", "b", "b"])
+>>> svm.predict(np.array([[1.0, 0.2], [0.0, 0.8]])).tolist()
+['a', 'b']
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.linear_model._base import LinearClassifierMixin
+
+#: Free sets up to this size are solved with their dense ``Q_FF`` from the Gram cache (one BLAS product a
+#: CG step instead of two sparse ones with their call overhead); larger ones matrix-free.
+DENSE_BELOW: int = 2500
+
+
+class WarmLinearSVC(LinearClassifierMixin, ClassifierMixin, BaseEstimator):
+    """One-vs-rest hinge-loss linear SVM by dual coordinate descent, optionally warm-started.
+
+    Parameters
+    ----------
+    C : float
+        Trade-off between margin and errors (``LinearSVC``'s ``C``).
+    tol : float
+        Stop when the projected gradient's spread is at most ``tol`` (liblinear's ``eps``).
+    max_iter : int
+        Most outer iterations (working sets) per class.
+    warm_start : bool
+        Start from the previous fit's dual variables; the first rows of ``X`` must be the samples of that
+        fit for it to help (any start is correct).
+
+    Attributes
+    ----------
+    classes_ : ndarray
+    coef_ : ndarray of shape (n_classes, n_features), or (1, n_features) for two classes
+    intercept_ : ndarray of shape (n_classes,) or (1,)
+    dual_coef_ : ndarray of shape (n_samples, n_problems)
+        The dual variables ``a`` of each one-vs-rest problem (in ``[0, C]``).
+    n_iter_ : int
+        Outer iterations of the last fit, summed over the problems.
+    """
+
+    def __init__(self, C: float = 1.0, tol: float = 1e-5, max_iter: int = 20000, warm_start: bool = False) -> None:
+        self.C = C
+        self.tol = tol
+        self.max_iter = max_iter
+        self.warm_start = warm_start
+
+    def fit(self, X: Any, y: Any) -> WarmLinearSVC:
+        """Fit on ``X`` (dense or sparse) and labels ``y``; see ``warm_start``."""
+        X = sp.csr_matrix(X, dtype=np.float64)
+        y = np.asarray(y)
+        if X.shape[0] != len(y):
+            raise ValueError(f"X has {X.shape[0]} rows but y has {len(y)} labels")
+        classes, y_idx = np.unique(y, return_inverse=True)
+        if len(classes) < 2:
+            raise ValueError("WarmLinearSVC needs at least two classes")
+        # liblinear: one problem for two classes (positive: classes_[1]), else one per class.
+        targets = [1] if len(classes) == 2 else list(range(len(classes)))
+        n, d = X.shape
+        alpha = np.zeros((n, len(targets)))
+        prev = getattr(self, "dual_coef_", None)
+        if (self.warm_start and prev is not None and prev.shape[1] == len(targets)
+                and np.array_equal(getattr(self, "classes_", None), classes) and prev.shape[0] <= n):
+            alpha[: prev.shape[0]] = prev
+        T = np.where(y_idx[:, None] == np.asarray(targets)[None, :], 1.0, -1.0)
+        gram = getattr(self, "_gram", None)
+        if not (self.warm_start and isinstance(gram, _Gram) and gram.valid_for(X)):
+            gram = _Gram()
+        gram.resize(X)
+        coef = np.empty((len(targets), d))
+        intercept = np.empty(len(targets))
+        self.n_iter_ = 0
+        for k in range(len(targets)):
+            coef[k], intercept[k], its = _solve(X, T[:, k], alpha[:, k], float(self.C), float(self.tol),
+                                                int(self.max_iter), gram)
+            self.n_iter_ += its
+        self.classes_ = classes
+        self.coef_, self.intercept_, self.dual_coef_ = coef, intercept, alpha
+        self._gram = gram if self.warm_start else None
+        return self
+
+
+class _Gram:
+    """``x_i . x_j + 1`` for the samples that have been free, computed once and kept between warm fits.
+
+    The free set moves by a few samples per refit; its ``Q_FF`` is then a lookup instead of a sparse
+    product. The rows it was computed from are kept, and a fit whose rows differ starts a new cache.
+    """
+
+    #: Beyond this many cached samples the cache starts over (its matrix is this squared, in floats).
+    MAX_ROWS: int = 6000
+
+    def __init__(self) -> None:
+        self.rows = np.zeros(0, dtype=np.int64)  # sample index of each cached row
+        self.pos = np.zeros(0, dtype=np.int64)  # cache row of each sample, -1 if none
+        self.K = np.zeros((0, 0))
+        self.X_rows: sp.csr_matrix | None = None  # the cached samples' vectors, to check a later X
+
+    def valid_for(self, X: sp.csr_matrix) -> bool:
+        if self.X_rows is None or not len(self.rows):
+            return True
+        if self.rows.max() >= X.shape[0]:
+            return False
+        now = X[self.rows]
+        return (np.array_equal(now.indptr, self.X_rows.indptr) and np.array_equal(now.indices, self.X_rows.indices)
+                and np.array_equal(now.data, self.X_rows.data))
+
+    def resize(self, X: sp.csr_matrix) -> None:
+        n = X.shape[0]
+        if len(self.pos) < n:
+            self.pos = np.concatenate([self.pos, np.full(n - len(self.pos), -1, dtype=np.int64)])
+
+    def block(self, X: sp.csr_matrix, F: np.ndarray) -> np.ndarray:
+        """``K[F, F]`` (dense), computing the rows of the samples not cached yet."""
+        new = F[self.pos[F] < 0]
+        if len(new):
+            if len(self.rows) + len(new) > self.MAX_ROWS:
+                self.__init__()  # type: ignore[misc]
+                self.resize(X)
+                new = F
+            Xn = X[new]
+            cached = self.X_rows
+            m = len(self.rows)
+            cross = (Xn @ cached.T).toarray() + 1.0 if cached is not None and m else np.zeros((len(new), 0))
+            own = (Xn @ Xn.T).toarray() + 1.0
+            K = np.empty((m + len(new), m + len(new)))
+            K[:m, :m] = self.K
+            K[m:, :m] = cross
+            K[:m, m:] = cross.T
+            K[m:, m:] = own
+            self.K = K
+            self.pos[new] = np.arange(m, m + len(new))
+            self.rows = np.concatenate([self.rows, new])
+            self.X_rows = Xn.tocsr() if cached is None or not m else sp.vstack([cached, Xn]).tocsr()
+        ix = self.pos[F]
+        return self.K[np.ix_(ix, ix)]
+
+
+def _projected(g: np.ndarray, a: np.ndarray, C: float) -> np.ndarray:
+    """The projected gradient: 0 where a bound blocks the descent direction."""
+    pg = g.copy()
+    pg[(a <= 0.0) & (g > 0.0)] = 0.0
+    pg[(a >= C) & (g < 0.0)] = 0.0
+    return pg
+
+
+def _spread(pg: np.ndarray) -> float:
+    """liblinear's ``PGmax - PGmin``, with 0 in the range: a gradient uniform but non-zero (at the start,
+    all -1) is no optimum; liblinear sees it move within its first sweep, a check at one point must not."""
+    return float(max(pg.max(), 0.0) - min(pg.min(), 0.0))
+
+
+def _solve(X: sp.csr_matrix, t: np.ndarray, a: np.ndarray, C: float, tol: float,
+           max_iter: int, gram: _Gram) -> tuple[np.ndarray, float, int]:
+    """One binary problem from the dual start ``a`` (updated in place): ``(w, b, outer iterations)``.
+
+    An active-set method: the free variables (and the violators, which join them) are solved for exactly
+    by conjugate gradients on ``Q_FF a_F = 1 - Q_F,rest a_rest`` (matrix-free, two sparse products a step),
+    then the step from the current point towards that solution is cut at the first bound it crosses (the
+    objective falls along the whole segment, the dual stays feasible); a variable that reaches a bound
+    leaves the free set. Each outer iteration ends with liblinear's test on every sample.
+    """
+    at = a * t
+    w = np.asarray(X.T @ at).ravel()
+    b = float(at.sum())
+    for it in range(1, max_iter + 1):
+        g = t * (X @ w + b) - 1.0
+        pg = _projected(g, a, C)
+        if _spread(pg) <= tol:
+            return w, b, it
+        free = (a > 0.0) & (a < C)
+        F = np.flatnonzero(free | (np.abs(pg) > tol / 2.0))
+        while True:
+            tF, aF = t[F], a[F]
+            if len(F) <= DENSE_BELOW:
+                step = _newton_step(None, None, tF, aF, g[F], tol, gram.block(X, F))
+            else:
+                XF = X[F]
+                step = _newton_step(XF, XF.T.tocsr(), tF, aF, g[F], tol, None)
+            # The largest s in (0, 1] keeping aF + s * step inside [0, C].
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lim = np.where(step < 0.0, -aF / step, np.where(step > 0.0, (C - aF) / step, np.inf))
+            out = lim <= 0.0  # on a bound and pushed beyond it: it stays there; solve again without it
+            if not out.any():
+                break
+            F = F[~out]
+        s_max = float(min(1.0, lim.min()))
+        new = np.clip(aF + s_max * step, 0.0, C)
+        if s_max < 1.0:  # the blocking variables sit on their bounds exactly
+            hit = lim <= s_max * (1.0 + 1e-12)
+            new[hit & (step < 0.0)] = 0.0
+            new[hit & (step > 0.0)] = C
+        delta = np.zeros(len(a))
+        delta[F] = (new - aF) * tF
+        a[F] = new
+        w += X.T @ delta  # one transposed product over all rows: cheaper than slicing out the rows of F
+        b += float(delta.sum())
+    return w, b, max_iter
+
+
+def _newton_step(XF: sp.csr_matrix | None, XFT: sp.csr_matrix | None, tF: np.ndarray, aF: np.ndarray, gF: np.ndarray,
+                 tol: float, K: np.ndarray | None) -> np.ndarray:
+    """``x - a_F`` for ``x`` minimising the dual over the variables ``F`` (the others fixed).
+
+    Conjugate gradients from ``a_F`` (so the step is the correction of the residual ``g_F``) with a Jacobi
+    preconditioner, ``Q_FF`` applied matrix-free (``Q_FF v = t_F (X_F (X_F^T (t_F v)) + sum(t_F v))``).
+    ``Q_FF`` is singular when samples repeat, but the system is consistent and CG reaches one of its
+    solutions (all give the same ``w``). Written out rather than ``scipy.sparse.linalg.cg``: at these
+    sizes the per-iteration checks of the library cost more than the two sparse products.
+    """
+    n = len(aF)
+    if n == 0:
+        return np.zeros(0)
+    if K is not None:  # Q_FF itself: one BLAS product a step instead of two sparse ones
+        Q = K * np.outer(tF, tF)
+        apply = Q.__matmul__
+        diag = np.diag(Q).copy()
+    else:
+        assert XF is not None and XFT is not None
+
+        def apply(v: np.ndarray) -> np.ndarray:
+            u = tF * v
+            return tF * (XF @ (XFT @ u) + u.sum())
+
+        diag = np.asarray(XF.multiply(XF).sum(axis=1)).ravel() + 1.0
+    inv = 1.0 / diag
+    x = np.zeros(n)  # the step
+    r = -gF  # residual of Q_FF (a_F + x) = rhs at x = 0
+    z = inv * r
+    p = z.copy()
+    rz = float(r @ z)
+    atol2 = (tol / 8.0) ** 2
+    for _ in range(10 * n + 100):
+        if float(r @ r) <= atol2:
+            break
+        q = apply(p)
+        pq = float(p @ q)
+        if pq <= 0.0:  # a direction of zero curvature: the residual is (numerically) gone
+            break
+        step = rz / pq
+        x += step * p
+        r -= step * q
+        z = inv * r
+        rz, rz_old = float(r @ z), rz
+        p = z + (rz / rz_old) * p
+    return x
