@@ -135,9 +135,38 @@ def metric_name(path: tuple[str, ...]) -> str:
 _UNSAFE = re.compile(r"[^\w\-./: ]")
 
 
+#: Resamples per task when the bootstrap is spread over processes (each task ships ``statistic`` once).
+BOOTSTRAP_CHUNK: int = 50
+
+
+def _flat_stats(statistic: Callable[[np.ndarray], Mapping[str, Any]], draws: Sequence[np.ndarray]
+                ) -> list[dict[tuple[str, ...], Any]]:
+    return [flatten(statistic(idx)) for idx in draws]
+
+
+def _map_chunks(statistic: Callable[[np.ndarray], Mapping[str, Any]], draws: list[np.ndarray], jobs: int | None,
+                progress: Any) -> Iterable[list[dict[tuple[str, ...], Any]]]:
+    """``_flat_stats`` of consecutive chunks of ``draws``, in order, on ``jobs`` processes."""
+    from exeplan.parallel import resolve_jobs
+
+    chunks = [draws[i:i + BOOTSTRAP_CHUNK] for i in range(0, len(draws), BOOTSTRAP_CHUNK)]
+    n = min(resolve_jobs(jobs), len(chunks))
+    if n <= 1:
+        results: Iterable[list[dict[tuple[str, ...], Any]]] = (_flat_stats(statistic, c) for c in chunks)
+    else:
+        from joblib import Parallel, delayed
+
+        results = Parallel(n_jobs=n, backend="loky", return_as="generator")(
+            delayed(_flat_stats)(statistic, c) for c in chunks)
+    for chunk, out in zip(chunks, results, strict=True):
+        if progress is not None:
+            progress.update(len(chunk))
+        yield out
+
+
 def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, Any]], *,
-                 rng: np.random.Generator, n_resamples: int = 1000,
-                 level: float = 0.95) -> dict[tuple[str, ...], tuple[float, float]]:
+                 rng: np.random.Generator, n_resamples: int = 1000, level: float = 0.95, jobs: int | None = 1,
+                 progress: Any = None) -> dict[tuple[str, ...], tuple[float, float]]:
     """Percentile bootstrap intervals of every number ``statistic`` returns, resampling items.
 
     Parameters
@@ -148,6 +177,11 @@ def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, An
         Maps an index array to a nested dict of numbers (e.g. a table).
     rng : numpy.random.Generator
         The source of randomness (a seed reproduces the intervals exactly).
+    jobs : int, optional
+        Processes computing the resamples' statistics (``None``: all cores); the intervals are the same
+        for any number. ``statistic`` then goes to loky workers (cloudpickle: closures are fine).
+    progress : object with ``update(n)``, optional
+        Told after each chunk of resamples (a progress bar).
 
     Examples
     --------
@@ -159,11 +193,14 @@ def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, An
     """
     if n_items == 0:
         return {}
+    # Every resample's indices are drawn here, in order, whatever the number of processes: the same
+    # stream as one draw per resample, so the intervals do not depend on ``jobs``.
+    draws = [rng.integers(0, n_items, size=n_items) for _ in range(n_resamples)]
     samples: dict[tuple[str, ...], list[float]] = {}
-    for _ in range(n_resamples):
-        idx = rng.integers(0, n_items, size=n_items)
-        for path, value in flatten(statistic(idx)).items():
-            samples.setdefault(path, []).append(value)
+    for stats in _map_chunks(statistic, draws, jobs, progress):
+        for flat in stats:
+            for path, value in flat.items():
+                samples.setdefault(path, []).append(value)
     alpha = (1.0 - level) / 2.0
     return {path: (float(np.quantile(vals, alpha)), float(np.quantile(vals, 1.0 - alpha)))
             for path, vals in samples.items()}

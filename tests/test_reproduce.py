@@ -27,7 +27,7 @@ def _reproduce(ws: Path, *extra: str) -> subprocess.CompletedProcess[str]:
 def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, subprocess.CompletedProcess[str], bytes,
                                                            subprocess.CompletedProcess[str]]:
     ws = tmp_path_factory.mktemp("reproduce")
-    first = _reproduce(ws)
+    first = _reproduce(ws, "--jobs", "2")  # test_one_job_writes_the_same_bytes runs it again with one
     assert first.returncode == 0, first.stderr[-3000:]
     tables = (ws / "reports" / "tables.json").read_bytes()
     second = _reproduce(ws)
@@ -183,3 +183,17 @@ def test_mlproject_entry_point_uses_real_reproduce_options() -> None:
         assert command.startswith("exeplan reproduce")
         assert set(re.findall(r"(--[a-zA-Z-]+)", command)) <= known
         assert set(re.findall(r"\{(\w+)\}", command)) == set(entry["parameters"])
+
+
+def test_one_job_writes_the_same_bytes(runs, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    # The detectors self-trained side by side, the plans simulated and the report's resamples spread over
+    # two processes (the fixture's first run) or done in one: the same reports, byte for byte.
+    ws, _, tables, _ = runs
+    one = tmp_path / "ws"
+    done = _reproduce(one, "--jobs", "1")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (one / "reports" / "tables.json").read_bytes() == tables
+    for name in ("tables_generated_lab.json",):  # intervals.json: another test reruns the report with --bootstrap 60
+        assert (one / "reports" / name).read_bytes() == (ws / "reports" / name).read_bytes(), name
+    for det in sorted((ws / "models" / "annotation").glob("detector-*.json")):
+        assert (one / "models" / "annotation" / det.name).read_bytes() == det.read_bytes(), det.name

@@ -288,8 +288,9 @@ class _Run:
         from exeplan.workspace import atomic_write_json
 
         default, *others = lab_sets(self.ws)
-        tables, extras = build_tables(self.ws, self.parser, self.config, default, corpus_checks=True)
-        beside = {lab.name: build_tables(self.ws, self.parser, self.config, lab) for lab in others}
+        spread = {"jobs": self.jobs, "progress": self.progress}
+        tables, extras = build_tables(self.ws, self.parser, self.config, default, corpus_checks=True, **spread)
+        beside = {lab.name: build_tables(self.ws, self.parser, self.config, lab, **spread) for lab in others}
         for lab in others:
             atomic_write_json(lab.tables, beside[lab.name][0])
             atomic_write_json(lab.intervals, intervals_json(beside[lab.name][1]))
@@ -593,10 +594,15 @@ def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
 
 
 def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSet,
-                 corpus_checks: bool = False) -> tuple[dict[str, Any], dict[str, Any]]:
+                 corpus_checks: bool = False, *, jobs: int | None = 1,
+                 progress: bool = False) -> tuple[dict[str, Any], dict[str, Any]]:
     """``tables.json`` (DESIGN 5.2, rounded to 4 places, naming its lab set) and the extras: intervals,
     beyond-paper numbers, per kind of writer. ``corpus_checks`` adds what does not depend on the lab set
-    (Table 3 on the crowd's held-out instructions, false detections on HuRIC), once per run."""
+    (Table 3 on the crowd's held-out instructions, false detections on HuRIC), once per run. The bootstrap
+    resamples (what dominates) are spread over ``jobs`` processes, the same intervals for any number;
+    ``progress`` shows a bar of them."""
+    from exeplan.parallel import progress as bar_of
+
     ev = _evidence(ws, parser, lab)
     n = len(ev.golds)
     everything = np.arange(n)
@@ -609,11 +615,13 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSe
         return {"tables": t, "orderings": ordering_differences(t)}
 
     rng = np.random.default_rng(config.seed)
-    both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap)
+    with bar_of(2 * config.bootstrap, f"report {lab.name}", enabled=progress, unit="resample") as bar:
+        both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap, jobs=jobs,
+                               progress=bar)
+        beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap, jobs=jobs, progress=bar)
     ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "tables"}
     ordering_ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "orderings"}
     beyond = _round(ev.beyond(everything))
-    beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in PLANNED}
     extras = {"lab": lab.name, "n_lab_instructions": n,
