@@ -50,11 +50,15 @@ def main(argv: list[str] | None = None) -> int:
                         f"{', '.join(BENCHMARKS)})")
     parser.add_argument("--quick", action="store_true", help="the smallest sizes (what CI runs)")
     parser.add_argument("--out", default="results.json", help="where to write the JSON results")
+    parser.add_argument("--baseline", metavar="REF", default=None,
+                        help="reproduce only: compare a fresh run of commit REF with this checkout's, stage by stage")
     args = parser.parse_args(argv)
     names = args.names or list(BENCHMARKS)
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
         parser.error(f"unknown benchmark(s): {', '.join(unknown)}")
+    if args.baseline and "reproduce" not in names:
+        parser.error("--baseline is for the reproduce benchmark: python -m benchmarks reproduce --baseline REF")
     results: dict[str, Any] = {"machine": machine(), "quick": args.quick, "benchmarks": {}}
     failed = 0
     for name in names:
@@ -62,7 +66,8 @@ def main(argv: list[str] | None = None) -> int:
         module = importlib.import_module(f"benchmarks.bench_{name}")
         start = time.perf_counter()
         try:
-            result = module.run(quick=args.quick)
+            extra = {"baseline": args.baseline} if name == "reproduce" and args.baseline else {}
+            result = module.run(quick=args.quick, **extra)
         except Exception as e:  # a broken benchmark is reported and fails the run, but the others still run
             result = {"error": f"{type(e).__name__}: {e}"}
             traceback.print_exc()  # where it broke, on stderr; the JSON keeps the one-line error

@@ -7,11 +7,19 @@ is ``RUSAGE_CHILDREN.ru_maxrss`` measured by a small wrapper interpreter that st
 inflated by this process's own memory. psutil is not installed, and is not needed.
 
 Quick mode runs the small crowd (``--workers 60 --volunteers 5 --n-unlabelled 150 --bootstrap 50``).
+
+With a baseline (``python -m benchmarks reproduce --baseline REF``) it instead runs a fresh reproduce of
+the commit ``REF`` (its tree exported by ``git archive`` into a temporary folder, run from there with this
+environment's packages) and of this checkout, alternately on the same machine, and reports per stage the
+ratio of wall time (HEAD over baseline), the ratio of the whole runs' CPU time (this process's children's
+user + system time, workers included), and which numbers of ``tables.json`` differ between the two.
 """
 
 from __future__ import annotations
 
 import os
+import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -36,6 +44,7 @@ _MEASURE = ("import resource, subprocess, sys; rc = subprocess.call(sys.argv[1:]
 
 def _run_child(args: list[str], log: Path, env: dict[str, str]) -> tuple[float, int, int]:
     """``(wall seconds, peak RSS in bytes, return code)`` of one child process, output to ``log``."""
+    log.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     with log.open("w") as out:
         p = subprocess.run([sys.executable, "-c", _MEASURE, *args], stdout=out, stderr=subprocess.PIPE, env=env,
@@ -48,7 +57,87 @@ def _run_child(args: list[str], log: Path, env: dict[str, str]) -> tuple[float, 
     return wall, peak_kb * 1024, p.returncode  # Linux: ru_maxrss is in kilobytes
 
 
-def run(quick: bool = False) -> dict[str, Any]:
+_STAGE_LINE = re.compile(r"^\[\d+/\d+\] (\w+)\s+done in ([0-9.]+) s")
+
+
+def stage_seconds(log_text: str) -> dict[str, float]:
+    """``{stage: wall seconds}`` from reproduce's stage lines ("[4/8] selftrain done in 236.9 s ...").
+
+    >>> stage_seconds("[4/8] selftrain done in 236.9 s (elapsed 260 s): ...\\n[5/8] train     done in 1.5 s")
+    {'selftrain': 236.9, 'train': 1.5}
+    """
+    return {m.group(1): float(m.group(2)) for m in map(_STAGE_LINE.match, log_text.splitlines()) if m}
+
+
+def _cpu_children() -> float:
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+
+
+def _export(repo: Path, ref: str, dest: Path) -> str:
+    """The tree of ``ref`` (a commit of ``repo``) written to ``dest``; returns the full commit hash."""
+    commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--verify", f"{ref}^{{commit}}"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    dest.mkdir(parents=True)
+    archive = subprocess.run(["git", "-C", str(repo), "archive", commit], capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+    return commit
+
+
+def _differences(a: Path, b: Path) -> list[str]:
+    """The dotted paths of ``tables.json`` numbers that differ between two runs (or are in one only)."""
+    import json
+
+    from exeplan.metrics import flatten
+
+    fa, fb = (flatten(json.loads(p.read_text(encoding="utf-8"))) for p in (a, b))
+    return sorted(".".join(k) for k in set(fa) | set(fb) if fa.get(k) != fb.get(k))
+
+
+def run_against(baseline: str, quick: bool = False) -> dict[str, Any]:
+    """A fresh reproduce of ``baseline`` and of this checkout, one after the other, compared stage by stage."""
+    import exeplan
+
+    here = Path(exeplan.__file__).resolve().parents[1]
+    root = Path(tempfile.mkdtemp(prefix="exeplan-bench-baseline-"))
+    commit = _export(here, baseline, root / "base")
+    shutil.copytree(here / "exeplan", root / "head" / "exeplan", ignore=shutil.ignore_patterns("__pycache__"))
+    out: dict[str, Any] = {"benchmark": "reproduce", "quick": quick, "baseline": commit}
+    logs: dict[str, str] = {}
+    from exeplan.annotation.huric import ENV_VAR, huric_folder
+
+    huric = huric_folder()  # found beside this checkout; the exported trees would not find it on their own
+    for side in ("base", "head"):  # alternately: the baseline first, then HEAD, on the same machine
+        env = {**os.environ, "PYTHONPATH": str(root / side), **({ENV_VAR: str(huric)} if huric else {})}
+        args = [sys.executable, "-m", "exeplan.cli", "reproduce", "--workspace", str(root / side / "ws"), "--quiet",
+                *(QUICK_ARGS if quick else ())]
+        progress(f"reproduce: {side} ({commit[:10] if side == 'base' else 'HEAD'}) fresh run, log {root / side}.log")
+        cpu0 = _cpu_children()
+        wall, rss, rc = _run_child(args, root / f"{side}.log", env)
+        if rc != 0:
+            raise RuntimeError(f"exeplan reproduce ({side}) failed ({rc}); see {root / side}.log")
+        out[f"{side}_wall_seconds"] = round(wall, 2)
+        out[f"{side}_cpu_seconds"] = round(_cpu_children() - cpu0, 2)
+        out[f"{side}_peak_rss_mb"] = round(rss / 2**20, 1)
+        logs[side] = (root / f"{side}.log").read_text(encoding="utf-8")
+        progress(f"reproduce: {side} {wall:.1f} s wall, {out[f'{side}_cpu_seconds']:.1f} s CPU")
+    base, head = stage_seconds(logs["base"]), stage_seconds(logs["head"])
+    out["base_stage_seconds"], out["head_stage_seconds"] = base, head
+    out["stage_wall_ratio"] = {k: round(head[k] / base[k], 3) for k in base if k in head and base[k] > 0}
+    wall_ratio = out["head_wall_seconds"] / out["base_wall_seconds"]
+    cpu_ratio = out["head_cpu_seconds"] / out["base_cpu_seconds"] if out["base_cpu_seconds"] else float("nan")
+    out["wall_ratio"], out["cpu_ratio"] = round(wall_ratio, 3), round(cpu_ratio, 3)
+    diff = _differences(*(root / side / "ws" / "reports" / "tables.json" for side in ("base", "head")))
+    out["tables_identical"] = not diff
+    out["tables_differences"] = diff
+    out["targets"] = {
+        "wall_half_of_baseline": target("HEAD's wall <= 0.5x the baseline's", wall_ratio, wall_ratio <= 0.5),
+        "cpu_half_of_baseline": target("HEAD's CPU <= 0.5x the baseline's", cpu_ratio, cpu_ratio <= 0.5),
+    }
+    return out
+
+
+def run(quick: bool = False, baseline: str | None = None) -> dict[str, Any]:
     """Run ``exeplan reproduce`` twice on a fresh workspace (the second run cached) and measure both.
 
     Returns
@@ -56,8 +145,10 @@ def run(quick: bool = False) -> dict[str, Any]:
     dict
         ``wall_seconds``, ``peak_rss_mb``, ``cached_wall_seconds``, ``cached_peak_rss_mb``,
         ``cached_all_reused`` (the re-run's output says every stage was reused), the arguments, and
-        ``targets``.
+        ``targets``. With ``baseline``: :func:`run_against`.
     """
+    if baseline is not None:
+        return run_against(baseline, quick)
     import exeplan
 
     root = Path(tempfile.mkdtemp(prefix="exeplan-bench-reproduce-"))
