@@ -149,8 +149,12 @@ def compute_selftrain(corpus: LabelledCorpus, split: Split, *, classifier: str =
     params = {"classifier": classifier, "features": features, "mode": mode, "C": C, "alpha": alpha,
               "n_seed": len(split.seed), "n_unlabelled": len(split.pool), "n_test": len(split.test),
               "eval_every": eval_every, "labels": corpus.source}
+    from threadpoolctl import threadpool_limits
+
+    # One BLAS thread: a product's sums then come out the same in this process and in a worker (whose
+    # thread count loky sets), so the detectors are the same bytes for any --jobs.
     with bar_of(len(split.pool), f"selftrain {classifier}-{features}", enabled=progress, unit="unit",
-                position=position) as bar:
+                position=position) as bar, threadpool_limits(limits=1):
         res = self_train(X[split.seed], y[split.seed], X[split.pool], X[split.test], y[split.test],
                          selftrain_estimator(classifier, mode, C, alpha), mode=mode, eval_every=eval_every,
                          progress=bar.update)
