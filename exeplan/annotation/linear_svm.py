@@ -45,6 +45,8 @@ from sklearn.linear_model._base import LinearClassifierMixin
 #: Free sets up to this size are solved with their dense ``Q_FF`` from the Gram cache (one BLAS product a
 #: CG step instead of two sparse ones with their call overhead); larger ones matrix-free.
 DENSE_BELOW: int = 2500
+#: Most conjugate-gradient steps per sub-problem (a consistent one needs far fewer).
+CG_MAX_ITER: int = 100
 
 
 class WarmLinearSVC(LinearClassifierMixin, ClassifierMixin, BaseEstimator):
@@ -218,18 +220,33 @@ def _solve(X: sp.csr_matrix, t: np.ndarray, a: np.ndarray, C: float, tol: float,
             if not out.any():
                 break
             F = F[~out]
-        s_max = float(min(1.0, lim.min()))
-        new = np.clip(aF + s_max * step, 0.0, C)
-        if s_max < 1.0:  # the blocking variables sit on their bounds exactly
-            hit = lim <= s_max * (1.0 + 1e-12)
-            new[hit & (step < 0.0)] = 0.0
-            new[hit & (step > 0.0)] = C
+        # First the projected full step: many variables may reach a bound at once (in the keyword-only
+        # space, repeated vectors with other labels put many at C). Kept if the dual objective falls;
+        # otherwise the step cut at the first bound it crosses, along which the objective always falls.
+        new = np.clip(aF + step, 0.0, C)
         delta = np.zeros(len(a))
         delta[F] = (new - aF) * tF
+        dw = X.T @ delta
+        db = float(delta.sum())
+        if _dual(w + dw, b + db, a.sum() + float((new - aF).sum())) > _dual(w, b, a.sum()):
+            s_max = float(min(1.0, lim.min()))
+            new = np.clip(aF + s_max * step, 0.0, C)
+            if s_max < 1.0:  # the blocking variables sit on their bounds exactly
+                hit = lim <= s_max * (1.0 + 1e-12)
+                new[hit & (step < 0.0)] = 0.0
+                new[hit & (step > 0.0)] = C
+            delta[F] = (new - aF) * tF
+            dw = X.T @ delta  # one transposed product over all rows: cheaper than slicing out the rows of F
+            db = float(delta.sum())
         a[F] = new
-        w += X.T @ delta  # one transposed product over all rows: cheaper than slicing out the rows of F
-        b += float(delta.sum())
+        w += dw
+        b += db
     return w, b, max_iter
+
+
+def _dual(w: np.ndarray, b: float, a_sum: float) -> float:
+    """The dual objective ``1/2 a^T Q a - sum a`` from ``w~ = (w, b) = sum a_i t_i (x_i, 1)``."""
+    return 0.5 * (float(w @ w) + b * b) - a_sum
 
 
 def _newton_step(XF: sp.csr_matrix | None, XFT: sp.csr_matrix | None, tF: np.ndarray, aF: np.ndarray, gF: np.ndarray,
@@ -264,7 +281,9 @@ def _newton_step(XF: sp.csr_matrix | None, XFT: sp.csr_matrix | None, tF: np.nda
     p = z.copy()
     rz = float(r @ z)
     atol2 = (tol / 8.0) ** 2
-    for _ in range(10 * n + 100):
+    # Capped: with repeated vectors of both labels among the free variables the system is inconsistent,
+    # CG then runs off along the null space, and the projected step puts those variables on their bounds.
+    for _ in range(min(10 * n + 100, CG_MAX_ITER)):
         if float(r @ r) <= atol2:
             break
         q = apply(p)
