@@ -519,15 +519,24 @@ class _Evidence:
     def _outcomes(self, method: str, idx: Sequence[int]) -> dict[str, Any]:
         """The share of ``method``'s plans that are executable and reach the gold goal, whose sub-goals are the
         gold's in order, and that the simulation validated."""
-        plans = [self.plans[method][i] for i in idx]
-        golds = [self.golds[i] for i in idx]
-        pairs = list(zip(plans, golds, strict=True))
+        correct, exact = self._per_instruction(method)
         return {
-            "executable_and_correct": float(np.mean([p.executable and reaches_goal(p, g) for p, g in pairs])),
-            "exact_subgoal_sequence": float(np.mean([tuple(p.subgoals) == g.subgoals for p, g in pairs])),
-            "validated_proportion": float(np.mean([self.validated[method][i] for i in idx]))
+            "executable_and_correct": float(np.mean(correct[idx])),
+            "exact_subgoal_sequence": float(np.mean(exact[idx])),
+            "validated_proportion": float(np.mean(np.asarray(self.validated[method], dtype=bool)[idx]))
             if self.validated.get(method) else None,
         }
+
+    def _per_instruction(self, method: str) -> tuple[np.ndarray, np.ndarray]:
+        """Per instruction, whether ``method``'s plan is executable and reaches the gold goal, and whether its
+        sub-goals are the gold's: computed once, then indexed by every resample (the goal check replays the
+        plan in a world, which each of the thousand resamples used to redo for every instruction drawn)."""
+        cache = self.__dict__.setdefault("_outcome_cache", {})
+        if method not in cache:
+            pairs = list(zip(self.plans[method], self.golds, strict=True))
+            cache[method] = (np.array([bool(p.executable and reaches_goal(p, g)) for p, g in pairs], dtype=bool),
+                             np.array([tuple(p.subgoals) == g.subgoals for p, g in pairs], dtype=bool))
+        return cache[method]
 
     def by_kind(self) -> dict[str, dict[str, Any]]:
         """Per kind of writer: how many instructions, and for each method its plans' outcomes, executable share
