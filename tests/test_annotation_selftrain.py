@@ -56,8 +56,8 @@ def test_fast_mode_agrees_with_faithful(data: tuple, classifier: str) -> None:
                       eval_every=5)
     assert faithful.n_fits == len(pool) + 1
     assert fast.n_fits < faithful.n_fits
-    # Measured: equal on all of this pool (and on 4000 crowd units, `python -m benchmarks selftrain`:
-    # label_agreement in its JSON, 0.9995 at the time of writing).
+    # Measured: 1.0 on this pool (SVM and NB). On 4000 crowd units `python -m benchmarks selftrain` measures
+    # it (label_agreement in its JSON, target >= 0.995).
     assert np.mean(fast.labels == faithful.labels) >= 0.995
     assert [n for n, _ in fast.curve] == [n for n, _ in faithful.curve]
     if classifier == "nb":  # partial_fit adds the same counts as a refit: identical models
