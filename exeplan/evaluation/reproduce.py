@@ -225,7 +225,8 @@ class _Run:
 
         c = self.config
         report = table3(self.ws, parser=self.parser, seed=c.seed, n_seed=c.n_seed, n_unlabelled=c.n_unlabelled,
-                        n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=True, log=lambda _m: None)
+                        n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=True, log=lambda _m: None,
+                        jobs=self.jobs, progress=self.progress)
         curves = report["selftrain"]
         return ", ".join(f"{k} test precision {v['curve'][-1][1]:.2f}" for k, v in curves.items())
 
@@ -287,8 +288,9 @@ class _Run:
         from exeplan.workspace import atomic_write_json
 
         default, *others = lab_sets(self.ws)
-        tables, extras = build_tables(self.ws, self.parser, self.config, default, corpus_checks=True)
-        beside = {lab.name: build_tables(self.ws, self.parser, self.config, lab) for lab in others}
+        spread = {"jobs": self.jobs, "progress": self.progress}
+        tables, extras = build_tables(self.ws, self.parser, self.config, default, corpus_checks=True, **spread)
+        beside = {lab.name: build_tables(self.ws, self.parser, self.config, lab, **spread) for lab in others}
         for lab in others:
             atomic_write_json(lab.tables, beside[lab.name][0])
             atomic_write_json(lab.intervals, intervals_json(beside[lab.name][1]))
@@ -520,15 +522,24 @@ class _Evidence:
     def _outcomes(self, method: str, idx: Sequence[int]) -> dict[str, Any]:
         """The share of ``method``'s plans that are executable and reach the gold goal, whose sub-goals are the
         gold's in order, and that the simulation validated."""
-        plans = [self.plans[method][i] for i in idx]
-        golds = [self.golds[i] for i in idx]
-        pairs = list(zip(plans, golds, strict=True))
+        correct, exact = self._per_instruction(method)
         return {
-            "executable_and_correct": float(np.mean([p.executable and reaches_goal(p, g) for p, g in pairs])),
-            "exact_subgoal_sequence": float(np.mean([tuple(p.subgoals) == g.subgoals for p, g in pairs])),
-            "validated_proportion": float(np.mean([self.validated[method][i] for i in idx]))
+            "executable_and_correct": float(np.mean(correct[idx])),
+            "exact_subgoal_sequence": float(np.mean(exact[idx])),
+            "validated_proportion": float(np.mean(np.asarray(self.validated[method], dtype=bool)[idx]))
             if self.validated.get(method) else None,
         }
+
+    def _per_instruction(self, method: str) -> tuple[np.ndarray, np.ndarray]:
+        """Per instruction, whether ``method``'s plan is executable and reaches the gold goal, and whether its
+        sub-goals are the gold's: computed once, then indexed by every resample (the goal check replays the
+        plan in a world, which each of the thousand resamples used to redo for every instruction drawn)."""
+        cache = self.__dict__.setdefault("_outcome_cache", {})
+        if method not in cache:
+            pairs = list(zip(self.plans[method], self.golds, strict=True))
+            cache[method] = (np.array([bool(p.executable and reaches_goal(p, g)) for p, g in pairs], dtype=bool),
+                             np.array([tuple(p.subgoals) == g.subgoals for p, g in pairs], dtype=bool))
+        return cache[method]
 
     def by_kind(self) -> dict[str, dict[str, Any]]:
         """Per kind of writer: how many instructions, and for each method its plans' outcomes, executable share
@@ -595,10 +606,15 @@ def _final_reaches(final_world: Mapping[str, Any] | None, gold: Gold) -> bool:
 
 
 def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSet,
-                 corpus_checks: bool = False) -> tuple[dict[str, Any], dict[str, Any]]:
+                 corpus_checks: bool = False, *, jobs: int | None = 1,
+                 progress: bool = False) -> tuple[dict[str, Any], dict[str, Any]]:
     """``tables.json`` (DESIGN 5.2, rounded to 4 places, naming its lab set) and the extras: intervals,
     beyond-paper numbers, per kind of writer. ``corpus_checks`` adds what does not depend on the lab set
-    (Table 3 on the crowd's held-out instructions, false detections on HuRIC), once per run."""
+    (Table 3 on the crowd's held-out instructions, false detections on HuRIC), once per run. The bootstrap
+    resamples (what dominates) are spread over ``jobs`` processes, the same intervals for any number;
+    ``progress`` shows a bar of them."""
+    from exeplan.parallel import progress as bar_of
+
     ev = _evidence(ws, parser, lab)
     n = len(ev.golds)
     everything = np.arange(n)
@@ -611,11 +627,13 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSe
         return {"tables": t, "orderings": ordering_differences(t)}
 
     rng = np.random.default_rng(config.seed)
-    both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap)
+    with bar_of(2 * config.bootstrap, f"report {lab.name}", enabled=progress, unit="resample") as bar:
+        both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap, jobs=jobs,
+                               progress=bar)
+        beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap, jobs=jobs, progress=bar)
     ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "tables"}
     ordering_ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "orderings"}
     beyond = _round(ev.beyond(everything))
-    beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap)
     confusion = {m: {"classes": list(TASKS), "gold": [g.task for g in ev.golds],
                      "predicted": [p.task for p in ev.plans[m]]} for m in PLANNED}
     extras = {"lab": lab.name, "n_lab_instructions": n,
