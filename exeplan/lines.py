@@ -35,11 +35,20 @@ _SKIP_CHUNK = 1 << 16
 
 @dataclass(frozen=True, slots=True)
 class InputLine:
-    """One non-blank input line: its 1-based number and its text, or what is wrong with it."""
+    """One non-blank input line: its 1-based number and its text, or what is wrong with it.
+
+    ``source`` names the file when the input is several files (a directory read by the Ray engine).
+    """
 
     number: int
     text: str | None
     problem: str | None = None
+    source: str | None = None
+
+    @property
+    def where(self) -> str:
+        """How an error line names this line: ``line 3``, or ``part-2.jsonl line 3`` in a directory."""
+        return f"{self.source} line {self.number}" if self.source else f"line {self.number}"
 
 
 class LineReadError(OSError):

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import json
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from exeplan.commands import UserError, add_workspace_argument, output_file, workspace_of, writing
+from exeplan.distributed import add_engine_arguments
 from exeplan.limits import (
     MAX_INSTRUCTION_CHARS,
     MAX_LINE_BYTES,
@@ -22,6 +24,8 @@ from exeplan.world import World, WorldError
 
 #: Instructions planned per batch (parsing and detection run once per batch).
 BATCH = 256
+#: Instructions per batch an actor of the Ray engine gets (smaller: the batches are spread over the actors).
+RAY_BATCH = 64
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -43,6 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="a longer instruction gets an error line instead of a plan (default: %(default)s)")
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
                    help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
+    add_engine_arguments(p, "the instructions planned")
     add_workspace_argument(p)
     p.set_defaults(func=run)
 
@@ -55,7 +60,7 @@ def parse_line(line: InputLine, max_chars: int = MAX_INSTRUCTION_CHARS
     against ``max_chars`` (:func:`exeplan.limits.check_instruction`); ``id`` is the line's id as a
     string (the line number when it has none).
     """
-    where = f"line {line.number}"
+    where = line.where
     if line.text is None:
         return None, None, None, f"{where}: {line.problem}"
     obj, why = parse_object(line.text, "instruction")
@@ -137,25 +142,83 @@ def _open_input(path: str, max_instruction_chars: int) -> Iterator[InputLine]:
         raise UserError(f"cannot read {path}: {e}") from None
 
 
+_UNWRITABLE = "the plan cannot be written as UTF-8"
+
+
 def run(args: argparse.Namespace) -> int:
     # Every path is checked before the (long) work starts.
     out = output_file(args.out)
     sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
-    lines = _open_input(args.inp, args.max_instruction_chars)
-    planner = _load_planner(args)
     rows: list[dict[str, Any]] = []
     n = n_err = n_exec = 0
     with writing(out) as fh:
-        for batch in _batches(lines, BATCH):
-            for row in _plan_batch(planner, batch, args.max_instruction_chars):
-                fh.write(dump_line(row, error_line(None, "the plan cannot be written as UTF-8")))
-                n, n_err, n_exec = n + 1, n_err + ("error" in row), n_exec + bool(row.get("executable"))
-                if args.simulate:
-                    rows.append(row)
+        for text, is_error, executable, row in _planned_lines(args):
+            fh.write(text)
+            n, n_err, n_exec = n + 1, n_err + is_error, n_exec + executable
+            if args.simulate:
+                rows.append(row if row is not None else json.loads(text))
     print(f"{n} lines -> {args.out}: {n_exec} executable plans, {n_err} errors ({args.method})")
     if sim_out is not None:
         _simulate(rows, sim_out, args.max_steps)
     return 0
+
+
+def _planned_lines(args: argparse.Namespace) -> Iterator[tuple[str, bool, bool, dict[str, Any] | None]]:
+    """``(output line, is an error line, is an executable plan, the row or None)`` per input line, in order.
+
+    The Ray engine gives the written line only (the row is read back from it when ``--simulate`` needs it).
+    """
+    if getattr(args, "engine", "local") == "ray":
+        yield from _planned_lines_ray(args)
+        return
+    lines = _open_input(args.inp, args.max_instruction_chars)
+    planner = _load_planner(args)
+    for batch in _batches(lines, BATCH):
+        for row in _plan_batch(planner, batch, args.max_instruction_chars):
+            yield dump_line(row, error_line(None, _UNWRITABLE)), "error" in row, bool(row.get("executable")), row
+
+
+class PlanActor:
+    """An actor of the Ray engine: the planner, loaded once, planning batches of numbered lines."""
+
+    def __init__(self, workspace: str, method: str, max_chars: int) -> None:
+        self.planner = _load_planner(argparse.Namespace(method=method, workspace=workspace))
+        self.max_chars = max_chars
+
+    def __call__(self, batch: Any) -> dict[str, list[Any]]:
+        from exeplan.distributed import line_of
+
+        rows = _plan_batch(self.planner, [line_of(r) for r in batch.to_pylist()], self.max_chars)
+        return {"line": [dump_line(row, error_line(None, _UNWRITABLE)) for row in rows],
+                "error": ["error" in row for row in rows], "executable": [bool(row.get("executable")) for row in rows]}
+
+
+def _planned_lines_ray(args: argparse.Namespace) -> Iterator[tuple[str, bool, bool, None]]:
+    from exeplan import distributed
+    from exeplan.planning.planner import models_present
+
+    ws = workspace_of(args)
+    if args.method == "exeplan" and not models_present(ws):
+        _load_planner(args)  # raises the local engine's error, before any actor starts
+    max_bytes = max(MAX_LINE_BYTES, 12 * args.max_instruction_chars + 10_000)
+    try:
+        for row in distributed.run_lines(args.inp, max_bytes, args.address, PlanActor,
+                                         {"workspace": str(ws.root.resolve()), "method": args.method,
+                                          "max_chars": args.max_instruction_chars}, RAY_BATCH,
+                                         on_error=_reraise_user_error):
+            yield row["line"], row["error"], row["executable"], None
+    except distributed.EngineError as e:
+        raise UserError(str(e)) from None
+
+
+def _reraise_user_error(e: BaseException) -> None:
+    """An actor's failure the user can fix (a damaged model file, an unreadable input) as the local engine says it."""
+    from exeplan.modelfiles import ModelError
+
+    if isinstance(e, UserError | ModelError):
+        raise UserError(str(e)) from None
+    if isinstance(e, OSError):
+        raise UserError(f"cannot read the input: {e}") from None
 
 
 def _sim_path(out: str) -> str:

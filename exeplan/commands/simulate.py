@@ -18,8 +18,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Iterator
+from typing import Any
 
 from exeplan.commands import UserError, output_file, writing
+from exeplan.distributed import add_engine_arguments
 from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import dump_line, read_lines
 from exeplan.parallel import bar_enabled, default_jobs, progress, write_above
@@ -49,13 +52,70 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                         f"here); the output does not depend on N")
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar and no per-plan lines on stderr, only the summary line")
+    add_engine_arguments(p, "the plans simulated (--jobs N: N actors, default one per cluster CPU)")
     p.set_defaults(func=run)
+
+#: Plans per batch an actor of the Ray engine gets (a plan takes 0.2-0.5 s: small batches balance the pool).
+RAY_BATCH = 4
+
+
+class SimulateActor:
+    """An actor of the Ray engine: the workcell's set-up (GL backend, arm model) done once, then batches of plans."""
+
+    def __init__(self, render_dir: str | None, kw: dict[str, Any]) -> None:
+        from exeplan.simulation.render import select_gl_backend
+
+        select_gl_backend()  # before mujoco is imported
+        from exeplan.simulation.validate import warm_up
+
+        warm_up()
+        self.render_dir = render_dir
+        self.kw = kw
+
+    def __call__(self, batch: Any) -> dict[str, list[Any]]:
+        from exeplan.distributed import line_of
+        from exeplan.simulation.validate import _validate_item
+
+        out: dict[str, list[Any]] = {"line": [], "id": [], "success": [], "failure": []}
+        for r in batch.to_pylist():
+            result = _validate_item(line_of(r), self.render_dir, self.kw)
+            row = result.to_json()
+            out["line"].append(dump_line(row, {**row, "id": None}))
+            out["id"].append(None if result.id is None else str(result.id))
+            out["success"].append(bool(result.success))
+            out["failure"].append(None if result.failure is None else str(result.failure))
+        return out
+
+
+def _ray_results(args: argparse.Namespace, max_steps: int) -> Iterator[tuple[str, str | None, bool, str | None]]:
+    """``(line, id, success, failure)`` per plan, in input order, from the Ray engine's actor pool."""
+    from exeplan import distributed
+
+    kw = {"check_preconditions": not args.no_preconditions, "board_offset": args.board_offset,
+          "max_steps": max_steps}
+    render = str(os.path.abspath(args.render)) if args.render else None
+    try:
+        for row in distributed.run_lines(args.inp, max(MAX_LINE_BYTES, 20_000 * max_steps), args.address,
+                                         SimulateActor, {"render_dir": render, "kw": kw}, RAY_BATCH,
+                                         actors=getattr(args, "jobs", None), on_error=_user_error):
+            yield row["line"], row["id"], row["success"], row["failure"]
+    except distributed.EngineError as e:
+        raise UserError(str(e)) from None
+
+
+def _user_error(e: BaseException) -> None:
+    if isinstance(e, OSError):
+        raise UserError(f"cannot read {e}") from None
 
 
 def run(args: argparse.Namespace) -> int:
     # Both files are checked before the (long) work starts.
     out = output_file(args.out)
     max_steps = getattr(args, "max_steps", MAX_PLAN_STEPS)
+    if getattr(args, "engine", "local") == "ray":
+        if args.viewer:
+            raise UserError("--viewer shows the runs on this machine: use it with --engine local")
+        return _run_ray(args, out, max_steps)
     try:  # a step's JSON is a few hundred bytes; a line of many steps may be long
         lines = read_lines(args.inp, max(MAX_LINE_BYTES, 20_000 * max_steps))
     except OSError as e:
@@ -89,6 +149,30 @@ def run(args: argparse.Namespace) -> int:
             ok += result.success
             if not quiet:
                 write_above(bar, f"{result.id}: {'ok' if result.success else result.failure}")
+            bar.update(1)
+    print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
+    return 0
+
+
+def _run_ray(args: argparse.Namespace, out: Any, max_steps: int) -> int:
+    if args.render:
+        from exeplan.simulation.render import rendering_problem, select_gl_backend
+
+        select_gl_backend(probe=True)
+        problem = rendering_problem()
+        if problem:
+            raise UserError(f"--render: {problem}")
+    quiet = getattr(args, "quiet", False)
+    show_bar = bar_enabled(quiet)
+    n = ok = 0
+    with writing(out) as fh, progress(_count_lines(args.inp) if show_bar and os.path.isfile(args.inp) else None,
+                                      "simulate", enabled=show_bar) as bar:
+        for line, plan_id, success, failure in _ray_results(args, max_steps):
+            fh.write(line)
+            n += 1
+            ok += success
+            if not quiet:
+                write_above(bar, f"{plan_id}: {'ok' if success else failure}")
             bar.update(1)
     print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
     return 0

@@ -665,8 +665,8 @@ def _numbered_lines(lines: Iterable[str | InputLine]) -> Iterator[InputLine]:
 def _validate_item(line: InputLine, render_dir: str | Path | None, kw: Mapping[str, Any]) -> SimResult:
     """One input line's result (a worker's job: module level, so that it pickles)."""
     if line.text is None:
-        return _bad(None, f"line {line.number}: {line.problem}")
-    return validate_json(line.text, render_dir, where=f"line {line.number}: ", **kw)
+        return _bad(None, f"{line.where}: {line.problem}")
+    return validate_json(line.text, render_dir, where=f"{line.where}: ", **kw)
 
 
 def validate_plan_json(data: Mapping[str, Any]) -> dict[str, Any]:
