@@ -19,8 +19,8 @@ line.
 
 Examples
 --------
->>> input_files("exeplan/schemas")[:1]  # doctest: +ELLIPSIS
-[...]
+>>> parquet_row_text({"id": 7, "text": "Sweep the center.", "world": None})
+'{"id": 7, "text": "Sweep the center."}'
 """
 
 from __future__ import annotations
@@ -174,7 +174,8 @@ def _parquet_lines(f: Any) -> Iterator[InputLine]:
     import pyarrow.parquet as pq
 
     number = 0
-    for batch in pq.ParquetFile(f).iter_batches(batch_size=_BLOCK_ROWS):
+    # Parquet's footer is at the end: a read stream is not seekable, so the file is taken into memory.
+    for batch in pq.ParquetFile(io.BytesIO(f.read())).iter_batches(batch_size=_BLOCK_ROWS):
         for row in batch.to_pylist():
             number += 1
             yield InputLine(number, parquet_row_text(row))
@@ -272,3 +273,39 @@ def run_lines(path: str, max_bytes: int, address: str | None, actor: type, const
             if on_error is not None:
                 on_error(unwrap(e))
             raise
+
+
+#: Sentences per batch a parsing actor gets.
+PARSE_BATCH = 64
+
+
+class ParseActor:
+    """An actor of the Ray engine for ``annotate parse``: spaCy loaded once, batches of sentences parsed."""
+
+    def __init__(self, model: str | None, batch_size: int) -> None:
+        from exeplan.annotation.parsing import load_model
+
+        self.nlp = load_model(model)
+        self.batch_size = batch_size
+
+    def __call__(self, batch: Any) -> dict[str, list[str]]:
+        from exeplan.annotation.parsing import _doc_rows
+
+        docs = self.nlp.pipe(batch.column("text").to_pylist(), batch_size=self.batch_size)
+        # As JSON: a token row mixes strings and numbers, which an Arrow column cannot hold.
+        return {"rows": [json.dumps(_doc_rows(doc), separators=(",", ":")) for doc in docs]}
+
+
+def parse_pipe(address: str | None = None, model: str | None = None, actors: int | None = None,
+               batch_size: int = 128) -> Callable[[list[str]], Iterator[list[list[Any]]]]:
+    """A :class:`exeplan.annotation.parsing.Parser` ``pipe`` that parses the sentences on Ray, in order."""
+
+    def pipe(sentences: list[str]) -> Iterator[list[list[Any]]]:
+        with connected(address) as ray:
+            pool = PoolSize(actors or cluster_cpus(ray), PARSE_BATCH)
+            blocks = max(1, -(-len(sentences) // PARSE_BATCH))
+            dataset = ray.data.from_items([{"text": s} for s in sentences], override_num_blocks=blocks)
+            for row in map_ordered(ray, dataset, ParseActor, {"model": model, "batch_size": batch_size}, pool):
+                yield json.loads(row["rows"])
+
+    return pipe

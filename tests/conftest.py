@@ -22,3 +22,23 @@ def small_workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     assert exeplan(["reproduce", "--workspace", str(ws), "--workers", "30", "--volunteers", "5",
                     "--n-unlabelled", "60", "--bootstrap", "50", "--no-simulate"]) == 0
     return ws
+
+
+@pytest.fixture(scope="session")
+def ray_session():  # type: ignore[no-untyped-def]
+    """One local Ray instance (2 CPUs, no dashboard, this host only) for every Ray test of the session.
+
+    Starting Ray takes seconds; the engine (:func:`exeplan.distributed.connected`) uses an instance this
+    process already has, so the CLI run in-process shares this one. Shut down at the end of the session.
+    """
+    import os
+
+    import ray
+
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False,
+             _node_ip_address="127.0.0.1")
+    try:
+        yield ray
+    finally:
+        ray.shutdown()

@@ -58,7 +58,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
@@ -460,6 +460,9 @@ class Parser:
         ``nlp.pipe`` batch size.
     progress : bool
         Show a tqdm progress bar while parsing.
+    pipe : callable, optional
+        ``pipe(sentences)`` -> the token rows of each (see ``_doc_rows``), in order: where the sentences the
+        cache lacks are parsed (:func:`exeplan.distributed.parse_pipe`: on a Ray cluster). Default: spaCy here.
 
     Attributes
     ----------
@@ -468,11 +471,12 @@ class Parser:
     """
 
     def __init__(self, workspace: Workspace | None = None, model: str | None = None, batch_size: int = 128,
-                 progress: bool = True) -> None:
+                 progress: bool = True, pipe: Callable[[list[str]], Iterable[list[list[Any]]]] | None = None) -> None:
         self.workspace = workspace
         self.model = model
         self.batch_size = batch_size
         self.progress = progress
+        self.pipe = pipe
         self.n_parsed_ = 0
         self._memo: dict[str, list[list[Any]]] | None = None
         self._model_id_: str | None = None
@@ -526,15 +530,15 @@ class Parser:
         todo = list(dict.fromkeys(s for s, k in zip(sentences, keys, strict=True) if k not in memo))
         self.n_parsed_ = len(todo)
         if todo:
-            docs: Iterable[Any] = self.nlp.pipe(todo, batch_size=self.batch_size)
+            parsed: Iterable[list[list[Any]]] = (self.pipe(todo) if self.pipe is not None else
+                                                 map(_doc_rows, self.nlp.pipe(todo, batch_size=self.batch_size)))
             if self.progress:
                 from tqdm.auto import tqdm
 
-                docs = tqdm(docs, total=len(todo), desc="parsing", unit="sent")
+                parsed = tqdm(parsed, total=len(todo), desc="parsing", unit="sent")
             key_of = dict(zip(sentences, keys, strict=True))
             fresh = []
-            for s, doc in zip(todo, docs, strict=True):
-                rows = _doc_rows(doc)
+            for s, rows in zip(todo, parsed, strict=True):
                 memo[key_of[s]] = rows
                 fresh.append((key_of[s], s, rows))
             self._write_shard(fresh)

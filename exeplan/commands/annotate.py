@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.distributed import EngineError, add_engine_arguments
 
 DEFAULT_DETECTOR = Path("models") / "annotation" / "detector-svm-tc.json"
 
@@ -23,6 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q = sub.add_parser("parse", help="parse the store's instructions into units (only new sentences are parsed)")
     add_workspace_argument(q)
     q.add_argument("--show", type=int, default=0, metavar="N", help="print the units of the first N instructions")
+    add_engine_arguments(q, "the sentences the cache lacks parsed")
     q.set_defaults(func=_parse)
 
     q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
@@ -85,8 +87,16 @@ def _parse(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     _require_store(ws)
-    parser = Parser(ws)
-    parsed = store_instructions(ws, parser, drop_flagged=False)
+    pipe = None
+    if getattr(args, "engine", "local") == "ray":
+        from exeplan.distributed import parse_pipe
+
+        pipe = parse_pipe(args.address)
+    parser = Parser(ws, pipe=pipe)
+    try:
+        parsed = store_instructions(ws, parser, drop_flagged=False)
+    except EngineError as e:
+        raise UserError(str(e)) from None
     n_units = sum(len(p.units) for p in parsed)
     print(f"{len(parsed)} instructions, {n_units} units; {parser.n_parsed_} sentences parsed now, "
           f"the rest from the cache ({ws.cache / 'parse'})")

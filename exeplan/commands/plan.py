@@ -151,8 +151,9 @@ def run(args: argparse.Namespace) -> int:
     sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
     rows: list[dict[str, Any]] = []
     n = n_err = n_exec = 0
+    planned = _planned_lines(args)
     with writing(out) as fh:
-        for text, is_error, executable, row in _planned_lines(args):
+        for text, is_error, executable, row in planned:
             fh.write(text)
             n, n_err, n_exec = n + 1, n_err + is_error, n_exec + executable
             if args.simulate:
@@ -167,14 +168,19 @@ def _planned_lines(args: argparse.Namespace) -> Iterator[tuple[str, bool, bool, 
     """``(output line, is an error line, is an executable plan, the row or None)`` per input line, in order.
 
     The Ray engine gives the written line only (the row is read back from it when ``--simulate`` needs it).
+    The input is opened and the models loaded here, before the output is: a missing model leaves no file.
     """
     if getattr(args, "engine", "local") == "ray":
-        yield from _planned_lines_ray(args)
-        return
+        return _planned_lines_ray(args)
     lines = _open_input(args.inp, args.max_instruction_chars)
     planner = _load_planner(args)
+    return _planned_local(planner, lines, args.max_instruction_chars)
+
+
+def _planned_local(planner: Any, lines: Iterator[InputLine], max_chars: int
+                   ) -> Iterator[tuple[str, bool, bool, dict[str, Any] | None]]:
     for batch in _batches(lines, BATCH):
-        for row in _plan_batch(planner, batch, args.max_instruction_chars):
+        for row in _plan_batch(planner, batch, max_chars):
             yield dump_line(row, error_line(None, _UNWRITABLE)), "error" in row, bool(row.get("executable")), row
 
 
@@ -200,6 +206,16 @@ def _planned_lines_ray(args: argparse.Namespace) -> Iterator[tuple[str, bool, bo
     ws = workspace_of(args)
     if args.method == "exeplan" and not models_present(ws):
         _load_planner(args)  # raises the local engine's error, before any actor starts
+    try:
+        distributed.input_files(args.inp)
+    except distributed.EngineError as e:
+        raise UserError(str(e)) from None
+    return _ray_rows(args, ws)
+
+
+def _ray_rows(args: argparse.Namespace, ws: Any) -> Iterator[tuple[str, bool, bool, None]]:
+    from exeplan import distributed
+
     max_bytes = max(MAX_LINE_BYTES, 12 * args.max_instruction_chars + 10_000)
     try:
         for row in distributed.run_lines(args.inp, max_bytes, args.address, PlanActor,

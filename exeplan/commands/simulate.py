@@ -155,6 +155,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_ray(args: argparse.Namespace, out: Any, max_steps: int) -> int:
+    from exeplan.distributed import EngineError, input_files
+
+    try:
+        input_files(args.inp)  # before the output is opened: a missing input leaves no file
+    except EngineError as e:
+        raise UserError(str(e)) from None
     if args.render:
         from exeplan.simulation.render import rendering_problem, select_gl_backend
 
