@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "simulate",
     "evaluate",
     "reproduce",
+    "sweep",
     "dashboard",
 )
 

@@ -26,6 +26,20 @@ def add_workspace_argument(parser: argparse.ArgumentParser) -> None:
                         help="workspace folder (default: $EXEPLAN_WORKSPACE or ./workspace)")
 
 
+def add_tracking_argument(parser: argparse.ArgumentParser) -> None:
+    """``--tracking-uri URI``: the MLflow store or server the runs go to (``MLFLOW_TRACKING_URI`` for short)."""
+    parser.add_argument("--tracking-uri", metavar="URI", default=None,
+                        help="MLflow tracking server or store for the runs, e.g. http://mlflow.lab:5000 "
+                             "(default: $MLFLOW_TRACKING_URI, else the workspace's own mlflow.db)")
+
+
+def use_tracking_uri(args: argparse.Namespace) -> None:
+    """Make ``--tracking-uri`` this process's (and its workers') ``MLFLOW_TRACKING_URI``."""
+    uri = getattr(args, "tracking_uri", None)
+    if uri:
+        os.environ["MLFLOW_TRACKING_URI"] = uri
+
+
 def workspace_of(args: argparse.Namespace) -> Workspace:
     return Workspace.resolve(getattr(args, "workspace", None))
 

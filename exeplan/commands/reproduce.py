@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import add_workspace_argument, workspace_of
+from exeplan.commands import add_tracking_argument, add_workspace_argument, use_tracking_uri, workspace_of
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
 
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the intervals")
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_tracking_argument(p)
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help=f"processes for the independent work (the simulate stage's plans; default: "
                         f"all cores, {default_jobs()} here); the outputs do not depend on N")
@@ -36,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
+    use_tracking_uri(args)
     from exeplan.evaluation.reproduce import ReproduceConfig, reproduce
     from exeplan.evaluation.tables_md import print_tables
 

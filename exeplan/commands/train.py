@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_tracking_argument, add_workspace_argument, use_tracking_uri, workspace_of
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -19,11 +19,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--labels", choices=("gold", "selftrain"), default="gold",
                    help="detector labels: the crowd's gold units, or 50 seeds + self-training (Algorithm 1)")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_tracking_argument(p)
     add_workspace_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    use_tracking_uri(args)
     from exeplan.training.pipeline import TrainConfig, train
 
     config = TrainConfig(C=args.C, tol=args.tol, max_iter=args.max_iter, seed=args.seed, labels=args.labels)

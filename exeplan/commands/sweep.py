@@ -1,0 +1,65 @@
+"""``exeplan sweep``: one ``exeplan reproduce`` per seed, in parallel, and the spread of the headline numbers."""
+
+from __future__ import annotations
+
+import argparse
+
+from exeplan.commands import UserError, add_tracking_argument, add_workspace_argument, use_tracking_uri, workspace_of
+from exeplan.distributed import add_engine_arguments
+from exeplan.limits import positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "sweep", help="reproduce once per seed (in parallel) and report the spread of the headline numbers",
+        description="Run 'exeplan reproduce' once per seed, each in WORKSPACE/seed-N (kept: a re-run reuses "
+                    "its cached stages), --workers at a time - spawned processes here, or Ray tasks with "
+                    "--engine ray - and write WORKSPACE/sweep.json and sweep.md (mean, min and max of each "
+                    "headline number over the seeds) and WORKSPACE/figures (each number over the seeds). The "
+                    "sweep is one MLflow run with a child run per seed.")
+    add_workspace_argument(p)
+    p.add_argument("--seeds", type=int, nargs="+", required=True, metavar="SEED", help="one reproduce per seed")
+    p.add_argument("--workers", type=positive_int, default=None, metavar="N",
+                   help="seeds run at once (default: one per seed, at most the cores; with Ray: one CPU each)")
+    add_engine_arguments(p, "the seeds run as tasks")
+    # The reproduce settings every seed shares (its own --workers is the crowd size: --crowd-workers here).
+    p.add_argument("--crowd-workers", type=int, default=800, help="simulated crowd size (default 800)")
+    p.add_argument("--instructions", type=int, default=None, help="plan-level instructions (default 3 per worker)")
+    p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
+    p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
+    p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
+    p.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the intervals")
+    p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
+    p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_tracking_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from exeplan.evaluation.reproduce import ReproduceConfig
+    from exeplan.evaluation.sweep import markdown, sweep
+
+    use_tracking_uri(args)
+    ws = workspace_of(args)
+    config = ReproduceConfig(workers=args.crowd_workers, instructions=args.instructions, volunteers=args.volunteers,
+                             n_unlabelled=args.n_unlabelled, C=args.C, bootstrap=args.bootstrap,
+                             simulate=not args.no_simulate)
+    print(f"exeplan sweep: {len(set(args.seeds))} seeds in {ws.root} ({args.engine})")
+    try:
+        result = sweep(ws, args.seeds, config, workers=args.workers, engine=args.engine, address=args.address,
+                       track=not args.no_track)
+    except Exception as e:
+        from exeplan.distributed import EngineError, unwrap
+
+        cause = unwrap(e)
+        if isinstance(e, EngineError | ValueError):
+            raise UserError(str(e)) from None
+        raise UserError(f"a seed's reproduce failed ({type(cause).__name__}: {cause}); its log is "
+                        f"{ws.root}/seed-N.log") from e
+    print()
+    print(markdown(result.seeds, result.summary), end="")
+    print(f"\n{len(result.seeds)} seeds in {result.seconds:.0f} s; wrote {ws.root / 'sweep.json'}, "
+          f"{ws.root / 'sweep.md'} and {ws.root / 'figures'}")
+    if result.run_id:
+        print(f"MLflow sweep run {result.run_id}")
+    return 0
