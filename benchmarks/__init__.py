@@ -1,6 +1,6 @@
 """The benchmark suite: ``python -m benchmarks [NAME ...] [--quick] --out results.json``.
 
-Each benchmark is a module ``benchmarks/bench_<name>.py`` with ``run(quick: bool) -> dict``. The dict
+Each benchmark is a module ``benchmarks/bench_<name>.py`` (a ``-`` in the name is ``_`` there) with ``run(quick: bool) -> dict``. The dict
 holds the figures, and for every comparison the ratio measured in the same process (the baseline and
 ours run alternately, so that a slow or busy machine moves both sides alike), and
 ``"targets": {name: {"target": "<text>", "measured": <number>, "met": <bool>}}``. Benchmarks are not

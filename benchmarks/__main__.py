@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 #: In the order they run (cheap first).
-BENCHMARKS: tuple[str, ...] = ("parse", "selftrain", "ssvm", "plan", "simulate", "scale", "reproduce")
-_LIBRARIES = ("numpy", "scipy", "scikit-learn", "spacy", "cvxpy", "mujoco", "mlflow", "pandas", "pyarrow")
+BENCHMARKS: tuple[str, ...] = ("parse", "selftrain", "ssvm", "plan", "simulate", "scale", "scale-out", "reproduce")
+_LIBRARIES = ("numpy", "scipy", "scikit-learn", "spacy", "cvxpy", "mujoco", "mlflow", "pandas", "pyarrow", "ray")
 
 
 def machine() -> dict[str, Any]:
@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     failed = 0
     for name in names:
         print(f"running {name}{' (quick)' if args.quick else ''} ...", file=sys.stderr, flush=True)
-        module = importlib.import_module(f"benchmarks.bench_{name}")
+        module = importlib.import_module(f"benchmarks.bench_{name.replace('-', '_')}")
         start = time.perf_counter()
         try:
             result = module.run(quick=args.quick)

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("name", BENCHMARKS)
 def test_benchmark_module_has_run(name: str) -> None:
-    module = importlib.import_module(f"benchmarks.bench_{name}")
+    module = importlib.import_module(f"benchmarks.bench_{name.replace('-', '_')}")
     assert callable(module.run)
     assert "quick" in inspect.signature(module.run).parameters
 

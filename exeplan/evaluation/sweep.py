@@ -132,6 +132,7 @@ def run_seed(root: str, seed: int, config: dict[str, Any], tracking: dict[str, s
 
             tr._quiet_mlflow()
             mlflow.set_tracking_uri(tracking["uri"])
+            mlflow.set_experiment(experiment_id=tracking["experiment_id"])  # for the nested runs too
             with mlflow.start_run(run_name=f"seed-{seed}", experiment_id=tracking["experiment_id"],
                                   parent_run_id=tracking["run_id"],
                                   tags={"exeplan.sweep": tracking["run_id"], "exeplan.seed": str(seed)}):

@@ -1,0 +1,133 @@
+"""Benchmark of the Ray engine (issue 17): plan and simulate throughput against the local engine, and a sweep.
+
+On the same machine and the same inputs, through the real CLI in this process:
+
+- ``exeplan plan`` (one process, the local engine's only mode) against ``--engine ray`` (one actor per
+  CPU of the local Ray instance);
+- ``exeplan simulate --jobs 1`` and ``--jobs N`` (the local engine's processes) against ``--engine ray``;
+- (not in quick mode) the wall time of ``exeplan sweep --engine ray`` over 4 small seeds against 4 reproduce
+  runs one after another (the same sizes, fresh workspaces for both).
+
+Each command's wall time includes its own set-up (models loaded, actors started): what a user waits for.
+Ray's own start-up (``ray.init``, once per process or cluster) is measured apart and kept out of the ratios.
+The outputs of the two engines are compared byte for byte as they are timed.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+import time
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+from typing import Any
+
+from benchmarks._data import crowd, progress, target, trained_workspace
+
+#: The small reproduce of the sweep comparison (the test suite's small workspace sizes).
+SWEEP_SIZES: tuple[str, ...] = ("--crowd-workers", "30", "--volunteers", "5", "--n-unlabelled", "60",
+                                "--bootstrap", "50", "--no-simulate")
+
+
+def _cli(*args: str) -> float:
+    """Run ``exeplan ARGS`` in this process, quietly; its wall seconds."""
+    from exeplan.cli import main
+
+    t0 = time.perf_counter()
+    with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
+        code = main(list(args))
+    if code != 0:
+        raise RuntimeError(f"exeplan {' '.join(args)} exited {code}")
+    return time.perf_counter() - t0
+
+
+def _instructions(path: Path, n: int) -> None:
+    unseen = crowd(max(20, n // 3 + 10), seed=1234)  # not the training crowd's seed
+    rows = [{"id": i, "text": t, "world": json.loads(w)}
+            for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)][:n]
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows), encoding="utf-8")
+
+
+def _plans(path: Path, n: int) -> None:
+    from benchmarks.bench_simulate import plans
+
+    todo = plans()
+    lines = [json.dumps({**todo[i % len(todo)].to_json(), "id": f"p{i}"}) for i in range(n)]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Measure (quick: 60 instructions and 12 plans, no sweep; else 600, 60 and a 4-seed sweep).
+
+    Returns
+    -------
+    dict
+        ``ray_start_seconds``; ``plan_local_per_second``, ``plan_ray_per_second``, ``plan_ratio``;
+        ``simulate_local_per_second`` (one job), ``simulate_jobs_per_second`` (all cores),
+        ``simulate_ray_per_second``, ``simulate_ratio`` (Ray over one job); ``sweep_*`` (not quick);
+        ``identical`` (the engines' outputs are the same bytes) and ``targets``.
+    """
+    import ray
+
+    n_plan, n_sim = (60, 12) if quick else (600, 60)
+    cpus = os.cpu_count() or 1
+    tmp = Path(tempfile.mkdtemp(prefix="exeplan-bench-scale-out-"))
+    ws = trained_workspace(60)
+    _instructions(tmp / "instructions.jsonl", n_plan)
+    _plans(tmp / "plans.jsonl", n_sim)
+    result: dict[str, Any] = {"cores": cpus, "instructions": n_plan, "plans": n_sim}
+
+    was_up = ray.is_initialized()
+    t0 = time.perf_counter()
+    if not was_up:
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+        ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, configure_logging=False,
+                 _node_ip_address="127.0.0.1")
+    result["ray_start_seconds"] = time.perf_counter() - t0
+    try:
+        progress(f"scale-out: plan {n_plan} instructions, local then Ray")
+        local = _cli("plan", "--workspace", str(ws), "--in", str(tmp / "instructions.jsonl"),
+                     "--out", str(tmp / "plans-local.jsonl"))
+        on_ray = _cli("plan", "--workspace", str(ws), "--in", str(tmp / "instructions.jsonl"),
+                      "--out", str(tmp / "plans-ray.jsonl"), "--engine", "ray")
+        same_plan = (tmp / "plans-local.jsonl").read_bytes() == (tmp / "plans-ray.jsonl").read_bytes()
+        result.update(plan_local_per_second=n_plan / local, plan_ray_per_second=n_plan / on_ray,
+                      plan_ratio=local / on_ray)
+
+        progress(f"scale-out: simulate {n_sim} plans, local (1 and {cpus} jobs) then Ray")
+        sim = {}
+        for name, extra in (("local", ("--jobs", "1")), ("jobs", ("--jobs", str(cpus))), ("ray", ("--engine", "ray"))):
+            sim[name] = _cli("simulate", "--in", str(tmp / "plans.jsonl"), "--out", str(tmp / f"sim-{name}.jsonl"),
+                             "--quiet", *extra)
+        same_sim = len({(tmp / f"sim-{k}.jsonl").read_bytes() for k in sim}) == 1
+        result.update(simulate_local_per_second=n_sim / sim["local"], simulate_jobs_per_second=n_sim / sim["jobs"],
+                      simulate_ray_per_second=n_sim / sim["ray"], simulate_ratio=sim["local"] / sim["ray"],
+                      simulate_jobs_ratio=sim["local"] / sim["jobs"])
+        result["identical"] = same_plan and same_sim
+
+        if not quick:
+            seeds = ["11", "12", "13", "14"]
+            progress("scale-out: 4 small reproduce runs one after another")
+            t0 = time.perf_counter()
+            for s in seeds:
+                _cli("reproduce", "--workspace", str(tmp / f"seq-{s}"), "--seed", s, "--no-track", "--jobs", "1",
+                     *[a if a != "--crowd-workers" else "--workers" for a in SWEEP_SIZES])
+            sequential = time.perf_counter() - t0
+            progress("scale-out: the same 4 seeds as one sweep on Ray")
+            swept = _cli("sweep", "--workspace", str(tmp / "sweep"), "--seeds", *seeds, "--engine", "ray",
+                         "--no-track", *SWEEP_SIZES)
+            result.update(sweep_seeds=len(seeds), sweep_sequential_seconds=sequential, sweep_ray_seconds=swept,
+                          sweep_ratio=sequential / swept)
+    finally:
+        if not was_up:
+            ray.shutdown()
+
+    targets = {"outputs identical": target("the same bytes from both engines", float(result["identical"]),
+                                           bool(result["identical"]))}
+    if cpus >= 2 and not quick:  # quick inputs are too small for the actors' start to pay off
+        targets["simulate ray speed-up"] = target(">= 1.6x one local job on 2 cores", result["simulate_ratio"],
+                                                  result["simulate_ratio"] >= 1.6)
+    result["targets"] = targets
+    return result
