@@ -82,7 +82,7 @@ def test_sweep_on_processes_summarises_the_seeds_and_logs_child_runs(tmp_path: P
     assert sweep_run.data.metrics["table_4_exeplan_precision_max"] == pytest.approx(
         data["summary"]["Table 4 exePlan precision"]["max"])
     # Each seed's reproduce run (and its stages) sits under that seed's run, in the same experiment.
-    reproduce = [r for r in by_name["reproduce"]]
+    reproduce = by_name["reproduce"]
     assert {r.data.tags["mlflow.parentRunId"] for r in reproduce} == {r.info.run_id for r in seeds.values()}
     assert len(by_name["reproduce-train"]) == 2
 
@@ -134,6 +134,7 @@ def test_train_and_a_ray_sweep_log_to_a_tracking_server(small_workspace: Path, r
     uri, artifacts = mlflow_server
     ws = tmp_path / "ws"
     shutil.copytree(small_workspace, ws)
+    local_runs = _local_run_count(ws)
     _exeplan("train", "--workspace", str(ws), "--tracking-uri", uri)
     address = ray_session.get_runtime_context().gcs_address  # the sweep joins the session's Ray instance
     sweep_ws = tmp_path / "sweep"
@@ -142,8 +143,8 @@ def test_train_and_a_ray_sweep_log_to_a_tracking_server(small_workspace: Path, r
 
     client = MlflowClient(uri)
     runs = _runs(client, client.get_experiment_by_name("exeplan").experiment_id)
-    names = [r.info.run_name for r in runs]
-    assert "train" in names or any(n.startswith("train") for n in names), names
+    (train_run,) = [r for r in runs if r.info.run_name == "train"]
+    assert train_run.data.metrics  # the training's numbers, read back through the server
     (sweep_run,) = [r for r in runs if r.info.run_name == "sweep"]
     assert sweep_run.data.params["engine"] == "ray"
     children = {r.info.run_name for r in runs if r.data.tags.get("mlflow.parentRunId") == sweep_run.info.run_id}
@@ -152,15 +153,16 @@ def test_train_and_a_ray_sweep_log_to_a_tracking_server(small_workspace: Path, r
     assert sweep_run.data.metrics["table_4_exeplan_recall_mean"] == pytest.approx(
         summary["Table 4 exePlan recall"]["mean"])
     # Nothing went to the workspaces' own stores; the artifacts went through the server to its folder.
-    assert not (ws / "mlflow.db").exists() or "train" not in _local_run_names(ws)
+    assert _local_run_count(ws) == local_runs
     assert not (sweep_ws / "mlflow.db").exists()
     logged = [a.path for a in client.list_artifacts(sweep_run.info.run_id, "sweep")]
     assert "sweep/sweep.json" in logged
     assert list(artifacts.rglob("sweep.json"))
 
 
-def _local_run_names(ws: Path) -> set[str]:
+def _local_run_count(ws: Path) -> int:
+    """The runs in the workspace's own store (the small workspace's reproduce made some)."""
     from mlflow import MlflowClient
 
     client = MlflowClient(f"sqlite:///{ws / 'mlflow.db'}")
-    return {r.info.run_name for e in client.search_experiments() for r in _runs(client, e.experiment_id)}
+    return sum(len(_runs(client, e.experiment_id)) for e in client.search_experiments())
