@@ -143,7 +143,8 @@ def test_train_and_a_ray_sweep_log_to_a_tracking_server(small_workspace: Path, r
 
     client = MlflowClient(uri)
     runs = _runs(client, client.get_experiment_by_name("exeplan").experiment_id)
-    (train_run,) = [r for r in runs if r.info.run_name == "train"]
+    # The one top-level train run (each seed's reproduce has a nested one too).
+    (train_run,) = [r for r in runs if r.info.run_name == "train" and "mlflow.parentRunId" not in r.data.tags]
     assert train_run.data.metrics  # the training's numbers, read back through the server
     (sweep_run,) = [r for r in runs if r.info.run_name == "sweep"]
     assert sweep_run.data.params["engine"] == "ray"

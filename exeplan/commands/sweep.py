@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_workspace_argument(p)
     p.add_argument("--seeds", type=int, nargs="+", required=True, metavar="SEED", help="one reproduce per seed")
     p.add_argument("--workers", type=positive_int, default=None, metavar="N",
-                   help="seeds run at once (default: one per seed, at most the cores; with Ray: one CPU each)")
+                   help="seeds run at once (default: all; locally at most one per core; on Ray one CPU each)")
     add_engine_arguments(p, "the seeds run as tasks")
     # The reproduce settings every seed shares (its own --workers is the crowd size: --crowd-workers here).
     p.add_argument("--crowd-workers", type=int, default=800, help="simulated crowd size (default 800)")

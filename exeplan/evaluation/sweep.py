@@ -183,7 +183,7 @@ def sweep(workspace: Workspace, seeds: Sequence[int], config: ReproduceConfig | 
     config : ReproduceConfig, optional
         The reproduce settings (default: the defaults); its seed is replaced by each of ``seeds``.
     workers : int, optional
-        Seeds run at once (default: the number of seeds, at most the CPUs).
+        Seeds run at once (default: every seed; locally at most one per core).
     engine : {"local", "ray"}
         Spawned processes here, or Ray tasks (``address``: the cluster; see :mod:`exeplan.distributed`).
         On a cluster every node must see ``workspace`` at the same path (a shared file system).
@@ -193,7 +193,8 @@ def sweep(workspace: Workspace, seeds: Sequence[int], config: ReproduceConfig | 
     seeds = tuple(dict.fromkeys(int(s) for s in seeds))
     if not seeds:
         raise ValueError("no seeds to sweep")
-    n = workers or min(len(seeds), os.cpu_count() or 1)
+    # Locally at most one seed per core; on Ray, every seed at once (the cluster schedules them on its CPUs).
+    n = workers or (len(seeds) if engine == "ray" else min(len(seeds), os.cpu_count() or 1))
     if n < 1:
         raise ValueError(f"workers must be at least 1, got {n}")
     workspace.root.mkdir(parents=True, exist_ok=True)
