@@ -47,7 +47,7 @@ def _cli(*args: str) -> float:
 
 
 def _instructions(path: Path, n: int) -> None:
-    unseen = crowd(max(20, n // 3 + 10), seed=1234)  # not the training crowd's seed
+    unseen = crowd(max(20, n // 2 + 10), seed=1234)  # not the training crowd's seed; ~3 instructions a worker
     rows = [{"id": i, "text": t, "world": json.loads(w)}
             for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)][:n]
     path.write_text("".join(json.dumps(r) + "\n" for r in rows), encoding="utf-8")
@@ -96,6 +96,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     tmp = Path(tempfile.mkdtemp(prefix="exeplan-bench-scale-out-"))
     ws = trained_workspace(60)
     _instructions(tmp / "instructions.jsonl", n_plan)
+    n_plan = sum(1 for _ in (tmp / "instructions.jsonl").open(encoding="utf-8"))  # what the crowd gave
     _plans(tmp / "plans.jsonl", n_sim)
     result: dict[str, Any] = {"cores": cpus, "instructions": n_plan, "plans": n_sim}
 
