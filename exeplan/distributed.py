@@ -85,6 +85,9 @@ def connected(address: str | None = None) -> Iterator[Any]:
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
             else:  # a local instance for this command: no dashboard, no usage report, only this host
                 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+                # Ray runs its workers at niceness 15; on a shared machine they would then lose every core
+                # to the other users' work (measured: 5x slower than the local engine at a load of 14).
+                os.environ.setdefault("RAY_worker_niceness", "0")
                 ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False,
                          _node_ip_address="127.0.0.1")
         except (ConnectionError, RuntimeError, ValueError) as e:
