@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "simulate",
     "evaluate",
     "reproduce",
+    "sweep",
     "dashboard",
 )
 

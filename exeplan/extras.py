@@ -32,6 +32,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "sim": ("mujoco", "imageio"),
     "dashboard": ("streamlit", "altair"),
     "crowd": ("crowdkit",),
+    "ray": ("ray",),
 }
 
 #: The extra that provides a top-level module (for an import that fails past the up-front check).

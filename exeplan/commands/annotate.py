@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
+from exeplan.distributed import EngineError, add_engine_arguments
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
 
@@ -31,7 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_workspace_argument(q)
     q.add_argument("--show", type=int, default=0, metavar="N",
                    help="print the units of the first N instructions (default: %(default)s, none)")
+    add_engine_arguments(q, "the sentences the cache lacks parsed")
     q.set_defaults(func=_parse)
+    needs(q, lambda a: ("ray",) if a.engine == "ray" else ())
 
     q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
                        description="Self-train detectors from stratified seeds (default: the simulated crowd's\n"
@@ -110,8 +113,16 @@ def _parse(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     _require_store(ws)
-    parser = Parser(ws)
-    parsed = store_instructions(ws, parser, drop_flagged=False)
+    pipe = None
+    if getattr(args, "engine", "local") == "ray":
+        from exeplan.distributed import parse_pipe
+
+        pipe = parse_pipe(args.address)
+    parser = Parser(ws, pipe=pipe)
+    try:
+        parsed = store_instructions(ws, parser, drop_flagged=False)
+    except EngineError as e:
+        raise UserError(str(e)) from None
     n_units = sum(len(p.units) for p in parsed)
     print(f"{len(parsed)} instructions, {n_units} units; {parser.n_parsed_} sentences parsed now, "
           f"the rest from the cache ({ws.cache / 'parse'})")

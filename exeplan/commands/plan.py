@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -17,10 +18,14 @@ from exeplan.commands import (
     workspace_of,
     writing,
 )
+from exeplan.distributed import add_engine_arguments
 from exeplan.limits import MAX_INSTRUCTION_CHARS, MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import InputLine, dump_line, read_lines
 from exeplan.planlines import BATCH, plan_lines
 from exeplan.plans import error_line
+
+#: Instructions per batch an actor of the Ray engine gets (smaller: the batches are spread over the actors).
+RAY_BATCH = 64
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -45,9 +50,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="a longer instruction gets an error line instead of a plan (default: %(default)s)")
     p.add_argument("--max-steps", type=positive_int, default=MAX_PLAN_STEPS, metavar="N",
                    help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
+    add_engine_arguments(p, "the instructions planned")
     add_workspace_argument(p)
     p.set_defaults(func=run)
-    needs(p, lambda a: ("sim",) if a.simulate else ())
+    needs(p, lambda a: (("sim",) if a.simulate else ()) + (("ray",) if a.engine == "ray" else ()))
 
 
 def _batches(lines: Iterator[InputLine], n: int) -> Iterator[list[InputLine]]:
@@ -83,6 +89,9 @@ def _open_input(path: str, max_instruction_chars: int) -> Iterator[InputLine]:
         raise UserError(f"cannot read {path}: {e}") from None
 
 
+_UNWRITABLE = "the plan cannot be written as UTF-8"
+
+
 def run(args: argparse.Namespace) -> int:
     # Every path is checked before the (long) work starts.
     out = output_file(args.out)
@@ -91,22 +100,93 @@ def run(args: argparse.Namespace) -> int:
     if args.simulate and is_stdout(args.out) and is_stdout(args.sim_out):
         raise UserError("--out and --sim-out cannot both be the standard output")
     sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
-    lines = _open_input(args.inp, args.max_instruction_chars)
-    planner = _load_planner(args)
     rows: list[dict[str, Any]] = []
     n = n_err = n_exec = 0
+    planned = _planned_lines(args)
     with writing(out) as fh:
-        for batch in _batches(lines, BATCH):
-            for row in plan_lines(planner, batch, args.max_instruction_chars):
-                fh.write(dump_line(row, error_line(None, "the plan cannot be written as UTF-8")))
-                n, n_err, n_exec = n + 1, n_err + ("error" in row), n_exec + bool(row.get("executable"))
-                if args.simulate:
-                    rows.append(row)
+        for text, is_error, executable, row in planned:
+            fh.write(text)
+            n, n_err, n_exec = n + 1, n_err + is_error, n_exec + executable
+            if args.simulate:
+                rows.append(row if row is not None else json.loads(text))
     print(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
           f"{n_err} errors ({args.method})", file=report_stream(args.out))
     if sim_out is not None:
         _simulate(rows, sim_out, args.max_steps)
     return 0
+
+
+def _planned_lines(args: argparse.Namespace) -> Iterator[tuple[str, bool, bool, dict[str, Any] | None]]:
+    """``(output line, is an error line, is an executable plan, the row or None)`` per input line, in order.
+
+    The Ray engine gives the written line only (the row is read back from it when ``--simulate`` needs it).
+    The input is opened and the models loaded here, before the output is: a missing model leaves no file.
+    """
+    if getattr(args, "engine", "local") == "ray":
+        return _planned_lines_ray(args)
+    lines = _open_input(args.inp, args.max_instruction_chars)
+    planner = _load_planner(args)
+    return _planned_local(planner, lines, args.max_instruction_chars)
+
+
+def _planned_local(planner: Any, lines: Iterator[InputLine], max_chars: int
+                   ) -> Iterator[tuple[str, bool, bool, dict[str, Any] | None]]:
+    for batch in _batches(lines, BATCH):
+        for row in plan_lines(planner, batch, max_chars):
+            yield dump_line(row, error_line(None, _UNWRITABLE)), "error" in row, bool(row.get("executable")), row
+
+
+class PlanActor:
+    """An actor of the Ray engine: the planner, loaded once, planning batches of numbered lines."""
+
+    def __init__(self, workspace: str, method: str, max_chars: int) -> None:
+        self.planner = _load_planner(argparse.Namespace(method=method, workspace=workspace))
+        self.max_chars = max_chars
+
+    def __call__(self, batch: Any) -> dict[str, list[Any]]:
+        from exeplan.distributed import line_of
+
+        rows = plan_lines(self.planner, [line_of(r) for r in batch.to_pylist()], self.max_chars)
+        return {"line": [dump_line(row, error_line(None, _UNWRITABLE)) for row in rows],
+                "error": ["error" in row for row in rows], "executable": [bool(row.get("executable")) for row in rows]}
+
+
+def _planned_lines_ray(args: argparse.Namespace) -> Iterator[tuple[str, bool, bool, None]]:
+    from exeplan import distributed
+    from exeplan.planning.planner import models_present
+
+    ws = workspace_of(args)
+    if args.method == "exeplan" and not models_present(ws):
+        _load_planner(args)  # raises the local engine's error, before any actor starts
+    try:
+        distributed.input_files(args.inp)
+    except distributed.EngineError as e:
+        raise UserError(str(e)) from None
+    return _ray_rows(args, ws)
+
+
+def _ray_rows(args: argparse.Namespace, ws: Any) -> Iterator[tuple[str, bool, bool, None]]:
+    from exeplan import distributed
+
+    max_bytes = max(MAX_LINE_BYTES, 12 * args.max_instruction_chars + 10_000)
+    try:
+        for row in distributed.run_lines(args.inp, max_bytes, args.address, PlanActor,
+                                         {"workspace": str(ws.root.resolve()), "method": args.method,
+                                          "max_chars": args.max_instruction_chars}, RAY_BATCH,
+                                         on_error=_reraise_user_error):
+            yield row["line"], row["error"], row["executable"], None
+    except distributed.EngineError as e:
+        raise UserError(str(e)) from None
+
+
+def _reraise_user_error(e: BaseException) -> None:
+    """An actor's failure the user can fix (a damaged model file, an unreadable input) as the local engine says it."""
+    from exeplan.modelfiles import ModelError
+
+    if isinstance(e, UserError | ModelError):
+        raise UserError(str(e)) from None
+    if isinstance(e, OSError):
+        raise UserError(f"cannot read the input: {e}") from None
 
 
 def _sim_path(out: str) -> str:

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
+from exeplan.commands import (
+    UserError,
+    add_tracking_argument,
+    add_workspace_argument,
+    needs,
+    use_tracking_uri,
+    workspace_of,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -20,12 +27,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="detector labels: the crowd's gold units, or 50 seeds + self-training (Algorithm 1) "
                         "(default: %(default)s)")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_tracking_argument(p)
     add_workspace_argument(p)
     p.set_defaults(func=run)
     needs(p, ("train",))  # cvxpy for the SSVM and matplotlib for its figure, even with --no-track
 
 
 def run(args: argparse.Namespace) -> int:
+    use_tracking_uri(args)
     from exeplan.training.pipeline import TrainConfig, train
 
     config = TrainConfig(C=args.C, tol=args.tol, max_iter=args.max_iter, seed=args.seed, labels=args.labels)
