@@ -66,7 +66,7 @@ def require(*extras: str, what: str | None = None) -> None:
     >>> require("no-such-extra")
     Traceback (most recent call last):
     ...
-    ValueError: unknown extra 'no-such-extra' (known: train, sim, dashboard, crowd)
+    ValueError: unknown extra 'no-such-extra' (known: train, sim, dashboard, crowd, ray)
     """
     for extra in extras:
         missing = missing_modules(extra)

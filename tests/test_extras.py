@@ -26,7 +26,8 @@ PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
 
 #: Distribution name (as pyproject spells it) -> import name, for the extras' packages.
 IMPORT_NAME = {"cvxpy": "cvxpy", "mlflow": "mlflow", "matplotlib": "matplotlib", "mujoco": "mujoco",
-               "imageio": "imageio", "streamlit": "streamlit", "altair": "altair", "crowd-kit": "crowdkit"}
+               "imageio": "imageio", "streamlit": "streamlit", "altair": "altair", "crowd-kit": "crowdkit",
+               "ray": "ray"}
 
 
 def _names(requirements: list[str]) -> list[str]:

@@ -35,7 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
     p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
     p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
-    p.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the intervals")
+    p.add_argument("--bootstrap", type=int, default=1000,
+                   help="bootstrap resamples for the intervals (default: %(default)s)")
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_tracking_argument(p)
