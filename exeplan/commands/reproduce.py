@@ -9,17 +9,11 @@ from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "reproduce", help="run every stage on the simulated crowd and reproduce the paper's tables",
-        description="Simulate the crowd, ingest it with quality control, parse, self-train the detectors "
-                    "(SVM and NB, TC and nonTC), learn the MLN weights with the structural SVM, plan the lab "
-                    "set with exePlan and the literal baseline, validate the plans in the MuJoCo workcell, and "
-                    "write WORKSPACE/reports (tables.json, tables.md, figures). Stages whose inputs and "
-                    "parameters did not change are reused. Everything is logged to MLflow.")
-    add_workspace_argument(p)
-    p.add_argument("--seed", type=int, default=7, help="the run's one seed (default 7)")
-    p.add_argument("--workers", type=int, default=800, help="simulated crowd size (default 800, the paper's)")
+def add_reproduce_settings(p: argparse.ArgumentParser, crowd_option: str = "--workers") -> None:
+    """The settings of one reproduce, which ``exeplan sweep`` gives every seed (there ``--workers`` is the
+    parallelism, so the crowd size is ``crowd_option`` = ``--crowd-workers``)."""
+    p.add_argument(crowd_option, dest=crowd_option.lstrip("-").replace("-", "_"), type=int, default=800,
+                   help="simulated crowd size (default 800, the paper's)")
     p.add_argument("--instructions", type=int, default=None,
                    help="plan-level instructions (default 3 per worker: 2400)")
     p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
@@ -30,6 +24,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_tracking_argument(p)
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "reproduce", help="run every stage on the simulated crowd and reproduce the paper's tables",
+        description="Simulate the crowd, ingest it with quality control, parse, self-train the detectors "
+                    "(SVM and NB, TC and nonTC), learn the MLN weights with the structural SVM, plan the lab "
+                    "set with exePlan and the literal baseline, validate the plans in the MuJoCo workcell, and "
+                    "write WORKSPACE/reports (tables.json, tables.md, figures). Stages whose inputs and "
+                    "parameters did not change are reused. Everything is logged to MLflow.")
+    add_workspace_argument(p)
+    p.add_argument("--seed", type=int, default=7, help="the run's one seed (default 7)")
+    add_reproduce_settings(p)
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help=f"processes for the independent work (the four self-trained detectors, the plans "
                         f"simulated, the report's resamples; default: "

@@ -6,12 +6,12 @@ import argparse
 
 from exeplan.commands import (
     UserError,
-    add_tracking_argument,
     add_workspace_argument,
     needs,
     use_tracking_uri,
     workspace_of,
 )
+from exeplan.commands.reproduce import add_reproduce_settings
 from exeplan.distributed import add_engine_arguments
 from exeplan.limits import positive_int
 
@@ -30,16 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="seeds run at once (default: all; locally at most one per core; on Ray one CPU each)")
     add_engine_arguments(p, "the seeds run as tasks")
     # The reproduce settings every seed shares (its own --workers is the crowd size: --crowd-workers here).
-    p.add_argument("--crowd-workers", type=int, default=800, help="simulated crowd size (default 800)")
-    p.add_argument("--instructions", type=int, default=None, help="plan-level instructions (default 3 per worker)")
-    p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
-    p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
-    p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
-    p.add_argument("--bootstrap", type=int, default=1000,
-                   help="bootstrap resamples for the intervals (default: %(default)s)")
-    p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
-    p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
-    add_tracking_argument(p)
+    add_reproduce_settings(p, "--crowd-workers")
     p.set_defaults(func=run)
     # Each seed is a whole reproduce: every extra it needs, and Ray's with --engine ray.
     needs(p, lambda a: ("train", "sim", "ray") if a.engine == "ray" else ("train", "sim"))
