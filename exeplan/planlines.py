@@ -26,7 +26,7 @@ def parse_line(line: InputLine, max_chars: int = MAX_INSTRUCTION_CHARS
     against ``max_chars`` (:func:`exeplan.limits.check_instruction`); ``id`` is the line's id as a
     string (the line number when it has none).
     """
-    where = f"line {line.number}"
+    where = line.where  # "line 3", or "part-2.jsonl line 3" when the input is several files
     if line.text is None:
         return None, None, None, f"{where}: {line.problem}"
     obj, why = parse_object(line.text, "instruction")
