@@ -10,6 +10,8 @@ The language path, in the order data flows (each component in its own module, it
                                                        chit-chat, statements of state, tools moved, things
                                                        outside the workcell (distractor_reason); step shapes
                                                        it never saw (step_patterns.py, patterns/steps.json)
+    goals            goals.py                          wishes, hopes and obligations over a state of the
+                                                       board ask for its step (patterns/goals.json)
     orderer          disambiguation.py                 temporal cues, negations and waivers -> the skeleton
     step resolver    resolver.py, conditions.py        one step per intended action: tool notes merged
                                                        (patterns/instruments.json), repeats merged, what the
