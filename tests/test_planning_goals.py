@@ -42,3 +42,12 @@ def test_the_wished_state_names_its_step(before: str, clause: str, step: str | N
 def test_a_goal_statement_plans_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {"spots": {**DIRTY["spots"], "upper-right": {"dirty": True, "hole": True}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("I'd like the bottom right corner clean, please.", "bottom-right"),
+    ("We would like the upper right spotless.", "upper-right"),
+])
+def test_the_spot_of_a_wish_is_the_steps(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    # "like" is the wish's verb here, not a comparison ("make it look like the center").
+    assert (C, "loc", spot) in planner.plan(text, DIRTY).mentioned_mes

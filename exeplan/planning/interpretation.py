@@ -141,7 +141,14 @@ _COMPARING = frozenset({"like", "than", "unlike"})
 
 
 def _compared(m: Mention, toks: Sequence[str]) -> bool:
-    """Whether a spot mention is the term of a comparison ("so it doesn't look like the center")."""
+    """Whether a spot mention is the term of a comparison ("so it doesn't look like the center"; not "I'd like
+    the center clean").
+
+    >>> from exeplan.vocabulary import LEXICON, words
+    >>> [_compared(m, t) for t in (words("make it look like the center"), words("I'd like the center clean"))
+    ...  for m in LEXICON.find("spot", t)]
+    [True, False]
+    """
     k = m.start - 1
     skipped: set[str] = set()
     while k >= 0 and toks[k] in _BETWEEN_COMPARED:
@@ -149,7 +156,13 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
         k -= 1  # "like at the center", "like you did on the bottom right"
     # "as" compares only a step done elsewhere ("same as you did on center"); "Same as the bottom right this
     # morning: clean it" names the place.
+    if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
+        return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
     return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and bool(skipped & {"did", "do", "done"})))
+
+
+#: Words before a "like" that is the verb of a wish ("I'd like", "we would like", "I really like").
+_WISHERS = frozenset({"d", "would", "i", "we", "you", "they", "should", "really", "also"})
 
 
 _BETWEEN_COMPARED = frozenset({"the", "at", "in", "on", "you", "we", "i", "did", "do", "done", "it", "with", "to"})
