@@ -9,11 +9,12 @@ from exeplan.planning.conditions import CONDITIONS
 from exeplan.planning.goals import GOALS
 from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.resolver import INSTRUMENTS
+from exeplan.planning.retractions import RETRACTIONS
 from exeplan.planning.spot_scope import STATES
 from exeplan.planning.word_patterns import WordPatterns
 
 FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
-         "goals": GOALS}
+         "goals": GOALS, "retractions": RETRACTIONS}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 

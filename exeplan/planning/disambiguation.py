@@ -288,10 +288,13 @@ def is_negated(text: str, label: str | None = None) -> bool:
     return True
 
 
-#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave" + "out").
+#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning").
 _OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "waive", "refrain"})
 _WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
 _REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
+#: A step the writer marks as optional is left to the robot, like a waived one (GUIDE: leave out what
+#: the text waives): "clean up dust after (optional)", "optional: brush off after", "optionally wipe it".
+_OPTIONAL_LEMMAS = frozenset({"optional", "optionally"})
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
@@ -323,6 +326,8 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     def children(i: int) -> list[Any]:
         return [t for t in toks if t.head == i and t.i != i]
 
+    if any(_marks_optional(t, toks) for t in toks):
+        return True
     # "Don't forget to clean", "never fail to wipe": a negated reminder verb anywhere keeps the step.
     if any(t.lemma.lower() in _REMINDER_LEMMAS and any(c.dep == "neg" for c in children(t.i))
            for t in toks):
@@ -340,6 +345,10 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
             head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
             if lemma in _OMISSION_LEMMAS and not head_neg:
                 return True
+            # "leave the cleaning (for later)": the step named as an activity is left; "leave a hole there"
+            # asks for one.
+            if lemma == "leave" and not head_neg and kw.dep == "dobj" and kw.text.lower().endswith("ing"):
+                return True
             waived = lemma in _WAIVER_LEMMAS or (head.tag in ("VBN", "JJ") and lemma.endswith(("ed", "ary")))
             if waived and head_neg:
                 return True
@@ -352,6 +361,15 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
 
     flags = {k: negated(k) for k in positions}
     return all(flags[k] or flags.get(toks[k].head, False) for k in positions)
+
+def _marks_optional(token: Any, toks: Sequence[Any]) -> bool:
+    """Whether ``token`` says the clause's step is optional: "optional" anywhere in the clause but as
+    the predicate of a tool or a thing ("the brush is optional": the step stays, only its tool is free)."""
+    if token.lemma.lower() not in _OPTIONAL_LEMMAS and token.text.lower() not in _OPTIONAL_LEMMAS:
+        return False
+    subjects = [t for t in toks if t.head == token.head and t.dep in ("nsubj", "nsubjpass") and t.i != token.i]
+    return not any(LEXICON.find("tool", [s.text.lower()]) for s in subjects)
+
 
 def own_keywords(text: str) -> list[str]:
     """The sub-goal keywords of ``text`` outside tool names ("drilling machine" names a tool).

@@ -77,6 +77,7 @@ from exeplan.planning.resolver import (
     mention_spots,
     merge_instrumental,
 )
+from exeplan.planning.retractions import taken_back
 from exeplan.planning.spot_scope import STATES, ScopedStep, described_steps, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
@@ -912,6 +913,7 @@ class Planner:
             if self.keyword_check:
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
+                negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 

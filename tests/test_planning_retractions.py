@@ -1,0 +1,74 @@
+"""Take-backs and optional steps: a step the writer names and then takes back, or marks as optional, is no step.
+
+The sentences are written for these tests (each kind in two or more wordings), not taken from any lab set.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.retractions import taken_back
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+
+BARE = {"spots": {s: {"dirty": True} for s in ("center", "upper-right", "bottom-right")}}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # the same step waived after the repair
+    ("Wipe the center. Then drill it, actually no, don't drill anything.", (C,)),
+    ("Drill the center, then sweep it, actually no, skip the sweeping.", (D,)),
+    ("Drill the center. And then clean the - actually no, leave the cleaning.", (D,)),
+    ("drill the center. oh and wipe it after. actually nvm the wiping", (D,)),
+    # an anaphoric cancel or an evaluation
+    ("Drill the center, then wipe it again, no wait, never mind that last part.", (D,)),
+    ("Put a screw in the upper right. Clean it first, actually no, it looks fine.", (I,)),
+    # restricted to another step
+    ("Drill the center - no wait, just clean it.", (C,)),
+    ("Sweep the center, on second thought only the hole please, drill it.", (D,)),
+])
+def test_a_step_taken_back_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {**BARE["spots"], "upper-right": {"dirty": True, "hole": True}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a reason the step needs another first: the step stays
+    ("Put a screw in the center, no wait, there's no hole yet. Drill one first.", (D, I)),
+    ("Drill the center - no wait, it's dirty, wipe it first.", (C, D)),
+    # a repaired tool or spot: the step stays
+    ("Wipe the center with the cloth, no wait, the rag is fine.", (C,)),
+    ("Drill the upper right, no wait, I mean the center.", (D,)),
+])
+def test_a_repair_that_keeps_the_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals
+
+
+def test_taken_back_marks_the_step_before_the_repair() -> None:
+    texts = ["Drill the center.", "Then wipe it, actually no", "skip the wiping."]
+    assert taken_back(texts, [D, C, C], [0, 1, 1]) == [False, True, False]
+    # a take-back with nothing that cancels after it takes nothing back
+    assert taken_back(["Drill the center, actually no", "the center is dirty."], [D, "Other"], [0, 0]) == [
+        False, False]
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill the center, then clean up the dust (optional).", (D,)),
+    ("1) drill the center\n2) optional: brush off the chips", (D,)),
+    ("drill the centre, then optionally wipe it", (D,)),
+    ("Drill the center, then wipe it; the brush is optional.", (D, C)),  # the tool is free, not the step
+])
+def test_an_optional_step_is_left_to_the_robot(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals
+
+
+def test_leaving_a_step_waives_it_but_leaving_a_hole_asks_for_one(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Leave the cleaning for tomorrow and drill the center.", BARE).subgoals == (D,)
+    assert planner.plan("Leave a hole in the center.", BARE).subgoals == (D,)
