@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.spot_scope import heading
 from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
 
@@ -613,7 +614,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         prev = merged[-1] if merged else None
         nxt = events[idx + 1] if idx + 1 < len(events) else None
         lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None
-                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None
+                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None and not asks_to_repeat(ev.texts[0])
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
         elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
@@ -729,6 +730,8 @@ _PLACE_PREPOSITIONS = frozenset({"at", "on", "in", "for", "to"})
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
 _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
+_LINKING_TO_ABSENT = _BE | frozenset({"seems", "seem", "appears", "appear", "looks", "to", "be", "have", "has",
+                                      "been", "gone", "went", "got", "s"})
 
 
 def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozenset[int] = frozenset()) -> list[Mention]:
@@ -777,7 +780,11 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     after = toks[m.end:m.end + 3]  # words() splits "isn't" into "isn", "t"
     before = set(toks[max(0, m.start - 2):m.start])
     negated_be = bool(after) and after[0] in _BE and bool({"not", "t"} & set(after))
-    return bool(ABSENT_WORDS & set(after)) or negated_be or bool(ABSENT_BEFORE & before and not repaired)
+    # "the brush seems to be absent", "the rag appears to have gone missing": a linking verb before the word.
+    linked = toks[m.end:m.end + 6]
+    k = next((i for i, w in enumerate(linked) if w in ABSENT_WORDS), None)
+    seems = k is not None and all(w in _LINKING_TO_ABSENT for w in linked[:k])
+    return bool(ABSENT_WORDS & set(after)) or seems or negated_be or bool(ABSENT_BEFORE & before and not repaired)
 
 
 

@@ -158,14 +158,19 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     # morning: clean it" names the place.
     if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
         return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
-    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and bool(skipped & {"did", "do", "done"})))
+    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and bool(skipped & _DONE)))
 
 
 #: Words before a "like" that is the verb of a wish ("I'd like", "we would like", "I really like").
 _WISHERS = frozenset({"d", "would", "i", "we", "you", "they", "should", "really", "also"})
 
 
-_BETWEEN_COMPARED = frozenset({"the", "at", "in", "on", "you", "we", "i", "did", "do", "done", "it", "with", "to"})
+#: The verbs of a step done elsewhere after "as": "as you did for the centre one", "the same as you cleaned the
+#: middle".
+_DONE = frozenset({"did", "do", "done", "cleaned", "drilled", "wiped", "swept", "brushed", "screwed", "put",
+                   "installed", "fitted", "bored", "made"})
+_BETWEEN_COMPARED = frozenset({"the", "at", "in", "on", "you", "we", "i", "it", "with", "to", "for", "one",
+                               "that"}) | _DONE
 
 
 def _clause_breaks(texts: Sequence[str]) -> frozenset[int]:

@@ -68,6 +68,7 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
+from exeplan.planning.repeats import with_repeats
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
     INSTRUMENTS,
@@ -211,6 +212,10 @@ def _words_of(units: Sequence[Any]) -> list[Any]:
     return [t for u in units for t in u.tokens]
 
 
+#: Verbs of remembering: what follows them is earlier work, not a step ("remember the hole you drilled?").
+_RECALL = frozenset({"remember", "recall"})
+
+
 def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None:
     """Why a unit the detector labelled ``label`` is no step, or None when it may be one.
 
@@ -227,7 +232,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
       adjective after a finite "be" with a noun subject and no modal ("the screws are gone", "the hole is
       drilled already"; not "the hole should be drilled");
     - a cleaning verb whose objects are all tools ("I need to remove the tools on the surface");
-    - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
+    - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm");
+    - a recollection ("Remember the screw you put in on the bottom right?"; not "remember to clean it").
 
     The robot addressed by name ("Hey robot, bore a hole") is not a subject of chit-chat, and "bore" is
     the imperative, not the past of "bear".
@@ -253,6 +259,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
         subj_words = {x.text.lower() for x in subj}
         aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
+        # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
+        # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
+        if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
+            return "a recollection of earlier work"
         # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
         asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
         other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
@@ -380,18 +390,37 @@ _SPOT_NOUNS = frozenset({"one", "spot", "corner", "side", "position", "place", "
                          "centre", "middle"})
 
 
+#: Prepositions of place around a thing already there: "dirty around the screw", "careful near the hole".
+_AROUND = frozenset({"around", "round", "near", "beside", "by", "about", "next", "alongside"})
+#: Words that mark a hole or screw as one already there: "its open hole", "the existing screw".
+_THERE_ALREADY = frozenset({"open", "existing", "old", "empty", "already"})
+
+
 def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     """Whether a word of a step only describes a spot: the object of "with" on a noun ("the one with the hole",
     "the top right with the screw"), or of a relative clause of having ("the one that has the hole", "which
-    doesn't have a hole yet")."""
+    doesn't have a hole yet"); a hole or screw the spot already has ("its screw already in place", "its open
+    hole") or one the place of the step is around ("dirty around the screw"). A possessive alone does not
+    describe ("awaits its screw", "then given its hole" ask for them)."""
     if token.lemma.lower() not in ("hole", "screw"):
         return False
     head = toks[token.head] if 0 <= token.head < len(toks) else token
+    if token.dep == "pobj" and head.text.lower() in _AROUND:
+        return True
+    if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
+           and x.dep in ("amod", "advmod") for x in toks):
+        return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
         return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
+
+
+def _only_describes(subgoal: str, units: Sequence[Any]) -> bool:
+    """Whether the clause names ``subgoal`` only by a hole or screw that describes a spot."""
+    named = [(x, list(u.tokens)) for u in units for x in u.tokens if _names_step(x, subgoal)]
+    return bool(named) and all(_describes_a_spot(x, toks) for x, toks in named)
 
 
 def _names_step(token: Any, subgoal: str) -> bool:
@@ -425,6 +454,14 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
     if label not in SUBGOALS:
         return label
     own = step_words(text, units)
+    # A hole or screw that only describes the spot ("dirty around the screw, clean it") names no step.
+    described = {sub for sub in own if _only_describes(sub, units)}
+    if label in described:
+        rest = own - described
+        if not rest:  # no step at all: a wish or a step pattern may still find one ("... should be rendered spotless")
+            return OTHER
+        if len(rest) == 1:
+            return rest.pop()
     root = _main_verb_subgoal(units)
     if root is not None and root != label and root in own:
         return root  # "clean the hole": the verb names the action, its object is where it is done
@@ -913,6 +950,7 @@ class Planner:
             if self.keyword_check:
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
+                texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
                 negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out

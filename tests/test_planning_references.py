@@ -1,0 +1,99 @@
+"""References to earlier work and descriptions of a spot: "do the same on the upper right" repeats the steps said
+before at that spot, "as you did for the centre one" names a precedent, not the step's spot, "remember the screw
+you put in?" recalls work done, "dirty around the screw" describes the spot, "the brush seems to be absent".
+
+The sentences are written for these tests (each kind in two or more wordings), not taken from any lab set.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.repeats import asks_to_repeat, with_repeats
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+
+TOOLS = ["air hose", "broom", "brush", "cloth", "driller", "rag", "screwdriver", "sweeper"]
+BOARD = {"spots": {"center": {"dirty": True, "hole": True, "screw": True},
+                   "upper-right": {"dirty": True, "hole": False, "screw": False},
+                   "bottom-right": {"dirty": True, "hole": True, "screw": False}}, "tools": TOOLS}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+def steps(plan) -> list[tuple[str, str | None]]:  # type: ignore[no-untyped-def]
+    return [(s.subgoal, s.mes.loc) for s in plan.steps]
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Wipe the center. Same again for the upper right.", [(C, "center"), (C, "upper-right")]),
+    ("Clean the center with the brush. Now repeat that on the upper right.", [(C, "center"), (C, "upper-right")]),
+    ("Sweep the bottom right, then do the same thing for the center.", [(C, "bottom-right"), (C, "center")]),
+])
+def test_a_repeat_does_the_steps_before_it_at_its_spot(planner, text: str, expected) -> None:  # type: ignore[no-untyped-def]
+    assert steps(planner.plan(text, BOARD)) == expected
+
+
+def test_a_repeat_of_a_step_the_board_already_has_adds_nothing_there(planner) -> None:  # type: ignore[no-untyped-def]
+    clean_ur = {**BOARD, "spots": {**BOARD["spots"], "upper-right": {"dirty": False, "hole": False}}}
+    plan = planner.plan("Drill the upper right. Then do the same on the center.", clean_ur)
+    assert plan.subgoals == (D,) and steps(plan) == [(D, "upper-right")]  # the center has its hole
+
+
+def test_a_repeat_of_recalled_or_described_work() -> None:
+    # the steps of earlier work recalled, or of a state described, when no step was said before the repeat
+    texts = ["The center already has its screw.", "Repeat that on the bottom right one please."]
+    assert with_repeats(texts, ["Other", "Other"], [0, 1], [False, False])[1] == ["Other", I]
+    assert asks_to_repeat("do the same thing for the middle")
+    assert not asks_to_repeat("do the same thing")  # no spot: nothing to place
+    assert not asks_to_repeat("drill the same spot")  # a step of its own
+
+
+@pytest.mark.parametrize("text", [
+    "Remember the screw you put in on the center? Do the same at the bottom right.",
+    "Recall the screw in the center? Same for the bottom right, please.",
+])
+def test_a_recollection_is_no_step_but_what_a_repeat_refers_to(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert steps(planner.plan(text, BOARD)) == [(I, "bottom-right")]
+
+
+def test_a_reminder_is_a_step(planner) -> None:  # type: ignore[no-untyped-def]
+    assert [s.subgoal for s in planner.plan("Remember to wipe the upper right.", BOARD).steps] == [C]
+
+
+@pytest.mark.parametrize("text", [
+    "Put a screw in the bottom right as you did for the centre one.",
+    "Screw one into the bottom right, the same as you screwed the center.",
+    "Put in a screw at the bottom right like the one in the center.",
+])
+def test_a_precedent_names_no_spot_of_the_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert steps(planner.plan(text, BOARD)) == [(I, "bottom-right")]
+
+
+@pytest.mark.parametrize("text", [
+    "the bottom right is dirty around the screw, clean it gently",
+    "Around the screw the bottom right is dirty, so clean it.",
+    "The center, its screw already in place, should be wiped clean.",
+    "the bottom right, around its open hole, should be rendered spotless.",
+])
+def test_a_hole_or_screw_that_describes_the_spot_is_no_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    world = {**BOARD, "spots": {**BOARD["spots"], "bottom-right": {"dirty": True, "hole": True, "screw": True}}}
+    assert planner.plan(text, world).subgoals == (C,)
+
+
+def test_a_possessive_alone_still_asks_for_the_step(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("The upper right awaits its screw.", BOARD).subgoals == (I,)
+
+
+@pytest.mark.parametrize("text", [
+    "Wipe the center. The cloth seems to be absent, so use the rag.",
+    "Wipe the center; the cloth appears to have gone missing, use the rag.",
+])
+def test_a_tool_said_absent_through_a_linking_verb(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, BOARD)
+    assert plan.steps[0].mes.tool == "rag"
