@@ -98,8 +98,8 @@ def test_negation_flag_from_the_caller_drops_the_unit() -> None:
 
 # --- 2. temporal cues -------------------------------------------------------------------------------------
 
-def test_cue_table_has_the_five_meanings() -> None:
-    assert set(CUE_TABLE) == {"sub-before", "sub-after", "before-that", "first", "last"}
+def test_cue_table_has_the_six_meanings() -> None:
+    assert set(CUE_TABLE) == {"sub-before", "sub-after", "before-that", "before-all", "first", "last"}
 
 
 @pytest.mark.parametrize(("text", "expected"), [
@@ -108,6 +108,9 @@ def test_cue_table_has_the_five_meanings() -> None:
     ("Only after you have drilled a hole at the center, insert a screw.", (D, I)),
     ("Clean the spot at the very end. Drill a hole at the bottom right.", (D, C)),
     ("Last thing, wipe the dust. To start off, drill a hole at the center.", (D, C)),
+    # "before anything else" outranks "first"
+    ("Put a screw in. First drill a hole there. Wipe it before anything else.", (C, D, I)),
+    ("Drill the center first. Sweep it before everything else.", (C, D)),
     ("To wrap up, wipe the area. The first thing is to bore a hole at the upper right.", (D, C)),
     ("Right after drilling a hole at the center, clean away the chips.", (D, C)),
     ("Once you have cleaned the bottom right spot, drill a hole there.", (C, D)),

@@ -97,3 +97,15 @@ def test_a_possessive_alone_still_asks_for_the_step(planner) -> None:  # type: i
 def test_a_tool_said_absent_through_a_linking_verb(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     plan = planner.plan(text, BOARD)
     assert plan.steps[0].mes.tool == "rag"
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a bare conjunct of a step is a step, and shares the step's cue
+    ("The upper right needs a screw, so it has to be cleaned and drilled first.", (C, D, I)),
+    ("I want a screw in the upper right. It'll need a good clean and a hole first.", (C, D, I)),
+    ("the upper right needs a screw. it is dirty and has no hole, so clean + drill first", (C, D, I)),
+    # without "and" the cue is the last clause's alone
+    ("Put a screw in the upper right, drill first.", (D, I)),
+])
+def test_coordinated_steps_share_their_cue(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == subgoals

@@ -14,8 +14,8 @@ Order rules, applied in this order:
 2. "before that", "before doing so", "prior to that", "but first": the step goes before the previous
    step; so does a clause that opens with "first" after another step of its sentence ("Install a
    screw, first of all wipe off the chips").
-3. "first", "to begin", "start by", "before anything else" put a step before every step without such a
-   cue; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
+3. "first", "to begin", "start by" put a step before every step without such a cue, and "before anything
+   else" before those too; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
    mention order decides the rest). A clause that opens with such a cue frames the rest of its
    sentence ("To wrap up, tighten a screw, then dust the spot": both last, in that order).
 
@@ -110,6 +110,8 @@ _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|dire
 #:                 fix a screw", "Only after you've drilled, fix a screw").
 #: ``before-that`` anywhere in the clause: the step goes before the step mentioned just before it
 #:                 ("..., but before that drill a hole").
+#: ``before-all``  the step goes before every other, those said "first" too ("first drill a hole there ...
+#:                 brush it off before anything else": brush, then drill).
 #: ``first``       the step goes before every step without such a cue ("to start off", "the first thing
 #:                 is to").
 #: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
@@ -124,10 +126,12 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                     # "so it should be cleaned before": an adverb at the clause's end (not "like before")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
+    # "brush it off before anything else" comes before a step said "first" ("first drill a hole there").
+    "before-all": ("before anything else", "before everything else", "before all else", "before anything",
+                   "before everything", "first and foremost", "the very first thing"),
     "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
               "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
-              "initially", "before anything else", "before everything else", "before all else",
-              "first and foremost"),
+              "initially"),
     "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
              "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
              "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
@@ -167,9 +171,10 @@ _AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|direct
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|it)\b)")
 _BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
-_FIRST = re.compile(r"\b(?:" + _alternation("first") + r")\b")
+_FIRST = re.compile(r"\b(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
+_BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
 _FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
-_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("first") + r")\b")
+_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
 _OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
 # Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
 _NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
@@ -404,7 +409,8 @@ def _cue(text: str) -> str | None:
 
 
 def rank_of(text: str) -> int:
-    """0 for a clause with a "first" cue, 2 for a "last" cue, else 1 (see :data:`CUE_TABLE`)."""
+    """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
+    :data:`CUE_TABLE`)."""
     return _rank(text)
 
 
@@ -419,6 +425,8 @@ def _rank(text: str) -> int:
         return 1
     if _FINALLY.search(t):
         return 2
+    if _BEFORE_ALL.search(t):
+        return -1
     if _FIRST.search(t):
         return 0
     return 1

@@ -46,6 +46,7 @@ from typing import Any
 
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
+from exeplan.collection.sentences import split_sentences
 from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
@@ -703,6 +704,32 @@ def _has_content(text: str, units: Sequence[Any]) -> bool:
         or t.text.lower() in step_keywords() for t in toks)  # "Clean." (the tagger: an adjective) names its step
 
 
+#: Words a bare conjunct may have beside its step word: "and drilled first", "and a hole too".
+_CONJUNCT_FILLERS = frozenset({"a", "an", "the", "it", "one", "new", "fresh", "proper", "good", "first", "too",
+                               "also", "afterwards", "after", "beforehand", "before", "as", "well", "please",
+                               "then", "again", "there", "properly", "carefully"})
+
+
+def _bare_conjunct_step(text: str) -> str | None:
+    """The step a conjunct cut off a step names by its step word alone ("and drilled first" after "it has to be
+    cleaned", "and a hole first" after "it'll need a good clean"): the frame is the step's before it."""
+    ws = words(text)
+    if len(ws) < 2 or ws[0] not in ("and", "or", "plus"):
+        return None
+    content = [w for w in ws[1:] if w not in _CONJUNCT_FILLERS and not LEXICON.find("spot", [w])]
+    subs = {m.value for w in content for m in LEXICON.find("subgoal", [base_keyword(w) or w])}
+    named = all(base_keyword(w) is not None for w in content)
+    return subs.pop() if content and named and len(subs) == 1 else None
+
+
+def _joined_by_and(before: Any, unit: Any, sentences: Sequence[str]) -> bool:
+    """Whether two units of one sentence stand side by side with only "and" between them."""
+    if before is None or before.sentence_index != unit.sentence_index or unit.sentence_index >= len(sentences):
+        return False
+    gap = sentences[unit.sentence_index][before.start + len(before.text):unit.start]
+    return words(gap) in (["and"], ["or"])
+
+
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
     verb that is one ("dirt and chips" is a list of things, not a step)."""
@@ -907,8 +934,13 @@ class Planner:
                 label = next((g for g in got if g in SUBGOALS), OTHER)
                 if self.keyword_check:
                     label = checked_label(text, label, us)
-                # A piece without a keyword of its own is no step ("and keep the tools away").
-                per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
+                # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
+                # conjunct of a step is one ("it has to be cleaned | and drilled first").
+                bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
+                if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
+                    before, before_label = per_unit[pi][ui][1][pj - 1]
+                    per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
+                per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
                 part_units[pi][ui][pj] = us
         out = []
         for p, rows, prow in zip(parsed, per_unit, part_units, strict=True):
@@ -917,7 +949,16 @@ class Planner:
             sents: list[int] = []
             negs: list[bool] = []
             off_board = not LEXICON.find("spot", p.text)
+            sentence_texts = split_sentences(p.text)
+            previous: Any = None
             for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
+                # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
+                # before it (the pieces of one unit do so in the cutting above).
+                if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
+                        and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
+                        and _bare_conjunct_step(f"and {u.text}") is not None):
+                    texts[-1] = f"{texts[-1]} and {u.text}"
+                previous = u
                 if len(parts) > 1:
                     glued, gunits = _glue(parts, pus)  # type: ignore[misc]
                 else:
