@@ -38,6 +38,10 @@ def test_a_heading_is_a_spot_before_a_colon_with_steps_after_it() -> None:
     assert heading("top right: clean, drill, then screw") == ("upper-right", "top right")
     assert heading("Center spot: dirty, no hole.") is None  # a description of the board
     assert heading("Drill the center: slowly") is None  # a step, not a heading
+    # a description that is the reason of the first step under the heading still heads the steps
+    assert heading("Middle spot: its dirty so clean it first") == ("center", "middle")
+    assert heading("Upper right: clean it first cause it's dirty, then drill") == ("upper-right", "upper right")
+    assert heading("Center spot: it is clean, no hole yet.") is None  # "clean" describes, asks nothing
 
 
 def _locs(plan) -> set[str]:  # type: ignore[no-untyped-def]

@@ -83,9 +83,29 @@ def heading(text: str) -> tuple[str, str] | None:
     """The spot of a heading before a colon ("Sequence for bottom-right: 1.", "ctr: clean"): the part before the
     first colon names one spot and no step, and what follows is no description of the board."""
     head, colon, rest = text.partition(":")
-    if not colon or LEXICON.find("subgoal", head) or described_steps(rest):
-        return None  # "Center spot: dirty, no hole." describes the board (rule 2)
+    if not colon or LEXICON.find("subgoal", head):
+        return None
+    # "Center spot: dirty, no hole." describes the board (rule 2); "Middle spot: it's dirty so clean it first"
+    # heads the steps, the description is the reason of the first.
+    if described_steps(rest) and not _asks_a_step(rest):
+        return None
     return spot_phrase(head)
+
+
+def _asks_a_step(text: str) -> bool:
+    """Whether a text asks for a step beside describing the board: a step verb of the lexicon in its imperative
+    or base form ("so clean it first", "then drill"), not only the state words ("dirty", "no hole")."""
+    from exeplan.planning.step_patterns import step_keywords
+
+    verbs = step_keywords()
+    ws = words(text)
+    return any(w in verbs and not w.endswith(("ed", "ing", "y")) and (i == 0 or ws[i - 1] not in _STATE_BEFORE)
+               for i, w in enumerate(ws))
+
+
+#: Words before an adjective of state, not an imperative: "is clean", "looks clean", "not clean".
+_STATE_BEFORE = frozenset({"is", "s", "are", "was", "looks", "look", "be", "been", "seems", "seem", "very", "not",
+                           "already", "quite", "pretty", "a", "no", "has", "have"})
 
 
 def _passive(text: str) -> tuple[str, str] | None:
