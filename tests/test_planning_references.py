@@ -109,3 +109,18 @@ def test_a_tool_said_absent_through_a_linking_verb(planner, text: str) -> None: 
 ])
 def test_coordinated_steps_share_their_cue(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a waiver of two coordinated steps waives both
+    ("Put a screw in the bottom right. The hole is there already, so no drilling or cleaning needed.", (I,)),
+    # "clear" of keeping away is no cleaning
+    ("Drill the upper right. Keep clear of the center.", (D,)),
+    ("Drill the upper right, then leave the driller clear of the board.", (D,)),
+    # a word of state cut off a statement of the board is no step
+    ("Put a screw in the bottom right. Its hole is already there and clean.", (I,)),
+    # a tool standing for its step, with a cue
+    ("The upper right should have a hole. It's dirty so cloth first. Then the driller.", (C, D)),
+])
+def test_words_that_name_no_step_and_tools_that_do(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == subgoals

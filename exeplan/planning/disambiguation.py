@@ -366,7 +366,11 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
         return False
 
     flags = {k: negated(k) for k in positions}
-    return all(flags[k] or flags.get(toks[k].head, False) for k in positions)
+    # A conjunct shares the negation of the keyword it is coordinated with, of any sub-goal: "no drilling or
+    # cleaning needed" waives both.
+    conjoined = {m.start: negated(m.start) for m in kws if m.start < len(toks) and m.start not in flags}
+    return all(flags[k] or flags.get(toks[k].head, False)
+               or (toks[k].dep == "conj" and conjoined.get(toks[k].head, False)) for k in positions)
 
 def _marks_optional(token: Any, toks: Sequence[Any]) -> bool:
     """Whether ``token`` says the clause's step is optional: "optional" anywhere in the clause but as

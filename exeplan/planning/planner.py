@@ -283,6 +283,9 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         named = [x for x in toks if _names_step(x, label)]
         if named and not asked and all(_describes_a_spot(x, toks) for x in named):
             return "a spot described by its hole or screw"
+        # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
+        if named and all(_keeps_clear(x, toks) for x in named):
+            return "keeping clear of a spot"
         # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
         # is no step for the robot.
         if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
@@ -403,9 +406,12 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     doesn't have a hole yet"); a hole or screw the spot already has ("its screw already in place", "its open
     hole") or one the place of the step is around ("dirty around the screw"). A possessive alone does not
     describe ("awaits its screw", "then given its hole" ask for them)."""
+    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    # "which already has a screw installed": the participle of a hole or screw that describes the spot.
+    if token.tag == "VBN" and token.dep in ("acl", "amod") and head is not token and _describes_a_spot(head, toks):
+        return True
     if token.lemma.lower() not in ("hole", "screw"):
         return False
-    head = toks[token.head] if 0 <= token.head < len(toks) else token
     if token.dep == "pobj" and head.text.lower() in _AROUND:
         return True
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
@@ -416,6 +422,19 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
         return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
+
+
+#: Verbs of keeping away before "clear": "keep clear", "stay clear of", "leave the driller clear of the board".
+_KEEP = frozenset({"keep", "stay", "leave", "steer", "stand", "remain", "hold", "move"})
+
+
+def _keeps_clear(token: Any, toks: Sequence[Any]) -> bool:
+    """Whether "clear" says to keep away ("clear of the board", "keep clear"), not to clean."""
+    if token.text.lower() != "clear":
+        return False
+    after = toks[token.i + 1].text.lower() if token.i + 1 < len(toks) else ""
+    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    return after in ("of", "from") or head.lemma.lower() in _KEEP
 
 
 def _only_describes(subgoal: str, units: Sequence[Any]) -> bool:
@@ -710,6 +729,19 @@ _CONJUNCT_FILLERS = frozenset({"a", "an", "the", "it", "one", "new", "fresh", "p
                                "then", "again", "there", "properly", "carefully"})
 
 
+def _continues_a_statement(text: str, before: str, before_label: str, before_units: Sequence[Any]) -> bool:
+    """Whether a piece cut at "and" is only a word of state after a piece that states the board ("the hole is
+    already there | and clean"): the statement goes on, no step is asked."""
+    ws = words(text)
+    if len(ws) < 2 or ws[0] not in ("and", "or") or not set(ws[1:]) <= _STATE_WORDS | _CONJUNCT_FILLERS:
+        return False
+    return distractor_reason(before, before_label if before_label in SUBGOALS else CLEAN, before_units) is not None
+
+
+#: Step words that are also adjectives of the board's state ("there and clean", "and clear").
+_STATE_WORDS = frozenset({"clean", "clear", "tidy", "spotless"})
+
+
 def _bare_conjunct_step(text: str) -> str | None:
     """The step a conjunct cut off a step names by its step word alone ("and drilled first" after "it has to be
     cleaned", "and a hole first" after "it'll need a good clean"): the frame is the step's before it."""
@@ -717,6 +749,8 @@ def _bare_conjunct_step(text: str) -> str | None:
     if len(ws) < 2 or ws[0] not in ("and", "or", "plus"):
         return None
     content = [w for w in ws[1:] if w not in _CONJUNCT_FILLERS and not LEXICON.find("spot", [w])]
+    if any(w in _STATE_WORDS for w in content):
+        return None  # "the hole is already there | and clean": a state, not a step
     subs = {m.value for w in content for m in LEXICON.find("subgoal", [base_keyword(w) or w])}
     named = all(base_keyword(w) is not None for w in content)
     return subs.pop() if content and named and len(subs) == 1 else None
@@ -940,6 +974,8 @@ class Planner:
                 if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
                     before, before_label = per_unit[pi][ui][1][pj - 1]
                     per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
+                if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
+                    label = OTHER  # "the hole is already there | and clean": the state goes on
                 per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
                 part_units[pi][ui][pj] = us
         out = []
