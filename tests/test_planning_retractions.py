@@ -72,3 +72,25 @@ def test_an_optional_step_is_left_to_the_robot(planner, text: str, subgoals: tup
 def test_leaving_a_step_waives_it_but_leaving_a_hole_asks_for_one(planner) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan("Leave the cleaning for tomorrow and drill the center.", BARE).subgoals == (D,)
     assert planner.plan("Leave a hole in the center.", BARE).subgoals == (D,)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill the center. Cleaning after... maybe later.", (D,)),
+    ("Drill the center, I'll get the cleaning done some other time.", (D,)),
+    ("Drill the center; the cleaning can wait.", (D,)),
+    ("drill the center. I was gonna say clean up after but nah skip that", (D,)),
+    ("Drill the center, then clean it, then drill again? no, skip the second drill", (D, C)),
+    # the take-back names the step it waives, said earlier
+    ("Drill the center, then wipe it, then drill the upper right. actually forget the wiping.", (D, D)),
+])
+def test_a_step_put_off_or_waived_by_name_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Clean the center, the others can wait.", (C,)),  # other spots put off, not the step
+    ("The center must be clean - the upper right maybe later.", (C,)),
+    ("Clean the center, like you did the other day.", (C,)),  # the past, not a deferral
+])
+def test_a_deferral_of_other_spots_keeps_the_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals

@@ -14,6 +14,9 @@ those). This component reads the repair and what follows it, by the patterns of 
 - *waives* the same step ("skip the cleaning", "leave the cleaning", or any negation of it), or
 - *restricts* the instruction to another step ("just clean it", "only the screw").
 
+A *deferral* ("maybe later", "the screw is for tomorrow", "the cleaning can wait") puts a step off to
+another time: it is no step now either.
+
 Examples
 --------
 >>> texts = ["Could you wipe the upper right spot?", "then drill it, actually no", "don't drill anything",
@@ -39,14 +42,20 @@ PATTERNS = Path(__file__).resolve().parent / "patterns" / "retractions.json"
 RETRACTIONS = WordPatterns(PATTERNS)
 
 
-def _kinds(text: str) -> list[tuple[str, int, int]]:
-    """``(kind, start, end)`` of every pattern match in ``text``, over its words."""
-    return [(p["kind"], start, end) for p, start, end in RETRACTIONS.spans(text)]
-
-
 def _subgoals_at(toks: Sequence[str]) -> list[tuple[int, str]]:
     """``(start, sub-goal)`` of every step keyword in the words ``toks``."""
     return [(m.start, m.value) for m in LEXICON.find("subgoal", list(toks))]
+
+
+def _waived(rest: Sequence[str]) -> str | None:
+    """The step the words after a take-back waive by name right away ("forget the cleaning", "skip the
+    drilling"), if any."""
+    keywords = _subgoals_at(rest)
+    for pattern, _, end in RETRACTIONS.spans(" ".join(rest)):
+        after = [sub for at, sub in keywords if at == end]  # "forget the cleaning"; not "no, just the hole"
+        if pattern["kind"] == "waiver" and after:
+            return after[0]
+    return None
 
 
 def _cancels(step: str, rest: Sequence[str]) -> bool:
@@ -60,13 +69,36 @@ def _cancels(step: str, rest: Sequence[str]) -> bool:
         kind = pattern["kind"]
         if kind == "cancel" and not (pattern.get("not_after_tool") and any(at < start for at in tools)):
             return True
-        after = [sub for at, sub in keywords if end <= at <= end + 2]
+        after = [sub for at, sub in keywords if at == end]
         if kind == "waiver" and step in after:
             return True
         near = [sub for at, sub in keywords if end <= at <= end + 3]
         if kind == "restriction" and near and step not in near:
             return True
     return any(sub == step for _, sub in keywords) and is_negated(text, step)
+
+
+#: Words for spots other than the step's: "the others can wait", "the rest can wait".
+_OTHER_SPOTS = frozenset({"others", "other", "rest", "remaining", "ones", "both", "two"})
+
+
+def _deferred(j: int, start: int, toks: Sequence[str], texts: Sequence[str], labels: Sequence[str],
+              sentences: Sequence[int], out: Sequence[bool], own: bool = False) -> int | None:
+    """The clause whose step a deferral at word ``start`` of clause ``j`` puts off: its own, when the nearest
+    step word before the deferral is its step's ("cleaning ... maybe later"); else, for a short clause of its own
+    that names no spot ("maybe later"), the nearest step clause before it in its sentence or the last (not for a
+    pattern with "own_step_only": "the others can wait" speaks of other spots)."""
+    steps = [(at, sub) for at, sub in _subgoals_at(toks) if at < start]
+    before = [sub for _, sub in steps]
+    if labels[j] in SUBGOALS:
+        # "the others can wait", "the upper right maybe later": the deferral speaks of another spot.
+        between = toks[steps[-1][0] + 1:start] if steps else []
+        other = bool(_OTHER_SPOTS & set(between)) or bool(LEXICON.find("spot", list(between)))
+        return j if before and before[-1] == labels[j] and not other else None
+    if own or before or LEXICON.find("spot", list(toks)) or len(toks) > 6:
+        return None  # "the center can wait": another spot, not a step
+    k = next((k for k in range(j - 1, -1, -1) if labels[k] in SUBGOALS and not out[k]), None)
+    return k if k is not None and sentences[j] - sentences[k] <= 1 else None
 
 
 def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[bool]:
@@ -85,9 +117,16 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
     out = [False] * len(texts)
     for j, text in enumerate(texts):
         toks = words(text)
-        for kind, start, end in _kinds(text):
+        for pattern, start, end in RETRACTIONS.spans(text):
+            kind = pattern["kind"]
+            if kind == "deferral":
+                k = _deferred(j, start, toks, texts, labels, sentences, out, own=bool(pattern.get("own_step_only")))
+                if k is not None:
+                    out[k] = True
+                continue
             if kind != "take-back":
                 continue
+            end = start + int(pattern.get("span", end - start))
             # The step taken back: named in this clause before the repair, else the nearest step clause before.
             if labels[j] in SUBGOALS and any(at < start for at, sub in _subgoals_at(toks) if sub == labels[j]):
                 i = j
@@ -101,7 +140,14 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                 if sentences[k] != sentences[j] and len(rest) > 0:
                     break
                 rest += words(texts[k])
-            if _cancels(labels[i], rest):
+            waived = _waived(rest)
+            if waived is not None and waived != labels[i]:
+                # "..., then clean the dust out, then put the screw in. actually forget the cleaning": the step
+                # the repair waives by name, said earlier.
+                i = next((k for k in range(i, -1, -1) if labels[k] == waived and not out[k]), -1)
+                if i >= 0 and sentences[j] - sentences[i] <= 1:
+                    out[i] = True
+            elif _cancels(labels[i], rest):
                 out[i] = True
     return out
 
