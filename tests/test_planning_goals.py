@@ -51,3 +51,18 @@ def test_a_goal_statement_plans_its_step(planner, text: str, subgoals: tuple) ->
 def test_the_spot_of_a_wish_is_the_steps(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
     # "like" is the wish's verb here, not a comparison ("make it look like the center").
     assert (C, "loc", spot) in planner.plan(text, DIRTY).mentioned_mes
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("A hole in the upper right spot is the goal. driller.", (D,)),
+    ("Upper right: dust free is the end result. The rag works.", (C,)),
+    ("A screw in the upper right is the final look.", (I,)),
+])
+def test_a_state_named_as_the_goal_asks_for_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {**DIRTY["spots"], "upper-right": {"dirty": True, "hole": True}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+def test_the_new_hole_a_screw_goes_into_is_no_second_drill(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "Drill a hole at the center. Then take a screw, place it in the new hole and tighten it."
+    assert planner.plan(text, DIRTY).subgoals == (D, I)

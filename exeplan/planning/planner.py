@@ -417,6 +417,10 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
            and x.dep in ("amod", "advmod") for x in toks):
         return True
+    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole").
+    if token.dep == "pobj" and head.text.lower() in ("in", "into") and any(
+            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks):
+        return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
         return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
