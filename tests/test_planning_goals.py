@@ -56,10 +56,10 @@ def test_the_spot_of_a_wish_is_the_steps(planner, text: str, spot: str) -> None:
 @pytest.mark.parametrize(("text", "subgoals"), [
     ("A hole in the upper right spot is the goal. driller.", (D,)),
     ("Upper right: dust free is the end result. The rag works.", (C,)),
-    ("A screw in the upper right is the final look.", (I,)),
+    ("A screw in the bottom right is the final look.", (I,)),
 ])
 def test_a_state_named_as_the_goal_asks_for_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
-    world = {"spots": {**DIRTY["spots"], "upper-right": {"dirty": True, "hole": True}}}
+    world = {"spots": {**DIRTY["spots"], "bottom-right": {"dirty": True, "hole": True}}}
     assert planner.plan(text, world).subgoals == subgoals
 
 
