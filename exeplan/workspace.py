@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import secrets
 import stat
 import tempfile
 from collections.abc import Callable, Iterator
@@ -116,11 +117,22 @@ class Workspace:
 
 # --- atomic writes ----------------------------------------------------------------------------------
 
-def _plain_mode(path: Path) -> None:
-    """mkstemp makes a file private (0600); give it the mode a plain open() would (0666 less the umask)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
+def _open_beside(target: Path, prefix: str, suffix: str) -> tuple[int, Path]:
+    """A new empty file ``prefix + random + suffix`` in ``target``'s folder: its open descriptor and path.
+
+    Opened with ``O_CREAT | O_EXCL`` and mode 0666, so the kernel applies the umask (and a default
+    ACL) exactly as a plain ``open()`` would. ``mkstemp`` makes the file 0600, and fixing that needs the
+    umask, which ``os.umask`` reads only by setting it: process-wide, a race with every other thread
+    that creates a file (Streamlit serves each session from its own thread).
+    """
+    for _ in range(100):
+        path = target.parent / f"{prefix}{secrets.token_hex(4)}{suffix}"
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+        except FileExistsError:  # another writer drew the same name: draw again
+            continue
+        return fd, path
+    raise FileExistsError(f"no free temporary name beside {target} after 100 tries")
 
 
 @contextmanager
@@ -131,10 +143,8 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     """
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    fd, tmp_path = _open_beside(target, f".{target.name}.", ".tmp")
     os.close(fd)
-    tmp_path = Path(tmp)
-    _plain_mode(tmp_path)
     try:
         yield tmp_path
         os.replace(tmp_path, target)
@@ -255,9 +265,7 @@ def incremental_open(target: str | os.PathLike[str]) -> Iterator[IO[str]]:
     killed outright leaves them in the temporary file ``TARGET.XXXXXXXX.partial`` beside it.
     """
     target = Path(target)
-    fd, tmp = tempfile.mkstemp(prefix=f"{target.name}.", suffix=".partial", dir=target.parent)
-    tmp_path = Path(tmp)
-    _plain_mode(tmp_path)
+    fd, tmp_path = _open_beside(target, f"{target.name}.", ".partial")
     fh = os.fdopen(fd, "w", encoding="utf-8", newline="\n", buffering=1)
     try:
         yield fh

@@ -38,13 +38,13 @@ The learned state is read from the workspace (DESIGN 9: planning never imports t
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
+from itertools import islice
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
@@ -90,6 +90,9 @@ from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, WORKCELL_NOUNS, words
 from exeplan.workspace import Workspace
 from exeplan.world import World
+
+if TYPE_CHECKING:  # the detector's module imports scikit-learn: loaded by from_files, not by this import
+    from exeplan.annotation.detector import SubgoalDetector
 
 WorldLike = World | Mapping[str, Any] | None
 
@@ -819,6 +822,8 @@ class Planner:
 
         Raises :class:`exeplan.modelfiles.ModelError` naming a damaged file.
         """
+        from exeplan.annotation.detector import SubgoalDetector
+
         return cls(detector=SubgoalDetector.load(Path(detector)),
                    weights=load_weights(Path(weights)),  # raises ModelError naming the file, as the other loaders
                    knowledge=KnowledgeBase.load(Path(knowledge)), parser=parser)
@@ -1000,15 +1005,24 @@ class Planner:
         ids = list(ids) if ids is not None else [str(i) for i in range(len(texts))]
         return self.skeletons(self.parser.parse_instructions(fixed, ids=ids))
 
-    def plan_many(self, items: Sequence[tuple[str, str, WorldLike]]) -> list[Plan]:
-        """Plans for ``(id, text, world)`` items, parsing and detecting in one batch."""
-        skeletons = self.disambiguate([t for _, t, _ in items], [i for i, _, _ in items])
-        return [self.plan_skeleton(sk, self.normalise(text), world, id)
-                for sk, (id, text, world) in zip(skeletons, items, strict=True)]
+    def plan_many(self, items: Iterable[tuple[str, str, WorldLike]], batch_size: int = 256) -> Iterator[Plan]:
+        """Plans for ``(id, text, world)`` items, in their order, yielded as they are made (a stream).
+
+        The items are read ``batch_size`` at a time, each batch parsed and detected at once: a generator
+        or an endless source is planned in bounded memory, and the first plans come before the last item
+        is read. ``list(planner.plan_many(items))`` for all of them at once.
+        """
+        if batch_size < 1:
+            raise ValueError(f"batch_size must be at least 1, not {batch_size}")
+        it = iter(items)
+        while batch := list(islice(it, batch_size)):
+            skeletons = self.disambiguate([t for _, t, _ in batch], [i for i, _, _ in batch])
+            for sk, (id, text, world) in zip(skeletons, batch, strict=True):
+                yield self.plan_skeleton(sk, self.normalise(text), world, id)
 
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:
         """The plan for one instruction (DESIGN 5.1)."""
-        return self.plan_many([(id, text, world)])[0]
+        return next(self.plan_many([(id, text, world)]))
 
     def plan_clauses(self, clauses: Sequence[tuple[str, str]], text: str, world: WorldLike = None, id: str = "",
                      method: str | None = None) -> Plan:
