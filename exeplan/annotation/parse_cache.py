@@ -73,12 +73,15 @@ def _write(folder: Path, keys: Sequence[str], texts: Sequence[str], tokens: Sequ
 
     schema = pa.schema([("key", pa.string()), ("text", pa.string()), ("tokens", pa.string())])
     table = pa.table({"key": list(keys), "text": list(texts), "tokens": list(tokens)}, schema=schema)
-    name = f"shard-{time.strftime('%Y%m%dT%H%M%S')}-{content_hash(list(keys))[:8]}.parquet"
+    now = time.time_ns()  # to the nanosecond, so that the names sort in the order of writing
+    stamp = time.strftime("%Y%m%dT%H%M%S", time.gmtime(now // 10**9)) + f".{now % 10**9:09d}"
+    name = f"shard-{stamp}-{content_hash(list(keys))[:8]}.parquet"
     return atomic_write_with(folder / name, lambda p: pq.write_table(table, p, compression="zstd"))
 
 
-def write_shard(folder: Path, rows: Sequence[tuple[str, str, Rows]], max_shards: int = MAX_SHARDS) -> Path | None:
-    """Write ``(key, sentence, token rows)`` as a new shard, then :func:`compact` past ``max_shards``.
+def write_shard(folder: Path, rows: Sequence[tuple[str, str, Rows]], max_shards: int | None = None) -> Path | None:
+    """Write ``(key, sentence, token rows)`` as a new shard, then :func:`compact` past ``max_shards``
+    (default :data:`MAX_SHARDS`).
 
     Returns the new shard's path (None for no rows); after a compaction it no longer exists on its own.
     """
@@ -86,16 +89,17 @@ def write_shard(folder: Path, rows: Sequence[tuple[str, str, Rows]], max_shards:
         return None
     path = _write(folder, [r[0] for r in rows], [r[1] for r in rows],
                   [json.dumps(r[2], separators=(",", ":")) for r in rows])
-    compact(folder, max_shards)
+    compact(folder, MAX_SHARDS if max_shards is None else max_shards)
     return path
 
 
-def compact(folder: Path, max_shards: int = MAX_SHARDS) -> Path | None:
+def compact(folder: Path, max_shards: int | None = None) -> Path | None:
     """Merge every shard of ``folder`` into one when there are more than ``max_shards``.
 
     Rows keep their order (oldest shard first), a key only its first row. Returns the merged shard's
     path, or None when there was nothing to do (another process may just have merged).
     """
+    max_shards = MAX_SHARDS if max_shards is None else max_shards
     if len(shard_paths(folder)) <= max_shards:
         return None
     with file_lock(folder / ".compact.lock"):
