@@ -6,6 +6,9 @@ These are faces over the stages' public functions: they parse arguments, call, a
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
+import math
 import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -22,6 +25,91 @@ STDIO = "-"
 
 class UserError(Exception):
     """An error the user can fix (bad file, bad option); ``exeplan`` prints it without a traceback."""
+
+
+#: ``--quiet``'s meaning, the same in every command that has it.
+QUIET_HELP = "no progress bars and no per-item lines; the summary (and any error) is still printed"
+#: ``--json``'s meaning, the same in every command that has it.
+JSON_HELP = ("print the summary as one JSON object on stdout in place of the readable summary (on stderr "
+             "when the output itself goes to the standard output, --out -); progress and log lines go to "
+             "stderr")
+
+
+def add_report_arguments(parser: argparse.ArgumentParser, quiet: bool = True) -> None:
+    """``--quiet`` (unless ``quiet`` is False: a command with nothing to silence) and ``--json``.
+
+    The two mean the same in every command (:data:`QUIET_HELP`, :data:`JSON_HELP`); a command prints
+    through a :class:`Reporter`, which applies them.
+    """
+    if quiet:
+        parser.add_argument("--quiet", "-q", action="store_true", help=QUIET_HELP)
+    parser.add_argument("--json", action="store_true", help=JSON_HELP)
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` as JSON values: dataclasses as objects, paths as strings, numpy numbers as numbers.
+
+    For ``--json`` summaries made of a stage's report objects (which are frozen dataclasses).
+    """
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple | set | frozenset):
+        return [plain(v) for v in (sorted(obj) if isinstance(obj, set | frozenset) else obj)]
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    if getattr(obj, "ndim", 0) and hasattr(obj, "tolist"):  # a numpy array
+        return plain(obj.tolist())
+    if hasattr(obj, "item") and callable(obj.item) and not isinstance(obj, bool | int | float | str):
+        obj = obj.item()  # a numpy scalar
+    if isinstance(obj, float):
+        return float(obj) if math.isfinite(obj) else None  # JSON has no NaN
+    if obj is None or isinstance(obj, bool | int | str):
+        return obj
+    return str(obj)
+
+
+class Reporter:
+    """Prints a command's lines as ``--quiet`` and ``--json`` ask (:func:`add_report_arguments`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (``quiet`` and ``json`` are read if present).
+    data_to_stdout : bool
+        The command's output itself goes to the standard output (``--out -``): everything else then goes
+        to stderr, the JSON summary included.
+
+    Readable lines (:meth:`say`) go to stdout, or nowhere with ``--json``; per-item lines (:meth:`detail`)
+    as readable lines, and not with ``--quiet``; log lines of the work (:meth:`log`) to stdout, or to
+    stderr with ``--json``; :meth:`summary` prints the JSON object with ``--json`` and nothing without.
+    """
+
+    def __init__(self, args: argparse.Namespace, data_to_stdout: bool = False) -> None:
+        self.json = bool(getattr(args, "json", False))
+        self.quiet = bool(getattr(args, "quiet", False))
+        self.stream: IO[str] = sys.stderr if data_to_stdout else sys.stdout
+
+    def say(self, *parts: Any, end: str = "\n") -> None:
+        """A readable line of the summary."""
+        if not self.json:
+            print(*parts, end=end, file=self.stream, flush=True)
+
+    def detail(self, *parts: Any) -> None:
+        """A per-item line (a file written, a plan simulated): dropped by ``--quiet`` and ``--json``."""
+        if not self.quiet:
+            self.say(*parts)
+
+    def log(self, message: str) -> None:
+        """A line of the work's progress (a stage started, a stage done): stderr with ``--json``."""
+        print(message, file=sys.stderr if self.json else self.stream, flush=True)
+
+    def summary(self, data: dict[str, Any]) -> None:
+        """With ``--json``: ``data`` as one line of JSON (:func:`plain` values)."""
+        if self.json:
+            print(json.dumps(plain(data), ensure_ascii=False, allow_nan=False, default=str), file=self.stream,
+                  flush=True)
 
 
 def add_workspace_argument(parser: argparse.ArgumentParser) -> None:

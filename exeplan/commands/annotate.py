@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
+from exeplan.commands import Reporter, UserError, add_report_arguments, add_workspace_argument, needs, workspace_of
 from exeplan.distributed import EngineError, add_engine_arguments
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
@@ -33,6 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--show", type=int, default=0, metavar="N",
                    help="print the units of the first N instructions (default: %(default)s, none)")
     add_engine_arguments(q, "the sentences the cache lacks parsed")
+    add_report_arguments(q)  # --quiet: no progress bar while parsing
     q.set_defaults(func=_parse)
     needs(q, lambda a: ("ray",) if a.engine == "ray" else ())
 
@@ -67,7 +68,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help=f"processes for the detectors self-trained side by side (default: all cores, "
                         f"{default_jobs()} here); the results do not depend on N")
-    q.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
+    add_report_arguments(q)  # --quiet: no progress bars on stderr
     q.set_defaults(func=_selftrain)
     needs(q, _tracking)
 
@@ -86,6 +87,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="units to send (drawn from those with gold; default: %(default)s)")
     q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool (default: %(default)s)")
     q.add_argument("--seed", type=int, default=0, help="seed of the draw and the labellers (default: %(default)s)")
+    add_report_arguments(q)  # --quiet: no progress bar while parsing
     q.set_defaults(func=_crowdlabel)
     needs(q, ("crowd",))
 
@@ -94,6 +96,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--detector", default=None, help=f"detector JSON (default: WORKSPACE/{DEFAULT_DETECTOR})")
     q.add_argument("--huric", default=None, metavar="DIR", help="HuRIC folder (default: ../shared/corpora/huric)")
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
+    add_report_arguments(q)  # --quiet: no line per HuRIC command with a detection
     q.set_defaults(func=_evaluate)
     needs(q, _tracking)
 
@@ -118,16 +121,21 @@ def _parse(args: argparse.Namespace) -> int:
         from exeplan.distributed import parse_pipe
 
         pipe = parse_pipe(args.address)
-    parser = Parser(ws, pipe=pipe)
+    report = Reporter(args)
+    parser = Parser(ws, pipe=pipe, progress=not report.quiet)
     try:
         parsed = store_instructions(ws, parser, drop_flagged=False)
     except EngineError as e:
         raise UserError(str(e)) from None
     n_units = sum(len(p.units) for p in parsed)
-    print(f"{len(parsed)} instructions, {n_units} units; {parser.n_parsed_} sentences parsed now, "
-          f"the rest from the cache ({ws.cache / 'parse'})")
+    report.say(f"{len(parsed)} instructions, {n_units} units; {parser.n_parsed_} sentences parsed now, "
+               f"the rest from the cache ({ws.cache / 'parse'})")
     for p in parsed[: args.show]:
-        print(f"{p.instruction_id}: " + " | ".join(u.text for u in p.units))
+        report.say(f"{p.instruction_id}: " + " | ".join(u.text for u in p.units))
+    report.summary({"command": "annotate parse", "instructions": len(parsed), "units": n_units,
+                    "parsed_now": parser.n_parsed_, "cache": ws.cache / "parse",
+                    "shown": [{"id": p.instruction_id, "units": [u.text for u in p.units]}
+                              for p in parsed[: args.show]]})
     return 0
 
 
@@ -140,11 +148,12 @@ def _selftrain(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     _require_store(ws)
-    parser = Parser(ws)
+    report = Reporter(args)
+    parser = Parser(ws, progress=not args.quiet)
     bar = bar_enabled(args.quiet)
     try:
         if args.compare:
-            corpus = stage.labelled_corpus(ws, parser, args.labels)
+            corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
             split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                               args.n_unlabelled, args.n_test)
             runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
@@ -157,19 +166,22 @@ def _selftrain(args: argparse.Namespace) -> int:
                 summary[m] = {"seconds": r.result.seconds, "fits": r.result.n_fits, "agreement_with_faithful": agree,
                               "final_test_precision": r.result.final_precision,
                               "pool_gold_agreement": r.pool_gold_agreement}
-                print(f"{m:9}: {r.result.seconds:8.1f} s, {r.result.n_fits:5d} fits, labels = faithful on "
-                      f"{agree:.4f}, final test precision {r.result.final_precision:.3f}")
-            atomic_write_json(ws.reports / "annotation_selftrain_modes.json", summary)
+                report.say(f"{m:9}: {r.result.seconds:8.1f} s, {r.result.n_fits:5d} fits, labels = faithful on "
+                           f"{agree:.4f}, final test precision {r.result.final_precision:.3f}")
+            path = atomic_write_json(ws.reports / "annotation_selftrain_modes.json", summary)
+            report.summary({"command": "annotate selftrain", "compare": summary, "report": path})
             return 0
         if args.classifier == "all" and args.features == "all":
-            report = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
+            table = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
                                   n_unlabelled=args.n_unlabelled, n_test=args.n_test, mode=args.mode,
                                   source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
-                                  track=not args.no_track, jobs=args.jobs, progress=bar)
-            print(stage.format_table3(report["table3"]))
-            print(f"wrote {ws.reports / 'annotation_table3.json'} and {ws.models / 'annotation'}")
+                                  track=not args.no_track, jobs=args.jobs, progress=bar, log=report.log)
+            report.say(stage.format_table3(table["table3"]))
+            report.say(f"wrote {ws.reports / 'annotation_table3.json'} and {ws.models / 'annotation'}")
+            report.summary({"command": "annotate selftrain", "table3": table["table3"],
+                            "report": ws.reports / "annotation_table3.json", "models": ws.models / "annotation"})
             return 0
-        corpus = stage.labelled_corpus(ws, parser, args.labels)
+        corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
         split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                           args.n_unlabelled, args.n_test)
         records = stage.read_lab(ws) if (ws.crowd / "lab.jsonl").exists() else None
@@ -178,15 +190,22 @@ def _selftrain(args: argparse.Namespace) -> int:
         specs = [(c, f) for c in clfs for f in feats]
         runs = stage.selftrain_all(corpus, split, specs, jobs=args.jobs, progress=bar, mode=args.mode, C=args.C,
                                    alpha=args.alpha, eval_every=args.eval_every)
+        detectors = []
         for (c, f), run in zip(specs, runs, strict=True):
             if not args.no_track:
                 stage.log_selftrain(run, ws)
-            print(stage.selftrain_summary(run))
+            report.say(stage.selftrain_summary(run))
             path = run.detector.save(stage.selftrained_detector_path(ws, c, f))
-            print(f"saved {path}")
+            report.say(f"saved {path}")
+            one = {"classifier": c, "features": f, "detector": path, "test_precision": run.result.final_precision,
+                   "pool_gold_agreement": run.pool_gold_agreement, "fits": run.result.n_fits,
+                   "seconds": run.result.seconds}
             if records is not None:
                 avg = stage.lab_table(records, run.detector, parser)["Average"]
-                print(f"lab set {c}/{f}: precision {avg['precision']:.3f}, recall {avg['recall']:.3f}")
+                report.say(f"lab set {c}/{f}: precision {avg['precision']:.3f}, recall {avg['recall']:.3f}")
+                one["lab_average"] = avg
+            detectors.append(one)
+        report.summary({"command": "annotate selftrain", "detectors": detectors})
     except (FileNotFoundError, ValueError) as e:
         raise UserError(str(e)) from e
     return 0
@@ -228,8 +247,9 @@ def _crowdlabel(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     _require_store(ws)
+    report = Reporter(args)
     try:
-        corpus = stage.labelled_corpus(ws, Parser(ws), "gold")
+        corpus = stage.labelled_corpus(ws, Parser(ws, progress=not report.quiet), "gold", log=report.log)
     except FileNotFoundError as e:
         raise UserError(str(e)) from e
     rng = np.random.default_rng(args.seed)
@@ -242,19 +262,26 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     truth = [corpus.labels[u.key] for u in units]
     answers = cl.simulate_answers([u.key for u in units], truth, rng, cl.sample_labellers(rng, args.workers))
     atomic_write_with(ws.crowd / "label_answers.parquet", lambda p: answers.to_parquet(p, index=False))
-    report = cl.crowd_label_report(answers, dict(zip([u.key for u in units], truth, strict=True)))
-    agg = pd.DataFrame({"unit_key": report["ds"]["labels"].index, "label": report["ds"]["labels"].to_numpy(),
-                        "mv_label": report["mv"]["labels"].reindex(report["ds"]["labels"].index).to_numpy()})
+    result = cl.crowd_label_report(answers, dict(zip([u.key for u in units], truth, strict=True)))
+    agg = pd.DataFrame({"unit_key": result["ds"]["labels"].index, "label": result["ds"]["labels"].to_numpy(),
+                        "mv_label": result["mv"]["labels"].reindex(result["ds"]["labels"].index).to_numpy()})
     atomic_write_with(ws.store / "crowd_labels.parquet", lambda p: agg.to_parquet(p, index=False))
-    ag = report["agreement"]
+    ag = result["agreement"]
     acc = ag["worker_accuracy"]
-    print(f"HIT design: {paths[0].parent} ({len(units)} units)")
-    print(f"{ag['n_answers']} answers from {len(acc)} workers on {ag['n_tasks']} units")
-    print(f"Krippendorff's alpha: {ag['alpha']:.3f}")
-    print(f"accuracy vs gold: majority vote {report['mv']['accuracy']:.3f}, Dawid-Skene {report['ds']['accuracy']:.3f}")
+    report.say(f"HIT design: {paths[0].parent} ({len(units)} units)")
+    report.say(f"{ag['n_answers']} answers from {len(acc)} workers on {ag['n_tasks']} units")
+    report.say(f"Krippendorff's alpha: {ag['alpha']:.3f}")
+    report.say(f"accuracy vs gold: majority vote {result['mv']['accuracy']:.3f}, "
+               f"Dawid-Skene {result['ds']['accuracy']:.3f}")
     vals = sorted(acc.values())
-    print(f"worker accuracy vs the aggregate: min {vals[0]:.2f}, median {vals[len(vals) // 2]:.2f}, max {vals[-1]:.2f}")
-    print(f"wrote {ws.crowd / 'label_answers.parquet'} and {ws.store / 'crowd_labels.parquet'}")
+    report.say(f"worker accuracy vs the aggregate: min {vals[0]:.2f}, median {vals[len(vals) // 2]:.2f}, "
+               f"max {vals[-1]:.2f}")
+    report.say(f"wrote {ws.crowd / 'label_answers.parquet'} and {ws.store / 'crowd_labels.parquet'}")
+    report.summary({"command": "annotate crowdlabel", "hit": paths[0].parent, "units": len(units),
+                    "answers": ag["n_answers"], "workers": len(acc), "alpha": ag["alpha"],
+                    "accuracy": {"majority_vote": result["mv"]["accuracy"], "dawid_skene": result["ds"]["accuracy"]},
+                    "worker_accuracy": {"min": vals[0], "median": vals[len(vals) // 2], "max": vals[-1]},
+                    "files": [ws.crowd / "label_answers.parquet", ws.store / "crowd_labels.parquet"]})
     return 0
 
 
@@ -264,6 +291,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     from exeplan.workspace import atomic_write_json
 
     ws = workspace_of(args)
+    out = Reporter(args)
     parser = Parser(ws, progress=False)
     detector = _load_detector(ws, args.detector)
     report: dict[str, Any] = {}
@@ -290,26 +318,26 @@ def _evaluate(args: argparse.Namespace) -> int:
             alone[clf][feats] = stage.lab_table(records, det, parser)
         report["lab_table3"] = tables
         report["lab_table3_detector_alone"] = alone
-        print(f"Lab set ({len(records)} instructions), formula detection per instruction (Table 3): each "
+        out.say(f"Lab set ({len(records)} instructions), formula detection per instruction (Table 3): each "
               "detector's labels through the planner's disambiguation, as in 'exeplan reproduce':")
-        print(stage.format_table3(tables))
-        print("\nThe detectors alone (sub-goals as labelled, transitions in mention order):")
-        print(stage.format_table3(alone))
+        out.say(stage.format_table3(tables))
+        out.say("\nThe detectors alone (sub-goals as labelled, transitions in mention order):")
+        out.say(stage.format_table3(alone))
     else:
-        print(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
+        out.say(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
     hur = stage.huric_report(detector, parser, args.huric)
     if hur is None:
-        print("HuRIC not found (pass --huric DIR): skipping the HuRIC numbers")
+        out.say("HuRIC not found (pass --huric DIR): skipping the HuRIC numbers")
     else:
         p, d = hur["parser"], hur["detections"]
         report["huric"] = hur
-        print(f"\nHuRIC ({int(p['commands'])} commands, {int(p['tokens'])} gold tokens):")
-        print(f"  parser PoS accuracy {p['pos_accuracy']:.4f}, UAS {p['uas']:.4f} "
+        out.say(f"\nHuRIC ({int(p['commands'])} commands, {int(p['tokens'])} gold tokens):")
+        out.say(f"  parser PoS accuracy {p['pos_accuracy']:.4f}, UAS {p['uas']:.4f} "
               f"(without punctuation {p['uas_no_punct']:.4f})")
-        print(f"  commands with a detected sub-goal: {d['n_detected']} / {d['n_commands']} = {d['share']:.2%}")
+        out.say(f"  commands with a detected sub-goal: {d['n_detected']} / {d['n_commands']} = {d['share']:.2%}")
         for item in d["detected"]:
             found = ", ".join(f"{lab}: {t!r}" for t, lab in item["units"])
-            print(f"    {item['id']}: {item['sentence']!r} -> {found}")
+            out.detail(f"    {item['id']}: {item['sentence']!r} -> {found}")
     atomic_write_json(ws.reports / "annotation_evaluation.json", report)
     if not args.no_track:
         from exeplan import tracking
@@ -327,5 +355,6 @@ def _evaluate(args: argparse.Namespace) -> int:
                         for m in ("precision", "recall"):
                             metrics[metric_name(("table3", clf, feats, f, m))] = v[m]
             tracking.log_metrics(metrics)
-    print(f"wrote {ws.reports / 'annotation_evaluation.json'}")
+    out.say(f"wrote {ws.reports / 'annotation_evaluation.json'}")
+    out.summary({"command": "annotate evaluate", **report, "report": ws.reports / "annotation_evaluation.json"})
     return 0

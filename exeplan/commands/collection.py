@@ -12,7 +12,22 @@ import argparse
 from collections.abc import Callable
 from pathlib import Path
 
-from exeplan.commands import UserError, add_workspace_argument, output_file, workspace_of
+from exeplan.commands import (
+    Reporter,
+    UserError,
+    add_report_arguments,
+    add_workspace_argument,
+    output_file,
+    workspace_of,
+)
+
+
+def out_fields(report: object) -> dict[str, object]:
+    """A stage's report (a dataclass) as the fields of a ``--json`` summary."""
+    from exeplan.commands import plain
+
+    fields = plain(report)
+    return fields if isinstance(fields, dict) else {"report": fields}
 
 
 def _parser(group: argparse._SubParsersAction, name: str, summary: str, description: str,
@@ -33,6 +48,7 @@ def _add_hits(group: argparse._SubParsersAction) -> None:
                 "website, the batch input CSV that fills them, and one HTMLQuestion XML per batch row\n"
                 "that boto3's mturk create_hit(Question=...) accepts. Nothing is sent anywhere.")
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: WORKSPACE/hits)")
+    add_report_arguments(p)  # --quiet: not every file written, only the count
     p.set_defaults(func=_run_hits)
 
 
@@ -41,9 +57,11 @@ def _run_hits(args: argparse.Namespace) -> int:
 
     out = Path(args.out) if args.out else workspace_of(args).hits
     written = write_hit_designs(out)
+    report = Reporter(args)
     for path in written:
-        print(path)
-    print(f"wrote {len(written)} files to {out}")
+        report.detail(path)
+    report.say(f"wrote {len(written)} files to {out}")
+    report.summary({"command": "collection hits", "out": out, "files": written})
     return 0
 
 
@@ -62,6 +80,7 @@ def _add_simulate(group: argparse._SubParsersAction) -> None:
     p.add_argument("--volunteers", type=int, default=20, metavar="N",
                    help="lab volunteers, 3 instructions each (default: 20; 0: no lab set)")
     p.add_argument("--seed", type=int, default=7, metavar="N", help="random seed (default: 7)")
+    add_report_arguments(p)  # --quiet: not every file written, only the summary
     p.set_defaults(func=_run_simulate)
 
 
@@ -76,9 +95,11 @@ def _run_simulate(args: argparse.Namespace) -> int:
         raise UserError("--volunteers must not be negative")
     report = simulate_crowd(workspace_of(args), workers=args.workers, instructions=args.instructions,
                             seed=args.seed, volunteers=args.volunteers)
+    out = Reporter(args)
     for name in report.files:
-        print(report.directory / name)
-    print(report.summary())
+        out.detail(report.directory / name)
+    out.say(report.summary())
+    out.summary({"command": "collection simulate", **out_fields(report)})
     return 0
 
 
@@ -97,12 +118,12 @@ def _add_ingest(group: argparse._SubParsersAction) -> None:
     p.add_argument("files", nargs="+", metavar="FILE.csv", help="batch-results CSV files")
     p.add_argument("--skip-bad", action="store_true",
                    help="ingest the valid files and report the malformed ones (default: reject all)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--max-file-mb", type=float, default=200, metavar="MB",
                    help="refuse batch files larger than this, unread (default: 200)")
     p.add_argument("--max-answer-chars", type=int, default=20_000, metavar="N",
                    help="answers longer than this (as plain text) stay out of the corpus tables, whole, and "
                         "are flagged 'oversized' (default: 20000)")
+    add_report_arguments(p)  # --quiet: no progress bar
     p.set_defaults(func=_run_ingest)
 
 
@@ -118,7 +139,9 @@ def _run_ingest(args: argparse.Namespace) -> int:
                               progress=not args.quiet, max_file_bytes=round(args.max_file_mb * 1024 * 1024))
     except IngestError as e:
         raise UserError(f"{e}\nnothing was written; the store is unchanged") from e
-    print(report.summary())
+    out = Reporter(args)
+    out.say(report.summary())
+    out.summary({"command": "collection ingest", **out_fields(report)})
     return 1 if report.errors else 0
 
 
@@ -136,6 +159,7 @@ def _add_review(group: argparse._SubParsersAction) -> None:
                    help="output CSV (default: WORKSPACE/reports/review.csv)")
     p.add_argument("--batch", metavar="NAME", default=None,
                    help="only the assignments ingested from this batch file (its file name; default: every batch)")
+    add_report_arguments(p, quiet=False)
     p.set_defaults(func=_run_review)
 
 
@@ -149,7 +173,9 @@ def _run_review(args: argparse.Namespace) -> int:
     if store.is_empty():
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
     counts = write_review(store, out, batch=args.batch)
-    print(f"wrote {out}: {counts['approve']} to approve, {counts['reject']} to reject")
+    report = Reporter(args)
+    report.say(f"wrote {out}: {counts['approve']} to approve, {counts['reject']} to reject")
+    report.summary({"command": "collection review", "out": out, "batch": args.batch, **counts})
     return 0
 
 
@@ -165,6 +191,7 @@ def _add_verify(group: argparse._SubParsersAction) -> None:
                 "assignments when those are intact, else the last good version is made current again.\n"
                 "Exit code 0: consistent (or repaired); 1: inconsistent and not repaired.")
     p.add_argument("--repair", action="store_true", help="repair an inconsistent store")
+    add_report_arguments(p, quiet=False)
     p.set_defaults(func=_run_verify)
 
 
@@ -173,9 +200,11 @@ def _run_verify(args: argparse.Namespace) -> int:
 
     store = CorpusStore(workspace_of(args))
     report = store.repair() if args.repair else store.verify()
-    print(report.summary())
+    out = Reporter(args)
+    out.say(report.summary())
     if not report.ok and not args.repair:
-        print("run `exeplan collection verify --repair` to repair it")
+        out.say("run `exeplan collection verify --repair` to repair it")
+    out.summary({"command": "collection verify", "ok": report.ok, **out_fields(report)})
     return 0 if report.ok else 1
 
 

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from exeplan.commands import UserError, is_stdout, output_file, report_stream
+from exeplan.commands import Reporter, UserError, add_report_arguments, is_stdout, output_file
 from exeplan.evaluation.evaluate import GROUPINGS, EvaluationInputError, evaluate, evaluate_by, read_gold, read_plans
 from exeplan.evaluation.report import markdown_table
 from exeplan.workspace import atomic_write_json
@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--by", choices=GROUPINGS,
                    help="also a table per group: 'writer' (kind of writer, from each line's \"writer\"; the "
                         "volunteers' corpus names its writers' kinds) or 'task' (the gold task; default: no groups)")
+    add_report_arguments(p, quiet=False)  # the summary: the headline numbers (the whole result: --out)
     p.set_defaults(func=run)
 
 
@@ -53,10 +54,8 @@ def run(args: argparse.Namespace) -> int:
     except EvaluationInputError as e:
         raise UserError(str(e)) from None
     result: dict[str, Any] = evaluate(golds, plans)
-    stream = report_stream(args.out)  # the tables: stderr when the JSON goes to stdout
-
-    def say(text: str) -> None:
-        print(text, file=stream)
+    report = Reporter(args, data_to_stdout=is_stdout(out))  # the tables: stderr when the JSON goes to stdout
+    say = report.say
 
     say(f"{result['n']} instructions, {result['missing']} without a plan\n")
     say("Plan identification (Table 4)\n")
@@ -74,6 +73,11 @@ def run(args: argparse.Namespace) -> int:
         result["by"] = {"grouping": args.by, "groups": evaluate_by(golds, plans, args.by, writer_kinds())}
         say(f"\nBy {args.by}{' kind' if args.by == 'writer' else ''}\n")
         say(_group_table(result["by"]["groups"]))
+    report.summary({"command": "evaluate", "n": result["n"], "missing": result["missing"],
+                    **{k: result[k] for k in ("executable_proportion", "correct_executable_proportion",
+                                              "exact_subgoal_sequence")},
+                    **{k: result[k]["Average"] for k in ("plan_identification", "mes_mapping", "formulas")},
+                    "out": None if out is None else str(out)})
     if is_stdout(out):
         print(json.dumps(result, indent=2, ensure_ascii=False))
     elif out is not None:

@@ -9,12 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.commands import (
+    Reporter,
     UserError,
+    add_report_arguments,
     add_workspace_argument,
     is_stdout,
     needs,
     output_file,
-    report_stream,
     workspace_of,
     writing,
 )
@@ -52,6 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
     add_engine_arguments(p, "the instructions planned")
     add_workspace_argument(p)
+    add_report_arguments(p, quiet=False)  # nothing to silence: plan prints its summary line only
     p.set_defaults(func=run)
     needs(p, lambda a: (("sim",) if a.simulate else ()) + (("ray",) if a.engine == "ray" else ()))
 
@@ -109,10 +111,15 @@ def run(args: argparse.Namespace) -> int:
             n, n_err, n_exec = n + 1, n_err + is_error, n_exec + executable
             if args.simulate:
                 rows.append(row if row is not None else json.loads(text))
-    print(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
-          f"{n_err} errors ({args.method})", file=report_stream(args.out))
+    # Either output on stdout puts the summary on stderr (before, the line went to stdout before --sim-out -'s).
+    report = Reporter(args, data_to_stdout=is_stdout(args.out) or (sim_out is not None and is_stdout(sim_out)))
+    report.say(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
+               f"{n_err} errors ({args.method})")
+    summary: dict[str, Any] = {"command": "plan", "method": args.method, "out": str(args.out), "lines": n,
+                               "plans": n - n_err, "executable": n_exec, "errors": n_err}
     if sim_out is not None:
-        _simulate(rows, sim_out, args.max_steps)
+        summary["simulation"] = _simulate(rows, sim_out, args.max_steps, Reporter(args, is_stdout(sim_out)))
+    report.summary(summary)
     return 0
 
 
@@ -193,7 +200,7 @@ def _sim_path(out: str) -> str:
     return (out[: -len(".jsonl")] if out.endswith(".jsonl") else out) + ".sim.jsonl"
 
 
-def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
+def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int, report: Reporter) -> dict[str, Any]:
     """Validate the plans in the workcell; a line that was an error gets a failure line, as in ``simulate``."""
     from exeplan.simulation.render import select_gl_backend
 
@@ -206,5 +213,5 @@ def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
             result = validate_json(row, where=f"line {number}: ", max_steps=max_steps).to_json()
             fh.write(dump_line(result, {**result, "id": None}))
             n, ok = n + 1, ok + result["success"]
-    print(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal",
-          file=report_stream(out))
+    report.say(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal")
+    return {"out": str(out), "plans": n, "reached_goal": ok}

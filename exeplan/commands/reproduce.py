@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import add_tracking_argument, add_workspace_argument, needs, use_tracking_uri, workspace_of
+from exeplan.commands import (
+    Reporter,
+    add_report_arguments,
+    add_tracking_argument,
+    add_workspace_argument,
+    needs,
+    use_tracking_uri,
+    workspace_of,
+)
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
 
@@ -41,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help=f"processes for the independent work (the four self-trained detectors, the plans "
                         f"simulated, the report's resamples; default: "
                         f"all cores, {default_jobs()} here); the outputs do not depend on N")
-    p.add_argument("--quiet", action="store_true", help="no progress bars on stderr, only the stage lines")
+    add_report_arguments(p)  # --quiet: no progress bars on stderr, the stage lines stay
     p.set_defaults(func=run)
     needs(p, lambda a: ("train",) if a.no_simulate else ("train", "sim"))
 
@@ -55,14 +63,19 @@ def run(args: argparse.Namespace) -> int:
     config = ReproduceConfig(seed=args.seed, workers=args.workers, instructions=args.instructions,
                              volunteers=args.volunteers, n_unlabelled=args.n_unlabelled, C=args.C,
                              bootstrap=args.bootstrap, simulate=not args.no_simulate)
-    print(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")
-    result = reproduce(ws, config, track=not args.no_track, jobs=args.jobs, progress=bar_enabled(args.quiet))
-    print()
-    print(print_tables(result.tables))
+    report = Reporter(args)
+    report.log(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")
+    result = reproduce(ws, config, log=report.log, track=not args.no_track, jobs=args.jobs,
+                       progress=bar_enabled(args.quiet))
+    report.say()
+    report.say(print_tables(result.tables))
     reused = result.reused
-    print(f"\nstages reused: {', '.join(reused) if reused else 'none'}; "
-          f"total {sum(s.seconds for s in result.stages):.1f} s")
-    print(f"reports: {ws.reports / 'tables.md'}")
+    seconds = sum(s.seconds for s in result.stages)
+    report.say(f"\nstages reused: {', '.join(reused) if reused else 'none'}; total {seconds:.1f} s")
+    report.say(f"reports: {ws.reports / 'tables.md'}")
     if result.run_id:
-        print(f"MLflow run {result.run_id} (mlflow ui --backend-store-uri {ws.mlflow_uri})")
+        report.say(f"MLflow run {result.run_id} (mlflow ui --backend-store-uri {ws.mlflow_uri})")
+    report.summary({"command": "reproduce", "workspace": ws.root, "seed": config.seed, "stages": result.stages,
+                    "reused": reused, "seconds": seconds, "reports": ws.reports, "run_id": result.run_id,
+                    "tables": result.tables})
     return 0

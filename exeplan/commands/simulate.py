@@ -21,7 +21,7 @@ import sys
 from collections.abc import Iterator
 from typing import Any
 
-from exeplan.commands import UserError, needs, output_file, writing
+from exeplan.commands import Reporter, UserError, add_report_arguments, is_stdout, needs, output_file, writing
 from exeplan.distributed import add_engine_arguments
 from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import STDIO, dump_line, read_lines
@@ -54,8 +54,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help=f"processes simulating plans in parallel (default: all cores, {default_jobs()} "
                         f"here); the output does not depend on N")
-    p.add_argument("--quiet", action="store_true",
-                   help="no progress bar and no per-plan lines on stderr, only the summary line")
+    add_report_arguments(p)  # --quiet: no progress bar, no per-plan lines on stderr
     add_engine_arguments(p, "the plans simulated (--jobs N: N actors, default one per cluster CPU)")
     p.set_defaults(func=run)
     needs(p, lambda a: ("sim", "ray") if a.engine == "ray" else ("sim",))
@@ -136,7 +135,8 @@ def run(args: argparse.Namespace) -> int:
         if not backend and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
             raise UserError("--render: neither EGL nor OSMesa could create an OpenGL context here (tried "
                             "MUJOCO_GL=egl and MUJOCO_GL=osmesa in a child process)")
-        print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
+        if not getattr(args, "quiet", False):
+            print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
     from exeplan.simulation.validate import validate_lines
 
     quiet = getattr(args, "quiet", False)
@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
             if not quiet:
                 write_above(bar, f"{result.id}: {'ok' if result.success else result.failure}")
             bar.update(1)
-    print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
+    _summary(args, n, ok)
     return 0
 
 
@@ -185,8 +185,17 @@ def _run_ray(args: argparse.Namespace, out: Any, max_steps: int) -> int:
             if not quiet:
                 write_above(bar, f"{plan_id}: {'ok' if success else failure}")
             bar.update(1)
-    print(f"{ok}/{n} plans validated in simulation", file=sys.stderr)
+    _summary(args, n, ok)
     return 0
+
+
+def _summary(args: argparse.Namespace, n: int, ok: int) -> None:
+    """The summary line (always on stderr: it was there before ``--json``); with ``--json`` the object, on
+    stdout unless the results go there."""
+    report = Reporter(args, data_to_stdout=True)
+    report.say(f"{ok}/{n} plans validated in simulation")
+    report.stream = sys.stderr if is_stdout(args.out) else sys.stdout
+    report.summary({"command": "simulate", "out": str(args.out), "plans": n, "validated": ok, "failed": n - ok})
 
 
 def _count_lines(path: str) -> int | None:

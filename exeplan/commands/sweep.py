@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from exeplan.commands import (
+    Reporter,
     UserError,
+    add_report_arguments,
     add_workspace_argument,
     needs,
     use_tracking_uri,
@@ -31,6 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_engine_arguments(p, "the seeds run as tasks")
     # The reproduce settings every seed shares (its own --workers is the crowd size: --crowd-workers here).
     add_reproduce_settings(p, "--crowd-workers")
+    add_report_arguments(p)  # --quiet: no line per seed started and done
     p.set_defaults(func=run)
     # Each seed is a whole reproduce: every extra it needs, and Ray's with --engine ray.
     needs(p, lambda a: ("train", "sim", "ray") if a.engine == "ray" else ("train", "sim"))
@@ -45,10 +49,16 @@ def run(args: argparse.Namespace) -> int:
     config = ReproduceConfig(workers=args.crowd_workers, instructions=args.instructions, volunteers=args.volunteers,
                              n_unlabelled=args.n_unlabelled, C=args.C, bootstrap=args.bootstrap,
                              simulate=not args.no_simulate)
-    print(f"exeplan sweep: {len(set(args.seeds))} seeds in {ws.root} ({args.engine})")
+    report = Reporter(args)
+    report.log(f"exeplan sweep: {len(set(args.seeds))} seeds in {ws.root} ({args.engine})")
+
+    def log(*parts: Any, **_: Any) -> None:
+        if not report.quiet:
+            report.log(" ".join(str(p) for p in parts))
+
     try:
         result = sweep(ws, args.seeds, config, workers=args.workers, engine=args.engine, address=args.address,
-                       track=not args.no_track)
+                       track=not args.no_track, log=log)
     except Exception as e:
         from exeplan.distributed import EngineError, unwrap
 
@@ -57,10 +67,12 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(str(e)) from None
         raise UserError(f"a seed's reproduce failed ({type(cause).__name__}: {cause}); its log is "
                         f"{ws.root}/seed-N.log") from e
-    print()
-    print(markdown(result.seeds, result.summary), end="")
-    print(f"\n{len(result.seeds)} seeds in {result.seconds:.0f} s; wrote {ws.root / 'sweep.json'}, "
-          f"{ws.root / 'sweep.md'} and {ws.root / 'figures'}")
+    report.say()
+    report.say(markdown(result.seeds, result.summary), end="")
+    report.say(f"\n{len(result.seeds)} seeds in {result.seconds:.0f} s; wrote {ws.root / 'sweep.json'}, "
+               f"{ws.root / 'sweep.md'} and {ws.root / 'figures'}")
     if result.run_id:
-        print(f"MLflow sweep run {result.run_id}")
+        report.say(f"MLflow sweep run {result.run_id}")
+    report.summary({"command": "sweep", "workspace": ws.root, **{k: getattr(result, k) for k in (
+        "seeds", "summary", "per_seed", "seconds", "files", "run_id")}})
     return 0

@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 
 from exeplan.commands import (
+    Reporter,
     UserError,
+    add_report_arguments,
     add_tracking_argument,
     add_workspace_argument,
     needs,
@@ -29,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_tracking_argument(p)
     add_workspace_argument(p)
+    add_report_arguments(p, quiet=False)  # no progress bars to silence; the stage lines are the log
     p.set_defaults(func=run)
     needs(p, ("train",))  # cvxpy for the SSVM and matplotlib for its figure, even with --no-track
 
@@ -38,11 +41,18 @@ def run(args: argparse.Namespace) -> int:
     from exeplan.training.pipeline import TrainConfig, train
 
     config = TrainConfig(C=args.C, tol=args.tol, max_iter=args.max_iter, seed=args.seed, labels=args.labels)
+    report = Reporter(args)
+    ws = workspace_of(args)
     try:
-        result = train(workspace_of(args), config, track=not args.no_track)
+        result = train(ws, config, track=not args.no_track, log=report.log)
     except (FileNotFoundError, RuntimeError, ValueError) as e:
         raise UserError(str(e)) from None
-    print(result.summary())
+    report.say(result.summary())
     if result.run_id:
-        print(f"MLflow run {result.run_id}")
+        report.say(f"MLflow run {result.run_id}")
+    report.summary({"command": "train", "workspace": ws.root, "models": ws.models,
+                    **{k: getattr(result, k) for k in ("n_instructions", "n_units", "n_examples", "ssvm_iterations",
+                                                       "ssvm_gap", "ssvm_objective", "ssvm_seconds",
+                                                       "train_accuracy", "detector_accuracy", "data_hash",
+                                                       "run_id")}})
     return 0
