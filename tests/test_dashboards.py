@@ -82,11 +82,11 @@ def test_pages_say_what_is_missing_in_an_empty_workspace(monkeypatch: pytest.Mon
 
 def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.MonkeyPatch, workspace: Path) -> None:
     at = open_page(monkeypatch, workspace, "collection")
-    flags = next(f for f in frames(at, "assignment_id") if "flag" in f)
+    flags = next(f for f in frames(at, "assignment id") if "flag" in f)
     assert len(flags) and flags["answer"].notna().all() and flags["reason"].str.len().gt(0).all()
-    workers = frames(at, "worker_id")[0]
-    assert "hourly_pay_usd" in workers and workers["hourly_pay_usd"].notna().any()
-    proposal = frames(at, "AssignmentId")[0]
+    workers = frames(at, "worker id")[0]
+    assert "hourly pay (USD)" in workers and workers["hourly pay (USD)"].notna().any()
+    proposal = next(f for f in frames(at, "assignment id") if "approve" in f)
     # A person overrides the first decision: reject, with a reason (the data editor's edit state).
     at.session_state["review.editor"] = {"edited_rows": {0: {"approve": False, "reject reason": "Rejected: test."}},
                                          "added_rows": [], "deleted_rows": []}
@@ -94,14 +94,14 @@ def test_collection_shows_flags_pay_and_writes_the_review(monkeypatch: pytest.Mo
     assert not at.exception
     review = pd.read_csv(workspace / "reports" / "review.csv", dtype=str, keep_default_na=False)
     assert len(review) == len(proposal) and ((review["Approve"] == "X") ^ (review["Reject"] != "")).all()
-    first = review.set_index("AssignmentId").loc[proposal["AssignmentId"][0]]
+    first = review.set_index("AssignmentId").loc[proposal["assignment id"][0]]
     assert (first["Approve"], first["Reject"]) == ("", "Rejected: test.")
     assert any("to approve" in t for t in texts(at, "success"))
     # Rejecting without a reason is refused (AMT needs one), and the file is left as it was.
     at.session_state["review.editor"] = {"edited_rows": {1: {"approve": False, "reject reason": ""}},
                                          "added_rows": [], "deleted_rows": []}
     at.button(key="review.write").click().run()
-    assert any(proposal["AssignmentId"][1] in t for t in texts(at, "error"))
+    assert any(proposal["assignment id"][1] in t for t in texts(at, "error"))
     assert pd.read_csv(workspace / "reports" / "review.csv", dtype=str, keep_default_na=False).equals(review)
 
 
@@ -133,7 +133,7 @@ def test_learning_curve_and_training(monkeypatch: pytest.MonkeyPatch, workspace:
     alpha = float(texts(at, "metric")[2])  # labelled, to label, then Krippendorff's alpha
     assert -1.0 <= alpha <= 1.0
     at = open_page(monkeypatch, workspace, "training")
-    runs = frames(at, "name")[0]
+    runs = frames(at, "run")[0]
     assert len(runs) and runs["status"].eq("FINISHED").any()
     weights = frames(at, "CleanSpot")
     assert weights and weights[0].shape == (3, 9)

@@ -1,7 +1,9 @@
-"""The real thing: ``exeplan dashboard`` on a free localhost port, the Planner page in headless Chromium.
+"""The real thing: ``exeplan dashboard`` on a free localhost port, its pages in headless Chromium.
 
 Uses Debian's ``/usr/bin/chromium`` driven by Playwright (no downloaded browser); skipped where either
-is missing. A screenshot of the planned instruction goes to ``test-artifacts/`` (git-ignored).
+is missing. The screenshots are the readability test's artefacts, in ``test-artifacts/`` (git-ignored):
+``dashboard_planner.png`` (a planned instruction) and ``dashboard_<page>[_<tab>].png``, every page and
+every tab of it, full length.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import time
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -71,6 +74,63 @@ def dashboard(small_workspace: Path, tmp_path: Path) -> Iterator[str]:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
         log.close()
+
+
+def wait_idle(page: Any, timeout_s: float = 120.0) -> None:
+    """Until the script run is over: no running-status widget and no spinner, then the charts' drawing."""
+    deadline = time.monotonic() + timeout_s
+    page.wait_for_timeout(500)
+    while page.get_by_test_id("stStatusWidget").count() or page.get_by_test_id("stSpinner").count():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"{page.url} still running after {timeout_s:.0f} s")
+        page.wait_for_timeout(300)
+    page.wait_for_timeout(1500)  # the tables and charts are drawn on canvases after the data arrives
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
+
+
+def test_every_page_and_tab_screenshot_without_errors(dashboard: str) -> None:
+    from playwright.sync_api import expect, sync_playwright
+
+    from exeplan.dashboards.app import PAGES
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    shots: list[Path] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            # Narrower than a laptop screen: what must scroll rather than squeeze does so here.
+            page = browser.new_page(viewport={"width": 1200, "height": 900})
+            for script, title, _ in PAGES:
+                stem = Path(script).stem
+                page.goto(f"{dashboard}/{'' if stem == 'overview' else stem}", wait_until="domcontentloaded")
+                expect(page.get_by_test_id("stHeading").first).to_be_visible(timeout=60_000)
+                wait_idle(page)
+                tabs = page.get_by_role("tab")
+                names = [tabs.nth(k).inner_text() for k in range(tabs.count())] or [""]
+                for k, name in enumerate(names):
+                    if k:
+                        tabs.nth(k).click()
+                        wait_idle(page)
+                    assert page.get_by_test_id("stException").count() == 0, f"{title} / {name}: an exception"
+                    shot = ARTIFACTS / f"dashboard_{stem}{'_' + _slug(name) if k else ''}.png"
+                    page.screenshot(path=str(shot), full_page=True)
+                    shots.append(shot)
+                if stem == "annotation":  # the dependency tree keeps its size and scrolls inside its box
+                    page.get_by_role("tab").first.click()
+                    wait_idle(page)
+                    box = page.locator(".st-key-label-tree")
+                    scroll, client, overflow = box.evaluate(
+                        "e => [e.scrollWidth, e.clientWidth, getComputedStyle(e).overflowX]")
+                    natural, drawn = box.locator("img").evaluate("e => [e.naturalWidth, e.clientWidth]")
+                    assert drawn == natural and overflow == "auto"
+                    assert scroll > client or natural <= client  # wider than the page: it scrolls
+        finally:
+            browser.close()
+    assert len(shots) >= 2 * len(PAGES)  # the pages and their tabs
+    assert all(s.stat().st_size > 10_000 for s in shots)  # a drawn page, not a blank one
 
 
 def test_planner_page_in_a_real_browser(dashboard: str) -> None:

@@ -20,7 +20,9 @@ import re
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
+import pandas as pd
 import streamlit as st
 
 from exeplan.workspace import ENV_VAR, Workspace
@@ -96,3 +98,53 @@ def stage_missing(what: str, error: BaseException) -> None:
     """Say that a stage's function is not available in this installation (e.g. still being built)."""
     st.warning(f"{what} is not available in this installation ({type(error).__name__}: {error}).",
                icon=":material/construction:")
+
+
+# --- tables: one column naming style, rounded numbers -------------------------------------------------
+
+#: Unit suffixes of snake_case column names, shown in parentheses ("work_time_s" -> "work time (s)").
+_UNITS = {"s": "s", "ms": "ms", "usd": "USD", "mb": "MB", "pct": "%"}
+_CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
+
+
+def column_label(name: object) -> str:
+    """A column name in the dashboards' one style: lower-case words, the unit in parentheses.
+
+    Names already in words are kept (they may hold acronyms: "MES", "SVM TC"); snake_case and
+    CamelCase names of the stores' tables are turned into words; a leading ``n_`` (a count) is dropped.
+
+    >>> [column_label(c) for c in ("work_time_s", "hourly_pay_usd", "n_words", "AssignmentId", "MES", "flag rate")]
+    ['work time (s)', 'hourly pay (USD)', 'words', 'assignment id', 'MES', 'flag rate']
+    """
+    text = str(name)
+    if "_" not in text and not _CAMEL.search(text):
+        return text
+    parts = [p for p in _CAMEL.sub("_", text).lower().split("_") if p]
+    unit = _UNITS.get(parts[-1]) if len(parts) > 1 else None
+    if unit is not None:
+        parts = parts[:-1]
+    if len(parts) > 1 and parts[0] == "n":
+        parts = parts[1:]
+    return " ".join(parts) + (f" ({unit})" if unit else "")
+
+
+def readable(df: pd.DataFrame, digits: int = 2, rename: bool = True) -> pd.DataFrame:
+    """``df`` with :func:`column_label` column names (unless not ``rename``: names that are identifiers,
+    such as MLflow's metric names) and its float columns rounded to ``digits``."""
+    out = df.rename(columns=column_label) if rename else df
+    floats = [c for c in out.columns if pd.api.types.is_float_dtype(out[c])]
+    return out.round(dict.fromkeys(floats, digits)) if floats else out
+
+
+def show_table(df: pd.DataFrame, key: str, digits: int = 2, rename: bool = True, **kwargs: Any) -> None:
+    """``st.dataframe`` of :func:`readable` ``df`` (no index, the page's width unless told otherwise).
+
+    The numbers are rounded in the data *and* shown with ``digits`` decimals, so that a sort or a copy
+    gives what the eye sees.
+    """
+    shown = readable(df, digits, rename)
+    config = {c: st.column_config.NumberColumn(format=f"%.{digits}f") for c in shown.columns
+              if pd.api.types.is_float_dtype(shown[c])}
+    kwargs.setdefault("hide_index", True)
+    kwargs.setdefault("width", "stretch")
+    st.dataframe(shown, key=key, column_config={**config, **kwargs.pop("column_config", {})}, **kwargs)

@@ -27,7 +27,7 @@ from exeplan.annotation.data import current_labels, label_counts, read_labels, r
 from exeplan.annotation.parsing import Unit
 from exeplan.collection.sentences import split_sentences
 from exeplan.collection.store import CorpusStore
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import Workspace
 
@@ -123,15 +123,18 @@ def labelling_section(ws: Workspace) -> None:
         with st.expander("Whole instruction"):
             st.text(text)
         det_path = ws.models / "detector.json"
-        if det_path.exists():
-            guess = _detector(str(det_path), mtimes(det_path)).predict([unit])[0]
-            st.caption(f"The trained detector says: {guess}")
-        # As an image: the browser draws the SVG without running anything in it.
-        st.image(dependency_svg(unit), caption="dependency parse (spaCy, drawn by displaCy)")
-        cols = st.columns(6)
+        guess = _detector(str(det_path), mtimes(det_path)).predict([unit])[0] if det_path.exists() else None
+        if guess is not None:
+            st.caption(f"The trained detector says: {guess} (its button is preselected: Enter accepts it)")
+        dependency_tree(unit)
+        cols = st.columns(5)
         for col, label in zip(cols[:4], LABELS, strict=True):
-            col.button(label, key=f"label.{label}", on_click=_save, args=(ws, unit, label), type="primary",
-                       width="stretch", shortcut=KEYS[label], help=f"shortcut: {KEYS[label]}")
+            # The model's suggestion is the one primary button, and Enter presses it: one key to accept.
+            suggested = label == guess
+            col.button(label, key=f"label.{label}", on_click=_save,
+                       args=(ws, unit, label), type="primary" if suggested else "secondary", width="stretch",
+                       shortcut="Enter" if suggested else KEYS[label],
+                       help=f"shortcut: {'Enter' if suggested else KEYS[label]}")
         cols[4].button("Skip", key="label.skip", on_click=_skip, args=(unit,), width="stretch", shortcut="s",
                        help="shortcut: s")
     history = st.session_state["label.history"]
@@ -141,8 +144,50 @@ def labelling_section(ws: Workspace) -> None:
     if len(labels):
         st.markdown("**Labels so far** (`store/labels.parquet`; the latest answer per unit counts)")
         counts = label_counts(current_labels(ws))
-        st.dataframe(pd.DataFrame([counts]), hide_index=True, key="label.counts")
-        st.dataframe(labels.tail(20).iloc[::-1], hide_index=True, width="stretch", key="label.table")
+        show_table(pd.DataFrame([counts]), key="label.counts", width="content")
+        show_table(labels.tail(20).iloc[::-1], key="label.table")
+
+
+def zoomed_domain(values: pd.Series, pad: float = 0.05, lo: float = 0.0, hi: float = 1.0) -> list[float]:
+    """An axis range around the data (``pad`` of its span, at least 0.02, each side), inside ``[lo, hi]``.
+
+    A fixed 0..1 axis drew curves between 0.9 and 1.0 as flat lines along the top.
+
+    >>> zoomed_domain(pd.Series([0.92, 0.97]))
+    [0.9, 0.99]
+    """
+    vmin, vmax = float(values.min()), float(values.max())
+    margin = max(pad * (vmax - vmin), 0.02)
+    return [round(max(lo, vmin - margin), 4), round(min(hi, vmax + margin), 4)]
+
+
+def learning_curve(df: pd.DataFrame) -> alt.Chart:
+    """Test precision against the units added, the y-axis zoomed to the data (:func:`zoomed_domain`)."""
+    y = alt.Y("test precision:Q", scale=alt.Scale(domain=zoomed_domain(df["test precision"]), zero=False),
+              axis=alt.Axis(format=".2f"))
+    return (alt.Chart(df).mark_line(point=True, clip=True)
+            .encode(x="unlabelled units added:Q", y=y, color="model:N",
+                    tooltip=["model", "unlabelled units added", alt.Tooltip("test precision:Q", format=".3f")])
+            .properties(height=300))
+
+
+def dependency_tree(unit: Unit) -> None:
+    """The unit's dependency parse at its natural size, in a box that scrolls sideways when it is wider
+    than the page (shrunk to the page's width, a long clause's words and labels were unreadable)."""
+    svg = dependency_svg(unit)
+    width = _svg_width(svg)
+    # As an image: the browser draws the SVG without running anything in it.
+    # A style rule of our own (no crowd text in it): the tree's box scrolls sideways instead of overflowing.
+    st.html("<style>.st-key-label-tree { overflow-x: auto; }</style>")
+    with st.container(horizontal=True, key="label.tree", horizontal_alignment="left"):
+        st.image(svg, caption="dependency parse (spaCy, drawn by displaCy)", width=width or "content")
+
+
+def _svg_width(svg: str) -> int | None:
+    import re
+
+    m = re.search(r'<svg[^>]*\bwidth="(\d+)', svg)
+    return int(m.group(1)) if m else None
 
 
 def learning_curve_section(ws: Workspace) -> None:
@@ -155,15 +200,11 @@ def learning_curve_section(ws: Workspace) -> None:
     rows = [{"model": name, "unlabelled units added": n, "test precision": p}
             for name, run in report.get("selftrain", {}).items() for n, p in run.get("curve", [])]
     if rows:
-        chart = (alt.Chart(pd.DataFrame(rows)).mark_line(point=True)
-                 .encode(x="unlabelled units added:Q", y=alt.Y("test precision:Q", scale=alt.Scale(domain=[0, 1])),
-                         color="model:N", tooltip=["model", "unlabelled units added", "test precision"])
-                 .properties(height=300))
-        st.altair_chart(chart, width="stretch")
+        st.altair_chart(learning_curve(pd.DataFrame(rows)), width="stretch")
     runs = [{"model": name, "fits": run.get("fits"), "seconds": run.get("seconds"),
              "pool labels = gold": run.get("pool_gold_agreement")} for name, run in report.get("selftrain", {}).items()]
     if runs:
-        st.dataframe(pd.DataFrame(runs), hide_index=True, key="selftrain.runs")
+        show_table(pd.DataFrame(runs), key="selftrain.runs", digits=3, width="content")
     split = report.get("split")
     if split:
         st.caption(f"Seeds {split.get('seed')}, unlabelled pool {split.get('pool')}, test {split.get('test')} units.")

@@ -16,7 +16,7 @@ import streamlit as st
 
 from exeplan.collection.quality import REJECT_FLAGS, prepare
 from exeplan.collection.store import SCHEMAS, CorpusStore
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
 from exeplan.vocabulary import words
 from exeplan.workspace import Workspace
 
@@ -60,7 +60,7 @@ def batches_section(data: pd.DataFrame, flagged: set[str]) -> None:
         "reward (USD)": g["reward_usd"].sum(),
         "status": g["status"].agg(lambda s: ", ".join(f"{k} {v}" for k, v in s.value_counts().items())),
     }).reset_index()
-    st.dataframe(batches, hide_index=True, width="stretch", key="batches")
+    show_table(batches, key="batches")
 
 
 def assignments_section(data: pd.DataFrame, flags: pd.DataFrame) -> None:
@@ -80,7 +80,7 @@ def assignments_section(data: pd.DataFrame, flags: pd.DataFrame) -> None:
         d = d[d["flags"] != ""]
     cols = ["assignment_id", "worker_id", "batch_file", "question_type", "status", "work_time_s", "reward_usd",
             "n_words", "flags", "text"]
-    st.dataframe(d[cols], hide_index=True, width="stretch", key="assignments")
+    show_table(d[cols], key="assignments")
 
 
 def workers_section(workers: pd.DataFrame) -> None:
@@ -97,7 +97,20 @@ def workers_section(workers: pd.DataFrame) -> None:
                      tooltip=["worker_id", "hourly_pay_usd", "n_assignments", "flag_rate", "median_work_time_s"])
              .properties(height=280))
     st.altair_chart(chart, width="stretch")
-    st.dataframe(workers, hide_index=True, width="stretch", key="workers")
+    show_table(workers, key="workers")
+
+
+def flag_chart(flags: pd.DataFrame) -> alt.LayerChart:
+    """One bar per flag, each labelled: its name on the axis (never cut short) and its count at its end."""
+    counts = (flags.groupby("flag").size().rename("assignments").reset_index()
+              .assign(severity=lambda d: d["flag"].map(lambda f: "reject" if f in REJECT_FLAGS else "warn")))
+    y = alt.Y("flag:N", sort="-x", title="flag", axis=alt.Axis(labelLimit=0, labelOverlap=False))
+    bars = alt.Chart(counts).mark_bar().encode(
+        x=alt.X("assignments:Q", title="assignments flagged"), y=y,
+        color=alt.Color("severity:N", title="severity", scale=alt.Scale(domain=["reject", "warn"])),
+        tooltip=["flag", "severity", "assignments"])
+    text = bars.mark_text(align="left", dx=4).encode(text="assignments:Q", color=alt.value("black"))
+    return (bars + text).properties(height=28 * len(counts) + 40)
 
 
 def flags_section(data: pd.DataFrame, flags: pd.DataFrame) -> None:
@@ -105,16 +118,13 @@ def flags_section(data: pd.DataFrame, flags: pd.DataFrame) -> None:
     if flags.empty:
         st.write("No assignment was flagged.")
         return
-    counts = flags.assign(severity=flags["flag"].map(lambda f: "reject" if f in REJECT_FLAGS else "warn"))
-    st.altair_chart(alt.Chart(counts[["flag", "severity"]]).mark_bar().encode(
-        x=alt.X("count():Q", title="assignments"), y=alt.Y("flag:N", sort="-x"), color="severity:N"
-    ).properties(height=220), width="stretch")
+    st.altair_chart(flag_chart(flags), width="stretch")
     chosen = st.multiselect("Flags", sorted(flags["flag"].unique()), key="flags.filter",
                             placeholder="all flags")
     f = flags[flags["flag"].isin(chosen)] if chosen else flags
     text = data.set_index("assignment_id")["text"]
     shown = f.assign(answer=f["assignment_id"].map(text))
-    st.dataframe(shown, hide_index=True, width="stretch", key="flags")
+    show_table(shown, key="flags")
 
 
 def distributions_section(data: pd.DataFrame) -> None:
@@ -137,15 +147,15 @@ def review_section(ws: Workspace) -> None:
         st.write("No assignment is waiting for review (AMT reviews only Submitted assignments).")
         return
     decisions = pd.DataFrame({
-        "AssignmentId": [r.get("AssignmentId", "") for r in rows],
-        "WorkerId": [r.get("WorkerId", "") for r in rows],
+        "assignment id": [r.get("AssignmentId", "") for r in rows],
+        "worker id": [r.get("WorkerId", "") for r in rows],
         "approve": [bool(r["Approve"]) for r in rows],
         "reject reason": [r["Reject"] for r in rows],
     })
     st.caption("Quality control's proposal. Untick *approve* and give a reason to reject; tick it to approve "
                "(the reason is then dropped). The reason is what the worker reads.")
     edited = st.data_editor(decisions, hide_index=True, width="stretch", key="review.editor",
-                            disabled=["AssignmentId", "WorkerId"],
+                            disabled=["assignment id", "worker id"],
                             column_config={"approve": st.column_config.CheckboxColumn("approve"),
                                            "reject reason": st.column_config.TextColumn("reject reason",
                                                                                         max_chars=1024)})

@@ -27,6 +27,7 @@ from exeplan.dashboards.common import (
     md_escape,
     mtimes,
     not_yet,
+    show_table,
     stage_missing,
 )
 from exeplan.plans import Plan
@@ -192,7 +193,7 @@ def show_executability(plan: Plan, planner: Any) -> None:
     formulas = [{"formula": f, f"weight ({plan.task})": row.get(f), "grounded": f in a.grounded,
                  "satisfied": f in a.satisfied} for f in a.grounded]
     if formulas:
-        st.dataframe(pd.DataFrame(formulas), hide_index=True, width="stretch", key="formulas")
+        show_table(pd.DataFrame(formulas), key="formulas")
     checks = [{"step": c.index + 1, "sub-goal": c.subgoal, "at": c.loc or "(no spot)",
                "hard checks": "; ".join(c.problems) or "ok"} for c in a.checks]
     if checks:
@@ -226,7 +227,7 @@ def show_simulation(ws: Workspace, plan: Plan) -> None:
     else:
         st.error(f"Failed: {md_escape(str(result.failure))}")
     if result.events:
-        st.dataframe(pd.DataFrame(list(result.events)), hide_index=True, width="stretch", key="events")
+        show_table(pd.DataFrame(list(result.events)), key="events")
     frames = sorted(render_dir.glob("*.png")) if render_dir.exists() else []
     gifs = sorted(render_dir.glob("*.gif")) if render_dir.exists() else []
     if gifs:

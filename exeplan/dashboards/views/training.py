@@ -17,7 +17,7 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table, stage_missing
 from exeplan.tracking import EXPERIMENT
 from exeplan.workspace import Workspace
 
@@ -55,6 +55,47 @@ def metric_history(uri: str, run_id: str, metric: str, key: tuple[tuple[str, int
     return pd.DataFrame({"step": [m.step for m in history], metric: [m.value for m in history]})
 
 
+def run_tree(runs: pd.DataFrame) -> pd.DataFrame:
+    """The runs in tree order: each top-level run (newest first) followed by its descendants (oldest
+    first, in the order they ran), with ``depth`` and ``run`` (the name indented by its depth).
+
+    A run whose parent is not among ``runs`` is a top-level one.
+
+    >>> t = pd.Timestamp
+    >>> runs = pd.DataFrame({"run_id": ["c1", "p", "c2", "q"], "name": ["a", "P", "b", "Q"],
+    ...                      "parent": ["p", "", "p", ""],
+    ...                      "start": [t(2), t(1), t(3), t(0)]})
+    >>> run_tree(runs)[["run", "depth"]].values.tolist()
+    [['P', 0], ['└ a', 1], ['└ b', 1], ['Q', 0]]
+    """
+    ids = set(runs["run_id"])
+    children: dict[str, list[int]] = {}
+    roots = []
+    for i, r in runs.iterrows():
+        parent = r["parent"] if isinstance(r["parent"], str) else ""
+        if parent and parent in ids and parent != r["run_id"]:
+            children.setdefault(parent, []).append(i)
+        else:
+            roots.append(i)
+    order: list[tuple[int, int]] = []
+    seen: set[int] = set()
+
+    def visit(i: int, depth: int) -> None:
+        if i in seen:  # a cycle in the tags: show each run once
+            return
+        seen.add(i)
+        order.append((i, depth))
+        for j in sorted(children.get(runs.at[i, "run_id"], []), key=lambda k: runs.at[k, "start"]):
+            visit(j, depth + 1)
+
+    for i in sorted(roots, key=lambda k: runs.at[k, "start"], reverse=True):
+        visit(i, 0)
+    out = runs.loc[[i for i, _ in order]].reset_index(drop=True)
+    out["depth"] = [d for _, d in order]
+    out["run"] = ["\u2003" * (d - 1) + "└ " + n if d else n for n, d in zip(out["name"], out["depth"], strict=True)]
+    return out
+
+
 def runs_section(ws: Workspace) -> None:
     st.subheader("MLflow runs")
     db = _store_file(ws)
@@ -67,20 +108,28 @@ def runs_section(ws: Workspace) -> None:
     if runs.empty:
         not_yet(f"an MLflow run in experiment '{EXPERIMENT}'", "exeplan train")
     else:
-        base = ["name", "status", "start"]
+        runs = run_tree(runs)
+        base = ["run", "status", "start"]
         params = sorted(c for c in runs.columns if c.startswith("param."))
         metrics = sorted(c for c in runs.columns if c.startswith("metric."))
-        st.dataframe(runs[base + metrics + params], hide_index=True, width="stretch", key="runs")
-        labels = {r.run_id: f"{r.name} ({r.start:%Y-%m-%d %H:%M}, {r.run_id[:8]})" for r in runs.itertuples()}
-        run_id = st.selectbox("Run", list(labels), format_func=labels.get, key="runs.run")
+        st.caption("Each parent run (a reproduce, a training, a sweep) with its child runs under it, the newest "
+                   "first.")
+        show_table(runs[base + metrics + params].assign(start=runs["start"].dt.strftime("%Y-%m-%d %H:%M:%S")),
+                   key="runs", digits=3, rename=False)  # MLflow's names are identifiers: shown as logged
+        labels = {r.run_id: f"{r.run} ({r.start:%Y-%m-%d %H:%M}, {r.run_id[:8]})" for r in runs.itertuples()}
+        # Opens on the newest parent run: the run a person started, not the last of its children.
+        run_id = st.selectbox("Run", list(labels), index=0, format_func=labels.get, key="runs.run")
         run = runs.set_index("run_id").loc[run_id]
         c1, c2 = st.columns(2)
         with c1:
             st.markdown("**Parameters**")
-            st.dataframe(run[params].dropna().rename(lambda c: c[6:]).to_frame("value"), key="runs.params")
+            st.dataframe(run[params].dropna().rename(lambda c: c[6:]).to_frame("value"), key="runs.params",
+                         width="stretch")
         with c2:
             st.markdown("**Metrics (latest value)**")
-            st.dataframe(run[metrics].dropna().rename(lambda c: c[7:]).to_frame("value"), key="runs.metrics")
+            values = pd.to_numeric(run[metrics].dropna(), errors="coerce").round(3)
+            st.dataframe(values.rename(lambda c: c[7:]).to_frame("value"), key="runs.metrics", width="stretch",
+                         column_config={"value": st.column_config.NumberColumn(format="%.3f")})
         names = [c[7:] for c in metrics if pd.notna(run[c])]
         if names:
             metric = st.selectbox("Metric history", names, key="runs.metric")
@@ -120,7 +169,7 @@ def weights_section(ws: Workspace) -> None:
                                    tooltip=["task", "formula", alt.Tooltip("weight:Q", format=".3f")])
     labels = base.mark_text(fontSize=11).encode(text=alt.Text("weight:Q", format=".2f"))
     st.altair_chart((heat + labels).properties(height=200), width="stretch")
-    st.dataframe(table.style.format("{:.3f}"), key="weights")
+    st.dataframe(table.round(3).style.format("{:.3f}"), key="weights")  # the data as shown, for a copy
     info_path = ws.models / "training.json"
     if info_path.exists():
         with st.expander("What the weights were trained on (models/training.json)"):
