@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 #: In the order they run (cheap first).
-BENCHMARKS: tuple[str, ...] = ("parse", "selftrain", "ssvm", "plan", "simulate", "scale", "scale-out", "reproduce")
+BENCHMARKS: tuple[str, ...] = ("import", "parse", "selftrain", "ssvm", "plan", "simulate", "scale", "scale-out",
+                               "reproduce")
 _LIBRARIES = ("numpy", "scipy", "scikit-learn", "spacy", "cvxpy", "mujoco", "mlflow", "pandas", "pyarrow", "ray")
 
 
