@@ -157,7 +157,7 @@ def _selftrain(args: argparse.Namespace) -> int:
             split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                               args.n_unlabelled, args.n_test)
             runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
-                                           workspace=ws, track=not args.no_track, progress=bar)
+                                           workspace=ws, track=not args.no_track, progress=bar, log=report.log)
                     for m in ("faithful", "fast", "batch")}
             base = runs["faithful"].result
             summary = {}
