@@ -77,10 +77,13 @@ def dashboard(small_workspace: Path, tmp_path: Path) -> Iterator[str]:
 
 
 def wait_idle(page: Any, timeout_s: float = 120.0) -> None:
-    """Until the script run is over: no running-status widget and no spinner, then the charts' drawing."""
+    """Until the script run is over (the app's ``data-test-script-state``, as Streamlit's own end-to-end
+    tests read it) and no spinner is left, then the charts' drawing."""
     deadline = time.monotonic() + timeout_s
     page.wait_for_timeout(500)
-    while page.get_by_test_id("stStatusWidget").count() or page.get_by_test_id("stSpinner").count():
+    app = page.get_by_test_id("stApp")
+    while (app.get_attribute("data-test-script-state") in ("running", "initial")
+           or page.get_by_test_id("stSpinner").count()):
         if time.monotonic() > deadline:
             raise TimeoutError(f"{page.url} still running after {timeout_s:.0f} s")
         page.wait_for_timeout(300)
@@ -101,8 +104,9 @@ def test_every_page_and_tab_screenshot_without_errors(dashboard: str) -> None:
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
         try:
-            # Narrower than a laptop screen: what must scroll rather than squeeze does so here.
-            page = browser.new_page(viewport={"width": 1200, "height": 900})
+            # Narrower than a laptop screen (what must scroll rather than squeeze does so here), and tall:
+            # Streamlit scrolls its main block inside the page, so a screenshot shows one viewport.
+            page = browser.new_page(viewport={"width": 1200, "height": 2400})
             for script, title, _ in PAGES:
                 stem = Path(script).stem
                 page.goto(f"{dashboard}/{'' if stem == 'overview' else stem}", wait_until="domcontentloaded")
