@@ -4,7 +4,8 @@ Public API
 ----------
 - :class:`exeplan.planning.planner.Planner` -- ``Planner.load(workspace).plan(text, world=None, id="")``
   returns an :class:`exeplan.plans.Plan` (DESIGN 5.1); ``plan_many(items)`` streams the plans of any
-  iterable of ``(id, text, world)``, batch by batch. It reads ``models/detector.json``, ``models/mln_weights.json`` and ``models/knowledge.json``.
+  iterable of ``(id, text, world)``, batch by batch. It reads ``models/detector.json``,
+  ``models/mln_weights.json`` and ``models/knowledge.json``.
 - :class:`exeplan.planning.literal.LiteralPlanner` -- the LI baseline, same ``plan`` signature.
 - :mod:`exeplan.planning.disambiguation` -- ``skeleton_from_labels(texts, labels, sentences)``: the
   instructed sub-goals in execution order and their formulas.
