@@ -124,3 +124,20 @@ def test_coordinated_steps_share_their_cue(planner, text: str, subgoals: tuple) 
 ])
 def test_words_that_name_no_step_and_tools_that_do(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a statement glued to a tool standing for its step does not veto the step
+    ("For the upper right I'd like a hole, but the spot is dirty now, so a brush over it first and then the drill.",
+     (C, D)),
+    # "spot's dirty" is "spot is dirty", then the step
+    ("Center spot's dirty, brush it off please.", (C,)),
+])
+def test_a_statement_beside_a_step_leaves_the_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == subgoals
+
+
+def test_a_spot_left_alone_gives_no_step_its_spot(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "Clean the upper right. The middle one is messy too but leave it alone. Sweep it till it's clean."
+    plan = planner.plan(text, BOARD)
+    assert ("CleanSpot", "loc", "center") not in {tuple(m) for m in plan.mentioned_mes}

@@ -809,13 +809,17 @@ def spot_context(text: str) -> str | None:
     t = _norm(text)
     ws = words(t)
     spots = corrected(LEXICON.find("spot", ws), ws)  # "like the upper right, but on the bottom right"
-    if "?" in t or not spots:
-        return None
+    if "?" in t or not spots or _LEFT_ALONE & set(ws):
+        return None  # a question, or a spot left alone ("the middle one is messy too but leave it alone")
     if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
         return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
     if heading(text) is not None or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
         return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
+
+
+#: Words of a spot left alone or for later: its clause gives no step its spot.
+_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow"})
 
 
 #: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").

@@ -1020,9 +1020,13 @@ class Planner:
                 else:
                     pieces = []
                 for (text, lab), us in zip(glued, gunits, strict=True):
+                    # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
+                    # brush over it first" states the board, the brush is still the step.
+                    own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
+                           ] if len(glued) > 1 else []
                     if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
                             text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
-                                                                   for t, pu in pieces):
+                                                                   for t, pu in [*pieces, *own]):
                         lab = OTHER  # the planner's consistency check vetoes the detector's step
                     if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
                         lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
