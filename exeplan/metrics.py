@@ -164,10 +164,133 @@ def _map_chunks(statistic: Callable[[np.ndarray], Mapping[str, Any]], draws: lis
         yield out
 
 
+#: A cell's successes and trials (``(k, n)``: the cell is ``k / n``), for the Wilson interval at 0 or 1.
+Trials = Mapping[tuple[str, ...], tuple[int, int]]
+
+
+def wilson_interval(successes: int, trials: int, level: float = 0.95) -> tuple[float, float]:
+    """The Wilson score interval of the proportion ``successes / trials`` (:func:`scipy.stats.binomtest`).
+
+    At 0 or 1 every bootstrap resample gives the same proportion, so a bootstrap interval is the point
+    ``[1, 1]``; Wilson's is not, and shrinks with the number of trials.
+
+    >>> lo, hi = wilson_interval(60, 60)
+    >>> round(lo, 4), hi
+    (0.9398, 1.0)
+    """
+    from scipy.stats import binomtest
+
+    ci = binomtest(successes, trials).proportion_ci(confidence_level=level, method="wilson")
+    return float(max(ci.low, 0.0)), float(min(ci.high, 1.0))
+
+
+def bca_intervals(observed: np.ndarray, resampled: np.ndarray, jackknife: np.ndarray,
+                  level: float = 0.95) -> np.ndarray:
+    """BCa intervals (:func:`scipy.stats.bootstrap`, ``method="BCa"``) from a precomputed bootstrap.
+
+    Parameters
+    ----------
+    observed : array of shape (k,)
+        The ``k`` statistics on the whole sample.
+    resampled : array of shape (k, B)
+        The statistics on each of ``B`` bootstrap resamples.
+    jackknife : array of shape (k, n)
+        The statistics with item ``i`` left out (column ``i``), for the acceleration.
+    level : float
+
+    Returns
+    -------
+    array of shape (k, 2)
+        ``[low, high]`` per statistic; NaN where BCa is undefined (a degenerate bootstrap distribution).
+
+    Notes
+    -----
+    scipy computes the bias correction and acceleration from ``resampled`` (passed as an earlier
+    ``bootstrap_result``, with no new resamples) and from the statistic of its jackknife samples of the
+    item indices, which here looks the values up in ``jackknife`` (a leave-one-out sample of ``0..n-1``
+    misses the item ``n(n-1)/2 - sum``). The resamples stay exeplan's, drawn once for every statistic and
+    computed on any number of processes.
+    """
+    import warnings
+    from types import SimpleNamespace
+
+    from scipy.stats import DegenerateDataWarning, bootstrap
+
+    k, n = jackknife.shape
+    if k == 0:
+        return np.empty((0, 2))
+    total = n * (n - 1) // 2
+
+    def lookup(idx: np.ndarray, axis: int = -1) -> np.ndarray:
+        if idx.ndim == 1:  # the whole sample
+            return observed
+        return jackknife[:, total - idx.sum(axis=-1)]
+
+    with warnings.catch_warnings(), np.errstate(divide="ignore", invalid="ignore"):
+        # Degenerate distributions are expected (a cell every resample agrees on): they come back NaN
+        # and the caller picks another interval; scipy's warning would only repeat that.
+        warnings.simplefilter("ignore", DegenerateDataWarning)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = bootstrap((np.arange(n),), lookup, n_resamples=0, vectorized=True, method="BCa",
+                        confidence_level=level, bootstrap_result=SimpleNamespace(bootstrap_distribution=resampled))
+    return np.stack([np.asarray(res.confidence_interval.low, dtype=float).reshape(k),
+                     np.asarray(res.confidence_interval.high, dtype=float).reshape(k)], axis=1)
+
+
+def intervals(observed: Mapping[tuple[str, ...], float], resampled: Mapping[tuple[str, ...], Sequence[float]],
+              jackknife: Mapping[tuple[str, ...], Sequence[float]] | None, *, n_resamples: int,
+              level: float = 0.95, trials: Trials | None = None) -> dict[tuple[str, ...], tuple[float, float]]:
+    """One interval per statistic: Wilson at 0 or 1, else BCa where it applies, else the percentile interval.
+
+    - A proportion at 0 or 1 (``observed`` is 0.0 or 1.0 and ``trials`` gives its ``(k, n)``, ``n > 0``)
+      gets :func:`wilson_interval`.
+    - A statistic defined on the whole sample, on every resample and on every jackknife sample gets BCa
+      (:func:`bca_intervals`), unless its bootstrap distribution is degenerate.
+    - The rest (a Table 3 cell undefined on some resamples, a difference every resample agrees on) gets
+      the percentile interval of the resamples where it is defined.
+
+    Parameters
+    ----------
+    observed : mapping
+        Each statistic's value on the whole sample (a path absent: undefined there).
+    resampled : mapping
+        Each statistic's values on the resamples where it is defined.
+    jackknife : mapping, optional
+        Each statistic's leave-one-out values (NaN where undefined); None: no BCa.
+    n_resamples : int
+        The number of resamples (a statistic with fewer values in ``resampled`` is not always defined).
+    """
+    alpha = (1.0 - level) / 2.0
+    out: dict[tuple[str, ...], tuple[float, float]] = {}
+    bca_paths = []
+    for path, vals in resampled.items():
+        value = observed.get(path)
+        k_n = (trials or {}).get(path)
+        if value in (0.0, 1.0) and k_n is not None and k_n[1] > 0:
+            out[path] = wilson_interval(*k_n, level=level)
+            continue
+        jack = None if jackknife is None else jackknife.get(path)
+        if (value is not None and len(vals) == n_resamples and jack is not None and len(jack) > 1
+                and np.isfinite(jack).all() and np.isfinite(vals).all()):
+            bca_paths.append(path)
+        out[path] = (float(np.quantile(vals, alpha)), float(np.quantile(vals, 1.0 - alpha)))
+    if bca_paths and jackknife is not None:
+        ci = bca_intervals(np.array([observed[p] for p in bca_paths], dtype=float),
+                           np.array([resampled[p] for p in bca_paths], dtype=float),
+                           np.array([jackknife[p] for p in bca_paths], dtype=float), level)
+        for path, (lo, hi) in zip(bca_paths, ci, strict=True):
+            if np.isfinite(lo) and np.isfinite(hi):
+                out[path] = (float(lo), float(hi))
+    return out
+
+
 def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, Any]], *,
                  rng: np.random.Generator, n_resamples: int = 1000, level: float = 0.95, jobs: int | None = 1,
-                 progress: Any = None) -> dict[tuple[str, ...], tuple[float, float]]:
-    """Percentile bootstrap intervals of every number ``statistic`` returns, resampling items.
+                 progress: Any = None, trials: Trials | None = None) -> dict[tuple[str, ...], tuple[float, float]]:
+    """Bootstrap intervals of every number ``statistic`` returns, resampling items (see :func:`intervals`).
+
+    BCa (bias-corrected and accelerated) where it applies, Wilson score intervals for proportions at 0
+    or 1 (with ``trials``), else percentile intervals.
 
     Parameters
     ----------
@@ -181,7 +304,10 @@ def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, An
         Processes computing the resamples' statistics (``None``: all cores); the intervals are the same
         for any number. ``statistic`` then goes to loky workers (cloudpickle: closures are fine).
     progress : object with ``update(n)``, optional
-        Told after each chunk of resamples (a progress bar).
+        Told after each chunk of resamples and of jackknife samples (``n_resamples + n_items`` in all).
+    trials : mapping, optional
+        Per flattened path, the ``(successes, trials)`` of a cell that is a proportion, on the whole
+        sample: at 0 or 1 it gets the Wilson interval.
 
     Examples
     --------
@@ -194,13 +320,22 @@ def bootstrap_ci(n_items: int, statistic: Callable[[np.ndarray], Mapping[str, An
     if n_items == 0:
         return {}
     # Every resample's indices are drawn here, in order, whatever the number of processes: the same
-    # stream as one draw per resample, so the intervals do not depend on ``jobs``.
+    # stream as one draw per resample, so the intervals do not depend on ``jobs``. The jackknife samples
+    # (each item left out once) follow them through the same processes.
     draws = [rng.integers(0, n_items, size=n_items) for _ in range(n_resamples)]
+    everything = np.arange(n_items)
+    leave_one_out = [np.delete(everything, i) for i in range(n_items)] if n_items > 1 else []
     samples: dict[tuple[str, ...], list[float]] = {}
-    for stats in _map_chunks(statistic, draws, jobs, progress):
-        for flat in stats:
+    jack: dict[tuple[str, ...], np.ndarray] = {}
+    for b, flat in enumerate(f for stats in _map_chunks(statistic, draws + leave_one_out, jobs, progress)
+                             for f in stats):
+        if b < n_resamples:
             for path, value in flat.items():
                 samples.setdefault(path, []).append(value)
-    alpha = (1.0 - level) / 2.0
-    return {path: (float(np.quantile(vals, alpha)), float(np.quantile(vals, 1.0 - alpha)))
-            for path, vals in samples.items()}
+            continue
+        i = b - n_resamples
+        for path, value in flat.items():
+            jack.setdefault(path, np.full(n_items, np.nan))[i] = value
+    observed = flatten(statistic(everything))
+    return intervals(observed, samples, jack if leave_one_out else None, n_resamples=n_resamples, level=level,
+                     trials=trials)

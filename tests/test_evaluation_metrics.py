@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from exeplan.evaluation.evaluate import EvaluationInputError, evaluate, parse_gold, reaches_goal, read_gold
-from exeplan.metrics import bootstrap_ci, formula_detection, mes_mapping, metric_name
+from exeplan.metrics import bootstrap_ci, formula_detection, mes_mapping, metric_name, wilson_interval
 from exeplan.paper import PAPER, paper_value
 from exeplan.plans import MES, Plan, Step
 from exeplan.world import World
@@ -54,6 +54,63 @@ def test_bootstrap_is_seeded_and_brackets_the_estimate() -> None:
     assert a == b
     lo, hi = a[("m",)]
     assert lo < 0.8 < hi and hi - lo < 0.25
+
+
+def test_bootstrap_is_bca_as_scipy_computes_it() -> None:
+    # A skewed statistic, where BCa and the percentile interval differ: the same resamples (the same
+    # seed draws the same indices) give scipy.stats.bootstrap's BCa interval to the last digit.
+    from scipy import stats
+
+    x = np.random.default_rng(3).exponential(size=50)
+    ours = bootstrap_ci(50, lambda idx: {"m": float(x[idx].mean())}, rng=np.random.default_rng(7), n_resamples=999)
+    bca = stats.bootstrap((x,), np.mean, n_resamples=999, method="BCa", rng=np.random.default_rng(7))
+    percentile = stats.bootstrap((x,), np.mean, n_resamples=999, method="percentile", rng=np.random.default_rng(7))
+    assert ours[("m",)] == pytest.approx(tuple(bca.confidence_interval), abs=1e-12)
+    assert ours[("m",)][0] - percentile.confidence_interval.low > 0.01
+
+
+def test_a_proportion_at_0_or_1_gets_the_wilson_interval_not_a_point() -> None:
+    right = np.ones(60, dtype=bool)
+    stat = lambda idx: {"recall": float(right[idx].mean()), "misses": float((~right[idx]).mean())}  # noqa: E731
+    plain = bootstrap_ci(60, stat, rng=np.random.default_rng(0), n_resamples=200)
+    assert plain[("recall",)] == (1.0, 1.0)  # what a bootstrap alone says: no uncertainty at all
+    ci = bootstrap_ci(60, stat, rng=np.random.default_rng(0), n_resamples=200,
+                      trials={("recall",): (60, 60), ("misses",): (0, 60)})
+    lo, hi = ci[("recall",)]
+    assert hi == 1.0 and round(lo, 4) == 0.9398 and (lo, hi) == wilson_interval(60, 60)
+    assert ci[("misses",)] == (0.0, pytest.approx(1 - lo))
+    # Fewer trials, a wider interval; a proportion inside (0, 1) keeps its bootstrap interval.
+    assert wilson_interval(10, 10)[0] < lo
+    half = np.r_[np.ones(30), np.zeros(30)]
+    mid = bootstrap_ci(60, lambda idx: {"p": float(half[idx].mean())}, rng=np.random.default_rng(0),
+                       n_resamples=200, trials={("p",): (30, 60)})
+    assert 0.3 < mid[("p",)][0] < 0.5 < mid[("p",)][1] < 0.7
+
+
+def test_bootstrap_falls_back_where_bca_does_not_apply() -> None:
+    # A difference every resample agrees on (degenerate: BCa is undefined) is the point; a statistic
+    # missing from some resamples (a Table 3 cell with no gold there) keeps a percentile interval.
+    rare = np.zeros(40, dtype=bool)
+    rare[0] = True
+
+    def stat(idx: np.ndarray) -> dict[str, float]:
+        out = {"zero_difference": 0.0}
+        if rare[idx].any():
+            out["share_when_present"] = float(rare[idx].mean())
+        return out
+
+    ci = bootstrap_ci(40, stat, rng=np.random.default_rng(2), n_resamples=300)
+    assert ci[("zero_difference",)] == (0.0, 0.0)
+    lo, hi = ci[("share_when_present",)]
+    assert 0.0 < lo <= 0.025 <= hi < 0.2
+
+
+def test_bootstrap_intervals_do_not_depend_on_the_number_of_processes() -> None:
+    x = np.random.default_rng(5).normal(size=30)
+    stat = lambda idx: {"m": float(x[idx].mean()), "q": float(np.quantile(x[idx], 0.9))}  # noqa: E731
+    one = bootstrap_ci(30, stat, rng=np.random.default_rng(1), n_resamples=120, jobs=1)
+    two = bootstrap_ci(30, stat, rng=np.random.default_rng(1), n_resamples=120, jobs=2)
+    assert one == two
 
 
 def test_paper_numbers_and_metric_names() -> None:

@@ -123,6 +123,26 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     assert "exact sub-goal sequence, tfidf-svm" in md
 
 
+def test_no_interval_is_a_point_at_1(runs) -> None:  # type: ignore[no-untyped-def]
+    # Issue 19 item 6: a cell at 1.0 (over N > 0 instructions, detections or MES) gets the Wilson score
+    # interval, never [1.00, 1.00]; the other cells keep their bootstrap (BCa) intervals.
+    from exeplan.metrics import flatten, metric_name
+
+    reports = runs[0] / "reports"
+    tables = json.loads((reports / "tables.json").read_text())
+    saved = json.loads((reports / "intervals.json").read_text())
+    cells = [(saved["intervals"], metric_name(p), v)
+             for p, v in flatten({k: tables[k] for k in ("table3", "table4", "table5", "executability")}).items()]
+    cells += [(saved["beyond_intervals"], metric_name(p), v) for p, v in flatten(saved["beyond"]).items()
+              if metric_name(p) in saved["beyond_intervals"]]
+    at_one = [(name, iv[name]) for iv, name, v in cells if v == 1.0]
+    assert at_one  # the small lab set has cells at 1.0
+    for name, (lo, hi) in at_one:
+        assert hi == 1.0 and lo < 1.0, name
+    for iv, name, _ in cells:
+        assert 0.0 <= iv[name][0] <= iv[name][1] <= 1.0, name
+
+
 def test_mlflow_parent_run_with_nested_stages_and_metrics(runs) -> None:  # type: ignore[no-untyped-def]
     import mlflow
 
@@ -189,11 +209,16 @@ def test_one_job_writes_the_same_bytes(runs, tmp_path: Path) -> None:  # type: i
     # The detectors self-trained side by side, the plans simulated and the report's resamples spread over
     # two processes (the fixture's first run) or done in one: the same reports, byte for byte.
     ws, _, tables, _ = runs
+    # The report again with two processes and another --bootstrap (as test_changed_parameter_reruns_only_downstream
+    # leaves it; cached if it ran), and with one from scratch: the same intervals too (BCa's jackknife included).
+    two = _reproduce(ws, "--jobs", "2", "--bootstrap", "60")
+    assert two.returncode == 0, two.stderr[-3000:]
     one = tmp_path / "ws"
-    done = _reproduce(one, "--jobs", "1")
+    done = _reproduce(one, "--jobs", "1", "--bootstrap", "60")
     assert done.returncode == 0, done.stderr[-3000:]
     assert (one / "reports" / "tables.json").read_bytes() == tables
-    for name in ("tables_generated_lab.json",):  # intervals.json: another test reruns the report with --bootstrap 60
-        assert (one / "reports" / name).read_bytes() == (ws / "reports" / name).read_bytes(), name
+    for name in ("tables_generated_lab.json", "intervals.json", "intervals_generated_lab.json", "tables.md"):
+        if (ws / "reports" / name).exists() or name in ("tables_generated_lab.json", "intervals.json"):
+            assert (one / "reports" / name).read_bytes() == (ws / "reports" / name).read_bytes(), name
     for det in sorted((ws / "models" / "annotation").glob("detector-*.json")):
         assert (one / "models" / "annotation" / det.name).read_bytes() == det.read_bytes(), det.name

@@ -11,8 +11,8 @@ self-training's unlabelled pool.
 
 - :func:`heldout_instructions` -- the parsed held-out instructions and their gold formulas.
 - :func:`detection_averages` -- Table 3's Average for many resamples at once (one matrix product).
-- :func:`heldout_table3` -- the averages, their bootstrap intervals and the paired intervals of the
-  orderings' differences.
+- :func:`heldout_table3` -- the averages, their bootstrap intervals (BCa; Wilson at 0 or 1) and the
+  paired intervals of the orderings' differences.
 
 Examples
 --------
@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from exeplan.metrics import intervals
 from exeplan.vocabulary import FORMULAS, formulas_of
 from exeplan.workspace import Workspace
 
@@ -82,9 +83,28 @@ def _resample_weights(n: int, n_resamples: int, rng: np.random.Generator) -> np.
     return weights
 
 
-def _interval(values: Sequence[float], level: float = 0.95) -> list[float]:
-    a = (1.0 - level) / 2.0
-    return [round(float(np.quantile(values, a)), 4), round(float(np.quantile(values, 1.0 - a)), 4)]
+def _jackknife_weights(n: int, start: int, stop: int) -> np.ndarray:
+    """Rows ``start..stop-1`` of the jackknife's weights: every item once, but item ``i`` left out in row ``i``."""
+    weights = np.ones((stop - start, n))
+    weights[np.arange(stop - start), np.arange(start, stop)] = 0.0
+    return weights
+
+
+#: Jackknife rows per matrix product (the whole n x n matrix of a large held-out set is not needed at once).
+_JACKKNIFE_ROWS = 512
+
+
+def _pooled_trials(gold: Sequence[Iterable[str]], predicted: Sequence[Iterable[str]]) -> dict[str, tuple[int, int]]:
+    """The Average's pooled ``(successes, trials)`` per key: at 0 or 1 every defined formula cell is, and the
+    Wilson interval of the pooled share is its interval (:func:`exeplan.metrics.intervals`)."""
+    g = [set(x) for x in gold]
+    p = [set(x) for x in predicted]
+    hit = sum(len(a & b) for a, b in zip(g, p, strict=True))
+    return {"precision": (hit, sum(len(b) for b in p)), "recall": (hit, sum(len(a) for a in g))}
+
+
+def _rounded(ci: tuple[float, float]) -> list[float]:
+    return [round(ci[0], 4), round(ci[1], 4)]
 
 
 def heldout_table3(ws: Workspace, parser: Any, rng: np.random.Generator, n_resamples: int = 1000) -> dict[str, Any]:
@@ -108,12 +128,30 @@ def heldout_table3(ws: Workspace, parser: Any, rng: np.random.Generator, n_resam
     full = {name: detection_averages(gold, pred, np.ones((1, n))) for name, pred in predicted.items()}
     weights = _resample_weights(n, n_resamples, rng)
     boot = {name: detection_averages(gold, pred, weights) for name, pred in predicted.items()}
+    jack: dict[str, dict[str, list[float]]] = {name: {"precision": [], "recall": []} for name in predicted}
+    for start in range(0, n if n > 1 else 0, _JACKKNIFE_ROWS):
+        rows = _jackknife_weights(n, start, min(n, start + _JACKKNIFE_ROWS))
+        for name, pred in predicted.items():
+            for k, v in detection_averages(gold, pred, rows).items():
+                jack[name][k] += v
     averages = {name: {k: round(v[0], 4) for k, v in a.items()} for name, a in full.items()}
-    per_resample = [table3_differences({name: {k: boot[name][k][b] for k in ("precision", "recall")}
-                                        for name in boot}) for b in range(n_resamples)]
-    differences = table3_differences(averages)
-    return {"n_instructions": n, "averages": averages,
-            "intervals": {name: {k: _interval(v) for k, v in b.items()} for name, b in boot.items()},
-            "differences": {k: round(v, 4) for k, v in differences.items()},
-            "difference_intervals": {k: _interval([r[k] for r in per_resample]) for k in differences}}
 
+    def orderings(source: dict[str, dict[str, list[float]]], b: int) -> dict[str, float]:
+        return table3_differences({name: {k: source[name][k][b] for k in ("precision", "recall")} for name in source})
+
+    exact = table3_differences({name: {k: v[0] for k, v in a.items()} for name, a in full.items()})
+    differences = table3_differences(averages)  # as reported: of the rounded averages
+    per_resample = [orderings(boot, b) for b in range(n_resamples)]
+    per_jackknife = [orderings(jack, i) for i in range(n if n > 1 else 0)]
+    observed = {(name, k): v[0] for name, a in full.items() for k, v in a.items()}
+    observed |= {("difference", k): v for k, v in exact.items()}
+    resampled = {(name, k): v for name, b in boot.items() for k, v in b.items()}
+    resampled |= {("difference", k): [r[k] for r in per_resample] for k in differences}
+    jackknife = {(name, k): v for name, j in jack.items() for k, v in j.items()}
+    jackknife |= {("difference", k): [r[k] for r in per_jackknife] for k in differences}
+    trials = {(name, k): v for name, pred in predicted.items() for k, v in _pooled_trials(gold, pred).items()}
+    ci = intervals(observed, resampled, jackknife if n > 1 else None, n_resamples=n_resamples, trials=trials)
+    return {"n_instructions": n, "averages": averages,
+            "intervals": {name: {k: _rounded(ci[(name, k)]) for k in b} for name, b in boot.items()},
+            "differences": {k: round(v, 4) for k, v in differences.items()},
+            "difference_intervals": {k: _rounded(ci[("difference", k)]) for k in differences}}

@@ -14,7 +14,7 @@ The pipeline (each a stage with its own cache key)::
 - ``plan``: the lab set planned with exePlan and with the literal (LI) baseline.
 - ``simulate``: the plans executed in the MuJoCo workcell.
 - ``report``: ``tables.json`` (DESIGN section 5.2), ``tables.md`` beside the paper's numbers with
-  bootstrap 95% intervals, the figures, and every table cell logged to MLflow.
+  95% intervals (bootstrap BCa, Wilson at 0 or 1), the figures, and every table cell logged to MLflow.
 
 Caching: a stage's key is the hash of the code, its parameters and the key of the stage before it; a
 stage whose key and outputs are unchanged is reused, so a changed parameter re-runs only the stages
@@ -35,6 +35,7 @@ import numpy as np
 
 from exeplan.evaluation.evaluate import Gold, goal_met, parse_gold, reaches_goal
 from exeplan.metrics import (
+    Trials,
     bootstrap_ci,
     flatten,
     formula_detection,
@@ -503,6 +504,74 @@ class _Evidence:
             out[f"executability.{m}"] = f"{sum(p.executable for p in plans)} of {len(plans)} plans executable"
         return out
 
+    def trials(self) -> tuple[Trials, Trials]:
+        """The ``(successes, trials)`` of every proportion among the numbers of :meth:`tables` and of
+        :meth:`beyond`, on the whole lab set, as :func:`exeplan.metrics.bootstrap_ci` reads them (a cell
+        at 0 or 1 gets the Wilson interval). An ``Average`` pools its defined cells: it is 0 or 1 only when
+        every one of them is, and then it is the pooled share."""
+        tables: dict[tuple[str, ...], tuple[int, int]] = {}
+        beyond: dict[tuple[str, ...], tuple[int, int]] = {}
+        gold_f = [set(g.formulas) for g in self.golds]
+
+        def detection(out: dict[tuple[str, ...], tuple[int, int]], prefix: tuple[str, ...] | None,
+                      detected: Sequence[Sequence[str]], average: tuple[str, ...]) -> None:
+            det = [set(d) for d in detected]
+            pooled = {"precision": [0, 0], "recall": [0, 0]}
+            for f in {f for s in gold_f + det for f in s}:
+                hit = sum(f in g and f in d for g, d in zip(gold_f, det, strict=True))
+                for key, n in (("precision", sum(f in d for d in det)), ("recall", sum(f in g for g in gold_f))):
+                    if n:
+                        if prefix is not None:
+                            out[(*prefix, f, key)] = (hit, n)
+                        pooled[key][0] += hit
+                        pooled[key][1] += n
+            for key, (k, n) in pooled.items():
+                out[(*average, key)] = (k, n)
+
+        def identification(out: dict[tuple[str, ...], tuple[int, int]], prefix: tuple[str, ...] | None,
+                           predicted: Sequence[str | None], average: tuple[str, ...]) -> None:
+            pooled = {"precision": [0, 0], "recall": [0, 0]}
+            for t in TASKS:
+                hit = sum(g.task == t and p == t for g, p in zip(self.golds, predicted, strict=True))
+                for key, n in (("precision", sum(p == t for p in predicted)),
+                               ("recall", sum(g.task == t for g in self.golds))):
+                    if prefix is not None:
+                        out[(*prefix, t, key)] = (hit, n)
+                    pooled[key][0] += hit
+                    pooled[key][1] += n
+            for key, (k, n) in pooled.items():
+                out[(*average, key)] = (k, n)
+
+        for (clf, space), detected in self.detected.items():
+            detection(tables, ("table3", clf, space), detected, ("table3", clf, space, "Average"))
+        for (clf, space), detected in self.unchecked.items():
+            detection(beyond, None, detected, ("table3_without_checks", f"{clf} {space}"))
+        identification(beyond, None, self.gold_formula_tasks, ("gold_formulas",))
+        n = len(self.golds)
+        for m in PLANNED:
+            plans = self.plans[m]
+            identification(tables, ("table4", m), [p.task for p in plans], ("table4", m, "Average"))
+            pooled: dict[str, list[int]] = {}
+            for t in TASKS:
+                pairs = [(g, p) for g, p in zip(self.golds, plans, strict=True) if g.task == t]
+                right = sum(len(g.mes & {tuple(x) for x in p.mentioned_mes}) for g, p in pairs)
+                for key, k, of in (("mes_precision", right, sum(len(p.mentioned_mes) for _, p in pairs)),
+                                   ("mes_recall", right, sum(len(g.mes) for g, _ in pairs)),
+                                   ("executable_proportion", sum(bool(p.executable) for _, p in pairs), len(pairs))):
+                    tables[("table5", m, t, key)] = (k, of)
+                    pooled.setdefault(key, [0, 0])
+                    pooled[key][0] += k
+                    pooled[key][1] += of
+            for key, (k, of) in pooled.items():
+                tables[("table5", m, "Average", key)] = (k, of)
+            tables[("executability", m)] = (sum(bool(p.executable) for p in plans), n)
+            correct, exact = self._per_instruction(m)
+            beyond[(m, "executable_and_correct")] = (int(correct.sum()), n)
+            beyond[(m, "exact_subgoal_sequence")] = (int(exact.sum()), n)
+            if self.validated.get(m):
+                beyond[(m, "validated_proportion")] = (sum(self.validated[m]), n)
+        return tables, beyond
+
     def beyond(self, idx: Sequence[int]) -> dict[str, Any]:
         """Numbers beyond the paper: correct executable plans, exact sub-goal sequences, the validated proportion."""
         out: dict[str, Any] = {}
@@ -627,10 +696,13 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSe
         return {"tables": t, "orderings": ordering_differences(t)}
 
     rng = np.random.default_rng(config.seed)
-    with bar_of(2 * config.bootstrap, f"report {lab.name}", enabled=progress, unit="resample") as bar:
+    table_trials, beyond_trials = ev.trials()
+    # Each bootstrap_ci computes its resamples and then its n jackknife samples (BCa's acceleration).
+    with bar_of(2 * (config.bootstrap + n), f"report {lab.name}", enabled=progress, unit="resample") as bar:
         both_ci = bootstrap_ci(n, tables_and_orderings, rng=rng, n_resamples=config.bootstrap, jobs=jobs,
-                               progress=bar)
-        beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap, jobs=jobs, progress=bar)
+                               progress=bar, trials={("tables", *p): v for p, v in table_trials.items()})
+        beyond_ci = bootstrap_ci(n, ev.beyond, rng=rng, n_resamples=config.bootstrap, jobs=jobs, progress=bar,
+                                 trials=beyond_trials)
     ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "tables"}
     ordering_ci = {p[1:]: v for p, v in both_ci.items() if p[0] == "orderings"}
     beyond = _round(ev.beyond(everything))

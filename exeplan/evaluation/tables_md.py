@@ -258,9 +258,9 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
     out = [
         "# exePlan reproduced",
         "",
-        f"All numbers are on {LAB_DESCRIPTIONS[lab].format(n=n)}, with bootstrap 95% intervals over "
-        "instructions in brackets and the paper's number in parentheses. The training corpus is the simulated "
-        "crowd, not the paper's AMT workers.",
+        f"All numbers are on {LAB_DESCRIPTIONS[lab].format(n=n)}, with 95% intervals over instructions in "
+        "brackets (bootstrap BCa; Wilson score intervals for a proportion at 0 or 1) and the paper's number in "
+        "parentheses. The training corpus is the simulated crowd, not the paper's AMT workers.",
         "",
         "## Table 3: formula detection (instruction disambiguation)",
         "",
