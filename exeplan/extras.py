@@ -7,6 +7,9 @@ The base install (``pip install exeplan``) plans and evaluates. The rest is in e
     sim        MuJoCo, imageio               exeplan simulate, plan --simulate, reproduce (its simulate stage)
     dashboard  Streamlit, altair             exeplan dashboard
     crowd      crowd-kit                     exeplan annotate crowdlabel
+    ray        Ray Data                      --engine ray
+    export     datasets, huggingface_hub,    exeplan export (the data card's Hugging Face header and features,
+               mlcroissant                   the Croissant file)
     all        every extra above
 
 To add an extra (``ray``, say): its packages under ``[project.optional-dependencies]`` and in ``all``, its
@@ -33,6 +36,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "dashboard": ("streamlit", "altair"),
     "crowd": ("crowdkit",),
     "ray": ("ray",),
+    "export": ("datasets", "huggingface_hub", "mlcroissant"),
 }
 
 #: The extra that provides a top-level module (for an import that fails past the up-front check).
@@ -66,7 +70,7 @@ def require(*extras: str, what: str | None = None) -> None:
     >>> require("no-such-extra")
     Traceback (most recent call last):
     ...
-    ValueError: unknown extra 'no-such-extra' (known: train, sim, dashboard, crowd, ray)
+    ValueError: unknown extra 'no-such-extra' (known: train, sim, dashboard, crowd, ray, export)
     """
     for extra in extras:
         missing = missing_modules(extra)

@@ -1,21 +1,35 @@
-"""Export the corpus and its labels as a shareable dataset, with a data card.
+"""Export the corpus and its labels as a shareable dataset, Hugging Face and Croissant ready.
 
-What is exported (one file per table, Parquet, JSON Lines or CSV):
+Layout of an export folder (one subfolder per config, one file per split; Parquet, JSON Lines or CSV)::
+
+    README.md               the data card: YAML header (huggingface_hub.DatasetCardData) and Datasheets sections
+    croissant.json          the Croissant description (mlcroissant)
+    instructions/train.parquet
+    gold_instructions/train.parquet, validation.parquet, test.parquet
+    ...
+
+The configs (columns, label classes and the field dictionary: :mod:`exeplan.collection.export_schema`):
 
 - ``instructions``, ``sentences``, ``mes_answers``: the corpus store's tables, plus each instruction's
   AMT status and quality-control flags (so that users can filter as they see fit);
 - ``workers``: the per-worker quality summary;
-- ``gold_instructions``, ``gold_units``, ``gold_mes_answers``, ``gold_workers``: the simulated crowd's
-  gold labels, where ``WORKSPACE/crowd/gold_*.parquet`` exist;
+- ``gold_instructions``: instruction-level gold with the text and its ``world`` (nested): ``train`` from
+  the crowd (the simulated crowd's gold, where ``WORKSPACE/crowd/gold_instructions.parquet`` exists),
+  ``validation`` and ``test`` from the volunteers' dev and lab sets (:mod:`exeplan.collection.volunteers`);
+- ``gold_units``, ``gold_mes_answers``, ``gold_workers``: the simulated crowd's gold labels, where
+  ``WORKSPACE/crowd/gold_*.parquet`` exist;
 - ``labels``: the labels people made (``WORKSPACE/store/labels.parquet``), if present.
+
+``datasets.load_dataset(folder, config)`` loads a config with its features (``ClassLabel`` for labels) and
+splits; ``pyarrow.dataset.dataset(folder / config, format=...)`` reads all of a config's splits.
 
 Privacy: every ``worker_id`` column becomes ``worker_hash``, an HMAC-SHA256 of the ID under a salt
 that is created once per workspace (``WORKSPACE/store/worker_id_salt``, never exported), so hashes
 are stable across exports but cannot be reversed by anyone without the salt. E-mail addresses and
 phone numbers in free text are replaced by ``[email]`` and ``[phone]``.
 
-The data card ``README.md`` has a Hugging Face YAML header (``configs`` point at the exported files)
-and the sections of Datasheets for Datasets (Gebru et al.), with numbers computed from the data.
+The card and the Croissant file need the ``export`` extra (``datasets``, ``huggingface_hub``,
+``mlcroissant``); nothing is fetched from the network.
 
 Examples
 --------
@@ -35,19 +49,23 @@ import secrets
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from datetime import datetime
 from pathlib import Path
-from typing import Final, Literal
+from typing import Any, Final, Literal
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from exeplan import __version__
+from exeplan.collection.export_schema import CONFIGS, SPLITS
+from exeplan.collection.hub import SplitFile
 from exeplan.collection.quality import REJECT_FLAGS
 from exeplan.collection.store import CorpusStore
+from exeplan.extras import require
 from exeplan.spreadsheet import escape_frame
+from exeplan.vocabulary import SPOTS
 from exeplan.workspace import Workspace, atomic_open, atomic_path, atomic_write_bytes, atomic_write_text
+from exeplan.world import World
 
 Format = Literal["parquet", "jsonl", "csv"]
 FORMATS: Final[tuple[str, ...]] = ("parquet", "jsonl", "csv")
@@ -90,11 +108,12 @@ class WorkerHasher:
 
 @dataclass(frozen=True, slots=True)
 class ExportResult:
-    """What :func:`export_dataset` wrote: the folder, the files and each table's row count."""
+    """What :func:`export_dataset` wrote: the folder, the files, each config's rows and its splits' rows."""
 
     out: Path
     files: tuple[Path, ...]
     counts: Mapping[str, int] = field(default_factory=dict)
+    splits: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
 
 
 def _anonymise(df: pd.DataFrame, hasher: WorkerHasher) -> pd.DataFrame:
@@ -178,231 +197,159 @@ def check_export_target(workspace: Workspace, out: str | Path) -> Path:
     return target
 
 
-def _jsonable(v: object) -> object:
-    if isinstance(v, np.ndarray):
-        return [_jsonable(x) for x in v.tolist()]
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, pd.Timestamp):
+def _goal(goal: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """A gold ``goal`` (``{"spots": {spot: {attr: bool}}}``) as the export's struct: every spot, null where
+    nothing is asked of it, and null states where the goal says nothing of them."""
+    if goal is None:
+        return None
+    spots = goal.get("spots") or {}
+    return {s: ({a: spots[s].get(a) for a in ("dirty", "hole", "screw")} if s in spots else None) for s in SPOTS}
+
+
+def _triples(mes: Any) -> list[dict[str, str]]:
+    return [{"subgoal": str(m[0]), "type": str(m[1]), "value": str(m[2])} for m in (mes if mes is not None else [])]
+
+
+def gold_instruction_rows(raw: Mapping[str, pd.DataFrame], hasher: WorkerHasher) -> dict[str, list[dict[str, Any]]]:
+    """The ``gold_instructions`` config's rows per split: the crowd's gold in ``train`` (where the workspace
+    has it), the volunteers' dev set in ``validation`` and their lab set in ``test``."""
+    from exeplan.collection.crowd.scenarios import goal_of
+    from exeplan.collection.volunteers import read_split, writer_kinds
+
+    out: dict[str, list[dict[str, Any]]] = {}
+    if "gold_instructions" in raw:
+        texts = dict(zip(raw["instructions"]["instruction_id"], raw["instructions"]["text"], strict=True))
+        rows = []
+        for r in raw["gold_instructions"].itertuples(index=False):
+            subgoals = [str(x) for x in r.subgoals]
+            text = texts.get(r.assignment_id)
+            rows.append({"instruction_id": r.assignment_id, "source": "crowd", "writer": hasher.hash(str(r.worker_id)),
+                         "writer_kind": "crowd worker", "task": r.task, "spot": r.spot,
+                         "text": scrub(text) if isinstance(text, str) else None,
+                         "world": World.from_json(json.loads(r.world_json)).to_json(), "subgoals": subgoals,
+                         "mes": _triples(r.mes), "goal": None if r.is_spam else _goal(goal_of(subgoals, r.spot)),
+                         "is_spam": bool(r.is_spam)})
+        out["train"] = rows
+    kinds = writer_kinds()
+    for split, name in (("validation", "dev"), ("test", "lab")):
+        out[split] = [{"instruction_id": str(r["id"]), "source": "volunteers", "writer": r["writer"],
+                       "writer_kind": kinds.get(r["writer"]), "task": r["gold"]["task"],
+                       "spot": (r.get("prompt") or {}).get("location"), "text": scrub(r["text"]),
+                       "world": World.from_json(r.get("world")).to_json(), "subgoals": list(r["gold"]["subgoals"]),
+                       "mes": _triples(r["gold"].get("mes")), "goal": _goal(r["gold"].get("goal")), "is_spam": False}
+                      for r in read_split(name)]
+    return out
+
+
+def _arrow(df: pd.DataFrame | list[dict[str, Any]], config: str) -> pa.Table:
+    """Rows as the config's Arrow table: its columns, in its order, with its types."""
+    schema = CONFIGS[config]
+    if isinstance(df, list):
+        return pa.Table.from_pylist(df, schema=schema)
+    frame = df.copy()
+    for f in schema:  # list columns as Python lists (pandas holds NumPy arrays or lists)
+        if pa.types.is_list(f.type):
+            frame[f.name] = [None if v is None else list(v) for v in frame[f.name]]
+    return pa.Table.from_pandas(frame[schema.names], schema=schema, preserve_index=False).replace_schema_metadata(None)
+
+
+def config_tables(raw: Mapping[str, pd.DataFrame], hasher: WorkerHasher) -> dict[str, dict[str, pa.Table]]:
+    """Every config's split tables, anonymised and in the export's schemas (configs in the card's order)."""
+    out: dict[str, dict[str, pa.Table]] = {}
+    for name in CONFIGS:
+        if name == "gold_instructions":
+            out[name] = {split: _arrow(rows, name) for split, rows in gold_instruction_rows(raw, hasher).items()}
+        elif name in raw:
+            out[name] = {"train": _arrow(_anonymise(raw[name], hasher), name)}
+    return out
+
+
+def _json_default(v: object) -> object:
+    if isinstance(v, datetime):
         return v.isoformat()
-    if isinstance(v, float) and np.isnan(v):
-        return None
-    if v is pd.NA or v is pd.NaT:
-        return None
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
+    raise TypeError(f"cannot write {type(v).__name__} as JSON")
 
 
-def _write_table(df: pd.DataFrame, path: Path, fmt: str) -> None:
+def _write_table(table: pa.Table, path: Path, fmt: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
     if fmt == "parquet":
-        table = pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(None)
         with atomic_path(path) as tmp:
             pq.write_table(table, tmp, compression="zstd")
         return
-    records = [{k: _jsonable(v) for k, v in r.items()} for r in df.to_dict("records")]
-    if fmt == "jsonl":
-        text = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
+    records = table.to_pylist()
+    if fmt == "jsonl":  # lists and structs (the world) as JSON arrays and objects
+        text = "".join(json.dumps(r, ensure_ascii=False, default=_json_default) + "\n" for r in records)
         atomic_write_bytes(path, text.encode("utf-8"))
         return
-    # CSV: lists and objects as JSON, so that they survive the round trip; cells a spreadsheet would
+    # CSV: lists and structs as JSON, so that they survive the round trip; cells a spreadsheet would
     # run as formulas escaped (exeplan.spreadsheet), since people open this file in one.
-    flat = pd.DataFrame([{k: json.dumps(v, ensure_ascii=False) if isinstance(v, list | dict) else v
-                          for k, v in r.items()} for r in records], columns=df.columns)
+    flat = pd.DataFrame([{k: json.dumps(v, ensure_ascii=False, default=_json_default) if isinstance(v, list | dict)
+                          else v for k, v in r.items()} for r in records], columns=table.column_names)
     with atomic_open(path, "w", newline="") as fh:
         # CRLF (RFC 4180) also makes the writer quote a lone carriage return inside a value.
         escape_frame(flat).to_csv(fh, index=False, lineterminator="\r\n")
 
 
+def _remove_stale(out: Path, keep: set[Path]) -> None:
+    """Remove what an earlier export into ``out`` wrote and this one does not: the flat files of the layout
+    before configs had folders (``instructions.parquet``) and split files of another format or of a config
+    not exported now. Only those names: anything else in the folder is the user's."""
+    for config in CONFIGS:
+        for fmt in FORMATS:
+            candidates = [out / f"{config}.{fmt}", *(out / config / f"{s}.{fmt}" for s in SPLITS)]
+            for path in candidates:
+                if path not in keep and path.is_file():
+                    path.unlink()
+        folder = out / config
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
+
+
 def export_dataset(workspace: Workspace | str | Path, out: str | Path | None = None,
-                   fmt: Format = "parquet") -> ExportResult:
-    """Export the corpus, its labels and the data card into ``out`` (default ``WORKSPACE/export``).
+                   fmt: Format = "parquet", *, contact: str | None = None) -> ExportResult:
+    """Export the corpus, its labels, the data card and the Croissant file into ``out``.
 
     Parameters
     ----------
     workspace : Workspace or path
     out : path, optional
-        Checked first by :func:`check_export_target` (raises :class:`ExportTargetError`).
+        Default ``WORKSPACE/export``; checked first by :func:`check_export_target` (raises
+        :class:`ExportTargetError`).
     fmt : {"parquet", "jsonl", "csv"}
+    contact : str, optional
+        Who answers questions about the data (the card's Contact section); default: the exeplan
+        project's issue tracker.
 
     Returns
     -------
     ExportResult
+
+    Raises
+    ------
+    exeplan.extras.ExtraMissing
+        Without the ``export`` extra (the card and the Croissant file need it).
     """
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, not {fmt!r}")
+    require("export", what="the dataset export")
+    from exeplan.collection.datacard import data_card, dataset_croissant
+
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
     out = check_export_target(ws, out) if out is not None else ws.export
     hasher = WorkerHasher.of_workspace(ws)
     raw = corpus_tables(ws)
-    tables = {name: _anonymise(df, hasher) for name, df in raw.items()}
-    files = []
-    for name, df in tables.items():
-        path = out / f"{name}.{fmt}"
-        _write_table(df, path, fmt)
-        files.append(path)
-    card = data_card(ws, raw, tables, fmt)
-    files.append(atomic_write_text(out / "README.md", card))
-    return ExportResult(out=out, files=tuple(files), counts={n: len(t) for n, t in tables.items()})
-
-
-# --- the data card ----------------------------------------------------------------------------------
-
-def _size_category(n: int) -> str:
-    for limit, name in ((1_000, "n<1K"), (10_000, "1K<n<10K"), (100_000, "10K<n<100K"),
-                        (1_000_000, "100K<n<1M")):
-        if n < limit:
-            return name
-    return "n>1M"
-
-
-def _md_table(rows: list[tuple[object, ...]], header: tuple[str, ...]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def _counts(series: pd.Series) -> list[tuple[object, ...]]:
-    vc = series.value_counts(dropna=False)
-    total = int(vc.sum())
-    return [(k, int(v), f"{v / total:.1%}") for k, v in vc.items()]
-
-
-def _money(x: float) -> str:
-    return "n/a" if x is None or not np.isfinite(x) else f"${x:.2f}"
-
-
-def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], tables: Mapping[str, pd.DataFrame],
-              fmt: str) -> str:
-    """The data card (README.md) of an export: HF YAML header and Datasheets sections."""
-    store = CorpusStore(workspace)
-    a = store.table("assignments")
-    flags = store.table("qc_flags")
-    instructions, sentences, mes = raw["instructions"], raw["sentences"], raw["mes_answers"]
-    workers = raw["workers"]
-    simulated = any(name in raw for name in GOLD_TABLES)
-    creators = "machine-generated" if simulated else "crowdsourced"
-    n_main = len(instructions) + len(mes)
-
-    yaml = ["---", "language:", "- en", "license: cc-by-4.0",
-            f"pretty_name: exePlan robot instructions{' (simulated crowd)' if simulated else ''}",
-            "annotations_creators:", f"- {creators}", "language_creators:", f"- {creators}",
-            "multilinguality:", "- monolingual", "size_categories:", f"- {_size_category(n_main)}",
-            "source_datasets:", "- original", "task_categories:", "- text-classification",
-            "- text-generation", "task_ids:", "- multi-class-classification", "tags:", "- robotics",
-            "- instruction-following", "- crowdsourcing", "- amazon-mechanical-turk", "configs:"]
-    for i, name in enumerate(tables):
-        yaml += [f"- config_name: {name}", "  data_files:", "  - split: train", f"    path: {name}.{fmt}"]
-        if i == 0:
-            yaml.append("  default: true")
-    yaml.append("---")
-
-    plan = a[a["question_type"] == "plan"]
-    mes_a = a[a["question_type"] == "mes"]
-    secs = a["work_time_s"].astype(float)
-    total_hours = secs.sum() / 3600
-    pay_overall = a["reward_usd"].sum() / total_hours if total_hours else float("nan")
-    pay_workers = workers["hourly_pay_usd"].dropna()
-    rewards = a.groupby("question_type")["reward_usd"].agg(["min", "max", "count"])
-    times = a.groupby("question_type")["work_time_s"].agg(["median", "mean"])
-    when = a["submit_time"].dropna()
-    reject_share = (flags[flags["flag"].isin(REJECT_FLAGS)]["assignment_id"].nunique() / len(a)) if len(a) else 0
-    n_sent = len(sentences)
-
-    parts = ["\n".join(yaml), "",
-             f"# exePlan robot instructions{' (simulated crowd)' if simulated else ''}", "",
-             "Natural-language instructions for an industrial robot (drill a hole, clean a spot, install a "
-             "screw at one of three spots of a board), collected with the two Amazon Mechanical Turk HITs of "
-             "Liu & Zhang, *Generating machine-executable plans from end-user's natural-language "
-             f"instructions*, and exported by exeplan {__version__}.", ""]
-    if simulated:
-        parts += ["> **Simulated data.** These answers were written by exeplan's simulated crowd (a "
-                  "population of workers with their own habits, including spammers) and went through the "
-                  "same ingest as real AMT batch results. Report results on it as \"on the simulated crowd\".",
-                  ""]
-    parts += ["## Motivation", "",
-              "The corpus trains and evaluates systems that turn end users' instructions into "
-              "machine-executable robot plans: sentence-level sub-goal classification (DrillHole, CleanSpot, "
-              "InstallScrew, Other), plan (task) identification and the extraction of the method execution "
-              "specification (MES: location, actions, tool, requirement, precondition). It was made to "
-              "reproduce the paper's evaluation; there is no public copy of the paper's own corpus.", "",
-              "## Composition", "",
-              _md_table([("instructions (plan-level answers)", len(instructions)),
-                         ("sentences of the instructions", n_sent),
-                         ("MES answers (one per MES type and assignment)", len(mes)),
-                         ("assignments (all HITs)", len(a)), ("workers", len(workers))],
-                        ("table", "rows")), ""]
-    if len(instructions):
-        by = instructions.groupby(["task", "spot"], dropna=False).size().reset_index(name="n")
-        parts += ["Instructions per task and spot:", "",
-                  _md_table([(t, s, n) for t, s, n in by.itertuples(index=False)], ("task", "spot", "n")), "",
-                  f"Sentences per instruction: mean {n_sent / len(instructions):.2f}; characters per "
-                  f"instruction: median {int(instructions['text'].str.len().median())}.", ""]
-    if len(mes):
-        parts += ["MES answers per sub-goal and type:", "",
-                  _md_table([(g, t, n) for (g, t), n in mes.groupby(["subgoal", "mes_type"], dropna=False)
-                             .size().items()], ("subgoal", "mes_type", "n")), ""]
-    parts += ["### Labels", ""]
-    if "gold_units" in raw:
-        parts += ["Gold clause labels (`gold_units`, written by the simulator):", "",
-                  _md_table(_counts(raw["gold_units"]["label"]), ("label", "units", "share")), ""]
-    if "gold_instructions" in raw:
-        g = raw["gold_instructions"]
-        parts += ["Gold plan type (`gold_instructions.task`):", "",
-                  _md_table(_counts(g["task"]), ("task", "instructions", "share")), ""]
-        if "is_spam" in g:
-            parts += [f"Spam instructions by construction: {int(g['is_spam'].sum())} of {len(g)}.", ""]
-    if "gold_workers" in raw:
-        gw = raw["gold_workers"]
-        parts += [f"Spammers among the workers (gold): {int(gw['is_spammer'].sum())} of {len(gw)}.", ""]
-    if "labels" in raw and "label" in raw["labels"]:
-        parts += ["Labels made by people (`labels`):", "",
-                  _md_table(_counts(raw["labels"]["label"]), ("label", "units", "share")), ""]
-    if not any(n in raw for n in (*GOLD_TABLES, "labels")):
-        parts += ["No labels are included in this export.", ""]
-    per_flag = flags.groupby("flag")["assignment_id"].nunique().sort_values(ascending=False)
-    parts += ["Quality-control flags (an assignment may have several; share of all assignments):", "",
-              _md_table([(f, int(n), f"{n / len(a):.1%}", "reject" if f in REJECT_FLAGS else "warn")
-                         for f, n in per_flag.items()], ("flag", "assignments", "share", "severity")), "",
-              "## Collection process", "",
-              "Two HIT types: plan level (\"For instructing a robot to perform the task '<task> at the <spot> "
-              "spot', please give your step-by-step instructions\", one batch row per task x spot) and MES "
-              "level (the five MES types for one sub-goal). "
-              f"{len(plan)} plan-level and {len(mes_a)} MES-level assignments"
-              + (f", submitted {when.min():%Y-%m-%d} to {when.max():%Y-%m-%d}" if len(when) else "") + ".", "",
-              _md_table([(q, _money(r["min"]) + ("" if r["min"] == r["max"] else f" to {_money(r['max'])}"),
-                          int(r["count"]), f"{times.loc[q, 'median']:.0f} s", f"{times.loc[q, 'mean']:.0f} s")
-                         for q, r in rewards.iterrows()],
-                        ("question type", "reward", "assignments", "median time", "mean time")), "",
-              f"Effective pay: {_money(pay_overall)} per hour over all assignments (total reward "
-              f"{_money(float(a['reward_usd'].sum()))} for {total_hours:.1f} hours of work); per worker, median "
-              f"{_money(float(pay_workers.median()) if len(pay_workers) else float('nan'))} per hour. "
-              f"Median time per assignment: {secs.median():.0f} s.", "",
-              "Statuses: " + ", ".join(f"{k} {v}" for k, v in a["status"].value_counts().items()) + ".", "",
-              "## Preprocessing and labelling", "",
-              "Batch-results CSVs were ingested with `exeplan collection ingest` (validation of every row, "
-              "assignments keyed by AssignmentId). HTML in answers was reduced to plain text; answers longer "
-              "than 20,000 characters were kept out of the corpus. Instructions were split into sentences at "
-              "., ! or ? followed by white space, and at line breaks. Quality control flagged "
-              f"{reject_share:.1%} of the assignments with a rejecting flag (rushed, i.e. too fast with a low "
-              "approval rate; empty, gibberish, off "
-              "topic, copied prompt, near duplicate, oversized); flagged rows are kept and marked "
-              "(`instructions.qc_flags`, `rejecting_flag`), not removed. "
-              + ("Gold labels come from the simulator, which knows what each generated clause says. "
-                 if simulated else "")
-              + ("Human labels (`labels`) were made in exeplan's annotation tool. " if "labels" in raw else ""),
-              "",
-              "Privacy: worker IDs are replaced by salted HMAC-SHA256 hashes (`worker_hash`, stable within "
-              "this workspace); e-mail addresses and phone numbers in free text are replaced by `[email]` and "
-              "`[phone]`.", "",
-              "## Uses", "",
-              "Training and evaluating sub-goal classifiers, plan identification and MES extraction for "
-              "instruction-to-plan systems; studying crowd quality control. Not suitable for judging "
-              "real workers, and (being about one robot workcell) not a general instruction corpus.", "",
-              "## Distribution", "",
-              f"Files: {', '.join(f'`{n}.{fmt}`' for n in tables)}. License: CC BY 4.0.", "",
-              "## Maintenance", "",
-              "Regenerate with `exeplan export --format " + fmt + "` from the workspace's store; the "
-              "exeplan project maintains the code. Re-exports from the same workspace keep the same worker "
-              "hashes.", ""]
-    return "\n".join(parts)
+    configs = config_tables(raw, hasher)
+    paths = {(c, s): out / c / f"{s}.{fmt}" for c, splits in configs.items() for s in splits}
+    _remove_stale(out, set(paths.values()))
+    files: list[SplitFile] = []
+    for (config, split), path in paths.items():
+        _write_table(configs[config][split], path, fmt)
+        files.append(SplitFile(config, split, path.relative_to(out).as_posix(), configs[config][split].num_rows,
+                               path.stat().st_size))
+    card = data_card(ws, raw, out, files, fmt, contact=contact)
+    written = [*paths.values(), atomic_write_text(out / "README.md", card)]
+    written.append(atomic_write_text(out / "croissant.json", json.dumps(
+        dataset_croissant(ws, raw, files, fmt), indent=2, ensure_ascii=False) + "\n"))
+    return ExportResult(out=out, files=tuple(written),
+                        counts={c: sum(t.num_rows for t in splits.values()) for c, splits in configs.items()},
+                        splits={c: {s: t.num_rows for s, t in splits.items()} for c, splits in configs.items()})

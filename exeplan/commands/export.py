@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import UserError, add_workspace_argument, workspace_of
+from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "export", help="export the corpus and its labels as a dataset with a data card",
         description="Export the corpus store (instructions, sentences, MES answers) and its labels (the\n"
-                    "simulated crowd's gold where present, and WORKSPACE/store/labels.parquet if a person\n"
-                    "made one) as Parquet, JSON Lines or CSV files, with a data card README.md (Hugging\n"
-                    "Face YAML header and Datasheets-for-Datasets sections, numbers computed from the data).\n"
+                    "simulated crowd's gold where present, the volunteers' dev and lab sets as the validation\n"
+                    "and test splits of gold_instructions, and WORKSPACE/store/labels.parquet if a person made\n"
+                    "one) as Parquet, JSON Lines or CSV files, one folder per config and one file per split,\n"
+                    "with a data card README.md (Hugging Face YAML header with features and splits,\n"
+                    "Datasheets-for-Datasets sections with numbers computed from the data, a field\n"
+                    "dictionary) and a Croissant croissant.json. Needs the 'export' extra.\n"
                     "Worker IDs are replaced by salted hashes (the salt is created once in the workspace, so\n"
                     "hashes are stable across exports); e-mail addresses and phone numbers are scrubbed.",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -21,6 +24,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=("parquet", "jsonl", "csv"), default="parquet",
                    help="file format of the tables (default: parquet)")
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: WORKSPACE/export)")
+    p.add_argument("--contact", metavar="TEXT", default=None,
+                   help="who answers questions about the data, for the card's Contact section (default: the "
+                        "exeplan project's maintainers)")
+    needs(p, ("export",))
     p.set_defaults(func=_run)
 
 
@@ -36,8 +43,8 @@ def _run(args: argparse.Namespace) -> int:
     store = CorpusStore(ws)
     if store.is_empty():
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
-    result = export_dataset(ws, out, fmt=args.format)
-    for name, n in result.counts.items():
-        print(f"{name}: {n} rows")
-    print(f"wrote {out} (data card: {out / 'README.md'})")
+    result = export_dataset(ws, out, fmt=args.format, contact=args.contact)
+    for name, splits in result.splits.items():
+        print(f"{name}: " + ", ".join(f"{split} {n} rows" for split, n in splits.items()))
+    print(f"wrote {out} (data card: {out / 'README.md'}, Croissant: {out / 'croissant.json'})")
     return 0
