@@ -319,8 +319,9 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
               "hashes.", "",
               "## Version", "",
               f"Dataset version {version} (exeplan {__version__}), from corpus store version "
-              f"{store_version(workspace)}" + (f", last submission {published_at:%Y-%m-%d}" if published_at else "") + ". SHA-256 of "
-              f"the data files: `{data_digest(out, files)}`.", "",
+              f"{store_version(workspace)}"
+              + (f", last submission {published_at:%Y-%m-%d}" if published_at else "")
+              + f". SHA-256 of the data files: `{data_digest(out, files)}`.", "",
               "## Citation", "",
               "```bibtex", citation(raw, published_at, version), "```", "",
               "## Contact", "",
