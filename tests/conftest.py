@@ -9,11 +9,16 @@ writes copies it first (see ``tests/test_dashboards.py``).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 from exeplan.cli import main as exeplan
+
+# Nothing fetches from the network: the Hugging Face libraries (the export's tests) read these when imported.
+os.environ.setdefault("HF_DATASETS_OFFLINE", "1")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 
 @pytest.fixture(scope="session")

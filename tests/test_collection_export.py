@@ -74,15 +74,16 @@ def test_scrub_removes_emails_and_phones_but_not_measures() -> None:
 def test_export_parquet_anonymises_and_keeps_text(ws: Workspace, tmp_path: Path) -> None:
     out = tmp_path / "export"
     result = export_dataset(ws, out, fmt="parquet")
-    ins = pd.read_parquet(out / "instructions.parquet")
+    ins = pd.read_parquet(out / "instructions" / "train.parquet")
     assert "worker_id" not in ins and ins["worker_hash"].str.fullmatch(r"w_[0-9a-f]{16}").all()
     store_ins = CorpusStore(ws).table("instructions")
     assert sorted(ins["text"]) == sorted(store_ins["text"])  # no PII in the fixture: texts unchanged
     raw_ids = set(CorpusStore(ws).table("assignments")["worker_id"])
-    exported = "".join(p.read_bytes().decode("latin-1") for p in out.iterdir())
+    exported = "".join(p.read_bytes().decode("latin-1") for p in out.rglob("*") if p.is_file())
     assert not any(w in exported for w in raw_ids)  # no raw WorkerId anywhere in the export
     assert (ws.store / "worker_id_salt").exists() and not (out / "worker_id_salt").exists()
     assert result.counts["instructions"] == 9 and result.counts["mes_answers"] == 10
+    assert result.splits["gold_instructions"] == {"validation": 330, "test": 330}  # the volunteers' dev and lab
     flags = ins.set_index("instruction_id")["qc_flags"]
     assert list(flags["3ZAK8W07I4DQ0005"]) == ["empty", "too_fast"]
 
@@ -90,8 +91,8 @@ def test_export_parquet_anonymises_and_keeps_text(ws: Workspace, tmp_path: Path)
 def test_hashes_are_stable_across_exports_and_salted(ws: Workspace, tmp_path: Path) -> None:
     export_dataset(ws, tmp_path / "a")
     export_dataset(ws, tmp_path / "b", fmt="jsonl")
-    a = pd.read_parquet(tmp_path / "a" / "workers.parquet")["worker_hash"]
-    b = pd.read_json(tmp_path / "b" / "workers.jsonl", lines=True)["worker_hash"]
+    a = pd.read_parquet(tmp_path / "a" / "workers" / "train.parquet")["worker_hash"]
+    b = pd.read_json(tmp_path / "b" / "workers" / "train.jsonl", lines=True)["worker_hash"]
     assert list(a) == list(b)
     other = WorkerHasher(b"another salt")
     assert other.hash("A1B2C3D4E5F6G7") not in set(a)
@@ -104,9 +105,9 @@ def test_pii_in_answers_is_scrubbed(tmp_path: Path) -> None:
     CorpusStore(ws).ingest([write_batch(tmp_path / "b.csv", [plan_row(1, "W1", text)])])
     out = tmp_path / "export"
     export_dataset(ws, out, fmt="csv")
-    _, rows = read_csv(out / "instructions.csv")
+    _, rows = read_csv(out / "instructions" / "train.csv")
     assert rows[0]["text"] == "Drill a hole at the center. Questions? Mail [email] or call [phone]."
-    _, sentences = read_csv(out / "sentences.csv")
+    _, sentences = read_csv(out / "sentences" / "train.csv")
     assert "jane" not in " ".join(r["text"] for r in sentences)
 
 
@@ -121,10 +122,10 @@ def test_gold_and_human_labels_are_included_and_hashed(ws: Workspace, tmp_path: 
                   "label": ["CleanSpot"], "annotator": ["me"]}).to_parquet(ws.store / "labels.parquet")
     out = tmp_path / "export"
     export_dataset(ws, out)
-    gw = pd.read_parquet(out / "gold_workers.parquet")
+    gw = pd.read_parquet(out / "gold_workers" / "train.parquet")
     assert "worker_id" not in gw and gw["is_spammer"].tolist() == [False, True]
-    assert len(pd.read_parquet(out / "gold_units.parquet")) == 2
-    assert len(pd.read_parquet(out / "labels.parquet")) == 1
+    assert len(pd.read_parquet(out / "gold_units" / "train.parquet")) == 2
+    assert len(pd.read_parquet(out / "labels" / "train.parquet")) == 1
     card = (out / "README.md").read_text()
     assert "| CleanSpot | 1 | 50.0% |" in card and "Spammers among the workers (gold): 1 of 2." in card
     assert "machine-generated" in card  # gold from the simulator: the card says the data is simulated
@@ -138,14 +139,19 @@ def test_data_card_header_and_numbers(ws: Workspace, tmp_path: Path) -> None:
     assert card.startswith("---\n")
     header = yaml.safe_load(card.split("---\n")[1])
     assert header["language"] == ["en"] and header["license"] == "cc-by-4.0"
-    assert header["size_categories"] == ["n<1K"] and header["annotations_creators"] == ["crowdsourced"]
+    assert header["size_categories"] == ["n<1K"] and header["annotations_creators"] == ["machine-generated"]
+    assert header["language_creators"] == ["crowdsourced", "machine-generated"]  # the crowd's and the volunteers' texts
     assert "text-classification" in header["task_categories"]
-    configs = {c["config_name"]: c["data_files"][0]["path"] for c in header["configs"]}
-    assert configs["instructions"] == "instructions.jsonl"
-    for path in configs.values():
-        assert (out / path).exists()
+    configs = {c["config_name"]: {f["split"]: f["path"] for f in c["data_files"]} for c in header["configs"]}
+    assert configs["instructions"] == {"train": "instructions/train.jsonl"}
+    assert configs["gold_instructions"] == {"validation": "gold_instructions/validation.jsonl",
+                                            "test": "gold_instructions/test.jsonl"}  # no crowd gold: no train
+    for splits in configs.values():
+        for path in splits.values():
+            assert (out / path).exists()
     for section in ("## Motivation", "## Composition", "## Collection process", "## Preprocessing and labelling",
-                    "## Uses", "## Distribution", "## Maintenance"):
+                    "## Uses", "## Distribution", "## Maintenance", "## Dataset structure", "### Field dictionary",
+                    "## Bias, risks and limitations", "## Version", "## Citation", "## Contact"):
         assert section in card
     # Real numbers: 9 instructions, rewards of both HITs, pay = total reward / total time.
     assert "| instructions (plan-level answers) | 9 |" in card
@@ -153,13 +159,13 @@ def test_data_card_header_and_numbers(ws: Workspace, tmp_path: Path) -> None:
     a = CorpusStore(ws).table("assignments")
     pay = a["reward_usd"].sum() / a["work_time_s"].sum() * 3600
     assert f"Effective pay: ${pay:.2f} per hour" in card
-    lines = (out / "instructions.jsonl").read_text().splitlines()
+    lines = (out / "instructions" / "train.jsonl").read_text().splitlines()
     assert len(lines) == 9 and json.loads(lines[0])["instruction_id"] == "3ZAK8W07I4DQ0000"
 
 
 def test_csv_export_round_trips_lists(ws: Workspace, tmp_path: Path) -> None:
     export_dataset(ws, tmp_path / "e", fmt="csv")
-    df = pd.read_csv(tmp_path / "e" / "instructions.csv")
+    df = pd.read_csv(tmp_path / "e" / "instructions" / "train.csv")
     flags = {i: json.loads(f) for i, f in zip(df["instruction_id"], df["qc_flags"], strict=True)}
     assert flags["3ZAK8W07I4DQ0005"] == ["empty", "too_fast"] and flags["3ZAK8W07I4DQ0000"] == ["low_approval"]
 

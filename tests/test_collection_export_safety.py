@@ -83,7 +83,7 @@ def test_export_onto_an_unwritable_path_is_refused(ws: Workspace, capsys: pytest
 
 def test_the_default_and_an_outside_folder_still_work(ws: Workspace, tmp_path: Path) -> None:
     assert main(["export", "--workspace", str(ws.root)]) == 0
-    assert (ws.export / "instructions.parquet").exists()
+    assert (ws.export / "instructions" / "train.parquet").exists()
     assert main(["export", "--workspace", str(ws.root), "--out", str(tmp_path / "new" / "deep")]) == 0
     assert (tmp_path / "new" / "deep" / "README.md").exists()
 
@@ -101,17 +101,17 @@ def test_the_helper_escapes_what_owasp_lists_and_leaves_numbers() -> None:
 def test_csv_export_escapes_formulas_and_parquet_jsonl_keep_them(ws: Workspace, tmp_path: Path) -> None:
     for fmt in ("csv", "parquet", "jsonl"):
         export_dataset(ws, tmp_path / fmt, fmt=fmt)
-    csv_texts = {r["text"] for r in read_csv(tmp_path / "csv" / "instructions.csv")}
+    csv_texts = {r["text"] for r in read_csv(tmp_path / "csv" / "instructions" / "train.csv")}
     assert {"'" + t for t in HOSTILE.values()} <= csv_texts
     assert "Drill a hole at the center, then clean it with the brush." in csv_texts
-    sentences = {r["text"] for r in read_csv(tmp_path / "csv" / "sentences.csv")}
+    sentences = {r["text"] for r in read_csv(tmp_path / "csv" / "sentences" / "train.csv")}
     assert "'" + HYPERLINK in sentences and HYPERLINK not in sentences
-    parquet = set(pd.read_parquet(tmp_path / "parquet" / "instructions.parquet")["text"])
+    parquet = set(pd.read_parquet(tmp_path / "parquet" / "instructions" / "train.parquet")["text"])
     jsonl = {json.loads(line)["text"] for line in
-             (tmp_path / "jsonl" / "instructions.jsonl").read_text(encoding="utf-8").splitlines()}
+             (tmp_path / "jsonl" / "instructions" / "train.jsonl").read_text(encoding="utf-8").splitlines()}
     assert set(HOSTILE.values()) <= parquet and set(HOSTILE.values()) <= jsonl
     # No cell of any exported CSV starts with a formula character unescaped (numbers aside).
-    for path in (tmp_path / "csv").glob("*.csv"):
+    for path in (tmp_path / "csv").rglob("*.csv"):
         for row in read_csv(path):
             assert all(escape_cell(v) == v for v in row.values()), (path.name, row)
 

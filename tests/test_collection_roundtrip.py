@@ -41,7 +41,7 @@ def test_ingest_then_export_round_trips_every_instruction(batch: tuple[list[str]
         report = CorpusStore(ws).ingest([path])
         assert report.new == len(texts)
         export_dataset(ws, root / "export")
-        out = pd.read_parquet(root / "export" / "instructions.parquet").set_index("instruction_id")
+        out = pd.read_parquet(root / "export" / "instructions" / "train.parquet").set_index("instruction_id")
         assert len(out) == len(texts)
         for row, text in zip(rows, texts, strict=True):
             assert out.loc[row["AssignmentId"], "text"] == text
@@ -71,6 +71,6 @@ def test_the_simulated_crowd_round_trips(tmp_path: Path) -> None:
     assert shapes == {"flat", "task_answers"}  # the crowd writes both answer shapes (CONTRACTS.md)
     CorpusStore(ws).ingest(sorted(ws.crowd.glob("*_batch_*.csv")))
     export_dataset(ws, tmp_path / "export")
-    out = pd.read_parquet(tmp_path / "export" / "instructions.parquet").set_index("instruction_id")["text"]
+    out = pd.read_parquet(tmp_path / "export" / "instructions" / "train.parquet").set_index("instruction_id")["text"]
     assert len(out) == len(expected) == 120
     assert {k: out[k] for k in expected} == {k: scrub(v) for k, v in expected.items()}

@@ -241,7 +241,7 @@ def test_export_writes_the_dataset_and_card(monkeypatch: pytest.MonkeyPatch, wor
     at.button(key="export.run").click().run()
     assert not at.exception
     out = workspace / "export" / "jsonl"
-    assert (out / "README.md").exists() and (out / "instructions.jsonl").exists()
+    assert (out / "README.md").exists() and (out / "instructions" / "train.jsonl").exists()
     assert any(m.startswith("# exePlan robot instructions") for m in texts(at, "markdown"))
     assert at.get("download_button")
 

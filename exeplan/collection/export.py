@@ -50,6 +50,7 @@ import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
+from functools import cache
 from pathlib import Path
 from typing import Any, Final, Literal
 
@@ -210,11 +211,30 @@ def _triples(mes: Any) -> list[dict[str, str]]:
     return [{"subgoal": str(m[0]), "type": str(m[1]), "value": str(m[2])} for m in (mes if mes is not None else [])]
 
 
+@cache
+def _volunteer_rows() -> dict[str, tuple[dict[str, Any], ...]]:
+    from exeplan.collection.volunteers import read_split, writer_kinds
+
+    kinds = writer_kinds()
+    return {split: tuple({"instruction_id": str(r["id"]), "source": "volunteers", "writer": r["writer"],
+                          "writer_kind": kinds.get(r["writer"]), "task": r["gold"]["task"],
+                          "spot": (r.get("prompt") or {}).get("location"), "text": scrub(r["text"]),
+                          "world": World.from_json(r.get("world")).to_json(), "subgoals": list(r["gold"]["subgoals"]),
+                          "mes": _triples(r["gold"].get("mes")), "goal": _goal(r["gold"].get("goal")),
+                          "is_spam": False} for r in read_split(name))
+            for split, name in (("validation", "dev"), ("test", "lab"))}
+
+
+def volunteer_rows() -> dict[str, list[dict[str, Any]]]:
+    """The volunteers' dev and lab sets as ``gold_instructions`` rows (``validation``, ``test``); package
+    data, so made once per process (fresh copies returned)."""
+    return {split: json.loads(json.dumps(rows)) for split, rows in _volunteer_rows().items()}
+
+
 def gold_instruction_rows(raw: Mapping[str, pd.DataFrame], hasher: WorkerHasher) -> dict[str, list[dict[str, Any]]]:
     """The ``gold_instructions`` config's rows per split: the crowd's gold in ``train`` (where the workspace
     has it), the volunteers' dev set in ``validation`` and their lab set in ``test``."""
     from exeplan.collection.crowd.scenarios import goal_of
-    from exeplan.collection.volunteers import read_split, writer_kinds
 
     out: dict[str, list[dict[str, Any]]] = {}
     if "gold_instructions" in raw:
@@ -230,14 +250,7 @@ def gold_instruction_rows(raw: Mapping[str, pd.DataFrame], hasher: WorkerHasher)
                          "mes": _triples(r.mes), "goal": None if r.is_spam else _goal(goal_of(subgoals, r.spot)),
                          "is_spam": bool(r.is_spam)})
         out["train"] = rows
-    kinds = writer_kinds()
-    for split, name in (("validation", "dev"), ("test", "lab")):
-        out[split] = [{"instruction_id": str(r["id"]), "source": "volunteers", "writer": r["writer"],
-                       "writer_kind": kinds.get(r["writer"]), "task": r["gold"]["task"],
-                       "spot": (r.get("prompt") or {}).get("location"), "text": scrub(r["text"]),
-                       "world": World.from_json(r.get("world")).to_json(), "subgoals": list(r["gold"]["subgoals"]),
-                       "mes": _triples(r["gold"].get("mes")), "goal": _goal(r["gold"].get("goal")), "is_spam": False}
-                      for r in read_split(name)]
+    out.update(volunteer_rows())
     return out
 
 
@@ -247,8 +260,10 @@ def _arrow(df: pd.DataFrame | list[dict[str, Any]], config: str) -> pa.Table:
     if isinstance(df, list):
         return pa.Table.from_pylist(df, schema=schema)
     frame = df.copy()
-    for f in schema:  # list columns as Python lists (pandas holds NumPy arrays or lists)
-        if pa.types.is_list(f.type):
+    for f in schema:
+        if f.name not in frame:  # a table from an earlier release, without a newer column: null
+            frame[f.name] = None
+        elif pa.types.is_list(f.type):  # list columns as Python lists (pandas holds NumPy arrays or lists)
             frame[f.name] = [None if v is None else list(v) for v in frame[f.name]]
     return pa.Table.from_pandas(frame[schema.names], schema=schema, preserve_index=False).replace_schema_metadata(None)
 
