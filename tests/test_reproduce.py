@@ -135,7 +135,10 @@ def test_no_interval_is_a_point_at_1(runs) -> None:  # type: ignore[no-untyped-d
              for p, v in flatten({k: tables[k] for k in ("table3", "table4", "table5", "executability")}).items()]
     cells += [(saved["beyond_intervals"], metric_name(p), v) for p, v in flatten(saved["beyond"]).items()
               if metric_name(p) in saved["beyond_intervals"]]
+    held = saved["heldout_table3"]
     at_one = [(name, iv[name]) for iv, name, v in cells if v == 1.0]
+    at_one += [(f"heldout {d} {k}", held["intervals"][d][k]) for d, a in held["averages"].items()
+               for k, v in a.items() if v == 1.0]
     assert at_one  # the small lab set has cells at 1.0
     for name, (lo, hi) in at_one:
         assert hi == 1.0 and lo < 1.0, name
