@@ -74,11 +74,13 @@ def test_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert len(decisions) == 9 and ((decisions["Approve"] == "X") != (decisions["Reject"] != "")).all()
 
     assert main(["export", *w, "--format", "jsonl"]) == 0
-    assert "instructions: 9 rows" in capsys.readouterr().out
-    assert (ws / "export" / "README.md").read_text().startswith("---\nlanguage:\n- en\n")
+    stdout = capsys.readouterr().out
+    assert "instructions: 9 rows\n" in stdout and "gold_instructions: 660 rows (validation 330, test 330)" in stdout
+    card = (ws / "export" / "README.md").read_text()
+    assert card.startswith("---\n") and "\nlanguage:\n- en\n" in card.split("\n---\n")[0]
     out = tmp_path / "ds"
     assert main(["export", *w, "--out", str(out)]) == 0
-    assert len(pd.read_parquet(out / "sentences.parquet")) == 15
+    assert len(pd.read_parquet(out / "sentences" / "train.parquet")) == 15
 
 
 @pytest.mark.parametrize(("args", "expected"), [

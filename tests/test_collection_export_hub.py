@@ -204,5 +204,5 @@ def test_the_command_says_where_the_croissant_file_is(crowd_ws: Workspace, tmp_p
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     assert exeplan(["export", "--workspace", str(crowd_ws.root), "--out", str(tmp_path / "cli")]) == 0
     stdout = capsys.readouterr().out
-    assert "gold_instructions: train " in stdout and ", validation 330 rows, test 330 rows" in stdout
+    assert "gold_instructions: " in stdout and " rows (train " in stdout and ", validation 330, test 330)" in stdout
     assert f"Croissant: {tmp_path / 'cli' / 'croissant.json'}" in stdout

@@ -45,6 +45,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
     result = export_dataset(ws, out, fmt=args.format, contact=args.contact)
     for name, splits in result.splits.items():
-        print(f"{name}: " + ", ".join(f"{split} {n} rows" for split, n in splits.items()))
+        print(f"{name}: {result.counts[name]} rows"
+              + ("" if list(splits) == ["train"] else f" ({', '.join(f'{s} {n}' for s, n in splits.items())})"))
     print(f"wrote {out} (data card: {out / 'README.md'}, Croissant: {out / 'croissant.json'})")
     return 0
