@@ -244,6 +244,8 @@ def test_export_writes_the_dataset_and_card(monkeypatch: pytest.MonkeyPatch, wor
     assert (out / "README.md").exists() and (out / "instructions" / "train.jsonl").exists()
     assert any(m.startswith("# exePlan robot instructions") for m in texts(at, "markdown"))
     assert at.get("download_button")
+    # the tables of every config folder can be previewed
+    assert "instructions/train.jsonl" in [str(o) for o in at.selectbox(key="export.preview").options]
 
 
 def test_cli_starts_streamlit_headless_on_localhost(tmp_path: Path) -> None:

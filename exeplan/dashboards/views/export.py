@@ -85,10 +85,10 @@ def main() -> None:
         st.markdown(body)
     with source:
         st.code(card_path.read_text(encoding="utf-8"), language="markdown")
-    tables = sorted(p for p in out.glob(f"*.{fmt}"))
+    tables = sorted(p for p in out.rglob(f"*.{fmt}"))  # one folder per config: OUT/<config>/<split>.<fmt>
     if tables:
         st.subheader("Tables")
-        chosen = st.selectbox("Preview", tables, format_func=lambda p: p.name, key="export.preview")
+        chosen = st.selectbox("Preview", tables, format_func=lambda p: str(p.relative_to(out)), key="export.preview")
         st.dataframe(preview_table(chosen), hide_index=True, width="stretch", key="export.table")
     key = tree_mtimes(out)
     st.download_button(f"Download the {fmt} dataset (ZIP)", zipped(str(out), key), file_name=f"exeplan-{fmt}.zip",
