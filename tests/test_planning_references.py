@@ -141,3 +141,18 @@ def test_a_spot_left_alone_gives_no_step_its_spot(planner) -> None:  # type: ign
     text = "Clean the upper right. The middle one is messy too but leave it alone. Sweep it till it's clean."
     plan = planner.plan(text, BOARD)
     assert ("CleanSpot", "loc", "center") not in {tuple(m) for m in plan.mentioned_mes}
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    ("Drill a hole at the upper right. Then clean the dust with the brush (no air hose on the rack).", "brush"),
+    ("Clean the upper right with the rag (no cloth available).", "rag"),
+    ("Sweep the upper right with the brush, no, the broom.", "broom"),  # a repair, its article between
+])
+def test_no_before_a_tool_says_it_is_absent_not_a_repair(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, BOARD)
+    assert (C, "tool", tool) in {tuple(m) for m in plan.mentioned_mes}
+
+
+def test_a_hole_the_spot_already_has_is_no_step(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "bottom right one has a hole already but its kinda dirty so wipe it w the cloth first then put the screw in"
+    assert planner.plan(text, BOARD).subgoals == (C, I)

@@ -771,8 +771,12 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozense
             between.discard("no")
         lead = [w for w in toks[m.end:nxt.start] if w not in ("the", "that", "this")]
         contrast = "but" in between and bool(lead) and lead[-1] in _PLACE_PREPOSITIONS
-        if (REPAIR_WORDS | FOCUS_WORDS) & between or contrast:  # "same as at the center, but at the upper right"
-            continue
+        # "with the brush (no air hose on the rack)": a "no" right before the next mention says it is absent, it
+        # repairs nothing ("the brush, no, the broom" has its article between).
+        absent_next = toks[nxt.start - 1:nxt.start] in (["no"], ["without"]) and not (
+            (REPAIR_WORDS | FOCUS_WORDS) & (between - {"no"}))
+        if ((REPAIR_WORDS | FOCUS_WORDS) & between or contrast) and not absent_next:
+            continue  # "same as at the center, but at the upper right"
         out.append(m)
     return out
 

@@ -427,6 +427,10 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
         return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
+    # "middle one has a hole already": a having that the board already shows.
+    if token.dep == "dobj" and head.lemma.lower() == "have" and any(
+            x.head == head.i and x.text.lower() == "already" for x in toks):
+        return True
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
 
