@@ -94,24 +94,53 @@ def _differences(a: Path, b: Path) -> list[str]:
     return sorted(".".join(k) for k in set(fa) | set(fb) if fa.get(k) != fb.get(k))
 
 
-def run_against(baseline: str, quick: bool = False) -> dict[str, Any]:
-    """A fresh reproduce of ``baseline`` and of this checkout, one after the other, compared stage by stage."""
+def _supported(args: list[str], help_text: str) -> list[str]:
+    """``args`` without the options a command's ``--help`` does not list (an older commit lacks e.g. ``--quiet``).
+
+    >>> _supported(["--workspace", "W", "--quiet", "--jobs", "2", "--workers", "60"], "--workspace DIR --workers N")
+    ['--workspace', 'W', '--workers', '60']
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(args):
+        opt = args[i]
+        takes_value = i + 1 < len(args) and not args[i + 1].startswith("--")
+        if not opt.startswith("--") or re.search(rf"{re.escape(opt)}\b", help_text):
+            out.extend(args[i: i + 1 + takes_value])
+        i += 1 + takes_value
+    return out
+
+
+def run_against(baseline: str, quick: bool = False, jobs_check: bool = True) -> dict[str, Any]:
+    """A fresh reproduce of ``baseline`` and of this checkout, one after the other, compared stage by stage.
+
+    HEAD runs with ``--jobs 2``; with ``jobs_check`` it runs once more with ``--jobs 1`` and the two
+    ``tables.json`` are compared byte for byte (``tables_identical_jobs_1_2``).
+    """
     import exeplan
 
     here = Path(exeplan.__file__).resolve().parents[1]
     root = Path(tempfile.mkdtemp(prefix="exeplan-bench-baseline-"))
     commit = _export(here, baseline, root / "base")
     shutil.copytree(here / "exeplan", root / "head" / "exeplan", ignore=shutil.ignore_patterns("__pycache__"))
+    (root / "head1").mkdir()
     out: dict[str, Any] = {"benchmark": "reproduce", "quick": quick, "baseline": commit}
     logs: dict[str, str] = {}
     from exeplan.annotation.huric import ENV_VAR, huric_folder
 
     huric = huric_folder()  # found beside this checkout; the exported trees would not find it on their own
-    for side in ("base", "head"):  # alternately: the baseline first, then HEAD, on the same machine
-        env = {**os.environ, "PYTHONPATH": str(root / side), **({ENV_VAR: str(huric)} if huric else {})}
-        args = [sys.executable, "-m", "exeplan.cli", "reproduce", "--workspace", str(root / side / "ws"), "--quiet",
-                *(QUICK_ARGS if quick else ())]
-        progress(f"reproduce: {side} ({commit[:10] if side == 'base' else 'HEAD'}) fresh run, log {root / side}.log")
+    sides = [("base", "base", ()), ("head", "head", ("--jobs", "2"))]
+    if jobs_check:
+        sides.append(("head_jobs1", "head", ("--jobs", "1")))
+    for side, code, extra in sides:  # alternately: the baseline first, then HEAD, on the same machine
+        env = {**os.environ, "PYTHONPATH": str(root / code), **({ENV_VAR: str(huric)} if huric else {})}
+        cmd = [sys.executable, "-m", "exeplan.cli", "reproduce"]
+        help_text = subprocess.run([*cmd, "--help"], env=env, cwd=root, capture_output=True, text=True,
+                                   check=True).stdout  # cwd: "-m" would import the exeplan of the current folder
+        args = [*cmd, *_supported(["--workspace", str(root / side / "ws"), "--quiet", *extra,
+                                   *(QUICK_ARGS if quick else ())], help_text)]
+        progress(f"reproduce: {side} ({commit[:10] if code == 'base' else 'HEAD'}) fresh run "
+                 f"{' '.join(args[4:])}, log {root / side}.log")
         cpu0 = _cpu_children()
         wall, rss, rc = _run_child(args, root / f"{side}.log", env)
         if rc != 0:
@@ -120,20 +149,26 @@ def run_against(baseline: str, quick: bool = False) -> dict[str, Any]:
         out[f"{side}_cpu_seconds"] = round(_cpu_children() - cpu0, 2)
         out[f"{side}_peak_rss_mb"] = round(rss / 2**20, 1)
         logs[side] = (root / f"{side}.log").read_text(encoding="utf-8")
+        out[f"{side}_stage_seconds"] = stage_seconds(logs[side])
         progress(f"reproduce: {side} {wall:.1f} s wall, {out[f'{side}_cpu_seconds']:.1f} s CPU")
-    base, head = stage_seconds(logs["base"]), stage_seconds(logs["head"])
-    out["base_stage_seconds"], out["head_stage_seconds"] = base, head
+    base, head = out["base_stage_seconds"], out["head_stage_seconds"]
     out["stage_wall_ratio"] = {k: round(head[k] / base[k], 3) for k in base if k in head and base[k] > 0}
     wall_ratio = out["head_wall_seconds"] / out["base_wall_seconds"]
     cpu_ratio = out["head_cpu_seconds"] / out["base_cpu_seconds"] if out["base_cpu_seconds"] else float("nan")
     out["wall_ratio"], out["cpu_ratio"] = round(wall_ratio, 3), round(cpu_ratio, 3)
-    diff = _differences(*(root / side / "ws" / "reports" / "tables.json" for side in ("base", "head")))
+    tables = {side: root / side / "ws" / "reports" / "tables.json" for side, _, _ in sides}
+    diff = _differences(tables["base"], tables["head"])
     out["tables_identical"] = not diff
     out["tables_differences"] = diff
     out["targets"] = {
         "wall_half_of_baseline": target("HEAD's wall <= 0.5x the baseline's", wall_ratio, wall_ratio <= 0.5),
         "cpu_half_of_baseline": target("HEAD's CPU <= 0.5x the baseline's", cpu_ratio, cpu_ratio <= 0.5),
     }
+    if jobs_check:
+        same = tables["head"].read_bytes() == tables["head_jobs1"].read_bytes()
+        out["tables_identical_jobs_1_2"] = same
+        out["targets"]["tables_jobs_1_2"] = target("tables.json byte-identical for --jobs 1 and --jobs 2",
+                                                   float(same), same)
     return out
 
 

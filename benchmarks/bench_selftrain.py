@@ -61,8 +61,9 @@ def run(quick: bool = False) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_cost_exponent`` (over
-        ``fast_pool_sizes``, with ``fast_seconds_by_pool``), ``fast_fits`` /
+        ``n_unlabelled``, per learner ``*_seconds`` (wall) and ``*_test_precision``, ``fast_cost_exponent``
+        (of CPU time, over ``fast_pool_sizes``, with ``fast_cpu_seconds_by_pool``; ``fast_wall_exponent`` of
+        ``fast_seconds_by_pool``), ``fast_fits`` /
         ``faithful_fits``, ``speedup_vs_faithful`` and ``speedup_vs_sklearn`` (their seconds over fast's),
         ``label_agreement`` (fast vs faithful), ``batch_*`` (batch mode's time, speed-up, agreement),
         ``sklearn_label_agreement`` (vs faithful, units it labelled),
@@ -79,9 +80,9 @@ def run(quick: bool = False) -> dict[str, Any]:
     args = (s.X_seed, s.y_seed, s.X_pool, s.X_test, s.y_test)
 
     progress(f"selftrain: fast mode on {n} units")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     fast = self_train(*args, WarmLinearSVC(), mode="fast", eval_every=100)
-    t_fast = time.perf_counter() - t0
+    t_fast, c_fast = time.perf_counter() - t0, time.process_time() - c0
     progress(f"selftrain: fast {t_fast:.1f} s ({fast.n_fits} fits); faithful mode (one fit per unit)")
     t0 = time.perf_counter()
     faithful = self_train(*args, make_classifier("svm"), mode="faithful", eval_every=100)
@@ -94,18 +95,23 @@ def run(quick: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     sk_labels, sk_acc = _sklearn_self_training(s)
     t_sk = time.perf_counter() - t0
-    sizes, costs = [], []
+    sizes, costs, cpu_costs = [], [], []
     for m in (p for p in EXPONENT_POOLS if p < n):
         small = selftrain_inputs(corpus, m)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         self_train(small.X_seed, small.y_seed, small.X_pool, small.X_test, small.y_test, WarmLinearSVC(),
                    mode="fast", eval_every=100)
         sizes.append(small.X_pool.shape[0])
         costs.append(time.perf_counter() - t0)
-        progress(f"selftrain: fast on {sizes[-1]} units {costs[-1]:.1f} s")
+        cpu_costs.append(time.process_time() - c0)
+        progress(f"selftrain: fast on {sizes[-1]} units {costs[-1]:.1f} s ({cpu_costs[-1]:.1f} s CPU)")
     sizes.append(n)
     costs.append(t_fast)
-    exponent = fitted_exponent(sizes, costs)
+    cpu_costs.append(c_fast)
+    # The cost is CPU time: the fast runs are one thread (BLAS limited to one), so it is the work done,
+    # while wall time on a shared machine also counts the time other people's processes held the cores.
+    exponent = fitted_exponent(sizes, cpu_costs)
+    wall_exponent = fitted_exponent(sizes, costs)
 
     agree = float(np.mean(fast.labels == faithful.labels))
     done = sk_labels != ""
@@ -139,12 +145,14 @@ def run(quick: bool = False) -> dict[str, Any]:
         "sklearn_test_precision": round(sk_acc, 4),
         "fast_pool_sizes": sizes,
         "fast_seconds_by_pool": [round(c, 3) for c in costs],
+        "fast_cpu_seconds_by_pool": [round(c, 3) for c in cpu_costs],
         "fast_cost_exponent": round(exponent, 3),
+        "fast_wall_exponent": round(wall_exponent, 3),
         "targets": {
             "fast_vs_faithful_speedup": target(">= 10x faster than faithful", speedup, speedup >= 10),
             "label_agreement": target(">= 0.995 of labels equal to faithful", agree, agree >= 0.995),
-            "fast_cost_exponent": target("fitted cost exponent <= 1.15 over 250 / 1000 / 4000 units", exponent,
-                                         exponent <= 1.15),
+            "fast_cost_exponent": target("fitted cost (CPU time) exponent <= 1.15 over 250 / 1000 / 4000 units",
+                                         exponent, exponent <= 1.15),
         },
     }
 
