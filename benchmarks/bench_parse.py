@@ -85,10 +85,10 @@ def run(quick: bool = False) -> dict[str, Any]:
         "ratio_cpu": round(best_spacy[1] / best_ours[1], 3),
         "rounds": rounds,
         "targets": {
-            "rate_vs_spacy": target(">= 0.8 x spaCy nlp.pipe rate (wall)", ratio, ratio >= 0.8),
+            "rate_vs_spacy": target(">= 0.9 x spaCy nlp.pipe rate (wall)", ratio, ratio >= 0.9),
             # CPU time is what a busy shared machine does not distort (both sides single-threaded).
-            "rate_vs_spacy_cpu": target(">= 0.8 x spaCy nlp.pipe rate (CPU time)", best_spacy[1] / best_ours[1],
-                                        best_spacy[1] / best_ours[1] >= 0.8),
+            "rate_vs_spacy_cpu": target(">= 0.9 x spaCy nlp.pipe rate (CPU time)", best_spacy[1] / best_ours[1],
+                                        best_spacy[1] / best_ours[1] >= 0.9),
         },
     }
 

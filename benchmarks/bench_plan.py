@@ -13,7 +13,9 @@ to one thread: the target is per core.
 The cost of the language path's components of 2026-12-17 (the normaliser's rewrite table, the step
 patterns, the step resolver) is measured in the same loop: the same planner with them switched off (the
 spelling corrector alone, no pattern steps, no resolution) plans each instruction too, and
-``language_ratio_p50`` is exePlan's p50 over that one's (target: at most 1.2).
+``language_ratio_p50`` is exePlan's p50 over that one's (target: at most 1.2). The planner's spaCy pipeline
+alone (``nlp.pipe`` on the sentences of the normalised text, what the planner hands spaCy) is timed in the
+same loop too: ``spacy_ratio_p50`` is exePlan's p50 over its (issue 16: at most 1.15).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     from threadpoolctl import threadpool_limits
 
     from exeplan.annotation.parsing import Parser
+    from exeplan.collection.sentences import split_sentences
     from exeplan.planning.literal import LiteralPlanner
     from exeplan.planning.planner import Planner
 
@@ -57,6 +60,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     warm, timed = items[:20], items[20:20 + n]
 
     ours, base, ours_cpu, lean = [], [], [], []  # ours_cpu: this process's CPU time per call (one core's work)
+    spacy, spacy_cpu = [], []  # the planner's spaCy pipeline alone on the sentences it parses for that text
+    nlp = planner.parser.nlp
     with threadpool_limits(1):
         for iid, text, world in warm:  # warm-up: spaCy, the spelling normaliser, first-call allocations
             planner.plan(text, world, id=iid)
@@ -72,6 +77,12 @@ def run(quick: bool = False) -> dict[str, Any]:
             with _no_pattern_steps():
                 without.plan(text + " ", world, id=iid)  # another text: no memo hit from the call before
             t3 = time.perf_counter()
+            sentences = split_sentences(planner.normalise(text))  # what the planner hands spaCy (not timed)
+            t4, c4 = time.perf_counter(), time.process_time()
+            for _ in nlp.pipe(sentences, batch_size=planner.parser.batch_size):
+                pass
+            spacy.append(time.perf_counter() - t4)
+            spacy_cpu.append(time.process_time() - c4)
             base.append(t1 - t0)
             ours.append(t2 - t1)
             ours_cpu.append(c2 - c1)
@@ -81,6 +92,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     p50, p99 = float(np.percentile(o, 50)), float(np.percentile(o, 99))
     oc = np.array(ours_cpu) * 1000
     cpu50, cpu99 = float(np.percentile(oc, 50)), float(np.percentile(oc, 99))
+    spacy50 = float(np.percentile(np.array(spacy) * 1000, 50))
+    spacy_cpu50 = float(np.percentile(np.array(spacy_cpu) * 1000, 50))
     return {
         "benchmark": "plan",
         "quick": quick,
@@ -99,6 +112,10 @@ def run(quick: bool = False) -> dict[str, Any]:
         "ratio_p50": round(p50 / float(np.percentile(b, 50)), 2),
         "without_new_components_p50_ms": round(float(np.percentile(np.array(lean) * 1000, 50)), 3),
         "language_ratio_p50": round(p50 / float(np.percentile(np.array(lean) * 1000, 50)), 3),
+        "spacy_p50_ms": round(spacy50, 3),
+        "spacy_cpu_p50_ms": round(spacy_cpu50, 3),
+        "spacy_ratio_p50": round(p50 / spacy50, 3),
+        "spacy_ratio_cpu_p50": round(cpu50 / spacy_cpu50, 3),
         # Both planners' CPU time over their wall time: below 1 means the machine was busy.
         "cpu_share": round(cpu_all / wall_all, 3),
         "training_workspace": str(ws),
@@ -108,6 +125,11 @@ def run(quick: bool = False) -> dict[str, Any]:
             # On a shared machine the wall clock includes waiting for a core; CPU time is one core's work.
             "p50_latency_cpu": target("p50 <= 15 ms CPU per instruction", cpu50, cpu50 <= 15),
             "p99_latency_cpu": target("p99 <= 50 ms CPU per instruction", cpu99, cpu99 <= 50),
+            # Issue 16 item 4: the planner costs little beyond the spaCy pipeline it runs on the same text.
+            "vs_spacy_pipeline": target("p50 <= 1.15x the p50 of its spaCy pipeline on the same instructions",
+                                        p50 / spacy50, p50 <= 1.15 * spacy50),
+            "vs_spacy_pipeline_cpu": target("CPU p50 <= 1.15x its spaCy pipeline's CPU p50", cpu50 / spacy_cpu50,
+                                            cpu50 <= 1.15 * spacy_cpu50),
             "language_components": target("p50 <= 1.2x the planner without the 2026-12-17 language components",
                                           p50 / float(np.percentile(np.array(lean) * 1000, 50)),
                                           p50 <= 1.2 * float(np.percentile(np.array(lean) * 1000, 50))),

@@ -103,8 +103,9 @@ def run(quick: bool = False) -> dict[str, Any]:
     was_up = ray.is_initialized()
     t0 = time.perf_counter()
     if not was_up:
-        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-        os.environ.setdefault("RAY_worker_niceness", "0")  # as the engine's own local instance (see distributed)
+        from exeplan.distributed import local_instance_settings
+
+        local_instance_settings()  # as the engine's own local instance
         ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, configure_logging=False,
                  _node_ip_address="127.0.0.1")
     result["ray_start_seconds"] = time.perf_counter() - t0

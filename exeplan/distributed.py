@@ -45,6 +45,8 @@ JSONL_SUFFIXES: tuple[str, ...] = (".jsonl", ".json", ".ndjson")
 PARQUET_SUFFIXES: tuple[str, ...] = (".parquet", ".pq")
 #: Rows per block of a Parquet file read (the blocks the datasource yields have the actors' batch size).
 _BLOCK_ROWS = 1024
+#: Ray Data's target block size here: below any row, so that blocks are rows (see :func:`connected`).
+_SMALL_BLOCK_BYTES = 1
 
 
 class EngineError(RuntimeError):
@@ -84,10 +86,7 @@ def connected(address: str | None = None) -> Iterator[Any]:
             if address:
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
             else:  # a local instance for this command: no dashboard, no usage report, only this host
-                os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-                # Ray runs its workers at niceness 15; on a shared machine they would then lose every core
-                # to the other users' work (measured: 5x slower than the local engine at a load of 14).
-                os.environ.setdefault("RAY_worker_niceness", "0")
+                local_instance_settings()
                 ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False,
                          _node_ip_address="127.0.0.1")
         except (ConnectionError, RuntimeError, ValueError) as e:
@@ -101,11 +100,33 @@ def connected(address: str | None = None) -> Iterator[Any]:
     ctx = ray.data.DataContext.get_current()
     ctx.execution_options.preserve_order = True  # outputs in input order: the bytes of the local engine
     ctx.enable_progress_bars = False  # the commands print their own summary; Ray's bars would garble logs
+    # Ray Data merges a read task's output into blocks of up to 128 MiB, and an actor is given whole
+    # blocks: a file of plans was one block, so one actor simulated it all while the others idled
+    # (measured: Ray at 0.9-1.1x one local job on 2 CPUs). With blocks this small every block is cut to
+    # a row, and the actor pool bundles rows into batches of the batch size again, spread over the pool.
+    ctx.target_max_block_size = _SMALL_BLOCK_BYTES
     try:
         yield ray
     finally:
         if started:
             ray.shutdown()
+
+
+def local_instance_settings() -> None:
+    """The environment and logging of a Ray instance this process starts for itself (not a cluster's).
+
+    Every setting is a default: one the user set in the environment wins.
+    """
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    # Ray runs its workers at niceness 15; on a shared machine they would then lose every core to the
+    # other users' work (measured: 5x slower than the local engine at a load of 14).
+    os.environ.setdefault("RAY_worker_niceness", "0")
+    # What Ray printed on every run, none of it the user's business on a one-command instance: the C++
+    # core worker's "constructor arguments in the object store" line for each of Ray Data's actors (logged
+    # at ERROR level, so only FATAL hides it; real failures still raise in Python) and the notice that
+    # token authentication is on by default (it stays on).
+    os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "fatal")
+    logging.getLogger("ray._private.authentication").setLevel(logging.ERROR)
 
 
 def cluster_cpus(ray: Any) -> int:
@@ -226,9 +247,10 @@ def read_lines_dataset(ray: Any, path: str | os.PathLike[str], max_bytes: int, r
     named = Path(path).is_dir()
     # One read task per file keeps every file's lines in one ordered stream. Reading takes no CPU slot:
     # the actor pool holds one per CPU, and a read task waiting for a slot would wait for ever.
-    return ray.data.read_datasource(lines_datasource(files, max_bytes, named, rows_per_block),
-                                    override_num_blocks=len(files),
-                                    num_cpus=0)
+    dataset = ray.data.read_datasource(lines_datasource(files, max_bytes, named, rows_per_block),
+                                       override_num_blocks=len(files),
+                                       num_cpus=0)
+    return dataset
 
 
 def line_of(row: dict[str, Any]) -> InputLine:

@@ -31,12 +31,12 @@ def ray_session():  # type: ignore[no-untyped-def]
     Starting Ray takes seconds; the engine (:func:`exeplan.distributed.connected`) uses an instance this
     process already has, so the CLI run in-process shares this one. Shut down at the end of the session.
     """
-    import os
 
     import ray
 
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    os.environ.setdefault("RAY_worker_niceness", "0")  # as the engine's own local instance (see distributed)
+    from exeplan.distributed import local_instance_settings
+
+    local_instance_settings()  # as the engine's own local instance
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False,
              _node_ip_address="127.0.0.1")
     try:

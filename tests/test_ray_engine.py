@@ -145,3 +145,45 @@ def test_annotate_parse_on_ray_fills_the_cache_as_the_local_engine(small_workspa
     assert outs["ray"] == outs["local"]
     assert caches["local"].num_rows > 50
     assert caches["ray"].equals(caches["local"])  # the same sentences, in order, with the same token rows
+
+
+@pytest.mark.slow
+def test_plan_simulate_on_ray_simulates_on_the_actors(small_workspace: Path, ray_session, tmp_path: Path,
+                                                       monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    lines = [*_instructions(small_workspace)[:5], "{broken"]
+    inp = tmp_path / "instructions.jsonl"
+    inp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    _plan(small_workspace, inp, tmp_path / "local.jsonl", "--simulate")
+    local_err = capsys.readouterr()
+
+    from exeplan.commands import plan as plan_command
+
+    def in_this_process(*_a: object, **_k: object) -> None:
+        raise AssertionError("the Ray engine simulated in the driver")
+
+    monkeypatch.setattr(plan_command, "_simulate", in_this_process)
+    _plan(small_workspace, inp, tmp_path / "ray.jsonl", "--simulate", "--engine", "ray")
+    ray_err = capsys.readouterr()
+    assert (tmp_path / "ray.jsonl").read_bytes() == (tmp_path / "local.jsonl").read_bytes()
+    local_sim = (tmp_path / "local.sim.jsonl").read_bytes()
+    assert (tmp_path / "ray.sim.jsonl").read_bytes() == local_sim
+    assert len(local_sim.splitlines()) == len(lines)  # the error line has its failure line too
+    assert ray_err.out.replace("ray.", "OUT.") == local_err.out.replace("local.", "OUT.")
+
+
+@pytest.mark.slow
+def test_a_local_instance_started_by_the_command_prints_only_the_summary(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    inp = tmp_path / "plans.jsonl"
+    inp.write_text(json.dumps(plan("drill", [step("DrillHole", "bottom-right")], None, "d1").to_json()) + "\n",
+                   encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k not in ("RAY_ADDRESS", "RAY_BACKEND_LOG_LEVEL")}
+    out = subprocess.run([sys.executable, "-m", "exeplan", "simulate", "--in", str(inp), "--out",
+                          str(tmp_path / "out.jsonl"), "--engine", "ray", "--quiet"], env=env, cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    # Not Ray's token notice, nor its core worker's line for each actor: the command's summary alone.
+    assert out.stderr.strip().splitlines() == ["1/1 plans validated in simulation"]

@@ -93,6 +93,19 @@ _UNWRITABLE = "the plan cannot be written as UTF-8"
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "engine", "local") == "ray" and args.simulate:
+        # One Ray instance for the planning and the simulation (a local one starts in seconds, not twice).
+        from exeplan import distributed
+
+        try:
+            with distributed.connected(args.address):
+                return _run(args)
+        except distributed.EngineError as e:
+            raise UserError(str(e)) from None
+    return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     # Every path is checked before the (long) work starts.
     out = output_file(args.out)
     if args.simulate and is_stdout(args.out) and not args.sim_out:
@@ -100,18 +113,24 @@ def run(args: argparse.Namespace) -> int:
     if args.simulate and is_stdout(args.out) and is_stdout(args.sim_out):
         raise UserError("--out and --sim-out cannot both be the standard output")
     sim_out = output_file(args.sim_out or _sim_path(args.out), "--sim-out") if args.simulate else None
+    on_ray = getattr(args, "engine", "local") == "ray"
     rows: list[dict[str, Any]] = []
+    texts: list[str] = []  # the Ray engine simulates the written lines on its actors
     n = n_err = n_exec = 0
     planned = _planned_lines(args)
     with writing(out) as fh:
         for text, is_error, executable, row in planned:
             fh.write(text)
             n, n_err, n_exec = n + 1, n_err + is_error, n_exec + executable
-            if args.simulate:
+            if args.simulate and on_ray:
+                texts.append(text)
+            elif args.simulate:
                 rows.append(row if row is not None else json.loads(text))
     print(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
           f"{n_err} errors ({args.method})", file=report_stream(args.out))
-    if sim_out is not None:
+    if sim_out is not None and on_ray:
+        _simulate_ray(texts, sim_out, args.max_steps, args.address)
+    elif sim_out is not None:
         _simulate(rows, sim_out, args.max_steps)
     return 0
 
@@ -191,6 +210,31 @@ def _reraise_user_error(e: BaseException) -> None:
 
 def _sim_path(out: str) -> str:
     return (out[: -len(".jsonl")] if out.endswith(".jsonl") else out) + ".sim.jsonl"
+
+
+def _simulate_ray(lines: list[str], out: Path, max_steps: int, address: str | None) -> None:
+    """:func:`_simulate` on the Ray engine's actors (``exeplan simulate --engine ray``'s), the same bytes.
+
+    The plan lines go to the actors through Ray's object store, not a file: on a cluster, a file this
+    machine wrote is not on the others.
+    """
+    from exeplan import distributed
+    from exeplan.commands.simulate import RAY_BATCH as SIM_BATCH
+    from exeplan.commands.simulate import SimulateActor
+
+    kw = {"check_preconditions": True, "board_offset": None, "max_steps": max_steps}
+    n = ok = 0
+    with distributed.connected(address) as ray, writing(out) as fh:
+        items = [{"source": None, "number": i, "text": t.rstrip("\n"), "problem": None}
+                 for i, t in enumerate(lines, start=1)]
+        if items:
+            dataset = ray.data.from_items(items, override_num_blocks=max(1, -(-len(items) // SIM_BATCH)))
+            pool = distributed.PoolSize(distributed.cluster_cpus(ray), SIM_BATCH)
+            for row in distributed.map_ordered(ray, dataset, SimulateActor, {"render_dir": None, "kw": kw}, pool):
+                fh.write(row["line"])
+                n, ok = n + 1, ok + bool(row["success"])
+    print(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal",
+          file=report_stream(out))
 
 
 def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
