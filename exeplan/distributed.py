@@ -45,6 +45,8 @@ JSONL_SUFFIXES: tuple[str, ...] = (".jsonl", ".json", ".ndjson")
 PARQUET_SUFFIXES: tuple[str, ...] = (".parquet", ".pq")
 #: Rows per block of a Parquet file read (the blocks the datasource yields have the actors' batch size).
 _BLOCK_ROWS = 1024
+#: Whether the Ray instance in use is one this process started for a command (see :func:`connected`).
+_LOCAL_INSTANCE = False
 #: Ray Data's target block size here: below any row, so that blocks are rows (see :func:`connected`).
 _SMALL_BLOCK_BYTES = 1
 
@@ -78,6 +80,7 @@ def connected(address: str | None = None) -> Iterator[Any]:
     An instance this process already has is used as it is and left running; one started here is shut
     down on leaving. Ray Data is told to keep the input order.
     """
+    global _LOCAL_INSTANCE
     ray = _ray()
     started = False
     if not ray.is_initialized():
@@ -89,6 +92,7 @@ def connected(address: str | None = None) -> Iterator[Any]:
                 local_instance_settings()
                 ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False,
                          _node_ip_address="127.0.0.1")
+                _LOCAL_INSTANCE = True
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise EngineError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
         started = True
@@ -110,6 +114,7 @@ def connected(address: str | None = None) -> Iterator[Any]:
     finally:
         if started:
             ray.shutdown()
+            _LOCAL_INSTANCE = False
 
 
 def local_instance_settings() -> None:
@@ -121,11 +126,7 @@ def local_instance_settings() -> None:
     # Ray runs its workers at niceness 15; on a shared machine they would then lose every core to the
     # other users' work (measured: 5x slower than the local engine at a load of 14).
     os.environ.setdefault("RAY_worker_niceness", "0")
-    # What Ray printed on every run, none of it the user's business on a one-command instance: the C++
-    # core worker's "constructor arguments in the object store" line for each of Ray Data's actors (logged
-    # at ERROR level, so only FATAL hides it; real failures still raise in Python) and the notice that
-    # token authentication is on by default (it stays on).
-    os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "fatal")
+    # Ray's notice on every start that token authentication is on by default (it stays on).
     logging.getLogger("ray._private.authentication").setLevel(logging.ERROR)
 
 
@@ -269,9 +270,15 @@ class PoolSize:
 def map_ordered(ray: Any, dataset: Any, actor: type, constructor_kwargs: dict[str, Any], pool: PoolSize,
                 ) -> Iterator[dict[str, Any]]:
     """The rows ``actor`` (a callable class: Arrow table in, dict of columns out) makes of ``dataset``, in order."""
-    out = dataset.map_batches(actor, fn_constructor_kwargs=constructor_kwargs, batch_size=pool.batch_size,
-                              batch_format="pyarrow", compute=ray.data.ActorPoolStrategy(size=pool.actors),
-                              num_cpus=1)
+    # On an instance of our own (one machine, one command) a crashed actor is not restarted: the command
+    # fails and says so. Ray's restarts would need the actors' constructor arguments kept in its object
+    # store, and its core worker prints an error line per actor about that (on stderr, every run).
+    restarts = {"max_restarts": 0} if _LOCAL_INSTANCE else {}
+    with warnings.catch_warnings():  # Ray 2.60 has no named parameter for max_restarts yet
+        warnings.filterwarnings("ignore", message=".*ray_remote_args.*deprecated")
+        out = dataset.map_batches(actor, fn_constructor_kwargs=constructor_kwargs, batch_size=pool.batch_size,
+                                  batch_format="pyarrow", compute=ray.data.ActorPoolStrategy(size=pool.actors),
+                                  num_cpus=1, **restarts)
     for batch in out.iter_batches(batch_size=None, batch_format="pyarrow"):
         yield from batch.to_pylist()
 
