@@ -24,6 +24,13 @@ Python. The same dual is solved here by an active-set method whose steps are vec
 every sample is one sparse product; the free variables and the violators are solved for together by
 (preconditioned) conjugate gradients, a handful of matrix products; the step is cut at the first bound.
 
+What a warm fit reuses, so that self-training's cost grows about linearly in the pool (issue 16: the fitted
+exponent was 1.56 over 250 / 1000 / 4000 units): a one-vs-rest problem that the new rows do not violate is
+not solved at all (liblinear's test over every row, from the previous fit's gradient range and the new rows'
+gradients); the Gram rows of the samples that have been free, in a buffer that doubles; and a Cholesky
+factor of a recent free set's ``K_FF + eps I``, which preconditions CG on the free sets near it (about 5
+steps instead of 40) and is factorised anew once the free set has moved. BLAS runs on one thread in ``fit``.
+
 Examples
 --------
 >>> import numpy as np
