@@ -69,6 +69,25 @@ def stage_seconds(log_text: str) -> dict[str, float]:
     return {m.group(1): float(m.group(2)) for m in map(_STAGE_LINE.match, log_text.splitlines()) if m}
 
 
+_STAGE_DONE = re.compile(r"^\[\d+/\d+\] (\w+)\s+done in [0-9.]+ s \(elapsed [0-9.]+ s\): (.*)$")
+_COUNTED = re.compile(r"\b\d+/(\d+) (?:succeeded|executable)\b")
+
+
+def stage_items(log_text: str) -> dict[str, int]:
+    """``{stage: plans}`` for the plan and simulate stages: the sum of the ``K/N`` counts of their lines.
+
+    The work of those stages depends on the lab sets a commit has, so seconds per plan compare commits.
+
+    >>> stage_items("[7/8] simulate  done in 36.4 s (elapsed 519 s): literal 3/60 succeeded, exeplan 60/60 succeeded")
+    {'simulate': 120}
+    """
+    out = {}
+    for m in map(_STAGE_DONE.match, log_text.splitlines()):
+        if m and m.group(1) in ("plan", "simulate"):
+            out[m.group(1)] = sum(int(n) for n in _COUNTED.findall(m.group(2)))
+    return out
+
+
 def _cpu_children() -> float:
     u = resource.getrusage(resource.RUSAGE_CHILDREN)
     return u.ru_utime + u.ru_stime
@@ -150,9 +169,14 @@ def run_against(baseline: str, quick: bool = False, jobs_check: bool = True) -> 
         out[f"{side}_peak_rss_mb"] = round(rss / 2**20, 1)
         logs[side] = (root / f"{side}.log").read_text(encoding="utf-8")
         out[f"{side}_stage_seconds"] = stage_seconds(logs[side])
+        out[f"{side}_stage_plans"] = stage_items(logs[side])
         progress(f"reproduce: {side} {wall:.1f} s wall, {out[f'{side}_cpu_seconds']:.1f} s CPU")
     base, head = out["base_stage_seconds"], out["head_stage_seconds"]
     out["stage_wall_ratio"] = {k: round(head[k] / base[k], 3) for k in base if k in head and base[k] > 0}
+    # Per plan: the plan and simulate stages of a commit with more lab sets do more work, not slower work.
+    bp, hp = out["base_stage_plans"], out["head_stage_plans"]
+    out["stage_wall_ratio_per_plan"] = {k: round((head[k] / hp[k]) / (base[k] / bp[k]), 3) for k in bp
+                                        if k in hp and bp[k] and hp[k] and base.get(k) and k in head}
     wall_ratio = out["head_wall_seconds"] / out["base_wall_seconds"]
     cpu_ratio = out["head_cpu_seconds"] / out["base_cpu_seconds"] if out["base_cpu_seconds"] else float("nan")
     out["wall_ratio"], out["cpu_ratio"] = round(wall_ratio, 3), round(cpu_ratio, 3)
