@@ -9,12 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.commands import (
+    Reporter,
     UserError,
+    add_report_arguments,
     add_workspace_argument,
     is_stdout,
     needs,
     output_file,
-    report_stream,
     workspace_of,
     writing,
 )
@@ -52,6 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="with --simulate: a plan with more steps gets a failure line (default: %(default)s)")
     add_engine_arguments(p, "the instructions planned")
     add_workspace_argument(p)
+    add_report_arguments(p, quiet=False)  # nothing to silence: plan prints its summary line only
     p.set_defaults(func=run)
     needs(p, lambda a: (("sim",) if a.simulate else ()) + (("ray",) if a.engine == "ray" else ()))
 
@@ -126,12 +128,18 @@ def _run(args: argparse.Namespace) -> int:
                 texts.append(text)
             elif args.simulate:
                 rows.append(row if row is not None else json.loads(text))
-    print(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
-          f"{n_err} errors ({args.method})", file=report_stream(args.out))
+    # Either output on stdout puts the summary on stderr (before, the line went to stdout before --sim-out -'s).
+    report = Reporter(args, data_to_stdout=is_stdout(args.out) or (sim_out is not None and is_stdout(sim_out)))
+    report.say(f"{n} lines -> {'stdout' if is_stdout(args.out) else args.out}: {n_exec} executable plans, "
+               f"{n_err} errors ({args.method})")
+    summary: dict[str, Any] = {"command": "plan", "method": args.method, "out": str(args.out), "lines": n,
+                               "plans": n - n_err, "executable": n_exec, "errors": n_err}
     if sim_out is not None and on_ray:
-        _simulate_ray(texts, sim_out, args.max_steps, args.address)
+        summary["simulation"] = _simulate_ray(texts, sim_out, args.max_steps, args.address,
+                                              Reporter(args, is_stdout(sim_out)))
     elif sim_out is not None:
-        _simulate(rows, sim_out, args.max_steps)
+        summary["simulation"] = _simulate(rows, sim_out, args.max_steps, Reporter(args, is_stdout(sim_out)))
+    report.summary(summary)
     return 0
 
 
@@ -212,7 +220,8 @@ def _sim_path(out: str) -> str:
     return (out[: -len(".jsonl")] if out.endswith(".jsonl") else out) + ".sim.jsonl"
 
 
-def _simulate_ray(lines: list[str], out: Path, max_steps: int, address: str | None) -> None:
+def _simulate_ray(lines: list[str], out: Path, max_steps: int, address: str | None, report: Reporter,
+                  ) -> dict[str, Any]:
     """:func:`_simulate` on the Ray engine's actors (``exeplan simulate --engine ray``'s), the same bytes.
 
     The plan lines go to the actors through Ray's object store, not a file: on a cluster, a file this
@@ -233,11 +242,11 @@ def _simulate_ray(lines: list[str], out: Path, max_steps: int, address: str | No
             for row in distributed.map_ordered(ray, dataset, SimulateActor, {"render_dir": None, "kw": kw}, pool):
                 fh.write(row["line"])
                 n, ok = n + 1, ok + bool(row["success"])
-    print(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal",
-          file=report_stream(out))
+    report.say(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal")
+    return {"out": str(out), "plans": n, "reached_goal": ok}
 
 
-def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
+def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int, report: Reporter) -> dict[str, Any]:
     """Validate the plans in the workcell; a line that was an error gets a failure line, as in ``simulate``."""
     from exeplan.simulation.render import select_gl_backend
 
@@ -250,5 +259,5 @@ def _simulate(rows: list[dict[str, Any]], out: Path, max_steps: int) -> None:
             result = validate_json(row, where=f"line {number}: ", max_steps=max_steps).to_json()
             fh.write(dump_line(result, {**result, "id": None}))
             n, ok = n + 1, ok + result["success"]
-    print(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal",
-          file=report_stream(out))
+    report.say(f"simulated {n} plans -> {'stdout' if is_stdout(out) else out}: {ok} reached their goal")
+    return {"out": str(out), "plans": n, "reached_goal": ok}

@@ -14,8 +14,8 @@ Order rules, applied in this order:
 2. "before that", "before doing so", "prior to that", "but first": the step goes before the previous
    step; so does a clause that opens with "first" after another step of its sentence ("Install a
    screw, first of all wipe off the chips").
-3. "first", "to begin", "start by", "before anything else" put a step before every step without such a
-   cue; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
+3. "first", "to begin", "start by" put a step before every step without such a cue, and "before anything
+   else" before those too; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
    mention order decides the rest). A clause that opens with such a cue frames the rest of its
    sentence ("To wrap up, tighten a screw, then dust the spot": both last, in that order).
 
@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.spot_scope import heading
 from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
 
@@ -109,6 +110,8 @@ _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|dire
 #:                 fix a screw", "Only after you've drilled, fix a screw").
 #: ``before-that`` anywhere in the clause: the step goes before the step mentioned just before it
 #:                 ("..., but before that drill a hole").
+#: ``before-all``  the step goes before every other, those said "first" too ("first drill a hole there ...
+#:                 brush it off before anything else": brush, then drill).
 #: ``first``       the step goes before every step without such a cue ("to start off", "the first thing
 #:                 is to").
 #: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
@@ -123,10 +126,12 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                     # "so it should be cleaned before": an adverb at the clause's end (not "like before")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
+    # "brush it off before anything else" comes before a step said "first" ("first drill a hole there").
+    "before-all": ("before anything else", "before everything else", "before all else", "before anything",
+                   "before everything", "first and foremost", "the very first thing"),
     "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
               "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
-              "initially", "before anything else", "before everything else", "before all else",
-              "first and foremost"),
+              "initially"),
     "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
              "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
              "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
@@ -166,9 +171,10 @@ _AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|direct
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|it)\b)")
 _BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
-_FIRST = re.compile(r"\b(?:" + _alternation("first") + r")\b")
+_FIRST = re.compile(r"\b(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
+_BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
 _FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
-_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("first") + r")\b")
+_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
 _OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
 # Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
 _NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
@@ -288,10 +294,13 @@ def is_negated(text: str, label: str | None = None) -> bool:
     return True
 
 
-#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave" + "out").
+#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning").
 _OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "waive", "refrain"})
 _WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
 _REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
+#: A step the writer marks as optional is left to the robot, like a waived one (GUIDE: leave out what
+#: the text waives): "clean up dust after (optional)", "optional: brush off after", "optionally wipe it".
+_OPTIONAL_LEMMAS = frozenset({"optional", "optionally"})
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
@@ -323,6 +332,8 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     def children(i: int) -> list[Any]:
         return [t for t in toks if t.head == i and t.i != i]
 
+    if any(_marks_optional(t, toks) for t in toks):
+        return True
     # "Don't forget to clean", "never fail to wipe": a negated reminder verb anywhere keeps the step.
     if any(t.lemma.lower() in _REMINDER_LEMMAS and any(c.dep == "neg" for c in children(t.i))
            for t in toks):
@@ -340,6 +351,10 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
             head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
             if lemma in _OMISSION_LEMMAS and not head_neg:
                 return True
+            # "leave the cleaning (for later)": the step named as an activity is left; "leave a hole there"
+            # asks for one.
+            if lemma == "leave" and not head_neg and kw.dep == "dobj" and kw.text.lower().endswith("ing"):
+                return True
             waived = lemma in _WAIVER_LEMMAS or (head.tag in ("VBN", "JJ") and lemma.endswith(("ed", "ary")))
             if waived and head_neg:
                 return True
@@ -351,7 +366,20 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
         return False
 
     flags = {k: negated(k) for k in positions}
-    return all(flags[k] or flags.get(toks[k].head, False) for k in positions)
+    # A conjunct shares the negation of the keyword it is coordinated with, of any sub-goal: "no drilling or
+    # cleaning needed" waives both.
+    conjoined = {m.start: negated(m.start) for m in kws if m.start < len(toks) and m.start not in flags}
+    return all(flags[k] or flags.get(toks[k].head, False)
+               or (toks[k].dep == "conj" and conjoined.get(toks[k].head, False)) for k in positions)
+
+def _marks_optional(token: Any, toks: Sequence[Any]) -> bool:
+    """Whether ``token`` says the clause's step is optional: "optional" anywhere in the clause but as
+    the predicate of a tool or a thing ("the brush is optional": the step stays, only its tool is free)."""
+    if token.lemma.lower() not in _OPTIONAL_LEMMAS and token.text.lower() not in _OPTIONAL_LEMMAS:
+        return False
+    subjects = [t for t in toks if t.head == token.head and t.dep in ("nsubj", "nsubjpass") and t.i != token.i]
+    return not any(LEXICON.find("tool", [s.text.lower()]) for s in subjects)
+
 
 def own_keywords(text: str) -> list[str]:
     """The sub-goal keywords of ``text`` outside tool names ("drilling machine" names a tool).
@@ -385,7 +413,8 @@ def _cue(text: str) -> str | None:
 
 
 def rank_of(text: str) -> int:
-    """0 for a clause with a "first" cue, 2 for a "last" cue, else 1 (see :data:`CUE_TABLE`)."""
+    """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
+    :data:`CUE_TABLE`)."""
     return _rank(text)
 
 
@@ -400,6 +429,8 @@ def _rank(text: str) -> int:
         return 1
     if _FINALLY.search(t):
         return 2
+    if _BEFORE_ALL.search(t):
+        return -1
     if _FIRST.search(t):
         return 0
     return 1
@@ -595,7 +626,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         prev = merged[-1] if merged else None
         nxt = events[idx + 1] if idx + 1 < len(events) else None
         lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None
-                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None
+                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None and not asks_to_repeat(ev.texts[0])
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
         elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
@@ -711,6 +742,8 @@ _PLACE_PREPOSITIONS = frozenset({"at", "on", "in", "for", "to"})
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
 _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
+_LINKING_TO_ABSENT = _BE | frozenset({"seems", "seem", "appears", "appear", "looks", "to", "be", "have", "has",
+                                      "been", "gone", "went", "got", "s"})
 
 
 def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozenset[int] = frozenset()) -> list[Mention]:
@@ -759,7 +792,11 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     after = toks[m.end:m.end + 3]  # words() splits "isn't" into "isn", "t"
     before = set(toks[max(0, m.start - 2):m.start])
     negated_be = bool(after) and after[0] in _BE and bool({"not", "t"} & set(after))
-    return bool(ABSENT_WORDS & set(after)) or negated_be or bool(ABSENT_BEFORE & before and not repaired)
+    # "the brush seems to be absent", "the rag appears to have gone missing": a linking verb before the word.
+    linked = toks[m.end:m.end + 6]
+    k = next((i for i, w in enumerate(linked) if w in ABSENT_WORDS), None)
+    seems = k is not None and all(w in _LINKING_TO_ABSENT for w in linked[:k])
+    return bool(ABSENT_WORDS & set(after)) or seems or negated_be or bool(ABSENT_BEFORE & before and not repaired)
 
 
 
@@ -772,13 +809,17 @@ def spot_context(text: str) -> str | None:
     t = _norm(text)
     ws = words(t)
     spots = corrected(LEXICON.find("spot", ws), ws)  # "like the upper right, but on the bottom right"
-    if "?" in t or not spots:
-        return None
+    if "?" in t or not spots or _LEFT_ALONE & set(ws):
+        return None  # a question, or a spot left alone ("the middle one is messy too but leave it alone")
     if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
         return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
     if heading(text) is not None or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
         return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
+
+
+#: Words of a spot left alone or for later: its clause gives no step its spot.
+_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow"})
 
 
 #: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").

@@ -38,14 +38,15 @@ The learned state is read from the workspace (DESIGN 9: planning never imports t
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
+from itertools import islice
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
+from exeplan.collection.sentences import split_sentences
 from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
@@ -68,6 +69,7 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
+from exeplan.planning.repeats import with_repeats
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
     INSTRUMENTS,
@@ -77,6 +79,7 @@ from exeplan.planning.resolver import (
     mention_spots,
     merge_instrumental,
 )
+from exeplan.planning.retractions import taken_back
 from exeplan.planning.spot_scope import STATES, ScopedStep, described_steps, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
@@ -90,6 +93,9 @@ from exeplan.plans import Plan
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, WORKCELL_NOUNS, words
 from exeplan.workspace import Workspace
 from exeplan.world import World
+
+if TYPE_CHECKING:  # the detector's module imports scikit-learn: loaded by from_files, not by this import
+    from exeplan.annotation.detector import SubgoalDetector
 
 WorldLike = World | Mapping[str, Any] | None
 
@@ -210,6 +216,10 @@ def _words_of(units: Sequence[Any]) -> list[Any]:
     return [t for u in units for t in u.tokens]
 
 
+#: Verbs of remembering: what follows them is earlier work, not a step ("remember the hole you drilled?").
+_RECALL = frozenset({"remember", "recall"})
+
+
 def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None:
     """Why a unit the detector labelled ``label`` is no step, or None when it may be one.
 
@@ -226,7 +236,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
       adjective after a finite "be" with a noun subject and no modal ("the screws are gone", "the hole is
       drilled already"; not "the hole should be drilled");
     - a cleaning verb whose objects are all tools ("I need to remove the tools on the surface");
-    - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm").
+    - an install verb whose object is a tool or robot part, not a screw ("install a drill on your arm");
+    - a recollection ("Remember the screw you put in on the bottom right?"; not "remember to clean it").
 
     The robot addressed by name ("Hey robot, bore a hole") is not a subject of chit-chat, and "bore" is
     the imperative, not the past of "bear".
@@ -252,6 +263,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
         subj_words = {x.text.lower() for x in subj}
         aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
+        # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
+        # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
+        if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
+            return "a recollection of earlier work"
         # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
         asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
         other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
@@ -271,6 +286,9 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         named = [x for x in toks if _names_step(x, label)]
         if named and not asked and all(_describes_a_spot(x, toks) for x in named):
             return "a spot described by its hole or screw"
+        # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
+        if named and all(_keeps_clear(x, toks) for x in named):
+            return "keeping clear of a spot"
         # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
         # is no step for the robot.
         if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
@@ -379,18 +397,57 @@ _SPOT_NOUNS = frozenset({"one", "spot", "corner", "side", "position", "place", "
                          "centre", "middle"})
 
 
+#: Prepositions of place around a thing already there: "dirty around the screw", "careful near the hole".
+_AROUND = frozenset({"around", "round", "near", "beside", "by", "about", "next", "alongside"})
+#: Words that mark a hole or screw as one already there: "its open hole", "the existing screw".
+_THERE_ALREADY = frozenset({"open", "existing", "old", "empty", "already"})
+
+
 def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     """Whether a word of a step only describes a spot: the object of "with" on a noun ("the one with the hole",
     "the top right with the screw"), or of a relative clause of having ("the one that has the hole", "which
-    doesn't have a hole yet")."""
+    doesn't have a hole yet"); a hole or screw the spot already has ("its screw already in place", "its open
+    hole") or one the place of the step is around ("dirty around the screw"). A possessive alone does not
+    describe ("awaits its screw", "then given its hole" ask for them)."""
+    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    # "which already has a screw installed": the participle of a hole or screw that describes the spot.
+    if token.tag == "VBN" and token.dep in ("acl", "amod") and head is not token and _describes_a_spot(head, toks):
+        return True
     if token.lemma.lower() not in ("hole", "screw"):
         return False
-    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    if token.dep == "pobj" and head.text.lower() in _AROUND:
+        return True
+    if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
+           and x.dep in ("amod", "advmod") for x in toks):
+        return True
+    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole").
+    if token.dep == "pobj" and head.text.lower() in ("in", "into") and any(
+            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks):
+        return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
         return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
+
+
+#: Verbs of keeping away before "clear": "keep clear", "stay clear of", "leave the driller clear of the board".
+_KEEP = frozenset({"keep", "stay", "leave", "steer", "stand", "remain", "hold", "move"})
+
+
+def _keeps_clear(token: Any, toks: Sequence[Any]) -> bool:
+    """Whether "clear" says to keep away ("clear of the board", "keep clear"), not to clean."""
+    if token.text.lower() != "clear":
+        return False
+    after = toks[token.i + 1].text.lower() if token.i + 1 < len(toks) else ""
+    head = toks[token.head] if 0 <= token.head < len(toks) else token
+    return after in ("of", "from") or head.lemma.lower() in _KEEP
+
+
+def _only_describes(subgoal: str, units: Sequence[Any]) -> bool:
+    """Whether the clause names ``subgoal`` only by a hole or screw that describes a spot."""
+    named = [(x, list(u.tokens)) for u in units for x in u.tokens if _names_step(x, subgoal)]
+    return bool(named) and all(_describes_a_spot(x, toks) for x, toks in named)
 
 
 def _names_step(token: Any, subgoal: str) -> bool:
@@ -424,6 +481,14 @@ def consistent_label(text: str, label: str, units: Sequence[Any] = ()) -> str:
     if label not in SUBGOALS:
         return label
     own = step_words(text, units)
+    # A hole or screw that only describes the spot ("dirty around the screw, clean it") names no step.
+    described = {sub for sub in own if _only_describes(sub, units)}
+    if label in described:
+        rest = own - described
+        if not rest:  # no step at all: a wish or a step pattern may still find one ("... should be rendered spotless")
+            return OTHER
+        if len(rest) == 1:
+            return rest.pop()
     root = _main_verb_subgoal(units)
     if root is not None and root != label and root in own:
         return root  # "clean the hole": the verb names the action, its object is where it is done
@@ -665,6 +730,47 @@ def _has_content(text: str, units: Sequence[Any]) -> bool:
         or t.text.lower() in step_keywords() for t in toks)  # "Clean." (the tagger: an adjective) names its step
 
 
+#: Words a bare conjunct may have beside its step word: "and drilled first", "and a hole too".
+_CONJUNCT_FILLERS = frozenset({"a", "an", "the", "it", "one", "new", "fresh", "proper", "good", "first", "too",
+                               "also", "afterwards", "after", "beforehand", "before", "as", "well", "please",
+                               "then", "again", "there", "properly", "carefully"})
+
+
+def _continues_a_statement(text: str, before: str, before_label: str, before_units: Sequence[Any]) -> bool:
+    """Whether a piece cut at "and" is only a word of state after a piece that states the board ("the hole is
+    already there | and clean"): the statement goes on, no step is asked."""
+    ws = words(text)
+    if len(ws) < 2 or ws[0] not in ("and", "or") or not set(ws[1:]) <= _STATE_WORDS | _CONJUNCT_FILLERS:
+        return False
+    return distractor_reason(before, before_label if before_label in SUBGOALS else CLEAN, before_units) is not None
+
+
+#: Step words that are also adjectives of the board's state ("there and clean", "and clear").
+_STATE_WORDS = frozenset({"clean", "clear", "tidy", "spotless"})
+
+
+def _bare_conjunct_step(text: str) -> str | None:
+    """The step a conjunct cut off a step names by its step word alone ("and drilled first" after "it has to be
+    cleaned", "and a hole first" after "it'll need a good clean"): the frame is the step's before it."""
+    ws = words(text)
+    if len(ws) < 2 or ws[0] not in ("and", "or", "plus"):
+        return None
+    content = [w for w in ws[1:] if w not in _CONJUNCT_FILLERS and not LEXICON.find("spot", [w])]
+    if any(w in _STATE_WORDS for w in content):
+        return None  # "the hole is already there | and clean": a state, not a step
+    subs = {m.value for w in content for m in LEXICON.find("subgoal", [base_keyword(w) or w])}
+    named = all(base_keyword(w) is not None for w in content)
+    return subs.pop() if content and named and len(subs) == 1 else None
+
+
+def _joined_by_and(before: Any, unit: Any, sentences: Sequence[str]) -> bool:
+    """Whether two units of one sentence stand side by side with only "and" between them."""
+    if before is None or before.sentence_index != unit.sentence_index or unit.sentence_index >= len(sentences):
+        return False
+    gap = sentences[unit.sentence_index][before.start + len(before.text):unit.start]
+    return words(gap) in (["and"], ["or"])
+
+
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     """Whether a cut piece names a step: it has a verb, and a sub-goal keyword outside tool names or a
     verb that is one ("dirt and chips" is a list of things, not a step)."""
@@ -819,6 +925,8 @@ class Planner:
 
         Raises :class:`exeplan.modelfiles.ModelError` naming a damaged file.
         """
+        from exeplan.annotation.detector import SubgoalDetector
+
         return cls(detector=SubgoalDetector.load(Path(detector)),
                    weights=load_weights(Path(weights)),  # raises ModelError naming the file, as the other loaders
                    knowledge=KnowledgeBase.load(Path(knowledge)), parser=parser)
@@ -869,8 +977,15 @@ class Planner:
                 label = next((g for g in got if g in SUBGOALS), OTHER)
                 if self.keyword_check:
                     label = checked_label(text, label, us)
-                # A piece without a keyword of its own is no step ("and keep the tools away").
-                per_unit[pi][ui][1][pj] = (text, label if _names_a_step(text, us) else OTHER)
+                # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
+                # conjunct of a step is one ("it has to be cleaned | and drilled first").
+                bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
+                if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
+                    before, before_label = per_unit[pi][ui][1][pj - 1]
+                    per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
+                if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
+                    label = OTHER  # "the hole is already there | and clean": the state goes on
+                per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
                 part_units[pi][ui][pj] = us
         out = []
         for p, rows, prow in zip(parsed, per_unit, part_units, strict=True):
@@ -879,7 +994,16 @@ class Planner:
             sents: list[int] = []
             negs: list[bool] = []
             off_board = not LEXICON.find("spot", p.text)
+            sentence_texts = split_sentences(p.text)
+            previous: Any = None
             for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
+                # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
+                # before it (the pieces of one unit do so in the cutting above).
+                if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
+                        and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
+                        and _bare_conjunct_step(f"and {u.text}") is not None):
+                    texts[-1] = f"{texts[-1]} and {u.text}"
+                previous = u
                 if len(parts) > 1:
                     glued, gunits = _glue(parts, pus)  # type: ignore[misc]
                 else:
@@ -896,9 +1020,13 @@ class Planner:
                 else:
                     pieces = []
                 for (text, lab), us in zip(glued, gunits, strict=True):
+                    # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
+                    # brush over it first" states the board, the brush is still the step.
+                    own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
+                           ] if len(glued) > 1 else []
                     if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
                             text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
-                                                                   for t, pu in pieces):
+                                                                   for t, pu in [*pieces, *own]):
                         lab = OTHER  # the planner's consistency check vetoes the detector's step
                     if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
                         lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
@@ -912,6 +1040,8 @@ class Planner:
             if self.keyword_check:
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
+                texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
+                negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
             out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
         return out
 
@@ -1000,15 +1130,24 @@ class Planner:
         ids = list(ids) if ids is not None else [str(i) for i in range(len(texts))]
         return self.skeletons(self.parser.parse_instructions(fixed, ids=ids))
 
-    def plan_many(self, items: Sequence[tuple[str, str, WorldLike]]) -> list[Plan]:
-        """Plans for ``(id, text, world)`` items, parsing and detecting in one batch."""
-        skeletons = self.disambiguate([t for _, t, _ in items], [i for i, _, _ in items])
-        return [self.plan_skeleton(sk, self.normalise(text), world, id)
-                for sk, (id, text, world) in zip(skeletons, items, strict=True)]
+    def plan_many(self, items: Iterable[tuple[str, str, WorldLike]], batch_size: int = 256) -> Iterator[Plan]:
+        """Plans for ``(id, text, world)`` items, in their order, yielded as they are made (a stream).
+
+        The items are read ``batch_size`` at a time, each batch parsed and detected at once: a generator
+        or an endless source is planned in bounded memory, and the first plans come before the last item
+        is read. ``list(planner.plan_many(items))`` for all of them at once.
+        """
+        if batch_size < 1:
+            raise ValueError(f"batch_size must be at least 1, not {batch_size}")
+        it = iter(items)
+        while batch := list(islice(it, batch_size)):
+            skeletons = self.disambiguate([t for _, t, _ in batch], [i for i, _, _ in batch])
+            for sk, (id, text, world) in zip(skeletons, batch, strict=True):
+                yield self.plan_skeleton(sk, self.normalise(text), world, id)
 
     def plan(self, text: str, world: WorldLike = None, id: str = "") -> Plan:
         """The plan for one instruction (DESIGN 5.1)."""
-        return self.plan_many([(id, text, world)])[0]
+        return next(self.plan_many([(id, text, world)]))
 
     def plan_clauses(self, clauses: Sequence[tuple[str, str]], text: str, world: WorldLike = None, id: str = "",
                      method: str | None = None) -> Plan:
