@@ -45,6 +45,10 @@ JSONL_SUFFIXES: tuple[str, ...] = (".jsonl", ".json", ".ndjson")
 PARQUET_SUFFIXES: tuple[str, ...] = (".parquet", ".pq")
 #: Rows per block of a Parquet file read (the blocks the datasource yields have the actors' batch size).
 _BLOCK_ROWS = 1024
+#: Whether the Ray instance in use is one this process started for a command (see :func:`connected`).
+_LOCAL_INSTANCE = False
+#: Ray Data's target block size here: below any row, so that blocks are rows (see :func:`connected`).
+_SMALL_BLOCK_BYTES = 1
 
 
 class EngineError(RuntimeError):
@@ -76,6 +80,7 @@ def connected(address: str | None = None) -> Iterator[Any]:
     An instance this process already has is used as it is and left running; one started here is shut
     down on leaving. Ray Data is told to keep the input order.
     """
+    global _LOCAL_INSTANCE
     ray = _ray()
     started = False
     if not ray.is_initialized():
@@ -84,12 +89,10 @@ def connected(address: str | None = None) -> Iterator[Any]:
             if address:
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
             else:  # a local instance for this command: no dashboard, no usage report, only this host
-                os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-                # Ray runs its workers at niceness 15; on a shared machine they would then lose every core
-                # to the other users' work (measured: 5x slower than the local engine at a load of 14).
-                os.environ.setdefault("RAY_worker_niceness", "0")
+                local_instance_settings()
                 ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False,
                          _node_ip_address="127.0.0.1")
+                _LOCAL_INSTANCE = True
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise EngineError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
         started = True
@@ -101,11 +104,30 @@ def connected(address: str | None = None) -> Iterator[Any]:
     ctx = ray.data.DataContext.get_current()
     ctx.execution_options.preserve_order = True  # outputs in input order: the bytes of the local engine
     ctx.enable_progress_bars = False  # the commands print their own summary; Ray's bars would garble logs
+    # Ray Data merges a read task's output into blocks of up to 128 MiB, and an actor is given whole
+    # blocks: a file of plans was one block, so one actor simulated it all while the others idled
+    # (measured: Ray at 0.9-1.1x one local job on 2 CPUs). With blocks this small every block is cut to
+    # a row, and the actor pool bundles rows into batches of the batch size again, spread over the pool.
+    ctx.target_max_block_size = _SMALL_BLOCK_BYTES
     try:
         yield ray
     finally:
         if started:
             ray.shutdown()
+            _LOCAL_INSTANCE = False
+
+
+def local_instance_settings() -> None:
+    """The environment and logging of a Ray instance this process starts for itself (not a cluster's).
+
+    Every setting is a default: one the user set in the environment wins.
+    """
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    # Ray runs its workers at niceness 15; on a shared machine they would then lose every core to the
+    # other users' work (measured: 5x slower than the local engine at a load of 14).
+    os.environ.setdefault("RAY_worker_niceness", "0")
+    # Ray's notice on every start that token authentication is on by default (it stays on).
+    logging.getLogger("ray._private.authentication").setLevel(logging.ERROR)
 
 
 def cluster_cpus(ray: Any) -> int:
@@ -226,9 +248,10 @@ def read_lines_dataset(ray: Any, path: str | os.PathLike[str], max_bytes: int, r
     named = Path(path).is_dir()
     # One read task per file keeps every file's lines in one ordered stream. Reading takes no CPU slot:
     # the actor pool holds one per CPU, and a read task waiting for a slot would wait for ever.
-    return ray.data.read_datasource(lines_datasource(files, max_bytes, named, rows_per_block),
-                                    override_num_blocks=len(files),
-                                    num_cpus=0)
+    dataset = ray.data.read_datasource(lines_datasource(files, max_bytes, named, rows_per_block),
+                                       override_num_blocks=len(files),
+                                       num_cpus=0)
+    return dataset
 
 
 def line_of(row: dict[str, Any]) -> InputLine:
@@ -247,9 +270,15 @@ class PoolSize:
 def map_ordered(ray: Any, dataset: Any, actor: type, constructor_kwargs: dict[str, Any], pool: PoolSize,
                 ) -> Iterator[dict[str, Any]]:
     """The rows ``actor`` (a callable class: Arrow table in, dict of columns out) makes of ``dataset``, in order."""
-    out = dataset.map_batches(actor, fn_constructor_kwargs=constructor_kwargs, batch_size=pool.batch_size,
-                              batch_format="pyarrow", compute=ray.data.ActorPoolStrategy(size=pool.actors),
-                              num_cpus=1)
+    # On an instance of our own (one machine, one command) a crashed actor is not restarted: the command
+    # fails and says so. Ray's restarts would need the actors' constructor arguments kept in its object
+    # store, and its core worker prints an error line per actor about that (on stderr, every run).
+    restarts = {"max_restarts": 0} if _LOCAL_INSTANCE else {}
+    with warnings.catch_warnings():  # Ray 2.60 has no named parameter for max_restarts yet
+        warnings.filterwarnings("ignore", message=".*ray_remote_args.*deprecated")
+        out = dataset.map_batches(actor, fn_constructor_kwargs=constructor_kwargs, batch_size=pool.batch_size,
+                                  batch_format="pyarrow", compute=ray.data.ActorPoolStrategy(size=pool.actors),
+                                  num_cpus=1, **restarts)
     for batch in out.iter_batches(batch_size=None, batch_format="pyarrow"):
         yield from batch.to_pylist()
 
