@@ -156,3 +156,14 @@ def test_no_before_a_tool_says_it_is_absent_not_a_repair(planner, text: str, too
 def test_a_hole_the_spot_already_has_is_no_step(planner) -> None:  # type: ignore[no-untyped-def]
     text = "bottom right one has a hole already but its kinda dirty so wipe it w the cloth first then put the screw in"
     assert planner.plan(text, BOARD).subgoals == (C, I)
+
+
+@pytest.mark.parametrize("text", [
+    "the upper right is dirty, broom it please",  # a tool as the verb after a statement
+    "upper right is messy like use the cloth on it and go slow",  # a filler "like", a tool used on it
+    "everything is pretty dirty, could the upper right be done first with the air hose?",
+    "All three are filthy! For now just do the upper right one, with the cloth like last time.",
+])
+def test_a_tool_names_the_step_in_a_general_frame(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, BOARD)
+    assert plan.subgoals == (C,) and (C, "loc", "upper-right") in {tuple(m) for m in plan.mentioned_mes}
