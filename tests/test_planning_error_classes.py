@@ -111,6 +111,8 @@ def test_cue_table_has_the_six_meanings() -> None:
     # "before anything else" outranks "first"
     ("Put a screw in. First drill a hole there. Wipe it before anything else.", (C, D, I)),
     ("Drill the center first. Sweep it before everything else.", (C, D)),
+    # "prior" in work-order style: before the step just mentioned
+    ("Drilling at the centre. Prior cleaning of the spot necessary.", (C, D)),
     ("To wrap up, wipe the area. The first thing is to bore a hole at the upper right.", (D, C)),
     ("Right after drilling a hole at the center, clean away the chips.", (D, C)),
     ("Once you have cleaned the bottom right spot, drill a hole there.", (C, D)),

@@ -66,3 +66,12 @@ def test_a_state_named_as_the_goal_asks_for_its_step(planner, text: str, subgoal
 def test_the_new_hole_a_screw_goes_into_is_no_second_drill(planner) -> None:  # type: ignore[no-untyped-def]
     text = "Drill a hole at the center. Then take a screw, place it in the new hole and tighten it."
     assert planner.plan(text, DIRTY).subgoals == (D, I)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("The goal is a screw in the bottom right spot.", (I,)),
+    ("The aim is to get the centre spotless.", (C,)),
+])
+def test_the_goal_is_a_state(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {**DIRTY["spots"], "bottom-right": {"dirty": True, "hole": True}}}
+    assert planner.plan(text, world).subgoals == subgoals

@@ -125,7 +125,9 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
                     # "so it should be cleaned before": an adverb at the clause's end (not "like before")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
-                    "in advance", r"ahead of (?:that|this|time|it)", "earlier"),
+                    "in advance", r"ahead of (?:that|this|time|it)", "earlier",
+                    # work-order style: "Drilling at centre. Prior cleaning of spot necessary."
+                    r"prior(?! to)"),
     # "brush it off before anything else" comes before a step said "first" ("first drill a hole there").
     "before-all": ("before anything else", "before everything else", "before all else", "before anything",
                    "before everything", "first and foremost", "the very first thing"),
