@@ -112,3 +112,9 @@ def test_plan_evaluate_and_simulate_pipe_through_stdin_and_stdout(tmp_path: Path
 def test_ambiguous_uses_of_the_standard_streams_are_refused(argv: list[str], message: str) -> None:
     done = _exeplan(*argv)
     assert done.returncode == 2 and message in done.stderr
+
+
+def test_one_default_seed_everywhere() -> None:
+    seeds = {" ".join(path): action.default for path, parser in _commands() for action in parser._actions
+             if "--seed" in action.option_strings}
+    assert seeds and set(seeds.values()) == {7}, seeds

@@ -257,7 +257,7 @@ def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, pars
     return formula_detection(gold, predicted)
 
 
-def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 0, n_seed: int = 50,
+def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 7, n_seed: int = 50,
            n_unlabelled: int = 4000, n_test: int = 50, mode: str = "fast", source: str = "gold",
            eval_every: int = 100, C: float = 1.0, alpha: float = 0.1, track: bool = True,
            log: Log = print, jobs: int | None = None, progress: bool = False) -> dict[str, Any]:

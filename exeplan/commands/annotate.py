@@ -62,8 +62,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="test precision every K additions (default: %(default)s)")
     q.add_argument("--C", type=float, default=1.0, help="SVM trade-off C (default: %(default)s)")
     q.add_argument("--alpha", type=float, default=0.1, help="NB smoothing (default: %(default)s)")
-    q.add_argument("--seed", type=int, default=0,
-                   help="seed of the split into seed, pool and test (default: %(default)s)")
+    q.add_argument("--seed", type=int, default=7,
+                   help="seed of the split into seed, pool and test (default: %(default)s, the one default seed)")
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     q.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help=f"processes for the detectors self-trained side by side (default: all cores, "
@@ -86,7 +86,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--n-units", type=int, default=500,
                    help="units to send (drawn from those with gold; default: %(default)s)")
     q.add_argument("--workers", type=int, default=40, help="size of the simulated labeller pool (default: %(default)s)")
-    q.add_argument("--seed", type=int, default=0, help="seed of the draw and the labellers (default: %(default)s)")
+    q.add_argument("--seed", type=int, default=7,
+                   help="seed of the draw and the labellers (default: %(default)s, the one default seed)")
     add_report_arguments(q)  # --quiet: no progress bar while parsing
     q.set_defaults(func=_crowdlabel)
     needs(q, ("crowd",))
