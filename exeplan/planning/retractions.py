@@ -82,8 +82,17 @@ def _cancels(step: str, rest: Sequence[str]) -> bool:
 _OTHER_SPOTS = frozenset({"others", "other", "rest", "remaining", "ones", "both", "two"})
 
 
-def _deferred(j: int, start: int, toks: Sequence[str], texts: Sequence[str], labels: Sequence[str],
-              sentences: Sequence[int], out: Sequence[bool], own: bool = False) -> int | None:
+def _step_before(j: int, labels: Sequence[str], sentences: Sequence[int], out: Sequence[bool],
+                 step: str | None = None, anchor: int | None = None) -> int | None:
+    """The nearest clause at or before ``j`` with a step (``step`` when given) not already taken back, in the
+    sentence of clause ``anchor`` (default ``j``) or the one before it; None when there is none."""
+    k = next((k for k in range(j, -1, -1) if labels[k] in SUBGOALS and (step is None or labels[k] == step)
+              and not out[k]), None)
+    return k if k is not None and sentences[j if anchor is None else anchor] - sentences[k] <= 1 else None
+
+
+def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
+              out: Sequence[bool], own: bool = False) -> int | None:
     """The clause whose step a deferral at word ``start`` of clause ``j`` puts off: its own, when the nearest
     step word before the deferral is its step's ("cleaning ... maybe later"); else, for a short clause of its own
     that names no spot ("maybe later"), the nearest step clause before it in its sentence or the last (not for a
@@ -97,8 +106,7 @@ def _deferred(j: int, start: int, toks: Sequence[str], texts: Sequence[str], lab
         return j if before and before[-1] == labels[j] and not other else None
     if own or before or LEXICON.find("spot", list(toks)) or len(toks) > 6:
         return None  # "the center can wait": another spot, not a step
-    k = next((k for k in range(j - 1, -1, -1) if labels[k] in SUBGOALS and not out[k]), None)
-    return k if k is not None and sentences[j] - sentences[k] <= 1 else None
+    return _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
 
 
 def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[bool]:
@@ -120,7 +128,7 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
         for pattern, start, end in RETRACTIONS.spans(text):
             kind = pattern["kind"]
             if kind == "deferral":
-                k = _deferred(j, start, toks, texts, labels, sentences, out, own=bool(pattern.get("own_step_only")))
+                k = _deferred(j, start, toks, labels, sentences, out, own=bool(pattern.get("own_step_only")))
                 if k is not None:
                     out[k] = True
                 continue
@@ -131,9 +139,10 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
             if labels[j] in SUBGOALS and any(at < start for at, sub in _subgoals_at(toks) if sub == labels[j]):
                 i = j
             else:
-                i = next((k for k in range(j - 1, -1, -1) if labels[k] in SUBGOALS and not out[k]), -1)
-                if i < 0 or sentences[j] - sentences[i] > 1:
+                before = _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
+                if before is None:
                     continue
+                i = before
             # What follows the repair: the rest of its sentence, or the next clause when the sentence ends there.
             rest = list(toks[end:])
             for k in range(j + 1, len(texts)):
@@ -144,9 +153,9 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
             if waived is not None and waived != labels[i]:
                 # "..., then clean the dust out, then put the screw in. actually forget the cleaning": the step
                 # the repair waives by name, said earlier.
-                i = next((k for k in range(i, -1, -1) if labels[k] == waived and not out[k]), -1)
-                if i >= 0 and sentences[j] - sentences[i] <= 1:
-                    out[i] = True
+                named = _step_before(i, labels, sentences, out, step=waived, anchor=j)
+                if named is not None:
+                    out[named] = True
             elif _cancels(labels[i], rest):
                 out[i] = True
     return out
