@@ -96,6 +96,11 @@ def test_past_narration_with_an_agent_is_still_no_step(planner) -> None:  # type
 @pytest.mark.parametrize(("text", "expected", "tool"), [
     ("center: clean, drill, then screw. use cloth for cleaning", (C, D, I), "cloth"),
     ("Wipe the center, drill a hole there and put a screw in. For the wiping take the rag.", (C, D, I), "rag"),
+    # what the tool is for may be what its step removes, and the tool may stand alone before it
+    ("It's dirty and has no hole, so: clean surface, then a hole, then the screw. brush for the dirt.", (C, D, I),
+     "brush"),
+    ("Clean the center, drill a hole and put a screw in. Use the cloth for the dust.", (C, D, I), "cloth"),
+    ("Clean the center. Rag for that.", (C,), "rag"),
 ])
 def test_a_tool_named_for_a_step_is_that_step(planner, text: str, expected: tuple,  # type: ignore[no-untyped-def]
                                              tool: str) -> None:

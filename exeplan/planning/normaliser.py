@@ -171,10 +171,10 @@ class ClauseBreaks:
     @classmethod
     @cache
     def load(cls, path: Path = BREAKS) -> ClauseBreaks:
-        from exeplan.planning.step_patterns import _placeholders
+        from exeplan.planning.step_patterns import placeholders
 
         data = json.loads(path.read_text(encoding="utf-8"))
-        table = _placeholders()
+        table = placeholders()
 
         def sequences(seqs: list[list[str]]) -> frozenset[tuple[str, ...]]:  # "$STEP_BASE": each of its words
             return frozenset((w,) for seq in seqs if seq[0] in table for w in table[seq[0]]) | frozenset(

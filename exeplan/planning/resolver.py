@@ -47,6 +47,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from exeplan.planning.conditions import BEFORE_THE_STEP, needed
+from exeplan.planning.step_patterns import placeholders
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
 from exeplan.world import World, apply
@@ -58,7 +59,7 @@ _UNDONE_BY = {CLEAN: {DRILL}, DRILL: set(), INSTALL: set()}
 
 
 #: Clauses that name a tool for a step rather than ask for one (rule 0).
-INSTRUMENTS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "instruments.json")
+INSTRUMENTS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "instruments.json", placeholders)
 
 
 def instrumental(clause: str) -> bool:

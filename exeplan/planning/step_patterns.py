@@ -27,6 +27,7 @@ from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
+from exeplan.planning.word_patterns import blank_english, expand
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, words
 
 PATTERNS = Path(__file__).resolve().parent / "patterns" / "steps.json"
@@ -91,31 +92,26 @@ def _step_words() -> dict[str, str]:
 
 
 @cache
-def _placeholders() -> dict[str, list[str]]:
-    """The word lists the patterns' placeholders stand for."""
+def _tool_words() -> tuple[str, ...]:
+    return tuple(sorted({words(e)[-1] for v in LEXICON.values("tool") for e in LEXICON.expressions("tool", v)}))
+
+
+@cache
+def placeholders() -> dict[str, list[str]]:
+    """The word lists the patterns' placeholders stand for: ``$STEP`` (the single-word sub-goal keywords and tool
+    verbs), ``$STEP_BASE`` (those not past or -ing), ``$STEP_NOUN`` (-ing forms and step nouns), ``$LEAD`` (words
+    that may open an imperative), ``$SPOT`` and ``$TOOL`` (the last word of each spot and tool name)."""
     base = sorted(w for w in step_keywords() if not w.endswith(("ed", "ing")) and w not in _IRREGULAR_PAST)
     nouns = sorted({w for w in step_keywords() if w.endswith("ing")} | set(nominals()))
     return {"$STEP": sorted(step_keywords()), "$STEP_BASE": base, "$STEP_NOUN": nouns, "$LEAD": sorted(LEAD_WORDS),
-            "$SPOT": list(_spot_words())}
-
-
-def _expand(node: Any) -> Any:
-    """A pattern with its placeholders ($STEP, $STEP_BASE, $STEP_NOUN, $LEAD, $SPOT) replaced by their word
-    lists."""
-    table = _placeholders()
-    if isinstance(node, str) and node in table:
-        return table[node]
-    if isinstance(node, dict):
-        return {k: _expand(v) for k, v in node.items()}
-    if isinstance(node, list):
-        return [_expand(v) for v in node]
-    return node
+            "$SPOT": list(_spot_words()), "$TOOL": list(_tool_words())}
 
 
 @cache
 def load_patterns(path: Path = PATTERNS) -> tuple[StepPattern, ...]:
     data = json.loads(path.read_text(encoding="utf-8"))["patterns"]
-    return tuple(StepPattern(name=p["name"], pattern=tuple(_expand(p["pattern"])), anchor=p.get("anchor"),
+    table = placeholders()
+    return tuple(StepPattern(name=p["name"], pattern=tuple(expand(p["pattern"], table)), anchor=p.get("anchor"),
                              subgoal=p.get("subgoal"), examples=tuple(tuple(e) for e in p.get("examples", ())),
                              counterexamples=tuple(p.get("counterexamples", ()))) for p in data)
 
@@ -123,8 +119,6 @@ def load_patterns(path: Path = PATTERNS) -> tuple[StepPattern, ...]:
 @cache
 def _matcher() -> tuple[Any, Any]:
     from spacy.matcher import Matcher
-
-    from exeplan.planning.word_patterns import blank_english
 
     vocab = blank_english().vocab
     matcher = Matcher(vocab)

@@ -15,6 +15,7 @@ Examples
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Mapping
 from functools import cache, cached_property, lru_cache
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,22 @@ def blank_english() -> Any:
     return spacy.blank("en")
 
 
+def expand(node: Any, table: Mapping[str, list[str]]) -> Any:
+    """A pattern with its placeholders (strings such as ``"$STEP"`` that are keys of ``table``) replaced by the
+    word lists they stand for.
+
+    >>> expand([{"LOWER": {"IN": "$X"}}, {"LOWER": "for"}], {"$X": ["a", "b"]})
+    [{'LOWER': {'IN': ['a', 'b']}}, {'LOWER': 'for'}]
+    """
+    if isinstance(node, str) and node in table:
+        return table[node]
+    if isinstance(node, dict):
+        return {k: expand(v, table) for k, v in node.items()}
+    if isinstance(node, list):
+        return [expand(v, table) for v in node]
+    return node
+
+
 class WordPatterns:
     """The patterns of one file and a matcher over them.
 
@@ -38,14 +55,22 @@ class WordPatterns:
     ----------
     path : Path
         A JSON file ``{"about": ..., "patterns": [{"name", "pattern", "examples", "counterexamples", ...}]}``.
+    placeholders : callable, optional
+        Gives the word lists that placeholders in the patterns stand for (``"$TOOL"``:
+        :func:`exeplan.planning.step_patterns.placeholders`); None: the patterns have none.
     """
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, placeholders: Callable[[], Mapping[str, list[str]]] | None = None) -> None:
         self.path = path
+        self.placeholders = placeholders
 
     @cached_property
     def patterns(self) -> tuple[dict[str, Any], ...]:
-        return tuple(json.loads(self.path.read_text(encoding="utf-8"))["patterns"])
+        raw = json.loads(self.path.read_text(encoding="utf-8"))["patterns"]
+        if self.placeholders is None:
+            return tuple(raw)
+        table = self.placeholders()
+        return tuple({**p, "pattern": expand(p["pattern"], table)} for p in raw)
 
     @cached_property
     def _matcher(self) -> tuple[Any, Any]:
@@ -102,4 +127,4 @@ class WordPatterns:
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
 
 
-__all__ = ["WordPatterns", "blank_english"]
+__all__ = ["WordPatterns", "blank_english", "expand"]
