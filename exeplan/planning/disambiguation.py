@@ -271,7 +271,7 @@ def is_negated(text: str, label: str | None = None) -> bool:
     (False, True)
     """
     t = _norm(text)
-    if _REMINDER.search(t):
+    if _REMINDER.search(t) or missing_so_far(words(t)):
         return False
     toks = words(t)
     kws = LEXICON.find("subgoal", toks)
@@ -294,6 +294,22 @@ def is_negated(text: str, label: str | None = None) -> bool:
         last_negated = m.end
         previous_end = m.end
     return True
+
+
+#: The things a step makes, and words that say the board lacks one so far: "no hole yet", "still no screw".
+_MADE_THINGS = frozenset({"hole", "holes", "screw", "screws"})
+_SO_FAR = frozenset({"yet", "still", "currently", "presently"})
+
+
+def missing_so_far(toks: Sequence[str]) -> bool:
+    """Whether a clause says the board lacks a hole or screw so far ("No hole yet", "there is still no screw in
+    it"): a statement of the board (which asks for the step, if anything), never a waiver of the step.
+
+    >>> missing_so_far(["no", "hole", "there", "yet"]), missing_so_far(["no", "hole", "needed"])
+    (True, False)
+    """
+    return bool(_SO_FAR & set(toks)) and bool(_MADE_THINGS & set(toks)) and not any(
+        LEXICON.find("subgoal", [w]) for w in toks if w not in _MADE_THINGS and w not in ("no", "not"))
 
 
 #: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning").
@@ -322,7 +338,7 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     Reminders ("don't forget to clean": the negation is on "forget") are not negations.
     """
     toks = list(tokens)
-    if not toks:
+    if not toks or missing_so_far([t.text.lower() for t in toks]):
         return False
     kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
     own = [m for m in kws if m.value == label] if label else []

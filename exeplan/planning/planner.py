@@ -56,6 +56,7 @@ from exeplan.planning.disambiguation import (
     Skeleton,
     cue_of,
     is_negated,
+    missing_so_far,
     negated_by_parse,
     own_keywords,
     rank_of,
@@ -79,7 +80,7 @@ from exeplan.planning.resolver import (
     mention_spots,
     merge_instrumental,
 )
-from exeplan.planning.retractions import taken_back
+from exeplan.planning.retractions import repairs_a_tool, taken_back
 from exeplan.planning.spot_scope import STATES, ScopedStep, described_steps, scoped_spots
 from exeplan.planning.step_patterns import (
     LEAD_WORDS,
@@ -254,6 +255,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         return "question"
     if cue_of(text) is not None:
         return None
+    # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
+    # robot); not "no hole yet, so make one first", which asks with a verb of its own.
+    if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
+        return "a statement of what the board lacks so far"
     for u in units:
         toks = list(u.tokens)
         root = next((x for x in toks if x.head == x.i), None)
@@ -282,6 +287,10 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
                 and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
             return "chit-chat (past tense)"
+        # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
+        # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
+        if not asked and _gives_a_reason(root, toks, label):
+            return "a reason or a purpose"
         # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
         named = [x for x in toks if _names_step(x, label)]
         if named and not asked and all(_describes_a_spot(x, toks) for x in named):
@@ -343,6 +352,37 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
                     if x.dep in ("dobj", "pobj", "compound")):
                 return "an install verb with a tool or part as object"
     return None
+
+
+#: Verbs that ask for a thing: "no hole yet, so make one first", "it will need one".
+_ASKING = frozenset({"make", "need", "want", "require", "get", "put", "create", "give", "add"})
+#: Conjunctions that open a reason: "because the screw that goes in later has to line up".
+_REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz"})
+#: Subjects that are the robot addressed: "so you can drill it" asks for the step.
+_ADDRESSEE = frozenset({"you", "u", "ya", "robot", "we"})
+
+
+def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
+    """Whether a clause is a reason ("because the screw that goes in later has to line up") or a purpose ("so
+    that nothing gets into the hole later") that names the step only by a thing (no verb of the step), with a subject
+    that is neither the robot addressed nor a tool ("so you can drill", "so the brush goes over it first" and "so
+    it has to be cleaned" ask for the step)."""
+    kids = [x for x in toks if x.head == root.i and x.i != root.i]
+    marks = {x.text.lower() for x in kids if x.dep in ("mark", "advmod") and x.i < root.i}
+    # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first")
+    purpose = "so" in marks and any(x.text.lower() == "that" and x.dep == "mark" for x in kids)
+    if not (marks & _REASON_MARKS or purpose):
+        return False
+    subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
+    if not subject or any(x.text.lower() in _ADDRESSEE or LEXICON.find("tool", [x.text.lower()]) for x in subject):
+        return False
+    if any(x.tag.startswith("VB") and _names_step(x, label) for x in toks):
+        return False
+    return root.lemma.lower() not in _OBLIGATION and not any(x.lemma.lower() in _OBLIGATION for x in kids)
+
+
+#: Verbs that ask for what they govern: "so a hole is needed", "since a screw is wanted there".
+_OBLIGATION = frozenset({"need", "want", "require"})
 
 
 #: Words that may come before an imperative verb ("and then please brush ...").
@@ -425,8 +465,11 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
             x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks):
         return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
-        noun = toks[head.head]  # the spot the hole or screw is "with": "the one", "the top right", "the spot"
-        return noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
+        # the spot the hole or screw is "with": "the one", "the top right", "the spot"; the word just before
+        # "with" too, where the parser hung the phrase on the verb ("leave the one with the screw alone")
+        nouns = [toks[head.head], *([toks[head.i - 1]] if head.i > 0 else [])]
+        return any(noun.lemma.lower() in _SPOT_NOUNS or bool(LEXICON.find("spot", [noun.text.lower()]))
+                   for noun in nouns)
     # "middle one has a hole already": a having that the board already shows.
     if token.dep == "dobj" and head.lemma.lower() == "have" and any(
             x.head == head.i and x.text.lower() == "already" for x in toks):
@@ -712,11 +755,17 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str]) -
     (Naive Bayes in the task-centered space) calls such a clause the tool's sub-goal, and the step then
     seems to come twice ("drill, install, use a drill" is not drill, install, drill). Kept as a step:
     a clause with a sub-goal keyword of its own, one that says it repeats ("use the vacuum again"), and
-    the only clause of its sub-goal ("Use the brush on the upper right spot.")."""
+    the only clause of its sub-goal ("Use the brush on the upper right spot."), and one that puts its step in a
+    sequence ("the goal is a screw ... so driller first, then screwdriver"): the resolver then merges it with
+    the other mention, at its place in the sequence."""
     named = {lab for text, lab in zip(texts, labels, strict=True) if lab in own_keywords(text)}
     return [OTHER if (lab in named and not own_keywords(text) and states_mes(text)
-                      and not _REPEATS.search(text.lower())) else lab
+                      and not _REPEATS.search(text.lower()) and not _SEQUENCE_WORDS & set(words(text))) else lab
             for text, lab in zip(texts, labels, strict=True)]
+
+
+#: Words that put a clause's step in a sequence ("then screwdriver", "so driller first").
+_SEQUENCE_WORDS = frozenset({"then", "first", "next", "after", "afterwards", "finally", "last", "lastly", "before"})
 
 
 #: Verbs too light to name a step on their own ("That's all.", "Okay, go ahead.", "do it now").
@@ -773,6 +822,18 @@ def _joined_by_and(before: Any, unit: Any, sentences: Sequence[str]) -> bool:
         return False
     gap = sentences[unit.sentence_index][before.start + len(before.text):unit.start]
     return words(gap) in (["and"], ["or"])
+
+
+def _states_a_tool(toks: Sequence[Any]) -> bool:
+    """Whether a clause states what a tool is or where it is: a tool as the subject of a linking verb ("Brush
+    and rag are on the table"; not "the drill has to go first")."""
+    return any(t.dep in ("nsubj", "nsubjpass") and LEXICON.find("tool", [t.text.lower()]) and 0 <= t.head < len(toks)
+               and toks[t.head].lemma.lower() in _LINKING for t in toks)
+
+
+def _only_a_tool(units: Sequence[Any]) -> bool:
+    """Whether a clause is a tool alone ("the brush.", "then driller"): patterns/steps.json's "a tool alone"."""
+    return {name for _, name in matched_steps(units)} == {"a tool alone"}
 
 
 def _names_a_step(text: str, units: Sequence[Any]) -> bool:
@@ -960,7 +1021,10 @@ class Planner:
             for u in p.units:
                 label = labels[k]
                 k += 1
-                maybe_steps = label in SUBGOALS or bool(LEXICON.find("subgoal", u.text))
+                # tools may stand for their steps ("air hose, then driller"): a unit of tools may hold two steps
+                # too, unless it states where a tool is ("Brush and rag are on the table")
+                maybe_steps = label in SUBGOALS or bool(LEXICON.find("subgoal", u.text)) or bool(
+                    LEXICON.find("tool", u.text) and not _states_a_tool(u.tokens))
                 parts = split_clause(u.text) if maybe_steps else [u.text]
                 if len(parts) > 1:
                     pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
@@ -989,6 +1053,8 @@ class Planner:
                     per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
                 if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
                     label = OTHER  # "the hole is already there | and clean": the state goes on
+                if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
+                    label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
                 per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
                 part_units[pi][ui][pj] = us
         out = []

@@ -34,12 +34,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from exeplan.planning.step_patterns import placeholders
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, SUBGOALS, words
 
 PATTERNS = Path(__file__).resolve().parent / "patterns" / "retractions.json"
 #: The repair phrases and what may follow them.
-RETRACTIONS = WordPatterns(PATTERNS)
+RETRACTIONS = WordPatterns(PATTERNS, placeholders)
 
 
 def _subgoals_at(toks: Sequence[str]) -> list[tuple[int, str]]:
@@ -161,4 +162,11 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
     return out
 
 
-__all__ = ["PATTERNS", "RETRACTIONS", "taken_back"]
+def repairs_a_tool(text: str) -> bool:
+    """Whether a text ends in a repair of its tool ("sweep it with the sweeper, no, the brush"): the tool after
+    the repair replaces the one before, it is no step of its own."""
+    n = len(words(text))
+    return any(p["kind"] == "tool repair" and end == n for p, _, end in RETRACTIONS.spans(text))
+
+
+__all__ = ["PATTERNS", "RETRACTIONS", "repairs_a_tool", "taken_back"]

@@ -1,0 +1,83 @@
+"""Tools that stand for their steps, and the clauses around them that name no step.
+
+A goal describer writes "a screw in the middle is the aim. No hole yet, so driller first, then screwdriver": each
+tool stands for its step, in the order the tools come. A tool alone after a statement ("... spotless. rag.") is
+the step; a pass with a tool ("a quick pass with the cloth") or a step as a noun phrase ("then a quick wipe") is
+one too. Not steps: a tool after a repair ("with the cloth, no, the rag" corrects the tool), a statement of
+where tools are ("Brush and rag are on the table"), a reason with a subject of its own ("because the screw that
+goes in later must sit straight") and a spot described by what it has ("leave the one with the screw alone").
+
+The sentences are written for these tests (each kind in two or more wordings), not taken from any lab set.
+"""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.vocabulary import CLEAN as C
+from exeplan.vocabulary import DRILL as D
+from exeplan.vocabulary import INSTALL as I
+
+TOOLS = ["air hose", "broom", "brush", "cloth", "driller", "rag", "screwdriver", "sweeper"]
+BOARD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
+                   "upper-right": {"dirty": True, "hole": False, "screw": False},
+                   "bottom-right": {"dirty": False, "hole": True, "screw": True}}, "tools": TOOLS}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("The middle needs a hole but it is dirty right now. air hose, then driller.", (C, D)),
+    ("The aim is a screw in the middle. No hole yet, so driller first, then screwdriver.", (D, I)),
+    ("Ideally the upper right ends up spotless. rag.", (C,)),
+    ("Middle hole, nothing else. driller.", (D,)),
+    ("A screw at the center is the end result. No hole yet, so drilling comes first, then a quick wipe, then the "
+     "screwdriver.", (D, C, I)),
+])
+def test_tools_stand_for_their_steps_in_the_order_they_come(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # the board lacks a hole so far: a statement, which neither waives the drill said next nor asks for one
+    ("I'd like a screw in the upper right by tonight. It doesn't have a hole yet.", (I,)),
+    ("Upper right, a screw please. There is still no hole there, so driller first, then screwdriver.", (D, I)),
+    # ... unless it asks for one: "one" stands for the hole it lacks
+    ("The middle should end up with a screw. As no hole exists there yet, one has to be made first.", (D, I)),
+])
+def test_what_the_board_lacks_so_far_is_no_waiver(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    ("The upper right should be clean. It looks fine to me, but a quick pass with the cloth to be sure.", "cloth"),
+    ("The center must be spotless. One more go with the broom.", "broom"),
+])
+def test_a_pass_with_a_tool_is_its_step(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, BOARD)
+    assert plan.subgoals == (C,) and (C, "tool", tool) in plan.mentioned_mes
+
+
+@pytest.mark.parametrize(("text", "tool", "not_tool"), [
+    ("Wipe the center with the cloth, no, the rag.", "rag", "cloth"),
+    ("Sweep the upper right with the broom, sorry, the sweeper.", "sweeper", "broom"),
+])
+def test_a_tool_after_a_repair_corrects_the_tool(planner, text: str, tool: str,  # type: ignore[no-untyped-def]
+                                                 not_tool: str) -> None:
+    plan = planner.plan(text, BOARD)
+    assert plan.subgoals == (C,)
+    assert (C, "tool", tool) in plan.mentioned_mes and (C, "tool", not_tool) not in plan.mentioned_mes
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Brush and rag are on the table.", ()),
+    ("Drill the upper right carefully, because the screw that goes in later must sit straight.", (D,)),
+    ("Clean the center with the brush and leave the one with the screw alone.", (C,)),
+    ("Wipe the upper right, and keep the tools away from the one with the screw.", (C,)),
+])
+def test_clauses_that_name_no_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == expected
