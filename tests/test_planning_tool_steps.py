@@ -81,3 +81,16 @@ def test_a_tool_after_a_repair_corrects_the_tool(planner, text: str, tool: str, 
 ])
 def test_clauses_that_name_no_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # the steps said twice (a summary after the instruction) are one clean and one drill
+    ("Drill the upper right. Wipe it first since it is dirty, then drill. Wipe, then drill, upper right.", (C, D)),
+    ("center: clean it first, then drill the hole. so clean, drill.", (C, D)),
+    # a waiver of the clean after the drill leaves the clean before it ("going over it with" a tool is one)
+    ("Drill a hole in the middle. Before drilling, brush it off. no cleaning afterwards.", (C, D)),
+    ("Drill the upper right, but first go over it with the broom. dont bother cleaning after.", (C, D)),
+])
+def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step(  # type: ignore[no-untyped-def]
+        planner, text: str, expected: tuple) -> None:
+    assert planner.plan(text, BOARD).subgoals == expected

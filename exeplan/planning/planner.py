@@ -748,7 +748,7 @@ def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentenc
 _REPEATS = re.compile(r"\b(?:again|once more|one more time|a second time)\b")
 
 
-def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str]) -> list[str]:
+def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str], negated: Sequence[bool]) -> list[str]:
     """Labels in which a clause that only names a tool ("For this use a power drill.", "You need the
     electric drill.") is no second step when another clause names that step by its own keyword: it gives
     the tool of that step (disambiguation attaches it there). A detector that weighs the tool's task
@@ -758,7 +758,9 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str]) -
     the only clause of its sub-goal ("Use the brush on the upper right spot."), and one that puts its step in a
     sequence ("the goal is a screw ... so driller first, then screwdriver"): the resolver then merges it with
     the other mention, at its place in the sequence."""
-    named = {lab for text, lab in zip(texts, labels, strict=True) if lab in own_keywords(text)}
+    # (a negated mention names no step: "Before drilling, brush it off. don't clean after" brushes)
+    named = {lab for text, lab, neg in zip(texts, labels, negated, strict=True)
+             if lab in own_keywords(text) and not neg}
     return [OTHER if (lab in named and not own_keywords(text) and states_mes(text)
                       and not _REPEATS.search(text.lower()) and not _SEQUENCE_WORDS & set(words(text))) else lab
             for text, lab in zip(texts, labels, strict=True)]
@@ -1108,7 +1110,7 @@ class Planner:
                         negated_by_parse(x.tokens, lab) for x in us
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
             if self.keyword_check:
-                labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs), sents)
+                labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
                 texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
                 negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]

@@ -13,7 +13,9 @@ reported:
 2. A mention of a sub-goal at a spot where the same sub-goal is mentioned again later, with nothing between
    them that undoes its effect (only a drill undoes a clean: it leaves chips), is the same step: the later
    mention is kept (the first is often the goal, "we need a screw ...", the later one the step in its place).
-   A later mention that says it is another one ("wipe it again", "twice") is a step of its own.
+   A later mention that says it is another one ("wipe it again", "twice") is a step of its own. A mention done
+   later undoes nothing where it was said: "clean it first, then drill. Clean, then drill" is one clean and
+   one drill (the first drill is the second's, so nothing parts the two cleans).
 3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
    (their effects cannot be undone): the text describes the board or states a condition the world has met.
    A clean of a clean spot is kept: people ask for one "anyway".
@@ -36,6 +38,8 @@ Examples
 {1: [0, 1]}
 >>> keep(["CleanSpot", "DrillHole", "CleanSpot"], ["center"] * 3, World())
 {0: [0], 1: [1], 2: [2]}
+>>> keep(["CleanSpot", "DrillHole", "CleanSpot", "DrillHole"], ["center"] * 4, World())  # the steps said twice
+{2: [0, 2], 3: [1, 3]}
 >>> from exeplan.planning.conditions import AS_GIVEN
 >>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[AS_GIVEN, None])  # "make sure it's clean"
 {1: [0, 1]}
@@ -141,26 +145,38 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     pending: list[int] = []  # mentions waiting for the step they belong to
     described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
     met = _met(subgoals, spots, world, conditional)
-    for i, (sg, spot) in enumerate(zip(subgoals, spots, strict=True)):
+    # A mention repeated later is done there, so it undoes nothing where it was said: in "clean it, then drill.
+    # Clean, then drill" the first drill is the second's, and the two cleans are one (the lasting steps first:
+    # nothing undoes a drill or an install, so whether they repeat needs no other answer).
+    moved = {i for i in range(len(subgoals)) if not _UNDONE_BY[subgoals[i]]
+             and _repeated_later(i, subgoals, spots, met, again, set())}
+    for i, sg in enumerate(subgoals):
         if met[i]:
             pending.append(i)
             described.add(i)
             continue
-        later_same = False
-        for j in range(i + 1, len(subgoals)):
-            if met[j]:
-                continue  # a description of the board, no repeat of the step ("..., then check it is clean")
-            if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
-                break
-            if subgoals[j] == sg and spots[j] == spot:
-                later_same = not (again and again[j])
-                break
-        if later_same:
+        if _repeated_later(i, subgoals, spots, met, again, moved):
             pending.append(i)
             continue
+        spot = spots[i]
         kept[i] = [j for j in pending if spots[j] in (spot, None) and (j in described or subgoals[j] == sg)] + [i]
         pending = [j for j in pending if j not in kept[i]]
     return kept
+
+
+def _repeated_later(i: int, subgoals: Sequence[str], spots: Sequence[str | None], met: Sequence[bool],
+                    again: Sequence[bool] | None, moved: set[int]) -> bool:
+    """Whether mention ``i`` is said again later at its spot with nothing between that undoes it (rule 2; the
+    mentions in ``moved`` are done later, so they undo nothing here)."""
+    sg, spot = subgoals[i], spots[i]
+    for j in range(i + 1, len(subgoals)):
+        if met[j] or j in moved:
+            continue  # a description of the board, no repeat of the step ("..., then check it is clean")
+        if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
+            return False
+        if subgoals[j] == sg and spots[j] == spot:
+            return not (again and again[j])
+    return False
 
 
 def drill_before_install(subgoals: Sequence[str], spots: Sequence[str | None]) -> list[int]:
