@@ -34,6 +34,9 @@ def steps(plan) -> list[tuple[str, str | None]]:  # type: ignore[no-untyped-def]
     ("Wipe the center. Same again for the upper right.", [(C, "center"), (C, "upper-right")]),
     ("Clean the center with the brush. Now repeat that on the upper right.", [(C, "center"), (C, "upper-right")]),
     ("Sweep the bottom right, then do the same thing for the center.", [(C, "bottom-right"), (C, "center")]),
+    # in one clause with its step, without a comma: the repeat stays a piece of its own
+    ("sweep the bottom right with the broom then do the same on the center one", [(C, "bottom-right"), (C, "center")]),
+    ("wipe the upper right and repeat that on the center", [(C, "upper-right"), (C, "center")]),
 ])
 def test_a_repeat_does_the_steps_before_it_at_its_spot(planner, text: str, expected) -> None:  # type: ignore[no-untyped-def]
     assert steps(planner.plan(text, BOARD)) == expected
@@ -70,6 +73,8 @@ def test_a_reminder_is_a_step(planner) -> None:  # type: ignore[no-untyped-def]
     "Put a screw in the bottom right as you did for the centre one.",
     "Screw one into the bottom right, the same as you screwed the center.",
     "Put in a screw at the bottom right like the one in the center.",
+    "bottom right has a hole, put a screw in it the same way as the center one",
+    "Fit a screw at the bottom right in the same manner as the center.",
 ])
 def test_a_precedent_names_no_spot_of_the_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     assert steps(planner.plan(text, BOARD)) == [(I, "bottom-right")]

@@ -154,11 +154,12 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     while k >= 0 and toks[k] in _BETWEEN_COMPARED:
         skipped.add(toks[k])
         k -= 1  # "like at the center", "like you did on the bottom right"
-    # "as" compares only a step done elsewhere ("same as you did on center"); "Same as the bottom right this
-    # morning: clean it" names the place.
+    # "as" compares only a step done elsewhere ("same as you did on center") or a manner ("the same way as the
+    # upper right one"); "Same as the bottom right this morning: clean it" names the place.
     if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
         return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
-    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and bool(skipped & _DONE)))
+    manner = k >= 1 and toks[k - 1] in ("way", "manner")
+    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and (bool(skipped & _DONE) or manner)))
 
 
 #: Words before a "like" that is the verb of a wish ("I'd like", "we would like", "I really like").

@@ -70,7 +70,7 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
-from exeplan.planning.repeats import with_repeats
+from exeplan.planning.repeats import asks_to_repeat, with_repeats
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
     INSTRUMENTS,
@@ -129,7 +129,12 @@ def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
     carry_units: list[Any] = []
     us = units if units is not None else [[] for _ in parts]
     for idx, ((text, label), pu) in enumerate(zip(parts, us, strict=True)):
-        if label not in SUBGOALS:
+        if label not in SUBGOALS and out and asks_to_repeat(text):
+            # "sweep the upper right, then do the same on the bottom right one": a repeat stands for the steps
+            # before it (planning.repeats), so it stays a piece of its own
+            out.append((text, OTHER))
+            out_units.append(list(pu))
+        elif label not in SUBGOALS:
             # A bare cue ("ahead of that", "to wrap up") opens the step after it: glue it forward, or the
             # cue would order the step before it.
             step_follows = any(lab in SUBGOALS for _, lab in parts[idx + 1:])
