@@ -364,7 +364,7 @@ _ASKING = frozenset({"make", "need", "want", "require", "get", "put", "create", 
 #: Conjunctions that open a reason: "because the screw that goes in later has to line up".
 _REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz"})
 #: Subjects that are the robot addressed: "so you can drill it" asks for the step.
-_ADDRESSEE = frozenset({"you", "u", "ya", "robot", "we"})
+_ROBOT_SUBJECTS = frozenset({"you", "u", "ya", "we"}) | _ADDRESSEE
 
 
 def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
@@ -379,7 +379,8 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     if not (marks & _REASON_MARKS or purpose):
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
-    if not subject or any(x.text.lower() in _ADDRESSEE or LEXICON.find("tool", [x.text.lower()]) for x in subject):
+    if not subject or any(x.text.lower() in _ROBOT_SUBJECTS or LEXICON.find("tool", [x.text.lower()])
+                          for x in subject):
         return False
     if any(x.tag.startswith("VB") and _names_step(x, label) for x in toks):
         return False
