@@ -6,7 +6,8 @@ the same process (the baseline and ours run alternately, so that a slow or busy 
 alike), and
 ``"targets": {name: {"target": "<text>", "measured": <number>, "met": <bool>}}``. Benchmarks are not
 tests: they assert nothing about time; CI runs them once with ``--quick`` so that they cannot rot.
-Progress lines go to stderr, the table to stdout.
+Progress lines go to stderr, the table to stdout (with ``--out -`` stdout holds the JSON results only and
+the table goes to stderr too).
 
 The data (the simulated crowd at any size, parsed and gold-labelled corpora, self-training vectors,
 SSVM examples, a trained workspace) is built by :mod:`benchmarks._data` with the project's own stages

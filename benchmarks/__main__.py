@@ -32,17 +32,24 @@ def machine() -> dict[str, Any]:
             "processor": platform.processor() or platform.machine(), "libraries": versions}
 
 
-def _print_row(name: str, result: dict[str, Any]) -> None:
-    """One benchmark: its time and first figures, then one line per target with the measured value."""
+def _print_row(name: str, result: dict[str, Any], file: Any = None) -> None:
+    """One benchmark: its time and first figures, then one line per target with the measured value.
+
+    A benchmark's own ``table`` (a readable summary of all its figures) follows, on stderr.
+    """
+    file = file or sys.stdout
     figures = {k: v for k, v in result.items() if isinstance(v, int | float) and not isinstance(v, bool)
                and k != "seconds"}
     shown = ", ".join(f"{k}={v:.4g}" for k, v in list(figures.items())[:8])
-    print(f"{name:<10} {result.get('seconds', 0):7.1f}s  {shown}")
+    print(f"{name:<10} {result.get('seconds', 0):7.1f}s  {shown}", file=file)
     for t, ok in result.get("targets", {}).items():
         measured = ok.get("measured", ok.get("value"))
         value = f"{measured:.4g}" if isinstance(measured, int | float) else str(measured)
-        print(f"{'':<20}{'met   ' if ok.get('met') else 'MISSED'} {t}: {value} (target {ok.get('target')})")
-    sys.stdout.flush()
+        print(f"{'':<20}{'met   ' if ok.get('met') else 'MISSED'} {t}: {value} (target {ok.get('target')})",
+              file=file)
+    file.flush()
+    if isinstance(result.get("table"), str):
+        print(result["table"], file=sys.stderr, flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,7 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("names", nargs="*", metavar="NAME", help=f"benchmarks to run (default: all of "
                         f"{', '.join(BENCHMARKS)})")
     parser.add_argument("--quick", action="store_true", help="the smallest sizes (what CI runs)")
-    parser.add_argument("--out", default="results.json", help="where to write the JSON results")
+    parser.add_argument("--out", default="results.json",
+                        help="where to write the JSON results ('-': the standard output, which then holds the "
+                             "JSON only; the table goes to stderr)")
     parser.add_argument("--baseline", metavar="REF", default=None,
                         help="reproduce only: compare a fresh run of commit REF with this checkout's, stage by stage")
     args = parser.parse_args(argv)
@@ -75,13 +84,20 @@ def main(argv: list[str] | None = None) -> int:
             failed += 1
         result["seconds"] = time.perf_counter() - start
         results["benchmarks"][name] = result
-        _print_row(name, result)
+        _print_row(name, result, sys.stderr if args.out == "-" else sys.stdout)
         if "error" in result:
             print(f"           error: {result['error']}", file=sys.stderr)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"results written to {out}")
+    text = json.dumps(results, indent=2) + "\n"
+    if args.out == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        from exeplan.workspace import atomic_write_text
+
+        atomic_write_text(out, text)
+        print(f"results written to {out}")
     return 1 if failed else 0
 
 

@@ -6,13 +6,18 @@ On the same machine and the same inputs, through the real CLI in this process:
   CPU of the local Ray instance);
 - ``exeplan simulate --jobs 1`` and ``--jobs N`` (the local engine's processes) against ``--engine ray``;
 - (not in quick mode) the wall time of ``exeplan sweep --engine ray`` over 4 small seeds against 4 reproduce
-  runs one after another (the same sizes, fresh workspaces for both).
+  runs one after another, and against ``exeplan sweep --engine local`` (spawned processes, the same
+  parallelism without Ray); fresh workspaces for each.
 
 Each command's wall time includes its own set-up (models loaded, actors started): what a user waits for.
+The local commands run in this process, where the spaCy model stays loaded between commands, so their
+set-up is smaller than a fresh ``exeplan plan``'s; the Ray actors load everything afresh each command.
 Outside quick mode each command also runs on a quarter of the input, and the *marginal* rate (the
-extra lines over the extra seconds) is the throughput once set up - what a long input sees. Ray's own
-start-up (``ray.init``, once per process or cluster) is measured apart and kept out of the ratios. The
-outputs of the engines are compared byte for byte as they are timed.
+extra lines over the extra seconds) is the throughput once set up - what a long input sees, and the rate
+the ratios to compare are of. The runs alternate (local full, Ray full, Ray quarter, local quarter), so a
+load that drifts moves both engines alike. Ray's own start-up (the local instance, once per process or
+cluster) is measured apart and kept out of every figure. The outputs of the engines are compared byte for
+byte as they are timed. :func:`table` is the human-readable summary (the runner prints it on stderr).
 """
 
 from __future__ import annotations
@@ -61,19 +66,32 @@ def _plans(path: Path, n: int) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-def _timed(n: int, quick: bool, command: Callable[[str, str], float], tmp: Path, name: str, full: Path,
-           ) -> dict[str, float]:
-    """``command(input, output)``'s wall rate on ``full`` (``n`` lines) and, unless quick, its marginal rate."""
-    wall = command(str(full), str(tmp / f"{name}.jsonl"))
-    out = {"per_second": n / wall, "seconds": wall}
+def _quarter(full: Path) -> Path:
+    """The first quarter of ``full``'s lines, beside it (made once)."""
+    part = full.with_name(f"{full.stem}-quarter.jsonl")
+    if not part.exists():
+        lines = full.read_text(encoding="utf-8").splitlines(keepends=True)
+        part.write_text("".join(lines[: len(lines) // 4]), encoding="utf-8")
+    return part
+
+
+def _compare(n: int, quick: bool, commands: dict[str, Callable[[str, str], float]], tmp: Path, full: Path,
+             ) -> dict[str, dict[str, float]]:
+    """Each command's wall rate on ``full`` (``n`` lines) and, unless quick, its marginal rate and set-up.
+
+    The first command is the baseline: the order is baseline, others, others again, baseline again
+    (on the quarter), so a drifting load weighs on both sides alike.
+    """
+    names = list(commands)
+    walls = {name: commands[name](str(full), str(tmp / f"{name}.jsonl")) for name in names}
+    out = {name: {"per_second": n / wall, "seconds": wall} for name, wall in walls.items()}
     if not quick:
-        part = tmp / f"{full.stem}-quarter.jsonl"
-        if not part.exists():
-            lines = full.read_text(encoding="utf-8").splitlines(keepends=True)
-            part.write_text("".join(lines[: len(lines) // 4]), encoding="utf-8")
-        small = command(str(part), str(tmp / f"{name}-quarter.jsonl"))
-        out["marginal_per_second"] = (n - n // 4) / max(wall - small, 1e-9)
-        out["setup_seconds"] = max(0.0, small - (n // 4) / out["marginal_per_second"])
+        part = _quarter(full)
+        small = {name: commands[name](str(part), str(tmp / f"{name}-quarter.jsonl")) for name in names[::-1]}
+        for name in names:
+            marginal = (n - n // 4) / max(walls[name] - small[name], 1e-9)
+            out[name].update(marginal_per_second=marginal,
+                             setup_seconds=max(0.0, small[name] - (n // 4) / marginal))
     return out
 
 
@@ -85,11 +103,14 @@ def run(quick: bool = False) -> dict[str, Any]:
     dict
         ``ray_start_seconds``; ``plan_local_per_second``, ``plan_ray_per_second``, ``plan_ratio``;
         ``simulate_local_per_second`` (one job), ``simulate_jobs_per_second`` (all cores),
-        ``simulate_ray_per_second``, ``simulate_ratio`` (Ray over one job); outside quick mode also
-        ``*_marginal_per_second``, ``*_setup_seconds`` and the ``*_marginal_ratio``; ``sweep_*`` (not quick);
-        ``identical`` (the engines' outputs are the same bytes) and ``targets``.
+        ``simulate_ray_per_second``, ``simulate_ratio`` (Ray over one job), ``simulate_jobs_ratio`` (all
+        cores over one job); outside quick mode also ``*_marginal_per_second``, ``*_setup_seconds`` and the
+        ``*_marginal`` ratios, and ``sweep_*``: ``sweep_sequential_seconds``, ``sweep_ray_seconds``,
+        ``sweep_local_seconds``, ``sweep_ratio`` (sequential over Ray), ``sweep_local_ratio`` (sequential
+        over local processes); ``identical`` (the engines' outputs are the same bytes), ``table`` (the
+        human-readable summary) and ``targets``.
     """
-    import ray
+    from exeplan.distributed import connected
 
     n_plan, n_sim = (24, 6) if quick else (600, 60)
     cpus = os.cpu_count() or 1
@@ -100,33 +121,28 @@ def run(quick: bool = False) -> dict[str, Any]:
     _plans(tmp / "plans.jsonl", n_sim)
     result: dict[str, Any] = {"cores": cpus, "instructions": n_plan, "plans": n_sim}
 
-    was_up = ray.is_initialized()
     t0 = time.perf_counter()
-    if not was_up:
-        from exeplan.distributed import local_instance_settings
-
-        local_instance_settings()  # as the engine's own local instance
-        ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, configure_logging=False,
-                 _node_ip_address="127.0.0.1")
-    result["ray_start_seconds"] = time.perf_counter() - t0
-    try:
-        progress(f"scale-out: plan {n_plan} instructions, local then Ray")
+    # The engine's own local instance (its settings: workers at niceness 0, actors not restarted), started
+    # once here so that its start is timed apart; every command below finds it up and leaves it running.
+    with connected() as ray:
+        result["ray_start_seconds"] = time.perf_counter() - t0
+        result["ray_cpus"] = int(ray.cluster_resources().get("CPU", 0))
+        progress(f"scale-out: Ray up in {result['ray_start_seconds']:.1f} s ({result['ray_cpus']} CPUs); plan "
+                 f"{n_plan} instructions, local and Ray")
         plan_args = ("plan", "--workspace", str(ws), "--in")
-        figures: dict[str, dict[str, float]] = {}
-        for name, extra in (("plan_local", ()), ("plan_ray", ("--engine", "ray"))):
-            figures[name] = _timed(n_plan, quick, lambda i, o, extra=extra: _cli(*plan_args, i, "--out", o, *extra),
-                                   tmp, name, tmp / "instructions.jsonl")
-        progress(f"scale-out: simulate {n_sim} plans, local (1 and {cpus} jobs) then Ray")
-        for name, extra in (("simulate_local", ("--jobs", "1")), ("simulate_jobs", ("--jobs", str(cpus))),
-                            ("simulate_ray", ("--engine", "ray"))):
-            figures[name] = _timed(n_sim, quick, lambda i, o, extra=extra: _cli("simulate", "--in", i, "--out", o,
-                                                                                  "--quiet", *extra),
-                                   tmp, name, tmp / "plans.jsonl")
+        figures = _compare(n_plan, quick, {
+            name: (lambda i, o, extra=extra: _cli(*plan_args, i, "--out", o, *extra))
+            for name, extra in (("plan_local", ()), ("plan_ray", ("--engine", "ray")))},
+            tmp, tmp / "instructions.jsonl")
+        progress(f"scale-out: simulate {n_sim} plans, local (1 and {cpus} jobs) and Ray")
+        figures.update(_compare(n_sim, quick, {
+            name: (lambda i, o, extra=extra: _cli("simulate", "--in", i, "--out", o, "--quiet", *extra))
+            for name, extra in (("simulate_local", ("--jobs", "1")), ("simulate_jobs", ("--jobs", str(cpus))),
+                                ("simulate_ray", ("--engine", "ray")))}, tmp, tmp / "plans.jsonl"))
         for name, f in figures.items():
             result.update({f"{name}_{k}": v for k, v in f.items()})
-        for kind, base in (("plan_ratio", "plan"), ("simulate_ratio", "simulate"),
-                           ("simulate_jobs_ratio", "simulate")):
-            other = "jobs" if kind == "simulate_jobs_ratio" else "ray"
+        for kind, base, other in (("plan_ratio", "plan", "ray"), ("simulate_ratio", "simulate", "ray"),
+                                  ("simulate_jobs_ratio", "simulate", "jobs")):
             for rate in ("per_second", "marginal_per_second"):
                 if rate in figures[f"{base}_{other}"]:
                     suffix = "" if rate == "per_second" else "_marginal"
@@ -138,20 +154,22 @@ def run(quick: bool = False) -> dict[str, Any]:
 
         if not quick:
             seeds = ["11", "12", "13", "14"]
-            progress("scale-out: 4 small reproduce runs one after another")
+            progress("scale-out: the 4 seeds as one sweep on Ray")
+            swept = _cli("sweep", "--workspace", str(tmp / "sweep-ray"), "--seeds", *seeds, "--engine", "ray",
+                         "--no-track", *SWEEP_SIZES)
+            progress(f"scale-out: sweep on Ray {swept:.0f} s; the 4 seeds as small reproduce runs one after another")
             t0 = time.perf_counter()
             for s in seeds:
                 _cli("reproduce", "--workspace", str(tmp / f"seq-{s}"), "--seed", s, "--no-track", "--jobs", "1",
                      *[a if a != "--crowd-workers" else "--workers" for a in SWEEP_SIZES])
             sequential = time.perf_counter() - t0
-            progress("scale-out: the same 4 seeds as one sweep on Ray")
-            swept = _cli("sweep", "--workspace", str(tmp / "sweep"), "--seeds", *seeds, "--engine", "ray",
+            progress(f"scale-out: sequential {sequential:.0f} s; the 4 seeds as one sweep on local processes")
+            local = _cli("sweep", "--workspace", str(tmp / "sweep-local"), "--seeds", *seeds, "--engine", "local",
                          "--no-track", *SWEEP_SIZES)
+            same = {(tmp / d / "sweep.md").read_text(encoding="utf-8") for d in ("sweep-ray", "sweep-local")}
             result.update(sweep_seeds=len(seeds), sweep_sequential_seconds=sequential, sweep_ray_seconds=swept,
-                          sweep_ratio=sequential / swept)
-    finally:
-        if not was_up:
-            ray.shutdown()
+                          sweep_local_seconds=local, sweep_ratio=sequential / swept,
+                          sweep_local_ratio=sequential / local, sweep_identical=len(same) == 1)
 
     targets = {"outputs identical": target("the same bytes from both engines", float(result["identical"]),
                                            bool(result["identical"]))}
@@ -160,4 +178,33 @@ def run(quick: bool = False) -> dict[str, Any]:
         targets["simulate ray speed-up"] = target(">= 1.6x one local job on 2 cores (marginal rate)", ratio,
                                                   ratio >= 1.6)
     result["targets"] = targets
+    result["table"] = table(result)
     return result
+
+
+def table(r: dict[str, Any]) -> str:
+    """The figures of :func:`run` as a Markdown table (what ``docs/scaling.md`` shows)."""
+    def rate(name: str, unit: str) -> str:
+        wall = f"{r[f'{name}_per_second']:.3g} {unit}/s ({r[f'{name}_seconds']:.1f} s)"
+        if f"{name}_marginal_per_second" in r:
+            wall += f"; marginal {r[f'{name}_marginal_per_second']:.3g} /s, set-up {r[f'{name}_setup_seconds']:.1f} s"
+        return wall
+
+    def ratio(key: str) -> str:
+        text = f"{r[key]:.2f}x wall"
+        return text + (f", **{r[key + '_marginal']:.2f}x marginal**" if key + "_marginal" in r else "")
+
+    rows = [f"| Ray start (local instance, {r.get('ray_cpus', '?')} CPUs), apart | | "
+            f"{r['ray_start_seconds']:.1f} s | |",
+            f"| `plan`, {r['instructions']} instructions | {rate('plan_local', 'instr')} | "
+            f"{rate('plan_ray', 'instr')} | {ratio('plan_ratio')} |",
+            f"| `simulate`, {r['plans']} plans (local `--jobs 1`) | {rate('simulate_local', 'plans')} | "
+            f"{rate('simulate_ray', 'plans')} | {ratio('simulate_ratio')} |",
+            f"| `simulate`, local `--jobs {r['cores']}` against `--jobs 1` | {rate('simulate_jobs', 'plans')} | | "
+            f"{ratio('simulate_jobs_ratio')} |"]
+    if "sweep_ray_seconds" in r:
+        rows.append(f"| sweep of {r['sweep_seeds']} seeds against them one after another "
+                    f"({r['sweep_sequential_seconds']:.0f} s) | local processes {r['sweep_local_seconds']:.0f} s "
+                    f"({r['sweep_local_ratio']:.2f}x) | {r['sweep_ray_seconds']:.0f} s | "
+                    f"**{r['sweep_ratio']:.2f}x** |")
+    return "\n".join(["| | local | Ray | Ray / local |", "|---|---|---|---|", *rows]) + "\n"
