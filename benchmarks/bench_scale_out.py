@@ -18,6 +18,12 @@ the ratios to compare are of. The runs alternate (local full, Ray full, Ray quar
 load that drifts moves both engines alike. Ray's own start-up (the local instance, once per process or
 cluster) is measured apart and kept out of every figure. The outputs of the engines are compared byte for
 byte as they are timed. :func:`table` is the human-readable summary (the runner prints it on stderr).
+
+Every command also reports the *cores it used*: the CPU seconds of this process and all its descendants
+(Ray's raylet and workers, the pool processes) over its wall seconds. A speed-up needs more cores used,
+and on a machine shared with other sessions the kernel may not give them: Linux's autogroup scheduling
+shares the CPU between sessions, not processes, so a second process of the same session can take its
+share from the first instead of from the others.
 """
 
 from __future__ import annotations
@@ -39,16 +45,55 @@ SWEEP_SIZES: tuple[str, ...] = ("--crowd-workers", "30", "--volunteers", "5", "-
                                 "--bootstrap", "50", "--no-simulate")
 
 
+def _tree_cpu_seconds() -> float | None:
+    """CPU seconds of this process and all its descendants (Ray's raylet and workers, pool processes), Linux only.
+
+    The live processes' own times plus what they reaped (a finished pool worker's time is in its
+    parent's ``cutime``); ``None`` where ``/proc`` cannot tell.
+    """
+    tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    stats: dict[int, tuple[int, float]] = {}
+    try:
+        for entry in os.scandir("/proc"):
+            if not entry.name.isdigit():
+                continue
+            try:
+                raw = Path(entry.path, "stat").read_text()
+            except OSError:  # gone in the meantime
+                continue
+            fields = raw[raw.rindex(")") + 2:].split()  # after the command name, which may hold spaces
+            stats[int(entry.name)] = (int(fields[1]), sum(int(f) for f in fields[11:15]) / tick)
+    except OSError:
+        return None
+    tree, todo = {os.getpid()}, [os.getpid()]
+    children: dict[int, list[int]] = {}
+    for pid, (ppid, _) in stats.items():
+        children.setdefault(ppid, []).append(pid)
+    while todo:
+        for child in children.get(todo.pop(), []):
+            if child not in tree:
+                tree.add(child)
+                todo.append(child)
+    return sum(stats[pid][1] for pid in tree if pid in stats)
+
+
+#: The CPU seconds over the wall seconds of the last :func:`_cli` call (``None`` without ``/proc``).
+_LAST_CORES: list[float | None] = [None]
+
+
 def _cli(*args: str) -> float:
-    """Run ``exeplan ARGS`` in this process, quietly; its wall seconds."""
+    """Run ``exeplan ARGS`` in this process, quietly; its wall seconds (the cores it used: ``_LAST_CORES``)."""
     from exeplan.cli import main
 
-    t0 = time.perf_counter()
+    cpu0, t0 = _tree_cpu_seconds(), time.perf_counter()
     with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
         code = main(list(args))
+    wall = time.perf_counter() - t0
+    cpu1 = _tree_cpu_seconds()
     if code != 0:
         raise RuntimeError(f"exeplan {' '.join(args)} exited {code}")
-    return time.perf_counter() - t0
+    _LAST_CORES[0] = None if cpu0 is None or cpu1 is None else (cpu1 - cpu0) / wall
+    return wall
 
 
 def _instructions(path: Path, n: int) -> None:
@@ -83,8 +128,14 @@ def _compare(n: int, quick: bool, commands: dict[str, Callable[[str, str], float
     (on the quarter), so a drifting load weighs on both sides alike.
     """
     names = list(commands)
-    walls = {name: commands[name](str(full), str(tmp / f"{name}.jsonl")) for name in names}
-    out = {name: {"per_second": n / wall, "seconds": wall} for name, wall in walls.items()}
+    walls, cores = {}, {}
+    for name in names:
+        walls[name] = commands[name](str(full), str(tmp / f"{name}.jsonl"))
+        cores[name] = _LAST_CORES[0]
+    out: dict[str, dict[str, float]] = {name: {"per_second": n / wall, "seconds": wall} for name, wall in walls.items()}
+    for name, used in cores.items():
+        if used is not None:
+            out[name]["cores_used"] = used
     if not quick:
         part = _quarter(full)
         small = {name: commands[name](str(part), str(tmp / f"{name}-quarter.jsonl")) for name in names[::-1]}
@@ -107,7 +158,9 @@ def run(quick: bool = False) -> dict[str, Any]:
         cores over one job); outside quick mode also ``*_marginal_per_second``, ``*_setup_seconds`` and the
         ``*_marginal`` ratios, and ``sweep_*``: ``sweep_sequential_seconds``, ``sweep_ray_seconds``,
         ``sweep_local_seconds``, ``sweep_ratio`` (sequential over Ray), ``sweep_local_ratio`` (sequential
-        over local processes); ``identical`` (the engines' outputs are the same bytes), ``table`` (the
+        over local processes), ``sweep_*_cores_used``; ``*_cores_used`` (CPU seconds of this process and its
+        descendants over the wall seconds: how much of the machine a command got), ``load_average_start`` and
+        ``_end``; ``identical`` (the engines' outputs are the same bytes), ``table`` (the
         human-readable summary) and ``targets``.
     """
     from exeplan.distributed import connected
@@ -119,7 +172,8 @@ def run(quick: bool = False) -> dict[str, Any]:
     _instructions(tmp / "instructions.jsonl", n_plan)
     n_plan = sum(1 for _ in (tmp / "instructions.jsonl").open(encoding="utf-8"))  # what the crowd gave
     _plans(tmp / "plans.jsonl", n_sim)
-    result: dict[str, Any] = {"cores": cpus, "instructions": n_plan, "plans": n_sim}
+    result: dict[str, Any] = {"cores": cpus, "instructions": n_plan, "plans": n_sim,
+                              "load_average_start": os.getloadavg()[0]}
 
     t0 = time.perf_counter()
     # The engine's own local instance (its settings: workers at niceness 0, actors not restarted), started
@@ -157,20 +211,26 @@ def run(quick: bool = False) -> dict[str, Any]:
             progress("scale-out: the 4 seeds as one sweep on Ray")
             swept = _cli("sweep", "--workspace", str(tmp / "sweep-ray"), "--seeds", *seeds, "--engine", "ray",
                          "--no-track", *SWEEP_SIZES)
+            cores = {"ray": _LAST_CORES[0]}
             progress(f"scale-out: sweep on Ray {swept:.0f} s; the 4 seeds as small reproduce runs one after another")
-            t0 = time.perf_counter()
+            t0, cpu0 = time.perf_counter(), _tree_cpu_seconds()
             for s in seeds:
                 _cli("reproduce", "--workspace", str(tmp / f"seq-{s}"), "--seed", s, "--no-track", "--jobs", "1",
                      *[a if a != "--crowd-workers" else "--workers" for a in SWEEP_SIZES])
             sequential = time.perf_counter() - t0
+            cpu1 = _tree_cpu_seconds()
+            cores["sequential"] = None if cpu0 is None or cpu1 is None else (cpu1 - cpu0) / sequential
             progress(f"scale-out: sequential {sequential:.0f} s; the 4 seeds as one sweep on local processes")
             local = _cli("sweep", "--workspace", str(tmp / "sweep-local"), "--seeds", *seeds, "--engine", "local",
                          "--no-track", *SWEEP_SIZES)
+            cores["local"] = _LAST_CORES[0]
+            result.update({f"sweep_{k}_cores_used": v for k, v in cores.items() if v is not None})
             same = {(tmp / d / "sweep.md").read_text(encoding="utf-8") for d in ("sweep-ray", "sweep-local")}
             result.update(sweep_seeds=len(seeds), sweep_sequential_seconds=sequential, sweep_ray_seconds=swept,
                           sweep_local_seconds=local, sweep_ratio=sequential / swept,
                           sweep_local_ratio=sequential / local, sweep_identical=len(same) == 1)
 
+    result["load_average_end"] = os.getloadavg()[0]
     targets = {"outputs identical": target("the same bytes from both engines", float(result["identical"]),
                                            bool(result["identical"]))}
     if cpus >= 2 and not quick:  # quick inputs are too small for the actors' start to pay off
@@ -185,7 +245,8 @@ def run(quick: bool = False) -> dict[str, Any]:
 def table(r: dict[str, Any]) -> str:
     """The figures of :func:`run` as a Markdown table (what ``docs/scaling.md`` shows)."""
     def rate(name: str, unit: str) -> str:
-        wall = f"{r[f'{name}_per_second']:.3g} {unit}/s ({r[f'{name}_seconds']:.1f} s)"
+        used = f", {r[f'{name}_cores_used']:.2f} cores used" if f"{name}_cores_used" in r else ""
+        wall = f"{r[f'{name}_per_second']:.3g} {unit}/s ({r[f'{name}_seconds']:.1f} s{used})"
         if f"{name}_marginal_per_second" in r:
             wall += f"; marginal {r[f'{name}_marginal_per_second']:.3g} /s, set-up {r[f'{name}_setup_seconds']:.1f} s"
         return wall
@@ -203,8 +264,11 @@ def table(r: dict[str, Any]) -> str:
             f"| `simulate`, local `--jobs {r['cores']}` against `--jobs 1` | {rate('simulate_jobs', 'plans')} | | "
             f"{ratio('simulate_jobs_ratio')} |"]
     if "sweep_ray_seconds" in r:
+        def used(key: str) -> str:
+            return f", {r[f'sweep_{key}_cores_used']:.2f} cores used" if f"sweep_{key}_cores_used" in r else ""
+
         rows.append(f"| sweep of {r['sweep_seeds']} seeds against them one after another "
-                    f"({r['sweep_sequential_seconds']:.0f} s) | local processes {r['sweep_local_seconds']:.0f} s "
-                    f"({r['sweep_local_ratio']:.2f}x) | {r['sweep_ray_seconds']:.0f} s | "
-                    f"**{r['sweep_ratio']:.2f}x** |")
+                    f"({r['sweep_sequential_seconds']:.0f} s{used('sequential')}) | local processes "
+                    f"{r['sweep_local_seconds']:.0f} s{used('local')} ({r['sweep_local_ratio']:.2f}x) | "
+                    f"{r['sweep_ray_seconds']:.0f} s{used('ray')} | **{r['sweep_ratio']:.2f}x** |")
     return "\n".join(["| | local | Ray | Ray / local |", "|---|---|---|---|", *rows]) + "\n"

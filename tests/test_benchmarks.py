@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -57,3 +58,34 @@ def test_baseline_comparison_reads_stage_lines_and_table_differences(tmp_path: P
     tree = tmp_path / "tree"
     commit = _export(ROOT, "HEAD", tree)
     assert len(commit) == 40 and (tree / "exeplan" / "__init__.py").exists()
+
+
+def test_out_dash_writes_only_the_json_to_stdout() -> None:
+    out = subprocess.run([sys.executable, "-m", "benchmarks", "import", "--quick", "--out", "-"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    results = json.loads(out.stdout)  # nothing else on stdout: the table and progress went to stderr
+    assert results["quick"] is True and "planner_import_ms" in results["benchmarks"]["import"]
+    assert "import " in out.stderr and "no heavy library" in out.stderr
+
+
+def test_scale_out_table_shows_each_ratio_and_ray_start_apart() -> None:
+    from benchmarks.bench_scale_out import table
+
+    r = {"cores": 2, "ray_cpus": 2, "instructions": 600, "plans": 60, "ray_start_seconds": 12.0,
+         "sweep_seeds": 4, "sweep_sequential_seconds": 400.0, "sweep_ray_seconds": 250.0, "sweep_local_seconds": 240.0,
+         "sweep_ratio": 1.6, "sweep_local_ratio": 400 / 240}
+    for name, wall, marginal in (("plan_local", 30.0, 32.0), ("plan_ray", 20.0, 50.0), ("simulate_local", 1.0, 1.1),
+                                 ("simulate_jobs", 1.8, 2.0), ("simulate_ray", 1.5, 1.9)):
+        r.update({f"{name}_per_second": wall, f"{name}_seconds": 600 / wall, f"{name}_marginal_per_second": marginal,
+                  f"{name}_setup_seconds": 3.0})
+    for key, base, other in (("plan_ratio", "plan_local", "plan_ray"), ("simulate_ratio", "simulate_local",
+                                                                          "simulate_ray"),
+                             ("simulate_jobs_ratio", "simulate_local", "simulate_jobs")):
+        r[key] = r[f"{other}_per_second"] / r[f"{base}_per_second"]
+        r[key + "_marginal"] = r[f"{other}_marginal_per_second"] / r[f"{base}_marginal_per_second"]
+    text = table(r)
+    assert "| Ray start (local instance, 2 CPUs), apart | | 12.0 s | |" in text
+    assert "0.67x wall, **1.56x marginal**" in text  # plan: Ray over local
+    assert "1.50x wall, **1.73x marginal**" in text  # simulate: Ray over one local job
+    assert "**1.60x** |" in text  # the sweep: sequential over Ray
