@@ -77,12 +77,12 @@ def _tree_cpu_seconds() -> float | None:
     return sum(stats[pid][1] for pid in tree if pid in stats)
 
 
-#: The CPU seconds over the wall seconds of the last :func:`_cli` call (``None`` without ``/proc``).
-_LAST_CORES: list[float | None] = [None]
+#: The CPU seconds (this process and its descendants) of the last :func:`_cli` call (``None`` without ``/proc``).
+_LAST_CPU: list[float | None] = [None]
 
 
 def _cli(*args: str) -> float:
-    """Run ``exeplan ARGS`` in this process, quietly; its wall seconds (the cores it used: ``_LAST_CORES``)."""
+    """Run ``exeplan ARGS`` in this process, quietly; its wall seconds (its CPU seconds: ``_LAST_CPU``)."""
     from exeplan.cli import main
 
     cpu0, t0 = _tree_cpu_seconds(), time.perf_counter()
@@ -92,7 +92,7 @@ def _cli(*args: str) -> float:
     cpu1 = _tree_cpu_seconds()
     if code != 0:
         raise RuntimeError(f"exeplan {' '.join(args)} exited {code}")
-    _LAST_CORES[0] = None if cpu0 is None or cpu1 is None else (cpu1 - cpu0) / wall
+    _LAST_CPU[0] = None if cpu0 is None or cpu1 is None else cpu1 - cpu0
     return wall
 
 
@@ -128,21 +128,28 @@ def _compare(n: int, quick: bool, commands: dict[str, Callable[[str, str], float
     (on the quarter), so a drifting load weighs on both sides alike.
     """
     names = list(commands)
-    walls, cores = {}, {}
+    walls, cpu = {}, {}
     for name in names:
         walls[name] = commands[name](str(full), str(tmp / f"{name}.jsonl"))
-        cores[name] = _LAST_CORES[0]
+        cpu[name] = _LAST_CPU[0]
     out: dict[str, dict[str, float]] = {name: {"per_second": n / wall, "seconds": wall} for name, wall in walls.items()}
-    for name, used in cores.items():
+    for name, used in cpu.items():
         if used is not None:
-            out[name]["cores_used"] = used
+            out[name].update(cpu_seconds=used, cores_used=used / walls[name])
     if not quick:
         part = _quarter(full)
-        small = {name: commands[name](str(part), str(tmp / f"{name}-quarter.jsonl")) for name in names[::-1]}
+        small, small_cpu = {}, {}
+        for name in names[::-1]:
+            small[name] = commands[name](str(part), str(tmp / f"{name}-quarter.jsonl"))
+            small_cpu[name] = _LAST_CPU[0]
         for name in names:
             marginal = (n - n // 4) / max(walls[name] - small[name], 1e-9)
             out[name].update(marginal_per_second=marginal,
                              setup_seconds=max(0.0, small[name] - (n // 4) / marginal))
+            if cpu[name] is not None and small_cpu[name] is not None:
+                # What a line costs in CPU once set up: does not depend on the share of the machine the
+                # session got, which moves from run to run on a shared machine.
+                out[name]["marginal_per_cpu_second"] = (n - n // 4) / max(cpu[name] - small_cpu[name], 1e-9)
     return out
 
 
@@ -155,13 +162,15 @@ def run(quick: bool = False) -> dict[str, Any]:
         ``ray_start_seconds``; ``plan_local_per_second``, ``plan_ray_per_second``, ``plan_ratio``;
         ``simulate_local_per_second`` (one job), ``simulate_jobs_per_second`` (all cores),
         ``simulate_ray_per_second``, ``simulate_ratio`` (Ray over one job), ``simulate_jobs_ratio`` (all
-        cores over one job); outside quick mode also ``*_marginal_per_second``, ``*_setup_seconds`` and the
-        ``*_marginal`` ratios, and ``sweep_*``: ``sweep_sequential_seconds``, ``sweep_ray_seconds``,
-        ``sweep_local_seconds``, ``sweep_ratio`` (sequential over Ray), ``sweep_local_ratio`` (sequential
-        over local processes), ``sweep_*_cores_used``; ``*_cores_used`` (CPU seconds of this process and its
-        descendants over the wall seconds: how much of the machine a command got), ``load_average_start`` and
-        ``_end``; ``identical`` (the engines' outputs are the same bytes), ``table`` (the
-        human-readable summary) and ``targets``.
+        cores over one job); ``*_cpu_seconds`` and ``*_cores_used`` (CPU seconds of this process and its
+        descendants, and those over the wall seconds: how much of the machine a command got). Outside quick
+        mode also ``*_marginal_per_second``, ``*_setup_seconds``, ``*_marginal_per_cpu_second`` (lines per
+        CPU second once set up), the ``*_marginal`` and ``*_per_cpu`` ratios (the latter: what the engine
+        costs in CPU against the local one, whatever share of the machine either got), and ``sweep_*``:
+        ``sweep_sequential_seconds``, ``sweep_ray_seconds``, ``sweep_local_seconds``, ``sweep_ratio``
+        (sequential over Ray), ``sweep_local_ratio`` (sequential over local processes),
+        ``sweep_*_cores_used``; ``load_average_start`` and ``_end``; ``identical`` (the engines' outputs are
+        the same bytes), ``table`` (the human-readable summary) and ``targets``.
     """
     from exeplan.distributed import connected
 
@@ -197,9 +206,9 @@ def run(quick: bool = False) -> dict[str, Any]:
             result.update({f"{name}_{k}": v for k, v in f.items()})
         for kind, base, other in (("plan_ratio", "plan", "ray"), ("simulate_ratio", "simulate", "ray"),
                                   ("simulate_jobs_ratio", "simulate", "jobs")):
-            for rate in ("per_second", "marginal_per_second"):
-                if rate in figures[f"{base}_{other}"]:
-                    suffix = "" if rate == "per_second" else "_marginal"
+            for rate, suffix in (("per_second", ""), ("marginal_per_second", "_marginal"),
+                                 ("marginal_per_cpu_second", "_per_cpu")):
+                if rate in figures[f"{base}_{other}"] and rate in figures[f"{base}_local"]:
                     result[f"{kind}{suffix}"] = figures[f"{base}_{other}"][rate] / figures[f"{base}_local"][rate]
         same_plan = (tmp / "plan_local.jsonl").read_bytes() == (tmp / "plan_ray.jsonl").read_bytes()
         same_sim = len({(tmp / f"{k}.jsonl").read_bytes() for k in ("simulate_local", "simulate_jobs",
@@ -211,7 +220,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             progress("scale-out: the 4 seeds as one sweep on Ray")
             swept = _cli("sweep", "--workspace", str(tmp / "sweep-ray"), "--seeds", *seeds, "--engine", "ray",
                          "--no-track", *SWEEP_SIZES)
-            cores = {"ray": _LAST_CORES[0]}
+            cores = {"ray": None if _LAST_CPU[0] is None else _LAST_CPU[0] / swept}
             progress(f"scale-out: sweep on Ray {swept:.0f} s; the 4 seeds as small reproduce runs one after another")
             t0, cpu0 = time.perf_counter(), _tree_cpu_seconds()
             for s in seeds:
@@ -223,7 +232,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             progress(f"scale-out: sequential {sequential:.0f} s; the 4 seeds as one sweep on local processes")
             local = _cli("sweep", "--workspace", str(tmp / "sweep-local"), "--seeds", *seeds, "--engine", "local",
                          "--no-track", *SWEEP_SIZES)
-            cores["local"] = _LAST_CORES[0]
+            cores["local"] = None if _LAST_CPU[0] is None else _LAST_CPU[0] / local
             result.update({f"sweep_{k}_cores_used": v for k, v in cores.items() if v is not None})
             same = {(tmp / d / "sweep.md").read_text(encoding="utf-8") for d in ("sweep-ray", "sweep-local")}
             result.update(sweep_seeds=len(seeds), sweep_sequential_seconds=sequential, sweep_ray_seconds=swept,
@@ -249,11 +258,14 @@ def table(r: dict[str, Any]) -> str:
         wall = f"{r[f'{name}_per_second']:.3g} {unit}/s ({r[f'{name}_seconds']:.1f} s{used})"
         if f"{name}_marginal_per_second" in r:
             wall += f"; marginal {r[f'{name}_marginal_per_second']:.3g} /s, set-up {r[f'{name}_setup_seconds']:.1f} s"
+        if f"{name}_marginal_per_cpu_second" in r:
+            wall += f"; {r[f'{name}_marginal_per_cpu_second']:.3g} per CPU second"
         return wall
 
     def ratio(key: str) -> str:
         text = f"{r[key]:.2f}x wall"
-        return text + (f", **{r[key + '_marginal']:.2f}x marginal**" if key + "_marginal" in r else "")
+        text += f", **{r[key + '_marginal']:.2f}x marginal**" if key + "_marginal" in r else ""
+        return text + (f", {r[key + '_per_cpu']:.2f}x per CPU second" if key + "_per_cpu" in r else "")
 
     rows = [f"| Ray start (local instance, {r.get('ray_cpus', '?')} CPUs), apart | | "
             f"{r['ray_start_seconds']:.1f} s | |",

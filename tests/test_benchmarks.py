@@ -84,8 +84,29 @@ def test_scale_out_table_shows_each_ratio_and_ray_start_apart() -> None:
                              ("simulate_jobs_ratio", "simulate_local", "simulate_jobs")):
         r[key] = r[f"{other}_per_second"] / r[f"{base}_per_second"]
         r[key + "_marginal"] = r[f"{other}_marginal_per_second"] / r[f"{base}_marginal_per_second"]
+    r["plan_ratio_per_cpu"] = 0.8
     text = table(r)
+    assert "0.80x per CPU second" in text
     assert "| Ray start (local instance, 2 CPUs), apart | | 12.0 s | |" in text
     assert "0.67x wall, **1.56x marginal**" in text  # plan: Ray over local
     assert "1.50x wall, **1.73x marginal**" in text  # simulate: Ray over one local job
     assert "**1.60x** |" in text  # the sweep: sequential over Ray
+
+
+def test_scale_out_marginal_rates_per_second_and_per_cpu_second(tmp_path: Path) -> None:
+    import benchmarks.bench_scale_out as bench
+
+    full = tmp_path / "in.jsonl"
+    full.write_text("".join(f"{i}\n" for i in range(8)), encoding="utf-8")
+    # (wall, CPU) seconds of the full input and of its quarter (2 lines): 6 more lines cost 3 s and 1.5 CPU s
+    runs = {"in.jsonl": (5.0, 4.0), "in-quarter.jsonl": (2.0, 2.5)}
+
+    def command(inp: str, out: str) -> float:
+        wall, cpu = runs[Path(inp).name]
+        bench._LAST_CPU[0] = cpu
+        return wall
+
+    (f,) = bench._compare(8, False, {"x": command}, tmp_path, full).values()
+    assert f["per_second"] == 8 / 5 and f["cores_used"] == 4 / 5
+    assert f["marginal_per_second"] == 6 / 3 and f["setup_seconds"] == 1.0  # the quarter: 2 lines at 2/s + 1 s
+    assert f["marginal_per_cpu_second"] == 6 / 1.5
