@@ -94,3 +94,13 @@ def test_clauses_that_name_no_step(planner, text: str, expected: tuple) -> None:
 def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step(  # type: ignore[no-untyped-def]
         planner, text: str, expected: tuple) -> None:
     assert planner.plan(text, BOARD).subgoals == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("A screw in the middle please, it needs a hole, so drill one first. oh and wipe the spot before drilling, "
+     "it's dirty.", (C, D, I)),
+    ("The upper right needs a hole. It is dirty, so it should be swept before drilling, and I want the dust gone "
+     "when it's done.", (C, D, C)),
+])
+def test_a_cue_the_parser_cut_off_still_orders_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BOARD).subgoals == expected

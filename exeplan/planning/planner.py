@@ -733,6 +733,25 @@ def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:
 _READIES = re.compile(LEAD_HEAD + r"(?:place|put|position|set|take|grab|pick up|get|fetch|use)\b")
 
 
+def _with_postposed_cues(texts: list[str], labels: list[str], sentences: list[int], negated: list[bool]
+                         ) -> tuple[list[str], list[str], list[int], list[bool]]:
+    """The clauses with a short subordinate cue the parser cut off its step ("oh and clean the spot | before
+    drilling | it's dirty") joined back to the step before it in its sentence, so that the cue orders that step
+    ("clean the spot before drilling": the clean first) instead of standing alone as no step."""
+    out: tuple[list[str], list[str], list[int], list[bool]] = ([], [], [], [])
+    for text, label, sentence, neg in zip(texts, labels, sentences, negated, strict=True):
+        ws = words(text)
+        postposed = (label == OTHER and out[0] and out[1][-1] in SUBGOALS and not out[3][-1]
+                     and out[2][-1] == sentence and 1 < len(ws) <= 5 and cue_of(text) in ("before", "after")
+                     and bool(LEXICON.find("subgoal", ws)) and not states_mes(text))  # (its tool or spot is the step's)
+        if postposed:
+            out[0][-1] = f"{out[0][-1]} {text}"
+            continue
+        for column, value in zip(out, (text, label, sentence, neg), strict=True):
+            column.append(value)  # type: ignore[attr-defined]
+    return out
+
+
 def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[str]:
     """Labels in which a clause that readies the next step's tool in the same sentence ("put the drill
     gun at the bottom right, drill a hole") carries that step's label, so that disambiguation joins it
@@ -1116,6 +1135,7 @@ class Planner:
                         negated_by_parse(x.tokens, lab) for x in us
                         if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
             if self.keyword_check:
+                texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
                 labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
                 texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
                 texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
