@@ -20,8 +20,7 @@ import numpy as np
 import pandas as pd
 
 from exeplan import __version__
-from exeplan.collection.export import GOLD_TABLES
-from exeplan.collection.export_schema import CLASS_LABELS, CONFIG_DESCRIPTIONS, CONFIGS, FIELDS, type_name
+from exeplan.collection.export_schema import CLASS_LABELS, CONFIG_DESCRIPTIONS, CONFIGS, FIELDS, GOLD_TABLES, type_name
 from exeplan.collection.hub import SplitFile, card_yaml, croissant
 from exeplan.collection.quality import REJECT_FLAGS
 from exeplan.collection.store import CorpusStore

@@ -58,7 +58,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from exeplan.collection.export_schema import CONFIGS, SPLITS
+from exeplan.collection.datacard import data_card, dataset_croissant
+from exeplan.collection.export_schema import CONFIGS, GOLD_TABLES, SPLITS
 from exeplan.collection.hub import SplitFile
 from exeplan.collection.quality import REJECT_FLAGS
 from exeplan.collection.store import CorpusStore
@@ -71,7 +72,6 @@ from exeplan.world import World
 Format = Literal["parquet", "jsonl", "csv"]
 FORMATS: Final[tuple[str, ...]] = ("parquet", "jsonl", "csv")
 SALT_FILE: Final = "worker_id_salt"
-GOLD_TABLES: Final[tuple[str, ...]] = ("gold_instructions", "gold_units", "gold_mes_answers", "gold_workers")
 #: Free-text columns that are scrubbed of e-mail addresses and phone numbers.
 TEXT_COLUMNS: Final[frozenset[str]] = frozenset({"text"})
 
@@ -347,7 +347,6 @@ def export_dataset(workspace: Workspace | str | Path, out: str | Path | None = N
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, not {fmt!r}")
     require("export", what="the dataset export")
-    from exeplan.collection.datacard import data_card, dataset_croissant
 
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
     out = check_export_target(ws, out) if out is not None else ws.export

@@ -25,6 +25,8 @@ from exeplan.vocabulary import LABELS, MES_TYPES, SPOTS, SUBGOALS, TASKS
 
 #: The splits an export may have, in the order the card and the Croissant file list them.
 SPLITS: Final[tuple[str, ...]] = ("train", "validation", "test")
+#: The simulated crowd's gold tables (the store keeps them beside the corpus; the export hands them on).
+GOLD_TABLES: Final[tuple[str, ...]] = ("gold_instructions", "gold_units", "gold_mes_answers", "gold_workers")
 
 _SPOT_STATE: Final = pa.struct([("dirty", pa.bool_()), ("hole", pa.bool_()), ("screw", pa.bool_())])
 #: ``World.to_json()`` as a struct: every spot of the board, each with its three states, and the rack's tools.

@@ -36,11 +36,12 @@ import numpy as np
 from exeplan.collection.crowd.compose import Banks, Composer, _Step, plan_steps
 from exeplan.collection.crowd.phrasing import Verb
 from exeplan.collection.crowd.scenarios import goal_of, sample_plan, sample_world
+from exeplan.collection.crowd.streams import STREAM_LAB, stream_rng
 from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Habits, honest_habits
 from exeplan.collection.sentences import split_sentences
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, OTHER, TASKS
-from exeplan.workspace import atomic_write_text
+from exeplan.workspace import Workspace, atomic_write_text
 
 # --- verbs (spoken, partly ones the crowd never uses: bore, perforate, tighten, bolt, pop) ----------
 
@@ -330,9 +331,6 @@ def simulate_lab(workspace: Any = None, volunteers: int = 20, seed: int = 7,
     >>> len(p.read_text().splitlines())
     3
     """
-    from exeplan.collection.crowd.simulate import STREAM_LAB
-    from exeplan.workspace import Workspace
-
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-    gen = rng if rng is not None else np.random.default_rng(np.random.SeedSequence([seed, STREAM_LAB]))
+    gen = rng if rng is not None else stream_rng(seed, STREAM_LAB)
     return write_lab(generate_lab(gen, volunteers), ws.crowd / "lab.jsonl")

@@ -29,6 +29,7 @@ import pyarrow.parquet as pq
 from exeplan.collection.amt_format import format_approval_rate
 from exeplan.collection.crowd.compose import compose_answer
 from exeplan.collection.crowd.ids import IdFactory
+from exeplan.collection.crowd.lab import generate_lab, write_lab
 from exeplan.collection.crowd.mes import mes_answer
 from exeplan.collection.crowd.phrasing import (
     GENERIC_ANSWERS,
@@ -38,6 +39,7 @@ from exeplan.collection.crowd.phrasing import (
     TASK_PHRASES,
 )
 from exeplan.collection.crowd.scenarios import sample_plan, sample_world
+from exeplan.collection.crowd.streams import STREAM_CROWD, STREAM_LAB, stream_rng
 from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Worker, sample_population
 from exeplan.collection.crowd.writer import AUTO_APPROVAL_DELAY_S, AssignmentRow, HitInfo, write_batch
@@ -56,8 +58,6 @@ MES_MAX_ASSIGNMENTS: Final = 6
 PLAN_BATCH_SHARES: Final = (0.3, 0.25, 0.25, 0.2)
 TASK_ANSWERS_BATCH: Final = 1
 SHORT_ROW_BATCHES: Final = (0, 2)
-#: Independent random streams, so that the lab set does not change with the crowd's size.
-STREAM_CROWD, STREAM_LAB = 0, 1
 
 PLAN_TITLE: Final = "Give a robot step-by-step instructions for a simple workshop task"
 PLAN_DESCRIPTION: Final = ("Tell a robot, in your own words, how to drill a hole, clean a spot or install a screw "
@@ -122,8 +122,7 @@ def _streams(seed: int, rng: np.random.Generator | None) -> tuple[np.random.Gene
     if rng is not None:
         a, b = rng.spawn(2)
         return a, b
-    return (np.random.default_rng(np.random.SeedSequence([seed, STREAM_CROWD])),
-            np.random.default_rng(np.random.SeedSequence([seed, STREAM_LAB])))
+    return stream_rng(seed, STREAM_CROWD), stream_rng(seed, STREAM_LAB)
 
 
 def _counts(rng: np.random.Generator, workers: int, total: int) -> list[int]:
@@ -432,7 +431,6 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
     >>> r.instructions, r.lab_instructions
     (60, 6)
     """
-    from exeplan.collection.crowd.lab import generate_lab, write_lab
 
     t0 = time.perf_counter()
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
