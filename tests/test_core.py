@@ -212,3 +212,19 @@ def test_the_package_says_it_is_typed() -> None:
     from pathlib import Path
 
     assert (Path(exeplan.__file__).parent / "py.typed").is_file()
+
+
+def test_actions_and_preconditions_are_spelled_once() -> None:
+    from exeplan.planning import knowledge
+    from exeplan.simulation import validate
+
+    exprs = vocabulary.ACT_PRECON_EXPRESSIONS
+    # every canonical action and precondition has expressions, and nothing else does
+    assert set(exprs["act"]) == {a for acts in vocabulary.ACTIONS_FOR.values() for a in acts}
+    assert set(exprs["precon"]) == {p for ps in vocabulary.PRECONDITIONS_FOR.values() for p in ps}
+    assert all(value in names for cat in exprs.values() for value, names in cat.items())  # names itself
+    # the planner's lexicon and the simulator's aliases read them (issue 20: not spelled again)
+    assert {cat: dict(knowledge.PLANNING_LEXICON.entries[cat]) for cat in ("act", "precon")} == {
+        cat: {v: tuple(e) for v, e in d.items()} for cat, d in exprs.items()}
+    assert validate.ACTION_ALIASES is vocabulary.ACTION_ALIASES
+    assert vocabulary.ACTION_ALIASES["left"] == "leave" and vocabulary.ACTION_ALIASES["wipe"] == "sweep"

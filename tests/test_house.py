@@ -116,25 +116,25 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return sorted(found)
 
 
+def _functions(node: ast.AST, prefix: str = "") -> Iterator[tuple[str, ast.FunctionDef | ast.AsyncFunctionDef]]:
+    """Every function below ``node`` with its qualified name (methods and nested functions too)."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
+            yield prefix + child.name, child
+            yield from _functions(child, f"{prefix}{child.name}.")
+        elif isinstance(child, ast.ClassDef):
+            yield from _functions(child, f"{prefix}{child.name}.")
+
+
 def long_functions(limit: int = MAX_FUNCTION_LINES) -> list[tuple[int, str, str]]:
     """``(lines, path relative to exeplan/, qualified name)`` of every function over ``limit`` lines."""
     out = []
     for path in sorted(PACKAGE.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        rel = path.relative_to(PACKAGE).as_posix()
-
-        def walk(node: ast.AST, prefix: str) -> None:
-            for child in ast.iter_child_nodes(node):
-                if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
-                    first = min([child.lineno, *(d.lineno for d in child.decorator_list)])
-                    n = child.end_lineno - first + 1
-                    if n > limit:
-                        out.append((n, rel, prefix + child.name))
-                    walk(child, f"{prefix}{child.name}.")
-                elif isinstance(child, ast.ClassDef):
-                    walk(child, f"{prefix}{child.name}.")
-
-        walk(tree, "")
+        for name, fn in _functions(tree):
+            n = fn.end_lineno - min([fn.lineno, *(d.lineno for d in fn.decorator_list)]) + 1
+            if n > limit:
+                out.append((n, path.relative_to(PACKAGE).as_posix(), name))
     return sorted(out, key=lambda t: (-t[0], t[1], t[2]))
 
 
@@ -160,6 +160,13 @@ def test_no_module_import_cycle_in_the_package() -> None:
     assert "exeplan.collection.datacard" in graph["exeplan.collection.export"]
     # each known cycle is still there (else drop it from the list) and there is no other
     assert import_cycles(graph) == KNOWN_CYCLES
+
+
+def test_the_length_counts_decorators_and_nested_functions() -> None:
+    tree = ast.parse("class A:\n    @staticmethod\n    def f():\n        def g():\n            pass\n")
+    got = {name: fn.end_lineno - min([fn.lineno, *(d.lineno for d in fn.decorator_list)]) + 1
+           for name, fn in _functions(tree)}
+    assert got == {"A.f": 4, "A.f.g": 2}
 
 
 def test_no_function_over_80_lines_outside_the_parts_still_being_split() -> None:

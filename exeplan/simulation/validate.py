@@ -78,7 +78,7 @@ from exeplan.simulation.workcell import (
     down_quat,
     tool_slot,
 )
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, SPOTS, SUBGOAL_OF_TASK, TASKS
+from exeplan.vocabulary import ACTION_ALIASES, ACTIONS_FOR, CLEAN, DRILL, INSTALL, SPOTS, SUBGOAL_OF_TASK, TASKS
 from exeplan.world import apply, goal_holds, violations
 
 if TYPE_CHECKING:  # rendering is imported only when asked for (it needs OpenGL)
@@ -90,9 +90,6 @@ KINDS: tuple[str, ...] = ("bad plan", "unreachable", "collision", "missing tool"
 #: every surface at the first; the lower ones are for the far corners, where the arm's reach is shorter.
 TRAVEL_HEIGHTS: tuple[float, ...] = (1.16, 1.12, 1.08, 1.04)
 TRAVEL_Z: float = TRAVEL_HEIGHTS[0]
-#: Canonical action names a plan's ``act`` may use (the paper's "left" is "leave").
-ACTION_ALIASES: dict[str, str] = {"left": "leave", "take the screw": "take screw", "screw": "install",
-                                  "clean": "sweep", "wipe": "sweep"}
 DRILL_DWELL: float = 0.30  # seconds of bit-on-board contact that make a hole
 SEAT_TOL: float = 0.004  # metres between screw axis and hole centre that still seat the screw
 
@@ -445,8 +442,7 @@ class _Execution:
         spot, tool = mes.loc, mes.tool
         what += f" at {spot} with the {tool})"
         acts = [ACTION_ALIASES.get(a.lower().strip(), a.lower().strip()) for a in mes.act]
-        allowed = {CLEAN: {"place", "sweep", "leave"}, DRILL: {"place", "drill", "leave"},
-                   INSTALL: {"take screw", "place", "install", "leave"}}[step.subgoal]
+        allowed = set(ACTIONS_FOR[step.subgoal])
         unknown = [a for a in acts if a not in allowed]
         if unknown:
             raise StepFailure("bad plan", f"{what}: unknown action(s) {', '.join(map(repr, unknown))} for "
