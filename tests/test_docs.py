@@ -78,8 +78,8 @@ def test_the_results_render_from_a_workspaces_tables(workspace: Path) -> None:
     table = rd.results_table(r)
     assert "| | volunteers' lab set (12, default) | generated lab set (5) | paper |" in table
     # the cells come from the two tables.json files, the paper's column from exeplan.paper
-    assert "| Table 3, SVM TC (exePlan's detector) formula detection P / R | 0.81 / 0.82 | 0.91 / 0.92 | 0.99 / 0.98 |" \
-        in table
+    svm_tc = "| Table 3, SVM TC (exePlan's detector) formula detection P / R |"
+    assert f"{svm_tc} 0.81 / 0.82 | 0.91 / 0.92 | 0.99 / 0.98 |" in table
     assert "| Table 5, exePlan MES mapping P / R | 0.80 / 0.88 | 0.90 / 0.88 | 0.98 / 0.97 |" in table
     assert "| executable plans, LI / exePlan | 0.00 / 0.98 | 0.00 / 0.98 | 0.03 / 0.95 |" in table
     page = rd.render_results(r)
