@@ -185,12 +185,17 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
     store = CorpusStore(workspace)
     a = store.table("assignments")
     flags = store.table("qc_flags")
-    instructions, sentences, mes = raw["instructions"], raw["sentences"], raw["mes_answers"]
-    workers = raw["workers"]
     simulated = _simulated(raw)
-    n_main = len(instructions) + len(mes)
-    published_at = published(workspace)
-    version = __version__
+    parts = [*_card_head(raw, files, fmt, simulated), *_structure(files, fmt), *_composition(raw, files, len(a)),
+             *_labels(raw), *_quality_flags(flags, len(a)), *_collection_process(a, raw["workers"]),
+             *_preprocessing(raw, flags, len(a), simulated), *_bias(raw),
+             *_card_tail(workspace, raw, out, files, fmt, contact)]
+    return "\n".join(parts)
+
+
+def _card_head(raw: Mapping[str, pd.DataFrame], files: Sequence[SplitFile], fmt: str, simulated: bool) -> list[str]:
+    """The card's Hugging Face YAML header, its title and what the data is."""
+    n_main = len(raw["instructions"]) + len(raw["mes_answers"])
     crowd_creator = "machine-generated" if simulated else "crowdsourced"
     annotators = ["machine-generated", *(["expert-generated"] if "labels" in raw else [])]
     yaml = card_yaml(files, fmt, {
@@ -201,20 +206,6 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
         "source_datasets": ["original"], "task_categories": ["text-classification", "text-generation"],
         "task_ids": ["multi-class-classification"],
         "tags": ["robotics", "instruction-following", "crowdsourcing", "amazon-mechanical-turk"]})
-    gold = {f.split: f.rows for f in files if f.config == "gold_instructions"}
-
-    plan = a[a["question_type"] == "plan"]
-    mes_a = a[a["question_type"] == "mes"]
-    secs = a["work_time_s"].astype(float)
-    total_hours = secs.sum() / 3600
-    pay_overall = a["reward_usd"].sum() / total_hours if total_hours else float("nan")
-    pay_workers = workers["hourly_pay_usd"].dropna()
-    rewards = a.groupby("question_type")["reward_usd"].agg(["min", "max", "count"])
-    times = a.groupby("question_type")["work_time_s"].agg(["median", "mean"])
-    when = a["submit_time"].dropna()
-    reject_share = (flags[flags["flag"].isin(REJECT_FLAGS)]["assignment_id"].nunique() / len(a)) if len(a) else 0
-    n_sent = len(sentences)
-
     parts = ["---", yaml.rstrip("\n"), "---", "",
              f"# exePlan robot instructions{' (simulated crowd)' if simulated else ''}", "",
              "Natural-language instructions for an industrial robot (drill a hole, clean a spot, install a "
@@ -226,21 +217,28 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
                   "population of workers with their own habits, including spammers) and went through the "
                   "same ingest as real AMT batch results. Report results on it as \"on the simulated crowd\".",
                   ""]
-    parts += _structure(files, fmt)
-    parts += ["## Motivation", "",
-              "The corpus trains and evaluates systems that turn end users' instructions into "
-              "machine-executable robot plans: sentence-level sub-goal classification (DrillHole, CleanSpot, "
-              "InstallScrew, Other), plan (task) identification and the extraction of the method execution "
-              "specification (MES: location, actions, tool, requirement, precondition). It was made to "
-              "reproduce the paper's evaluation; there is no public copy of the paper's own corpus.", "",
-              "## Composition", "",
-              _md_table([("instructions (plan-level answers)", len(instructions)),
-                         ("sentences of the instructions", n_sent),
-                         ("MES answers (one per MES type and assignment)", len(mes)),
-                         ("assignments (all HITs)", len(a)), ("workers", len(workers)),
-                         *((f"gold instructions, {split} ({_SPLIT_SOURCES[('gold_instructions', split)]})", n)
-                           for split, n in gold.items())],
-                        ("table", "rows")), ""]
+    return parts
+
+
+def _composition(raw: Mapping[str, pd.DataFrame], files: Sequence[SplitFile], n_assignments: int) -> list[str]:
+    """Motivation and Composition: the tables' sizes, instructions per task and spot, MES answers."""
+    instructions, sentences, mes = raw["instructions"], raw["sentences"], raw["mes_answers"]
+    gold = {f.split: f.rows for f in files if f.config == "gold_instructions"}
+    n_sent = len(sentences)
+    parts = ["## Motivation", "",
+             "The corpus trains and evaluates systems that turn end users' instructions into "
+             "machine-executable robot plans: sentence-level sub-goal classification (DrillHole, CleanSpot, "
+             "InstallScrew, Other), plan (task) identification and the extraction of the method execution "
+             "specification (MES: location, actions, tool, requirement, precondition). It was made to "
+             "reproduce the paper's evaluation; there is no public copy of the paper's own corpus.", "",
+             "## Composition", "",
+             _md_table([("instructions (plan-level answers)", len(instructions)),
+                        ("sentences of the instructions", n_sent),
+                        ("MES answers (one per MES type and assignment)", len(mes)),
+                        ("assignments (all HITs)", n_assignments), ("workers", len(raw["workers"])),
+                        *((f"gold instructions, {split} ({_SPLIT_SOURCES[('gold_instructions', split)]})", n)
+                          for split, n in gold.items())],
+                       ("table", "rows")), ""]
     if len(instructions):
         by = instructions.groupby(["task", "spot"], dropna=False).size().reset_index(name="n")
         parts += ["Instructions per task and spot:", "",
@@ -251,7 +249,12 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
         parts += ["MES answers per sub-goal and type:", "",
                   _md_table([(g, t, n) for (g, t), n in mes.groupby(["subgoal", "mes_type"], dropna=False)
                              .size().items()], ("subgoal", "mes_type", "n")), ""]
-    parts += ["### Labels", ""]
+    return parts
+
+
+def _labels(raw: Mapping[str, pd.DataFrame]) -> list[str]:
+    """The Labels section: gold clause labels, plan types, spam, and the labels people made."""
+    parts = ["### Labels", ""]
     if "gold_units" in raw:
         parts += ["Gold clause labels (`gold_units`, written by the simulator):", "",
                   _md_table(_counts(raw["gold_units"]["label"]), ("label", "units", "share")), ""]
@@ -269,63 +272,93 @@ def data_card(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, 
                   _md_table(_counts(raw["labels"]["label"]), ("label", "units", "share")), ""]
     if not any(n in raw for n in (*GOLD_TABLES, "labels")):
         parts += ["No labels are included in this export.", ""]
+    return parts
+
+
+def _quality_flags(flags: pd.DataFrame, n_assignments: int) -> list[str]:
+    """The quality-control flags, each with its count, share and severity."""
     per_flag = flags.groupby("flag")["assignment_id"].nunique().sort_values(ascending=False)
-    parts += ["Quality-control flags (an assignment may have several; share of all assignments):", "",
-              _md_table([(f, int(n), f"{n / len(a):.1%}", "reject" if f in REJECT_FLAGS else "warn")
-                         for f, n in per_flag.items()], ("flag", "assignments", "share", "severity")), "",
-              "## Collection process", "",
-              "Two HIT types: plan level (\"For instructing a robot to perform the task '<task> at the <spot> "
-              "spot', please give your step-by-step instructions\", one batch row per task x spot) and MES "
-              "level (the five MES types for one sub-goal). "
-              f"{len(plan)} plan-level and {len(mes_a)} MES-level assignments"
-              + (f", submitted {when.min():%Y-%m-%d} to {when.max():%Y-%m-%d}" if len(when) else "") + ".", "",
-              _md_table([(q, _money(r["min"]) + ("" if r["min"] == r["max"] else f" to {_money(r['max'])}"),
-                          int(r["count"]), f"{times.loc[q, 'median']:.0f} s", f"{times.loc[q, 'mean']:.0f} s")
-                         for q, r in rewards.iterrows()],
-                        ("question type", "reward", "assignments", "median time", "mean time")), "",
-              f"Effective pay: {_money(pay_overall)} per hour over all assignments (total reward "
-              f"{_money(float(a['reward_usd'].sum()))} for {total_hours:.1f} hours of work); per worker, median "
-              f"{_money(float(pay_workers.median()) if len(pay_workers) else float('nan'))} per hour. "
-              f"Median time per assignment: {secs.median():.0f} s.", "",
-              "Statuses: " + ", ".join(f"{k} {v}" for k, v in a["status"].value_counts().items()) + ".", "",
-              "## Preprocessing and labelling", "",
-              "Batch-results CSVs were ingested with `exeplan collection ingest` (validation of every row, "
-              "assignments keyed by AssignmentId). HTML in answers was reduced to plain text; answers longer "
-              "than 20,000 characters were kept out of the corpus. Instructions were split into sentences at "
-              "., ! or ? followed by white space, and at line breaks. Quality control flagged "
-              f"{reject_share:.1%} of the assignments with a rejecting flag (rushed, i.e. too fast with a low "
-              "approval rate; empty, gibberish, off "
-              "topic, copied prompt, near duplicate, oversized); flagged rows are kept and marked "
-              "(`instructions.qc_flags`, `rejecting_flag`), not removed. "
-              + ("Gold labels come from the simulator, which knows what each generated clause says. "
-                 if simulated else "")
-              + ("Human labels (`labels`) were made in exeplan's annotation tool. " if "labels" in raw else ""),
-              "",
-              "Privacy: worker IDs are replaced by salted HMAC-SHA256 hashes (`worker_hash`, stable within "
-              "this workspace); e-mail addresses and phone numbers in free text are replaced by `[email]` and "
-              "`[phone]`.", "",
-              *_bias(raw),
-              "## Uses", "",
-              "Training and evaluating sub-goal classifiers, plan identification and MES extraction for "
-              "instruction-to-plan systems; studying crowd quality control. Not suitable for judging "
-              "real workers, and (being about one robot workcell) not a general instruction corpus.", "",
-              "## Distribution", "",
-              "Files: " + ", ".join(f"`{f.path}`" for f in files) + "; `croissant.json` (Croissant 1.1) describes "
-              "them. License: CC BY 4.0.", "",
-              "## Maintenance", "",
-              "Regenerate with `exeplan export --format " + fmt + "` from the workspace's store; the "
-              "exeplan project maintains the code. Re-exports from the same workspace keep the same worker "
-              "hashes.", "",
-              "## Version", "",
-              f"Dataset version {version} (exeplan {__version__}), from corpus store version "
-              f"{store_version(workspace)}"
-              + (f", last submission {published_at:%Y-%m-%d}" if published_at else "")
-              + f". SHA-256 of the data files: `{data_digest(out, files)}`.", "",
-              "## Citation", "",
-              "```bibtex", citation(raw, published_at, version), "```", "",
-              "## Contact", "",
-              f"Questions and corrections: {contact or DEFAULT_CONTACT}.", ""]
-    return "\n".join(parts)
+    return ["Quality-control flags (an assignment may have several; share of all assignments):", "",
+            _md_table([(f, int(n), f"{n / n_assignments:.1%}", "reject" if f in REJECT_FLAGS else "warn")
+                       for f, n in per_flag.items()], ("flag", "assignments", "share", "severity")), ""]
+
+
+def _collection_process(a: pd.DataFrame, workers: pd.DataFrame) -> list[str]:
+    """The Collection process: the two HIT types, rewards, times, effective pay and statuses."""
+    plan = a[a["question_type"] == "plan"]
+    mes_a = a[a["question_type"] == "mes"]
+    secs = a["work_time_s"].astype(float)
+    total_hours = secs.sum() / 3600
+    pay_overall = a["reward_usd"].sum() / total_hours if total_hours else float("nan")
+    pay_workers = workers["hourly_pay_usd"].dropna()
+    rewards = a.groupby("question_type")["reward_usd"].agg(["min", "max", "count"])
+    times = a.groupby("question_type")["work_time_s"].agg(["median", "mean"])
+    when = a["submit_time"].dropna()
+    return ["## Collection process", "",
+            "Two HIT types: plan level (\"For instructing a robot to perform the task '<task> at the <spot> "
+            "spot', please give your step-by-step instructions\", one batch row per task x spot) and MES "
+            "level (the five MES types for one sub-goal). "
+            f"{len(plan)} plan-level and {len(mes_a)} MES-level assignments"
+            + (f", submitted {when.min():%Y-%m-%d} to {when.max():%Y-%m-%d}" if len(when) else "") + ".", "",
+            _md_table([(q, _money(r["min"]) + ("" if r["min"] == r["max"] else f" to {_money(r['max'])}"),
+                        int(r["count"]), f"{times.loc[q, 'median']:.0f} s", f"{times.loc[q, 'mean']:.0f} s")
+                       for q, r in rewards.iterrows()],
+                      ("question type", "reward", "assignments", "median time", "mean time")), "",
+            f"Effective pay: {_money(pay_overall)} per hour over all assignments (total reward "
+            f"{_money(float(a['reward_usd'].sum()))} for {total_hours:.1f} hours of work); per worker, median "
+            f"{_money(float(pay_workers.median()) if len(pay_workers) else float('nan'))} per hour. "
+            f"Median time per assignment: {secs.median():.0f} s.", "",
+            "Statuses: " + ", ".join(f"{k} {v}" for k, v in a["status"].value_counts().items()) + ".", ""]
+
+
+def _preprocessing(raw: Mapping[str, pd.DataFrame], flags: pd.DataFrame, n_assignments: int,
+                   simulated: bool) -> list[str]:
+    """Preprocessing and labelling: ingest, sentence splitting, quality control, privacy."""
+    reject_share = (flags[flags["flag"].isin(REJECT_FLAGS)]["assignment_id"].nunique() / n_assignments
+                    if n_assignments else 0)
+    return ["## Preprocessing and labelling", "",
+            "Batch-results CSVs were ingested with `exeplan collection ingest` (validation of every row, "
+            "assignments keyed by AssignmentId). HTML in answers was reduced to plain text; answers longer "
+            "than 20,000 characters were kept out of the corpus. Instructions were split into sentences at "
+            "., ! or ? followed by white space, and at line breaks. Quality control flagged "
+            f"{reject_share:.1%} of the assignments with a rejecting flag (rushed, i.e. too fast with a low "
+            "approval rate; empty, gibberish, off "
+            "topic, copied prompt, near duplicate, oversized); flagged rows are kept and marked "
+            "(`instructions.qc_flags`, `rejecting_flag`), not removed. "
+            + ("Gold labels come from the simulator, which knows what each generated clause says. "
+               if simulated else "")
+            + ("Human labels (`labels`) were made in exeplan's annotation tool. " if "labels" in raw else ""),
+            "",
+            "Privacy: worker IDs are replaced by salted HMAC-SHA256 hashes (`worker_hash`, stable within "
+            "this workspace); e-mail addresses and phone numbers in free text are replaced by `[email]` and "
+            "`[phone]`.", ""]
+
+
+def _card_tail(workspace: Workspace, raw: Mapping[str, pd.DataFrame], out: Path, files: Sequence[SplitFile],
+               fmt: str, contact: str | None) -> list[str]:
+    """Uses, Distribution, Maintenance, Version, Citation and Contact."""
+    published_at = published(workspace)
+    version = __version__
+    return ["## Uses", "",
+            "Training and evaluating sub-goal classifiers, plan identification and MES extraction for "
+            "instruction-to-plan systems; studying crowd quality control. Not suitable for judging "
+            "real workers, and (being about one robot workcell) not a general instruction corpus.", "",
+            "## Distribution", "",
+            "Files: " + ", ".join(f"`{f.path}`" for f in files) + "; `croissant.json` (Croissant 1.1) describes "
+            "them. License: CC BY 4.0.", "",
+            "## Maintenance", "",
+            "Regenerate with `exeplan export --format " + fmt + "` from the workspace's store; the "
+            "exeplan project maintains the code. Re-exports from the same workspace keep the same worker "
+            "hashes.", "",
+            "## Version", "",
+            f"Dataset version {version} (exeplan {__version__}), from corpus store version "
+            f"{store_version(workspace)}"
+            + (f", last submission {published_at:%Y-%m-%d}" if published_at else "")
+            + f". SHA-256 of the data files: `{data_digest(out, files)}`.", "",
+            "## Citation", "",
+            "```bibtex", citation(raw, published_at, version), "```", "",
+            "## Contact", "",
+            f"Questions and corrections: {contact or DEFAULT_CONTACT}.", ""]
 
 
 def dataset_croissant(workspace: Workspace, raw: Mapping[str, pd.DataFrame], files: Sequence[SplitFile],
