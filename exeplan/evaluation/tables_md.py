@@ -251,16 +251,38 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                     beside: Mapping[str, tuple[Mapping[str, Any], Mapping[str, Any]]] | None = None) -> str:
     """``tables.md``: each of the paper's tables beside ours, cell by cell; the lab sets of ``beside`` in a
     comparison of the headline numbers; the default lab set per kind of writer."""
-    iv = extras["intervals"]
-    biv = extras["beyond_intervals"]
-    n = extras["n_lab_instructions"]
     lab = extras.get("lab", "generated")
     out = [
         "# exePlan reproduced",
         "",
-        f"All numbers are on {LAB_DESCRIPTIONS[lab].format(n=n)}, with 95% intervals over instructions in "
-        "brackets (bootstrap BCa; Wilson score intervals for a proportion at 0 or 1) and the paper's number in "
-        "parentheses. The training corpus is the simulated crowd, not the paper's AMT workers.",
+        f"All numbers are on {LAB_DESCRIPTIONS[lab].format(n=extras['n_lab_instructions'])}, with 95% intervals "
+        "over instructions in brackets (bootstrap BCa; Wilson score intervals for a proportion at 0 or 1) and the "
+        "paper's number in parentheses. The training corpus is the simulated crowd, not the paper's AMT workers.",
+        *_table3_section(tables, extras),
+        *_table4_section(tables, extras),
+        *_table5_section(tables, extras),
+        *_beyond_section(extras),
+        *_orderings_section(tables, extras),
+        *_heldout_section(extras.get("heldout_table3")),
+        *_huric_section(extras.get("huric_detections")),
+        *_beside_section(tables, extras, beside or {}),
+        *_writer_kind_section(extras.get("by_writer_kind") or {}),
+        "", "## Where we differ from the paper", "",
+        *(differences(tables, extras["intervals"], extras.get("counts"), lab)
+          or ["Every paper number lies inside our 95% interval."]),
+        "", "## Figures", "",
+        "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
+        "- `fig9_mln_weights.png`: the learned MLN formula weights per task (paper Fig. 9)",
+        "- `selftrain_learning_curve.png`: test precision during self-training (Algorithm 1)",
+        "- `confusion_tasks.png`: plan identification confusion matrices (LI, exePlan, tfidf-svm)", "",
+    ]
+    return "\n".join(out)
+
+
+def _table3_section(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> list[str]:
+    """Table 3 per detector and feature space, the tfidf-svm baseline, and the averages without the checks."""
+    iv, biv = extras["intervals"], extras["beyond_intervals"]
+    out = [
         "",
         "## Table 3: formula detection (instruction disambiguation)",
         "",
@@ -297,7 +319,13 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                 lo, hi = biv.get(f"table3_without_checks.{name.replace(' ', '_')}.{k}", (float("nan"),) * 2)
                 cells.append(f"{avg[k]:.2f} [{lo:.2f}, {hi:.2f}]")
             out.append(f"| {name} | " + " | ".join(cells) + " |")
-    out += ["", "## Table 4: plan identification"]
+    return out
+
+
+def _table4_section(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> list[str]:
+    """Table 4 per method, and the bound the gold sub-goals give."""
+    iv, biv = extras["intervals"], extras["beyond_intervals"]
+    out = ["", "## Table 4: plan identification"]
     for m, title in _METHOD_TITLES:
         if m not in tables["table4"]:
             continue
@@ -314,7 +342,13 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
                 f"{ceiling['recall']:.2f} [{lo_r:.2f}, {hi_r:.2f}]: the bound of plan identification from formulas "
                 "alone, since some sub-goal sequences fit two tasks (\"drill a hole, then clean the spot\" is a "
                 "drill task for most of the crowd and a clean task for some)."]
-    out += ["", "## Table 5: MES mapping and executable plans"]
+    return out
+
+
+def _table5_section(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> list[str]:
+    """Table 5 per method and the executability of section 4.3."""
+    iv = extras["intervals"]
+    out = ["", "## Table 5: MES mapping and executable plans"]
     cols = ("mes_precision", "mes_recall", "executable_proportion")
     for m, title in _METHOD_TITLES:
         if m not in tables["table5"]:
@@ -328,9 +362,15 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
     for m in ("literal", "exeplan"):
         lo, hi = iv.get(f"executability.{m}", (float("nan"), float("nan")))
         out.append(f"| {m} | {ex[m]:.2f} [{lo:.2f}, {hi:.2f}] (paper {paper_value(('executability', m)):.2f}) |")
-    out += ["", "## Beyond the paper", "",
-            "| | executable and reaching the gold goal | exact sub-goal sequence | validated in simulation |",
-            "|---|---|---|---|"]
+    return out
+
+
+def _beyond_section(extras: Mapping[str, Any]) -> list[str]:
+    """The numbers beyond the paper: executable and reaching the goal, exact sequences, validated plans."""
+    biv = extras["beyond_intervals"]
+    out = ["", "## Beyond the paper", "",
+           "| | executable and reaching the gold goal | exact sub-goal sequence | validated in simulation |",
+           "|---|---|---|---|"]
     for m in (m for m, _ in _METHOD_TITLES if m in extras["beyond"]):
         b = extras["beyond"][m]
         cells = []
@@ -340,10 +380,16 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
             cells.append("not run" if v is None else f"{v:.2f} [{lo:.2f}, {hi:.2f}]")
         out.append(f"| {m} | " + " | ".join(cells) + " |")
     out += ["", "*Validated*: the plan is executable, ran in the MuJoCo workcell without a failure, and the "
-            "world read back from the simulation has the gold goal.", "",
-            "## The paper's orderings", "",
-            "Each average below is the mean of the average precision and recall; the difference's interval "
-            "is a paired bootstrap (both columns on the same resampled instructions).", ""]
+            "world read back from the simulation has the gold goal."]
+    return out
+
+
+def _orderings_section(tables: Mapping[str, Any], extras: Mapping[str, Any]) -> list[str]:
+    """Whether the paper's orderings of the columns hold, each with its paired-bootstrap interval."""
+    n = extras["n_lab_instructions"]
+    out = ["", "## The paper's orderings", "",
+           "Each average below is the mean of the average precision and recall; the difference's interval "
+           "is a paired bootstrap (both columns on the same resampled instructions).", ""]
     for name, holds, numbers in orderings(tables, extras.get("ordering_intervals")):
         if holds is None:
             out.append(f"- {name}: a tie ({numbers}): neither column errs on this lab set.")
@@ -357,7 +403,12 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
         else:
             reason = f" Why not: {_ORDER_WHY.get(name) or 'see the tables above'}."
         out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).{reason}")
-    held = extras.get("heldout_table3")
+    return out
+
+
+def _heldout_section(held: Mapping[str, Any] | None) -> list[str]:
+    """Table 3 on the crowd's held-out instructions, with its orderings."""
+    out: list[str] = []
     if held:
         out += ["", "### Table 3 on the crowd's held-out instructions (beyond the paper)", "",
                 f"The four detectors and the same disambiguation on the {held['n_instructions']} honest crowd "
@@ -373,18 +424,7 @@ def render_markdown(tables: Mapping[str, Any], extras: Mapping[str, Any],
         avgs = held["averages"]
         for name, holds, numbers in _verdicts(table3_values(avgs), held["difference_intervals"]):
             out.append(f"- {name}: {VERDICTS[holds]} ({numbers}).")
-    out += _huric_section(extras.get("huric_detections"))
-    out += _beside_section(tables, extras, beside or {})
-    out += _writer_kind_section(extras.get("by_writer_kind") or {})
-    out += ["", "## Where we differ from the paper", ""]
-    diffs = differences(tables, iv, extras.get("counts"), lab)
-    out += diffs or ["Every paper number lies inside our 95% interval."]
-    out += ["", "## Figures", "",
-            "- `fig7_top_features.png`: the top 20 features of each sub-goal classifier (SVM, TC; paper Fig. 7)",
-            "- `fig9_mln_weights.png`: the learned MLN formula weights per task (paper Fig. 9)",
-            "- `selftrain_learning_curve.png`: test precision during self-training (Algorithm 1)",
-            "- `confusion_tasks.png`: plan identification confusion matrices (LI, exePlan, tfidf-svm)", ""]
-    return "\n".join(out)
+    return out
 
 
 def _huric_section(counts: Mapping[str, Mapping[str, int]] | None) -> list[str]:
