@@ -336,69 +336,11 @@ def build_mjcf(world: World, config: CellConfig = CellConfig(), usage: Usage = U
     >>> "tool_driller" in xml, "tool_brush" in xml
     (True, False)
     """
-    rng = np.random.default_rng(config.seed)
     off = np.asarray(config.board_offset, dtype=float)
     bx, by = BOARD_CENTER[0] + off[0], BOARD_CENTER[1] + off[1]
     btop = BOARD_TOP + off[2]
-    parts: list[str] = []
-    # The board (it may be moved by board_offset, e.g. out of reach in tests) with its spots and holes.
-    spot_xml = []
-    for spot in SPOTS:
-        dx, dy = SPOT_OFFSETS[spot]
-        alpha = 1.0 if world.spots[spot].hole else 0.0
-        n = spot.replace("-", "_")
-        spot_xml.append(
-            f'<site name="spot_{n}" pos="{dx} {dy} {BOARD_THICKNESS / 2}" size="{SPOT_RADIUS} 0.0005" '
-            f'type="cylinder" rgba="0.2 0.5 0.9 0.25"/>\n'
-            f'        <geom name="hole_{n}" type="cylinder" size="{HOLE_RADIUS} 0.0008" '
-            f'pos="{dx} {dy} {BOARD_THICKNESS / 2 + 0.0002}" {_col(_OFF)} rgba="0.05 0.04 0.03 {alpha}"/>')
-    parts.append(f"""
-    <body name="board" pos="{bx} {by} {btop - BOARD_THICKNESS / 2}">
-      <geom name="board" type="box" size="{BOARD_HALF} {BOARD_HALF} {BOARD_THICKNESS / 2}" {_col(_ENV)}
-            rgba="0.82 0.72 0.55 1" friction="0.6 0.005 0.0001"/>
-      {"".join(spot_xml)}
-    </body>""")
-    # The rack: a shelf with a back panel; tools and screws hang/stand above it (held by welds).
-    parts.append(f"""
-    <body name="rack" pos="0.40 0.36 {RACK_TOP - 0.01}">
-      <geom name="rack_shelf" type="box" size="0.30 0.12 0.01" {_col(_ENV)} rgba="0.45 0.47 0.5 1"/>
-      <geom name="rack_back" type="box" size="0.30 0.01 0.12" pos="0 0.13 0.11" {_col(_ENV)}
-            rgba="0.4 0.42 0.45 1"/>
-      <geom name="screw_tray" type="box" size="0.08 0.02 0.004" pos="-0.05 -0.07 0.014" {_col(_ENV)}
-            rgba="0.3 0.3 0.32 1"/>
-    </body>""")
-    for tool in world.tools:
-        spec = TOOL_SPECS[tool]
-        pos, yaw = tool_slot(tool)
-        n = tool.replace(" ", "_")
-        joint = f'<freejoint name="tool_{n}_free"/>' if usage.moves_tool(tool) else ""
-        parts.append(f"""
-    <body name="tool_{n}" pos="{_f(pos)}" quat="{_f(down_quat(yaw))}" gravcomp="1">
-      {joint}
-      <inertial pos="0 0 0.05" mass="0.3" diaginertia="0.001 0.001 0.0005"/>
-        {_tool_geoms(spec)}
-    </body>""")
-    for i in range(SCREWS_ON_RACK):
-        parts.append(_screw_body(f"screw_rack{i}", screw_slot(i) + np.array([0, 0, 0.003]),
-                                 fixed=i >= usage.n_screws))
-    for spot in SPOTS:
-        if world.spots[spot].screw:
-            p = spot_position(spot, config.board_offset) + np.array([0, 0, SCREW_HEAD])
-            parts.append(_screw_body(f"screw_{spot.replace('-', '_')}", p))
-    # Dust on the dirty spots; chips parked far away, weightless and without contacts until drilling.
-    for si, spot in enumerate(SPOTS):
-        n = spot.replace("-", "_")
-        c = spot_position(spot, config.board_offset)
-        if world.spots[spot].dirty:
-            for k in range(DUST_PER_SPOT):
-                r = 0.028 * math.sqrt(rng.uniform(0.05, 1.0))
-                a = rng.uniform(0, 2 * math.pi)
-                p = c + np.array([r * math.cos(a), r * math.sin(a), PARTICLE_HALF + 0.0005])
-                parts.append(_particle(f"dust_{n}_{k}", p, _PARTICLE, gravcomp=0.0,
-                                       rgba="0.35 0.3 0.25 1"))
-        for k in range(CHIPS_PER_SPOT if usage.drills(spot) else 0):
-            p = np.array([-0.6 - 0.03 * k, -0.6 + 0.1 * si, 0.05])
-            parts.append(_particle(f"chip_{n}_{k}", p, _OFF, gravcomp=1.0, rgba="0.95 0.85 0.55 0"))
+    parts = [_board_xml(world, bx, by, btop), _RACK_XML, *_tool_bodies(world, usage),
+             *_screw_bodies(world, config, usage), *_particle_bodies(world, config, usage)]
     return f"""<mujoco model="exeplan_workcell">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{config.timestep}" integrator="implicitfast" cone="pyramidal" gravity="0 0 -9.81"/>
@@ -439,6 +381,84 @@ def build_mjcf(world: World, config: CellConfig = CellConfig(), usage: Usage = U
     {_welds(world, usage)}
   </equality>
 </mujoco>"""
+
+
+def _board_xml(world: World, bx: float, by: float, btop: float) -> str:
+    """The board (it may be moved by board_offset, e.g. out of reach in tests) with its spots and holes."""
+    spot_xml = []
+    for spot in SPOTS:
+        dx, dy = SPOT_OFFSETS[spot]
+        alpha = 1.0 if world.spots[spot].hole else 0.0
+        n = spot.replace("-", "_")
+        spot_xml.append(
+            f'<site name="spot_{n}" pos="{dx} {dy} {BOARD_THICKNESS / 2}" size="{SPOT_RADIUS} 0.0005" '
+            f'type="cylinder" rgba="0.2 0.5 0.9 0.25"/>\n'
+            f'        <geom name="hole_{n}" type="cylinder" size="{HOLE_RADIUS} 0.0008" '
+            f'pos="{dx} {dy} {BOARD_THICKNESS / 2 + 0.0002}" {_col(_OFF)} rgba="0.05 0.04 0.03 {alpha}"/>')
+    return f"""
+    <body name="board" pos="{bx} {by} {btop - BOARD_THICKNESS / 2}">
+      <geom name="board" type="box" size="{BOARD_HALF} {BOARD_HALF} {BOARD_THICKNESS / 2}" {_col(_ENV)}
+            rgba="0.82 0.72 0.55 1" friction="0.6 0.005 0.0001"/>
+      {"".join(spot_xml)}
+    </body>"""
+
+
+#: The rack: a shelf with a back panel; tools and screws hang/stand above it (held by welds).
+_RACK_XML: str = f"""
+    <body name="rack" pos="0.40 0.36 {RACK_TOP - 0.01}">
+      <geom name="rack_shelf" type="box" size="0.30 0.12 0.01" {_col(_ENV)} rgba="0.45 0.47 0.5 1"/>
+      <geom name="rack_back" type="box" size="0.30 0.01 0.12" pos="0 0.13 0.11" {_col(_ENV)}
+            rgba="0.4 0.42 0.45 1"/>
+      <geom name="screw_tray" type="box" size="0.08 0.02 0.004" pos="-0.05 -0.07 0.014" {_col(_ENV)}
+            rgba="0.3 0.3 0.32 1"/>
+    </body>"""
+
+
+def _tool_bodies(world: World, usage: Usage) -> list[str]:
+    """A body per tool on the rack; one that ``usage`` says will move gets a free joint."""
+    bodies = []
+    for tool in world.tools:
+        spec = TOOL_SPECS[tool]
+        pos, yaw = tool_slot(tool)
+        n = tool.replace(" ", "_")
+        joint = f'<freejoint name="tool_{n}_free"/>' if usage.moves_tool(tool) else ""
+        bodies.append(f"""
+    <body name="tool_{n}" pos="{_f(pos)}" quat="{_f(down_quat(yaw))}" gravcomp="1">
+      {joint}
+      <inertial pos="0 0 0.05" mass="0.3" diaginertia="0.001 0.001 0.0005"/>
+        {_tool_geoms(spec)}
+    </body>""")
+    return bodies
+
+
+def _screw_bodies(world: World, config: CellConfig, usage: Usage) -> list[str]:
+    """The tray's screws (the ones no step takes fixed) and a seated screw where the world has one."""
+    bodies = [_screw_body(f"screw_rack{i}", screw_slot(i) + np.array([0, 0, 0.003]), fixed=i >= usage.n_screws)
+              for i in range(SCREWS_ON_RACK)]
+    for spot in SPOTS:
+        if world.spots[spot].screw:
+            p = spot_position(spot, config.board_offset) + np.array([0, 0, SCREW_HEAD])
+            bodies.append(_screw_body(f"screw_{spot.replace('-', '_')}", p))
+    return bodies
+
+
+def _particle_bodies(world: World, config: CellConfig, usage: Usage) -> list[str]:
+    """Dust on the dirty spots; chips parked far away, weightless and without contacts until drilling."""
+    rng = np.random.default_rng(config.seed)
+    bodies = []
+    for si, spot in enumerate(SPOTS):
+        n = spot.replace("-", "_")
+        c = spot_position(spot, config.board_offset)
+        if world.spots[spot].dirty:
+            for k in range(DUST_PER_SPOT):
+                r = 0.028 * math.sqrt(rng.uniform(0.05, 1.0))
+                a = rng.uniform(0, 2 * math.pi)
+                p = c + np.array([r * math.cos(a), r * math.sin(a), PARTICLE_HALF + 0.0005])
+                bodies.append(_particle(f"dust_{n}_{k}", p, _PARTICLE, gravcomp=0.0, rgba="0.35 0.3 0.25 1"))
+        for k in range(CHIPS_PER_SPOT if usage.drills(spot) else 0):
+            p = np.array([-0.6 - 0.03 * k, -0.6 + 0.1 * si, 0.05])
+            bodies.append(_particle(f"chip_{n}_{k}", p, _OFF, gravcomp=1.0, rgba="0.95 0.85 0.55 0"))
+    return bodies
 
 
 def _particle(name: str, pos: np.ndarray, bits: tuple[int, int], *, gravcomp: float, rgba: str) -> str:
