@@ -233,6 +233,19 @@ def _world_json(world: Any) -> str:
 
 # --- the corpus ------------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class _Crowd:
+    """What every HIT of one simulated crowd shares: its random stream, ids, workers and batch numbers."""
+
+    rng: np.random.Generator
+    ids: IdFactory
+    pop: list[Worker]
+    rates: list[_Rates]
+    start: datetime
+    batch_id: int
+    template_id: int
+
+
 def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: int | None = None,
                    mes_hits_per_subgoal: int | None = None) -> CrowdCorpus:
     """The whole simulated crowd in memory (see :func:`simulate_crowd` for the parameters)."""
@@ -246,8 +259,19 @@ def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: i
     start = datetime(2019, 6, 3, 15, 0, tzinfo=UTC) + timedelta(hours=int(rng.integers(0, 24 * 60)))
     batch_id = int(rng.integers(3_500_000, 4_500_000))
     template_id = int(rng.integers(800_000_000, 999_999_999))
+    crowd = _Crowd(rng, ids, pop, rates, start, batch_id, template_id)
+    plan_batches, instr_rows, unit_rows = _plan_hits(crowd, workers, n_instr)
+    per_sub = mes_hits_per_subgoal if mes_hits_per_subgoal is not None else max(1, round(workers / 16))
+    mes_batches, mes_rows = _mes_hits(crowd, workers, per_sub)
+    return CrowdCorpus(workers=tuple(pop), plan_batches=tuple(plan_batches), mes_batches=tuple(mes_batches),
+                       instructions=tuple(instr_rows), units=tuple(unit_rows), mes_answers=tuple(mes_rows))
 
-    # Plan-level HITs: (task, spot) combinations in rounds, 10 assignments each.
+
+def _plan_hits(crowd: _Crowd, workers: int, n_instr: int) -> tuple[list[Any], list[dict[str, Any]],
+                                                                   list[dict[str, Any]]]:
+    """Plan-level HITs: (task, spot) combinations in rounds, 10 assignments each, in their batch files;
+    with the gold instruction and unit rows."""
+    rng, ids = crowd.rng, crowd.ids
     n_hits = math.ceil(n_instr / PLAN_MAX_ASSIGNMENTS)
     sizes = [PLAN_MAX_ASSIGNMENTS] * (n_hits - 1) + [n_instr - PLAN_MAX_ASSIGNMENTS * (n_hits - 1)]
     combos = [(t, s) for t in TASKS for s in SPOTS]
@@ -264,48 +288,60 @@ def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: i
     unit_rows: list[dict[str, Any]] = []
     plan_batches = []
     for b in range(n_batches):
-        created = start + timedelta(days=4 * b, minutes=int(rng.integers(0, 600)))
+        created = crowd.start + timedelta(days=4 * b, minutes=int(rng.integers(0, 600)))
         reviewed = b < n_batches - 1
         rows: list[AssignmentRow] = []
         for k in range(bounds[b], bounds[b + 1]):
             task, spot = hit_combos[k]
             hit = HitInfo(ids.hit_id(), plan_type, PLAN_TITLE, PLAN_DESCRIPTION, KEYWORDS, 0.15, created,
-                          PLAN_MAX_ASSIGNMENTS, f"BatchId:{batch_id + b};OriginalHitTemplateId:{template_id};", 7)
+                          PLAN_MAX_ASSIGNMENTS,
+                          f"BatchId:{crowd.batch_id + b};OriginalHitTemplateId:{crowd.template_id};", 7)
             for wi in hit_workers[k]:
-                w = pop[wi]
-                aid = ids.assignment_id()
-                plan = sample_plan(rng, task)
-                if w.is_spammer:
-                    text = spam_answer(rng, w, task, spot)
-                    sentences = _spam_sentences(text, str(w.habits.spam))
-                    world = sample_world(rng, plan, spot, {})
-                    gold_plan: tuple[str, ...] = ()
-                    mes: tuple[tuple[str, str, str], ...] = ()
-                else:
-                    ans = compose_answer(rng, w.habits, plan, spot)
-                    text, sentences, mes, gold_plan = ans.text, ans.sentences, ans.mes, plan
-                    world = sample_world(rng, plan, spot, ans.tools)
-                status, after, feedback = _status(rng, w, reviewed)
-                accept = created + timedelta(seconds=int(rng.exponential(8 * 3600)) % (6 * 86400))
-                rows.append(AssignmentRow(
-                    hit, aid, w.worker_id, status, accept, _work_seconds(rng, w, text),
-                    rates[wi].lifetime, rates[wi].last30, rates[wi].last7,
-                    {"task": task, "spot": spot, "task_phrase": TASK_PHRASES[task]}, {"instructions": text},
-                    reviewed_after_s=after, feedback=feedback,
-                    short=b in SHORT_ROW_BATCHES and chance(rng, 0.35)))
-                instr_rows.append({"assignment_id": aid, "worker_id": w.worker_id, "task": task, "spot": spot,
-                                   "subgoals": list(gold_plan), "mes": [list(t) for t in mes],
-                                   "world_json": _world_json(world), "is_spam": w.is_spammer, "text": text,
-                                   "sentences": sentences})
-                for si, s in enumerate(sentences):
-                    for ui, u in enumerate(s.units):
-                        unit_rows.append({"assignment_id": aid, "sentence_index": si, "unit_index": ui,
-                                          "text": u.text, "label": u.label, "step": u.step,
-                                          "template": s.template, "pattern": s.pattern})
+                row, instr, units = _plan_assignment(crowd, hit, wi, task, spot, reviewed,
+                                                     short_rows=b in SHORT_ROW_BATCHES)
+                rows.append(row)
+                instr_rows.append(instr)
+                unit_rows.extend(units)
         plan_batches.append((f"plan_batch_{b + 1:02d}.csv", tuple(rows), b == TASK_ANSWERS_BATCH))
+    return plan_batches, instr_rows, unit_rows
 
-    # MES-level HITs: per sub-goal, a few HITs with 6 assignments each, from random workers.
-    per_sub = mes_hits_per_subgoal if mes_hits_per_subgoal is not None else max(1, round(workers / 16))
+
+def _plan_assignment(crowd: _Crowd, hit: HitInfo, wi: int, task: str, spot: str, reviewed: bool, *,
+                     short_rows: bool) -> tuple[AssignmentRow, dict[str, Any], list[dict[str, Any]]]:
+    """One worker's answer to a plan-level HIT: its batch row, its gold instruction row and unit rows."""
+    rng, w = crowd.rng, crowd.pop[wi]
+    aid = crowd.ids.assignment_id()
+    plan = sample_plan(rng, task)
+    if w.is_spammer:
+        text = spam_answer(rng, w, task, spot)
+        sentences = _spam_sentences(text, str(w.habits.spam))
+        world = sample_world(rng, plan, spot, {})
+        gold_plan: tuple[str, ...] = ()
+        mes: tuple[tuple[str, str, str], ...] = ()
+    else:
+        ans = compose_answer(rng, w.habits, plan, spot)
+        text, sentences, mes, gold_plan = ans.text, ans.sentences, ans.mes, plan
+        world = sample_world(rng, plan, spot, ans.tools)
+    status, after, feedback = _status(rng, w, reviewed)
+    accept = hit.creation + timedelta(seconds=int(rng.exponential(8 * 3600)) % (6 * 86400))
+    rates = crowd.rates[wi]
+    row = AssignmentRow(
+        hit, aid, w.worker_id, status, accept, _work_seconds(rng, w, text),
+        rates.lifetime, rates.last30, rates.last7,
+        {"task": task, "spot": spot, "task_phrase": TASK_PHRASES[task]}, {"instructions": text},
+        reviewed_after_s=after, feedback=feedback, short=short_rows and chance(rng, 0.35))
+    instr = {"assignment_id": aid, "worker_id": w.worker_id, "task": task, "spot": spot,
+             "subgoals": list(gold_plan), "mes": [list(t) for t in mes], "world_json": _world_json(world),
+             "is_spam": w.is_spammer, "text": text, "sentences": sentences}
+    units = [{"assignment_id": aid, "sentence_index": si, "unit_index": ui, "text": u.text, "label": u.label,
+              "step": u.step, "template": s.template, "pattern": s.pattern}
+             for si, s in enumerate(sentences) for ui, u in enumerate(s.units)]
+    return row, instr, units
+
+
+def _mes_hits(crowd: _Crowd, workers: int, per_sub: int) -> tuple[list[Any], list[dict[str, Any]]]:
+    """MES-level HITs: per sub-goal, a few HITs with 6 assignments each, from random workers."""
+    rng, ids = crowd.rng, crowd.ids
     mes_type = ids.hit_type_id()
     mes_hits = [sg for _ in range(per_sub) for sg in SUBGOALS]
     m = min(MES_MAX_ASSIGNMENTS, workers)
@@ -315,31 +351,29 @@ def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: i
     for b, chunk in enumerate((mes_hits[:half], mes_hits[half:])):
         if not chunk:
             continue
-        created = start + timedelta(days=2 + 6 * b, minutes=int(rng.integers(0, 600)))
+        created = crowd.start + timedelta(days=2 + 6 * b, minutes=int(rng.integers(0, 600)))
         reviewed = b == 0
         rows = []
         for sg in chunk:
             hit = HitInfo(ids.hit_id(), mes_type, MES_TITLE, MES_DESCRIPTION, KEYWORDS, 0.20, created,
-                          MES_MAX_ASSIGNMENTS, f"BatchId:{batch_id + 10 + b};OriginalHitTemplateId:{template_id + 1};",
-                          7)
+                          MES_MAX_ASSIGNMENTS,
+                          f"BatchId:{crowd.batch_id + 10 + b};OriginalHitTemplateId:{crowd.template_id + 1};", 7)
             for wi in rng.choice(workers, size=m, replace=False).tolist():
-                w = pop[wi]
+                w = crowd.pop[wi]
                 aid = ids.assignment_id()
                 answer = mes_answer(rng, w.habits, sg)
                 joined = " ".join(t for t, _ in answer.values())
                 status, after, feedback = _status(rng, w, reviewed)
                 accept = created + timedelta(seconds=int(rng.exponential(8 * 3600)) % (6 * 86400))
+                rates = crowd.rates[wi]
                 rows.append(AssignmentRow(
                     hit, aid, w.worker_id, status, accept, _work_seconds(rng, w, joined, 1.2),
-                    rates[wi].lifetime, rates[wi].last30, rates[wi].last7, {"subgoal": sg},
+                    rates.lifetime, rates.last30, rates.last7, {"subgoal": sg},
                     {t: answer[t][0] for t in MES_TYPES}, reviewed_after_s=after, feedback=feedback))
-                for t in MES_TYPES:
-                    mes_rows.append({"assignment_id": aid, "subgoal": sg, "mes_type": t, "text": answer[t][0],
-                                     "values": answer[t][1]})
+                mes_rows.extend({"assignment_id": aid, "subgoal": sg, "mes_type": t, "text": answer[t][0],
+                                 "values": answer[t][1]} for t in MES_TYPES)
         mes_batches.append((f"mes_batch_{b + 1:02d}.csv", tuple(rows)))
-
-    return CrowdCorpus(workers=tuple(pop), plan_batches=tuple(plan_batches), mes_batches=tuple(mes_batches),
-                       instructions=tuple(instr_rows), units=tuple(unit_rows), mes_answers=tuple(mes_rows))
+    return mes_batches, mes_rows
 
 
 # --- writing ---------------------------------------------------------------------------------------
