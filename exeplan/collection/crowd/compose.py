@@ -165,11 +165,7 @@ class Composer:
         rng, h = self.rng, self.h
         sg = step.subgoal
         if form == "short":
-            verb = self._verb(sg, None)
-            b.slot("VERB", verb.base)
-            if verb.tool:
-                step.mes.append((sg, "tool", verb.tool))
-                step.tool = verb.tool
+            self._render_short(b, step)
             return
         tool = self._tool_choice(sg) if chance(rng, h.p_tool) else None
         verb = self._verb(sg, tool, form)
@@ -179,24 +175,11 @@ class Composer:
         else:
             tool_text = self._tool_phrase(tool) if tool else None
         obj = self._object(verb, step)
-        refers_to_hole = "hole" in obj and step.after_drill and obj in verb.after_objects
-        # Location: the first mention names the spot; later steps often say "there" or nothing.
-        loc_text: str | None = None
-        coref: str | None = None
-        if step.index == 0 or not self._loc_stated:
-            if chance(rng, h.p_loc):
-                loc_text = self._loc_phrase(step.spot)
-        elif refers_to_hole:
-            pass
-        elif chance(rng, h.p_loc * 0.3):
-            loc_text = self._loc_phrase(step.spot)
-        elif chance(rng, h.p_coref):
-            coref = pick(rng, self.banks.coref_locations)
+        loc_text, coref = self._location(step, "hole" in obj and step.after_drill and obj in verb.after_objects)
         reqs: list[str] = []
         if chance(rng, h.p_req):
             weights = P.REQS_FOR[sg]
             reqs.append(pick_weighted(rng, list(weights), list(weights.values())))
-        front = allow_front and form == "imp"
         # Typos touch the verb and the object, never the MES expressions.
         verb_text = {"imp": verb.base, "base": verb.base, "ing": verb.ing, "pp": verb.pp}[form]
         if h.typo and chance(rng, h.typo * 2):
@@ -208,26 +191,71 @@ class Composer:
         if reqs and reqs[0] != "keep tools away":
             req_word = pick(rng, self.banks.req_words[reqs[0]])
         loc_stated = loc_text is not None
-        if front and loc_text and chance(rng, h.loc_before):
+        if allow_front and form == "imp":
+            loc_text, tool_text, req_front = self._render_front(b, loc_text, tool_text, req_word)
+        else:
+            req_front = False
+        b.slot("VERB", verb_text)
+        b.lit(" ")
+        b.slot("OBJ", obj)
+        self._render_after(b, form, loc_text, coref, tool_text, None if req_front else req_word, reqs)
+        if loc_stated:
+            self._loc_stated = True
+            step.mes.append((sg, "loc", step.spot))
+        if tool:
+            step.tool = tool
+            step.mes.append((sg, "tool", tool))
+        for r in reqs:
+            step.mes.append((sg, "req", r))
+
+    def _render_short(self, b: SentenceBuilder, step: _Step) -> None:
+        """The short form: the verb alone (a tool verb such as "brush" states the tool)."""
+        verb = self._verb(step.subgoal, None)
+        b.slot("VERB", verb.base)
+        if verb.tool:
+            step.mes.append((step.subgoal, "tool", verb.tool))
+            step.tool = verb.tool
+
+    def _location(self, step: _Step, refers_to_hole: bool) -> tuple[str | None, str | None]:
+        """``(location phrase, co-reference)``: the first mention names the spot; later steps often say
+        "there" or nothing."""
+        rng, h = self.rng, self.h
+        if step.index == 0 or not self._loc_stated:
+            return (self._loc_phrase(step.spot) if chance(rng, h.p_loc) else None), None
+        if refers_to_hole:
+            return None, None
+        if chance(rng, h.p_loc * 0.3):
+            return self._loc_phrase(step.spot), None
+        if chance(rng, h.p_coref):
+            return None, pick(rng, self.banks.coref_locations)
+        return None, None
+
+    def _render_front(self, b: SentenceBuilder, loc_text: str | None, tool_text: str | None,
+                      req_word: str | None) -> tuple[str | None, str | None, bool]:
+        """What an imperative may put before its verb (the location, the tool, a requirement word); returns
+        the location and tool still to say and whether the requirement was said."""
+        rng, h = self.rng, self.h
+        if loc_text and chance(rng, h.loc_before):
             b.slot("LOC", loc_text)
             b.lit(", ")
             loc_text = None
-        if front and tool_text and chance(rng, h.tool_before):
-            tmpl = pick(rng, self.banks.tool_before)
-            head, tail = tmpl.split("{t}")
+        if tool_text and chance(rng, h.tool_before):
+            head, tail = pick(rng, self.banks.tool_before).split("{t}")
             b.lit(head)
             b.slot("TOOL", tool_text)
             b.lit(tail)
             tool_text = None
-        if front and req_word in P.REQ_PRE_VERB and chance(rng, 0.4):
+        if req_word in P.REQ_PRE_VERB and chance(rng, 0.4):
             b.slot("REQ", req_word)
             b.lit(" ")
-            req_word_done = True
-        else:
-            req_word_done = False
-        b.slot("VERB", verb_text)
-        b.lit(" ")
-        b.slot("OBJ", obj)
+            return loc_text, tool_text, True
+        return loc_text, tool_text, False
+
+    def _render_after(self, b: SentenceBuilder, form: str, loc_text: str | None, coref: str | None,
+                      tool_text: str | None, req_word: str | None, reqs: list[str]) -> None:
+        """What follows the verb and its object: location, co-reference, tool, requirement (``reqs`` loses a
+        "keep tools away" that only an imperative can say)."""
+        rng = self.rng
         if loc_text:
             b.lit(" ")
             b.slot("LOC", loc_text)
@@ -239,7 +267,7 @@ class Composer:
             b.lit(head)
             b.slot("TOOL", tool_text)
             b.lit(tail)
-        if req_word and not req_word_done:
+        if req_word:
             tmpl = pick(rng, self.banks.req_after) if form == "imp" else " {r}"
             head, tail = tmpl.split("{r}")
             b.lit(head)
@@ -250,14 +278,6 @@ class Composer:
         if reqs and reqs[0] == "keep tools away":
             b.lit(" ")
             b.slot("REQ", pick(rng, self.banks.keep_tools_away))
-        if loc_stated:
-            self._loc_stated = True
-            step.mes.append((sg, "loc", step.spot))
-        if tool:
-            step.tool = tool
-            step.mes.append((sg, "tool", tool))
-        for r in reqs:
-            step.mes.append((sg, "req", r))
 
     def render_pair(self, template_id: str, pieces: Sequence[str], a: _Step, bb: _Step,
                     opening: str | None = None) -> SentenceBuilder:
@@ -447,11 +467,29 @@ def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str]
     """
     h = habits
     r = PlanRenderer(rng, h)
-    n = len(plan)
     steps = plan_steps(plan, spot)
+    sentences = _step_sentences(rng, h, r, steps)
+    if h.newline and h.marker:
+        sentences = [s.with_prefix(h.marker.replace("{n}", str(k + 1))) for k, s in enumerate(sentences)]
+    cap = not h.lowercase
+    # A verbose worker sometimes names a tool in a sentence of its own ("You will need the brush.").
+    if chance(rng, h.verbosity * 0.12):
+        _add_tool_sentence(rng, r, pick(rng, steps), sentences, cap)
+    _add_other_sentences(rng, h, plan, sentences, cap)
+    if h.no_end_punct:
+        sentences[-1] = sentences[-1].without_end()
+    text = ("\n" if h.newline else " ").join(s.text for s in sentences)
+    assert split_sentences(text) == [s.text for s in sentences], (text, [s.text for s in sentences])
+    mes = tuple(t for st in steps for t in st.mes)
+    return Answer(text=text, sentences=tuple(sentences), mes=mes,
+                  tools={st.index: st.tool for st in steps if st.tool})
+
+
+def _step_sentences(rng: np.random.Generator, h: Habits, r: PlanRenderer, steps: Sequence[_Step]) -> list[Sentence]:
+    """The sentences of the steps: chunks of single steps, or two consecutive steps joined by a temporal cue."""
+    n = len(steps)
     step_sentences: list[Sentence] = []
     lead_in = pick(rng, P.LEAD_INS) if chance(rng, h.greet * 0.5) and n > 1 else None
-    # Chunks: single steps, or two consecutive steps joined by a temporal cue.
     i = 0
     current: list[_Step] = []
 
@@ -483,24 +521,28 @@ def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str]
         current.append(steps[i])
         i += 1
     flush(True)
+    return step_sentences
 
-    sentences: list[Sentence] = list(step_sentences)
-    if h.newline and h.marker:
-        sentences = [s.with_prefix(h.marker.replace("{n}", str(k + 1))) for k, s in enumerate(sentences)]
-    cap = not h.lowercase
-    # A verbose worker sometimes names a tool in a sentence of its own ("You will need the brush.").
-    if chance(rng, h.verbosity * 0.12):
-        st = pick(rng, steps)
-        if st.tool is None:
-            tool = r._tool_choice(st.subgoal)
-            b = SentenceBuilder("crowd/tool-sentence")
-            b.unit(OTHER)
-            b.lit(pick(rng, ("You will need ", "Use ", "You need ", "For this use ")))
-            b.slot("TOOL", r._tool_phrase(tool))
-            b.sep(".")
-            st.tool = tool
-            st.mes.append((st.subgoal, "tool", tool))
-            sentences.insert(min(st.index + 1, len(sentences)), b.build(capitalise=cap))
+
+def _add_tool_sentence(rng: np.random.Generator, r: PlanRenderer, st: _Step, sentences: list[Sentence],
+                       cap: bool) -> None:
+    """Name a tool for ``st`` in a sentence of its own after the step's (when the step names none)."""
+    if st.tool is not None:
+        return
+    tool = r._tool_choice(st.subgoal)
+    b = SentenceBuilder("crowd/tool-sentence")
+    b.unit(OTHER)
+    b.lit(pick(rng, ("You will need ", "Use ", "You need ", "For this use ")))
+    b.slot("TOOL", r._tool_phrase(tool))
+    b.sep(".")
+    st.tool = tool
+    st.mes.append((st.subgoal, "tool", tool))
+    sentences.insert(min(st.index + 1, len(sentences)), b.build(capitalise=cap))
+
+
+def _add_other_sentences(rng: np.random.Generator, h: Habits, plan: Sequence[str], sentences: list[Sentence],
+                         cap: bool) -> None:
+    """A negated step, a distractor, a greeting and a closing, each by the worker's habits."""
     if chance(rng, h.negate):
         neg = negation_text(rng, plan, P.VERBS)
         if neg and chance(rng, 0.4) and sentences[-1].template.startswith("crowd/one"):
@@ -516,10 +558,3 @@ def compose_answer(rng: np.random.Generator, habits: Habits, plan: Sequence[str]
         sentences.insert(0, _other_sentence(pick(rng, P.GREETINGS), "crowd/greeting", True))
     if chance(rng, h.close):
         sentences.append(_other_sentence(pick(rng, P.CLOSINGS), "crowd/closing", True))
-    if h.no_end_punct:
-        sentences[-1] = sentences[-1].without_end()
-    text = ("\n" if h.newline else " ").join(s.text for s in sentences)
-    assert split_sentences(text) == [s.text for s in sentences], (text, [s.text for s in sentences])
-    mes = tuple(t for st in steps for t in st.mes)
-    return Answer(text=text, sentences=tuple(sentences), mes=mes,
-                  tools={st.index: st.tool for st in steps if st.tool})
