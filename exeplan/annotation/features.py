@@ -87,7 +87,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from functools import cache
 
 import numpy as np
@@ -96,7 +96,7 @@ from sklearn import get_config
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.feature_extraction import DictVectorizer
 
-from exeplan.annotation.parsing import Unit
+from exeplan.annotation.parsing import Token, Unit
 from exeplan.vocabulary import LEXICON, TASK_OF_SUBGOAL
 
 #: Readable names of the feature types (the paper's Fig. 7 shows these).
@@ -259,7 +259,6 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
     toks = unit.tokens
     ch = _children(unit)
     kw_tokens = [i for s, e, _ in spans for i in range(s, e)]
-    kw_set = set(kw_tokens)
     task_of = {i: _task(sg) for s, e, sg in spans for i in range(s, e)}
     for s, e, sg in spans:
         phrase = " ".join(toks[i].norm for i in range(s, e))
@@ -268,81 +267,100 @@ def keyword_features(unit: Unit, spans: list[tuple[int, int, str]]) -> dict[str,
         # The local database's category of the keyword: generalises over synonyms the seeds never used.
         f[f"KWtask={_task(sg)}"] = 1.0
         f[f"KWtask={_task(sg)}/{toks[s].tag[:2]}"] = 1.0
+    for i in kw_tokens:
+        _keyword_dependencies(f, toks, ch, i, task_of)
+        role = _keyword_role(toks[i])
+        f[f"KWrole={role}"] = 1.0
+        f[f"KWrole={task_of[i]}/{role}"] = 1.0
+        _verb_modifiers(f, unit, ch, i)
+        _temporal_mark(f, toks, ch, i)
+    if not kw_tokens:
+        f["KW=none"] = 1.0
+    return f
+
+
+def _keyword_dependencies(f: dict[str, float], toks: Sequence[Token], ch: list[list[int]], i: int,
+                          task_of: Mapping[int, str]) -> None:
+    """``KWD``, ``KWDtask`` and ``posD``: the dependencies touching keyword ``i``, function words left out."""
+    t = toks[i]
 
     def abstract(j: int) -> str:
         return task_of[j].upper() if j in task_of else toks[j].norm
 
-    for i in kw_tokens:
-        t = toks[i]
-        # Dependencies touching a keyword, function words left out.
-        edges = [(t.head, i)] if t.head != i else []
-        edges += [(i, c) for c in ch[i]]
-        for h, d in edges:
-            if toks[d].dep in _FUNCTION_DEPS or toks[h].dep == "punct":
-                continue
-            f[f"KWD={toks[h].norm}+{toks[d].norm}"] = 1.0
-            f[f"KWDtask={abstract(h)}+{abstract(d)}"] = 1.0
-            f[f"posD={toks[d].dep}({toks[h].tag}+{toks[d].tag})"] = 1.0
-            if toks[h].norm == "be" and d == i:
-                # A copula passes the keyword on to its predicate: "the drill is missing" -> miss+drill.
-                for c in ch[h]:
-                    if toks[c].dep in ("acomp", "attr", "oprd"):
-                        f[f"KWD={toks[c].norm}+{t.norm}"] = 1.0
-                        f[f"posD={t.dep}({toks[c].tag}+{t.tag})"] = 1.0
-        # The keyword's role in the clause.
-        if t.tag.startswith("VB"):
-            role = "verb"
-        elif t.dep in ("dobj", "obj"):
-            role = "object"
-        elif t.dep in ("nsubj", "nsubjpass"):
-            role = "subject"
-        elif t.dep == "pobj":
-            role = "oblique"
-        else:
-            role = "modifier"
-        f[f"KWrole={role}"] = 1.0
-        f[f"KWrole={task_of[i]}/{role}"] = 1.0
-        # Negation, modality, tense, subject: read off the verb the keyword belongs to.
-        v = _verb_of(unit, i)
-        vt = toks[v]
-        for c in ch[v]:
-            ct = toks[c]
-            if ct.dep == "neg" or ct.norm in ("not", "never", "n't"):
-                f[f"KWneg={t.norm}"] = 1.0
-            if ct.dep in ("aux", "auxpass") and (ct.tag == "MD" or ct.norm in _MODALS):
-                f[f"KWmodal={ct.norm}"] = 1.0
-                subj = [toks[s].norm for s in ch[v] if toks[s].dep in ("nsubj", "nsubjpass")]
-                if subj:
-                    f[f"KWmodal={subj[0]}+{ct.norm}"] = 1.0
-            if ct.dep in ("nsubj", "nsubjpass"):
-                f[f"KWsubj={ct.norm}"] = 1.0
-            if ct.dep == "aux" and ct.norm in ("have", "has", "had"):
-                f[f"KWpast={t.norm}"] = 1.0
-        if vt.dep == "xcomp" and vt.head != v:
-            # "I need to remove the tools": the controlling verb's subject is the keyword's subject.
-            ctrl = vt.head
-            for c in ch[ctrl]:
-                if toks[c].dep in ("nsubj", "nsubjpass"):
-                    f[f"KWsubj={toks[c].norm}"] = 1.0
-                    f[f"KWctrl={toks[c].norm}+{toks[ctrl].norm}"] = 1.0
-        if vt.tag in ("VBD", "VBN") and v == i:
+    edges = [(t.head, i)] if t.head != i else []
+    edges += [(i, c) for c in ch[i]]
+    for h, d in edges:
+        if toks[d].dep in _FUNCTION_DEPS or toks[h].dep == "punct":
+            continue
+        f[f"KWD={toks[h].norm}+{toks[d].norm}"] = 1.0
+        f[f"KWDtask={abstract(h)}+{abstract(d)}"] = 1.0
+        f[f"posD={toks[d].dep}({toks[h].tag}+{toks[d].tag})"] = 1.0
+        if toks[h].norm == "be" and d == i:
+            # A copula passes the keyword on to its predicate: "the drill is missing" -> miss+drill.
+            for c in ch[h]:
+                if toks[c].dep in ("acomp", "attr", "oprd"):
+                    f[f"KWD={toks[c].norm}+{t.norm}"] = 1.0
+                    f[f"posD={t.dep}({toks[c].tag}+{t.tag})"] = 1.0
+
+
+def _keyword_role(t: Token) -> str:
+    """The keyword's role in the clause: verb, object, subject, oblique or modifier."""
+    if t.tag.startswith("VB"):
+        return "verb"
+    if t.dep in ("dobj", "obj"):
+        return "object"
+    if t.dep in ("nsubj", "nsubjpass"):
+        return "subject"
+    if t.dep == "pobj":
+        return "oblique"
+    return "modifier"
+
+
+def _verb_modifiers(f: dict[str, float], unit: Unit, ch: list[list[int]], i: int) -> None:
+    """Negation, modality, tense, subject of keyword ``i``: read off the verb the keyword belongs to."""
+    toks = unit.tokens
+    t = toks[i]
+    v = _verb_of(unit, i)
+    vt = toks[v]
+    for c in ch[v]:
+        ct = toks[c]
+        if ct.dep == "neg" or ct.norm in ("not", "never", "n't"):
+            f[f"KWneg={t.norm}"] = 1.0
+        if ct.dep in ("aux", "auxpass") and (ct.tag == "MD" or ct.norm in _MODALS):
+            f[f"KWmodal={ct.norm}"] = 1.0
+            subj = [toks[s].norm for s in ch[v] if toks[s].dep in ("nsubj", "nsubjpass")]
+            if subj:
+                f[f"KWmodal={subj[0]}+{ct.norm}"] = 1.0
+        if ct.dep in ("nsubj", "nsubjpass"):
+            f[f"KWsubj={ct.norm}"] = 1.0
+        if ct.dep == "aux" and ct.norm in ("have", "has", "had"):
             f[f"KWpast={t.norm}"] = 1.0
-        # Inside "after drilling" / "once you drill": a temporal phrase or clause.
-        j, n = i, 0
-        while n < 50:
-            marks = [toks[c].norm for c in ch[j] if toks[c].dep in ("mark", "prep", "case")
-                     and toks[c].norm in _TEMPORAL]
-            if toks[j].norm in _TEMPORAL and toks[j].dep in ("prep", "mark"):
-                marks.append(toks[j].norm)
-            if marks:
-                f[f"KWafter={marks[0]}+{t.norm}"] = 1.0
-                break
-            if toks[j].head == j or (toks[j].tag.startswith("VB") and j != i):
-                break
-            j, n = toks[j].head, n + 1
-    if not kw_set:
-        f["KW=none"] = 1.0
-    return f
+    if vt.dep == "xcomp" and vt.head != v:
+        # "I need to remove the tools": the controlling verb's subject is the keyword's subject.
+        ctrl = vt.head
+        for c in ch[ctrl]:
+            if toks[c].dep in ("nsubj", "nsubjpass"):
+                f[f"KWsubj={toks[c].norm}"] = 1.0
+                f[f"KWctrl={toks[c].norm}+{toks[ctrl].norm}"] = 1.0
+    if vt.tag in ("VBD", "VBN") and v == i:
+        f[f"KWpast={t.norm}"] = 1.0
+
+
+def _temporal_mark(f: dict[str, float], toks: Sequence[Token], ch: list[list[int]], i: int) -> None:
+    """``KWafter``: keyword ``i`` inside "after drilling" / "once you drill" (a temporal phrase or clause)."""
+    t = toks[i]
+    j, n = i, 0
+    while n < 50:
+        marks = [toks[c].norm for c in ch[j] if toks[c].dep in ("mark", "prep", "case")
+                 and toks[c].norm in _TEMPORAL]
+        if toks[j].norm in _TEMPORAL and toks[j].dep in ("prep", "mark"):
+            marks.append(toks[j].norm)
+        if marks:
+            f[f"KWafter={marks[0]}+{t.norm}"] = 1.0
+            break
+        if toks[j].head == j or (toks[j].tag.startswith("VB") and j != i):
+            break
+        j, n = toks[j].head, n + 1
 
 
 def _collapsed_governor(unit: Unit, i: int) -> str:
