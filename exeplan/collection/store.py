@@ -443,9 +443,6 @@ class CorpusStore:
 
     def verify(self) -> VerifyReport:
         """Check the current version: its files against the manifest and the tables against each other."""
-        return self._verify()
-
-    def _verify(self) -> VerifyReport:
         folder = self.versions()
         try:
             version = folder.current()
@@ -464,11 +461,11 @@ class CorpusStore:
         still wrong.
         """
         with self._locked():
-            before = self._verify()
+            before = self.verify()
             if before.ok:
                 return before
             action = self._rebuild_from_intact() or self._roll_back(before.version)
-            after = self._verify()
+            after = self.verify()
             return VerifyReport(before.version, before.problems, action if after.ok else None, after.problems)
 
     def _rebuild_from_intact(self) -> str | None:

@@ -25,6 +25,7 @@ from typing import Any
 import pandas as pd
 import streamlit as st
 
+from exeplan.extras import ExtraMissing
 from exeplan.workspace import ENV_VAR, Workspace
 
 #: Colours of the sub-goal labels (Streamlit's Markdown background colours), one place for every page.
@@ -94,10 +95,9 @@ def not_yet(what: str, how: str) -> None:
     st.info(f"Not produced yet: {what}. Run `{how}` first.", icon=":material/hourglass_empty:")
 
 
-def stage_missing(what: str, error: BaseException) -> None:
-    """Say that a stage's function is not available in this installation (e.g. still being built)."""
-    st.warning(f"{what} is not available in this installation ({type(error).__name__}: {error}).",
-               icon=":material/construction:")
+def extra_missing(error: ExtraMissing) -> None:
+    """Say which extra a part of the page needs (``error`` names it and the ``pip install`` line to run)."""
+    st.warning(str(error), icon=":material/extension:")
 
 
 # --- tables: one column naming style, rounded numbers -------------------------------------------------

@@ -216,12 +216,17 @@ class _Execution:
 
     # --- tools ------------------------------------------------------------------------------------------
 
-    def take_tool(self, tool: str) -> None:
+    def _to_slot(self, tool: str, doing: str) -> tuple[str, np.ndarray]:
+        """Move the flange over ``tool``'s rack slot and settle there; the tool's name in the model and the
+        slot's position."""
         pos, yaw = tool_slot(tool)
         yaw = self._near_yaw(yaw)
-        self.arm.travel(pos, yaw, heights=TRAVEL_HEIGHTS, slow=self.slow, what=f"taking the {tool}")
+        self.arm.travel(pos, yaw, heights=TRAVEL_HEIGHTS, slow=self.slow, what=f"{doing} the {tool}")
         self.arm.hold(0.04)
-        n = tool.replace(" ", "_")
+        return tool.replace(" ", "_"), pos
+
+    def take_tool(self, tool: str) -> None:
+        n, _ = self._to_slot(tool, "taking")
         self.cell.switch(f"rack_{n}", False)
         self.cell.switch(f"hold_{n}", True)  # at the current relative pose: a rigid grasp
         self.held = self.arm.held_tool = tool
@@ -233,11 +238,7 @@ class _Execution:
         tool = self.held
         if tool is None:
             return
-        pos, yaw = tool_slot(tool)
-        yaw = self._near_yaw(yaw)
-        self.arm.travel(pos, yaw, heights=TRAVEL_HEIGHTS, slow=self.slow, what=f"returning the {tool}")
-        self.arm.hold(0.04)
-        n = tool.replace(" ", "_")
+        n, pos = self._to_slot(tool, "returning")
         self.cell.switch(f"hold_{n}", False)
         # Back into the slot exactly (tracking errors of successive uses must not add up), as it is turned.
         _, quat = self.cell.relative_pose(self.cell.rack_body, self.cell.tool_bodies[tool])

@@ -25,7 +25,7 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet
 from exeplan.paper import paper_value
 from exeplan.vocabulary import FORMULAS, TASKS
 from exeplan.workspace import Workspace
@@ -452,9 +452,6 @@ def lab_section(ws: Workspace) -> None:
         if not plans:
             return
         df = error_rows(read_gold(lab), plans, sim_results(ws))
-    except ImportError as e:
-        stage_missing("The planner", e)
-        return
     except (EvaluationInputError, ValueError, OSError) as e:  # e.g. a plan file being rewritten
         st.error(f"The lab set or its plans cannot be read: {md_escape(str(e))}")
         return

@@ -15,7 +15,8 @@ import pandas as pd
 import streamlit as st
 
 from exeplan.collection.store import CorpusStore
-from exeplan.dashboards.common import current_workspace, not_yet, stage_missing, tree_mtimes
+from exeplan.dashboards.common import current_workspace, extra_missing, not_yet, tree_mtimes
+from exeplan.extras import ExtraMissing, require
 
 
 @st.cache_data(show_spinner="Packing the dataset ...", max_entries=3)
@@ -51,10 +52,12 @@ def preview_table(path: Path) -> pd.DataFrame:
 def main() -> None:
     ws = current_workspace()
     st.title("Export")
+    from exeplan.collection.export import FORMATS, export_dataset
+
     try:
-        from exeplan.collection.export import FORMATS, export_dataset
-    except ImportError as e:
-        stage_missing("The dataset export", e)
+        require("export", what="The dataset export")  # the card's Hugging Face header and Croissant file
+    except ExtraMissing as e:
+        extra_missing(e)
         return
     if CorpusStore(ws).is_empty():
         not_yet("the corpus store", "exeplan collection simulate` and `exeplan collection ingest WORKSPACE/crowd/*.csv")

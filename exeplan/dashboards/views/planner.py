@@ -23,13 +23,14 @@ import streamlit as st
 
 from exeplan.dashboards.common import (
     current_workspace,
+    extra_missing,
     highlight,
     md_escape,
     mtimes,
     not_yet,
     show_table,
-    stage_missing,
 )
+from exeplan.extras import ExtraMissing
 from exeplan.plans import Plan
 from exeplan.vocabulary import MES_TYPES, SPOTS, SUBGOALS, TOOLS
 from exeplan.workspace import Workspace
@@ -49,12 +50,9 @@ def _planner(root: str, key: tuple[tuple[str, int], ...]) -> Any:
 
 def load_planner(ws: Workspace) -> Any | None:
     """The workspace's planner, or None (after saying why) when it cannot be loaded."""
-    try:
-        from exeplan.planning.knowledge import knowledge_path
-        from exeplan.planning.planner import detector_path, models_present, weights_path
-    except ImportError as e:  # the planning stage is not installed in full
-        stage_missing("The planner", e)
-        return None
+    from exeplan.planning.knowledge import knowledge_path
+    from exeplan.planning.planner import detector_path, models_present, weights_path
+
     if not models_present(ws):
         not_yet("the trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
         return None
@@ -213,8 +211,8 @@ def show_simulation(ws: Workspace, plan: Plan) -> None:
     if st.button("Validate the plan in simulation", key="simulate", disabled=not plan.steps):
         try:
             from exeplan.simulation.validate import validate_plan
-        except ImportError as e:
-            stage_missing("The simulation", e)
+        except ExtraMissing as e:  # the sim extra (MuJoCo) is optional
+            extra_missing(e)
             return
         with st.spinner("Executing the plan in the MuJoCo workcell ..."):
             results[digest] = validate_plan(plan, render_dir=render_dir)
