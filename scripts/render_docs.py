@@ -80,6 +80,7 @@ class Results:
     volunteers: LabResults
     generated: LabResults
     commit: str | None
+    seed: int | None = None
 
 
 def _read_json(path: Path) -> Any:
@@ -91,25 +92,37 @@ def _read_json(path: Path) -> Any:
         raise SystemExit(f"render_docs: {path}: line {e.lineno}: not JSON ({e.msg})") from None
 
 
-def commit_of(workspace: Path) -> str | None:
-    """The git commit of the newest run in the workspace's MLflow store, or None without one."""
+def _newest(workspace: Path, sql: str) -> str | None:
     db = workspace / "mlflow.db"
     if not db.exists():
         return None
     with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
-        row = con.execute("SELECT t.value FROM tags t JOIN runs r ON r.run_uuid = t.run_uuid "
-                          "WHERE t.key = 'mlflow.source.git.commit' ORDER BY r.start_time DESC LIMIT 1").fetchone()
-    return row[0][:7] if row else None
+        row = con.execute(sql).fetchone()
+    return row[0] if row else None
 
 
-def load_results(workspace: Path, commit: str | None = None) -> Results:
+def commit_of(workspace: Path) -> str | None:
+    """The git commit of the newest run in the workspace's MLflow store, or None without one."""
+    commit = _newest(workspace, "SELECT t.value FROM tags t JOIN runs r ON r.run_uuid = t.run_uuid "
+                                "WHERE t.key = 'mlflow.source.git.commit' ORDER BY r.start_time DESC LIMIT 1")
+    return commit[:7] if commit else None
+
+
+def seed_of(workspace: Path) -> int | None:
+    """The seed of the newest run in the workspace's MLflow store, or None without one."""
+    seed = _newest(workspace, "SELECT p.value FROM params p JOIN runs r ON r.run_uuid = p.run_uuid "
+                              "WHERE p.key = 'seed' ORDER BY r.start_time DESC LIMIT 1")
+    return int(seed) if seed is not None else None
+
+
+def load_results(workspace: Path, commit: str | None = None, seed: int | None = None) -> Results:
     """Read a reproduce workspace's reports."""
     reports = workspace / "reports"
     return Results(
         volunteers=LabResults(_read_json(reports / "tables.json"), _read_json(reports / "intervals.json")),
         generated=LabResults(_read_json(reports / "tables_generated_lab.json"),
                              _read_json(reports / "generated_lab" / "intervals.json")),
-        commit=commit or commit_of(workspace))
+        commit=commit or commit_of(workspace), seed=seed if seed is not None else seed_of(workspace))
 
 
 # --- the results table ----------------------------------------------------------------------------
@@ -180,12 +193,13 @@ def writer_table(r: Results) -> str:
 
 
 def _at(r: Results) -> str:
-    return f"commit {r.commit}" if r.commit else "the workspace's commit"
+    seed = f"Seed {r.seed}{' (the default)' if r.seed == 7 else ''}" if r.seed is not None else "The run's seed"
+    return f"{seed}, " + (f"commit {r.commit}" if r.commit else "the workspace's commit")
 
 
 def readme_block(r: Results) -> str:
     """The README's results block (between its marks)."""
-    return (f"{README_BEGIN}\nSeed 7 (the default), {_at(r)}; exePlan on the volunteers' lab set: {headline(r)} "
+    return (f"{README_BEGIN}\n{_at(r)}; exePlan on the volunteers' lab set: {headline(r)} "
             f"(95% intervals; every cell's in `WORKSPACE/reports/tables.md`, and more in "
             f"[docs/results.md](docs/results.md)):\n\n{results_table(r)}{README_END}")
 
@@ -227,7 +241,7 @@ def render_results(r: Results) -> str:
         "  training crowd, so it shows how well the method inverts the generator, not how it reads people (its",
         "  history: [results-generated-lab.md](results-generated-lab.md)).",
         "",
-        f"Seed 7 (the default), {_at(r)}; averages, 95% intervals (BCa, Wilson at 0 or 1) in",
+        f"{_at(r)}; averages, 95% intervals (BCa, Wilson at 0 or 1) in",
         f"`WORKSPACE/reports/tables.md` (exePlan on the volunteers' lab set: {headline(r)}):",
         "",
         results_table(r),
@@ -427,10 +441,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workspace", type=Path, required=True, help="a workspace `exeplan reproduce` wrote")
     ap.add_argument("--benchmarks", type=Path, default=DEFAULT_BENCHMARKS, help="a benchmark suite's JSON")
     ap.add_argument("--commit", help="the commit the workspace's numbers are from (default: from its MLflow store)")
+    ap.add_argument("--seed", type=int, help="the seed of the workspace's run (default: from its MLflow store)")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 where a page differs")
     args = ap.parse_args(argv)
     stale = []
-    for path, text in pages(load_results(args.workspace, args.commit), args.benchmarks.resolve()).items():
+    for path, text in pages(load_results(args.workspace, args.commit, args.seed), args.benchmarks.resolve()).items():
         if path.exists() and path.read_text(encoding="utf-8") == text:
             continue
         stale.append(path)

@@ -86,6 +86,8 @@ def test_the_results_render_from_a_workspaces_tables(workspace: Path) -> None:
     assert "commit abc1234" in page and "executable and reaching the goal 0.95 [0.92, 0.97]" in page
     assert "| terse operator | 0.70 / 0.70 | 0.80 / 0.80 |" in page
     assert table in page
+    assert "The run's seed, commit abc1234" in page  # no MLflow store in the fixture: neither is guessed
+    assert "Seed 41, commit abc1234" in rd.render_results(rd.load_results(workspace, commit="abc1234", seed=41))
 
 
 def test_the_readme_block_is_replaced_between_its_marks(workspace: Path) -> None:

@@ -18,6 +18,7 @@ import pandas as pd
 import streamlit as st
 
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.planning.mln import load_weights
 from exeplan.tracking import EXPERIMENT
 from exeplan.workspace import Workspace
 
@@ -150,8 +151,6 @@ def weights_section(ws: Workspace) -> None:
     if not path.exists():
         not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
         return
-    from exeplan.planning.mln import load_weights
-
     try:
         weights = load_weights(path)
     except (OSError, ValueError, KeyError) as e:  # half-written, or of another version
