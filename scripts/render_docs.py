@@ -274,8 +274,9 @@ def _met(b: Mapping[str, Any], *names: str) -> str:
 def _import_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
     """The ``import`` benchmark's row: measured, target, met."""
     loaded = ", ".join(b["heavy_loaded"]) or "none of scikit-learn, SciPy, pandas, pyarrow, spaCy"
+    when = f", {b['date']}" if "date" in b else ""  # a row measured on another day than the suite's
     return (f"`import exeplan.planning.planner` (cumulative, `python -X importtime`, best of "
-            f"{b['rounds']} fresh interpreters), {b['date']}: {b['planner_import_ms']:.0f} ms against "
+            f"{b['rounds']} fresh interpreters){when}: {b['planner_import_ms']:.0f} ms against "
             f"{b['sklearn_import_ms']:.0f} ms for `import sklearn` alone: **{b['ratio']:.2f}x**; {loaded} "
             "loaded", "≤ 0.5x scikit-learn's, none loaded", _met(b, "import ratio", "no heavy library"))
 
@@ -316,8 +317,8 @@ def _plan_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
             f"thread: p50 {b['p50_ms']:.1f} ms, p99 {b['p99_ms']:.1f} ms (CPU p50 {b['cpu_p50_ms']:.1f} ms, "
             f"p99 {b['cpu_p99_ms']:.1f} ms), {b['plans_per_second']:.0f} plans/s; the literal baseline: "
             f"p50 {b['literal_p50_ms']:.2f} ms", "p50 ≤ 15 ms, p99 ≤ 50 ms",
-            f"{_met(b, 'p50_latency', 'p99_latency')}: {15 / b['p50_ms']:.1f}x and "
-            f"{50 / b['p99_ms']:.1f}x under")
+            _met(b, "p50_latency", "p99_latency") + _under(b, ("p50_latency", "p99_latency"),
+                                                            (15 / b["p50_ms"], 50 / b["p99_ms"])))
 
 
 def _simulate_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
@@ -325,7 +326,8 @@ def _simulate_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
     return (f"{b['plans']} plans validated in {b['wall_seconds']:.1f} s "
             f"({b['plans_per_second']:.1f} plans/s), {b['real_time_factor']:.0f}x faster than real time; "
             f"the three-step plan in {b['three_step_wall_seconds']:.2f} s", "≤ 2 s",
-            f"{_met(b, 'three_step_plan_under_2s')}: {2 / b['three_step_wall_seconds']:.1f}x under")
+            _met(b, "three_step_plan_under_2s") + _under(b, ("three_step_plan_under_2s",),
+                                                          (2 / b["three_step_wall_seconds"],)))
 
 
 def _scale_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
@@ -352,9 +354,11 @@ def _reproduce_row(b: Mapping[str, Any]) -> tuple[str, str, str]:
             f"{b['cached_wall_seconds']:.1f} s ({b['cached_peak_rss_mb']:.0f} MB) and reused "
             + ("every stage" if b["cached_all_reused"] else "not every stage"),
             "≤ 10 min and 4 GB; cached ≤ 15 s",
-            f"{_met(b, 'wall_under_10_min', 'memory_under_4_GB', 'cached_under_15_s')}: "
-            f"{600 / b['wall_seconds']:.1f}x, {4096 / b['peak_rss_mb']:.1f}x and "
-            f"{15 / b['cached_wall_seconds']:.1f}x under")
+            _met(b, *_REPRODUCE_TARGETS) + _under(b, _REPRODUCE_TARGETS, (
+                600 / b["wall_seconds"], 4096 / b["peak_rss_mb"], 15 / b["cached_wall_seconds"])))
+
+
+_REPRODUCE_TARGETS = ("wall_under_10_min", "memory_under_4_GB", "cached_under_15_s")
 
 
 #: The benchmarks the table shows, in its order, each with the function that writes its row.
@@ -362,6 +366,15 @@ _ROWS: dict[str, Any] = {
     "import": _import_row, "parse": _parse_row, "selftrain": _selftrain_row, "ssvm": _ssvm_row,
     "plan": _plan_row, "simulate": _simulate_row,
     "scale": _scale_row, "reproduce": _reproduce_row}
+
+
+def _under(b: Mapping[str, Any], names: Sequence[str], margins: Sequence[float]) -> str:
+    """": 2.1x and 2.6x under" (the margins by which the targets are met), only when all of them are."""
+    if not all(b["targets"][n]["met"] for n in names):
+        return ""
+    parts = [f"{m:.1f}x" for m in margins]
+    said = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+    return f": {said} under"
 
 
 def _bench_rows(bs: Mapping[str, Any]) -> list[tuple[str, str, str, str]]:

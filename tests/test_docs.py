@@ -117,3 +117,16 @@ def test_the_committed_pages_are_what_the_script_renders() -> None:
     assert len(rows) == 16
     results = (ROOT / "docs" / "results.md").read_text(encoding="utf-8")
     assert "\n".join(rows) in results
+
+
+def test_a_benchmark_run_renders_as_the_suite_writes_it() -> None:
+    plan = {"instructions": 30, "p50_ms": 16.0, "p99_ms": 25.0, "cpu_p50_ms": 16.0, "cpu_p99_ms": 25.0,
+            "plans_per_second": 60.0, "literal_p50_ms": 0.2,
+            "targets": {"p50_latency": {"met": False}, "p99_latency": {"met": True}}}
+    run = {"machine": {"cores": 2, "python": "3.11.7"}, "quick": True, "benchmarks": {"plan": plan}}
+    table = rd.benchmark_table(run)
+    assert table.count("\n") == 3  # the header, its rule and the one benchmark that ran
+    assert "p50 16.0 ms, p99 25.0 ms" in table and "| **no**, yes |" in table  # no margin for a missed target
+    plan["p50_ms"], plan["targets"]["p50_latency"]["met"] = 7.5, True
+    assert "| yes, yes: 2.0x and 2.0x under |" in rd.benchmark_table(run)
+    assert "Machine: 2 cores" in rd.render_performance(run, "run.json")
