@@ -17,7 +17,8 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table, stage_missing
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.planning.mln import load_weights
 from exeplan.tracking import EXPERIMENT
 from exeplan.workspace import Workspace
 
@@ -149,11 +150,6 @@ def weights_section(ws: Workspace) -> None:
     path = ws.models / "mln_weights.json"
     if not path.exists():
         not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
-        return
-    try:
-        from exeplan.planning.mln import load_weights
-    except ImportError as e:
-        stage_missing("The plan model", e)
         return
     try:
         weights = load_weights(path)
