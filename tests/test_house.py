@@ -151,7 +151,7 @@ def test_the_graph_sees_imports_inside_functions(tmp_path: Path) -> None:
 
 
 #: Cycles inside the parts still being reworked (see NOT_YET), as module lists; remove an entry as it is broken.
-KNOWN_CYCLES = [["exeplan.planning.disambiguation", "exeplan.planning.spot_scope"]]
+KNOWN_CYCLES: list[list[str]] = []
 
 
 def test_no_module_import_cycle_in_the_package() -> None:

@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.spot_scope import heading
 from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
@@ -747,14 +748,6 @@ def states_mes(text: str) -> bool:
     return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(said_absent(m, toks) for m in tools))
 
 
-#: Words of a self-repair between two mentions: "the bottom-right... sorry, I mean the center".
-REPAIR_WORDS = frozenset({"sorry", "mean", "wait", "actually", "rather", "correction", "oops", "no"})
-#: Words that move the talk on to the next mention: "upper right is done, now the bottom right".
-FOCUS_WORDS = frozenset({"now", "instead"})
-
-
-#: Prepositions of place: "..., but at the upper right" moves the talk to that spot.
-_PLACE_PREPOSITIONS = frozenset({"at", "on", "in", "for", "to"})
 #: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
 #: there"), and the verbs "not" must follow for that ("with the brush, not the rag" is no absence).
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
@@ -762,41 +755,6 @@ _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
 _LINKING_TO_ABSENT = _BE | frozenset({"seems", "seem", "appears", "appear", "looks", "to", "be", "have", "has",
                                       "been", "gone", "went", "got", "s"})
-
-
-def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozenset[int] = frozenset()) -> list[Mention]:
-    """The mentions without those a self-repair or a move to the next takes back: a mention followed, before
-    the next mention of the same category, by a repair word ("drill at the upper right... no wait,
-    bottom-right") or "now" / "instead" ("upper right is done, now the bottom right").
-
-    >>> from exeplan.vocabulary import LEXICON
-    >>> toks = words("wipe the bottom right, sorry, I mean the center")
-    >>> [m.value for m in corrected(LEXICON.find("spot", toks), toks)]
-    ['center']
-
-    A bare "no" repairs inside its clause only: ``breaks`` are the word indices where another clause begins
-    ("... with the brush. No cloth in the rack" takes nothing back; "... the bottom-right. Sorry, I mean the
-    center" does).
-    """
-    out = []
-    for k, m in enumerate(mentions):
-        nxt = mentions[k + 1] if k + 1 < len(mentions) else None
-        if nxt is None or m.value == nxt.value:
-            out.append(m)
-            continue
-        between = set(toks[m.end:nxt.start])
-        if any(m.end <= b <= nxt.start for b in breaks):
-            between.discard("no")
-        lead = [w for w in toks[m.end:nxt.start] if w not in ("the", "that", "this")]
-        contrast = "but" in between and bool(lead) and lead[-1] in _PLACE_PREPOSITIONS
-        # "with the brush (no air hose on the rack)": a "no" right before the next mention says it is absent, it
-        # repairs nothing ("the brush, no, the broom" has its article between).
-        absent_next = toks[nxt.start - 1:nxt.start] in (["no"], ["without"]) and not (
-            (REPAIR_WORDS | FOCUS_WORDS) & (between - {"no"}))
-        if ((REPAIR_WORDS | FOCUS_WORDS) & between or contrast) and not absent_next:
-            continue  # "same as at the center, but at the upper right"
-        out.append(m)
-    return out
 
 
 def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:

@@ -39,6 +39,7 @@ from typing import Any
 
 from exeplan.modelfiles import model_file, read_model_json
 from exeplan.vocabulary import (
+    ACT_PRECON_EXPRESSIONS,
     ACTIONS_FOR,
     LEXICON,
     MES_TYPES,
@@ -57,46 +58,9 @@ FORMAT = "exeplan.knowledge/1"
 CATEGORY_OF_TYPE: Mapping[str, str] = {"loc": "spot", "tool": "tool", "req": "req", "act": "act",
                                        "precon": "precon"}
 
-# Action and precondition expressions (the core lexicon has no such categories; they are the planner's
-# own, since only planning reads act/precon). Values are the canonical ones of DESIGN section 2.
-_ACT_PRECON: dict[str, dict[str, tuple[str, ...]]] = {
-    "act": {
-        "take screw": ("take a screw", "take the screw", "pick up a screw", "pick a screw", "grab a screw",
-                       "get a screw", "fetch a screw", "take screw", "pick up the screw", "grab the screw"),
-        "place": ("place", "put", "position", "move to", "go to", "move the", "bring", "set", "locate",
-                  "align", "approach", "placed", "positioned", "put it", "place it", "move", "lower",
-                  "lowers", "bring down", "set down", "go over"),
-        "sweep": ("sweep", "clean", "rub", "wipe", "brush", "scrub", "dust", "blow", "swept", "wiped",
-                  "cleaned", "remove the dust", "sweeping", "wiping", "rubbing"),
-        "drill": ("drill", "bore", "drilling", "make the hole", "make a hole", "perforate", "punch"),
-        "install": ("install", "screw in", "screw it in", "drive", "tighten", "fasten", "insert",
-                    "installing", "screw", "turn the screwdriver", "turn", "rotate", "twist"),
-        "leave": ("leave", "left", "retract", "withdraw", "move away", "go back", "return", "back off",
-                  "lift", "go away", "step back", "pull back", "leaves"),
-    },
-    "precon": {
-        "spot dirty": ("spot dirty", "dirty", "dust", "dusty", "debris", "chips", "not clean", "messy",
-                       "there is dirt", "dirt"),
-        "after drilling": ("after drilling", "after drill", "drilled", "after the hole", "once drilled",
-                           "after a hole is drilled", "hole is drilled", "chips from drilling",
-                           "drilling is done", "drilling is finished", "after the drilling"),
-        "point is clean": ("point is clean", "clean", "is clean", "spot clean", "no dust", "clear",
-                           "cleaned"),
-        "no hole exists": ("no hole exists", "no hole", "without a hole", "not drilled", "no existing hole",
-                           "hole does not exist", "nothing was drilled", "not been drilled", "never drilled"),
-        "hole exists": ("hole exists", "a hole", "there is a hole", "hole is there", "drilled hole",
-                        "existing hole", "hole ready", "hole present"),
-        "no screw in hole": ("no screw in hole", "no screw", "empty hole", "without a screw",
-                             "hole is empty", "not screwed"),
-        "no unnecessary tool": ("no unnecessary tool", "no unnecessary tools", "no other tools",
-                                "no unneeded tools", "no tools in the way", "tools removed",
-                                "nothing in the way", "clear of tools", "nothing else is in the way",
-                                "nothing else in the way", "no other tool"),
-    },
-}
 
 #: Lexicon of the act and precon categories (see :data:`exeplan.vocabulary.LEXICON` for the rest).
-PLANNING_LEXICON: Lexicon = LEXICON.extended(_ACT_PRECON)
+PLANNING_LEXICON: Lexicon = LEXICON.extended(ACT_PRECON_EXPRESSIONS)
 
 #: Word sequence order of canonical values per sub-goal: act and precon lists are reported in this order.
 _CANONICAL_ORDER: Mapping[str, Mapping[str, tuple[str, ...]]] = {

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+from exeplan.planning.repairs import corrected
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import DRILL, INSTALL, LEXICON, words
 
@@ -68,8 +69,6 @@ def described_steps(text: str) -> frozenset[str]:
 def spot_phrase(text: str) -> tuple[str, str] | None:
     """``(spot, its words)`` when a clause names exactly one spot (after self-repairs and contrasts: "same
     as at the center, but at the upper right" names the upper right)."""
-    from exeplan.planning.disambiguation import corrected
-
     toks = words(text)
     mentions = corrected(LEXICON.find("spot", toks), toks)
     if len({m.value for m in mentions}) != 1:
