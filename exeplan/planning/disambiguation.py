@@ -411,15 +411,11 @@ def own_keywords(text: str) -> list[str]:
     return [m.value for m in LEXICON.find("subgoal", toks) if not set(range(m.start, m.end)) & in_tool]
 
 
-def cue_of(text: str) -> str | None:
-    """The temporal cue a clause starts with: ``before``, ``after``, ``before-that`` or None."""
-    return _cue(text)
-
-
 _BUT_FIRST = re.compile(r"^\W*but\b.*\bfirst\b")
 
 
-def _cue(text: str) -> str | None:
+def cue_of(text: str) -> str | None:
+    """The temporal cue a clause starts with: ``before``, ``after``, ``before-that`` or None."""
     t = _norm(text)
     # "..., but create a hole first": before the step just mentioned, not before every step.
     if _BEFORE_THAT.search(t) or _BUT_FIRST.search(t):
@@ -431,18 +427,14 @@ def _cue(text: str) -> str | None:
     return None
 
 
-def rank_of(text: str) -> int:
-    """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
-    :data:`CUE_TABLE`)."""
-    return _rank(text)
-
-
 #: A clause that sends the step before it to the front: "do that first", "that one first", "do it first".
 _DO_THAT_FIRST = re.compile(r"\b(?:do|doing)\s+(?:that|this|it)\s+(?:one\s+)?first\b"
                             r"|^\W*(?:that|this)\s+(?:one\s+)?first\b")
 
 
-def _rank(text: str) -> int:
+def rank_of(text: str) -> int:
+    """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
+    :data:`CUE_TABLE`)."""
     t = _norm(text)
     if _BUT_FIRST.search(t):
         return 1
@@ -645,7 +637,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         prev = merged[-1] if merged else None
         nxt = events[idx + 1] if idx + 1 < len(events) else None
         lone = (not own_keywords(ev.texts[0]) or _PREPARATORY.search(_norm(ev.texts[0])) is not None
-                or _same_step(ev.texts[0])) and _cue(ev.texts[0]) is None and not asks_to_repeat(ev.texts[0])
+                or _same_step(ev.texts[0])) and cue_of(ev.texts[0]) is None and not asks_to_repeat(ev.texts[0])
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
         elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
@@ -659,7 +651,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     i = 0
     while i < len(order):
         ev = order[i]
-        cue = _cue(ev.texts[0])
+        cue = cue_of(ev.texts[0])
         moved = False
         if cue in ("before", "after"):
             j = i + 1 if i + 1 < len(order) and order[i + 1].sentence == ev.sentence else None
@@ -680,12 +672,12 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     # "Drill a hole. Once the hole is drilled, install ..." or "Before you drill, wipe. Then drill ...".
     # A subordinate clause after its main clause ("..., so clean it before you drill.") speaks within its
     # sentence: it is not the step of the next sentence (the step resolver merges repeats at one spot).
-    postposed = {e.position for e in order if _cue(e.texts[0]) in ("before", "after") and any(
-        o.sentence == e.sentence and o.position < e.position and _cue(o.texts[0]) is None for o in order)}
+    postposed = {e.position for e in order if cue_of(e.texts[0]) in ("before", "after") and any(
+        o.sentence == e.sentence and o.position < e.position and cue_of(o.texts[0]) is None for o in order)}
     i = 0
     while i < len(order):
         ev = order[i]
-        if _cue(ev.texts[0]) in ("before", "after"):
+        if cue_of(ev.texts[0]) in ("before", "after"):
             for k in (i - 1, i + 1):
                 # Only across sentences: "After you clean the dust, clean the mess" is two steps.
                 if (0 <= k < len(order) and order[k].subgoal == ev.subgoal and order[k].sentence != ev.sentence
@@ -703,11 +695,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
     after_a_step = {e.position for e in order
-                    if _OPENS_FIRST.search(_norm(e.texts[0])) and _cue(e.texts[0]) is None
+                    if _OPENS_FIRST.search(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
                     and any(o.sentence == e.sentence and o.position < e.position for o in order)}
     i = 1
     while i < len(order):
-        before_that = _cue(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
+        before_that = cue_of(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
         if before_that and order[i - 1].position < order[i].position:
             order[i - 1], order[i] = order[i], order[i - 1]
         i += 1
@@ -716,7 +708,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
     # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
     firsts = {max((e.position for e in order if e.position < pos), default=-1) for pos in done_first}
-    ranks = [0 if e.position in firsts else 1 if e.position in after_a_step else _rank(e.texts[0]) for e in order]
+    ranks = [0 if e.position in firsts else 1 if e.position in after_a_step else rank_of(e.texts[0]) for e in order]
     for i in range(1, len(order)):
         prev = order[i - 1]
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
@@ -837,9 +829,3 @@ def _attach(order: list[Event], extras: list[tuple[int, str, int]]) -> list[Even
             e = out[target]
             out[target] = Event(e.subgoal, (*e.texts, text), e.sentence, e.position)
     return out
-
-
-def skeleton_from_units(units: Sequence[Any], labels: Sequence[str]) -> Skeleton:
-    """:func:`skeleton_from_labels` for parsed units (anything with ``text`` and ``sentence_index``)."""
-    return skeleton_from_labels([u.text for u in units], labels,
-                                [u.sentence_index for u in units])

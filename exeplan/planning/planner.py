@@ -218,10 +218,6 @@ _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tool
                     "battery", "hand", "end", "effector", "screwdriver", "vacuum", "cable"})
 
 
-def _words_of(units: Sequence[Any]) -> list[Any]:
-    return [t for u in units for t in u.tokens]
-
-
 #: Verbs of remembering: what follows them is earlier work, not a step ("remember the hole you drilled?").
 _RECALL = frozenset({"remember", "recall"})
 
