@@ -11,11 +11,14 @@ every socket connection fails while they run: nothing may come from the network.
 from __future__ import annotations
 
 import json
+import re
 import socket
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 import pytest
@@ -161,6 +164,39 @@ def test_pyarrow_dataset_reads_every_config_folder(exports: dict[str, Path], fmt
             assert table.schema.equals(CONFIGS[config]), config
         else:
             assert set(table.column_names) == set(CONFIGS[config].names), config
+
+
+def test_a_column_name_has_one_type_across_the_configs() -> None:
+    types: dict[str, set[str]] = {}
+    for schema in CONFIGS.values():
+        for f in schema:
+            types.setdefault(f.name, set()).add(str(f.type))
+    assert {n: t for n, t in types.items() if len(t) > 1} == {}
+    pa.unify_schemas(list(CONFIGS.values()))  # what a union of the configs needs
+
+
+@pytest.mark.parametrize("fmt", list(READERS))
+def test_pyarrow_dataset_reads_the_whole_folder_as_the_card_says(exports: dict[str, Path], fmt: str) -> None:
+    out = exports[fmt]
+    text = (out / "README.md").read_text(encoding="utf-8")
+    snippet = re.findall(r"```python\n(.*?)```", text, re.S)[-1]
+    assert "The whole folder as one `pyarrow.dataset`" in text and 'format="' + READERS[fmt] + '"' in snippet
+    scope: dict[str, Any] = {}
+    exec(snippet.replace("path/to/this/folder", out.as_posix()), scope)  # the card's own code, as a user runs it
+    whole = scope["export"].to_table()
+    expected = {c: sum(pq.read_metadata(exports["parquet"] / c / f"{s}.parquet").num_rows for s in splits)
+                for c, splits in configs(out).items()}
+    assert {r["values"]: r["counts"] for r in pc.value_counts(whole["config"]).to_pylist()} == expected
+    columns = {f.name for schema in CONFIGS.values() for f in schema}
+    assert set(whole.column_names) == columns | {"config"}
+    if fmt == "parquet":  # the files' own types (JSON and CSV types are what pyarrow infers)
+        for schema in CONFIGS.values():
+            for f in schema:
+                assert whole.schema.field(f.name).type == f.type, f.name
+    gold = scope["gold"]
+    assert gold.num_rows == expected["gold_instructions"] and set(gold["config"].to_pylist()) == {"gold_instructions"}
+    assert sorted(gold["text"].to_pylist()) == sorted(
+        pads.dataset(out / "gold_instructions", format=READERS[fmt]).to_table()["text"].to_pylist())
 
 
 def test_card_has_the_field_dictionary_bias_citation_contact_and_version(crowd_ws: Workspace,

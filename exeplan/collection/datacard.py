@@ -133,6 +133,22 @@ def _structure(files: Sequence[SplitFile], fmt: str) -> list[str]:
              "import pyarrow.dataset",
              'table = pyarrow.dataset.dataset("path/to/this/folder/gold_instructions", '
              f'format="{reader}").to_table()  # every split of one config',
+             "```", "",
+             # pyarrow.dataset.dataset(folder) alone cannot read the folder: it takes README.md for data and
+             # guesses one schema from the first file, while each config has its own columns. A union of
+             # the configs unifies them (a column name has one type across the export).
+             "The whole folder as one `pyarrow.dataset`: a union of the configs, a `config` column from the folder "
+             "names, each config's columns side by side (null in another config's rows):", "",
+             "```python",
+             "import glob",
+             "import pyarrow.dataset",
+             'folder = "path/to/this/folder"',
+             f"configs = {configs!r}",
+             "export = pyarrow.dataset.dataset([",
+             f'    pyarrow.dataset.dataset(sorted(glob.glob(f"{{folder}}/{{c}}/*.{fmt}")), format="{reader}",',
+             '                            partitioning=["config"], partition_base_dir=folder)',
+             "    for c in configs])",
+             'gold = export.to_table(filter=pyarrow.dataset.field("config") == "gold_instructions")',
              "```", ""]
     if fmt == "csv":
         parts += ["In CSV, lists and structs (`world`, `subgoals`, `mes`, `qc_flags`, ...) are JSON text; the "

@@ -21,7 +21,9 @@ The configs (columns, label classes and the field dictionary: :mod:`exeplan.coll
 - ``labels``: the labels people made (``WORKSPACE/store/labels.parquet``), if present.
 
 ``datasets.load_dataset(folder, config)`` loads a config with its features (``ClassLabel`` for labels) and
-splits; ``pyarrow.dataset.dataset(folder / config, format=...)`` reads all of a config's splits.
+splits; ``pyarrow.dataset.dataset(folder / config, format=...)`` reads all of a config's splits, and a
+union of those (``pyarrow.dataset.dataset([...])``, the card's snippet) the whole folder: a column name has
+one type across the configs, so their schemas unify.
 
 Privacy: every ``worker_id`` column becomes ``worker_hash``, an HMAC-SHA256 of the ID under a salt
 that is created once per workspace (``WORKSPACE/store/worker_id_salt``, never exported), so hashes

@@ -61,7 +61,7 @@ CONFIGS: Final[Mapping[str, pa.Schema]] = {
         ("goal", GOAL_TYPE), ("is_spam", pa.bool_()),
     ]),
     "gold_units": pa.schema([
-        ("assignment_id", pa.string()), ("sentence_index", pa.int32()), ("unit_index", pa.int32()),
+        ("assignment_id", pa.string()), ("sentence_index", pa.int64()), ("unit_index", pa.int32()),
         ("text", pa.string()), ("label", pa.string()), ("step", pa.int32()), ("template", pa.string()),
     ]),
     "gold_mes_answers": pa.schema([
