@@ -147,7 +147,8 @@ def run_against(baseline: str, quick: bool = False, jobs_check: bool = True) -> 
     logs: dict[str, str] = {}
     from exeplan.annotation.huric import ENV_VAR, huric_folder
 
-    huric = huric_folder()  # found beside this checkout; the exported trees would not find it on their own
+    # $EXEPLAN_HURIC (if set) for both sides: the baseline's exported tree would not find ../shared on its own.
+    huric = huric_folder()
     sides = [("base", "base", ()), ("head", "head", ("--jobs", "2"))]
     if jobs_check:
         sides.append(("head_jobs1", "head", ("--jobs", "1")))

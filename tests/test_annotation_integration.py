@@ -14,8 +14,9 @@ from exeplan.annotation.parsing import Parser
 from exeplan.workspace import Workspace
 
 HURIC = huric_folder()
-needs_huric = pytest.mark.skipif(HURIC is None, reason="HuRIC not found at ../shared/corpora/huric "
-                                                      "(set EXEPLAN_HURIC to its folder to run these tests)")
+# HuRIC is not shipped with exeplan; .ci/run points $EXEPLAN_HURIC at the machine's copy.
+needs_huric = pytest.mark.skipif(HURIC is None, reason="HuRIC not given (set EXEPLAN_HURIC to its folder, "
+                                                      "the one holding en/, to run these tests)")
 
 
 @pytest.fixture(scope="module")

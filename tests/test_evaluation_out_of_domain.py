@@ -36,4 +36,4 @@ def test_a_step_verb_on_a_household_thing_is_no_false_detection() -> None:
 def test_the_huric_section_gives_shares_or_says_why_not() -> None:
     lines = _huric_section({"NB TC": {"raw": 296, "checked": 282, "n_commands": 656}})
     assert "| NB TC | 0.451 (296) | 0.430 (282) |" in lines
-    assert any("not found" in line for line in _huric_section(None))
+    assert any("HuRIC was not given (`--huric DIR` or `$EXEPLAN_HURIC`" in line for line in _huric_section(None))

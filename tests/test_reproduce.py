@@ -95,7 +95,7 @@ def test_reports_and_figures_exist(runs) -> None:  # type: ignore[no-untyped-def
     # False detections on HuRIC's real commands, per detector (or the reason they are missing).
     huric = saved["huric_detections"]
     if huric is None:
-        assert "HuRIC was not found" in md
+        assert "HuRIC was not given" in md
     else:
         assert set(huric) == {"SVM TC", "SVM nonTC", "NB TC", "NB nonTC"}
         assert all(0 <= c["raw"] <= c["n_commands"] and 0 <= c["checked"] <= c["n_commands"] > 600

@@ -1,7 +1,8 @@
 """HuRIC (evaluation only): parser accuracy on real robot commands and false sub-goal detections.
 
-HuRIC 2.1's English part (``../shared/corpora/huric/en/``, Apache-2.0; Bastianelli et al. 2014,
-Vanzo et al. 2020) holds 656 real commands to a house service robot with gold tokens, Penn tags and
+HuRIC 2.1's English part (``HURIC/en/``, Apache-2.0; Bastianelli et al. 2014, Vanzo et al. 2020; not
+shipped with exeplan: a command's ``--huric DIR`` or ``$EXEPLAN_HURIC`` says where it is, and without
+either the HuRIC numbers are skipped) holds 656 real commands to a house service robot with gold tokens, Penn tags and
 Stanford basic dependencies. Two uses, never training:
 
 - :func:`parser_accuracy` -- the spaCy pipeline runs on the *gold tokens* (so tokenisation does not
@@ -14,10 +15,10 @@ Stanford basic dependencies. Two uses, never training:
 
 Examples
 --------
->>> import pathlib
->>> folder = pathlib.Path("/nonexistent")
->>> huric_folder(folder) is None
-True
+>>> huric_folder("/nonexistent")  # no default place: a folder given, else $EXEPLAN_HURIC, else None
+Traceback (most recent call last):
+...
+FileNotFoundError: HuRIC folder /nonexistent (--huric): no en/ folder in it (HuRIC 2.1's English part)
 """
 
 from __future__ import annotations
@@ -32,9 +33,10 @@ from typing import Any
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import Parser, load_model
 
-#: Where the shared corpora live relative to the project root (the repository's parent folder).
-DEFAULT_HURIC = Path(__file__).resolve().parents[3] / "shared" / "corpora" / "huric"
+#: The environment variable naming the HuRIC folder when a command is given no ``--huric DIR``.
 ENV_VAR = "EXEPLAN_HURIC"
+#: What the commands say when they skip the HuRIC numbers.
+NOT_GIVEN = f"HuRIC not given (--huric DIR or ${ENV_VAR}): skipping the HuRIC numbers"
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,19 +53,22 @@ class HuricCommand:
 
 
 def huric_folder(path: str | os.PathLike[str] | None = None) -> Path | None:
-    """The HuRIC folder (holding ``en/``): ``path``, else ``$EXEPLAN_HURIC``, else the shared default;
-    None when it is absent."""
-    for cand in (path, os.environ.get(ENV_VAR), DEFAULT_HURIC, Path.cwd().parent / "shared" / "corpora" / "huric"):
-        if cand is None:
-            continue
-        p = Path(cand)
-        if (p / "en").is_dir():
-            return p
-        if p.name == "en" and p.is_dir():
-            return p.parent
-        if path is not None:  # an explicit path that does not hold HuRIC
-            return None
-    return None
+    """The HuRIC folder (holding ``en/``): ``path``, else ``$EXEPLAN_HURIC``; None when neither is given.
+
+    There is no default location: HuRIC is not part of exeplan. A folder given that does not hold HuRIC
+    (``HURIC/en/``, or ``en/`` itself) raises FileNotFoundError naming it and where it came from.
+    """
+    source = "--huric"
+    if path is None or str(path) == "":
+        path, source = os.environ.get(ENV_VAR) or None, f"${ENV_VAR}"
+    if path is None:
+        return None
+    p = Path(path).expanduser()
+    if (p / "en").is_dir():
+        return p.resolve()
+    if p.name == "en" and p.is_dir():
+        return p.parent.resolve()
+    raise FileNotFoundError(f"HuRIC folder {p} ({source}): no en/ folder in it (HuRIC 2.1's English part)")
 
 
 def read_huric(folder: str | os.PathLike[str]) -> list[HuricCommand]:

@@ -346,7 +346,8 @@ def format_table3(table: dict[str, Any], paper: dict[str, Any] = PAPER_TABLE3) -
 
 
 def huric_report(detector: SubgoalDetector, parser: Parser, folder: Any = None) -> dict[str, Any] | None:
-    """Parser accuracy and false detections on HuRIC; None when the corpus is absent."""
+    """Parser accuracy and false detections on HuRIC; None when neither ``folder`` nor ``$EXEPLAN_HURIC`` is
+    given (:func:`exeplan.annotation.huric.huric_folder`)."""
     from exeplan.annotation.huric import false_detections, huric_folder, parser_accuracy, read_huric
 
     root = huric_folder(folder)

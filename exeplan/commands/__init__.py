@@ -149,6 +149,28 @@ def use_tracking_uri(args: argparse.Namespace) -> None:
         os.environ["MLFLOW_TRACKING_URI"] = uri
 
 
+#: ``--huric``'s meaning, the same in every command that has it.
+HURIC_HELP = ("HuRIC 2.1 folder (holding en/), evaluation only: false sub-goal detections on real robot commands "
+              "(default: $EXEPLAN_HURIC; HuRIC is not shipped with exeplan, and with neither the HuRIC numbers "
+              "are skipped)")
+
+
+def add_huric_argument(parser: argparse.ArgumentParser) -> None:
+    """``--huric DIR`` (:data:`HURIC_HELP`); read it with :func:`huric_of`."""
+    parser.add_argument("--huric", default=None, metavar="DIR", help=HURIC_HELP)
+
+
+def huric_of(args: argparse.Namespace) -> Path | None:
+    """The HuRIC folder ``--huric`` or ``$EXEPLAN_HURIC`` names (None: neither); a folder without HuRIC in it
+    is the user's error, found before any work."""
+    from exeplan.annotation.huric import huric_folder
+
+    try:
+        return huric_folder(getattr(args, "huric", None))
+    except FileNotFoundError as e:
+        raise UserError(str(e)) from None
+
+
 def workspace_of(args: argparse.Namespace) -> Workspace:
     return Workspace.resolve(getattr(args, "workspace", None))
 

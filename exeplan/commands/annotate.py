@@ -6,7 +6,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from exeplan.commands import Reporter, UserError, add_report_arguments, add_workspace_argument, needs, workspace_of
+from exeplan.commands import (
+    Reporter,
+    UserError,
+    add_huric_argument,
+    add_report_arguments,
+    add_workspace_argument,
+    huric_of,
+    needs,
+    workspace_of,
+)
 from exeplan.distributed import EngineError, add_engine_arguments
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
@@ -95,7 +104,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
     add_workspace_argument(q)
     q.add_argument("--detector", default=None, help=f"detector JSON (default: WORKSPACE/{DEFAULT_DETECTOR})")
-    q.add_argument("--huric", default=None, metavar="DIR", help="HuRIC folder (default: ../shared/corpora/huric)")
+    add_huric_argument(q)
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_report_arguments(q)  # --quiet: no line per HuRIC command with a detection
     q.set_defaults(func=_evaluate)
@@ -292,6 +301,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     from exeplan.workspace import atomic_write_json
 
     ws = workspace_of(args)
+    huric = huric_of(args)
     out = Reporter(args)
     parser = Parser(ws, progress=False)
     detector = _load_detector(ws, args.detector)
@@ -326,9 +336,11 @@ def _evaluate(args: argparse.Namespace) -> int:
         out.say(stage.format_table3(alone))
     else:
         out.say(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
-    hur = stage.huric_report(detector, parser, args.huric)
+    hur = None if huric is None else stage.huric_report(detector, parser, huric)
     if hur is None:
-        out.say("HuRIC not found (pass --huric DIR): skipping the HuRIC numbers")
+        from exeplan.annotation.huric import NOT_GIVEN
+
+        out.say(NOT_GIVEN)
     else:
         p, d = hur["parser"], hur["detections"]
         report["huric"] = hur

@@ -6,9 +6,11 @@ import argparse
 
 from exeplan.commands import (
     Reporter,
+    add_huric_argument,
     add_report_arguments,
     add_tracking_argument,
     add_workspace_argument,
+    huric_of,
     needs,
     use_tracking_uri,
     workspace_of,
@@ -32,6 +34,7 @@ def add_reproduce_settings(p: argparse.ArgumentParser, crowd_option: str = "--wo
     p.add_argument("--no-simulate", action="store_true", help="skip validating the plans in MuJoCo")
     p.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_tracking_argument(p)
+    add_huric_argument(p)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -62,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     ws = workspace_of(args)
     config = ReproduceConfig(seed=args.seed, workers=args.workers, instructions=args.instructions,
                              volunteers=args.volunteers, n_unlabelled=args.n_unlabelled, C=args.C,
-                             bootstrap=args.bootstrap, simulate=not args.no_simulate)
+                             bootstrap=args.bootstrap, simulate=not args.no_simulate, huric=huric_setting(args))
     report = Reporter(args)
     report.log(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")
     result = reproduce(ws, config, log=report.log, track=not args.no_track, jobs=args.jobs,
@@ -79,3 +82,9 @@ def run(args: argparse.Namespace) -> int:
                     "reused": reused, "seconds": seconds, "reports": ws.reports, "run_id": result.run_id,
                     "tables": result.tables})
     return 0
+
+
+def huric_setting(args: argparse.Namespace) -> str | None:
+    """``--huric`` or ``$EXEPLAN_HURIC`` as the config's path (checked before any work)."""
+    found = huric_of(args)
+    return None if found is None else str(found)

@@ -14,7 +14,7 @@ from exeplan.commands import (
     use_tracking_uri,
     workspace_of,
 )
-from exeplan.commands.reproduce import add_reproduce_settings
+from exeplan.commands.reproduce import add_reproduce_settings, huric_setting
 from exeplan.distributed import add_engine_arguments
 from exeplan.limits import positive_int
 
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     ws = workspace_of(args)
     config = ReproduceConfig(workers=args.crowd_workers, instructions=args.instructions, volunteers=args.volunteers,
                              n_unlabelled=args.n_unlabelled, C=args.C, bootstrap=args.bootstrap,
-                             simulate=not args.no_simulate)
+                             simulate=not args.no_simulate, huric=huric_setting(args))
     report = Reporter(args)
     report.log(f"exeplan sweep: {len(set(args.seeds))} seeds in {ws.root} ({args.engine})")
 

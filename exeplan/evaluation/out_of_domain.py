@@ -42,7 +42,8 @@ def false_detections(detectors: Mapping[str, Any], sentences: Sequence[str], par
 
 def huric_false_detections(ws: Workspace, parser: Any, folder: Any = None) -> dict[str, dict[str, int]] | None:
     """:func:`false_detections` of the workspace's four self-trained detectors on HuRIC, keyed like the
-    held-out table ("SVM TC"); None when HuRIC is not found (:func:`exeplan.annotation.huric.huric_folder`)."""
+    held-out table ("SVM TC"); None when neither ``folder`` nor ``$EXEPLAN_HURIC`` is given
+    (:func:`exeplan.annotation.huric.huric_folder`)."""
     from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.huric import huric_folder, read_huric
     from exeplan.annotation.stage import DETECTORS, selftrained_detector_path

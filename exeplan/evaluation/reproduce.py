@@ -27,7 +27,7 @@ import json
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import closing
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -111,6 +111,9 @@ class ReproduceConfig:
         Bootstrap resamples for the confidence intervals.
     simulate : bool
         Validate the plans in the MuJoCo workcell.
+    huric : str or None
+        HuRIC's folder for the false detections on real robot commands (evaluation only); None: the one
+        ``$EXEPLAN_HURIC`` names, else they are skipped. HuRIC is not shipped with exeplan.
     """
 
     seed: int = 7
@@ -127,6 +130,7 @@ class ReproduceConfig:
     max_iter: int = 200
     bootstrap: int = 1000
     simulate: bool = True
+    huric: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -342,7 +346,7 @@ def _stage_params(config: ReproduceConfig) -> dict[str, dict[str, Any]]:
         # The volunteers' corpus is package data, not code: its hash makes a changed corpus re-plan.
         "plan": {"volunteers_lab": _volunteers_hash()},
         "simulate": pick("simulate"),
-        "report": pick("seed", "bootstrap"),
+        "report": pick("seed", "bootstrap", "huric"),
     }
 
 
@@ -363,7 +367,13 @@ def reproduce(workspace: Workspace, config: ReproduceConfig = ReproduceConfig(),
     for any number); ``progress`` shows a bar on stderr inside the long stages.
     """
     from exeplan import tracking
+    from exeplan.annotation.huric import NOT_GIVEN, huric_folder
 
+    # Resolved once, so that the report stage's key says which HuRIC (if any) its numbers came from.
+    huric = huric_folder(config.huric)
+    config = replace(config, huric=None if huric is None else str(huric))
+    if huric is None:
+        log(NOT_GIVEN)
     run = _Run(workspace, config, log, jobs=jobs, progress=progress)
     cache = StageCache(workspace)
     outputs = _stage_outputs(workspace, config)
@@ -720,5 +730,5 @@ def build_tables(ws: Workspace, parser: Any, config: ReproduceConfig, lab: LabSe
         from exeplan.evaluation.out_of_domain import huric_false_detections
 
         extras["heldout_table3"] = heldout_table3(ws, parser, rng, n_resamples=config.bootstrap)
-        extras["huric_detections"] = huric_false_detections(ws, parser)
+        extras["huric_detections"] = None if config.huric is None else huric_false_detections(ws, parser, config.huric)
     return tables, extras

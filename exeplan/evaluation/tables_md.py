@@ -391,7 +391,8 @@ def _huric_section(counts: Mapping[str, Mapping[str, int]] | None) -> list[str]:
     """The false detections of the four detectors on HuRIC's real commands, or why there are none."""
     out = ["", "### False detections on HuRIC's real robot commands (beyond the paper)", ""]
     if not counts:
-        return [*out, "HuRIC was not found (`../shared/corpora/huric` or `$EXEPLAN_HURIC`): not measured."]
+        return [*out, "HuRIC was not given (`--huric DIR` or `$EXEPLAN_HURIC`; it is not shipped with exeplan): "
+                      "not measured."]
     n = next(iter(counts.values()))["n_commands"]
     out += [f"The share of HuRIC's {n} real commands to a house service robot (almost all outside the drill / "
             "clean / install domain, so nearly every sub-goal found is false) in which a detector finds a "
