@@ -13,9 +13,8 @@ import pytest
 from exeplan.cli import build_parser, main
 from exeplan.commands import JSON_HELP, QUIET_HELP, Reporter, plain
 
-#: The commands without ``--json``, and why: a server, an interactive session, and the export (another
-#: engineer's part this session: its summary is to be added with the export's rework).
-WITHOUT_JSON = {"exeplan dashboard", "exeplan annotate label", "exeplan export"}
+#: The commands without ``--json``, and why: a server and an interactive session.
+WITHOUT_JSON = {"exeplan dashboard", "exeplan annotate label"}
 #: The commands with ``--json`` but no ``--quiet``: they print nothing but their summary.
 WITHOUT_QUIET = {"exeplan plan", "exeplan evaluate", "exeplan train", "exeplan collection review",
                  "exeplan collection verify"}

@@ -242,3 +242,16 @@ def test_the_command_says_where_the_croissant_file_is(crowd_ws: Workspace, tmp_p
     stdout = capsys.readouterr().out
     assert "gold_instructions: " in stdout and " rows (train " in stdout and ", validation 330, test 330)" in stdout
     assert f"Croissant: {tmp_path / 'cli' / 'croissant.json'}" in stdout
+
+
+def test_the_command_prints_one_json_summary_and_quiet_drops_the_per_config_lines(
+        crowd_ws: Workspace, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert exeplan(["export", "--workspace", str(crowd_ws.root), "--out", str(tmp_path / "j"), "--json"]) == 0
+    (line,) = capsys.readouterr().out.splitlines()
+    summary = json.loads(line)
+    assert summary["command"] == "export" and summary["croissant"] == str(tmp_path / "j" / "croissant.json")
+    assert summary["splits"]["gold_instructions"]["test"] == len(read_split("lab"))
+    assert set(summary["rows"]) == set(configs(tmp_path / "j"))
+    assert exeplan(["export", "--workspace", str(crowd_ws.root), "--out", str(tmp_path / "q"), "--quiet"]) == 0
+    (line,) = capsys.readouterr().out.splitlines()
+    assert line.startswith(f"wrote {tmp_path / 'q'} (data card: ")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from exeplan.commands import UserError, add_workspace_argument, needs, workspace_of
+from exeplan.commands import Reporter, UserError, add_report_arguments, add_workspace_argument, needs, workspace_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,6 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--contact", metavar="TEXT", default=None,
                    help="who answers questions about the data, for the card's Contact section (default: the "
                         "exeplan project's maintainers)")
+    add_report_arguments(p)  # --quiet: no line per config
     needs(p, ("export",))
     p.set_defaults(func=_run)
 
@@ -43,9 +44,13 @@ def _run(args: argparse.Namespace) -> int:
     store = CorpusStore(ws)
     if store.is_empty():
         raise UserError(f"the store {ws.store} is empty: run `exeplan collection ingest FILE.csv` first")
+    report = Reporter(args)
     result = export_dataset(ws, out, fmt=args.format, contact=args.contact)
     for name, splits in result.splits.items():
-        print(f"{name}: {result.counts[name]} rows"
-              + ("" if list(splits) == ["train"] else f" ({', '.join(f'{s} {n}' for s, n in splits.items())})"))
-    print(f"wrote {out} (data card: {out / 'README.md'}, Croissant: {out / 'croissant.json'})")
+        report.detail(f"{name}: {result.counts[name]} rows"
+                      + ("" if list(splits) == ["train"] else f" ({', '.join(f'{s} {n}' for s, n in splits.items())})"))
+    report.say(f"wrote {out} (data card: {out / 'README.md'}, Croissant: {out / 'croissant.json'})")
+    report.summary({"command": "export", "out": out, "format": args.format, "rows": dict(result.counts),
+                    "splits": {c: dict(s) for c, s in result.splits.items()}, "card": out / "README.md",
+                    "croissant": out / "croissant.json"})
     return 0
