@@ -46,12 +46,16 @@ MODULE_EXTRA: dict[str, str] = {module: extra for extra, modules in EXTRAS.items
 class ExtraMissing(ImportError):
     """A part of exeplan that is not installed; the message names the extra and the ``pip`` line."""
 
-    def __init__(self, extra: str, missing: Iterable[str], what: str | None = None) -> None:
+    def __init__(self, extra: str, missing: Iterable[str], what: str | None = None,
+                 more: Iterable[str] = ()) -> None:
         self.extra = extra
+        #: Every extra missing, ``extra`` first (a command that needs several names them all at once).
+        self.extras = (extra, *more)
         self.missing = tuple(missing)
         needs = f"{what} needs" if what else "this needs"
-        super().__init__(f"{needs} the '{extra}' extra ({', '.join(self.missing)} not installed): "
-                         f"pip install 'exeplan[{extra}]'")
+        names = " and ".join(f"'{e}'" for e in self.extras)
+        super().__init__(f"{needs} the {names} extra{'s' if len(self.extras) > 1 else ''} "
+                         f"({', '.join(self.missing)} not installed): pip install 'exeplan[{','.join(self.extras)}]'")
 
 
 def missing_modules(extra: str) -> tuple[str, ...]:
@@ -64,7 +68,7 @@ def missing_modules(extra: str) -> tuple[str, ...]:
 
 
 def require(*extras: str, what: str | None = None) -> None:
-    """Raise :class:`ExtraMissing` for the first of ``extras`` that is not (wholly) installed.
+    """Raise :class:`ExtraMissing` naming every one of ``extras`` that is not (wholly) installed.
 
     >>> require()  # nothing asked, nothing missing
     >>> require("no-such-extra")
@@ -72,10 +76,9 @@ def require(*extras: str, what: str | None = None) -> None:
     ...
     ValueError: unknown extra 'no-such-extra' (known: train, sim, dashboard, crowd, ray, export)
     """
-    for extra in extras:
-        missing = missing_modules(extra)
-        if missing:
-            raise ExtraMissing(extra, missing, what)
+    absent = [(extra, missing) for extra in extras if (missing := missing_modules(extra))]
+    if absent:  # all of them in one message: installing one would only reveal the next
+        raise ExtraMissing(absent[0][0], [m for _, ms in absent for m in ms], what, more=[e for e, _ in absent[1:]])
 
 
 def extra_of(error: ModuleNotFoundError) -> ExtraMissing | None:

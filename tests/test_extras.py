@@ -78,6 +78,16 @@ def test_a_command_without_its_extra_says_which_to_install(
     assert not (tmp_path / "ws").exists() and not (tmp_path / "y.jsonl").exists()  # stopped before any work
 
 
+def test_a_command_missing_several_extras_names_them_all(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    # The base install: reproduce needs train and sim; installing the first named must not reveal the second.
+    _without(monkeypatch, "mlflow", "mujoco")
+    assert exeplan(["reproduce", "--workspace", str(tmp_path / "ws")]) == 2
+    err = capsys.readouterr().err
+    assert "exeplan reproduce needs the 'train' and 'sim' extras (mlflow, mujoco not installed)" in err
+    assert "pip install 'exeplan[train,sim]'" in err and not (tmp_path / "ws").exists()
+
+
 @pytest.mark.parametrize("argv", [["plan", "--in", "x.jsonl", "--out", "y.jsonl"],
                                   ["reproduce", "--no-simulate"], ["annotate", "selftrain", "--no-track"]])
 def test_what_a_command_does_not_need_is_not_asked_for(argv: list[str]) -> None:
