@@ -76,3 +76,22 @@ def test_plan_many_streams_batch_by_batch() -> None:
 def test_plan_many_refuses_an_empty_batch() -> None:
     with pytest.raises(ValueError, match="batch_size must be at least 1"):
         next(keyword_planner().plan_many([("a", "Drill a hole.", None)], batch_size=0))
+
+
+def test_the_readmes_python_api_example_runs_and_prints_what_it_says(tmp_path: Path,
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    import ast
+    import re
+
+    from planning_helpers import ready_workspace
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Python API", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)  # type: ignore[union-attr]
+    *body, said = code.rstrip().splitlines()
+    assert said.startswith("# ")  # the block ends with the value of its last line, as a comment
+    ready_workspace(tmp_path / "workspace")
+    monkeypatch.chdir(tmp_path)  # the example loads "workspace" from the current folder
+    scope: dict[str, Any] = {}
+    exec(compile("\n".join(body[:-1]), "README.md", "exec"), scope)
+    assert eval(body[-1], scope) == ast.literal_eval(said[2:])
