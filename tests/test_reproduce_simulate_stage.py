@@ -11,7 +11,9 @@ from pathlib import Path
 import pytest
 from sim_plans import plan, step
 
-from exeplan.evaluation.reproduce import METHODS, ReproduceConfig, _Run, lab_sets
+from exeplan.evaluation.reproduce import lab_sets
+from exeplan.pipeline.config import METHODS
+from exeplan.pipeline.stages import Context, run_simulate
 from exeplan.workspace import Workspace
 
 
@@ -34,7 +36,7 @@ def _workspace(tmp_path: Path) -> Workspace:
 
 
 def _stage(ws: Workspace, jobs: int, progress: bool = False) -> dict[Path, bytes]:
-    summary = _Run(ws, ReproduceConfig(), lambda _m: None, jobs=jobs, progress=progress).simulate()
+    summary = run_simulate(Context(ws, jobs=jobs, progress=progress))
     assert "volunteers exeplan 2/4 succeeded" in summary
     return {lab.sims(m): lab.sims(m).read_bytes() for lab in lab_sets(ws) for m in METHODS}
 

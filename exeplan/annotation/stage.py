@@ -62,6 +62,11 @@ def selftrained_detector_path(workspace: Workspace, classifier: str, features: s
     return workspace.models / "annotation" / f"detector-{classifier}-{features}.json"
 
 
+def table3_report_path(workspace: Workspace) -> Path:
+    """Where :func:`table3` writes its report: ``reports/annotation_table3.json``."""
+    return workspace.reports / "annotation_table3.json"
+
+
 @dataclass(frozen=True)
 class LabelledCorpus:
     """The store's parsed instructions, all their units, and labels for the units that have one."""
@@ -219,7 +224,7 @@ def selftrain_all(corpus: LabelledCorpus, split: Split, specs: Sequence[tuple[st
 # --- the lab set ------------------------------------------------------------------------------------
 
 def read_lab(workspace: Workspace) -> list[dict[str, Any]]:
-    p = workspace.crowd / "lab.jsonl"
+    p = workspace.crowd / "lab.jsonl"  # the generated lab set (exeplan.pipeline.artifacts names it too)
     if not p.exists():
         raise FileNotFoundError(f"{p} does not exist: run the simulated crowd first")
     return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
@@ -318,7 +323,7 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 7,
               "n_lab_instructions": len(records), "split": {"seed": len(split.seed), "pool": len(split.pool),
                                                             "test": len(split.test),
                                                             "labelled_instructions": labelled_instructions}}
-    atomic_write_json(workspace.reports / "annotation_table3.json", report)
+    atomic_write_json(table3_report_path(workspace), report)
     return report
 
 

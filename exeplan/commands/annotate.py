@@ -10,8 +10,10 @@ from exeplan.commands import Reporter, UserError, add_report_arguments, add_work
 from exeplan.distributed import EngineError, add_engine_arguments
 from exeplan.limits import positive_int
 from exeplan.parallel import bar_enabled, default_jobs
+from exeplan.pipeline.artifacts import Artifacts
 
-DEFAULT_DETECTOR = Path("models") / "annotation" / "detector-svm-tc.json"
+#: What ``--detector`` defaults to, in the help (the file is :meth:`Artifacts.detector`'s).
+DEFAULT_DETECTOR = "the self-trained SVM-TC detector"
 
 
 def _tracking(args: argparse.Namespace) -> tuple[str, ...]:
@@ -76,8 +78,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_workspace_argument(q)
     q.add_argument("--annotator", default="annotator",
                    help="your name or id, stored with each answer (default: %(default)s)")
-    q.add_argument("--detector", default=None,
-                   help=f"detector JSON for the order (default: WORKSPACE/{DEFAULT_DETECTOR})")
+    q.add_argument("--detector", default=None, help=f"detector JSON for the order (default: {DEFAULT_DETECTOR})")
     q.add_argument("--limit", type=int, default=None, help="stop after N answers (default: no limit)")
     q.set_defaults(func=_label)
 
@@ -94,7 +95,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
     add_workspace_argument(q)
-    q.add_argument("--detector", default=None, help=f"detector JSON (default: WORKSPACE/{DEFAULT_DETECTOR})")
+    q.add_argument("--detector", default=None, help=f"detector JSON (default: {DEFAULT_DETECTOR})")
     q.add_argument("--huric", default=None, metavar="DIR", help="HuRIC folder (default: ../shared/corpora/huric)")
     q.add_argument("--no-track", action="store_true", help="do not log to MLflow")
     add_report_arguments(q)  # --quiet: no line per HuRIC command with a detection
@@ -148,6 +149,7 @@ def _selftrain(args: argparse.Namespace) -> int:
     from exeplan.workspace import atomic_write_json
 
     ws = workspace_of(args)
+    art = Artifacts(ws)
     _require_store(ws)
     report = Reporter(args)
     parser = Parser(ws, progress=not args.quiet)
@@ -178,14 +180,14 @@ def _selftrain(args: argparse.Namespace) -> int:
                                   source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
                                   track=not args.no_track, jobs=args.jobs, progress=bar, log=report.log)
             report.say(stage.format_table3(table["table3"]))
-            report.say(f"wrote {ws.reports / 'annotation_table3.json'} and {ws.models / 'annotation'}")
+            report.say(f"wrote {art.table3_report()} and {art.detector().parent}")
             report.summary({"command": "annotate selftrain", "table3": table["table3"],
-                            "report": ws.reports / "annotation_table3.json", "models": ws.models / "annotation"})
+                            "report": art.table3_report(), "models": art.detector().parent})
             return 0
         corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
         split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                           args.n_unlabelled, args.n_test)
-        records = stage.read_lab(ws) if (ws.crowd / "lab.jsonl").exists() else None
+        records = stage.read_lab(ws) if art.generated_lab().exists() else None
         clfs = ("svm", "nb") if args.classifier == "all" else (args.classifier,)
         feats = ("tc", "nontc") if args.features == "all" else (args.features,)
         specs = [(c, f) for c in clfs for f in feats]
@@ -196,7 +198,7 @@ def _selftrain(args: argparse.Namespace) -> int:
             if not args.no_track:
                 stage.log_selftrain(run, ws)
             report.say(stage.selftrain_summary(run))
-            path = run.detector.save(stage.selftrained_detector_path(ws, c, f))
+            path = run.detector.save(art.detector(c, f))
             report.say(f"saved {path}")
             one = {"classifier": c, "features": f, "detector": path, "test_precision": run.result.final_precision,
                    "pool_gold_agreement": run.pool_gold_agreement, "fits": run.result.n_fits,
@@ -215,7 +217,7 @@ def _selftrain(args: argparse.Namespace) -> int:
 def _load_detector(ws: Any, path: str | None) -> Any:
     from exeplan.annotation.detector import SubgoalDetector
 
-    p = Path(path) if path else ws.root / DEFAULT_DETECTOR
+    p = Path(path) if path else Artifacts(ws).detector("svm", "tc")
     if not p.exists():
         raise UserError(f"no detector at {p}: run `exeplan annotate selftrain` first (or pass --detector)")
     return SubgoalDetector.load(p)
@@ -228,7 +230,7 @@ def _label(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     _require_store(ws)
-    det_path = Path(args.detector) if args.detector else ws.root / DEFAULT_DETECTOR
+    det_path = Path(args.detector) if args.detector else Artifacts(ws).detector("svm", "tc")
     detector = _load_detector(ws, str(det_path)) if det_path.exists() else None
     units = [u for ins in store_instructions(ws, Parser(ws)) for u in ins.units]
     res = label_session(ws, units, detector=detector, annotator=args.annotator, limit=args.limit)
@@ -288,74 +290,39 @@ def _crowdlabel(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from exeplan.annotation import stage
+    from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.parsing import Parser
-    from exeplan.workspace import atomic_write_json
+    from exeplan.evaluation.detectors import evaluate_detectors
 
     ws = workspace_of(args)
+    art = Artifacts(ws)
     out = Reporter(args)
     parser = Parser(ws, progress=False)
     detector = _load_detector(ws, args.detector)
-    report: dict[str, Any] = {}
-    if (ws.crowd / "lab.jsonl").exists():
-        from exeplan.annotation.detector import SubgoalDetector
-        from exeplan.metrics import formula_detection
-        from exeplan.planning.planner import disambiguate
-        from exeplan.vocabulary import formulas_of
-
-        records = stage.read_lab(ws)
-        detectors = {(stage.CLASSIFIER_NAMES[clf], stage.FEATURE_SPACE_NAMES[feats]): SubgoalDetector.load(path)
-                     for path in sorted((ws.models / "annotation").glob("detector-*-*.json"))
-                     for _, clf, feats in [path.stem.split("-")]}
-        if args.detector:
-            detectors = {("SVM", "TC"): detector}
-        # Table 3 as ``exeplan reproduce`` computes it: each detector's labels through the planner's
-        # disambiguation (temporal order, negation, consistency checks); then the detector alone.
-        parsed = parser.parse_instructions([str(r["text"]) for r in records], ids=[str(r["id"]) for r in records])
-        gold = [formulas_of(r["gold"]["subgoals"]) for r in records]
-        tables: dict[str, Any] = {"SVM": {}, "NB": {}}
-        alone: dict[str, Any] = {"SVM": {}, "NB": {}}
-        for (clf, feats), det in detectors.items():
-            tables[clf][feats] = formula_detection(gold, [s.formulas for s in disambiguate(det, parsed, parser)])
-            alone[clf][feats] = stage.lab_table(records, det, parser)
-        report["lab_table3"] = tables
-        report["lab_table3_detector_alone"] = alone
-        out.say(f"Lab set ({len(records)} instructions), formula detection per instruction (Table 3): each "
-              "detector's labels through the planner's disambiguation, as in 'exeplan reproduce':")
-        out.say(stage.format_table3(tables))
+    # The lab set's Table 3 of the given detector, else of the four self-trained ones that exist.
+    detectors = ({("SVM", "TC"): detector} if args.detector else
+                 {col: SubgoalDetector.load(path) for col, path in art.detectors().items() if path.exists()})
+    report = evaluate_detectors(ws, parser, detector, detectors=detectors, huric=args.huric,
+                                track=not args.no_track, name=args.detector or str(art.detector("svm", "tc")))
+    if "lab_table3" in report:
+        out.say(f"Lab set ({report['n_lab_instructions']} instructions), formula detection per instruction "
+                "(Table 3): each detector's labels through the planner's disambiguation, as in 'exeplan reproduce':")
+        out.say(stage.format_table3(report["lab_table3"]))
         out.say("\nThe detectors alone (sub-goals as labelled, transitions in mention order):")
-        out.say(stage.format_table3(alone))
+        out.say(stage.format_table3(report["lab_table3_detector_alone"]))
     else:
-        out.say(f"no lab set at {ws.crowd / 'lab.jsonl'}: skipping the lab-set table")
-    hur = stage.huric_report(detector, parser, args.huric)
-    if hur is None:
+        out.say(f"no lab set at {art.generated_lab()}: skipping the lab-set table")
+    if "huric" not in report:
         out.say("HuRIC not found (pass --huric DIR): skipping the HuRIC numbers")
     else:
-        p, d = hur["parser"], hur["detections"]
-        report["huric"] = hur
+        p, d = report["huric"]["parser"], report["huric"]["detections"]
         out.say(f"\nHuRIC ({int(p['commands'])} commands, {int(p['tokens'])} gold tokens):")
         out.say(f"  parser PoS accuracy {p['pos_accuracy']:.4f}, UAS {p['uas']:.4f} "
-              f"(without punctuation {p['uas_no_punct']:.4f})")
+                f"(without punctuation {p['uas_no_punct']:.4f})")
         out.say(f"  commands with a detected sub-goal: {d['n_detected']} / {d['n_commands']} = {d['share']:.2%}")
         for item in d["detected"]:
             found = ", ".join(f"{lab}: {t!r}" for t, lab in item["units"])
             out.detail(f"    {item['id']}: {item['sentence']!r} -> {found}")
-    atomic_write_json(ws.reports / "annotation_evaluation.json", report)
-    if not args.no_track:
-        from exeplan import tracking
-        from exeplan.metrics import metric_name
-
-        with tracking.run(ws, "annotation-evaluate", params={"detector": args.detector or str(DEFAULT_DETECTOR)}):
-            metrics = {}
-            if "huric" in report:
-                metrics.update({"huric.parser.pos_accuracy": report["huric"]["parser"]["pos_accuracy"],
-                                "huric.parser.uas": report["huric"]["parser"]["uas"],
-                                "huric.false_detection_share": report["huric"]["detections"]["share"]})
-            for clf, cols in report.get("lab_table3", {}).items():
-                for feats, table in cols.items():
-                    for f, v in table.items():
-                        for m in ("precision", "recall"):
-                            metrics[metric_name(("table3", clf, feats, f, m))] = v[m]
-            tracking.log_metrics(metrics)
-    out.say(f"wrote {ws.reports / 'annotation_evaluation.json'}")
-    out.summary({"command": "annotate evaluate", **report, "report": ws.reports / "annotation_evaluation.json"})
+    out.say(f"wrote {art.annotation_evaluation()}")
+    out.summary({"command": "annotate evaluate", **report, "report": art.annotation_evaluation()})
     return 0

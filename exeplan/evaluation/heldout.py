@@ -41,12 +41,14 @@ def heldout_instructions(ws: Workspace, parser: Any) -> tuple[list[Any], list[tu
     """The store's honest instructions (not spam, not flagged) with no clause that self-training had
     labelled, parsed as the planner reads them (normalised), and their gold formulas."""
     from exeplan.annotation.data import store_instructions
+    from exeplan.pipeline.artifacts import Artifacts
     from exeplan.planning.normaliser import planner_normaliser
 
-    gold = pd.read_parquet(ws.crowd / "gold_instructions.parquet")
+    art = Artifacts(ws)
+    gold = pd.read_parquet(art.gold_instructions())
     gold = gold[~gold["is_spam"]]
     subgoals = dict(zip(gold["assignment_id"].astype(str), gold["subgoals"], strict=True))
-    split = json.loads((ws.reports / "annotation_table3.json").read_text(encoding="utf-8"))["split"]
+    split = json.loads(art.table3_report().read_text(encoding="utf-8"))["split"]
     labelled = set(split.get("labelled_instructions", ()))
     kept = [p for p in store_instructions(ws, parser)
             if p.instruction_id in subgoals and p.instruction_id not in labelled]
@@ -116,15 +118,14 @@ def heldout_table3(ws: Workspace, parser: Any, rng: np.random.Generator, n_resam
     their intervals paired (every detector scored on the same resamples).
     """
     from exeplan.annotation.detector import SubgoalDetector
-    from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
     from exeplan.evaluation.tables_md import table3_differences
+    from exeplan.pipeline.artifacts import Artifacts
     from exeplan.planning.planner import disambiguate
 
     parsed, gold = heldout_instructions(ws, parser)
     n = len(parsed)
-    predicted = {f"{clf} {space}": [s.formulas for s in disambiguate(
-        SubgoalDetector.load(selftrained_detector_path(ws, c, f)), parsed, parser)]
-        for clf, space, c, f in DETECTORS}
+    predicted = {f"{clf} {space}": [s.formulas for s in disambiguate(SubgoalDetector.load(path), parsed, parser)]
+                 for (clf, space), path in Artifacts(ws).detectors().items()}
     full = {name: detection_averages(gold, pred, np.ones((1, n))) for name, pred in predicted.items()}
     weights = _resample_weights(n, n_resamples, rng)
     boot = {name: detection_averages(gold, pred, weights) for name, pred in predicted.items()}

@@ -45,11 +45,10 @@ def huric_false_detections(ws: Workspace, parser: Any, folder: Any = None) -> di
     held-out table ("SVM TC"); None when HuRIC is not found (:func:`exeplan.annotation.huric.huric_folder`)."""
     from exeplan.annotation.detector import SubgoalDetector
     from exeplan.annotation.huric import huric_folder, read_huric
-    from exeplan.annotation.stage import DETECTORS, selftrained_detector_path
+    from exeplan.pipeline.artifacts import Artifacts
 
     root = huric_folder(folder)
     if root is None:
         return None
-    detectors = {f"{c} {f}": SubgoalDetector.load(selftrained_detector_path(ws, clf, feats))
-                 for c, f, clf, feats in DETECTORS}
+    detectors = {f"{c} {f}": SubgoalDetector.load(path) for (c, f), path in Artifacts(ws).detectors().items()}
     return false_detections(detectors, [c.sentence for c in read_huric(root)], parser)

@@ -489,21 +489,20 @@ def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str,
     """Write ``tables.json``, ``intervals.json``, ``tables.md`` and the figures into ``ws.reports``; the lab
     sets of ``beside`` (name -> (tables, extras)) are compared in ``tables.md`` (their files are the caller's)."""
     from exeplan.annotation.detector import SubgoalDetector
-    from exeplan.annotation.stage import selftrained_detector_path
+    from exeplan.pipeline.artifacts import Artifacts
 
-    reports = ws.reports
-    atomic_write_json(reports / "tables.json", tables)
-    atomic_write_json(reports / "intervals.json", intervals_json(extras))
-    atomic_write_text(reports / "tables.md", render_markdown(tables, extras, beside))
+    art = Artifacts(ws)
+    atomic_write_json(art.tables(), tables)
+    atomic_write_json(art.intervals(), intervals_json(extras))
+    atomic_write_text(art.tables_md(), render_markdown(tables, extras, beside))
 
-    detector = SubgoalDetector.load(selftrained_detector_path(ws, "svm", "tc"))
-    top_features_figure({label: detector.top_features(label, k=20) for label in LABELS},
-                        reports / "fig7_top_features.png")
-    selftrain = json.loads((reports / "annotation_table3.json").read_text(encoding="utf-8"))["selftrain"]
-    learning_curve_figure({name: [tuple(p) for p in v["curve"]] for name, v in selftrain.items()},
-                          reports / "selftrain_learning_curve.png")
+    top_features, learning_curve, confusion = art.figures()
+    detector = SubgoalDetector.load(art.detector("svm", "tc"))
+    top_features_figure({label: detector.top_features(label, k=20) for label in LABELS}, top_features)
+    selftrain = json.loads(art.table3_report().read_text(encoding="utf-8"))["selftrain"]
+    learning_curve_figure({name: [tuple(p) for p in v["curve"]] for name, v in selftrain.items()}, learning_curve)
     confusion_figure({m: (list(TASKS), confusion_counts(c["gold"], c["predicted"], TASKS))
-                      for m, c in extras["confusion"].items()}, reports / "confusion_tasks.png")
+                      for m, c in extras["confusion"].items()}, confusion)
     # Fig. 9 is drawn by the training stage (reports/fig9_mln_weights.png) from the weights it learned.
 
 

@@ -1,7 +1,7 @@
 """Evaluation: Tables 3, 4 and 5 beside the paper's numbers, confusion matrices, and an error browser.
 
 The tables are ``reports/tables.json`` as ``exeplan reproduce`` writes it (DESIGN 5.2), with the
-confidence intervals of the reports folder's CI file where there is one; the paper's numbers come from
+confidence intervals of ``reports/intervals.json`` where there is one; the paper's numbers come from
 :data:`exeplan.paper.PAPER`. Before ``reproduce`` has run, Table 3 is taken from the
 annotation stage's report (``reports/annotation_table3.json``) when that exists.
 
@@ -26,7 +26,9 @@ import pandas as pd
 import streamlit as st
 
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, stage_missing
+from exeplan.metrics import metric_name
 from exeplan.paper import paper_value
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import FORMULAS, TASKS
 from exeplan.workspace import Workspace
 
@@ -51,41 +53,25 @@ def read_json(path: Path) -> Any | None:
 
 
 def ci_file(ws: Workspace) -> Path | None:
-    """The confidence-interval file of the reports folder: ``intervals.json`` (what ``exeplan reproduce``
-    writes), else a ``ci.json``-like file, if any."""
-    if (ws.reports / "intervals.json").exists():
-        return ws.reports / "intervals.json"
-    candidates = sorted(p for p in ws.reports.glob("*.json") if p.stem == "ci" or p.stem.endswith("_ci")
-                        or p.stem.startswith("ci_") or "confidence" in p.stem)
-    return candidates[0] if candidates else None
+    """The default lab set's ``intervals.json`` (:meth:`exeplan.pipeline.artifacts.Artifacts.intervals`),
+    None before ``exeplan reproduce`` wrote it."""
+    path = Artifacts(ws).intervals()
+    return path if path.exists() else None
 
 
 def ci_of(ci: Any, path: tuple[str, ...]) -> tuple[float, float] | None:
-    """The interval at a ``tables.json`` path. ``ci`` holds (under ``intervals`` or at its top) either a flat
-    dict keyed by the dotted path (:func:`exeplan.metrics.metric_name`, as ``reproduce`` writes
-    it) or a nested tree with ``[lo, hi]`` leaves."""
-    if not isinstance(ci, Mapping):
-        return None
-    if isinstance(ci.get("intervals"), Mapping):
-        ci = ci["intervals"]
-    for key in (".".join(path), ".".join(p.replace(" ", "_") for p in path)):
-        if key in ci:
-            return _interval(ci[key])
-    node: Any = ci
-    for k in path:
-        if not isinstance(node, Mapping) or k not in node:
-            return None
-        node = node[k]
-    return _interval(node)
+    """The interval at a ``tables.json`` path in an ``intervals.json``
+    (:func:`exeplan.evaluation.tables_md.intervals_json`): its ``intervals`` are ``[lo, hi]`` keyed by
+    :func:`exeplan.metrics.metric_name`. None where there is none (or ``ci`` is not such a file).
 
-
-def _interval(v: Any) -> tuple[float, float] | None:
-    if isinstance(v, list | tuple) and len(v) == 2 and all(isinstance(x, int | float) for x in v):
+    >>> ci_of({"intervals": {"table4.exeplan.drill.precision": [0.5, 0.75]}}, ("table4", "exeplan", "drill",
+    ...       "precision"))
+    (0.5, 0.75)
+    """
+    intervals = ci.get("intervals") if isinstance(ci, Mapping) else None
+    v = intervals.get(metric_name(path)) if isinstance(intervals, Mapping) else None
+    if isinstance(v, list) and len(v) == 2 and all(isinstance(x, int | float) for x in v):
         return float(v[0]), float(v[1])
-    if isinstance(v, Mapping):
-        for lo, hi in (("lo", "hi"), ("low", "high"), ("lower", "upper")):
-            if lo in v and hi in v:
-                return float(v[lo]), float(v[hi])
     return None
 
 
@@ -170,12 +156,10 @@ def writer_kind_frame(by_kind: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
 
 def lab_sets_section(ws: Workspace, tables: Mapping[str, Any], ci: Any) -> None:
     """The default lab set beside the others ``reproduce`` reported, and per kind of writer."""
-    from exeplan.evaluation.reproduce import lab_sets
-
     if not isinstance(ci, Mapping) or not isinstance(tables.get("lab"), Mapping):
         return
     sets = {str(tables["lab"].get("name")): (tables, ci)}
-    for lab in lab_sets(ws)[1:]:
+    for lab in Artifacts(ws).lab_sets()[1:]:
         t, x = read_json(lab.tables), read_json(lab.intervals)
         if isinstance(t, Mapping) and isinstance(x, Mapping):
             sets[lab.name] = (t, x)
@@ -288,9 +272,7 @@ def tables_section(ws: Workspace) -> None:
 
 def _generated(ws: Workspace) -> Any:
     """The generated lab set's files (the one whose errors the page shows)."""
-    from exeplan.evaluation.reproduce import lab_sets
-
-    return next(lab for lab in lab_sets(ws) if lab.name == "generated")
+    return Artifacts(ws).lab("generated")
 
 
 def plan_files(ws: Workspace) -> dict[str, Path]:

@@ -18,6 +18,7 @@ import pandas as pd
 import streamlit as st
 
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table, stage_missing
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.tracking import EXPERIMENT
 from exeplan.workspace import Workspace
 
@@ -146,7 +147,7 @@ def runs_section(ws: Workspace) -> None:
 
 def weights_section(ws: Workspace) -> None:
     st.subheader("MLN formula weights per task (paper Fig. 9)")
-    path = ws.models / "mln_weights.json"
+    path = Artifacts(ws).mln_weights()
     if not path.exists():
         not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
         return
@@ -174,7 +175,7 @@ def weights_section(ws: Workspace) -> None:
     if info_path.exists():
         with st.expander("What the weights were trained on (models/training.json)"):
             st.json(json.loads(info_path.read_text(encoding="utf-8")))
-    fig = ws.reports / "fig9_mln_weights.png"
+    fig = Artifacts(ws).fig9()
     if fig.exists():
         with st.expander("The report figure (reports/fig9_mln_weights.png)"):
             st.image(str(fig))
@@ -188,9 +189,10 @@ def _detector(path: str, key: tuple[tuple[str, int], ...]) -> Any:
 
 
 def detector_files(ws: Workspace) -> list[Path]:
-    """The planner's detector and the annotation stage's four Table 3 detectors, where they exist."""
-    files = [ws.models / "detector.json", *sorted((ws.models / "annotation").glob("detector-*.json"))]
-    return [f for f in files if f.exists()]
+    """The planner's detector and the annotation stage's four Table 3 detectors (in the table's order), where
+    they exist (:class:`exeplan.pipeline.artifacts.Artifacts`)."""
+    art = Artifacts(ws)
+    return [f for f in (art.planner_detector(), *art.detectors().values()) if f.exists()]
 
 
 def features_section(ws: Workspace) -> None:
