@@ -141,3 +141,22 @@ def test_the_examples_run(module: str) -> None:
 
     result = doctest.testmod(importlib.import_module(module))
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_annotate_evaluate_gives_the_report_stages_table3(small_workspace: Path, tmp_path: Path) -> None:
+    # `exeplan annotate evaluate` computes Table 3 on the generated lab set with the report stage's own
+    # function, so its cells are those of tables_generated_lab.json (which rounds them to 4 places).
+    import shutil
+
+    from exeplan.cli import main as exeplan
+
+    ws = tmp_path / "ws"
+    shutil.copytree(small_workspace, ws, ignore=shutil.ignore_patterns("mlflow.db", "mlartifacts"))
+    assert exeplan(["annotate", "evaluate", "--workspace", str(ws), "--no-track", "--huric", str(tmp_path)]) == 0
+    art = Artifacts(Workspace(ws))
+    ours = flatten(json.loads(art.annotation_evaluation().read_text())["lab_table3"])
+    reported = flatten({k: v for k, v in json.loads(art.tables("generated").read_text())["table3"].items()
+                        if k in ("SVM", "NB")})
+    assert set(ours) == set(reported) and len(ours) > 20
+    for path, value in ours.items():
+        assert value == (None if reported[path] is None else pytest.approx(reported[path], abs=5e-5)), path

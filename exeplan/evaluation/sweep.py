@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.evaluation.reproduce import ReproduceConfig
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.workspace import Workspace, atomic_write_json, atomic_write_text
 
 #: (label, path into reports/tables.json) of the headline numbers.
@@ -82,8 +83,9 @@ def _get(tree: Any, path: tuple[str, ...]) -> float | None:
 
 def headline_numbers(workspace: Workspace) -> dict[str, float | None]:
     """The headline numbers of a reproduced workspace (``None`` for one its run did not make)."""
-    tables = json.loads((workspace.reports / "tables.json").read_text(encoding="utf-8"))
-    intervals = workspace.reports / "intervals.json"
+    art = Artifacts(workspace)
+    tables = json.loads(art.tables().read_text(encoding="utf-8"))
+    intervals = art.intervals()
     beyond = json.loads(intervals.read_text(encoding="utf-8")).get("beyond", {}) if intervals.exists() else {}
     return {**{label: _get(tables, path) for label, path in HEADLINES},
             **{label: _get(beyond, path) for label, path in BEYOND}}

@@ -496,13 +496,13 @@ def write_reports(ws: Workspace, tables: Mapping[str, Any], extras: Mapping[str,
     atomic_write_json(art.intervals(), intervals_json(extras))
     atomic_write_text(art.tables_md(), render_markdown(tables, extras, beside))
 
-    top_features, learning_curve, confusion = art.figures()
     detector = SubgoalDetector.load(art.detector("svm", "tc"))
-    top_features_figure({label: detector.top_features(label, k=20) for label in LABELS}, top_features)
+    top_features_figure({label: detector.top_features(label, k=20) for label in LABELS}, art.fig7())
     selftrain = json.loads(art.table3_report().read_text(encoding="utf-8"))["selftrain"]
-    learning_curve_figure({name: [tuple(p) for p in v["curve"]] for name, v in selftrain.items()}, learning_curve)
+    learning_curve_figure({name: [tuple(p) for p in v["curve"]] for name, v in selftrain.items()},
+                          art.learning_curves())
     confusion_figure({m: (list(TASKS), confusion_counts(c["gold"], c["predicted"], TASKS))
-                      for m, c in extras["confusion"].items()}, confusion)
+                      for m, c in extras["confusion"].items()}, art.confusion())
     # Fig. 9 is drawn by the training stage (reports/fig9_mln_weights.png) from the weights it learned.
 
 

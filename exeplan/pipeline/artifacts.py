@@ -197,11 +197,21 @@ class Artifacts:
         """The report beside the paper's numbers."""
         return self.ws.reports / "tables.md"
 
+    def fig7(self) -> Path:
+        """Fig. 7: the SVM-TC detector's top features per label."""
+        return self.ws.reports / "fig7_top_features.png"
+
+    def learning_curves(self) -> Path:
+        """The self-training learning curves of the four detectors."""
+        return self.ws.reports / "selftrain_learning_curve.png"
+
+    def confusion(self) -> Path:
+        """The task confusion matrices of the planning methods."""
+        return self.ws.reports / "confusion_tasks.png"
+
     def figures(self) -> list[Path]:
         """The figures the report stage draws (Fig. 9 is the train stage's: :meth:`fig9`)."""
-        reports = self.ws.reports
-        return [reports / "fig7_top_features.png", reports / "selftrain_learning_curve.png",
-                reports / "confusion_tasks.png"]
+        return [self.fig7(), self.learning_curves(), self.confusion()]
 
     def fig9(self) -> Path:
         """The MLN weights' figure the train stage draws."""

@@ -28,6 +28,7 @@ from exeplan.annotation.parsing import Unit
 from exeplan.collection.sentences import split_sentences
 from exeplan.collection.store import CorpusStore
 from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import Workspace
 
@@ -192,7 +193,7 @@ def _svg_width(svg: str) -> int | None:
 
 def learning_curve_section(ws: Workspace) -> None:
     st.subheader("Self-training learning curve (Algorithm 1)")
-    path = ws.reports / "annotation_table3.json"
+    path = Artifacts(ws).table3_report()
     if not path.exists():
         not_yet("the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain")
         return

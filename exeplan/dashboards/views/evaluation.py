@@ -174,12 +174,13 @@ def lab_sets_section(ws: Workspace, tables: Mapping[str, Any], ci: Any) -> None:
 
 
 def tables_section(ws: Workspace) -> None:
-    tables = read_json(ws.reports / "tables.json")
+    art = Artifacts(ws)
+    tables = read_json(art.tables())
     ci_path = ci_file(ws)
     ci = read_json(ci_path) if ci_path else None
     if tables is None:
         not_yet("the reproduced tables (reports/tables.json)", "exeplan reproduce")
-        annotation = read_json(ws.reports / "annotation_table3.json")
+        annotation = read_json(art.table3_report())
         if annotation and "table3" in annotation:
             st.caption("Table 3 below is the annotation stage's (reports/annotation_table3.json, on the simulated "
                        "lab set), without confidence intervals.")
@@ -300,7 +301,7 @@ def plan_lab_now(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, list[
     from exeplan.planning.planner import Planner
 
     ws = Workspace(Path(root))
-    golds = read_gold(ws.crowd / "lab.jsonl")
+    golds = read_gold(Artifacts(ws).generated_lab())
     items = [(g.id, g.text, g.world) for g in golds]
     exeplan = Planner.load(ws).plan_many(items)
     literal = [LiteralPlanner().plan(text, world, id=i) for i, text, world in items]
@@ -325,7 +326,7 @@ def lab_plans(ws: Workspace) -> dict[str, dict[str, Any]] | None:
         return None
     from exeplan.planning.knowledge import knowledge_path
 
-    made = plan_lab_now(str(ws.root), mtimes(ws.crowd / "lab.jsonl", detector_path(ws), weights_path(ws),
+    made = plan_lab_now(str(ws.root), mtimes(Artifacts(ws).generated_lab(), detector_path(ws), weights_path(ws),
                                              knowledge_path(ws)))
     return {m: {p["id"]: Plan.from_json(p) for p in plans} for m, plans in made.items()}
 
@@ -423,7 +424,7 @@ def error_browser(df: pd.DataFrame) -> None:
 
 
 def lab_section(ws: Workspace) -> None:
-    lab = ws.crowd / "lab.jsonl"
+    lab = Artifacts(ws).generated_lab()
     if not lab.exists():
         not_yet("the lab set (crowd/lab.jsonl)", "exeplan collection simulate")
         return

@@ -224,8 +224,8 @@ def features_section(ws: Workspace) -> None:
             tooltip=["feature", "type", alt.Tooltip("weight:Q", format=".3f")])
             .properties(title=str(label), height=24 * len(part) + 30))
         cols[i % 2].altair_chart(chart, width="stretch")
-    figs = sorted(p for p in ws.reports.glob("*.png") if "fig7" in p.name or "feature" in p.name)
-    for fig in figs:
+    fig = Artifacts(ws).fig7()  # as the report stage drew it (the SVM-TC detector)
+    if fig.exists():
         with st.expander(f"The report figure (reports/{fig.name})"):
             st.image(str(fig))
 
