@@ -174,13 +174,12 @@ def lab_sets_section(ws: Workspace, tables: Mapping[str, Any], ci: Any) -> None:
 
 
 def tables_section(ws: Workspace) -> None:
-    art = Artifacts(ws)
-    tables = read_json(art.tables())
+    tables = read_json(Artifacts(ws).tables())
     ci_path = ci_file(ws)
     ci = read_json(ci_path) if ci_path else None
     if tables is None:
         not_yet("the reproduced tables (reports/tables.json)", "exeplan reproduce")
-        annotation = read_json(art.table3_report())
+        annotation = read_json(Artifacts(ws).table3_report())
         if annotation and "table3" in annotation:
             st.caption("Table 3 below is the annotation stage's (reports/annotation_table3.json, on the simulated "
                        "lab set), without confidence intervals.")
