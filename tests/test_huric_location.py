@@ -15,7 +15,8 @@ import pytest
 from exeplan.annotation.huric import ENV_VAR, NOT_GIVEN, huric_folder
 from exeplan.cli import main as exeplan
 from exeplan.commands import HURIC_HELP
-from exeplan.evaluation.reproduce import ReproduceConfig, _stage_params
+from exeplan.evaluation.reproduce import ReproduceConfig
+from exeplan.pipeline.stages import STAGES, stage_params
 
 
 @pytest.fixture
@@ -86,8 +87,9 @@ def test_every_huric_option_says_where_the_default_comes_from() -> None:
 
 def test_the_report_stage_is_keyed_by_the_huric_it_measured() -> None:
     # A run without HuRIC must not be reused by one given it (nor the other way round).
-    assert _stage_params(ReproduceConfig())["report"]["huric"] is None
-    assert _stage_params(ReproduceConfig(huric="/data/huric"))["report"]["huric"] == "/data/huric"
+    report = next(s for s in STAGES if s.name == "report")
+    assert stage_params(report, ReproduceConfig())["huric"] is None
+    assert stage_params(report, ReproduceConfig(huric="/data/huric"))["huric"] == "/data/huric"
 
 
 def test_no_module_looks_for_huric_outside_the_package() -> None:

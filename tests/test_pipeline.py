@@ -62,7 +62,7 @@ def test_every_parameter_is_a_setting_or_package_data() -> None:
     for s in STAGES:
         params = stage_params(s, config)
         assert list(params) == list(s.params)
-    assert stage_params(STAGES[-1], config) == {"seed": 11, "bootstrap": 3}
+    assert stage_params(STAGES[-1], config) == {"seed": 11, "bootstrap": 3, "huric": None}
     plan = next(s for s in STAGES if s.name == "plan")
     assert len(stage_params(plan, config)["volunteers_lab"]) == 16  # a hash of the volunteers' corpus
 
@@ -143,7 +143,8 @@ def test_the_examples_run(module: str) -> None:
     assert result.attempted > 0 and result.failed == 0
 
 
-def test_annotate_evaluate_gives_the_report_stages_table3(small_workspace: Path, tmp_path: Path) -> None:
+def test_annotate_evaluate_gives_the_report_stages_table3(small_workspace: Path, tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
     # `exeplan annotate evaluate` computes Table 3 on the generated lab set with the report stage's own
     # function, so its cells are those of tables_generated_lab.json (which rounds them to 4 places).
     import shutil
@@ -152,7 +153,8 @@ def test_annotate_evaluate_gives_the_report_stages_table3(small_workspace: Path,
 
     ws = tmp_path / "ws"
     shutil.copytree(small_workspace, ws, ignore=shutil.ignore_patterns("mlflow.db", "mlartifacts"))
-    assert exeplan(["annotate", "evaluate", "--workspace", str(ws), "--no-track", "--huric", str(tmp_path)]) == 0
+    monkeypatch.delenv("EXEPLAN_HURIC", raising=False)  # no HuRIC: its numbers are skipped
+    assert exeplan(["annotate", "evaluate", "--workspace", str(ws), "--no-track"]) == 0
     art = Artifacts(Workspace(ws))
     ours = flatten(json.loads(art.annotation_evaluation().read_text())["lab_table3"])
     reported = flatten({k: v for k, v in json.loads(art.tables("generated").read_text())["table3"].items()
