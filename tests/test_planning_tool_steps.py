@@ -101,6 +101,9 @@ def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step( 
      "it's dirty.", (C, D, I)),
     ("The upper right needs a hole. It is dirty, so it should be swept before drilling, and I want the dust gone "
      "when it's done.", (C, D, C)),
+    # "it" as the subject of a passive clause that names a step is no "before that" (the step just said)
+    ("The upper right should get a hole, and the surface should be clean before it's drilled.", (C, D)),
+    ("Drill the center. Once it is drilled, put a screw in.", (D, I)),
 ])
 def test_a_cue_the_parser_cut_off_still_orders_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == expected

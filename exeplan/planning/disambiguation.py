@@ -118,11 +118,14 @@ _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|dire
 #: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
 #:
 #: Phrases are regular expressions over the normalised clause (lower case, single spaces).
+#: "it" that stands for the step just said ("before it", "after it"), not the subject of a passive clause
+#: that names a step ("before it's drilled", "once it is cleaned": a subordinate clause of that step).
+_IT_NOT_PASSIVE = r"it(?!\s*(?:'s|s|is|was|gets|got|has been|had been)\s+\w+(?:ed|en)\b)"
 CUE_TABLE: dict[str, tuple[str, ...]] = {
     "sub-before": ("before", "prior to", "until", "ahead of", "in preparation for", "in readiness for"),
     "sub-after": ("after", "once", "when", "whenever", "as soon as", "having", "following", "after you've",
                   "now that", "upon", "on completing", "on finishing"),
-    "before-that": (r"before (?:that|this|it|doing so|you do that|doing that|you do so)",
+    "before-that": (r"before (?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|you do so)",
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
                     # "so it should be cleaned before": an adverb at the clause's end (not "like before")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
@@ -153,8 +156,8 @@ def _alternation(meaning: str, patterns: dict[str, str] | None = None) -> str:
 
 # "before anything else" is a "first" cue, not a subordinate clause.
 _BEFORE_START = re.compile(_LEAD + r"(?:" + _alternation("sub-before") + r")\b"
-                           r"(?!\s+(?:that|this|it|doing so|you do that|doing that|time|anything|everything"
-                           r"|all else)\b)")
+                           r"(?!\s+(?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|time|anything"
+                           r"|everything|all else)\b)")
 #: Base forms of the sub-goal verbs ("wipe", "dust", "bore"; not "drilled", "wiping" or the nouns).
 STEP_VERBS: frozenset[str] = frozenset(
     w for exprs in LEXICON.entries["subgoal"].values() for e in exprs for w in words(e)[:1]
@@ -172,7 +175,7 @@ _CLAUSE_OPENERS = ("you", "we", "i", "it", "they", "he", "she", "the", "a", "an"
 _AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|directly)\s+after\s*,?\s+"
                          r"(?!(?:" + "|".join(_CLAUSE_OPENERS) + r")\b)(?!\w+ing\b)[a-z]")
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
-                          + r")\b(?!\s+(?:that|this|it)\b)")
+                          + r")\b(?!\s+(?:that|this|" + _IT_NOT_PASSIVE + r")\b)")
 _BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
 _FIRST = re.compile(r"\b(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
 _BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
