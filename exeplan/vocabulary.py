@@ -300,6 +300,10 @@ def composed_spots(toks: Sequence[str], taken: Sequence[bool] = ()) -> list[Ment
     return out
 
 
+#: Entries :meth:`Lexicon.find` keeps (all are dropped when it is full).
+FIND_CACHE_SIZE: int = 1 << 16
+
+
 class Lexicon:
     """Maps expressions onto canonical values, by category, with longest-match-first phrase matching.
 
@@ -332,6 +336,7 @@ class Lexicon:
             for rank, (phrase, _, _) in enumerate(phrases):
                 index.setdefault(phrase[0], []).append(rank)
             self._by_first[cat] = index
+        self._found: dict[tuple[str, str | tuple[str, ...]], tuple[Mention, ...]] = {}
 
     @property
     def categories(self) -> tuple[str, ...]:
@@ -347,7 +352,18 @@ class Lexicon:
 
     def find(self, category: str, text: str | list[str]) -> list[Mention]:
         """All non-overlapping mentions of ``category`` in ``text``, in text order, longest match first."""
-        toks = words(text) if isinstance(text, str) else text
+        # Memoised (a new list each call, the mentions are frozen): the planner's checks and the report's
+        # four detectors ask about the same words hundreds of thousands of times.
+        key = (category, text if isinstance(text, str) else tuple(text))
+        cache = self._found
+        hit = cache.get(key)
+        if hit is None:
+            if len(cache) >= FIND_CACHE_SIZE:
+                cache.clear()
+            hit = cache[key] = tuple(self._find(category, words(text) if isinstance(text, str) else list(text)))
+        return list(hit)
+
+    def _find(self, category: str, toks: list[str]) -> list[Mention]:
         taken = [False] * len(toks)
         found: list[Mention] = []
         phrases, index = self._phrases[category], self._by_first[category]

@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from exeplan.planning.memo import memoised
 from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.spot_scope import heading
@@ -254,6 +255,7 @@ def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
 
 
+@memoised
 def is_negated(text: str, label: str | None = None) -> bool:
     """Whether the clause negates or waives its sub-goal: every keyword of ``label`` in it (of any
     sub-goal when it has none of ``label``'s) is negated, or is the object of a negated one

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from exeplan.planning.memo import memoised
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import words
 
@@ -30,6 +31,7 @@ PATTERNS = Path(__file__).resolve().parent / "patterns" / "goals.json"
 GOALS = WordPatterns(PATTERNS)
 
 
+@memoised
 def wished_step(before: str, clause: str) -> str | None:
     """The step a wished state asks for when the wish ends in ``clause`` (``before`` is the clause before it in
     its sentence, or ""); None when there is none or the wishes disagree."""

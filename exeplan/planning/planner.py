@@ -68,6 +68,7 @@ from exeplan.planning.executability import assess
 from exeplan.planning.goals import wished_step
 from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
+from exeplan.planning.memo import memoised
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
@@ -222,6 +223,7 @@ _PARTS = frozenset({"head", "bit", "arm", "gripper", "attachment", "tool", "tool
 _RECALL = frozenset({"remember", "recall"})
 
 
+@memoised
 def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None:
     """Why a unit the detector labelled ``label`` is no step, or None when it may be one.
 

@@ -55,7 +55,7 @@ class ScopedStep:
     spot: str | None
 
 
-@lru_cache(maxsize=4096)
+@lru_cache(maxsize=1 << 16)
 def described_steps(text: str) -> frozenset[str]:
     """The sub-goals whose precondition a clause describes ("dirty": CleanSpot; "no hole": DrillHole; "has
     the hole": InstallScrew, unless it also says there is none)."""
@@ -65,7 +65,7 @@ def described_steps(text: str) -> frozenset[str]:
     return frozenset(found)
 
 
-@lru_cache(maxsize=4096)
+@lru_cache(maxsize=1 << 16)
 def spot_phrase(text: str) -> tuple[str, str] | None:
     """``(spot, its words)`` when a clause names exactly one spot (after self-repairs and contrasts: "same
     as at the center, but at the upper right" names the upper right)."""
@@ -77,7 +77,7 @@ def spot_phrase(text: str) -> tuple[str, str] | None:
     return m.value, " ".join(toks[m.start:m.end])
 
 
-@lru_cache(maxsize=4096)
+@lru_cache(maxsize=1 << 16)
 def heading(text: str) -> tuple[str, str] | None:
     """The spot of a heading before a colon ("Sequence for bottom-right: 1.", "ctr: clean"): the part before the
     first colon names one spot and no step, and what follows is no description of the board."""

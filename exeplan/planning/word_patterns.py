@@ -116,7 +116,7 @@ class WordPatterns:
         starts = [start for _, start, _ in matcher(Doc(vocab, words=toks))]
         return " ".join(toks[min(starts):]) if starts else None
 
-    @lru_cache(maxsize=4096)  # noqa: B019 - one instance per pattern file, for the process's life
+    @lru_cache(maxsize=1 << 16)  # noqa: B019 - one instance per pattern file, for the process's life
     def _matched(self, text: str) -> tuple[int, ...]:
         from spacy.tokens import Doc
 
