@@ -55,15 +55,26 @@ def formula_detection(gold: Sequence[Iterable[str]], predicted: Sequence[Iterabl
         raise ValueError(f"{len(gold)} gold instructions but {len(predicted)} predictions")
     gold_sets = [set(g) for g in gold]
     pred_sets = [set(p) for p in predicted]
+    return detection_from_counts([sum(f in g for g in gold_sets) for f in FORMULAS],
+                                 [sum(f in p for p in pred_sets) for f in FORMULAS],
+                                 [sum(f in g and f in p for g, p in zip(gold_sets, pred_sets, strict=True))
+                                  for f in FORMULAS])
+
+
+def detection_from_counts(n_gold: Sequence[int], n_pred: Sequence[int], hit: Sequence[int]) -> Nested:
+    """:func:`formula_detection` from its counts per formula of :data:`FORMULAS` (instructions with it in
+    gold, predicted, both): the bootstrap counts each resample with one weighted sum.
+
+    >>> detection_from_counts([2] + [0] * 8, [1, 1] + [0] * 7, [1] + [0] * 8)["Average"]
+    {'precision': 0.5, 'recall': 0.5}
+    """
     table: Nested = {}
-    for f in FORMULAS:
-        n_gold = sum(f in g for g in gold_sets)
-        n_pred = sum(f in p for p in pred_sets)
-        if n_gold == 0 and n_pred == 0:
+    for f, ng, npred, h in zip(FORMULAS, n_gold, n_pred, hit, strict=True):
+        ng, npred, h = int(ng), int(npred), int(h)
+        if ng == 0 and npred == 0:
             continue
-        hit = sum(f in g and f in p for g, p in zip(gold_sets, pred_sets, strict=True))
         # A formula no instruction has has no recall, one never predicted no precision: null, not 0.
-        table[f] = {"precision": hit / n_pred if n_pred else None, "recall": hit / n_gold if n_gold else None}
+        table[f] = {"precision": h / npred if npred else None, "recall": h / ng if ng else None}
     table["Average"] = {k: _mean(v[k] for v in table.values() if v[k] is not None) for k in ("precision", "recall")}
     return table
 
@@ -72,11 +83,15 @@ def plan_identification(gold_tasks: Sequence[str], predicted_tasks: Sequence[str
     """Table 4 for one method: per task precision and recall, and ``Average``."""
     if len(gold_tasks) != len(predicted_tasks):
         raise ValueError(f"{len(gold_tasks)} gold tasks but {len(predicted_tasks)} predictions")
-    table: Nested = {}
-    for t in TASKS:
-        correct = sum(g == t and p == t for g, p in zip(gold_tasks, predicted_tasks, strict=True))
-        table[t] = {"precision": _ratio(correct, sum(p == t for p in predicted_tasks)),
-                    "recall": _ratio(correct, sum(g == t for g in gold_tasks))}
+    return identification_from_counts(
+        [sum(g == t and p == t for g, p in zip(gold_tasks, predicted_tasks, strict=True)) for t in TASKS],
+        [sum(p == t for p in predicted_tasks) for t in TASKS], [sum(g == t for g in gold_tasks) for t in TASKS])
+
+
+def identification_from_counts(correct: Sequence[int], predicted: Sequence[int], gold: Sequence[int]) -> Nested:
+    """:func:`plan_identification` from its counts per task of :data:`TASKS`."""
+    table: Nested = {t: {"precision": _ratio(int(c), int(p)), "recall": _ratio(int(c), int(g))}
+                     for t, c, p, g in zip(TASKS, correct, predicted, gold, strict=True)}
     table["Average"] = {k: _mean(table[t][k] for t in TASKS) for k in ("precision", "recall")}
     return table
 
@@ -87,7 +102,7 @@ def mes_mapping(gold_tasks: Sequence[str], gold_mes: Sequence[Iterable[Sequence[
     n = len(gold_tasks)
     if not (len(gold_mes) == len(predicted_mes) == len(executable) == n):
         raise ValueError("gold tasks, gold MES, predicted MES and executability differ in length")
-    table: Nested = {}
+    counts = []
     for t in TASKS:
         idx = [i for i in range(n) if gold_tasks[i] == t]
         hit = n_pred = n_gold = 0
@@ -97,8 +112,18 @@ def mes_mapping(gold_tasks: Sequence[str], gold_mes: Sequence[Iterable[Sequence[
             hit += len(g & p)
             n_pred += len(p)
             n_gold += len(g)
-        table[t] = {"mes_precision": _ratio(hit, n_pred), "mes_recall": _ratio(hit, n_gold),
-                    "executable_proportion": _ratio(sum(bool(executable[i]) for i in idx), len(idx))}
+        counts.append((hit, n_pred, n_gold, sum(bool(executable[i]) for i in idx), len(idx)))
+    return mes_from_counts(*zip(*counts, strict=True))
+
+
+def mes_from_counts(hit: Sequence[int], n_pred: Sequence[int], n_gold: Sequence[int], n_executable: Sequence[int],
+                    n_items: Sequence[int]) -> Nested:
+    """:func:`mes_mapping` from its counts per gold task of :data:`TASKS` (right, extracted and stated MES,
+    executable plans, instructions)."""
+    table: Nested = {}
+    for t, h, p, g, e, k in zip(TASKS, hit, n_pred, n_gold, n_executable, n_items, strict=True):
+        table[t] = {"mes_precision": _ratio(int(h), int(p)), "mes_recall": _ratio(int(h), int(g)),
+                    "executable_proportion": _ratio(int(e), int(k))}
     keys = ("mes_precision", "mes_recall", "executable_proportion")
     table["Average"] = {k: _mean(table[t][k] for t in TASKS) for k in keys}
     return table

@@ -20,15 +20,16 @@ from exeplan.evaluation.evaluate import Gold, goal_met, parse_gold, reaches_goal
 from exeplan.metrics import (
     Trials,
     bootstrap_ci,
+    detection_from_counts,
     formula_detection,
-    mes_mapping,
+    identification_from_counts,
+    mes_from_counts,
     metric_name,
-    plan_identification,
 )
 from exeplan.pipeline.artifacts import Artifacts, LabSet
 from exeplan.pipeline.config import BASELINE, METHODS, PLANNED, ReproduceConfig
 from exeplan.plans import Plan
-from exeplan.vocabulary import LABELS, TASKS
+from exeplan.vocabulary import FORMULAS, LABELS, TASKS
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -46,6 +47,59 @@ def _round(tree: Any, digits: int = 4) -> Any:
     return tree
 
 
+def _indicators(rows: Sequence[Any], values: Sequence[str]) -> np.ndarray:
+    """``(n, len(values))`` 0/1 matrix: row ``i`` marks the values in ``rows[i]`` (a set, or one value)."""
+    out = np.zeros((len(rows), len(values)), dtype=np.int64)
+    for i, row in enumerate(rows):
+        have = set(row) if isinstance(row, list | tuple | set | frozenset) else {row}
+        for j, v in enumerate(values):
+            out[i, j] = v in have
+    return out
+
+
+@dataclass(frozen=True)
+class _Counts:
+    """Per instruction (rows), the 0/1 and count columns the tables' cells sum; see :meth:`_Evidence._counts`."""
+
+    gold_formulas: np.ndarray  # (n, formulas)
+    detected: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]]  # column -> (predicted, right) (n, formulas)
+    unchecked: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]]
+    gold_tasks: np.ndarray  # (n, tasks)
+    tasks: dict[str, tuple[np.ndarray, np.ndarray]]  # method -> (predicted, right) (n, tasks)
+    gold_formula_tasks: tuple[np.ndarray, np.ndarray]
+    mes: dict[str, tuple[np.ndarray, ...]]  # method -> (right, extracted, stated MES, executable), (n, tasks)
+    executable: dict[str, np.ndarray]  # method -> (n,) bool
+
+    @classmethod
+    def of(cls, ev: _Evidence) -> _Counts:
+        gold_f = _indicators([list(g.formulas) for g in ev.golds], FORMULAS)
+        gold_t = _indicators([g.task for g in ev.golds], TASKS)
+
+        def detection(columns: Mapping[tuple[str, str], list[tuple[str, ...]]]
+                      ) -> dict[tuple[str, str], tuple[np.ndarray, np.ndarray]]:
+            out = {}
+            for column, detected in columns.items():
+                pred = _indicators([list(d) for d in detected], FORMULAS)
+                out[column] = (pred, pred & gold_f)
+            return out
+
+        def identification(predicted: Sequence[str | None]) -> tuple[np.ndarray, np.ndarray]:
+            pred = _indicators(list(predicted), TASKS)
+            return pred, pred & gold_t
+
+        mes: dict[str, tuple[np.ndarray, ...]] = {}
+        for m in PLANNED:
+            per = np.zeros((len(ev.golds), 4), dtype=np.int64)  # right, extracted, stated, executable
+            for i, (g, p) in enumerate(zip(ev.golds, ev.plans[m], strict=True)):
+                gm, pm = {tuple(x) for x in g.mes}, {tuple(x) for x in p.mentioned_mes}
+                per[i] = (len(gm & pm), len(pm), len(gm), bool(p.executable))
+            mes[m] = tuple(gold_t * per[:, k:k + 1] for k in range(4))
+        return cls(gold_f, detection(ev.detected), detection(ev.unchecked), gold_t,
+                   {m: identification([p.task for p in ev.plans[m]]) for m in PLANNED},
+                   identification(ev.gold_formula_tasks), mes,
+                   {m: np.array([p.executable for p in ev.plans[m]], dtype=bool) for m in PLANNED})
+
+
 @dataclass(frozen=True)
 class _Evidence:
     """Per lab instruction, what every number of the tables is computed from (for the bootstrap)."""
@@ -59,21 +113,32 @@ class _Evidence:
     kinds: list[str | None]  # the kind of writer of each instruction (None on the generated lab set)
 
     def tables(self, idx: Sequence[int]) -> dict[str, Any]:
-        golds = [self.golds[i] for i in idx]
-        gold_formulas = [g.formulas for g in golds]
+        c = self._counts()
+        w = np.bincount(np.asarray(idx, dtype=np.intp), minlength=len(self.golds))  # draws per instruction
+        n_gold = w @ c.gold_formulas
         t3: dict[str, Any] = {"SVM": {}, "NB": {}}
-        for (clf, space), detected in self.detected.items():
-            t3.setdefault(clf, {})[space] = formula_detection(gold_formulas, [detected[i] for i in idx])
+        for (clf, space), (pred, hit) in c.detected.items():
+            t3.setdefault(clf, {})[space] = detection_from_counts(n_gold, w @ pred, w @ hit)
         t4: dict[str, Any] = {}
         t5: dict[str, Any] = {}
         execut: dict[str, float] = {}
+        gold_tasks = w @ c.gold_tasks
         for m in PLANNED:
-            plans = [self.plans[m][i] for i in idx]
-            t4[m] = plan_identification([g.task for g in golds], [p.task for p in plans])
-            t5[m] = mes_mapping([g.task for g in golds], [g.mes for g in golds], [p.mentioned_mes for p in plans],
-                                [p.executable for p in plans])
-            execut[m] = float(np.mean([p.executable for p in plans])) if plans else 0.0
+            pred, hit = c.tasks[m]
+            t4[m] = identification_from_counts(w @ hit, w @ pred, gold_tasks)
+            t5[m] = mes_from_counts(*(w @ x for x in c.mes[m]), gold_tasks)
+            execut[m] = float(np.mean(c.executable[m][idx])) if len(idx) else 0.0
         return {"table3": t3, "table4": t4, "table5": t5, "executability": execut}
+
+    def _counts(self) -> _Counts:
+        """Per instruction, the indicators every count of :meth:`tables` and :meth:`beyond` sums (computed
+        once: a resample's count is then one weighted sum, the same integers as counting the drawn
+        instructions one by one, so the same numbers as :func:`~exeplan.metrics.formula_detection` and the
+        other metrics give)."""
+        cache = self.__dict__.setdefault("_count_cache", {})
+        if "counts" not in cache:
+            cache["counts"] = _Counts.of(self)
+        return cache["counts"]
 
     def counts(self) -> dict[str, str]:
         """Per table cell, the counts behind it (``"4 of 8 detections"``), for the report's explanations."""
@@ -175,14 +240,15 @@ class _Evidence:
         for m in PLANNED:
             out[m] = self._outcomes(m, idx)
         # Table 3's averages without the planner's keyword checks: what the detectors themselves contribute.
-        out["table3_without_checks"] = {
-            f"{clf} {space}": formula_detection([self.golds[i].formulas for i in idx],
-                                                [det[i] for i in idx])["Average"]
-            for (clf, space), det in self.unchecked.items()}
+        c = self._counts()
+        w = np.bincount(np.asarray(idx, dtype=np.intp), minlength=len(self.golds))
+        n_gold = w @ c.gold_formulas
+        out["table3_without_checks"] = {f"{clf} {space}": detection_from_counts(n_gold, w @ pred, w @ hit)["Average"]
+                                        for (clf, space), (pred, hit) in c.unchecked.items()}
         # Plan identification with the gold sub-goals: what the MLN weights can reach from formulas alone
         # (some sub-goal sequences fit two tasks: "drill, then clean" is a drill task for most workers).
-        out["gold_formulas"] = plan_identification([self.golds[i].task for i in idx],
-                                                   [self.gold_formula_tasks[i] for i in idx])["Average"]
+        pred, hit = c.gold_formula_tasks
+        out["gold_formulas"] = identification_from_counts(w @ hit, w @ pred, w @ c.gold_tasks)["Average"]
         return out
 
     def _outcomes(self, method: str, idx: Sequence[int]) -> dict[str, Any]:
