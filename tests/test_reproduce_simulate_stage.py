@@ -50,10 +50,31 @@ def test_simulate_stage_writes_the_same_bytes_with_one_and_two_jobs(tmp_path: Pa
     two = _stage(ws, jobs=2, progress=True)
     assert one == two
     drawn = capsys.readouterr().err
-    assert "simulate" in drawn and "/8 [" in drawn  # one bar over every executable plan of the stage
+    # One bar over the stage's distinct executable plans: the 8 of both lab sets are 3 but for their ids
+    # (the same file in both lab sets; the literal files repeat c1), each run once.
+    assert "simulate" in drawn and "/3 [" in drawn
     for path, data in one.items():
         rows = [json.loads(x) for x in data.decode().splitlines()]
         ids = ["c1", "vague", "nodrill", "d1"] if path.name == "sim_exeplan.jsonl" else ["c1", "vague"]
         assert [r["id"] for r in rows] == ids
         assert rows[1]["failure"] == "not executable: not run"
         assert rows[0]["success"] is True
+
+
+@pytest.mark.slow
+def test_a_plan_equal_to_another_but_for_its_id_runs_once_and_keeps_its_id(tmp_path: Path,
+                                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    ws = Workspace(tmp_path)
+    c1 = plan("clean", [step("CleanSpot", "center", "brush")], {"spots": {"center": {"dirty": True}}}, "c1").to_json()
+    for lab in lab_sets(ws):
+        lab.out.mkdir(parents=True, exist_ok=True)
+        for method in METHODS:
+            lab.plans(method).write_text(json.dumps(c1) + "\n" + json.dumps({**c1, "id": "c2"}) + "\n",
+                                         encoding="utf-8")
+    run_simulate(Context(ws, jobs=1, progress=True))
+    assert "/1 [" in capsys.readouterr().err  # one run for the eight lines
+    for lab in lab_sets(ws):
+        for method in METHODS:
+            first, second = (json.loads(x) for x in lab.sims(method).read_text(encoding="utf-8").splitlines())
+            assert first["success"] is True and first["id"] == "c1"
+            assert second == {**first, "id": "c2"}

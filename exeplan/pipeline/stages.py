@@ -190,18 +190,29 @@ def run_simulate(ctx: Context) -> str:
             for lab in ctx.artifacts.lab_sets() for method in METHODS]
     # Only plans that claim to be executable go to the robot; the others get a notice instead. All
     # the lab sets' plans share one pool, so the workers start once and stay busy to the end.
-    todo = [d for _, _, plans in runs for d, p in plans if p.executable]
+    # A plan equal to another but for its id (the same steps in the same world: two writers who said the
+    # same) runs once; the simulation is deterministic, so its result stands for both, with each one's id.
+    todo: dict[str, dict[str, Any]] = {}
+    for _, _, plans in runs:
+        for d, p in plans:
+            if p.executable:
+                todo.setdefault(_sim_key(d), d)
     with progress(len(todo), "simulate", enabled=ctx.progress) as bar, \
-            closing(ordered_map(validate_plan_json, todo, ctx.jobs, initializer=warm_up)) as results:
-        done = _counted(results, bar)
-        out = []
-        for lab, method, plans in runs:
-            rows = [next(done) if p.executable else
-                    {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
-                     "events": [], "sim_seconds": 0.0} for _, p in plans]
-            _write_jsonl(lab.sims(method), rows)
-            out.append(f"{lab.name} {method} {sum(r['success'] for r in rows)}/{len(rows)} succeeded")
+            closing(ordered_map(validate_plan_json, list(todo.values()), ctx.jobs, initializer=warm_up)) as results:
+        result = dict(zip(todo, _counted(results, bar), strict=True))
+    out = []
+    for lab, method, plans in runs:
+        rows = [{**result[_sim_key(d)], "id": p.id} if p.executable else
+                {"id": p.id, "success": False, "final_world": None, "failure": "not executable: not run",
+                 "events": [], "sim_seconds": 0.0} for d, p in plans]
+        _write_jsonl(lab.sims(method), rows)
+        out.append(f"{lab.name} {method} {sum(r['success'] for r in rows)}/{len(rows)} succeeded")
     return ", ".join(out)
+
+
+def _sim_key(plan: Mapping[str, Any]) -> str:
+    """What a simulation of the plan line depends on: all of it but its id."""
+    return json.dumps({k: v for k, v in plan.items() if k != "id"}, sort_keys=True)
 
 
 def run_report(ctx: Context) -> str:

@@ -23,6 +23,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -90,6 +91,26 @@ def solve_ik(pos: np.ndarray, quat: np.ndarray, q0: np.ndarray | None = None, *,
     >>> solve_ik(np.array([1.6, 0.0, 1.0]), down_quat(0.0)).ok  # far beyond the arm's reach
     False
     """
+    # The same poses recur from plan to plan (each tool's slot, each spot's approach), and a solve depends
+    # on its arguments only: the solution is kept, keyed by their exact bytes.
+    key = (np.asarray(pos, dtype=float).tobytes(), np.asarray(quat, dtype=float).tobytes(),
+           None if q0 is None else np.asarray(q0, dtype=float).tobytes(), max_iter, damping,
+           np.asarray(rest, dtype=float).tobytes())
+    sol = _IK_SOLVED.get(key)
+    if sol is None:
+        if len(_IK_SOLVED) >= IK_MEMO_SIZE:
+            _IK_SOLVED.clear()
+        sol = _IK_SOLVED[key] = _solve_ik(pos, quat, q0, max_iter, damping, rest)
+    return IKSolution(sol.q.copy(), sol.pos_err, sol.rot_err)
+
+
+#: Solutions :func:`solve_ik` keeps (all dropped when full).
+IK_MEMO_SIZE: int = 1 << 16
+_IK_SOLVED: dict[tuple[Any, ...], IKSolution] = {}
+
+
+def _solve_ik(pos: np.ndarray, quat: np.ndarray, q0: np.ndarray | None, max_iter: int, damping: float,
+              rest: np.ndarray) -> IKSolution:
     m, d, site = _ik_model()
     q = np.array(HOME_Q if q0 is None else q0, dtype=float)
     jacp = np.zeros((3, m.nv))
