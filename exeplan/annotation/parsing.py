@@ -474,12 +474,18 @@ def clause_root(group: Sequence[int], heads: Sequence[int], starts: Sequence[boo
 
 def _doc_rows(doc: Any) -> list[list[Any]]:
     """A spaCy doc as compact rows ``[text, lemma, tag, pos, dep, head, idx, whitespace]``."""
-    from spacy.attrs import HEAD
+    from spacy.attrs import DEP, HEAD, IDX, LEMMA, ORTH, POS, SPACY, TAG
+    from spacy.parts_of_speech import NAMES
 
-    # Head indices from the doc's array (offsets to the head): ``t.head.i`` builds a Token per token.
-    heads = (doc.to_array(HEAD).astype("int64") + range(len(doc))).tolist() if len(doc) else []
-    return [[t.text, t.lemma_, t.tag_, t.pos_, t.dep_, h, t.idx, t.whitespace_]
-            for t, h in zip(doc, heads, strict=True)]
+    if not len(doc):
+        return []
+    # Every attribute from one array (string ids, the head as an offset): reading ``t.text``, ``t.lemma_``, ...
+    # builds a Token per token and costs more than the lookups; the rows are the same.
+    a = doc.to_array([ORTH, LEMMA, TAG, POS, DEP, HEAD, IDX, SPACY])
+    heads = (a[:, 5].astype("int64") + range(len(doc))).tolist()
+    s = doc.vocab.strings
+    return [[s[o], s[lemma], s[tag], NAMES[pos], s[dep], h, idx, " " if space else ""]
+            for (o, lemma, tag, pos, dep, _, idx, space), h in zip(a.tolist(), heads, strict=True)]
 
 
 class Parser:
