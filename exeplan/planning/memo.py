@@ -14,8 +14,9 @@ from typing import Any, TypeVar
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-#: Answers kept per function (least recently used dropped first).
-MAXSIZE: int = 1 << 16
+#: Answers kept per function (least recently used dropped first): enough for the report's held-out set and lab
+#: sets (about 6000 clauses), and a bound on the parsed units a long-lived planner keeps alive.
+MAXSIZE: int = 1 << 14
 
 
 def memoised(fn: F) -> F:

@@ -163,7 +163,7 @@ def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
     return [m for u in units for m in _unit_matches(u)]
 
 
-@lru_cache(maxsize=1 << 16)
+@lru_cache(maxsize=1 << 14)  # the report's held-out set and lab sets: about 6000 clauses
 def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
     """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
     keywords = _step_words()
