@@ -51,6 +51,29 @@ def test_a_repair_that_keeps_the_step(planner, text: str, subgoals: tuple) -> No
     assert planner.plan(text, BARE).subgoals == subgoals
 
 
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a step the writer says they did not ask for
+    ("drill the center, go slow. i was gonna say clean it after but never mind", (D,)),
+    ("Put a screw in the upper right. I was going to ask you to sweep it first, but it is clean.", (I,)),
+    ("drill the center. i thought about wiping it after but whatever", (D,)),
+    # a take-back that says no by itself and ends the instruction
+    ("Drill the center. and id say clean it again after but nah", (D,)),
+    ("drill the center, then sweep it, nope", (D,)),
+])
+def test_a_hypothetical_or_a_final_no_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {"spots": {**BARE["spots"], "upper-right": {"dirty": False, "hole": True}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # "actually" at the end affirms; a plain "going to" is no hypothetical
+    ("Drill the center. It's dusty, so sweep it, yeah, do that first actually.", (C, D)),
+    ("You are going to drill the center, then sweep it.", (D, C)),
+])
+def test_an_affirming_actually_keeps_the_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals
+
+
 def test_taken_back_marks_the_step_before_the_repair() -> None:
     texts = ["Drill the center.", "Then wipe it, actually no", "skip the wiping."]
     assert taken_back(texts, [D, C, C], [0, 1, 1]) == [False, True, False]

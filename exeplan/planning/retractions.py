@@ -15,7 +15,10 @@ those). This component reads the repair and what follows it, by the patterns of 
 - *restricts* the instruction to another step ("just clean it", "only the screw").
 
 A *deferral* ("maybe later", "the screw is for tomorrow", "the cleaning can wait") puts a step off to
-another time: it is no step now either.
+another time: it is no step now either. A *hypothetical* ("i was gonna say clean it after but never mind", "I
+thought about sweeping it first") introduces a step the writer did not ask for. A take-back that says no by
+itself ("nah", "no wait") and ends the instruction takes its step back ("... and clean it again after but nah"):
+nothing follows it to restore the step.
 
 Examples
 --------
@@ -110,6 +113,15 @@ def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], se
     return _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
 
 
+def _introduced(j: int, end: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> int | None:
+    """The clause whose step a hypothetical ending at word ``end`` of clause ``j`` introduces: its own when its step
+    is named after the frame ("i was gonna say clean it"), else the next clause of its sentence."""
+    if labels[j] in SUBGOALS and any(at >= end and sub == labels[j] for at, sub in _subgoals_at(toks)):
+        return j
+    k = j + 1
+    return k if k < len(labels) and sentences[k] == sentences[j] and labels[k] in SUBGOALS else None
+
+
 def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[bool]:
     """For each clause of one instruction, whether its step is taken back by a repair after it.
 
@@ -130,6 +142,11 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
             kind = pattern["kind"]
             if kind == "deferral":
                 k = _deferred(j, start, toks, labels, sentences, out, own=bool(pattern.get("own_step_only")))
+                if k is not None:
+                    out[k] = True
+                continue
+            if kind == "hypothetical":
+                k = _introduced(j, end, toks, labels, sentences)
                 if k is not None:
                     out[k] = True
                 continue
@@ -157,7 +174,7 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                 named = _step_before(i, labels, sentences, out, step=waived, anchor=j)
                 if named is not None:
                     out[named] = True
-            elif _cancels(labels[i], rest):
+            elif (not rest and pattern.get("alone")) or _cancels(labels[i], rest):
                 out[i] = True
     return out
 
