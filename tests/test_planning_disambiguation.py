@@ -16,6 +16,11 @@ C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's l
     (["Wipe the spot", "before you drill."], [C, D], [0, 0], (C, D)),
     (["Install a screw at the center.", "But first, drill a hole there."], [I, D], [0, 1], (D, I)),
     (["Install a screw.", "Before that, drill a hole."], [I, D], [0, 1], (D, I)),
+    # a "before that" opening its sentence goes before all the steps of the sentence before it ...
+    (["After drilling the upper right", "put a screw in it.", "But first clean it."], [D, I, C], [0, 0, 1], (C, D, I)),
+    (["Drill a hole", "and put a screw in.", "Before that, wipe the spot."], [D, I, C], [0, 0, 1], (C, D, I)),
+    # ... but only that sentence's: the sentence before it keeps its place
+    (["Drill a hole.", "Put a screw in.", "Before that, wipe the spot."], [D, I, C], [0, 1, 2], (D, C, I)),
     (["Finally sweep the dust.", "First drill a hole", "then install a screw."], [C, D, I], [0, 1, 1], (D, I, C)),
     (["Drill a hole.", "Once the hole is done", "install a screw."], [D, D, I], [0, 1, 1], (D, I)),
     (["Clean the spot", "drill a hole", "and clean it again."], [C, D, C], [0, 0, 0], (C, D, C)),

@@ -700,11 +700,19 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     after_a_step = {e.position for e in order
                     if _OPENS_FIRST.search(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
                     and any(o.sentence == e.sentence and o.position < e.position for o in order)}
+    # A "before that" that opens its sentence goes before all the steps of the sentence before it ("After
+    # drilling, put a screw in. But first clean it": clean, drill, install).
+    opens = {min(e.position for e in order if e.sentence == s) for s in {e.sentence for e in order}}
     i = 1
     while i < len(order):
         before_that = cue_of(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
         if before_that and order[i - 1].position < order[i].position:
             order[i - 1], order[i] = order[i], order[i - 1]
+            k, said = i - 1, order[i].sentence
+            while (order[k].position in opens and k > 0 and order[k - 1].sentence == said
+                   and order[k - 1].position < order[k].position and order[k].sentence == said + 1):
+                order[k - 1], order[k] = order[k], order[k - 1]
+                k -= 1
         i += 1
 
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
