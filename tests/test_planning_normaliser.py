@@ -12,8 +12,9 @@ NORM = Normaliser(spelling=None)
 
 
 def _fires(rule: Rewrite, text: str) -> bool:
-    words = [t.text for t in _tokenizer()(text)]
-    return any(rule.matches(words, i) for i in range(len(words)))
+    doc = _tokenizer()(text)
+    words, spaces = [t.text for t in doc], [bool(t.whitespace_) for t in doc]
+    return any(rule.matches(words, i, spaces) for i in range(len(words)))
 
 
 @pytest.mark.parametrize("rule", RULES, ids=[r.name for r in RULES])
@@ -32,6 +33,8 @@ def test_every_rule_has_examples_that_fire_and_counterexamples_that_do_not(rule:
     ("um, drill a whole in the bottom write", "drill a hole in the bottom right"),
     ("clean btm rt → drill", "clean bottom right, then drill"),
     ("Drill a hole at the center.", "Drill a hole at the center."),
+    ("Upper right is dirty - wipe it. Then drill the upper-right spot.",
+     "Upper right is dirty, wipe it. Then drill the upper-right spot."),
 ])
 def test_rewrites(text: str, expected: str) -> None:
     assert NORM.rewrite(text) == expected

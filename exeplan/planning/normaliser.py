@@ -46,6 +46,7 @@ class Rewrite:
     after: frozenset[str] = frozenset()
     before: frozenset[str] = frozenset()
     not_before: frozenset[str] = frozenset()
+    spaced: bool = False  # only with a space on both sides ("dusty - clean it", not "upper-right")
     examples: tuple[str, ...] = ()
     counterexamples: tuple[str, ...] = ()
 
@@ -53,14 +54,18 @@ class Rewrite:
     def from_json(cls, d: dict[str, Any]) -> Rewrite:
         return cls(name=d["name"], tokens=tuple(d["tokens"]), to=d["to"], case=bool(d.get("case")),
                    after=frozenset(d.get("after", ())), before=frozenset(d.get("before", ())),
-                   not_before=frozenset(d.get("not_before", ())), examples=tuple(d.get("examples", ())),
+                   not_before=frozenset(d.get("not_before", ())), spaced=bool(d.get("spaced")),
+                   examples=tuple(d.get("examples", ())),
                    counterexamples=tuple(d.get("counterexamples", ())))
 
-    def matches(self, words: Sequence[str], i: int) -> bool:
-        """Whether the rule matches the tokens ``words`` at ``i`` (its tokens and its context)."""
+    def matches(self, words: Sequence[str], i: int, spaces: Sequence[bool] | None = None) -> bool:
+        """Whether the rule matches the tokens ``words`` at ``i`` (its tokens and its context); ``spaces``
+        says which tokens a space follows (a ``spaced`` rule needs one before and after its tokens)."""
         n = len(self.tokens)
         got = words[i:i + n]
         if len(got) < n or any((w if self.case else w.lower()) != t for w, t in zip(got, self.tokens, strict=True)):
+            return False
+        if self.spaced and not (spaces is not None and i > 0 and spaces[i - 1] and spaces[i + n - 1]):
             return False
         prev = words[i - 1] if i > 0 else None
         nxt = words[i + n] if i + n < len(words) else None
@@ -117,11 +122,12 @@ class Normaliser:
         """The text with the table's rewrites applied (no spelling correction)."""
         doc = _tokenizer()(text)
         words = [t.text for t in doc]
+        spaces = [bool(t.whitespace_) for t in doc]
         out: list[str] = []
         i = 0
         while i < len(doc):
             candidates = self._by_first.get(words[i].lower(), ())
-            rule = next((r for r in candidates if r.matches(words, i)), None)
+            rule = next((r for r in candidates if r.matches(words, i, spaces)), None)
             if rule is None:
                 out.append(doc[i].text_with_ws)
                 i += 1
