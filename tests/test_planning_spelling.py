@@ -27,6 +27,14 @@ def test_three_letter_words_with_a_dropped_letter_are_corrected_when_one_word_fi
     assert norm("the brd") == "the brd"  # no four-letter task word drops to it with its first letter kept
 
 
+def test_one_replaced_letter_is_corrected_in_longer_words_when_one_word_fits() -> None:
+    norm = SpellingNormaliser(known=lambda w: w in KNOWN)
+    assert norm("sweap the upper right") == "sweep the upper right"
+    assert norm("use the drillar") == "use the driller"
+    assert norm("put the screw in the holl") == "put the screw in the holl"  # four letters: "hole" or "hold"?
+    assert norm("drile it") == "drile it"  # one letter from "drill" and from "drive": no guess
+
+
 def test_english_words_are_a_dictionary_not_the_parser_vocabulary() -> None:
     known = english_words()
     assert known("whole") and known("hole") and known("board")

@@ -8,7 +8,8 @@ keyword defeats the keyword features of the detector and the lexicon. A word is 
   typos), and
 - it is close to one single-word expression of the lexicon's sub-goal, tool, spot or requirement
   categories, or to a thing of the workcell (:data:`~exeplan.vocabulary.WORKCELL_NOUNS`: "suurface"):
-  ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a
+  ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a word of five
+  letters or more, one letter replaced when only one expression fits ("sweap", "scraw"), or, for a
   word of three letters, a four-letter expression with one letter dropped ("hle", "sot", "wie"); with
   the same first letter,
 
@@ -22,6 +23,8 @@ Examples
 'Put the screw in the hole'
 >>> norm("a small hle")
 'a small hole'
+>>> norm("sweap it")
+'sweep it'
 >>> norm("the whole")
 'the whole'
 """
@@ -80,6 +83,15 @@ class SpellingNormaliser:
                     out.setdefault(t[:k] + t[k + 1:], []).append(t)
         return out
 
+    def _one_replaced(self, low: str) -> list[str]:
+        """The one target of five letters or more that ``low`` spells with one letter (not the first) replaced
+        ("sweap": sweep), if exactly one fits; a ratio of 0.8 is below the cutoff for five letters."""
+        if len(low) < 5:
+            return []
+        fits = [t for t in self.targets if len(t) == len(low) and t[0] == low[0]
+                and sum(a != b for a, b in zip(t, low, strict=True)) == 1]
+        return fits if len(fits) == 1 else []
+
     def correct(self, word: str) -> str:
         """The correction of one word (itself when none applies)."""
         low = word.lower()
@@ -93,7 +105,7 @@ class SpellingNormaliser:
             # Two letters swapped ("drlil") keep every letter: accept those even below the cutoff.
             swapped = [t for t in self.targets if len(t) == len(low) and sorted(t) == sorted(low) and t[0] == low[0]]
             cands = swapped or [t for t in difflib.get_close_matches(low, self.targets, n=3, cutoff=self.cutoff)
-                                if t[0] == low[0]]
+                                if t[0] == low[0]] or self._one_replaced(low)
         if not cands:
             return word
         best = cands[0]
