@@ -215,7 +215,11 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
                             "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",
                             "clear the tools", "no tools in the way", "put other tools away",
                             "keep unnecessary tools away", "tools out of the way", "keep unneeded tools away",
-                            "keep the other tools away"),
+                            "keep the other tools away",
+                            # however the tools are kept or put away: "keep all other tools away from the board",
+                            # "put tools away after", "keep the other tools off the board", "no tools left lying"
+                            "tools away", "tools off the board", "take away the tools", "no tools left",
+                            "no tools are left"),
     },
 }
 

@@ -352,6 +352,9 @@ def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, 
      (D, "req", "keep tools away")),
     # ... a step verb beside a requirement is still a step.
     ("Drill a hole at the center. Gently, put one in.", (D, I), (I, "req", "slowly")),
+    # however the tools are put or kept away
+    ("Drill a hole at the center. Keep all other tools away from the board.", (D,), (D, "req", "keep tools away")),
+    ("Drill a hole at the center, keep the other tools off the board.", (D,), (D, "req", "keep tools away")),
 ])
 def test_a_requirement_clause_is_no_step(text: str, expected: tuple[str, ...], mes: tuple[str, str, str]) -> None:
     plan = _planner_with(_ContextDetector()).plan(text)

@@ -720,9 +720,22 @@ def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:
     for u in units:
         toks = [t.text.lower() for t in u.tokens]
         roots = {t.i for t in u.tokens if t.head == t.i}
-        if any(roots & set(range(m.start, m.end)) for m in LEXICON.find("req", toks)):
-            return True
+        for m in LEXICON.find("req", toks):
+            span = set(range(m.start, m.end))
+            if roots & span:
+                return True
+            # "Keep all other tools away from the board", "put tools away after": the requirement is the verb's
+            # object and complement, and the verb has no other argument ("put one in" has "one").
+            for r in roots:
+                args = [t for t in u.tokens if t.head == r and t.i != r and t.dep not in _NOT_ARGUMENTS]
+                if args and all(t.i in span for t in args if t.dep not in ("advmod", "npadvmod")) and any(
+                        t.i in span for t in args if t.dep in ("dobj", "obj")):
+                    return True
     return False
+
+
+#: Dependents of a verb that are not its arguments (for :func:`_only_a_requirement`).
+_NOT_ARGUMENTS = frozenset({"punct", "prep", "cc", "aux", "intj", "mark", "discourse"})
 
 
 #: "put the power drill at the center, drill a hole ...": readying the next step's tool.
