@@ -65,6 +65,10 @@ def test_a_pass_with_a_tool_is_its_step(planner, text: str, tool: str) -> None: 
 @pytest.mark.parametrize(("text", "tool", "not_tool"), [
     ("Wipe the center with the cloth, no, the rag.", "rag", "cloth"),
     ("Sweep the upper right with the broom, sorry, the sweeper.", "sweeper", "broom"),
+    # a tool refused is not the step's tool
+    ("Clean the center. Dont bother with the brush, just use the rag.", "rag", "brush"),
+    ("Clean the center with the air hose instead of the broom.", "air hose", "broom"),
+    ("Clean the center with the cloth, not the broom.", "cloth", "broom"),
 ])
 def test_a_tool_after_a_repair_corrects_the_tool(planner, text: str, tool: str,  # type: ignore[no-untyped-def]
                                                  not_tool: str) -> None:

@@ -748,7 +748,7 @@ def states_mes(text: str) -> bool:
         return True
     toks = words(t)
     tools = LEXICON.find("tool", toks)
-    return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(said_absent(m, toks) for m in tools))
+    return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(unusable(m, toks) for m in tools))
 
 
 #: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
@@ -780,6 +780,26 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     k = next((i for i, w in enumerate(linked) if w in ABSENT_WORDS), None)
     seems = k is not None and all(w in _LINKING_TO_ABSENT for w in linked[:k])
     return bool(ABSENT_WORDS & set(after)) or seems or negated_be or bool(ABSENT_BEFORE & before and not repaired)
+
+
+#: Words before a tool that refuse it ("don't bother with the brush", "instead of the broom", "not the rag").
+REFUSED_BEFORE = frozenset({"bother", "skip", "instead", "rather", "avoid", "not"})
+_DETERMINERS = frozenset({"the", "a", "an", "your", "that", "this", "with", "of", "than"})
+
+
+def unusable(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:
+    """Whether the text says the tool of mention ``m`` is not there (:func:`said_absent`) or is not to be used
+    ("Dont bother with the brush, just use the rag", "use the air hose instead of the broom", "not the rag").
+
+    >>> from exeplan.vocabulary import LEXICON
+    >>> toks = words("don't bother with the broom, use the air hose")
+    >>> [unusable(m, toks) for m in LEXICON.find("tool", toks)]
+    [True, False]
+    """
+    k = m.start - 1
+    while k >= 0 and toks[k] in _DETERMINERS:
+        k -= 1
+    return said_absent(m, toks, repaired) or (k >= 0 and toks[k] in REFUSED_BEFORE)
 
 
 

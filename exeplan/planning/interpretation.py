@@ -45,7 +45,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
-from exeplan.planning.disambiguation import Skeleton, corrected, said_absent
+from exeplan.planning.disambiguation import Skeleton, corrected, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
@@ -237,7 +237,7 @@ class Interpreter:
             return any(0 <= m.start - o.end <= 3 and not any(o.end <= b <= m.start for b in breaks)
                        for o in mentioned if o is not m)
 
-        tools = [m for m in corrected(mentioned, toks, breaks) if not said_absent(m, toks, repairs(m))]
+        tools = [m for m in corrected(mentioned, toks, breaks) if not unusable(m, toks, repairs(m))]
         tool = tools[0].value if tools else None
         if tool is None:
             taken_t = {i for m in lex.find("tool", toks) for i in range(m.start, m.end)}

@@ -27,6 +27,9 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozense
     >>> toks = words("wipe the bottom right, sorry, I mean the center")
     >>> [m.value for m in corrected(LEXICON.find("spot", toks), toks)]
     ['center']
+    >>> toks = words("wipe it with the cloth instead of the broom")
+    >>> [m.value for m in corrected(LEXICON.find("tool", toks), toks)]
+    ['cloth', 'broom']
 
     A bare "no" repairs inside its clause only: ``breaks`` are the word indices where another clause begins
     ("... with the brush. No cloth in the rack" takes nothing back; "... the bottom-right. Sorry, I mean the
@@ -47,7 +50,9 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozense
         # repairs nothing ("the brush, no, the broom" has its article between).
         absent_next = toks[nxt.start - 1:nxt.start] in (["no"], ["without"]) and not (
             (REPAIR_WORDS | FOCUS_WORDS) & (between - {"no"}))
-        if ((REPAIR_WORDS | FOCUS_WORDS) & between or contrast) and not absent_next:
+        # "with the air hose instead of the broom", "with the cloth, not the broom": the next one is refused.
+        refuses_next = lead[-2:] in (["instead", "of"], ["rather", "than"]) or lead[-1:] == ["not"]
+        if ((REPAIR_WORDS | FOCUS_WORDS) & between or contrast) and not absent_next and not refuses_next:
             continue  # "same as at the center, but at the upper right"
         out.append(m)
     return out
