@@ -111,3 +111,20 @@ def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step( 
 ])
 def test_a_cue_the_parser_cut_off_still_orders_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == expected
+
+
+HOLED = {"spots": {**BOARD["spots"], "bottom-right": {"dirty": False, "hole": True, "screw": False}}, "tools": TOOLS}
+
+
+@pytest.mark.parametrize("text", [
+    "Take one screw, place it into the bottom-right hole and drive it in with the screwdriver, firmly.",
+    "Pick up a screw, put it into the hole at the bottom right and drive it in with the screwdriver, firmly.",
+])
+def test_a_hole_something_goes_into_is_the_place_and_a_particle_verb_its_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, HOLED)
+    assert plan.subgoals == (I,)
+    assert {(I, "tool", "screwdriver"), (I, "req", "firmly")} <= set(plan.mentioned_mes)
+
+
+def test_drilling_into_a_hole_is_still_drilling(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Drill into the center and make the hole deep.", BOARD).subgoals == (D,)

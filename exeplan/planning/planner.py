@@ -462,9 +462,11 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
            and x.dep in ("amod", "advmod") for x in toks):
         return True
-    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole").
-    if token.dep == "pobj" and head.text.lower() in ("in", "into") and any(
-            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks):
+    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole"); "place it
+    # into the bottom-right hole": the hole a verb that drills nothing puts something into.
+    if token.dep == "pobj" and head.text.lower() in ("in", "into") and (any(
+            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks)
+            or (token.lemma.lower() == "hole" and _into_by_a_verb_of_no_drilling(head, toks))):
         return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         # the spot the hole or screw is "with": "the one", "the top right", "the spot"; the word just before
@@ -478,6 +480,14 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
         return True
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
+
+
+def _into_by_a_verb_of_no_drilling(prep: Any, toks: Sequence[Any]) -> bool:
+    """Whether the preposition ``prep`` ("in", "into") hangs on a verb that names no drilling ("place it into
+    the hole", "drive the screw into the hole"; not "drill into the hole")."""
+    verb = toks[prep.head] if 0 <= prep.head < len(toks) and prep.head != prep.i else None
+    return (verb is not None and verb.tag.startswith("VB")
+            and not any(m.value == DRILL for m in LEXICON.find("subgoal", [verb.lemma.lower()])))
 
 
 #: Verbs of keeping away before "clear": "keep clear", "stay clear of", "leave the driller clear of the board".
@@ -576,8 +586,22 @@ def _verb_subgoals(t: Any) -> set[str]:
 def step_words(text: str, units: Sequence[Any] = ()) -> set[str]:
     """The sub-goals a clause's own words name: its keywords outside tool names, and a verb that is also
     a tool ("brush the spot", "after you vacuum the area")."""
-    return set(own_keywords(text)) | {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
-                                      if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+    return (set(own_keywords(text)) | {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
+                                       if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+            | _particle_verb_steps(units))
+
+
+def _particle_verb_steps(units: Sequence[Any]) -> set[str]:
+    """The sub-goals of particle verbs said around their object ("drive it in", "blow the dust off"): the verb
+    and its particle (``prt``) together are a keyword of the lexicon ("drive in", "blow off")."""
+    out: set[str] = set()
+    for u in units:
+        toks = list(u.tokens)
+        for x in toks:
+            if x.dep == "prt" and 0 <= x.head < len(toks) and toks[x.head].tag.startswith("VB"):
+                phrase = [toks[x.head].lemma.lower(), x.text.lower()]
+                out.update(m.value for m in LEXICON.find("subgoal", phrase) if m.end - m.start == 2)
+    return out
 
 
 def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
