@@ -44,6 +44,17 @@ def test_a_goal_statement_plans_its_step(planner, text: str, subgoals: tuple) ->
     assert planner.plan(text, world).subgoals == subgoals
 
 
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a step framed as what comes ("the first step is ...") is a step, not a statement of state
+    ("Final step is putting the screw in upper-right. Before that, drill it.", (D, I)),
+    ("The first step is drilling a hole at the center. The next job is putting a screw in.", (D, I)),
+    # a cue without its comma before the step ("before that drill it": not "that drill")
+    ("Put a screw in the center. Before that drill it.", (D, I)),
+])
+def test_a_step_framed_as_what_comes_is_a_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, DIRTY).subgoals == subgoals
+
+
 @pytest.mark.parametrize(("text", "spot"), [
     ("I'd like the bottom right corner clean, please.", "bottom-right"),
     ("We would like the upper right spotless.", "upper-right"),

@@ -323,6 +323,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
                 and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
                 and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
+                # "Final step is putting the screw in", "the next job is drilling it": a step, not a state.
+                and not any(x.lemma.lower() in _STEP_FRAMES for x in subj)
                 and not any(x.tag == "MD" for x in toks)):
             return "a statement of state"
         # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
@@ -488,6 +490,10 @@ def _into_by_a_verb_of_no_drilling(prep: Any, toks: Sequence[Any]) -> bool:
     verb = toks[prep.head] if 0 <= prep.head < len(toks) and prep.head != prep.i else None
     return (verb is not None and verb.tag.startswith("VB")
             and not any(m.value == DRILL for m in LEXICON.find("subgoal", [verb.lemma.lower()])))
+
+
+#: Subjects that frame a step as what comes: "the first step is drilling", "final thing is putting the screw in".
+_STEP_FRAMES = frozenset({"step", "thing", "job", "task", "stage", "part"})
 
 
 #: Verbs of keeping away before "clear": "keep clear", "stay clear of", "leave the driller clear of the board".
