@@ -40,6 +40,11 @@ def planner():  # type: ignore[no-untyped-def]
     ("Clean the center, drill a hole there, then clean it once more.", None, (C, D, C)),
     # The same sub-goal at two spots is two steps.
     ("Clean the center, then clean the upper right.", None, (C, C)),
+    # A sequence said again as a summary is one sequence ...
+    ("drill a hole upper right and then clean up after. drill then clean. upper right", None, (D, C)),
+    ("Drill the center, then wipe it afterwards. So: drill, then wipe.", None, (D, C)),
+    # ... but a step ordered before a later mention of a goal's step goes before it.
+    ("Bottom right needs a hole. It is dirty so it should be cleaned before drilling.", None, (C, D)),
 ])
 def test_one_step_per_intended_action(planner, text: str, world: dict | None,  # type: ignore[no-untyped-def]
                                       expected: tuple[str, ...]) -> None:

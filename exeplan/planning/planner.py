@@ -1196,7 +1196,8 @@ class Planner:
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
-        kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events])
+        kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events],
+                    [e.sentence for e in skeleton.events])
         order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
         events = skeleton.events
         absorbed = {j for js in kept.values() for j in js}

@@ -40,6 +40,9 @@ Examples
 {0: [0], 1: [1], 2: [2]}
 >>> keep(["CleanSpot", "DrillHole", "CleanSpot", "DrillHole"], ["center"] * 4, World())  # the steps said twice
 {2: [0, 2], 3: [1, 3]}
+>>> steps = ["DrillHole", "CleanSpot", "DrillHole", "CleanSpot"]  # "drill, then clean up after. drill then clean."
+>>> keep(steps, ["center"] * 4, World(), sentences=[0, 0, 1, 1]), keep(steps, ["center"] * 4, World())
+({2: [0, 2], 3: [1, 3]}, {1: [1], 2: [0, 2], 3: [3]})
 >>> from exeplan.planning.conditions import AS_GIVEN
 >>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[AS_GIVEN, None])  # "make sure it's clean"
 {1: [0, 1]}
@@ -136,8 +139,8 @@ def _met(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
 
 
 def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
-         again: Sequence[bool] | None = None, conditional: Sequence[str | None] | None = None
-         ) -> dict[int, list[int]]:
+         again: Sequence[bool] | None = None, conditional: Sequence[str | None] | None = None,
+         sentences: Sequence[int] | None = None) -> dict[int, list[int]]:
     """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
     with the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at
     its spot that come before it (what they state, a spot or a tool, is said of that step)."""
@@ -150,12 +153,20 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     # nothing undoes a drill or an install, so whether they repeat needs no other answer).
     moved = {i for i in range(len(subgoals)) if not _UNDONE_BY[subgoals[i]]
              and _repeated_later(i, subgoals, spots, met, again, set())}
+    # Where a moved mention is said again in a later sentence: that repeat is the step already done, so it undoes
+    # nothing said with the first mention ("drill it, then clean up after. drill then clean": one drill, one clean).
+    done_at: dict[int, int] = {}
+    for i in sorted(moved, reverse=True) if sentences is not None else ():
+        j = _repeat_of(i, subgoals, spots, met)
+        if j is not None and sentences[j] > sentences[i]:
+            done_at[j] = i
     for i, sg in enumerate(subgoals):
         if met[i]:
             pending.append(i)
             described.add(i)
             continue
-        if _repeated_later(i, subgoals, spots, met, again, moved):
+        said_with = {j for j, m in done_at.items() if sentences is not None and sentences[m] == sentences[i] and m < i}
+        if _repeated_later(i, subgoals, spots, met, again, moved, said_with):
             pending.append(i)
             continue
         spot = spots[i]
@@ -164,13 +175,21 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     return kept
 
 
+def _repeat_of(i: int, subgoals: Sequence[str], spots: Sequence[str | None], met: Sequence[bool]) -> int | None:
+    """The next mention of mention ``i``'s step at its spot, if any."""
+    return next((j for j in range(i + 1, len(subgoals))
+                 if not met[j] and subgoals[j] == subgoals[i] and spots[j] == spots[i]), None)
+
+
 def _repeated_later(i: int, subgoals: Sequence[str], spots: Sequence[str | None], met: Sequence[bool],
-                    again: Sequence[bool] | None, moved: set[int]) -> bool:
+                    again: Sequence[bool] | None, moved: set[int], repeats: frozenset[int] | set[int] = frozenset()
+                    ) -> bool:
     """Whether mention ``i`` is said again later at its spot with nothing between that undoes it (rule 2; the
-    mentions in ``moved`` are done later, so they undo nothing here)."""
+    mentions in ``moved`` are done later, so they undo nothing here, and those in ``repeats`` repeat a step said
+    with ``i`` before it, so they undo nothing either)."""
     sg, spot = subgoals[i], spots[i]
     for j in range(i + 1, len(subgoals)):
-        if met[j] or j in moved:
+        if met[j] or j in moved or j in repeats:
             continue  # a description of the board, no repeat of the step ("..., then check it is clean")
         if spots[j] == spot and subgoals[j] in _UNDONE_BY[sg]:
             return False
