@@ -79,6 +79,10 @@ def test_keep_by_the_world() -> None:
     # "do that first" sends the step before it to the front.
     ("Screw one into the center. It's dusty, so sweep it, yeah, do that first.", (C, I)),
     ("Drill at the bottom right. Wipe it off, do it first.", (C, D)),
+    # "before you drill" after a clause of its own step belongs to the clause after it
+    ("Screw goes in the upper right. But first it needs a hole, and before you drill, clean it, it's dirty.",
+     (C, D, I)),
+    ("A screw at the center please. It needs a hole first, and before you drill, wipe the dust off.", (C, D, I)),
 ])
 def test_the_order_the_world_and_back_references_ask_for(planner, text: str,  # type: ignore[no-untyped-def]
                                                         expected: tuple[str, ...]) -> None:

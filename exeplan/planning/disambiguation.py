@@ -660,8 +660,9 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             j = i + 1 if i + 1 < len(order) and order[i + 1].sentence == ev.sentence else None
             k = i - 1 if i > 0 and order[i - 1].sentence == ev.sentence else None
             # A subordinate clause after a main clause belongs to it ("Wipe the spot before drilling,
-            # and wipe it again"); one that opens the sentence belongs to the clause after it.
-            main = k if k is not None else j
+            # and wipe it again"); one that opens the sentence belongs to the clause after it, and so does one
+            # after a clause of its own step ("it needs a hole, and before you drill, clean it").
+            main = k if k is not None and not (order[k].subgoal == ev.subgoal and j is not None) else j
             if main is not None:
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]
