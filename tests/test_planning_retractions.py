@@ -52,6 +52,19 @@ def test_a_repair_that_keeps_the_step(planner, text: str, subgoals: tuple) -> No
 
 
 @pytest.mark.parametrize(("text", "subgoals"), [
+    # a take-back by "no" that the parser cut off its waiver
+    ("clean the center. then maybe put a screw, no, forget the screw, just clean", (C,)),
+    ("Drill the center, then wipe it, no, forget the wiping.", (D,)),
+    # a step put off in its own clause ...
+    ("drill the center. you can clean after, or, hm, later, not now", (D,)),
+    # ... but a later step is no deferral
+    ("drill the center. you can clean it later.", (D, C)),
+])
+def test_a_take_back_across_a_cut_and_a_deferral_in_its_clause(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, BARE).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
     # a step the writer says they did not ask for
     ("drill the center, go slow. i was gonna say clean it after but never mind", (D,)),
     ("Put a screw in the upper right. I was going to ask you to sweep it first, but it is clean.", (I,)),

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from exeplan.planning.step_patterns import placeholders
 from exeplan.planning.word_patterns import WordPatterns
@@ -122,6 +123,18 @@ def _introduced(j: int, end: int, toks: Sequence[str], labels: Sequence[str], se
     return k if k < len(labels) and sentences[k] == sentences[j] and labels[k] in SUBGOALS else None
 
 
+def _spans(j: int, texts: Sequence[str], sentences: Sequence[int]) -> list[tuple[dict[str, Any], int, int]]:
+    """The repair phrases of clause ``j``, and a take-back by its first word that the parser cut off the waiver
+    after it ("then maybe put a screw, no | forget the screw"): matched over the clause and the next of its
+    sentence, kept when it starts in the clause."""
+    found = list(RETRACTIONS.spans(texts[j]))
+    if j + 1 < len(texts) and sentences[j + 1] == sentences[j]:
+        n = len(words(texts[j]))
+        found += [(p, start, end) for p, start, end in RETRACTIONS.spans(f"{texts[j]} {texts[j + 1]}")
+                  if p.get("span") and start < n < end]
+    return found
+
+
 def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[bool]:
     """For each clause of one instruction, whether its step is taken back by a repair after it.
 
@@ -138,7 +151,7 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
     out = [False] * len(texts)
     for j, text in enumerate(texts):
         toks = words(text)
-        for pattern, start, end in RETRACTIONS.spans(text):
+        for pattern, start, end in _spans(j, texts, sentences):
             kind = pattern["kind"]
             if kind == "deferral":
                 k = _deferred(j, start, toks, labels, sentences, out, own=bool(pattern.get("own_step_only")))
