@@ -105,6 +105,16 @@ def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step( 
      "it's dirty.", (C, D, I)),
     ("The upper right needs a hole. It is dirty, so it should be swept before drilling, and I want the dust gone "
      "when it's done.", (C, D, C)),
+    # a result said with "so" and a plain verb names no step, and the step before it keeps its "first"
+    ("Hole at upper right please. The spot looks dirty though, so air hose first so the bit goes into a clean "
+     "surface.", (C, D)),
+    ("Drill the upper right. Sweep it first so no dust is left in the hole.", (C, D)),
+    # ... but "so that comes first" is the step itself
+    ("I'd love a screw at the center. There's no hole yet, so that comes first with the drill, then the screw.",
+     (D, I)),
+    # "before" with a modal: beforehand
+    ("center make hole. before must be clean", (C, D)),
+    ("Drill the center. before it must be swept.", (C, D)),
     # "it" as the subject of a passive clause that names a step is no "before that" (the step just said)
     ("The upper right should get a hole, and the surface should be clean before it's drilled.", (C, D)),
     ("Drill the center. Once it is drilled, put a screw in.", (D, I)),

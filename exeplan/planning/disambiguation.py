@@ -127,8 +127,10 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                   "now that", "upon", "on completing", "on finishing"),
     "before-that": (r"before (?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|you do so)",
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
-                    # "so it should be cleaned before": an adverb at the clause's end (not "like before")
+                    # "so it should be cleaned before": an adverb at the clause's end (not "like before"), or
+                    # before a modal ("make hole. before must be clean")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
+                    r"before(?=\s+(?:it\s+)?(?:must|should|has to|have to|needs? to)\b)",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier",
                     # work-order style: "Drilling at centre. Prior cleaning of spot necessary."
                     r"prior(?! to)"),

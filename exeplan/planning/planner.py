@@ -372,8 +372,19 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     it has to be cleaned" ask for the step)."""
     kids = [x for x in toks if x.head == root.i and x.i != root.i]
     marks = {x.text.lower() for x in kids if x.dep in ("mark", "advmod") and x.i < root.i}
-    # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first")
-    purpose = "so" in marks and any(x.text.lower() == "that" and x.dep == "mark" for x in kids)
+    # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first"; but with a
+    # plain finite verb, no modal or "have to", it says what follows: "so the bit goes into a clean surface", "so
+    # no chips are left behind")
+    plain = root.tag in ("VBZ", "VBP", "VBD") or (root.tag == "VBN" and any(
+        x.dep == "auxpass" and x.tag in ("VBZ", "VBP", "VBD") for x in kids))
+    modal = any(x.tag == "MD" or x.lemma.lower() in ("have", "need") for x in kids if x.dep in ("aux", "auxpass"))
+    # ("so that comes first with the drill", "so drilling comes first": a step said as what comes, its subject
+    # the step)
+    step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
+        LEXICON.find("subgoal", [x.text.lower()]))) and x.lemma.lower() not in ("hole", "screw", "dirt")
+        for x in kids)
+    purpose = "so" in marks and (any(x.text.lower() == "that" and x.dep == "mark" for x in kids) or (
+        plain and not modal and not step_subject and root.lemma.lower() not in ("have", "need", "be")))
     if not (marks & _REASON_MARKS or purpose):
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
