@@ -606,6 +606,20 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         raise ValueError("one label per unit")
     texts = _rejoin_adverbs(texts)
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
+    events, dropped, extras, done_first = _events_of(texts, labels, sent, negated)
+    events = _with_continuations_merged(events)
+    order = _rule1_subordinate_clauses(list(events))
+    order = _with_subordinate_repeats_merged(order)
+    order, after_a_step = _rule2_before_that(order)
+    order = _rule3_first_and_finally(order, done_first, after_a_step)
+    order = _attach(order, extras)
+    return Skeleton(events=tuple(order), dropped=tuple(dropped))
+
+
+def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
+               negated: Sequence[bool] | None) -> tuple[list[Event], list[Event], list[tuple[int, str, int]], set[int]]:
+    """The units' steps in text order, the negated ones dropped, the clauses that only state MES or a spot
+    (``extras``) and the clauses that put the step before them first (:func:`skeleton_from_labels`)."""
     events: list[Event] = []
     dropped: list[Event] = []
     extras: list[tuple[int, str, int]] = []
@@ -632,7 +646,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         rest = (text[:k] + text[k + len(fragment):]).strip(" ,;") if k >= 0 else text
         ev = Event(label, (rest or text,), sent[pos], pos)
         events.extend([sub, ev] if cue == "after" else [ev, sub])
+    return events, dropped, extras, done_first
 
+
+def _with_continuations_merged(events: list[Event]) -> list[Event]:
+    """The steps with each clause that only continues its neighbour's step merged into it."""
     # A clause without a keyword of its own right after a step of its label continues it ("do it firmly").
     # ("take a drilling machine and make a hole": the first names only the tool).
     merged: list[Event] = []
@@ -647,10 +665,12 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             events[idx + 1] = Event(nxt.subgoal, (*nxt.texts, *ev.texts), nxt.sentence, ev.position)
         else:
             merged.append(ev)
-    events = merged
+    return merged
 
+
+def _rule1_subordinate_clauses(order: list[Event]) -> list[Event]:
+    """Rule 1: a subordinate clause ("before ...", "after ...") moves to its side of its main clause."""
     # Rule 1: subordinate clauses within a sentence.
-    order = list(events)
     i = 0
     while i < len(order):
         ev = order[i]
@@ -670,7 +690,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                     order[i], order[k] = order[k], order[i]
                     moved = True
         i += 2 if moved else 1
+    return order
 
+
+def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
+    """The steps with each subordinate clause that refers to a neighbouring step of its sub-goal merged into it."""
     # A subordinate clause next to a step of its own sub-goal (in execution order) refers to that step:
     # "Drill a hole. Once the hole is drilled, install ..." or "Before you drill, wipe. Then drill ...".
     # A subordinate clause after its main clause ("..., so clean it before you drill.") speaks within its
@@ -693,7 +717,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                 i += 1
             continue
         i += 1
+    return order
 
+
+def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
+    """Rule 2 ("before that", an opening "first" after a step); also the positions of those "first" clauses."""
     # Rule 2: "before that" moves a step before the step mentioned just before it. So does a clause that
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
@@ -706,7 +734,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         if before_that and order[i - 1].position < order[i].position:
             order[i - 1], order[i] = order[i], order[i - 1]
         i += 1
+    return order, after_a_step
 
+
+def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int]) -> list[Event]:
+    """Rule 3: "first" / "finally" (a stable sort by rank)."""
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
     # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
@@ -717,9 +749,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
                 and (_OPENS_FIRST.search(_norm(prev.texts[0])) or _OPENS_LAST.search(_norm(prev.texts[0])))):
             ranks[i] = ranks[i - 1]
-    order = [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
-    order = _attach(order, extras)
-    return Skeleton(events=tuple(order), dropped=tuple(dropped))
+    return [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
 
 
 # "For this use the soft brush", "You will need the drilling arm", "Do it slowly", "and keep the tools
