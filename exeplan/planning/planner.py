@@ -261,97 +261,117 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
         return "a statement of what the board lacks so far"
     for u in units:
-        toks = list(u.tokens)
-        root = next((x for x in toks if x.head == x.i), None)
-        if root is None:
-            continue
-        kids = [x for x in toks if x.head == root.i and x.i != root.i]
-        subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
-        subj_words = {x.text.lower() for x in subj}
-        aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
-        # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
-        # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
-        if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
-            return "a recollection of earlier work"
-        # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
-        asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
-        other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
-        if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
-            return "chit-chat (first person, future)"
-        # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
-        # with a subject before the verb that is not the robot addressed ("you").
-        # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
-        past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
-                and root.text.lower() not in STEP_VERBS)
-        # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
-        # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
-        if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
-                and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
-            return "chit-chat (past tense)"
-        # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
-        # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
-        if not asked and _gives_a_reason(root, toks, label):
-            return "a reason or a purpose"
-        # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
-        named = [x for x in toks if _names_step(x, label)]
-        if named and not asked and all(_describes_a_spot(x, toks) for x in named):
-            return "a spot described by its hole or screw"
-        # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
-        if named and all(_keeps_clear(x, toks) for x in named):
-            return "keeping clear of a spot"
-        # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
-        # is no step for the robot.
-        if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
-                             and toks[x.head].tag in ("VBP", "VBD", "VBZ") and _names_step(toks[x.head], label)
-                             and not any(y.head == x.head and y.tag == "MD" for y in toks) for x in toks):
-            return "the speaker's own step"
-        # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
-        # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
-        # imperative "be careful" is a VB).
-        # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
-        # its verb for an adjective ("it's dirty so clean/JJ it").
-        slipped = bool(matched_steps([u]))
-        if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
-                and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
-                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
-                            and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
-            return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
-        # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
-        # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
-        be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
-                  and x.tag in ("VBZ", "VBP", "VBD")]
-        if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
-                and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
-                and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
-                and not any(x.tag == "MD" for x in toks)):
-            return "a statement of state"
-        # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
-        tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
-            and not LEXICON.find("spot", text)
-        # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
-        # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
-        if tools_only:
-            verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
-                     and LEXICON.find("subgoal", [x.text.lower()])]
-            # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
-            repaired = {o.i for o in toks if REPAIR_WORDS & {x.text.lower() for x in toks[max(0, o.i - 3):o.i]}}
-            if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
-                                 and o.i not in repaired for o in toks) for v in verbs):
-                return "a cleaning verb with a tool as its object"
-        # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
-        # ("give it a brush" gives the brush to the spot: the step, not the tool moved.)
-        to_the_spot = any(x.dep == "dative" and x.text.lower() not in ("me", "us", "him", "her") for x in kids)
-        if (tools_only and not to_the_spot and root.lemma.lower() not in _TOOL_USE
-                and not LEXICON.find("subgoal", [root.text.lower()])
-                and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
-                        for o in kids)):
-            return "the tools moved, not the spot cleaned"
-        if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
-            objs = [x for x in kids if x.dep == "dobj"]
-            if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
-                    "screw" in x.text.lower() or x.text.lower() in ("it", "one", "them", "bolt") for x in toks
-                    if x.dep in ("dobj", "pobj", "compound")):
-                return "an install verb with a tool or part as object"
+        reason = _unit_distractor_reason(u, text, label)
+        if reason is not None:
+            return reason
+    return None
+
+
+
+def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
+    """Why one parsed unit of ``text`` is no step ``label`` (:func:`distractor_reason`), or None."""
+    toks = list(u.tokens)
+    root = next((x for x in toks if x.head == x.i), None)
+    if root is None:
+        return None
+    kids = [x for x in toks if x.head == root.i and x.i != root.i]
+    subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
+    subj_words = {x.text.lower() for x in subj}
+    aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
+    # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
+    # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
+    if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
+        return "a recollection of earlier work"
+    # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
+    asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
+    other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
+    if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
+        return "chit-chat (first person, future)"
+    # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
+    # with a subject before the verb that is not the robot addressed ("you").
+    # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
+    past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
+            and root.text.lower() not in STEP_VERBS)
+    # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
+    # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
+    if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
+            and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
+        return "chit-chat (past tense)"
+    # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
+    # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
+    if not asked and _gives_a_reason(root, toks, label):
+        return "a reason or a purpose"
+    # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
+    named = [x for x in toks if _names_step(x, label)]
+    if named and not asked and all(_describes_a_spot(x, toks) for x in named):
+        return "a spot described by its hole or screw"
+    # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
+    if named and all(_keeps_clear(x, toks) for x in named):
+        return "keeping clear of a spot"
+    # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
+    # is no step for the robot.
+    if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
+                         and toks[x.head].tag in ("VBP", "VBD", "VBZ") and _names_step(toks[x.head], label)
+                         and not any(y.head == x.head and y.tag == "MD" for y in toks) for x in toks):
+        return "the speaker's own step"
+    return _state_reason(u, root, kids, subj, toks, asked) or _tool_reason(text, label, root, kids, toks)
+
+
+def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], toks: Sequence[Any],
+                  asked: bool) -> str | None:
+    """A statement of state (:func:`distractor_reason`), or None."""
+    # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
+    # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
+    # imperative "be careful" is a VB).
+    # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
+    # its verb for an adjective ("it's dirty so clean/JJ it").
+    slipped = bool(matched_steps([u]))
+    if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
+            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
+            and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
+                        and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
+        return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
+    # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
+    # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
+    be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
+              and x.tag in ("VBZ", "VBP", "VBD")]
+    if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
+            and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
+            and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
+            and not any(x.tag == "MD" for x in toks)):
+        return "a statement of state"
+    return None
+
+
+def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Sequence[Any]) -> str | None:
+    """A cleaning or install verb whose objects are tools, or tools moved (:func:`distractor_reason`), or None."""
+    # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
+    tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
+        and not LEXICON.find("spot", text)
+    # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
+    # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
+    if tools_only:
+        verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
+                 and LEXICON.find("subgoal", [x.text.lower()])]
+        # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
+        repaired = {o.i for o in toks if REPAIR_WORDS & {x.text.lower() for x in toks[max(0, o.i - 3):o.i]}}
+        if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
+                             and o.i not in repaired for o in toks) for v in verbs):
+            return "a cleaning verb with a tool as its object"
+    # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
+    # ("give it a brush" gives the brush to the spot: the step, not the tool moved.)
+    to_the_spot = any(x.dep == "dative" and x.text.lower() not in ("me", "us", "him", "her") for x in kids)
+    if (tools_only and not to_the_spot and root.lemma.lower() not in _TOOL_USE
+            and not LEXICON.find("subgoal", [root.text.lower()])
+            and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
+                    for o in kids)):
+        return "the tools moved, not the spot cleaned"
+    if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
+        objs = [x for x in kids if x.dep == "dobj"]
+        if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
+                "screw" in x.text.lower() or x.text.lower() in ("it", "one", "them", "bolt") for x in toks
+                if x.dep in ("dobj", "pobj", "compound")):
+            return "an install verb with a tool or part as object"
     return None
 
 
