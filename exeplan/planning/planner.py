@@ -1054,6 +1054,17 @@ class Planner:
             labels = [checked_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
             wished = _wishes(parsed)
             labels = [wished.get(u.key, lab) if lab == OTHER else lab for u, lab in zip(units, labels, strict=True)]
+        per_unit, part_units, pending = self._cut_units(parsed, labels)
+        if pending:
+            self._label_parts(pending, per_unit, part_units)
+        return [self._skeleton_of(p, rows, prow, wished)
+                for p, rows, prow in zip(parsed, per_unit, part_units, strict=True)]
+
+    def _cut_units(self, parsed: Sequence[ParsedInstruction], labels: Sequence[str]
+                   ) -> tuple[list[list[tuple[str, list[tuple[str, str]]]]], list[list[list[list[Any]]]],
+                              list[tuple[int, int, int, str]]]:
+        """Each unit cut where it may hold two steps (:meth:`skeletons`): its parts with the unit's label,
+        their parsed units, and the parts still to be labelled on their own."""
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
@@ -1075,89 +1086,95 @@ class Planner:
                 prow.append([[u] for _ in parts])
             per_unit.append(rows)
             part_units.append(prow)
-        if pending:
-            assert self.parser is not None
-            sub = self.parser.parse_instructions([t for *_, t in pending])
-            sub_units = [list(s.units) for s in sub]
-            flat = [u for us in sub_units for u in us]
-            sub_labels = self.detector.predict(flat) if flat else []
-            j = 0
-            for (pi, ui, pj, text), us in zip(pending, sub_units, strict=True):
-                got = sub_labels[j:j + len(us)]
-                j += len(us)
-                label = next((g for g in got if g in SUBGOALS), OTHER)
-                if self.keyword_check:
-                    label = checked_label(text, label, us)
-                # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
-                # conjunct of a step is one ("it has to be cleaned | and drilled first").
-                bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
-                if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
-                    before, before_label = per_unit[pi][ui][1][pj - 1]
-                    per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
-                if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
-                    label = OTHER  # "the hole is already there | and clean": the state goes on
-                if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
-                    label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
-                per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
-                part_units[pi][ui][pj] = us
-        out = []
-        for p, rows, prow in zip(parsed, per_unit, part_units, strict=True):
-            texts: list[str] = []
-            labs: list[str] = []
-            sents: list[int] = []
-            negs: list[bool] = []
-            off_board = not LEXICON.find("spot", p.text)
-            sentence_texts = split_sentences(p.text)
-            previous: Any = None
-            for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
-                # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
-                # before it (the pieces of one unit do so in the cutting above).
-                if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
-                        and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
-                        and _bare_conjunct_step(f"and {u.text}") is not None):
-                    texts[-1] = f"{texts[-1]} and {u.text}"
-                previous = u
-                if len(parts) > 1:
-                    glued, gunits = _glue(parts, pus)  # type: ignore[misc]
-                else:
-                    glued, gunits = parts, pus
-                # The pieces that name the step, parsed on their own: a statement of state glued to them
-                # ("Bottom right is dirty, so first clean with brush") does not veto the step.
-                pieces = [(t, pu) for (t, lab), pu in zip(parts, pus, strict=True) if lab in SUBGOALS] \
-                    if len(parts) > 1 else []
-                if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
-                    # (or the step a piece named in a unit the detector saw as a whole as Other:
-                    # "here are the steps: punch a small hole").
-                    glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
-                    gunits = [[u]]
-                else:
-                    pieces = []
-                for (text, lab), us in zip(glued, gunits, strict=True):
-                    # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
-                    # brush over it first" states the board, the brush is still the step.
-                    own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
-                           ] if len(glued) > 1 else []
-                    if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
-                            text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
-                                                                   for t, pu in [*pieces, *own]):
-                        lab = OTHER  # the planner's consistency check vetoes the detector's step
-                    if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
-                        lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
-                    texts.append(text)
-                    labs.append(lab)
-                    sents.append(u.sentence_index)
-                    # The parse's negation of the piece's own keyword ("No drilling is needed").
-                    negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
-                        negated_by_parse(x.tokens, lab) for x in us
-                        if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+        return per_unit, part_units, pending
+
+    def _label_parts(self, pending: Sequence[tuple[int, int, int, str]],
+                     per_unit: list[list[tuple[str, list[tuple[str, str]]]]],
+                     part_units: list[list[list[list[Any]]]]) -> None:
+        """Label the cut parts on their own (parsed anew, one detector call), in place (:meth:`skeletons`)."""
+        assert self.parser is not None
+        sub = self.parser.parse_instructions([t for *_, t in pending])
+        sub_units = [list(s.units) for s in sub]
+        flat = [u for us in sub_units for u in us]
+        sub_labels = self.detector.predict(flat) if flat else []
+        j = 0
+        for (pi, ui, pj, text), us in zip(pending, sub_units, strict=True):
+            got = sub_labels[j:j + len(us)]
+            j += len(us)
+            label = next((g for g in got if g in SUBGOALS), OTHER)
             if self.keyword_check:
-                texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
-                labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
-                texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
-                texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
-                negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
-            out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
-        return out
+                label = checked_label(text, label, us)
+            # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
+            # conjunct of a step is one ("it has to be cleaned | and drilled first").
+            bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
+            if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
+                before, before_label = per_unit[pi][ui][1][pj - 1]
+                per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
+            if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
+                label = OTHER  # "the hole is already there | and clean": the state goes on
+            if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
+                label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
+            per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
+            part_units[pi][ui][pj] = us
+
+    def _skeleton_of(self, p: ParsedInstruction, rows: list[tuple[str, list[tuple[str, str]]]],
+                     prow: list[list[list[Any]]], wished: Mapping[str, str]) -> Skeleton:
+        """One instruction's skeleton from its labelled parts (:meth:`skeletons`)."""
+        texts: list[str] = []
+        labs: list[str] = []
+        sents: list[int] = []
+        negs: list[bool] = []
+        off_board = not LEXICON.find("spot", p.text)
+        sentence_texts = split_sentences(p.text)
+        previous: Any = None
+        for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
+            # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
+            # before it (the pieces of one unit do so in the cutting above).
+            if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
+                    and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
+                    and _bare_conjunct_step(f"and {u.text}") is not None):
+                texts[-1] = f"{texts[-1]} and {u.text}"
+            previous = u
+            if len(parts) > 1:
+                glued, gunits = _glue(parts, pus)  # type: ignore[misc]
+            else:
+                glued, gunits = parts, pus
+            # The pieces that name the step, parsed on their own: a statement of state glued to them
+            # ("Bottom right is dirty, so first clean with brush") does not veto the step.
+            pieces = [(t, pu) for (t, lab), pu in zip(parts, pus, strict=True) if lab in SUBGOALS] \
+                if len(parts) > 1 else []
+            if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
+                # (or the step a piece named in a unit the detector saw as a whole as Other:
+                # "here are the steps: punch a small hole").
+                glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
+                gunits = [[u]]
+            else:
+                pieces = []
+            for (text, lab), us in zip(glued, gunits, strict=True):
+                # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
+                # brush over it first" states the board, the brush is still the step.
+                own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
+                       ] if len(glued) > 1 else []
+                if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
+                        text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
+                                                               for t, pu in [*pieces, *own]):
+                    lab = OTHER  # the planner's consistency check vetoes the detector's step
+                if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
+                    lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
+                texts.append(text)
+                labs.append(lab)
+                sents.append(u.sentence_index)
+                # The parse's negation of the piece's own keyword ("No drilling is needed").
+                negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
+                    negated_by_parse(x.tokens, lab) for x in us
+                    if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+        if self.keyword_check:
+            texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
+            labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
+            texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
+            texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
+            negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
+        return skeleton_from_labels(texts, labs, sents, negated=negs)
 
     def task_of(self, skeleton: Skeleton) -> str | None:
         """``argmax_y W_y . phi(x)``; None when the instruction grounds no formula."""
