@@ -18,10 +18,6 @@ PACKAGE = ROOT / "exeplan"
 #: The longest a function may be, in lines from its ``def`` (decorators included) to its last line.
 MAX_FUNCTION_LINES = 80
 
-#: Parts of the package whose long functions are other people's work in progress (issue 20 is split
-#: between helpers): each entry is a path prefix relative to ``exeplan/``. Shrink this as they land.
-NOT_YET = ("planning/", "commands/", "dashboards/", "evaluation/reproduce.py")
-
 
 def module_name(path: Path) -> str:
     """The dotted name of the module at ``path`` (a package's ``__init__.py`` is the package)."""
@@ -150,7 +146,7 @@ def test_the_graph_sees_imports_inside_functions(tmp_path: Path) -> None:
     assert found == ["exeplan.x"]  # the local import counts, the type checker's does not
 
 
-#: Cycles inside the parts still being reworked (see NOT_YET), as module lists; remove an entry as it is broken.
+#: Cycles still to be broken, as module lists; remove an entry as it is broken.
 KNOWN_CYCLES: list[list[str]] = []
 
 
@@ -169,8 +165,8 @@ def test_the_length_counts_decorators_and_nested_functions() -> None:
     assert got == {"A.f": 4, "A.f.g": 2}
 
 
-def test_no_function_over_80_lines_outside_the_parts_still_being_split() -> None:
-    long = [f"{rel}:{name} ({n} lines)" for n, rel, name in long_functions() if not rel.startswith(NOT_YET)]
+def test_no_function_over_80_lines_in_the_package() -> None:
+    long = [f"{rel}:{name} ({n} lines)" for n, rel, name in long_functions()]
     assert long == []
 
 

@@ -174,6 +174,26 @@ def lab_sets_section(ws: Workspace, tables: Mapping[str, Any], ci: Any) -> None:
 
 
 def tables_section(ws: Workspace) -> None:
+    got = _tables_and_intervals(ws)
+    if got is None:
+        return
+    tables, ci = got
+    _headline(tables)
+    lab_sets_section(ws, tables, ci)
+    beyond = ci.get("beyond") if isinstance(ci, Mapping) else None
+    _beyond_the_paper(tables, ci, beyond)
+    t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
+    with t3:
+        _table3_tab(tables, ci, beyond)
+    with t4:
+        _table4_tab(tables, ci, beyond)
+    with t5:
+        _table5_tab(tables, ci)
+    st.caption("Our numbers are on the simulated crowd and lab set; the paper's are on its AMT corpus.")
+
+
+def _tables_and_intervals(ws: Workspace) -> tuple[Any, Any] | None:
+    """``tables.json`` (or the annotation stage's Table 3 in its place) and the intervals; None: nothing yet."""
     tables = read_json(Artifacts(ws).tables())
     ci_path = ci_file(ws)
     ci = read_json(ci_path) if ci_path else None
@@ -185,9 +205,14 @@ def tables_section(ws: Workspace) -> None:
                        "lab set), without confidence intervals.")
             tables = {"table3": annotation["table3"]}
         else:
-            return
+            return None
     elif ci is None:
         st.caption("No confidence-interval file in reports/ yet; intervals are left out.")
+    return tables, ci
+
+
+def _headline(tables: Any) -> None:
+    """The executable share of each method, and the lab set the tables are on."""
     if isinstance(tables, Mapping) and isinstance(tables.get("executability"), Mapping):
         ex = tables["executability"]
         cols = st.columns(len(METHODS))
@@ -199,8 +224,10 @@ def tables_section(ws: Workspace) -> None:
     lab = tables.get("lab") if isinstance(tables, Mapping) else None
     if isinstance(lab, Mapping):
         st.caption(f"On the {md_escape(str(lab.get('name')))} lab set ({lab.get('n')} instructions).")
-    lab_sets_section(ws, tables, ci)
-    beyond = ci.get("beyond") if isinstance(ci, Mapping) else None
+
+
+def _beyond_the_paper(tables: Any, ci: Any, beyond: Any) -> None:
+    """What the report adds to the paper: validated plans, the orderings, held-out Table 3, HuRIC."""
     if isinstance(beyond, Mapping):
         rows = [{"method": m, "executable and reaching the gold goal": v.get("executable_and_correct"),
                  "validated in simulation": v.get("validated_proportion")}
@@ -225,47 +252,51 @@ def tables_section(ws: Workspace) -> None:
         st.markdown(f"**False detections on HuRIC's {n} real robot commands** (beyond the paper: almost all lie "
                     "outside the drill / clean / install domain, so a sub-goal found is nearly always false)")
         show_table(huric_frame(huric), key="t3.huric")
-    t3, t4, t5 = st.tabs(["Table 3: formula detection", "Table 4: plan identification", "Table 5: MES mapping"])
-    with t3:
-        table3 = tables.get("table3", {})
-        if not table3:
-            not_yet("Table 3", "exeplan reproduce")
-        unchecked = beyond.get("table3_without_checks") if isinstance(beyond, Mapping) else None
-        if isinstance(unchecked, Mapping) and unchecked:
-            st.markdown("**Averages without the planner's keyword checks** (what each detector contributes itself)")
-            show_table(pd.DataFrame([{"detector": k, "precision": v.get("precision"), "recall": v.get("recall")}
-                                     for k, v in unchecked.items()]), key="t3.unchecked")
-        for clf in ("SVM", "NB"):
-            for space in ("TC", "nonTC"):
-                ours = table3.get(clf, {}).get(space)
-                if ours:
-                    st.markdown(f"**{clf}, {space} features**")
-                    show_table(side_by_side(ours, ("table3", clf, space), T3_ROWS, ("precision", "recall"), ci),
-                               key=f"t3.{clf}.{space}")
-    with t4:
-        table4 = tables.get("table4", {})
-        if not table4:
-            not_yet("Table 4", "exeplan reproduce")
-        bound = beyond.get("gold_formulas") if isinstance(beyond, Mapping) else None
-        if isinstance(bound, Mapping):
-            st.caption(f"With the gold sub-goals, the same MLN weights reach precision {bound['precision']:.2f} and "
-                       f"recall {bound['recall']:.2f}: the bound of plan identification from formulas alone (some "
-                       "sub-goal sequences fit two tasks).")
-        for m in METHODS:
-            if table4.get(m):
-                st.markdown(f"**{m}**")
-                show_table(side_by_side(table4[m], ("table4", m), TASK_ROWS, ("precision", "recall"), ci),
-                           key=f"t4.{m}")
-    with t5:
-        table5 = tables.get("table5", {})
-        if not table5:
-            not_yet("Table 5", "exeplan reproduce")
-        for m in METHODS:
-            if table5.get(m):
-                st.markdown(f"**{m}**")
-                show_table(side_by_side(table5[m], ("table5", m), TASK_ROWS,
-                                        ("mes_precision", "mes_recall", "executable_proportion"), ci), key=f"t5.{m}")
-    st.caption("Our numbers are on the simulated crowd and lab set; the paper's are on its AMT corpus.")
+
+
+def _table3_tab(tables: Any, ci: Any, beyond: Any) -> None:
+    table3 = tables.get("table3", {})
+    if not table3:
+        not_yet("Table 3", "exeplan reproduce")
+    unchecked = beyond.get("table3_without_checks") if isinstance(beyond, Mapping) else None
+    if isinstance(unchecked, Mapping) and unchecked:
+        st.markdown("**Averages without the planner's keyword checks** (what each detector contributes itself)")
+        show_table(pd.DataFrame([{"detector": k, "precision": v.get("precision"), "recall": v.get("recall")}
+                                 for k, v in unchecked.items()]), key="t3.unchecked")
+    for clf in ("SVM", "NB"):
+        for space in ("TC", "nonTC"):
+            ours = table3.get(clf, {}).get(space)
+            if ours:
+                st.markdown(f"**{clf}, {space} features**")
+                show_table(side_by_side(ours, ("table3", clf, space), T3_ROWS, ("precision", "recall"), ci),
+                           key=f"t3.{clf}.{space}")
+
+
+def _table4_tab(tables: Any, ci: Any, beyond: Any) -> None:
+    table4 = tables.get("table4", {})
+    if not table4:
+        not_yet("Table 4", "exeplan reproduce")
+    bound = beyond.get("gold_formulas") if isinstance(beyond, Mapping) else None
+    if isinstance(bound, Mapping):
+        st.caption(f"With the gold sub-goals, the same MLN weights reach precision {bound['precision']:.2f} and "
+                   f"recall {bound['recall']:.2f}: the bound of plan identification from formulas alone (some "
+                   "sub-goal sequences fit two tasks).")
+    for m in METHODS:
+        if table4.get(m):
+            st.markdown(f"**{m}**")
+            show_table(side_by_side(table4[m], ("table4", m), TASK_ROWS, ("precision", "recall"), ci),
+                       key=f"t4.{m}")
+
+
+def _table5_tab(tables: Any, ci: Any) -> None:
+    table5 = tables.get("table5", {})
+    if not table5:
+        not_yet("Table 5", "exeplan reproduce")
+    for m in METHODS:
+        if table5.get(m):
+            st.markdown(f"**{m}**")
+            show_table(side_by_side(table5[m], ("table5", m), TASK_ROWS,
+                                    ("mes_precision", "mes_recall", "executable_proportion"), ci), key=f"t5.{m}")
 
 
 # --- plans of the lab set ------------------------------------------------------------------------
