@@ -11,6 +11,7 @@ import pytest
 from exeplan.annotation import stage
 from exeplan.annotation.huric import false_detections, huric_folder, parser_accuracy, read_huric
 from exeplan.annotation.parsing import Parser
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.workspace import Workspace
 
 HURIC = huric_folder()
@@ -58,7 +59,7 @@ def test_split_is_stratified_and_disjoint(corpus: stage.LabelledCorpus) -> None:
 def test_self_trained_detector_on_the_lab_set(ws: Workspace, run: stage.SelfTrainRun) -> None:
     assert run.result.final_precision >= 0.85
     assert run.pool_gold_agreement >= 0.85
-    table = stage.lab_table(stage.read_lab(ws), run.detector, Parser(ws, progress=False))
+    table = stage.lab_table(stage.read_lab(Artifacts(ws).generated_lab()), run.detector, Parser(ws, progress=False))
     subgoals = [table[s] for s in ("CleanSpot", "DrillHole", "InstallScrew") if s in table]
     assert np.mean([t["precision"] for t in subgoals]) >= 0.85
     assert np.mean([t["recall"] for t in subgoals]) >= 0.85

@@ -223,11 +223,11 @@ def selftrain_all(corpus: LabelledCorpus, split: Split, specs: Sequence[tuple[st
 
 # --- the lab set ------------------------------------------------------------------------------------
 
-def read_lab(workspace: Workspace) -> list[dict[str, Any]]:
-    p = workspace.crowd / "lab.jsonl"  # the generated lab set (exeplan.pipeline.artifacts names it too)
-    if not p.exists():
-        raise FileNotFoundError(f"{p} does not exist: run the simulated crowd first")
-    return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+def read_lab(path: Path) -> list[dict[str, Any]]:
+    """The generated lab set's records (``Artifacts(ws).generated_lab()``), one JSON object a line."""
+    if not path.exists():
+        raise FileNotFoundError(f"{path} does not exist: run the simulated crowd first")
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
 
 
 def lab_predictions(records: Sequence[dict[str, Any]], detector: SubgoalDetector, parser: Parser
@@ -262,13 +262,40 @@ def lab_table(records: Sequence[dict[str, Any]], detector: SubgoalDetector, pars
     return formula_detection(gold, predicted)
 
 
-def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 7, n_seed: int = 50,
+#: The modes of Algorithm 1 that :func:`compare_modes` runs side by side, the reference first.
+MODES = ("faithful", "fast", "batch")
+
+
+def compare_modes(workspace: Workspace, out: Path, *, parser: Parser, source: str = "gold", seed: int = 7,
+                  n_seed: int = 50, n_unlabelled: int = 4000, n_test: int = 50, C: float = 1.0,
+                  eval_every: int = 100, track: bool = True, log: Log = print,
+                  progress: bool = False) -> dict[str, dict[str, Any]]:
+    """Algorithm 1 (SVM, TC) in each of :data:`MODES` on one split, written to ``out`` as JSON.
+
+    Returns, per mode, its seconds, fits, final test precision, the crowd pool's agreement with the gold,
+    and the share of pool labels equal to the faithful mode's.
+    """
+    corpus = labelled_corpus(workspace, parser, source, log=log)
+    split = split_for_selftrain(corpus, np.random.default_rng(seed), n_seed, n_unlabelled, n_test)
+    runs = {m: run_selftrain(corpus, split, mode=m, C=C, eval_every=eval_every, workspace=workspace, track=track,
+                             progress=progress, log=log) for m in MODES}
+    base = runs[MODES[0]].result
+    summary = {m: {"seconds": r.result.seconds, "fits": r.result.n_fits,
+                   "agreement_with_faithful": float(np.mean(r.result.labels == base.labels)) if m != MODES[0] else 1.0,
+                   "final_test_precision": r.result.final_precision, "pool_gold_agreement": r.pool_gold_agreement}
+               for m, r in runs.items()}
+    atomic_write_json(out, summary)
+    return summary
+
+
+def table3(workspace: Workspace, lab: Path, *, parser: Parser | None = None, seed: int = 7, n_seed: int = 50,
            n_unlabelled: int = 4000, n_test: int = 50, mode: str = "fast", source: str = "gold",
            eval_every: int = 100, C: float = 1.0, alpha: float = 0.1, track: bool = True,
            log: Log = print, jobs: int | None = None, progress: bool = False) -> dict[str, Any]:
     """The paper's Table 3 on the simulated lab set: SVM / NB x TC / nonTC, each self-trained.
 
-    The same seeds, pool and test units serve all four detectors, self-trained on ``jobs`` processes
+    ``lab`` is the generated lab set (``Artifacts(ws).generated_lab()``). The same seeds, pool and test
+    units serve all four detectors, self-trained on ``jobs`` processes
     (default: all cores; the same results for any number), with a progress bar each if ``progress``.
     Detectors are saved as
     ``models/annotation/detector-<clf>-<features>.json``; the tables as
@@ -278,7 +305,7 @@ def table3(workspace: Workspace, *, parser: Parser | None = None, seed: int = 7,
     corpus = labelled_corpus(workspace, parser, source, log)
     rng = np.random.default_rng(seed)
     split = split_for_selftrain(corpus, rng, n_seed, n_unlabelled, n_test)
-    records = read_lab(workspace)
+    records = read_lab(lab)
     out: dict[str, Any] = {"SVM": {}, "NB": {}}
     curves: dict[str, Any] = {}
 

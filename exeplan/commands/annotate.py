@@ -155,7 +155,6 @@ def _selftrain(args: argparse.Namespace) -> int:
 
     from exeplan.annotation import stage
     from exeplan.annotation.parsing import Parser
-    from exeplan.workspace import atomic_write_json
 
     ws = workspace_of(args)
     art = Artifacts(ws)
@@ -165,26 +164,20 @@ def _selftrain(args: argparse.Namespace) -> int:
     bar = bar_enabled(args.quiet)
     try:
         if args.compare:
-            corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
-            split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
-                                              args.n_unlabelled, args.n_test)
-            runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
-                                           workspace=ws, track=not args.no_track, progress=bar, log=report.log)
-                    for m in ("faithful", "fast", "batch")}
-            base = runs["faithful"].result
-            summary = {}
-            for m, r in runs.items():
-                agree = float(np.mean(r.result.labels == base.labels)) if m != "faithful" else 1.0
-                summary[m] = {"seconds": r.result.seconds, "fits": r.result.n_fits, "agreement_with_faithful": agree,
-                              "final_test_precision": r.result.final_precision,
-                              "pool_gold_agreement": r.pool_gold_agreement}
-                report.say(f"{m:9}: {r.result.seconds:8.1f} s, {r.result.n_fits:5d} fits, labels = faithful on "
-                           f"{agree:.4f}, final test precision {r.result.final_precision:.3f}")
-            path = atomic_write_json(ws.reports / "annotation_selftrain_modes.json", summary)
-            report.summary({"command": "annotate selftrain", "compare": summary, "report": path})
+            from exeplan.pipeline.config import ReproduceConfig
+            from exeplan.pipeline.stages import Context, run_selftrain_modes
+
+            config = ReproduceConfig(seed=args.seed, n_seed=args.n_seed, n_unlabelled=args.n_unlabelled,
+                                     n_test=args.n_test, detector_C=args.C)
+            summary = run_selftrain_modes(Context(ws, config, progress=bar, _parser=parser), source=args.labels,
+                                          eval_every=args.eval_every, track=not args.no_track, log=report.log)
+            for m, r in summary.items():
+                report.say(f"{m:9}: {r['seconds']:8.1f} s, {r['fits']:5d} fits, labels = faithful on "
+                           f"{r['agreement_with_faithful']:.4f}, final test precision {r['final_test_precision']:.3f}")
+            report.summary({"command": "annotate selftrain", "compare": summary, "report": art.selftrain_modes()})
             return 0
         if args.classifier == "all" and args.features == "all":
-            table = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
+            table = stage.table3(ws, art.generated_lab(), parser=parser, seed=args.seed, n_seed=args.n_seed,
                                   n_unlabelled=args.n_unlabelled, n_test=args.n_test, mode=args.mode,
                                   source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
                                   track=not args.no_track, jobs=args.jobs, progress=bar, log=report.log)
@@ -196,7 +189,7 @@ def _selftrain(args: argparse.Namespace) -> int:
         corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
         split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                           args.n_unlabelled, args.n_test)
-        records = stage.read_lab(ws) if art.generated_lab().exists() else None
+        records = stage.read_lab(art.generated_lab()) if art.generated_lab().exists() else None
         clfs = ("svm", "nb") if args.classifier == "all" else (args.classifier,)
         feats = ("tc", "nontc") if args.features == "all" else (args.features,)
         specs = [(c, f) for c in clfs for f in feats]

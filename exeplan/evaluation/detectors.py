@@ -26,7 +26,7 @@ def lab_table3(ws: Workspace, parser: Any, detectors: Mapping[tuple[str, str], A
     _, golds = read_golds(Artifacts(ws).generated_lab())
     detected, _ = detected_formulas(golds, parser, detectors)
     gold = [g.formulas for g in golds]
-    records = read_lab(ws)
+    records = read_lab(Artifacts(ws).generated_lab())
     tables: dict[str, Any] = {"SVM": {}, "NB": {}}
     alone: dict[str, Any] = {"SVM": {}, "NB": {}}
     for (clf, space), det in detectors.items():

@@ -3,7 +3,8 @@
 The stages write through these paths and the commands and dashboards read through them, so a file's
 name is spelled here (or, for the files a package of its own writes, in the one function of that package
 this module calls: the detectors' :data:`exeplan.annotation.stage.DETECTORS` and
-:func:`~exeplan.annotation.stage.selftrained_detector_path`, the planner's models).
+:func:`~exeplan.annotation.stage.selftrained_detector_path`). The simulated crowd, the planner and its
+training write through these accessors too.
 
 Examples
 --------
@@ -28,6 +29,15 @@ from exeplan.workspace import Workspace
 DEFAULT_LAB = "volunteers"
 #: The simulated crowd's AMT batch-results CSVs in ``crowd/`` (as many as its size needs).
 BATCH_PATTERN = "*_batch_*.csv"
+
+
+def batch_name(level: str, number: int) -> str:
+    """The file name of the simulated crowd's ``number``-th batch-results CSV of HIT ``level`` (``plan``, ``mes``)."""
+    return f"{level}_batch_{number:02d}.csv"
+
+
+#: The simulated crowd's gold tables in ``crowd/``, by their short names.
+GOLD_TABLES = ("instructions", "units", "mes_answers", "workers")
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,17 +81,27 @@ class Artifacts:
         """The AMT batch-results CSVs the simulated crowd wrote (as many as its size needs)."""
         return sorted(self.ws.crowd.glob(BATCH_PATTERN))
 
+    def crowd_batch(self, level: str, number: int) -> Path:
+        """The simulated crowd's ``number``-th batch-results CSV of HIT ``level`` (``plan`` or ``mes``)."""
+        return self.ws.crowd / batch_name(level, number)
+
+    def gold_table(self, name: str) -> Path:
+        """One of the simulated crowd's gold tables (:data:`GOLD_TABLES`)."""
+        if name not in GOLD_TABLES:
+            raise ValueError(f"no gold table {name!r}: the gold tables are {', '.join(GOLD_TABLES)}")
+        return self.ws.crowd / f"gold_{name}.parquet"
+
     def crowd_manifest(self) -> Path:
         """What the simulated crowd wrote, with its parameters."""
         return self.ws.crowd / "manifest.json"
 
     def gold_units(self) -> Path:
         """The simulated crowd's gold clause labels."""
-        return self.ws.crowd / "gold_units.parquet"
+        return self.gold_table("units")
 
     def gold_instructions(self) -> Path:
         """The simulated crowd's gold instructions (with ``is_spam``)."""
-        return self.ws.crowd / "gold_instructions.parquet"
+        return self.gold_table("instructions")
 
     def generated_lab(self) -> Path:
         """The generated lab set's gold (``crowd/lab.jsonl``)."""
@@ -129,21 +149,19 @@ class Artifacts:
 
     def planner_detector(self) -> Path:
         """The planner's sub-goal detector."""
-        from exeplan.planning.planner import detector_path
-
-        return detector_path(self.ws)
+        return self.ws.models / "detector.json"
 
     def mln_weights(self) -> Path:
         """The MLN weights the structural SVM learned."""
-        from exeplan.planning.planner import weights_path
-
-        return weights_path(self.ws)
+        return self.ws.models / "mln_weights.json"
 
     def knowledge(self) -> Path:
         """The knowledge base learned from the MES-level answers."""
-        from exeplan.planning.knowledge import knowledge_path
+        return self.ws.models / "knowledge.json"
 
-        return knowledge_path(self.ws)
+    def training_report(self) -> Path:
+        """What the train stage reports about its fits (``models/training.json``)."""
+        return self.ws.models / "training.json"
 
     def planner_models(self) -> list[Path]:
         """What the train stage writes for the planner: detector, MLN weights, knowledge base."""
@@ -216,6 +234,10 @@ class Artifacts:
     def fig9(self) -> Path:
         """The MLN weights' figure the train stage draws."""
         return self.ws.reports / "fig9_mln_weights.png"
+
+    def selftrain_modes(self) -> Path:
+        """What ``exeplan annotate selftrain --compare`` reports (the three modes of Algorithm 1 side by side)."""
+        return self.ws.reports / "annotation_selftrain_modes.json"
 
     def annotation_evaluation(self) -> Path:
         """What ``exeplan annotate evaluate`` reports."""

@@ -124,11 +124,23 @@ def run_selftrain(ctx: Context, *, track: bool = True) -> str:
     from exeplan.annotation.stage import table3
 
     c = ctx.config
-    report = table3(ctx.ws, parser=ctx.parser, seed=c.seed, n_seed=c.n_seed, n_unlabelled=c.n_unlabelled,
-                    n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=track, log=lambda _m: None,
-                    jobs=ctx.jobs, progress=ctx.progress)
+    report = table3(ctx.ws, ctx.artifacts.generated_lab(), parser=ctx.parser, seed=c.seed, n_seed=c.n_seed,
+                    n_unlabelled=c.n_unlabelled, n_test=c.n_test, mode=c.selftrain_mode, C=c.detector_C, track=track,
+                    log=lambda _m: None, jobs=ctx.jobs, progress=ctx.progress)
     curves = report["selftrain"]
     return ", ".join(f"{k} test precision {v['curve'][-1][1]:.2f}" for k, v in curves.items())
+
+
+def run_selftrain_modes(ctx: Context, *, source: str = "gold", eval_every: int = 100,
+                        track: bool = True, log: Callable[[str], None] = print) -> dict[str, dict[str, Any]]:
+    """The selftrain stage's three modes of Algorithm 1 side by side (``exeplan annotate selftrain --compare``;
+    :func:`exeplan.annotation.stage.compare_modes`), on the run's seeds and sizes; not a stage of the walk."""
+    from exeplan.annotation.stage import compare_modes
+
+    c = ctx.config
+    return compare_modes(ctx.ws, ctx.artifacts.selftrain_modes(), parser=ctx.parser, source=source, seed=c.seed,
+                         n_seed=c.n_seed, n_unlabelled=c.n_unlabelled, n_test=c.n_test, C=c.detector_C,
+                         eval_every=eval_every, track=track, log=log, progress=ctx.progress)
 
 
 def run_train(ctx: Context) -> str:

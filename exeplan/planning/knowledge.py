@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.modelfiles import model_file, read_model_json
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import (
     ACT_PRECON_EXPRESSIONS,
     ACTIONS_FOR,
@@ -321,8 +322,8 @@ def merge_actions(subgoal: str, stated: Sequence[str]) -> tuple[str, ...]:
 
 
 def knowledge_path(workspace: Workspace) -> Path:
-    """``WORKSPACE/models/knowledge.json``."""
-    return workspace.models / "knowledge.json"
+    """``WORKSPACE/models/knowledge.json`` (:meth:`Artifacts.knowledge`)."""
+    return Artifacts(workspace).knowledge()
 
 
 def read_mes_answers(workspace: Workspace) -> list[tuple[str, str, str]]:

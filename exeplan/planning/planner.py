@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING, Any
 
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.collection.sentences import split_sentences
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
@@ -67,7 +68,7 @@ from exeplan.planning.disambiguation import (
 from exeplan.planning.executability import assess
 from exeplan.planning.goals import wished_step
 from exeplan.planning.interpretation import Interpreter, Stated
-from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
+from exeplan.planning.knowledge import KnowledgeBase
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
@@ -106,16 +107,18 @@ class ModelsMissing(FileNotFoundError):
 
 
 def detector_path(workspace: Workspace) -> Path:
-    return workspace.models / "detector.json"
+    """The planner's sub-goal detector (:meth:`Artifacts.planner_detector`)."""
+    return Artifacts(workspace).planner_detector()
 
 
 def weights_path(workspace: Workspace) -> Path:
-    return workspace.models / "mln_weights.json"
+    """The MLN weights (:meth:`Artifacts.mln_weights`)."""
+    return Artifacts(workspace).mln_weights()
 
 
 def models_present(workspace: Workspace) -> bool:
     """Whether the three model files the planner needs exist."""
-    return all(p.exists() for p in (detector_path(workspace), weights_path(workspace), knowledge_path(workspace)))
+    return all(p.exists() for p in Artifacts(workspace).planner_models())
 
 
 def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
@@ -1019,12 +1022,12 @@ class Planner:
     def load(cls, workspace: Workspace | str | Path) -> Planner:
         """The planner with the models stored in ``workspace`` (raises :class:`ModelsMissing`)."""
         ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-        missing = [p.name for p in (detector_path(ws), weights_path(ws), knowledge_path(ws)) if not p.exists()]
+        models = Artifacts(ws).planner_models()  # detector, weights, knowledge: from_files' order
+        missing = [p.name for p in models if not p.exists()]
         if missing:
             raise ModelsMissing(f"no trained models in {ws.models} ({', '.join(missing)} missing): make them "
                                 "with `exeplan train` (or `exeplan reproduce`)")
-        return cls.from_files(detector_path(ws), weights_path(ws), knowledge_path(ws),
-                              parser=Parser(ws, progress=False))
+        return cls.from_files(*models, parser=Parser(ws, progress=False))
 
     @classmethod
     def from_files(cls, detector: str | Path, weights: str | Path, knowledge: str | Path,

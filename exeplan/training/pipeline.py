@@ -39,6 +39,7 @@ import pandas as pd
 from exeplan.annotation.data import match_gold, read_gold_units, store_instructions
 from exeplan.annotation.detector import SubgoalDetector
 from exeplan.annotation.parsing import ParsedInstruction, Parser
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.knowledge import KnowledgeBase, knowledge_path, read_mes_answers
 from exeplan.planning.mln import FormulaWeights, PlanModel, phi
 from exeplan.planning.planner import Planner, detector_path, weights_path
@@ -238,13 +239,13 @@ def train(workspace: Workspace, config: TrainConfig = TrainConfig(), log: Log = 
             "train_accuracy": acc, "detector_accuracy": det_acc, "delta_share": model.share_.tolist(),
             "formulas": list(FORMULAS), "labels": list(LABELS), "trained_at": time.strftime("%Y-%m-%dT%H:%M:%SZ",
                                                                                           time.gmtime())}
-    atomic_write_json(workspace.models / "training.json", info)
+    atomic_write_json(Artifacts(workspace).training_report(), info)
 
     run_id = None
     if track:
         run_id = _log_mlflow(workspace, config, data_hash, svm, acc, det_acc, len(X),
                              [weights_path(workspace), csv_path, fig_path, detector_path(workspace),
-                              knowledge_path(workspace), workspace.models / "training.json"],
+                              knowledge_path(workspace), Artifacts(workspace).training_report()],
                              parser.provenance)
     return TrainResult(weights=weights, n_instructions=len(parsed), n_examples=len(X), n_units=len(units),
                        ssvm_iterations=svm.n_iter_, ssvm_gap=svm.gap_, ssvm_objective=svm.objective_,
@@ -280,6 +281,6 @@ def _log_mlflow(workspace: Workspace, config: TrainConfig, data_hash: str, svm: 
 
 
 def load_training_info(workspace: Workspace) -> dict[str, Any]:
-    p = workspace.models / "training.json"
+    p = Artifacts(workspace).training_report()
     return json.loads(p.read_text(encoding="utf-8")) if p.exists() else {}
 

@@ -44,6 +44,7 @@ from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pic
 from exeplan.collection.crowd.workers import Worker, sample_population
 from exeplan.collection.crowd.writer import AUTO_APPROVAL_DELAY_S, AssignmentRow, HitInfo, write_batch
 from exeplan.collection.sentences import split_sentences
+from exeplan.pipeline.artifacts import Artifacts, batch_name
 from exeplan.vocabulary import MES_TYPES, OTHER, SPOTS, SUBGOALS, TASKS
 from exeplan.workspace import Workspace, atomic_open, atomic_write_json, atomic_write_with
 
@@ -302,7 +303,7 @@ def _plan_hits(crowd: _Crowd, workers: int, n_instr: int) -> tuple[list[Any], li
                 rows.append(row)
                 instr_rows.append(instr)
                 unit_rows.extend(units)
-        plan_batches.append((f"plan_batch_{b + 1:02d}.csv", tuple(rows), b == TASK_ANSWERS_BATCH))
+        plan_batches.append((batch_name("plan", b + 1), tuple(rows), b == TASK_ANSWERS_BATCH))
     return plan_batches, instr_rows, unit_rows
 
 
@@ -372,7 +373,7 @@ def _mes_hits(crowd: _Crowd, workers: int, per_sub: int) -> tuple[list[Any], lis
                     {t: answer[t][0] for t in MES_TYPES}, reviewed_after_s=after, feedback=feedback))
                 mes_rows.extend({"assignment_id": aid, "subgoal": sg, "mes_type": t, "text": answer[t][0],
                                  "values": answer[t][1]} for t in MES_TYPES)
-        mes_batches.append((f"mes_batch_{b + 1:02d}.csv", tuple(rows)))
+        mes_batches.append((batch_name("mes", b + 1), tuple(rows)))
     return mes_batches, mes_rows
 
 
@@ -402,12 +403,13 @@ def _write_parquet(path: Path, rows: Sequence[dict[str, Any]], schema: pa.Schema
     atomic_write_with(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
 
 
-def write_crowd(corpus: CrowdCorpus, directory: Path) -> list[str]:
-    """Write the batch CSVs and gold tables of ``corpus`` into ``directory``; returns the file names.
+def write_crowd(corpus: CrowdCorpus, art: Artifacts) -> list[str]:
+    """Write the batch CSVs and gold tables of ``corpus`` into ``art``'s ``crowd/``; returns the file names.
 
     Batch files of an earlier, larger run that this run does not write are removed, so that an
     ``ingest`` of ``crowd/*.csv`` never mixes two runs.
     """
+    directory = art.ws.crowd
     directory.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     for name, rows, task_answers in corpus.plan_batches:
@@ -418,17 +420,17 @@ def write_crowd(corpus: CrowdCorpus, directory: Path) -> list[str]:
         with atomic_open(directory / name, newline="") as fh:
             write_batch(fh, rows, input_fields=MES_INPUTS, answer_fields=MES_ANSWERS)
         written.append(name)
-    for stale in [*directory.glob("plan_batch_*.csv"), *directory.glob("mes_batch_*.csv")]:
+    for stale in art.crowd_batches():
         if stale.name not in written:
             stale.unlink()
-    _write_parquet(directory / "gold_instructions.parquet", corpus.instructions, GOLD_INSTRUCTIONS_SCHEMA)
-    _write_parquet(directory / "gold_units.parquet", corpus.units, GOLD_UNITS_SCHEMA)
-    _write_parquet(directory / "gold_mes_answers.parquet", corpus.mes_answers, GOLD_MES_SCHEMA)
-    _write_parquet(directory / "gold_workers.parquet",
-                   [{"worker_id": w.worker_id, "is_spammer": w.is_spammer, "habits_json": w.habits.to_json()}
-                    for w in corpus.workers], GOLD_WORKERS_SCHEMA)
-    written += ["gold_instructions.parquet", "gold_units.parquet", "gold_mes_answers.parquet",
-                "gold_workers.parquet"]
+    gold = {"instructions": (corpus.instructions, GOLD_INSTRUCTIONS_SCHEMA),
+            "units": (corpus.units, GOLD_UNITS_SCHEMA),
+            "mes_answers": (corpus.mes_answers, GOLD_MES_SCHEMA),
+            "workers": ([{"worker_id": w.worker_id, "is_spammer": w.is_spammer, "habits_json": w.habits.to_json()}
+                         for w in corpus.workers], GOLD_WORKERS_SCHEMA)}
+    for table, (rows, schema) in gold.items():
+        _write_parquet(art.gold_table(table), rows, schema)
+        written.append(art.gold_table(table).name)
     return written
 
 
@@ -470,19 +472,20 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
     crowd_rng, lab_rng = _streams(seed, rng)
     corpus = generate_crowd(crowd_rng, workers, instructions, mes_hits_per_subgoal)
+    art = Artifacts(ws)
     out = ws.crowd
-    files = write_crowd(corpus, out)
+    files = write_crowd(corpus, art)
     lab = generate_lab(lab_rng, volunteers) if volunteers else []
     if volunteers:
-        write_lab(lab, out / "lab.jsonl")
-        files.append("lab.jsonl")
+        write_lab(lab, art.generated_lab())
+        files.append(art.generated_lab().name)
     n_sent = sum(len(split_sentences(r["text"])) for r in corpus.instructions)
     report = CrowdReport(
         directory=out, seed=None if rng is not None else seed, workers=len(corpus.workers),
         spammers=sum(w.is_spammer for w in corpus.workers), instructions=len(corpus.instructions),
         spam_instructions=sum(r["is_spam"] for r in corpus.instructions), sentences=n_sent,
         units=len(corpus.units), mes_assignments=sum(len(rows) for _, rows in corpus.mes_batches),
-        lab_instructions=len(lab), files=(*files, "manifest.json"))
-    atomic_write_json(out / "manifest.json", report.to_json())
+        lab_instructions=len(lab), files=(*files, art.crowd_manifest().name))
+    atomic_write_json(art.crowd_manifest(), report.to_json())
     return CrowdReport(**{**{f: getattr(report, f) for f in CrowdReport.__dataclass_fields__},
                           "seconds": time.perf_counter() - t0})

@@ -167,7 +167,7 @@ def weights_section(ws: Workspace) -> None:
     labels = base.mark_text(fontSize=11).encode(text=alt.Text("weight:Q", format=".2f"))
     st.altair_chart((heat + labels).properties(height=200), width="stretch")
     st.dataframe(table.round(3).style.format("{:.3f}"), key="weights")  # the data as shown, for a copy
-    info_path = ws.models / "training.json"
+    info_path = Artifacts(ws).training_report()
     if info_path.exists():
         with st.expander("What the weights were trained on (models/training.json)"):
             st.json(json.loads(info_path.read_text(encoding="utf-8")))
