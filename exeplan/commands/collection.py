@@ -41,12 +41,16 @@ def _parser(group: argparse._SubParsersAction, name: str, summary: str, descript
 
 # --- hits -------------------------------------------------------------------------------------------
 
+#: ``exeplan collection hits --help``: what the subcommand does.
+_HITS = """\
+Write the two HIT designs of the paper (plan level and MES level) for Amazon Mechanical
+Turk: a crowd-html-elements template with ${variable} placeholders for the requester
+website, the batch input CSV that fills them, and one HTMLQuestion XML per batch row
+that boto3's mturk create_hit(Question=...) accepts. Nothing is sent anywhere."""
+
+
 def _add_hits(group: argparse._SubParsersAction) -> None:
-    p = _parser(group, "hits", "write the HIT designs (HTML templates, batch input CSVs, HTMLQuestion XML)",
-                "Write the two HIT designs of the paper (plan level and MES level) for Amazon Mechanical\n"
-                "Turk: a crowd-html-elements template with ${variable} placeholders for the requester\n"
-                "website, the batch input CSV that fills them, and one HTMLQuestion XML per batch row\n"
-                "that boto3's mturk create_hit(Question=...) accepts. Nothing is sent anywhere.")
+    p = _parser(group, "hits", "write the HIT designs (HTML templates, batch input CSVs, HTMLQuestion XML)", _HITS)
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: WORKSPACE/hits)")
     add_report_arguments(p)  # --quiet: not every file written, only the count
     p.set_defaults(func=_run_hits)
@@ -67,13 +71,17 @@ def _run_hits(args: argparse.Namespace) -> int:
 
 # --- simulate (exeplan.collection.crowd) ------------------------------------------------------------
 
+#: ``exeplan collection simulate --help``: what the subcommand does.
+_SIMULATE = """\
+Simulate the paper's crowd (800 workers, 2400 plan-level instructions, MES-level answers)
+and write genuine AMT batch-results CSVs with their gold tables into WORKSPACE/crowd/,
+plus the lab evaluation set lab.jsonl (20 volunteers x 3 tasks, phrased with templates
+the crowd never uses). The same seed writes byte-identical files. Ingest the result
+with `exeplan collection ingest WORKSPACE/crowd/*.csv`."""
+
+
 def _add_simulate(group: argparse._SubParsersAction) -> None:
-    p = _parser(group, "simulate", "write the simulated crowd: AMT batch CSVs, gold tables, the lab set",
-                "Simulate the paper's crowd (800 workers, 2400 plan-level instructions, MES-level answers)\n"
-                "and write genuine AMT batch-results CSVs with their gold tables into WORKSPACE/crowd/,\n"
-                "plus the lab evaluation set lab.jsonl (20 volunteers x 3 tasks, phrased with templates\n"
-                "the crowd never uses). The same seed writes byte-identical files. Ingest the result\n"
-                "with `exeplan collection ingest WORKSPACE/crowd/*.csv`.")
+    p = _parser(group, "simulate", "write the simulated crowd: AMT batch CSVs, gold tables, the lab set", _SIMULATE)
     p.add_argument("--workers", type=int, default=800, metavar="N", help="crowd size (default: 800)")
     p.add_argument("--instructions", type=int, default=None, metavar="N",
                    help="plan-level instructions (default: 3 per worker, 2400 for 800 workers)")
@@ -106,15 +114,19 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
 # --- ingest -----------------------------------------------------------------------------------------
 
+#: ``exeplan collection ingest --help``: what the subcommand does.
+_INGEST = """\
+Read Amazon Mechanical Turk batch-results CSV files (as downloaded from the requester
+website, or written by the simulated crowd) into the corpus store WORKSPACE/store/.
+Assignments are keyed by AssignmentId: ingesting a file again adds nothing, and a file
+whose assignments changed status (Submitted -> Approved/Rejected) updates them.
+Every file is validated completely before anything is written; a malformed file is
+rejected with its file name, line and column, and the store is left as it was.
+Quality-control flags and the per-worker summary are recomputed after each ingest."""
+
+
 def _add_ingest(group: argparse._SubParsersAction) -> None:
-    p = _parser(group, "ingest", "read AMT batch-results CSVs into the corpus store",
-                "Read Amazon Mechanical Turk batch-results CSV files (as downloaded from the requester\n"
-                "website, or written by the simulated crowd) into the corpus store WORKSPACE/store/.\n"
-                "Assignments are keyed by AssignmentId: ingesting a file again adds nothing, and a file\n"
-                "whose assignments changed status (Submitted -> Approved/Rejected) updates them.\n"
-                "Every file is validated completely before anything is written; a malformed file is\n"
-                "rejected with its file name, line and column, and the store is left as it was.\n"
-                "Quality-control flags and the per-worker summary are recomputed after each ingest.")
+    p = _parser(group, "ingest", "read AMT batch-results CSVs into the corpus store", _INGEST)
     p.add_argument("files", nargs="+", metavar="FILE.csv", help="batch-results CSV files")
     p.add_argument("--skip-bad", action="store_true",
                    help="ingest the valid files and report the malformed ones (default: reject all)")
@@ -147,14 +159,18 @@ def _run_ingest(args: argparse.Namespace) -> int:
 
 # --- review -----------------------------------------------------------------------------------------
 
+#: ``exeplan collection review --help``: what the subcommand does.
+_REVIEW = """\
+Write the review decisions in AMT's own re-upload format: the batch-results columns,
+with an X under Approve for assignments without a rejecting quality-control flag and
+the reasons under Reject for flagged ones (exactly one of the two per row). Only
+assignments still Submitted are listed, since AMT refuses to review others twice.
+Upload the file on the batch's 'Review results' page; with several batches, write one
+file per batch with --batch."""
+
+
 def _add_review(group: argparse._SubParsersAction) -> None:
-    p = _parser(group, "review", "write the approve/reject CSV to upload to AMT",
-                "Write the review decisions in AMT's own re-upload format: the batch-results columns,\n"
-                "with an X under Approve for assignments without a rejecting quality-control flag and\n"
-                "the reasons under Reject for flagged ones (exactly one of the two per row). Only\n"
-                "assignments still Submitted are listed, since AMT refuses to review others twice.\n"
-                "Upload the file on the batch's 'Review results' page; with several batches, write one\n"
-                "file per batch with --batch.")
+    p = _parser(group, "review", "write the approve/reject CSV to upload to AMT", _REVIEW)
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output CSV (default: WORKSPACE/reports/review.csv)")
     p.add_argument("--batch", metavar="NAME", default=None,
@@ -181,15 +197,19 @@ def _run_review(args: argparse.Namespace) -> int:
 
 # --- verify -----------------------------------------------------------------------------------------
 
+#: ``exeplan collection verify --help``: what the subcommand does.
+_VERIFY = """\
+Check the corpus store's current version: every table file against the version's
+manifest (present, size, SHA-256, row count) and the tables against each other (every
+instruction has its plan-level assignment, sentences and MES answers point at existing
+instructions and assignments, the workers table matches the assignments).
+With --repair, an inconsistent store is mended: the derived tables are rebuilt from the
+assignments when those are intact, else the last good version is made current again.
+Exit code 0: consistent (or repaired); 1: inconsistent and not repaired."""
+
+
 def _add_verify(group: argparse._SubParsersAction) -> None:
-    p = _parser(group, "verify", "check the corpus store's consistency (and repair it with --repair)",
-                "Check the corpus store's current version: every table file against the version's\n"
-                "manifest (present, size, SHA-256, row count) and the tables against each other (every\n"
-                "instruction has its plan-level assignment, sentences and MES answers point at existing\n"
-                "instructions and assignments, the workers table matches the assignments).\n"
-                "With --repair, an inconsistent store is mended: the derived tables are rebuilt from the\n"
-                "assignments when those are intact, else the last good version is made current again.\n"
-                "Exit code 0: consistent (or repaired); 1: inconsistent and not repaired.")
+    p = _parser(group, "verify", "check the corpus store's consistency (and repair it with --repair)", _VERIFY)
     p.add_argument("--repair", action="store_true", help="repair an inconsistent store")
     add_report_arguments(p, quiet=False)
     p.set_defaults(func=_run_verify)

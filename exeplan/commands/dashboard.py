@@ -29,16 +29,19 @@ def streamlit_command(workspace: Path, port: int) -> list[str]:
             "--", "--workspace", str(workspace)]
 
 
+#: ``exeplan dashboard --help``: what the command does.
+_DESCRIPTION = """\
+Start the Streamlit dashboards over every stage of the workspace on
+http://127.0.0.1:PORT: collection (batches, workers, quality flags, review), annotation
+(labelling with dependency trees, self-training curve, crowd agreement), training (MLflow
+runs, MLN weights, top features), evaluation (Tables 3-5 beside the paper, confusion
+matrices, error browser), the planner (type an instruction, set the world, validate the
+plan in simulation) and export. Stop it with Ctrl+C (or a SIGTERM to its PID)."""
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser(
-        "dashboard", help="start the dashboards (Streamlit) on localhost",
-        description="Start the Streamlit dashboards over every stage of the workspace on\n"
-                    "http://127.0.0.1:PORT: collection (batches, workers, quality flags, review), annotation\n"
-                    "(labelling with dependency trees, self-training curve, crowd agreement), training (MLflow\n"
-                    "runs, MLN weights, top features), evaluation (Tables 3-5 beside the paper, confusion\n"
-                    "matrices, error browser), the planner (type an instruction, set the world, validate the\n"
-                    "plan in simulation) and export. Stop it with Ctrl+C (or a SIGTERM to its PID).",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser("dashboard", help="start the dashboards (Streamlit) on localhost",
+                              description=_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(p)
     p.add_argument("--port", type=int, default=DEFAULT_PORT, metavar="N",
                    help=f"port on 127.0.0.1 (default: {DEFAULT_PORT})")

@@ -11,13 +11,15 @@ from exeplan.evaluation.evaluate import GROUPINGS, EvaluationInputError, evaluat
 from exeplan.evaluation.report import markdown_table
 from exeplan.workspace import atomic_write_json
 
+#: ``exeplan evaluate --help``: what the command does.
+_DESCRIPTION = """\
+Compute the paper's metrics (DESIGN section 6) for plans made by 'exeplan plan' against a gold file: the input
+of 'exeplan plan' plus "gold": {task, subgoals, mes, goal}. Lines are matched by id."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "evaluate", help="score plans against gold (plan identification, MES mapping, executability)",
-        description="Compute the paper's metrics (DESIGN section 6) for plans made by 'exeplan plan' against a "
-                    "gold file: the input of 'exeplan plan' plus \"gold\": {task, subgoals, mes, goal}. "
-                    "Lines are matched by id.")
+    p = sub.add_parser("evaluate", help="score plans against gold (plan identification, MES mapping, executability)",
+                       description=_DESCRIPTION)
     p.add_argument("--gold", required=True, metavar="FILE.jsonl", help="instructions with gold ('-': stdin)")
     p.add_argument("--plans", required=True, metavar="FILE.jsonl", help="output of 'exeplan plan' ('-': stdin)")
     p.add_argument("--out", metavar="FILE.json",

@@ -6,20 +6,22 @@ import argparse
 
 from exeplan.commands import Reporter, UserError, add_report_arguments, add_workspace_argument, needs, workspace_of
 
+#: ``exeplan export --help``: what the command does.
+_DESCRIPTION = """\
+Export the corpus store (instructions, sentences, MES answers) and its labels (the
+simulated crowd's gold where present, the volunteers' dev and lab sets as the validation
+and test splits of gold_instructions, and WORKSPACE/store/labels.parquet if a person made
+one) as Parquet, JSON Lines or CSV files, one folder per config and one file per split,
+with a data card README.md (Hugging Face YAML header with features and splits,
+Datasheets-for-Datasets sections with numbers computed from the data, a field
+dictionary) and a Croissant croissant.json. Needs the 'export' extra.
+Worker IDs are replaced by salted hashes (the salt is created once in the workspace, so
+hashes are stable across exports); e-mail addresses and phone numbers are scrubbed."""
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser(
-        "export", help="export the corpus and its labels as a dataset with a data card",
-        description="Export the corpus store (instructions, sentences, MES answers) and its labels (the\n"
-                    "simulated crowd's gold where present, the volunteers' dev and lab sets as the validation\n"
-                    "and test splits of gold_instructions, and WORKSPACE/store/labels.parquet if a person made\n"
-                    "one) as Parquet, JSON Lines or CSV files, one folder per config and one file per split,\n"
-                    "with a data card README.md (Hugging Face YAML header with features and splits,\n"
-                    "Datasheets-for-Datasets sections with numbers computed from the data, a field\n"
-                    "dictionary) and a Croissant croissant.json. Needs the 'export' extra.\n"
-                    "Worker IDs are replaced by salted hashes (the salt is created once in the workspace, so\n"
-                    "hashes are stable across exports); e-mail addresses and phone numbers are scrubbed.",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser("export", help="export the corpus and its labels as a dataset with a data card",
+                              description=_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(p)
     p.add_argument("--format", choices=("parquet", "jsonl", "csv"), default="parquet",
                    help="file format of the tables (default: parquet)")

@@ -29,13 +29,16 @@ from exeplan.plans import error_line
 RAY_BATCH = 64
 
 
+#: ``exeplan plan --help``: what the command does.
+_DESCRIPTION = """\
+Read one instruction per line ({"id", "text", "world"}) and write one plan per line, in input order (DESIGN
+section 5.1). A bad line gets {"id", "error"} and the run goes on. The models come from the workspace (made by
+'exeplan train' or 'exeplan reproduce'); without them, or with a damaged model file, the command stops and
+says so."""
+
+
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "plan", help="turn instructions into machine-executable plans",
-        description="Read one instruction per line ({\"id\", \"text\", \"world\"}) and write one plan per line, "
-                    "in input order (DESIGN section 5.1). A bad line gets {\"id\", \"error\"} and the run goes "
-                    "on. The models come from the workspace (made by 'exeplan train' or 'exeplan reproduce'); "
-                    "without them, or with a damaged model file, the command stops and says so.")
+    p = sub.add_parser("plan", help="turn instructions into machine-executable plans", description=_DESCRIPTION)
     p.add_argument("--in", dest="inp", required=True, metavar="instructions.jsonl",
                    help="one instruction per line: {\"id\", \"text\", \"world\"} ('-': the standard input)")
     p.add_argument("--out", required=True, metavar="plans.jsonl",

@@ -37,14 +37,17 @@ def add_reproduce_settings(p: argparse.ArgumentParser, crowd_option: str = "--wo
     add_huric_argument(p)
 
 
+#: ``exeplan reproduce --help``: what the command does.
+_DESCRIPTION = """\
+Simulate the crowd, ingest it with quality control, parse, self-train the detectors (SVM and NB, TC and
+nonTC), learn the MLN weights with the structural SVM, plan the lab set with exePlan and the literal baseline,
+validate the plans in the MuJoCo workcell, and write WORKSPACE/reports (tables.json, tables.md, figures).
+Stages whose inputs and parameters did not change are reused. Everything is logged to MLflow."""
+
+
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "reproduce", help="run every stage on the simulated crowd and reproduce the paper's tables",
-        description="Simulate the crowd, ingest it with quality control, parse, self-train the detectors "
-                    "(SVM and NB, TC and nonTC), learn the MLN weights with the structural SVM, plan the lab "
-                    "set with exePlan and the literal baseline, validate the plans in the MuJoCo workcell, and "
-                    "write WORKSPACE/reports (tables.json, tables.md, figures). Stages whose inputs and "
-                    "parameters did not change are reused. Everything is logged to MLflow.")
+    p = sub.add_parser("reproduce", help="run every stage on the simulated crowd and reproduce the paper's tables",
+                       description=_DESCRIPTION)
     add_workspace_argument(p)
     p.add_argument("--seed", type=int, default=7, help="the run's one seed (default 7)")
     add_reproduce_settings(p)

@@ -27,15 +27,17 @@ from exeplan.limits import MAX_LINE_BYTES, MAX_PLAN_STEPS, positive_int
 from exeplan.lines import STDIO, dump_line, read_lines
 from exeplan.parallel import bar_enabled, default_jobs, progress, write_above
 
+#: ``exeplan simulate --help``: what the command does.
+_DESCRIPTION = """\
+Execute each plan (the output of 'exeplan plan') in a MuJoCo workcell - a board with three spots, a tool rack
+and a Baxter-like arm - starting from the plan's world, and write one result line per plan: success, the final
+world read from the simulation, the failure (unreachable, collision, missing tool, precondition violated,
+effect not achieved, goal not reached, bad plan) and the events."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "simulate", help="execute plans in the simulated workcell and check that they reach their goal",
-        description="Execute each plan (the output of 'exeplan plan') in a MuJoCo workcell - a board with "
-                    "three spots, a tool rack and a Baxter-like arm - starting from the plan's world, and "
-                    "write one result line per plan: success, the final world read from the simulation, "
-                    "the failure (unreachable, collision, missing tool, precondition violated, effect not "
-                    "achieved, goal not reached, bad plan) and the events.")
+    p = sub.add_parser("simulate", help="execute plans in the simulated workcell and check that they reach their goal",
+                       description=_DESCRIPTION)
     p.add_argument("--in", dest="inp", required=True, metavar="PLANS.jsonl",
                    help="output of 'exeplan plan' ('-': the standard input)")
     p.add_argument("--out", required=True, metavar="RESULTS.jsonl",
@@ -139,24 +141,16 @@ def run(args: argparse.Namespace) -> int:
             print(f"rendering with MUJOCO_GL={backend or 'default'}", file=sys.stderr)
     from exeplan.simulation.validate import validate_lines
 
-    quiet = getattr(args, "quiet", False)
     jobs = 1 if args.viewer else getattr(args, "jobs", None)  # one viewer window, one process
-    show_bar = bar_enabled(quiet)
-    n = ok = 0
-    with writing(out) as fh, progress(_count_lines(args.inp) if show_bar else None, "simulate",
-                                      enabled=show_bar) as bar:
+
+    def results() -> Iterator[tuple[str, str | None, bool, str | None]]:
         for result in validate_lines(lines, args.render, jobs=jobs, viewer=args.viewer,
                                      check_preconditions=not args.no_preconditions,
                                      board_offset=args.board_offset, max_steps=max_steps):
             row = result.to_json()
-            fh.write(dump_line(row, {**row, "id": None}))
-            n += 1
-            ok += result.success
-            if not quiet:
-                write_above(bar, f"{result.id}: {'ok' if result.success else result.failure}")
-            bar.update(1)
-    _summary(args, n, ok)
-    return 0
+            yield dump_line(row, {**row, "id": None}), result.id, result.success, result.failure
+
+    return _write_results(args, out, results(), countable=True)
 
 
 def _run_ray(args: argparse.Namespace, out: Any, max_steps: int) -> int:
@@ -173,12 +167,19 @@ def _run_ray(args: argparse.Namespace, out: Any, max_steps: int) -> int:
         problem = rendering_problem()
         if problem:
             raise UserError(f"--render: {problem}")
+    return _write_results(args, out, _ray_results(args, max_steps), countable=os.path.isfile(args.inp))
+
+
+def _write_results(args: argparse.Namespace, out: Any, results: Iterator[tuple[str, str | None, bool, str | None]],
+                   countable: bool) -> int:
+    """Write each ``(line, plan id, success, failure)`` of ``results`` to ``out`` with a line (or a step of the
+    bar) per plan, then the summary; ``countable``: the input can be read again for the bar's total."""
     quiet = getattr(args, "quiet", False)
     show_bar = bar_enabled(quiet)
     n = ok = 0
-    with writing(out) as fh, progress(_count_lines(args.inp) if show_bar and os.path.isfile(args.inp) else None,
+    with writing(out) as fh, progress(_count_lines(args.inp) if show_bar and countable else None,
                                       "simulate", enabled=show_bar) as bar:
-        for line, plan_id, success, failure in _ray_results(args, max_steps):
+        for line, plan_id, success, failure in results:
             fh.write(line)
             n += 1
             ok += success

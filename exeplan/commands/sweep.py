@@ -18,15 +18,18 @@ from exeplan.commands.reproduce import add_reproduce_settings, huric_setting
 from exeplan.distributed import add_engine_arguments
 from exeplan.limits import positive_int
 
+#: ``exeplan sweep --help``: what the command does.
+_DESCRIPTION = """\
+Run 'exeplan reproduce' once per seed, each in WORKSPACE/seed-N (kept: a re-run reuses its cached stages),
+--workers at a time - spawned processes here, or Ray tasks with --engine ray - and write WORKSPACE/sweep.json
+and sweep.md (mean, min and max of each headline number over the seeds) and WORKSPACE/figures (each number
+over the seeds). The sweep is one MLflow run with a child run per seed."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "sweep", help="reproduce once per seed (in parallel) and report the spread of the headline numbers",
-        description="Run 'exeplan reproduce' once per seed, each in WORKSPACE/seed-N (kept: a re-run reuses "
-                    "its cached stages), --workers at a time - spawned processes here, or Ray tasks with "
-                    "--engine ray - and write WORKSPACE/sweep.json and sweep.md (mean, min and max of each "
-                    "headline number over the seeds) and WORKSPACE/figures (each number over the seeds). The "
-                    "sweep is one MLflow run with a child run per seed.")
+    p = sub.add_parser("sweep",
+                       help="reproduce once per seed (in parallel) and report the spread of the headline numbers",
+                       description=_DESCRIPTION)
     add_workspace_argument(p)
     p.add_argument("--seeds", type=int, nargs="+", required=True, metavar="SEED", help="one reproduce per seed")
     p.add_argument("--workers", type=positive_int, default=None, metavar="N",

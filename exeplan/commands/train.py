@@ -15,12 +15,15 @@ from exeplan.commands import (
     workspace_of,
 )
 
+#: ``exeplan train --help``: what the command does.
+_DESCRIPTION = """\
+Train the classifiers and the plan model on the workspace's corpus (the simulated crowd when there is none
+yet), save them in WORKSPACE/models and log the run to MLflow."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser(
-        "train", help="train the sub-goal detector, the MLN weights and the knowledge base",
-        description="Train the classifiers and the plan model on the workspace's corpus (the simulated crowd "
-                    "when there is none yet), save them in WORKSPACE/models and log the run to MLflow.")
+    p = sub.add_parser("train", help="train the sub-goal detector, the MLN weights and the knowledge base",
+                       description=_DESCRIPTION)
     p.add_argument("--C", type=float, default=1.0, help="SSVM trade-off C (default 1.0)")
     p.add_argument("--tol", type=float, default=1e-4, help="cutting-plane tolerance (default 1e-4)")
     p.add_argument("--max-iter", type=int, default=200, help="most cutting-plane iterations (default 200)")
