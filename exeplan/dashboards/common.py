@@ -18,7 +18,8 @@ import argparse
 import os
 import re
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -93,6 +94,28 @@ def highlight(text: str, label: str) -> str:
 def not_yet(what: str, how: str) -> None:
     """Say plainly that something has not been produced yet and which command produces it."""
     st.info(f"Not produced yet: {what}. Run `{how}` first.", icon=":material/hourglass_empty:")
+
+
+def produced(path: Path, what: str, how: str) -> bool:
+    """Whether ``path`` exists; if not, say so with :func:`not_yet` (the page then leaves the part out)."""
+    if path.exists():
+        return True
+    not_yet(what, how)
+    return False
+
+
+def tabbed(sections: Mapping[str, Callable[[], object]]) -> None:
+    """One tab per section, in order, each drawn by its function (a page's parts side by side)."""
+    for tab, draw in zip(st.tabs(list(sections)), sections.values(), strict=True):
+        with tab:
+            draw()
+
+
+def workspace_page(title: str, sections: Mapping[str, Callable[[Workspace], object]]) -> None:
+    """A page of the current workspace: its title, then one tab per section (each drawn from the workspace)."""
+    ws = current_workspace()
+    st.title(title)
+    tabbed({name: partial(draw, ws) for name, draw in sections.items()})
 
 
 def extra_missing(error: ExtraMissing) -> None:

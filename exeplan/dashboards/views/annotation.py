@@ -27,7 +27,7 @@ from exeplan.annotation.data import current_labels, label_counts, read_labels, r
 from exeplan.annotation.parsing import Unit
 from exeplan.collection.sentences import split_sentences
 from exeplan.collection.store import CorpusStore
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.dashboards.common import md_escape, mtimes, produced, show_table, workspace_page
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import Workspace
@@ -93,8 +93,7 @@ def _undo(ws: Workspace) -> None:
 def labelling_section(ws: Workspace) -> None:
     st.subheader("Label units")
     store = CorpusStore(ws)
-    if not store.path("instructions").exists():
-        not_yet("the corpus store", "exeplan collection ingest FILE.csv")
+    if not produced(store.path("instructions"), "the corpus store", "exeplan collection ingest FILE.csv"):
         return
     st.session_state.setdefault("label.history", [])
     st.session_state.setdefault("label.skipped", [])
@@ -194,8 +193,7 @@ def _svg_width(svg: str) -> int | None:
 def learning_curve_section(ws: Workspace) -> None:
     st.subheader("Self-training learning curve (Algorithm 1)")
     path = Artifacts(ws).table3_report()
-    if not path.exists():
-        not_yet("the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain")
+    if not produced(path, "the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain"):
         return
     report = json.loads(path.read_text(encoding="utf-8"))
     rows = [{"model": name, "unlabelled units added": n, "test precision": p}
@@ -228,8 +226,7 @@ def _agreement(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, Any]:
 def agreement_section(ws: Workspace) -> None:
     st.subheader("Crowd label agreement")
     answers = ws.crowd / "label_answers.parquet"
-    if not answers.exists():
-        not_yet("crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel")
+    if not produced(answers, "crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel"):
         return
     ag = _agreement(str(ws.root), mtimes(answers, ws.store / "crowd_labels.parquet"))
     c1, c2, c3 = st.columns(3)
@@ -245,15 +242,8 @@ def agreement_section(ws: Workspace) -> None:
 
 
 def main() -> None:
-    ws = current_workspace()
-    st.title("Annotation")
-    tabs = st.tabs(["Labelling", "Learning curve", "Crowd agreement"])
-    with tabs[0]:
-        labelling_section(ws)
-    with tabs[1]:
-        learning_curve_section(ws)
-    with tabs[2]:
-        agreement_section(ws)
+    workspace_page("Annotation", {"Labelling": labelling_section, "Learning curve": learning_curve_section,
+                                  "Crowd agreement": agreement_section})
 
 
 if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing

@@ -8,6 +8,7 @@ Reads the corpus store (:class:`exeplan.collection.store.CorpusStore`); answer t
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import altair as alt
@@ -16,7 +17,7 @@ import streamlit as st
 
 from exeplan.collection.quality import REJECT_FLAGS, prepare
 from exeplan.collection.store import SCHEMAS, CorpusStore
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table, tabbed
 from exeplan.vocabulary import words
 from exeplan.workspace import Workspace
 
@@ -193,18 +194,14 @@ def main() -> None:
     c[2].metric("MES answers", len(table(ws, "mes_answers")))
     c[3].metric("workers", len(workers))
     c[4].metric("flagged (reject)", len(rejecting))
-    tabs = st.tabs(["Batches & assignments", "Quality flags", "Distributions", "Workers & pay", "Review"])
-    with tabs[0]:
+
+    def batches_and_assignments() -> None:
         batches_section(data, rejecting)
         assignments_section(data, flags)
-    with tabs[1]:
-        flags_section(data, flags)
-    with tabs[2]:
-        distributions_section(data)
-    with tabs[3]:
-        workers_section(workers)
-    with tabs[4]:
-        review_section(ws)
+
+    tabbed({"Batches & assignments": batches_and_assignments, "Quality flags": partial(flags_section, data, flags),
+            "Distributions": partial(distributions_section, data), "Workers & pay": partial(workers_section, workers),
+            "Review": partial(review_section, ws)})
     st.caption(f"Store tables: {', '.join(SCHEMAS)} in {store.folder}")
 
 

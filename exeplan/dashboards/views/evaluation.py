@@ -25,7 +25,7 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet
+from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, produced
 from exeplan.metrics import metric_name
 from exeplan.paper import paper_value
 from exeplan.pipeline.artifacts import Artifacts
@@ -455,8 +455,7 @@ def error_browser(df: pd.DataFrame) -> None:
 
 def lab_section(ws: Workspace) -> None:
     lab = Artifacts(ws).generated_lab()
-    if not lab.exists():
-        not_yet("the lab set (crowd/lab.jsonl)", "exeplan collection simulate")
+    if not produced(lab, "the lab set (crowd/lab.jsonl)", "exeplan collection simulate"):
         return
     from exeplan.evaluation.evaluate import EvaluationInputError, read_gold
 

@@ -17,7 +17,14 @@ import altair as alt
 import pandas as pd
 import streamlit as st
 
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.dashboards.common import (
+    md_escape,
+    mtimes,
+    not_yet,
+    produced,
+    show_table,
+    workspace_page,
+)
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.mln import load_weights
 from exeplan.tracking import EXPERIMENT
@@ -149,8 +156,7 @@ def runs_section(ws: Workspace) -> None:
 def weights_section(ws: Workspace) -> None:
     st.subheader("MLN formula weights per task (paper Fig. 9)")
     path = Artifacts(ws).mln_weights()
-    if not path.exists():
-        not_yet("the MLN weights (models/mln_weights.json)", "exeplan train")
+    if not produced(path, "the MLN weights (models/mln_weights.json)", "exeplan train"):
         return
     try:
         weights = load_weights(path)
@@ -227,15 +233,8 @@ def features_section(ws: Workspace) -> None:
 
 
 def main() -> None:
-    ws = current_workspace()
-    st.title("Training")
-    tabs = st.tabs(["MLflow runs", "MLN weights (Fig. 9)", "Top features (Fig. 7)"])
-    with tabs[0]:
-        runs_section(ws)
-    with tabs[1]:
-        weights_section(ws)
-    with tabs[2]:
-        features_section(ws)
+    workspace_page("Training", {"MLflow runs": runs_section, "MLN weights (Fig. 9)": weights_section,
+                                "Top features (Fig. 7)": features_section})
 
 
 if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
