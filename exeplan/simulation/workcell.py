@@ -185,51 +185,46 @@ def _col(bits: tuple[int, int]) -> str:
 
 # --- MJCF generation -----------------------------------------------------------------------------------
 
+#: The arm's links from the shoulder out, each inside the one before: its joint, its offset from the parent
+#: link (none for the first), the joint's axis, the link's geom and its colour.
+_ARM_LINKS: tuple[tuple[str, str | None, str, str, str], ...] = (
+    ("s0", None, "0 0 1", 'type="cylinder" size="0.07 0.13" pos="0 0 0.135"', "red"),
+    ("s1", "0.069 0 0.27", "0 1 0", 'type="sphere" size="0.065"', "dark"),
+    ("e0", "0.102 0 0", "1 0 0", 'type="capsule" fromto="0.02 0 0 0.22 0 0" size="0.05"', "red"),
+    ("e1", "0.268 0 0", "0 1 0", 'type="sphere" size="0.055"', "dark"),
+    ("w0", "0.104 0 0", "1 0 0", 'type="capsule" fromto="0.0 0 0 0.21 0 0" size="0.045"', "red"),
+    ("w1", "0.266 0 0", "0 1 0", 'type="sphere" size="0.045"', "dark"),
+    ("w2", "0.10 0 0", "1 0 0", 'type="capsule" fromto="0.0 0 0 0.10 0 0" size="0.035"', "red"),
+)
+_ARM_COLOURS = {"red": 'rgba="0.75 0.12 0.12 1"', "dark": 'rgba="0.2 0.2 0.22 1"'}
+
+
 def _arm_xml() -> str:
     """The Baxter-like arm: 7 revolute joints with Baxter's limits and link lengths, from primitives.
 
     At zero angles the arm points straight along +x. S0 is a yaw, S1/E1/W1 pitch (positive = down, as on
     Baxter), E0/W0/W2 roll about the link. Shoulder-elbow 0.37 m, elbow-wrist 0.37 m, wrist-flange 0.23 m.
     """
-    lim = {j: f'range="{lo} {hi}"' for j, (lo, hi) in JOINT_LIMITS.items()}
     col = _col(_ARM)
-    red = 'rgba="0.75 0.12 0.12 1"'
-    dark = 'rgba="0.2 0.2 0.22 1"'
+    opening: list[str] = []
+    closing: list[str] = []
+    for depth, (joint, pos, axis, geom, colour) in enumerate(_ARM_LINKS):
+        pad = " " * (6 + 2 * depth)
+        lo, hi = JOINT_LIMITS[joint]
+        opening += [f'{pad}<body name="{joint}_link"' + (f' pos="{pos}">' if pos else ">"),
+                    f'{pad}  <joint name="{joint}" axis="{axis}" range="{lo} {hi}"/>',
+                    f'{pad}  <geom name="g_{joint}" {geom} {col} {_ARM_COLOURS[colour]}/>']
+        closing.insert(0, f"{pad}</body>")
+    pad = " " * (8 + 2 * (len(_ARM_LINKS) - 1))  # the flange: on the last link
+    flange = [f'{pad}<geom name="g_flange" type="cylinder" size="0.035 0.006" pos="0.124 0 0"',
+              f'{pad}      zaxis="1 0 0" {col} rgba="0.6 0.6 0.62 1"/>',
+              f'{pad}<site name="flange" pos="0.13 0 0" quat="0 0.70710678 0 0.70710678" size="0.01"/>']
+    chain = "\n".join([*opening, *flange, *closing])
     return f"""
     <body name="arm_base" pos="0 0 {ARM_BASE_Z}">
       <geom name="pedestal" type="cylinder" size="0.11 {ARM_BASE_Z / 2}" pos="0 0 {-ARM_BASE_Z / 2}"
-            {_col(_ENV)} {dark}/>
-      <body name="s0_link">
-        <joint name="s0" axis="0 0 1" {lim["s0"]}/>
-        <geom name="g_s0" type="cylinder" size="0.07 0.13" pos="0 0 0.135" {col} {red}/>
-        <body name="s1_link" pos="0.069 0 0.27">
-          <joint name="s1" axis="0 1 0" {lim["s1"]}/>
-          <geom name="g_s1" type="sphere" size="0.065" {col} {dark}/>
-          <body name="e0_link" pos="0.102 0 0">
-            <joint name="e0" axis="1 0 0" {lim["e0"]}/>
-            <geom name="g_e0" type="capsule" fromto="0.02 0 0 0.22 0 0" size="0.05" {col} {red}/>
-            <body name="e1_link" pos="0.268 0 0">
-              <joint name="e1" axis="0 1 0" {lim["e1"]}/>
-              <geom name="g_e1" type="sphere" size="0.055" {col} {dark}/>
-              <body name="w0_link" pos="0.104 0 0">
-                <joint name="w0" axis="1 0 0" {lim["w0"]}/>
-                <geom name="g_w0" type="capsule" fromto="0.0 0 0 0.21 0 0" size="0.045" {col} {red}/>
-                <body name="w1_link" pos="0.266 0 0">
-                  <joint name="w1" axis="0 1 0" {lim["w1"]}/>
-                  <geom name="g_w1" type="sphere" size="0.045" {col} {dark}/>
-                  <body name="w2_link" pos="0.10 0 0">
-                    <joint name="w2" axis="1 0 0" {lim["w2"]}/>
-                    <geom name="g_w2" type="capsule" fromto="0.0 0 0 0.10 0 0" size="0.035" {col} {red}/>
-                    <geom name="g_flange" type="cylinder" size="0.035 0.006" pos="0.124 0 0"
-                          zaxis="1 0 0" {col} rgba="0.6 0.6 0.62 1"/>
-                    <site name="flange" pos="0.13 0 0" quat="0 0.70710678 0 0.70710678" size="0.01"/>
-                  </body>
-                </body>
-              </body>
-            </body>
-          </body>
-        </body>
-      </body>
+            {_col(_ENV)} {_ARM_COLOURS["dark"]}/>
+{chain}
     </body>"""
 
 
