@@ -102,7 +102,28 @@ class Step:
 
 @dataclass(frozen=True, slots=True)
 class Plan:
-    """A plan for one instruction, as ``exeplan plan`` writes it (DESIGN section 5.1)."""
+    """A plan for one instruction, as ``exeplan plan`` writes it (DESIGN section 5.1).
+
+    Attributes
+    ----------
+    id, method : str
+        The instruction's id; the planner that made the plan (``exeplan``, ``literal``, ...).
+    task : str or None
+        The task the plan model identified (None: the text grounds no formula).
+    subgoals, formulas : tuple of str
+        What disambiguation found in the text: the instructed sub-goals in execution order (one instructed
+        twice is there twice) and the formulas they ground (each once).
+    mentioned_mes : tuple of Triple
+        The ``(subgoal, type, value)`` triples the text states (types loc, tool, req).
+    steps : tuple of Step
+        The executable plan after interpretation, in execution order.
+    executability : float
+        In [0, 1], from the learned weights of the formulas the plan grounds; ``executable`` when at least 0.5.
+    notice : str or None
+        What the instructor is told when the plan stays below the threshold (or asked, e.g. which spot).
+    world : World
+        The world the plan starts from.
+    """
 
     id: str
     method: str

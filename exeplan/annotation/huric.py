@@ -41,7 +41,19 @@ NOT_GIVEN = f"HuRIC not given (--huric DIR or ${ENV_VAR}): skipping the HuRIC nu
 
 @dataclass(frozen=True, slots=True)
 class HuricCommand:
-    """One gold command: id, text, tokens (surface, lemma, Penn tag) and heads (0 = root, 1-based)."""
+    """One gold command of HuRIC with its gold parse, one entry per token in each tuple.
+
+    Attributes
+    ----------
+    id, subset, sentence : str
+        The command's id, the HuRIC subset it comes from and its text.
+    words, tags : tuple of str
+        The tokens' surface forms and Penn Treebank tags.
+    heads : tuple of int
+        Each token's head, 1-based (0: the root).
+    deps : tuple of str
+        Each token's dependency label.
+    """
 
     id: str
     subset: str

@@ -109,7 +109,7 @@ class SelfTraining(MetaEstimatorMixin, BaseEstimator):
                  callback: Callable[[int, Any], None] | None = None,
                  progress: Callable[[int], None] | None = None) -> None:
         self.estimator = estimator
-        self.mode = mode
+        self.mode = mode  # checked in fit, not here: scikit-learn's set_params and clone skip __init__'s checks
         self.eval_every = eval_every
         self.batch_fraction = batch_fraction
         self.callback = callback
