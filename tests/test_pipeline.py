@@ -162,3 +162,31 @@ def test_annotate_evaluate_gives_the_report_stages_table3(small_workspace: Path,
     assert set(ours) == set(reported) and len(ours) > 20
     for path, value in ours.items():
         assert value == (None if reported[path] is None else pytest.approx(reported[path], abs=5e-5)), path
+
+
+def test_annotate_selftrain_compare_runs_through_the_stage(small_workspace: Path, tmp_path: Path,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    # `annotate selftrain --compare` is the selftrain stage's run_selftrain_modes: its report is the one
+    # the accessor names, with the three modes and the faithful one as the reference.
+    import shutil
+
+    from exeplan.annotation.stage import MODES
+    from exeplan.cli import main as exeplan
+    from exeplan.pipeline import stages
+
+    ws = tmp_path / "ws"
+    shutil.copytree(small_workspace, ws, ignore=shutil.ignore_patterns("mlflow.db", "mlartifacts"))
+    seen: list[ReproduceConfig] = []
+    real = stages.run_selftrain_modes
+
+    def spy(ctx: stages.Context, **kw: object) -> object:
+        seen.append(ctx.config)
+        return real(ctx, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(stages, "run_selftrain_modes", spy)
+    assert exeplan(["annotate", "selftrain", "--compare", "--workspace", str(ws), "--no-track", "--n-unlabelled",
+                    "60", "--eval-every", "20", "--quiet"]) == 0
+    assert [c.n_unlabelled for c in seen] == [60]  # the command's settings reached the stage
+    report = json.loads(Artifacts(Workspace(ws)).selftrain_modes().read_text())
+    assert list(report) == list(MODES) and report["faithful"]["agreement_with_faithful"] == 1.0
+    assert all(0.0 <= r["agreement_with_faithful"] <= 1.0 and r["fits"] >= 1 for r in report.values())

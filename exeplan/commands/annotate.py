@@ -38,7 +38,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "(simulated) crowd, and evaluate on the lab set and on HuRIC.",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="annotate_command", metavar="JOB", required=True)
+    for add in (_add_parse, _add_selftrain, _add_label, _add_crowdlabel, _add_evaluate):
+        add(sub)
 
+
+def _add_parse(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("parse", help="parse the store's instructions into units (only new sentences are parsed)")
     add_workspace_argument(q)
     q.add_argument("--show", type=int, default=0, metavar="N",
@@ -48,10 +52,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_parse)
     needs(q, lambda a: ("ray",) if a.engine == "ray" else ())
 
+
+def _add_selftrain(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
                        description="Self-train detectors from stratified seeds (default: the simulated crowd's\n"
                                    "gold; --labels file: store/labels.parquet) and print the lab-set Table 3.\n"
-                                   "With --compare, run the faithful and the fast mode and report their agreement.",
+                                   "With --compare, run the three modes (faithful, fast, batch) and report their\n"
+                                   "agreement with the faithful one.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(q)
     q.add_argument("--classifier", choices=("svm", "nb", "all"), default="all",
@@ -62,7 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="Algorithm 1 as written (refit per addition), the same with warm starts, or in batches "
                         "(default: %(default)s)")
     q.add_argument("--compare", action="store_true",
-                   help="run faithful and fast (SVM, TC) on the same split; report time and label agreement")
+                   help="run faithful, fast and batch (SVM, TC) on the same split; report time and label agreement")
     q.add_argument("--labels", choices=("gold", "file"), default="gold",
                    help="where seed and test labels come from (default: %(default)s)")
     q.add_argument("--n-seed", type=int, default=50, help="labelled seed units (default: %(default)s)")
@@ -83,6 +90,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_selftrain)
     needs(q, _tracking)
 
+
+def _add_label(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
     add_workspace_argument(q)
     q.add_argument("--annotator", default="annotator",
@@ -91,6 +100,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--limit", type=int, default=None, help="stop after N answers (default: no limit)")
     q.set_defaults(func=_label)
 
+
+def _add_crowdlabel(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("crowdlabel", help="annotation HIT + simulated crowd answers, aggregated with crowd-kit")
     add_workspace_argument(q)
     q.add_argument("--n-units", type=int, default=500,
@@ -102,6 +113,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_crowdlabel)
     needs(q, ("crowd",))
 
+
+def _add_evaluate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
     add_workspace_argument(q)
     q.add_argument("--detector", default=None, help=f"detector JSON (default: {DEFAULT_DETECTOR})")
