@@ -40,6 +40,7 @@ from exeplan.collection.crowd.streams import STREAM_LAB, stream_rng
 from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Habits, honest_habits
 from exeplan.collection.sentences import split_sentences
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL, OTHER, TASKS
 from exeplan.workspace import Workspace, atomic_write_text
 
@@ -333,4 +334,4 @@ def simulate_lab(workspace: Any = None, volunteers: int = 20, seed: int = 7,
     """
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
     gen = rng if rng is not None else stream_rng(seed, STREAM_LAB)
-    return write_lab(generate_lab(gen, volunteers), ws.crowd / "lab.jsonl")
+    return write_lab(generate_lab(gen, volunteers), Artifacts(ws).generated_lab())

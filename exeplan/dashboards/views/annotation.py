@@ -47,7 +47,7 @@ def _units(root: str, key: tuple[tuple[str, int], ...]) -> tuple[dict[str, str],
     ws = Workspace(Path(root))
     instructions = store_instructions(ws, Parser(ws, progress=False))
     units = [u for ins in instructions for u in ins.units]
-    det_path = ws.models / "detector.json"
+    det_path = Artifacts(ws).planner_detector()
     detector = SubgoalDetector.load(det_path) if det_path.exists() else None
     order = uncertainty_order(units, detector)
     return {ins.instruction_id: ins.text for ins in instructions}, [units[k] for k in order]
@@ -97,7 +97,7 @@ def labelling_section(ws: Workspace) -> None:
         return
     st.session_state.setdefault("label.history", [])
     st.session_state.setdefault("label.skipped", [])
-    key = mtimes(store.path("instructions"), store.path("qc_flags"), ws.models / "detector.json")
+    key = mtimes(store.path("instructions"), store.path("qc_flags"), Artifacts(ws).planner_detector())
     texts, units = _units(str(ws.root), key)
     done = current_labels(ws)
     skipped = set(st.session_state["label.skipped"])
@@ -122,7 +122,7 @@ def labelling_section(ws: Workspace) -> None:
         st.markdown(md_escape(before) + f":violet-background[**{md_escape(unit.text)}**]" + md_escape(after))
         with st.expander("Whole instruction"):
             st.text(text)
-        det_path = ws.models / "detector.json"
+        det_path = Artifacts(ws).planner_detector()
         guess = _detector(str(det_path), mtimes(det_path)).predict([unit])[0] if det_path.exists() else None
         if guess is not None:
             st.caption(f"The trained detector says: {guess} (its button is preselected: Enter accepts it)")

@@ -348,16 +348,13 @@ def lab_plans(ws: Workspace) -> dict[str, dict[str, Any]] | None:
         st.caption("Plans: " + ", ".join(f"{m} from reports/{p.relative_to(ws.reports)}" for m, p in files.items()))
         return {m: read_plans(p) for m, p in files.items()}
     not_yet("plans of the lab set", "exeplan reproduce")
-    from exeplan.planning.planner import detector_path, models_present, weights_path
+    from exeplan.planning.planner import models_present
 
     if not models_present(ws):
         return None
     if not st.toggle("Plan the lab set now with the workspace's models", key="eval.plan_now"):
         return None
-    from exeplan.planning.knowledge import knowledge_path
-
-    made = plan_lab_now(str(ws.root), mtimes(Artifacts(ws).generated_lab(), detector_path(ws), weights_path(ws),
-                                             knowledge_path(ws)))
+    made = plan_lab_now(str(ws.root), mtimes(Artifacts(ws).generated_lab(), *Artifacts(ws).planner_models()))
     return {m: {p["id"]: Plan.from_json(p) for p in plans} for m, plans in made.items()}
 
 

@@ -31,6 +31,7 @@ from exeplan.dashboards.common import (
     show_table,
 )
 from exeplan.extras import ExtraMissing
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.plans import Plan
 from exeplan.vocabulary import MES_TYPES, SPOTS, SUBGOALS, TOOLS
 from exeplan.workspace import Workspace
@@ -50,14 +51,13 @@ def _planner(root: str, key: tuple[tuple[str, int], ...]) -> Any:
 
 def load_planner(ws: Workspace) -> Any | None:
     """The workspace's planner, or None (after saying why) when it cannot be loaded."""
-    from exeplan.planning.knowledge import knowledge_path
-    from exeplan.planning.planner import detector_path, models_present, weights_path
+    from exeplan.planning.planner import models_present
 
     if not models_present(ws):
         not_yet("the trained models (models/detector.json, mln_weights.json, knowledge.json)", "exeplan train")
         return None
     try:
-        return _planner(str(ws.root), mtimes(detector_path(ws), weights_path(ws), knowledge_path(ws)))
+        return _planner(str(ws.root), mtimes(*Artifacts(ws).planner_models()))
     except (OSError, ValueError, KeyError) as e:  # a model file that is half-written or of another version
         st.error(f"The models in {ws.models} cannot be loaded ({type(e).__name__}: {md_escape(str(e))}); "
                  "run `exeplan train` again.")
@@ -87,7 +87,7 @@ def _use_example(examples: list[dict[str, Any]]) -> None:
 
 def example_picker(ws: Workspace) -> None:
     """A choice of the lab set's instructions (when the workspace has one), to try the planner quickly."""
-    lab = ws.crowd / "lab.jsonl"
+    lab = Artifacts(ws).generated_lab()
     if not lab.exists():
         return
     examples = lab_examples(str(lab), mtimes(lab))
