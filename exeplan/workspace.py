@@ -101,7 +101,7 @@ class Workspace:
     def mlflow_db(self) -> Path:
         """The workspace's own MLflow tracking store (a SQLite file; used unless ``$MLFLOW_TRACKING_URI``)."""
         self.root.mkdir(parents=True, exist_ok=True)
-        return self.root / "mlflow.db"
+        return self.root / MLFLOW_DB
 
     @property
     def mlflow_artifacts(self) -> Path:
@@ -281,6 +281,10 @@ def incremental_open(target: str | os.PathLike[str]) -> Iterator[IO[str]]:
 
 
 # --- content hashing and stage caching ------------------------------------------------------------------
+
+#: The workspace's own MLflow tracking store's file name.
+MLFLOW_DB = "mlflow.db"
+
 
 def content_hash(*parts: Any) -> str:
     """A stable SHA-256 of JSON-serialisable parts and of files (``Path`` parts are hashed by content)."""

@@ -128,8 +128,12 @@ def read_gold_units(workspace: Workspace) -> pd.DataFrame:
 
 # --- the labels file -------------------------------------------------------------------------------
 
+#: The file of the unit labels people made, in the store's folder.
+LABELS_FILE = "labels.parquet"
+
+
 def labels_path(workspace: Workspace) -> Any:
-    return workspace.store / "labels.parquet"
+    return workspace.store / LABELS_FILE
 
 
 def read_labels(workspace: Workspace) -> pd.DataFrame:

@@ -279,11 +279,12 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     paths = cl.write_label_hit(units, ws.hits, sentences=sentences)
     truth = [corpus.labels[u.key] for u in units]
     answers = cl.simulate_answers([u.key for u in units], truth, rng, cl.sample_labellers(rng, args.workers))
-    atomic_write_with(ws.crowd / "label_answers.parquet", lambda p: answers.to_parquet(p, index=False))
+    art = Artifacts(ws)
+    atomic_write_with(art.crowd_label_answers(), lambda p: answers.to_parquet(p, index=False))
     result = cl.crowd_label_report(answers, dict(zip([u.key for u in units], truth, strict=True)))
     agg = pd.DataFrame({"unit_key": result["ds"]["labels"].index, "label": result["ds"]["labels"].to_numpy(),
                         "mv_label": result["mv"]["labels"].reindex(result["ds"]["labels"].index).to_numpy()})
-    atomic_write_with(ws.store / "crowd_labels.parquet", lambda p: agg.to_parquet(p, index=False))
+    atomic_write_with(art.crowd_labels(), lambda p: agg.to_parquet(p, index=False))
     ag = result["agreement"]
     acc = ag["worker_accuracy"]
     report.say(f"HIT design: {paths[0].parent} ({len(units)} units)")
@@ -294,12 +295,12 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     vals = sorted(acc.values())
     report.say(f"worker accuracy vs the aggregate: min {vals[0]:.2f}, median {vals[len(vals) // 2]:.2f}, "
                f"max {vals[-1]:.2f}")
-    report.say(f"wrote {ws.crowd / 'label_answers.parquet'} and {ws.store / 'crowd_labels.parquet'}")
+    report.say(f"wrote {art.crowd_label_answers()} and {art.crowd_labels()}")
     report.summary({"command": "annotate crowdlabel", "hit": paths[0].parent, "units": len(units),
                     "answers": ag["n_answers"], "workers": len(acc), "alpha": ag["alpha"],
                     "accuracy": {"majority_vote": result["mv"]["accuracy"], "dawid_skene": result["ds"]["accuracy"]},
                     "worker_accuracy": {"min": vals[0], "median": vals[len(vals) // 2], "max": vals[-1]},
-                    "files": [ws.crowd / "label_answers.parquet", ws.store / "crowd_labels.parquet"]})
+                    "files": [art.crowd_label_answers(), art.crowd_labels()]})
     return 0
 
 

@@ -123,6 +123,39 @@ class Artifacts:
         """The parse cache's folder."""
         return self.ws.cache / "parse"
 
+    def store_pointer(self) -> Path:
+        """The corpus store's pointer to its current version (what ingest moves last)."""
+        from exeplan.collection.versions import POINTER
+
+        return self.ws.store / POINTER
+
+    # --- labels -----------------------------------------------------------------------------------
+
+    def human_labels(self) -> Path:
+        """The unit labels people made (the Annotation page, ``exeplan annotate label``)."""
+        from exeplan.annotation.data import labels_path
+
+        return labels_path(self.ws)
+
+    def crowd_label_answers(self) -> Path:
+        """The simulated crowd's answers to the unit-labelling HIT (``exeplan annotate crowdlabel``)."""
+        return self.ws.crowd / "label_answers.parquet"
+
+    def crowd_labels(self) -> Path:
+        """Those answers aggregated into one label per unit."""
+        return self.ws.store / "crowd_labels.parquet"
+
+    def tracking_store(self) -> Path:
+        """The workspace's own MLflow tracking store (used unless ``$MLFLOW_TRACKING_URI``)."""
+        from exeplan.workspace import MLFLOW_DB
+
+        return self.ws.root / MLFLOW_DB
+
+    def export_dir(self, fmt: str | None = None) -> Path:
+        """The dataset export's folder (of one format, ``parquet`` / ``jsonl`` / ``csv``, when given)."""
+        out = self.ws.root / "export"
+        return out / fmt if fmt else out
+
     # --- models -----------------------------------------------------------------------------------
 
     def detector(self, classifier: str = "svm", features: str = "tc") -> Path:

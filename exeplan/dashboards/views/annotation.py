@@ -213,9 +213,9 @@ def learning_curve_section(ws: Workspace) -> None:
 def _agreement(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, Any]:
     from exeplan.annotation.crowd_labels import agreement
 
-    ws = Workspace(Path(root))
-    answers = pd.read_parquet(ws.crowd / "label_answers.parquet")
-    agg_path = ws.store / "crowd_labels.parquet"
+    art = Artifacts(Workspace(Path(root)))
+    answers = pd.read_parquet(art.crowd_label_answers())
+    agg_path = art.crowd_labels()
     aggregated = None
     if agg_path.exists():
         agg = pd.read_parquet(agg_path)
@@ -225,10 +225,12 @@ def _agreement(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, Any]:
 
 def agreement_section(ws: Workspace) -> None:
     st.subheader("Crowd label agreement")
-    answers = ws.crowd / "label_answers.parquet"
-    if not produced(answers, "crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel"):
+    art = Artifacts(ws)
+    answers = art.crowd_label_answers()
+    where = answers.relative_to(ws.root).as_posix()
+    if not produced(answers, f"crowd labels ({where})", "exeplan annotate crowdlabel"):
         return
-    ag = _agreement(str(ws.root), mtimes(answers, ws.store / "crowd_labels.parquet"))
+    ag = _agreement(str(ws.root), mtimes(answers, art.crowd_labels()))
     c1, c2, c3 = st.columns(3)
     c1.metric("Krippendorff's alpha", f"{ag['alpha']:.3f}")
     c2.metric("answers", ag["n_answers"])

@@ -17,6 +17,7 @@ import streamlit as st
 from exeplan.collection.store import CorpusStore
 from exeplan.dashboards.common import current_workspace, extra_missing, not_yet, tree_mtimes
 from exeplan.extras import ExtraMissing, require
+from exeplan.pipeline.artifacts import Artifacts
 
 
 @st.cache_data(show_spinner="Packing the dataset ...", max_entries=3)
@@ -64,7 +65,7 @@ def main() -> None:
         return
     fmt = st.selectbox("Format", FORMATS, key="export.format",
                        help="Parquet keeps the types; JSON Lines and CSV are read everywhere.")
-    out = ws.inside(Path("export") / fmt)  # a fixed folder per format, never a typed path
+    out = ws.inside(Artifacts(ws).export_dir(fmt))  # a fixed folder per format, never a typed path
     st.caption(f"Writes into {out}. Worker IDs become salted hashes; e-mail addresses and phone numbers in "
                "free text are scrubbed.")
     if st.button("Export the dataset", type="primary", key="export.run"):

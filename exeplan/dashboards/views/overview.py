@@ -3,37 +3,42 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from pathlib import Path
 
 import pandas as pd
 import streamlit as st
 
 from exeplan.dashboards.common import current_workspace
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.workspace import Workspace
 
-#: (what, path under the workspace, the command that makes it, the page that shows it).
-ARTIFACTS: tuple[tuple[str, str, str, str], ...] = (
-    ("AMT batch results of the simulated crowd", "crowd/manifest.json", "exeplan collection simulate", "Collection"),
-    ("the corpus store", "store/CURRENT", "exeplan collection ingest WORKSPACE/crowd/*.csv",
+#: (what, where it is, the command that makes it, the page that shows it).
+ARTIFACTS: tuple[tuple[str, Callable[[Artifacts], Path], str, str], ...] = (
+    ("AMT batch results of the simulated crowd", Artifacts.crowd_manifest, "exeplan collection simulate",
      "Collection"),
-    ("labels made by people", "store/labels.parquet", "the Annotation page or exeplan annotate label",
+    ("the corpus store", Artifacts.store_pointer, "exeplan collection ingest WORKSPACE/crowd/*.csv", "Collection"),
+    ("labels made by people", Artifacts.human_labels, "the Annotation page or exeplan annotate label",
      "Annotation"),
-    ("self-training report", "reports/annotation_table3.json", "exeplan annotate selftrain", "Annotation"),
-    ("crowd labels", "crowd/label_answers.parquet", "exeplan annotate crowdlabel", "Annotation"),
-    ("trained models", "models/mln_weights.json", "exeplan train", "Training"),
-    ("MLflow tracking store", "mlflow.db", "exeplan train", "Training"),
-    ("the lab set", "crowd/lab.jsonl", "exeplan collection simulate", "Evaluation"),
-    ("reproduced tables", "reports/tables.json", "exeplan reproduce", "Evaluation"),
-    ("plans of the lab set", "reports/plans_exeplan.jsonl", "exeplan reproduce", "Evaluation"),
-    ("dataset export", "export", "the Export page or exeplan export", "Export"),
+    ("self-training report", Artifacts.table3_report, "exeplan annotate selftrain", "Annotation"),
+    ("crowd labels", Artifacts.crowd_label_answers, "exeplan annotate crowdlabel", "Annotation"),
+    ("trained models", Artifacts.mln_weights, "exeplan train", "Training"),
+    ("MLflow tracking store", Artifacts.tracking_store, "exeplan train", "Training"),
+    ("the lab set", Artifacts.generated_lab, "exeplan collection simulate", "Evaluation"),
+    ("reproduced tables", lambda art: art.tables(), "exeplan reproduce", "Evaluation"),
+    ("plans of the lab set", lambda art: art.plans("exeplan"), "exeplan reproduce", "Evaluation"),
+    ("dataset export", lambda art: art.export_dir(), "the Export page or exeplan export", "Export"),
 )
 
 
 def status(ws: Workspace) -> pd.DataFrame:
+    art = Artifacts(ws)
     rows = []
-    for what, rel, command, page in ARTIFACTS:
-        p = ws.root / rel
+    for what, where, command, page in ARTIFACTS:
+        p = where(art)
+        rel = p.relative_to(ws.root).as_posix()
         here = p.exists() and (p.is_file() or any(p.iterdir()))
-        if rel == "mlflow.db" and os.environ.get("MLFLOW_TRACKING_URI"):
+        if p == art.tracking_store() and os.environ.get("MLFLOW_TRACKING_URI"):
             here, rel = True, os.environ["MLFLOW_TRACKING_URI"]
         rows.append({"present": "yes" if here else "no", "what": what, "where": rel, "page": page,
                      "made by": "" if here else command})

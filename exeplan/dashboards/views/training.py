@@ -33,7 +33,7 @@ from exeplan.workspace import Workspace
 
 def _store_file(ws: Workspace) -> Path | None:
     """The SQLite file of the default tracking store; None when ``MLFLOW_TRACKING_URI`` points elsewhere."""
-    return None if os.environ.get("MLFLOW_TRACKING_URI") else ws.root / "mlflow.db"
+    return None if os.environ.get("MLFLOW_TRACKING_URI") else Artifacts(ws).tracking_store()
 
 
 @st.cache_data(show_spinner="Reading MLflow runs ...", max_entries=4)
