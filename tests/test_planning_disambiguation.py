@@ -22,6 +22,9 @@ C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's l
     # ... but only that sentence's: the sentence before it keeps its place
     (["Drill a hole.", "Put a screw in.", "Before that, wipe the spot."], [D, I, C], [0, 1, 2], (D, C, I)),
     (["Finally sweep the dust.", "First drill a hole", "then install a screw."], [C, D, I], [0, 1, 1], (D, I, C)),
+    # a tool standing for its step, or a nominal, after a temporal preposition inside the clause
+    (["so the cleaning before the driller."], [C], [0], (C, D)),
+    (["Wipe the spot before any drilling."], [C], [0], (C, D)),
     (["Drill a hole.", "Once the hole is done", "install a screw."], [D, D, I], [0, 1, 1], (D, I)),
     (["Clean the spot", "drill a hole", "and clean it again."], [C, D, C], [0, 0, 0], (C, D, C)),
 ])

@@ -112,6 +112,9 @@ def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step( 
     # ... but "so that comes first" is the step itself
     ("I'd love a screw at the center. There's no hole yet, so that comes first with the drill, then the screw.",
      (D, I)),
+    # a tool standing for its step after a temporal preposition; a step said again after it is no second step
+    ("ideally a hole in the center. its dirty at the moment, so the cleaning before the driller.", (C, D)),
+    ("Clean the center with the rag, then drill a hole, after drill clean again the chips.", (C, D, C)),
     # "before" with a modal: beforehand
     ("center make hole. before must be clean", (C, D)),
     ("Drill the center. before it must be swept.", (C, D)),

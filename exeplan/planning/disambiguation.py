@@ -59,7 +59,7 @@ from typing import Any
 from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.spot_scope import heading
-from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
+from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
 
 @dataclass(frozen=True, slots=True)
@@ -457,7 +457,10 @@ def rank_of(text: str) -> int:
 # and the verb it governs; "you've" and "you have" alike.
 _EMBEDDED = re.compile(r"\b(after|before|once|prior to|ahead of|following|until)\s+"
                        r"(?:you'?ve\s+|we'?ve\s+|you\s+|we\s+)?(?:have\s+|are\s+|'ve\s+)?(?:been\s+)?"
-                       r"(\w+ing|\w+ed)\b[^,.;]*")
+                       r"(?:any\s+|the\s+)?(\w+ing|\w+ed)\b[^,.;]*")
+# "so the cleaning before the driller": a tool standing for its step after a temporal preposition.
+_EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:the\s+|a\s+|your\s+)?"
+                            r"(driller|drill|screwdriver)\b")
 
 
 def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
@@ -465,12 +468,16 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 
     >>> _embedded("Fix a screw after drilling a hole.", "InstallScrew")
     ('after', 'after drilling a hole', 'DrillHole')
+    >>> _embedded("so the cleaning before the driller.", "CleanSpot")
+    ('before', 'before the driller', 'DrillHole')
     """
     t = _norm(text)
-    m = _EMBEDDED.search(t)
+    m = _EMBEDDED.search(t) or _EMBEDDED_TOOL.search(t)
     if m is None:
         return None
-    kws = LEXICON.find("subgoal", words(m.group(2)))
+    tool = LEXICON.find("tool", words(m.group(2)))
+    kws = LEXICON.find("subgoal", words(m.group(2))) or [
+        Mention("subgoal", s, t.value, t.start, t.end) for t in tool for s in SUBGOALS if t.value in TOOLS_FOR[s]]
     if not kws or kws[0].value == label:
         return None
     cue = "before" if m.group(1) in ("before", "prior to", "ahead of", "until") else "after"
