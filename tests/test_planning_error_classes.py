@@ -355,6 +355,10 @@ def test_a_clause_without_content_names_no_step(text: str, expected: tuple[str, 
     # however the tools are put or kept away
     ("Drill a hole at the center. Keep all other tools away from the board.", (D,), (D, "req", "keep tools away")),
     ("Drill a hole at the center, keep the other tools off the board.", (D,), (D, "req", "keep tools away")),
+    # the sentence built around the tools (patterns/requirements.json)
+    ("Drill a hole at the center. Unused tools should be kept away from the spot.", (D,),
+     (D, "req", "keep tools away")),
+    ("Drill a hole at the center, and no other tools lying on the board.", (D,), (D, "req", "keep tools away")),
 ])
 def test_a_requirement_clause_is_no_step(text: str, expected: tuple[str, ...], mes: tuple[str, str, str]) -> None:
     plan = _planner_with(_ContextDetector()).plan(text)

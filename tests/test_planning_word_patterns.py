@@ -9,6 +9,7 @@ from exeplan.planning.conditions import CONDITIONS
 from exeplan.planning.goals import GOALS
 from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.repeats import REPEATS
+from exeplan.planning.requirements import REQUIREMENTS
 from exeplan.planning.resolver import INSTRUMENTS
 from exeplan.planning.retractions import RETRACTIONS
 from exeplan.planning.spot_scope import STATES
@@ -16,7 +17,7 @@ from exeplan.planning.word_patterns import WordPatterns
 
 FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
          "goals": GOALS, "retractions": RETRACTIONS,
-         "repeats": REPEATS}
+         "repeats": REPEATS, "requirements": REQUIREMENTS}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 

@@ -58,6 +58,7 @@ from typing import Any
 
 from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
+from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
@@ -784,9 +785,9 @@ def states_mes(text: str) -> bool:
     t = _norm(text)
     if "?" in t or is_negated(t):
         return False
-    if LEXICON.find("req", t):
-        return True
     toks = words(t)
+    if requirement_mentions(toks):
+        return True
     tools = LEXICON.find("tool", toks)
     return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(unusable(m, toks) for m in tools))
 

@@ -39,6 +39,7 @@ from typing import Any
 
 from exeplan.modelfiles import model_file, read_model_json
 from exeplan.pipeline.artifacts import Artifacts
+from exeplan.planning.requirements import requirement_mentions
 from exeplan.vocabulary import (
     ACT_PRECON_EXPRESSIONS,
     ACTIONS_FOR,
@@ -95,7 +96,7 @@ def extract(subgoal: str, mes_type: str, text: str | Sequence[str],
     allowed = set(fitting_values(subgoal, mes_type))
     seen: set[str] = set()
     out = []
-    for m in lexicon.find(cat, toks):
+    for m in requirement_mentions(toks, lexicon) if mes_type == "req" else lexicon.find(cat, toks):
         if m.value in allowed and m.value not in seen:
             seen.add(m.value)
             out.append(m)

@@ -72,6 +72,7 @@ from exeplan.planning.knowledge import KnowledgeBase
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
+from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
     INSTRUMENTS,
@@ -784,7 +785,7 @@ def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:
     for u in units:
         toks = [t.text.lower() for t in u.tokens]
         roots = {t.i for t in u.tokens if t.head == t.i}
-        for m in LEXICON.find("req", toks):
+        for m in requirement_mentions(toks):
             span = set(range(m.start, m.end))
             if roots & span:
                 return True

@@ -15,7 +15,7 @@ Examples
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from functools import cache, cached_property, lru_cache
 from pathlib import Path
 from typing import Any
@@ -34,17 +34,25 @@ def blank_english() -> Any:
 
 def expand(node: Any, table: Mapping[str, list[str]]) -> Any:
     """A pattern with its placeholders (strings such as ``"$STEP"`` that are keys of ``table``) replaced by the
-    word lists they stand for.
+    word lists they stand for; a placeholder inside a list of words joins its words to the list.
 
     >>> expand([{"LOWER": {"IN": "$X"}}, {"LOWER": "for"}], {"$X": ["a", "b"]})
     [{'LOWER': {'IN': ['a', 'b']}}, {'LOWER': 'for'}]
+    >>> expand({"IN": ["c", "$X"]}, {"$X": ["a", "b"]})
+    {'IN': ['c', 'a', 'b']}
     """
     if isinstance(node, str) and node in table:
         return table[node]
     if isinstance(node, dict):
         return {k: expand(v, table) for k, v in node.items()}
     if isinstance(node, list):
-        return [expand(v, table) for v in node]
+        out: list[Any] = []
+        for v in node:
+            if isinstance(v, str) and v in table:
+                out.extend(table[v])
+            else:
+                out.append(expand(v, table))
+        return out
     return node
 
 
@@ -94,11 +102,12 @@ class WordPatterns:
         """Whether the single ``pattern`` matches ``text`` (the tests' check of each pattern's examples)."""
         return any(self.patterns[k] is pattern for k in self._matched(text))
 
-    def spans(self, text: str) -> list[tuple[dict[str, Any], int, int]]:
-        """``(pattern, start, end)`` of every match, over the text's words (:func:`exeplan.vocabulary.words`)."""
+    def spans(self, text: str | Sequence[str]) -> list[tuple[dict[str, Any], int, int]]:
+        """``(pattern, start, end)`` of every match, over the text's words (:func:`exeplan.vocabulary.words`), or
+        over the given words (their indices, as the lexicon's)."""
         from spacy.tokens import Doc
 
-        toks = words(text)
+        toks = words(text) if isinstance(text, str) else list(text)
         if not toks:
             return []
         vocab, matcher = self._matcher
