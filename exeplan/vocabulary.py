@@ -206,10 +206,12 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
                         "screwdiver", "skrewdriver"),
     },
     "req": {
-        "slowly": ("slowly", "slow", "gently", "carefully", "gradually", "take your time", "not too fast",
-                   "at low speed", "low speed", "steadily", "with care"),
+        # "carefully" is precise work, as the volunteers' annotation guide has it (GUIDE.md: precisely = carefully,
+        # accurately, exactly), not slow work.
+        "slowly": ("slowly", "slow", "gently", "unhurriedly", "gradually", "take your time", "not too fast",
+                   "at low speed", "low speed", "steadily", "without rushing"),
         "precisely": ("precisely", "precise", "accurately", "accurate", "exactly", "exact", "precision",
-                      "carefully aligned", "perfectly", "straight"),
+                      "carefully aligned", "perfectly", "straight", "carefully", "careful", "with care"),
         "firmly": ("firmly", "firm", "tightly", "tight", "securely", "secure", "snugly", "all the way"),
         "keep tools away": ("keep tools away", "keep the tools away", "keep the unneeded tools away",
                             "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",

@@ -123,7 +123,7 @@ LAB_BANKS: Final = Banks(
     tool_after=(", use {t} for it", " with {t} this time", " with {t} if you can", ", and use {t}"),
     tool_before=("grab {t} and ", "pick up {t} and ", "get {t} and ", "go get {t} and "),
     req_words={
-        "slowly": ("nice and slow", "really gently", "super carefully", "take your time", "at a low speed"),
+        "slowly": ("nice and slow", "really gently", "super slowly", "take your time", "at a low speed"),
         "precisely": ("really precisely", "as exact as you can", "nice and straight", "super accurately"),
         "firmly": ("nice and tight", "really firmly", "good and tight"),
     },

@@ -87,15 +87,16 @@ TOOL_FORMS: Final = ("{t}", "a {t}", "use a {t}", "the {t}", "you need a {t}", "
 REQ_ANSWERS: Final[dict[str, tuple[tuple[str, tuple[str, ...]], ...]]] = {
     CLEAN: (("slowly please", ("slowly",)), ("sweep slowly", ("slowly",)), ("gently", ("slowly",)),
             ("keep the unneeded tools away", ("keep tools away",)), ("sweep precisely", ("precisely",)),
-            ("be careful", ("slowly",)), ("no rush", ("slowly",)), ("clear the workspace", ("keep tools away",)),
+            ("be careful", ("precisely",)), ("no rush", ("slowly",)), ("clear the workspace", ("keep tools away",)),
             ("slowly and precisely", ("slowly", "precisely")), ("nothing special", ()), ("none", ())),
     DRILL: (("slowly", ("slowly",)), ("drill slowly", ("slowly",)), ("precisely", ("precisely",)),
             ("be precise", ("precisely",)), ("keep away from unneeded tools", ("keep tools away",)),
-            ("dead on the mark", ("precisely",)), ("be careful", ("slowly",)), ("no rush", ("slowly",)),
+            ("dead on the mark", ("precisely",)), ("be careful", ("precisely",)), ("no rush", ("slowly",)),
             ("slowly and accurately", ("slowly", "precisely")), ("nothing", ()), ("none", ())),
     INSTALL: (("firmly", ("firmly",)), ("tighten it firmly", ("firmly",)), ("slowly", ("slowly",)),
               ("make it tight", ("firmly",)), ("good and snug", ("firmly",)), ("securely please", ("firmly",)),
-              ("precisely", ("precisely",)), ("be careful", ("slowly",)), ("firmly but slowly", ("firmly", "slowly")),
+              ("precisely", ("precisely",)), ("be careful", ("precisely",)),
+              ("firmly but slowly", ("firmly", "slowly")),
               ("no requirements", ()), ("none", ())),
 }
 

@@ -204,13 +204,14 @@ TOOL_ARTICLES: Final = ("the", "a", "your", "the")
 # --- requirements ---------------------------------------------------------------------------------
 
 REQ_WORDS: Final[dict[str, tuple[str, ...]]] = {
-    "slowly": ("slowly", "gently", "carefully", "at low speed", "not too fast", "with care", "steadily",
+    # (not "carefully" or "with care": those are precise work, the annotation guide's precisely)
+    "slowly": ("slowly", "gently", "unhurriedly", "at low speed", "not too fast", "without rushing", "steadily",
                "gradually"),
     "precisely": ("precisely", "accurately", "exactly", "with precision"),
     "firmly": ("firmly", "tightly", "securely", "all the way"),
 }
 #: Single-word requirement adverbs that may stand before the verb ("carefully drill a hole").
-REQ_PRE_VERB: Final = frozenset({"slowly", "gently", "carefully", "precisely", "accurately", "firmly",
+REQ_PRE_VERB: Final = frozenset({"slowly", "gently", "unhurriedly", "precisely", "accurately", "firmly",
                                  "securely", "steadily"})
 REQ_AFTER: Final = (" {r}", " and do it {r}", ", {r}", " {r} please", " and please do it {r}")
 KEEP_TOOLS_AWAY: Final = ("and keep the other tools away", "and keep unneeded tools away",
