@@ -206,16 +206,22 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
                         "screwdiver", "skrewdriver"),
     },
     "req": {
-        "slowly": ("slowly", "slow", "gently", "carefully", "gradually", "take your time", "not too fast",
-                   "at low speed", "low speed", "steadily", "with care"),
+        # "carefully" is precise work, as the volunteers' annotation guide has it (GUIDE.md: precisely = carefully,
+        # accurately, exactly), not slow work.
+        "slowly": ("slowly", "slow", "gently", "unhurriedly", "gradually", "take your time", "not too fast",
+                   "at low speed", "low speed", "steadily", "without rushing"),
         "precisely": ("precisely", "precise", "accurately", "accurate", "exactly", "exact", "precision",
-                      "carefully aligned", "perfectly", "straight"),
+                      "carefully aligned", "perfectly", "straight", "carefully", "careful", "with care"),
         "firmly": ("firmly", "firm", "tightly", "tight", "securely", "secure", "snugly", "all the way"),
         "keep tools away": ("keep tools away", "keep the tools away", "keep the unneeded tools away",
                             "keep other tools away", "remove unneeded tools", "keep away from unneeded tools",
                             "clear the tools", "no tools in the way", "put other tools away",
                             "keep unnecessary tools away", "tools out of the way", "keep unneeded tools away",
-                            "keep the other tools away"),
+                            "keep the other tools away",
+                            # however the tools are kept or put away: "keep all other tools away from the board",
+                            # "put tools away after", "keep the other tools off the board", "no tools left lying"
+                            "tools away", "tools off the board", "take away the tools", "no tools left",
+                            "no tools are left"),
     },
 }
 

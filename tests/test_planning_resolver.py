@@ -40,6 +40,11 @@ def planner():  # type: ignore[no-untyped-def]
     ("Clean the center, drill a hole there, then clean it once more.", None, (C, D, C)),
     # The same sub-goal at two spots is two steps.
     ("Clean the center, then clean the upper right.", None, (C, C)),
+    # A sequence said again as a summary is one sequence ...
+    ("drill a hole upper right and then clean up after. drill then clean. upper right", None, (D, C)),
+    ("Drill the center, then wipe it afterwards. So: drill, then wipe.", None, (D, C)),
+    # ... but a step ordered before a later mention of a goal's step goes before it.
+    ("Bottom right needs a hole. It is dirty so it should be cleaned before drilling.", None, (C, D)),
 ])
 def test_one_step_per_intended_action(planner, text: str, world: dict | None,  # type: ignore[no-untyped-def]
                                       expected: tuple[str, ...]) -> None:
@@ -74,6 +79,10 @@ def test_keep_by_the_world() -> None:
     # "do that first" sends the step before it to the front.
     ("Screw one into the center. It's dusty, so sweep it, yeah, do that first.", (C, I)),
     ("Drill at the bottom right. Wipe it off, do it first.", (C, D)),
+    # "before you drill" after a clause of its own step belongs to the clause after it
+    ("Screw goes in the upper right. But first it needs a hole, and before you drill, clean it, it's dirty.",
+     (C, D, I)),
+    ("A screw at the center please. It needs a hole first, and before you drill, wipe the dust off.", (C, D, I)),
 ])
 def test_the_order_the_world_and_back_references_ask_for(planner, text: str,  # type: ignore[no-untyped-def]
                                                         expected: tuple[str, ...]) -> None:

@@ -65,6 +65,10 @@ def test_a_pass_with_a_tool_is_its_step(planner, text: str, tool: str) -> None: 
 @pytest.mark.parametrize(("text", "tool", "not_tool"), [
     ("Wipe the center with the cloth, no, the rag.", "rag", "cloth"),
     ("Sweep the upper right with the broom, sorry, the sweeper.", "sweeper", "broom"),
+    # a tool refused is not the step's tool
+    ("Clean the center. Dont bother with the brush, just use the rag.", "rag", "brush"),
+    ("Clean the center with the air hose instead of the broom.", "air hose", "broom"),
+    ("Clean the center with the cloth, not the broom.", "cloth", "broom"),
 ])
 def test_a_tool_after_a_repair_corrects_the_tool(planner, text: str, tool: str,  # type: ignore[no-untyped-def]
                                                  not_tool: str) -> None:
@@ -101,9 +105,39 @@ def test_one_step_however_often_said_and_a_later_waiver_keeps_the_earlier_step( 
      "it's dirty.", (C, D, I)),
     ("The upper right needs a hole. It is dirty, so it should be swept before drilling, and I want the dust gone "
      "when it's done.", (C, D, C)),
+    # a result said with "so" and a plain verb names no step, and the step before it keeps its "first"
+    ("Hole at upper right please. The spot looks dirty though, so air hose first so the bit goes into a clean "
+     "surface.", (C, D)),
+    ("Drill the upper right. Sweep it first so no dust is left in the hole.", (C, D)),
+    # ... but "so that comes first" is the step itself
+    ("I'd love a screw at the center. There's no hole yet, so that comes first with the drill, then the screw.",
+     (D, I)),
+    # a tool standing for its step after a temporal preposition; a step said again after it is no second step
+    ("ideally a hole in the center. its dirty at the moment, so the cleaning before the driller.", (C, D)),
+    ("Clean the center with the rag, then drill a hole, after drill clean again the chips.", (C, D, C)),
+    # "before" with a modal: beforehand
+    ("center make hole. before must be clean", (C, D)),
+    ("Drill the center. before it must be swept.", (C, D)),
     # "it" as the subject of a passive clause that names a step is no "before that" (the step just said)
     ("The upper right should get a hole, and the surface should be clean before it's drilled.", (C, D)),
     ("Drill the center. Once it is drilled, put a screw in.", (D, I)),
 ])
 def test_a_cue_the_parser_cut_off_still_orders_its_step(planner, text: str, expected: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, BOARD).subgoals == expected
+
+
+HOLED = {"spots": {**BOARD["spots"], "bottom-right": {"dirty": False, "hole": True, "screw": False}}, "tools": TOOLS}
+
+
+@pytest.mark.parametrize("text", [
+    "Take one screw, place it into the bottom-right hole and drive it in with the screwdriver, firmly.",
+    "Pick up a screw, put it into the hole at the bottom right and drive it in with the screwdriver, firmly.",
+])
+def test_a_hole_something_goes_into_is_the_place_and_a_particle_verb_its_step(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, HOLED)
+    assert plan.subgoals == (I,)
+    assert {(I, "tool", "screwdriver"), (I, "req", "firmly")} <= set(plan.mentioned_mes)
+
+
+def test_drilling_into_a_hole_is_still_drilling(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Drill into the center and make the hole deep.", BOARD).subgoals == (D,)

@@ -38,7 +38,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "(simulated) crowd, and evaluate on the lab set and on HuRIC.",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="annotate_command", metavar="JOB", required=True)
+    for add in (_add_parse, _add_selftrain, _add_label, _add_crowdlabel, _add_evaluate):
+        add(sub)
 
+
+def _add_parse(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("parse", help="parse the store's instructions into units (only new sentences are parsed)")
     add_workspace_argument(q)
     q.add_argument("--show", type=int, default=0, metavar="N",
@@ -48,10 +52,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_parse)
     needs(q, lambda a: ("ray",) if a.engine == "ray" else ())
 
+
+def _add_selftrain(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("selftrain", help="self-train detectors (Algorithm 1) and score them on the lab set",
                        description="Self-train detectors from stratified seeds (default: the simulated crowd's\n"
                                    "gold; --labels file: store/labels.parquet) and print the lab-set Table 3.\n"
-                                   "With --compare, run the faithful and the fast mode and report their agreement.",
+                                   "With --compare, run the three modes (faithful, fast, batch) and report their\n"
+                                   "agreement with the faithful one.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_workspace_argument(q)
     q.add_argument("--classifier", choices=("svm", "nb", "all"), default="all",
@@ -62,7 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="Algorithm 1 as written (refit per addition), the same with warm starts, or in batches "
                         "(default: %(default)s)")
     q.add_argument("--compare", action="store_true",
-                   help="run faithful and fast (SVM, TC) on the same split; report time and label agreement")
+                   help="run faithful, fast and batch (SVM, TC) on the same split; report time and label agreement")
     q.add_argument("--labels", choices=("gold", "file"), default="gold",
                    help="where seed and test labels come from (default: %(default)s)")
     q.add_argument("--n-seed", type=int, default=50, help="labelled seed units (default: %(default)s)")
@@ -83,6 +90,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_selftrain)
     needs(q, _tracking)
 
+
+def _add_label(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("label", help="label units in the terminal, most uncertain first")
     add_workspace_argument(q)
     q.add_argument("--annotator", default="annotator",
@@ -91,6 +100,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--limit", type=int, default=None, help="stop after N answers (default: no limit)")
     q.set_defaults(func=_label)
 
+
+def _add_crowdlabel(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("crowdlabel", help="annotation HIT + simulated crowd answers, aggregated with crowd-kit")
     add_workspace_argument(q)
     q.add_argument("--n-units", type=int, default=500,
@@ -102,6 +113,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.set_defaults(func=_crowdlabel)
     needs(q, ("crowd",))
 
+
+def _add_evaluate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     q = sub.add_parser("evaluate", help="lab-set formula detection and HuRIC (parser accuracy, false detections)")
     add_workspace_argument(q)
     q.add_argument("--detector", default=None, help=f"detector JSON (default: {DEFAULT_DETECTOR})")
@@ -155,7 +168,6 @@ def _selftrain(args: argparse.Namespace) -> int:
 
     from exeplan.annotation import stage
     from exeplan.annotation.parsing import Parser
-    from exeplan.workspace import atomic_write_json
 
     ws = workspace_of(args)
     art = Artifacts(ws)
@@ -165,26 +177,20 @@ def _selftrain(args: argparse.Namespace) -> int:
     bar = bar_enabled(args.quiet)
     try:
         if args.compare:
-            corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
-            split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
-                                              args.n_unlabelled, args.n_test)
-            runs = {m: stage.run_selftrain(corpus, split, mode=m, C=args.C, eval_every=args.eval_every,
-                                           workspace=ws, track=not args.no_track, progress=bar, log=report.log)
-                    for m in ("faithful", "fast", "batch")}
-            base = runs["faithful"].result
-            summary = {}
-            for m, r in runs.items():
-                agree = float(np.mean(r.result.labels == base.labels)) if m != "faithful" else 1.0
-                summary[m] = {"seconds": r.result.seconds, "fits": r.result.n_fits, "agreement_with_faithful": agree,
-                              "final_test_precision": r.result.final_precision,
-                              "pool_gold_agreement": r.pool_gold_agreement}
-                report.say(f"{m:9}: {r.result.seconds:8.1f} s, {r.result.n_fits:5d} fits, labels = faithful on "
-                           f"{agree:.4f}, final test precision {r.result.final_precision:.3f}")
-            path = atomic_write_json(ws.reports / "annotation_selftrain_modes.json", summary)
-            report.summary({"command": "annotate selftrain", "compare": summary, "report": path})
+            from exeplan.pipeline.config import ReproduceConfig
+            from exeplan.pipeline.stages import Context, run_selftrain_modes
+
+            config = ReproduceConfig(seed=args.seed, n_seed=args.n_seed, n_unlabelled=args.n_unlabelled,
+                                     n_test=args.n_test, detector_C=args.C)
+            summary = run_selftrain_modes(Context(ws, config, progress=bar, _parser=parser), source=args.labels,
+                                          eval_every=args.eval_every, track=not args.no_track, log=report.log)
+            for m, r in summary.items():
+                report.say(f"{m:9}: {r['seconds']:8.1f} s, {r['fits']:5d} fits, labels = faithful on "
+                           f"{r['agreement_with_faithful']:.4f}, final test precision {r['final_test_precision']:.3f}")
+            report.summary({"command": "annotate selftrain", "compare": summary, "report": art.selftrain_modes()})
             return 0
         if args.classifier == "all" and args.features == "all":
-            table = stage.table3(ws, parser=parser, seed=args.seed, n_seed=args.n_seed,
+            table = stage.table3(ws, art.generated_lab(), parser=parser, seed=args.seed, n_seed=args.n_seed,
                                   n_unlabelled=args.n_unlabelled, n_test=args.n_test, mode=args.mode,
                                   source=args.labels, eval_every=args.eval_every, C=args.C, alpha=args.alpha,
                                   track=not args.no_track, jobs=args.jobs, progress=bar, log=report.log)
@@ -196,7 +202,7 @@ def _selftrain(args: argparse.Namespace) -> int:
         corpus = stage.labelled_corpus(ws, parser, args.labels, log=report.log)
         split = stage.split_for_selftrain(corpus, np.random.default_rng(args.seed), args.n_seed,
                                           args.n_unlabelled, args.n_test)
-        records = stage.read_lab(ws) if art.generated_lab().exists() else None
+        records = stage.read_lab(art.generated_lab()) if art.generated_lab().exists() else None
         clfs = ("svm", "nb") if args.classifier == "all" else (args.classifier,)
         feats = ("tc", "nontc") if args.features == "all" else (args.features,)
         specs = [(c, f) for c in clfs for f in feats]
@@ -273,11 +279,12 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     paths = cl.write_label_hit(units, ws.hits, sentences=sentences)
     truth = [corpus.labels[u.key] for u in units]
     answers = cl.simulate_answers([u.key for u in units], truth, rng, cl.sample_labellers(rng, args.workers))
-    atomic_write_with(ws.crowd / "label_answers.parquet", lambda p: answers.to_parquet(p, index=False))
+    art = Artifacts(ws)
+    atomic_write_with(art.crowd_label_answers(), lambda p: answers.to_parquet(p, index=False))
     result = cl.crowd_label_report(answers, dict(zip([u.key for u in units], truth, strict=True)))
     agg = pd.DataFrame({"unit_key": result["ds"]["labels"].index, "label": result["ds"]["labels"].to_numpy(),
                         "mv_label": result["mv"]["labels"].reindex(result["ds"]["labels"].index).to_numpy()})
-    atomic_write_with(ws.store / "crowd_labels.parquet", lambda p: agg.to_parquet(p, index=False))
+    atomic_write_with(art.crowd_labels(), lambda p: agg.to_parquet(p, index=False))
     ag = result["agreement"]
     acc = ag["worker_accuracy"]
     report.say(f"HIT design: {paths[0].parent} ({len(units)} units)")
@@ -288,12 +295,12 @@ def _crowdlabel(args: argparse.Namespace) -> int:
     vals = sorted(acc.values())
     report.say(f"worker accuracy vs the aggregate: min {vals[0]:.2f}, median {vals[len(vals) // 2]:.2f}, "
                f"max {vals[-1]:.2f}")
-    report.say(f"wrote {ws.crowd / 'label_answers.parquet'} and {ws.store / 'crowd_labels.parquet'}")
+    report.say(f"wrote {art.crowd_label_answers()} and {art.crowd_labels()}")
     report.summary({"command": "annotate crowdlabel", "hit": paths[0].parent, "units": len(units),
                     "answers": ag["n_answers"], "workers": len(acc), "alpha": ag["alpha"],
                     "accuracy": {"majority_vote": result["mv"]["accuracy"], "dawid_skene": result["ds"]["accuracy"]},
                     "worker_accuracy": {"min": vals[0], "median": vals[len(vals) // 2], "max": vals[-1]},
-                    "files": [ws.crowd / "label_answers.parquet", ws.store / "crowd_labels.parquet"]})
+                    "files": [art.crowd_label_answers(), art.crowd_labels()]})
     return 0
 
 

@@ -59,8 +59,9 @@ from typing import Any
 from exeplan.planning.memo import memoised
 from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
+from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
-from exeplan.vocabulary import LEXICON, SUBGOALS, Mention, formulas_of, words
+from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,8 +129,10 @@ CUE_TABLE: dict[str, tuple[str, ...]] = {
                   "now that", "upon", "on completing", "on finishing"),
     "before-that": (r"before (?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|you do so)",
                     r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
-                    # "so it should be cleaned before": an adverb at the clause's end (not "like before")
+                    # "so it should be cleaned before": an adverb at the clause's end (not "like before"), or
+                    # before a modal ("make hole. before must be clean")
                     r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
+                    r"before(?=\s+(?:it\s+)?(?:must|should|has to|have to|needs? to)\b)",
                     "in advance", r"ahead of (?:that|this|time|it)", "earlier",
                     # work-order style: "Drilling at centre. Prior cleaning of spot necessary."
                     r"prior(?! to)"),
@@ -457,7 +460,10 @@ def rank_of(text: str) -> int:
 # and the verb it governs; "you've" and "you have" alike.
 _EMBEDDED = re.compile(r"\b(after|before|once|prior to|ahead of|following|until)\s+"
                        r"(?:you'?ve\s+|we'?ve\s+|you\s+|we\s+)?(?:have\s+|are\s+|'ve\s+)?(?:been\s+)?"
-                       r"(\w+ing|\w+ed)\b[^,.;]*")
+                       r"(?:any\s+|the\s+)?(\w+ing|\w+ed)\b[^,.;]*")
+# "so the cleaning before the driller": a tool standing for its step after a temporal preposition.
+_EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:the\s+|a\s+|your\s+)?"
+                            r"(driller|drill|screwdriver)\b")
 
 
 def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
@@ -465,12 +471,16 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
 
     >>> _embedded("Fix a screw after drilling a hole.", "InstallScrew")
     ('after', 'after drilling a hole', 'DrillHole')
+    >>> _embedded("so the cleaning before the driller.", "CleanSpot")
+    ('before', 'before the driller', 'DrillHole')
     """
     t = _norm(text)
-    m = _EMBEDDED.search(t)
+    m = _EMBEDDED.search(t) or _EMBEDDED_TOOL.search(t)
     if m is None:
         return None
-    kws = LEXICON.find("subgoal", words(m.group(2)))
+    tool = LEXICON.find("tool", words(m.group(2)))
+    kws = LEXICON.find("subgoal", words(m.group(2))) or [
+        Mention("subgoal", s, t.value, t.start, t.end) for t in tool for s in SUBGOALS if t.value in TOOLS_FOR[s]]
     if not kws or kws[0].value == label:
         return None
     cue = "before" if m.group(1) in ("before", "prior to", "ahead of", "until") else "after"
@@ -608,6 +618,20 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         raise ValueError("one label per unit")
     texts = _rejoin_adverbs(texts)
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
+    events, dropped, extras, done_first = _events_of(texts, labels, sent, negated)
+    events = _with_continuations_merged(events)
+    order = _rule1_subordinate_clauses(list(events))
+    order = _with_subordinate_repeats_merged(order)
+    order, after_a_step = _rule2_before_that(order)
+    order = _rule3_first_and_finally(order, done_first, after_a_step)
+    order = _attach(order, extras)
+    return Skeleton(events=tuple(order), dropped=tuple(dropped))
+
+
+def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
+               negated: Sequence[bool] | None) -> tuple[list[Event], list[Event], list[tuple[int, str, int]], set[int]]:
+    """The units' steps in text order, the negated ones dropped, the clauses that only state MES or a spot
+    (``extras``) and the clauses that put the step before them first (:func:`skeleton_from_labels`)."""
     events: list[Event] = []
     dropped: list[Event] = []
     extras: list[tuple[int, str, int]] = []
@@ -634,7 +658,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         rest = (text[:k] + text[k + len(fragment):]).strip(" ,;") if k >= 0 else text
         ev = Event(label, (rest or text,), sent[pos], pos)
         events.extend([sub, ev] if cue == "after" else [ev, sub])
+    return events, dropped, extras, done_first
 
+
+def _with_continuations_merged(events: list[Event]) -> list[Event]:
+    """The steps with each clause that only continues its neighbour's step merged into it."""
     # A clause without a keyword of its own right after a step of its label continues it ("do it firmly").
     # ("take a drilling machine and make a hole": the first names only the tool).
     merged: list[Event] = []
@@ -649,10 +677,12 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             events[idx + 1] = Event(nxt.subgoal, (*nxt.texts, *ev.texts), nxt.sentence, ev.position)
         else:
             merged.append(ev)
-    events = merged
+    return merged
 
+
+def _rule1_subordinate_clauses(order: list[Event]) -> list[Event]:
+    """Rule 1: a subordinate clause ("before ...", "after ...") moves to its side of its main clause."""
     # Rule 1: subordinate clauses within a sentence.
-    order = list(events)
     i = 0
     while i < len(order):
         ev = order[i]
@@ -662,8 +692,9 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
             j = i + 1 if i + 1 < len(order) and order[i + 1].sentence == ev.sentence else None
             k = i - 1 if i > 0 and order[i - 1].sentence == ev.sentence else None
             # A subordinate clause after a main clause belongs to it ("Wipe the spot before drilling,
-            # and wipe it again"); one that opens the sentence belongs to the clause after it.
-            main = k if k is not None else j
+            # and wipe it again"); one that opens the sentence belongs to the clause after it, and so does one
+            # after a clause of its own step ("it needs a hole, and before you drill, clean it").
+            main = k if k is not None and not (order[k].subgoal == ev.subgoal and j is not None) else j
             if main is not None:
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]
@@ -672,7 +703,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                     order[i], order[k] = order[k], order[i]
                     moved = True
         i += 2 if moved else 1
+    return order
 
+
+def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
+    """The steps with each subordinate clause that refers to a neighbouring step of its sub-goal merged into it."""
     # A subordinate clause next to a step of its own sub-goal (in execution order) refers to that step:
     # "Drill a hole. Once the hole is drilled, install ..." or "Before you drill, wipe. Then drill ...".
     # A subordinate clause after its main clause ("..., so clean it before you drill.") speaks within its
@@ -695,20 +730,36 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
                 i += 1
             continue
         i += 1
+    return order
 
+
+def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
+    """Rule 2 ("before that", an opening "first" after a step); also the positions of those "first" clauses."""
     # Rule 2: "before that" moves a step before the step mentioned just before it. So does a clause that
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
     after_a_step = {e.position for e in order
                     if _OPENS_FIRST.search(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
                     and any(o.sentence == e.sentence and o.position < e.position for o in order)}
+    # A "before that" that opens its sentence goes before all the steps of the sentence before it ("After
+    # drilling, put a screw in. But first clean it": clean, drill, install).
+    opens = {min(e.position for e in order if e.sentence == s) for s in {e.sentence for e in order}}
     i = 1
     while i < len(order):
         before_that = cue_of(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
         if before_that and order[i - 1].position < order[i].position:
             order[i - 1], order[i] = order[i], order[i - 1]
+            k, said = i - 1, order[i].sentence
+            while (order[k].position in opens and k > 0 and order[k - 1].sentence == said
+                   and order[k - 1].position < order[k].position and order[k].sentence == said + 1):
+                order[k - 1], order[k] = order[k], order[k - 1]
+                k -= 1
         i += 1
+    return order, after_a_step
 
+
+def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int]) -> list[Event]:
+    """Rule 3: "first" / "finally" (a stable sort by rank)."""
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
     # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
@@ -719,9 +770,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
                 and (_OPENS_FIRST.search(_norm(prev.texts[0])) or _OPENS_LAST.search(_norm(prev.texts[0])))):
             ranks[i] = ranks[i - 1]
-    order = [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
-    order = _attach(order, extras)
-    return Skeleton(events=tuple(order), dropped=tuple(dropped))
+    return [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
 
 
 # "For this use the soft brush", "You will need the drilling arm", "Do it slowly", "and keep the tools
@@ -738,11 +787,11 @@ def states_mes(text: str) -> bool:
     t = _norm(text)
     if "?" in t or is_negated(t):
         return False
-    if LEXICON.find("req", t):
-        return True
     toks = words(t)
+    if requirement_mentions(toks):
+        return True
     tools = LEXICON.find("tool", toks)
-    return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(said_absent(m, toks) for m in tools))
+    return bool(tools) and (_MES_CLAUSE.search(t) is not None or not all(unusable(m, toks) for m in tools))
 
 
 #: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
@@ -774,6 +823,26 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     k = next((i for i, w in enumerate(linked) if w in ABSENT_WORDS), None)
     seems = k is not None and all(w in _LINKING_TO_ABSENT for w in linked[:k])
     return bool(ABSENT_WORDS & set(after)) or seems or negated_be or bool(ABSENT_BEFORE & before and not repaired)
+
+
+#: Words before a tool that refuse it ("don't bother with the brush", "instead of the broom", "not the rag").
+REFUSED_BEFORE = frozenset({"bother", "skip", "instead", "rather", "avoid", "not"})
+_DETERMINERS = frozenset({"the", "a", "an", "your", "that", "this", "with", "of", "than"})
+
+
+def unusable(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:
+    """Whether the text says the tool of mention ``m`` is not there (:func:`said_absent`) or is not to be used
+    ("Dont bother with the brush, just use the rag", "use the air hose instead of the broom", "not the rag").
+
+    >>> from exeplan.vocabulary import LEXICON
+    >>> toks = words("don't bother with the broom, use the air hose")
+    >>> [unusable(m, toks) for m in LEXICON.find("tool", toks)]
+    [True, False]
+    """
+    k = m.start - 1
+    while k >= 0 and toks[k] in _DETERMINERS:
+        k -= 1
+    return said_absent(m, toks, repaired) or (k >= 0 and toks[k] in REFUSED_BEFORE)
 
 
 

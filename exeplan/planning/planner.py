@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING, Any
 
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.collection.sentences import split_sentences
+from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
@@ -67,11 +68,12 @@ from exeplan.planning.disambiguation import (
 from exeplan.planning.executability import assess
 from exeplan.planning.goals import wished_step
 from exeplan.planning.interpretation import Interpreter, Stated
-from exeplan.planning.knowledge import KnowledgeBase, knowledge_path
+from exeplan.planning.knowledge import KnowledgeBase
 from exeplan.planning.memo import memoised
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
 from exeplan.planning.normaliser import Normaliser, planner_normaliser
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
+from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.resolver import (
     AGAIN_WORDS,
     INSTRUMENTS,
@@ -107,16 +109,18 @@ class ModelsMissing(FileNotFoundError):
 
 
 def detector_path(workspace: Workspace) -> Path:
-    return workspace.models / "detector.json"
+    """The planner's sub-goal detector (:meth:`Artifacts.planner_detector`)."""
+    return Artifacts(workspace).planner_detector()
 
 
 def weights_path(workspace: Workspace) -> Path:
-    return workspace.models / "mln_weights.json"
+    """The MLN weights (:meth:`Artifacts.mln_weights`)."""
+    return Artifacts(workspace).mln_weights()
 
 
 def models_present(workspace: Workspace) -> bool:
     """Whether the three model files the planner needs exist."""
-    return all(p.exists() for p in (detector_path(workspace), weights_path(workspace), knowledge_path(workspace)))
+    return all(p.exists() for p in Artifacts(workspace).planner_models())
 
 
 def _glue(parts: list[tuple[str, str]], units: list[list[Any]] | None = None
@@ -263,97 +267,119 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
         return "a statement of what the board lacks so far"
     for u in units:
-        toks = list(u.tokens)
-        root = next((x for x in toks if x.head == x.i), None)
-        if root is None:
-            continue
-        kids = [x for x in toks if x.head == root.i and x.i != root.i]
-        subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
-        subj_words = {x.text.lower() for x in subj}
-        aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
-        # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
-        # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
-        if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
-            return "a recollection of earlier work"
-        # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
-        asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
-        other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
-        if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
-            return "chit-chat (first person, future)"
-        # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
-        # with a subject before the verb that is not the robot addressed ("you").
-        # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
-        past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
-                and root.text.lower() not in STEP_VERBS)
-        # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
-        # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
-        if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
-                and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
-            return "chit-chat (past tense)"
-        # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
-        # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
-        if not asked and _gives_a_reason(root, toks, label):
-            return "a reason or a purpose"
-        # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
-        named = [x for x in toks if _names_step(x, label)]
-        if named and not asked and all(_describes_a_spot(x, toks) for x in named):
-            return "a spot described by its hole or screw"
-        # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
-        if named and all(_keeps_clear(x, toks) for x in named):
-            return "keeping clear of a spot"
-        # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
-        # is no step for the robot.
-        if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
-                             and toks[x.head].tag in ("VBP", "VBD", "VBZ") and _names_step(toks[x.head], label)
-                             and not any(y.head == x.head and y.tag == "MD" for y in toks) for x in toks):
-            return "the speaker's own step"
-        # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
-        # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
-        # imperative "be careful" is a VB).
-        # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
-        # its verb for an adjective ("it's dirty so clean/JJ it").
-        slipped = bool(matched_steps([u]))
-        if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
-                and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
-                and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
-                            and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
-            return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
-        # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
-        # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
-        be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
-                  and x.tag in ("VBZ", "VBP", "VBD")]
-        if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
-                and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
-                and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
-                and not any(x.tag == "MD" for x in toks)):
-            return "a statement of state"
-        # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
-        tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
-            and not LEXICON.find("spot", text)
-        # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
-        # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
-        if tools_only:
-            verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
-                     and LEXICON.find("subgoal", [x.text.lower()])]
-            # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
-            repaired = {o.i for o in toks if REPAIR_WORDS & {x.text.lower() for x in toks[max(0, o.i - 3):o.i]}}
-            if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
-                                 and o.i not in repaired for o in toks) for v in verbs):
-                return "a cleaning verb with a tool as its object"
-        # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
-        # ("give it a brush" gives the brush to the spot: the step, not the tool moved.)
-        to_the_spot = any(x.dep == "dative" and x.text.lower() not in ("me", "us", "him", "her") for x in kids)
-        if (tools_only and not to_the_spot and root.lemma.lower() not in _TOOL_USE
-                and not LEXICON.find("subgoal", [root.text.lower()])
-                and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
-                        for o in kids)):
-            return "the tools moved, not the spot cleaned"
-        if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
-            objs = [x for x in kids if x.dep == "dobj"]
-            if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
-                    "screw" in x.text.lower() or x.text.lower() in ("it", "one", "them", "bolt") for x in toks
-                    if x.dep in ("dobj", "pobj", "compound")):
-                return "an install verb with a tool or part as object"
+        reason = _unit_distractor_reason(u, text, label)
+        if reason is not None:
+            return reason
+    return None
+
+
+
+def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
+    """Why one parsed unit of ``text`` is no step ``label`` (:func:`distractor_reason`), or None."""
+    toks = list(u.tokens)
+    root = next((x for x in toks if x.head == x.i), None)
+    if root is None:
+        return None
+    kids = [x for x in toks if x.head == root.i and x.i != root.i]
+    subj = [x for x in kids if x.dep in ("nsubj", "nsubjpass")]
+    subj_words = {x.text.lower() for x in subj}
+    aux = {x.text.lower() for x in kids if x.dep in ("aux", "auxpass")}
+    # "Remember the screw you put in on the bottom right?": a recollection of earlier work names its place,
+    # not a step ("remember to clean it" is a reminder: the step is the infinitive's).
+    if root.lemma.lower() in _RECALL and not any(x.dep == "xcomp" and x.head == root.i for x in toks):
+        return "a recollection of earlier work"
+    # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
+    asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
+    other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
+    if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
+        return "chit-chat (first person, future)"
+    # Past tense only where the form shows it ("drilled", not "put"/"cut", which are also imperatives),
+    # with a subject before the verb that is not the robot addressed ("you").
+    # "bore" is also the past of "bear": a step verb's base form is read as the imperative it is.
+    past = (root.tag == "VBD" and root.text.lower() != root.lemma.lower()
+            and root.text.lower() not in STEP_VERBS)
+    # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
+    # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
+    if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
+            and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
+        return "chit-chat (past tense)"
+    # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
+    # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
+    if not asked and _gives_a_reason(root, toks, label):
+        return "a reason or a purpose"
+    # "Go to the one with the hole in it", "the spot that has the screw": the step's words only describe a spot.
+    named = [x for x in toks if _names_step(x, label)]
+    if named and not asked and all(_describes_a_spot(x, toks) for x in named):
+        return "a spot described by its hole or screw"
+    # "Keep clear of the upper-right spot", "leave the driller clear of the board": "clear" of keeping away.
+    if named and all(_keeps_clear(x, toks) for x in named):
+        return "keeping clear of a spot"
+    # "Hold this shelf while I screw it in": the speaker's own step ("I" with a finite step verb, no modal)
+    # is no step for the robot.
+    if not asked and any(x.text.lower() == "i" and x.dep == "nsubj" and 0 <= x.head < len(toks)
+                         and toks[x.head].tag in ("VBP", "VBD", "VBZ") and _names_step(toks[x.head], label)
+                         and not any(y.head == x.head and y.tag == "MD" for y in toks) for x in toks):
+        return "the speaker's own step"
+    return _state_reason(u, root, kids, subj, toks, asked) or _tool_reason(text, label, root, kids, toks)
+
+
+def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], toks: Sequence[Any],
+                  asked: bool) -> str | None:
+    """A statement of state (:func:`distractor_reason`), or None."""
+    # "The hole is already there", "the brush is wet", "it looks clean": a finite "be" (or "look", "seem")
+    # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
+    # imperative "be careful" is a VB).
+    # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
+    # its verb for an adjective ("it's dirty so clean/JJ it").
+    slipped = bool(matched_steps([u]))
+    if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
+            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
+            and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
+                        and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
+        return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
+    # "The drill is missing", "the screws are gone", "the hole is drilled already": a participle or
+    # adjective after a finite "be", with a noun as its subject and no modal, describes a state.
+    be_aux = [x for x in kids if x.dep in ("aux", "auxpass") and x.lemma.lower() == "be"
+              and x.tag in ("VBZ", "VBP", "VBD")]
+    if (root.tag in ("VBN", "VBG", "JJ") and be_aux and not asked
+            and root.lemma.lower() not in ("need", "want", "require")  # "a hole is needed" asks for one
+            and any(x.tag in ("NN", "NNS", "NNP") for x in subj)
+            # "Final step is putting the screw in", "the next job is drilling it": a step, not a state.
+            and not any(x.lemma.lower() in _STEP_FRAMES for x in subj)
+            and not any(x.tag == "MD" for x in toks)):
+        return "a statement of state"
+    return None
+
+
+def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Sequence[Any]) -> str | None:
+    """A cleaning or install verb whose objects are tools, or tools moved (:func:`distractor_reason`), or None."""
+    # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
+    tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
+        and not LEXICON.find("spot", text)
+    # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
+    # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
+    if tools_only:
+        verbs = [x for x in toks if (x.tag.startswith("VB") or x.dep == "ROOT")  # "clear" tagged RB
+                 and LEXICON.find("subgoal", [x.text.lower()])]
+        # ("sweep up with the broom, I mean the sweeper": a tool after a repair is the tool meant, no object)
+        repaired = {o.i for o in toks if REPAIR_WORDS & {x.text.lower() for x in toks[max(0, o.i - 3):o.i]}}
+        if verbs and all(any(o.head == v.i and o.dep == "dobj" and o.lemma.lower() in _PARTS | {"tool"}
+                             and o.i not in repaired for o in toks) for v in verbs):
+            return "a cleaning verb with a tool as its object"
+    # "Keep the other tools clear of the spot", "put the brush back": the tools are moved, the spot not cleaned.
+    # ("give it a brush" gives the brush to the spot: the step, not the tool moved.)
+    to_the_spot = any(x.dep == "dative" and x.text.lower() not in ("me", "us", "him", "her") for x in kids)
+    if (tools_only and not to_the_spot and root.lemma.lower() not in _TOOL_USE
+            and not LEXICON.find("subgoal", [root.text.lower()])
+            and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
+                    for o in kids)):
+        return "the tools moved, not the spot cleaned"
+    if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
+        objs = [x for x in kids if x.dep == "dobj"]
+        if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
+                "screw" in x.text.lower() or x.text.lower() in ("it", "one", "them", "bolt") for x in toks
+                if x.dep in ("dobj", "pobj", "compound")):
+            return "an install verb with a tool or part as object"
     return None
 
 
@@ -372,8 +398,19 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     it has to be cleaned" ask for the step)."""
     kids = [x for x in toks if x.head == root.i and x.i != root.i]
     marks = {x.text.lower() for x in kids if x.dep in ("mark", "advmod") and x.i < root.i}
-    # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first")
-    purpose = "so" in marks and any(x.text.lower() == "that" and x.dep == "mark" for x in kids)
+    # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first"; but with a
+    # plain finite verb, no modal or "have to", it says what follows: "so the bit goes into a clean surface", "so
+    # no chips are left behind")
+    plain = root.tag in ("VBZ", "VBP", "VBD") or (root.tag == "VBN" and any(
+        x.dep == "auxpass" and x.tag in ("VBZ", "VBP", "VBD") for x in kids))
+    modal = any(x.tag == "MD" or x.lemma.lower() in ("have", "need") for x in kids if x.dep in ("aux", "auxpass"))
+    # ("so that comes first with the drill", "so drilling comes first": a step said as what comes, its subject
+    # the step)
+    step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
+        LEXICON.find("subgoal", [x.text.lower()]))) and x.lemma.lower() not in ("hole", "screw", "dirt")
+        for x in kids)
+    purpose = "so" in marks and (any(x.text.lower() == "that" and x.dep == "mark" for x in kids) or (
+        plain and not modal and not step_subject and root.lemma.lower() not in ("have", "need", "be")))
     if not (marks & _REASON_MARKS or purpose):
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
@@ -464,9 +501,11 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
            and x.dep in ("amod", "advmod") for x in toks):
         return True
-    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole").
-    if token.dep == "pobj" and head.text.lower() in ("in", "into") and any(
-            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks):
+    # "place it in the new hole": the hole just made, where a screw goes (not "make a new hole"); "place it
+    # into the bottom-right hole": the hole a verb that drills nothing puts something into.
+    if token.dep == "pobj" and head.text.lower() in ("in", "into") and (any(
+            x.head == token.i and x.dep == "amod" and x.text.lower() in ("new", "fresh") for x in toks)
+            or (token.lemma.lower() == "hole" and _into_by_a_verb_of_no_drilling(head, toks))):
         return True
     if token.dep == "pobj" and head.text.lower() == "with" and 0 <= head.head < len(toks) and head.head != head.i:
         # the spot the hole or screw is "with": "the one", "the top right", "the spot"; the word just before
@@ -480,6 +519,18 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
         return True
     # ("the one that needs cleaning" asks for the step: only a relative clause of having describes.)
     return (token.dep == "dobj" and head.lemma.lower() in ("have", "get") and head.dep == "relcl")
+
+
+def _into_by_a_verb_of_no_drilling(prep: Any, toks: Sequence[Any]) -> bool:
+    """Whether the preposition ``prep`` ("in", "into") hangs on a verb that names no drilling ("place it into
+    the hole", "drive the screw into the hole"; not "drill into the hole")."""
+    verb = toks[prep.head] if 0 <= prep.head < len(toks) and prep.head != prep.i else None
+    return (verb is not None and verb.tag.startswith("VB")
+            and not any(m.value == DRILL for m in LEXICON.find("subgoal", [verb.lemma.lower()])))
+
+
+#: Subjects that frame a step as what comes: "the first step is drilling", "final thing is putting the screw in".
+_STEP_FRAMES = frozenset({"step", "thing", "job", "task", "stage", "part"})
 
 
 #: Verbs of keeping away before "clear": "keep clear", "stay clear of", "leave the driller clear of the board".
@@ -578,8 +629,22 @@ def _verb_subgoals(t: Any) -> set[str]:
 def step_words(text: str, units: Sequence[Any] = ()) -> set[str]:
     """The sub-goals a clause's own words name: its keywords outside tool names, and a verb that is also
     a tool ("brush the spot", "after you vacuum the area")."""
-    return set(own_keywords(text)) | {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
-                                      if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+    return (set(own_keywords(text)) | {_TOOL_VERB_SUBGOAL[t.lemma.lower()] for u in units for t in u.tokens
+                                       if t.tag.startswith("VB") and t.lemma.lower() in _TOOL_VERB_SUBGOAL}
+            | _particle_verb_steps(units))
+
+
+def _particle_verb_steps(units: Sequence[Any]) -> set[str]:
+    """The sub-goals of particle verbs said around their object ("drive it in", "blow the dust off"): the verb
+    and its particle (``prt``) together are a keyword of the lexicon ("drive in", "blow off")."""
+    out: set[str] = set()
+    for u in units:
+        toks = list(u.tokens)
+        for x in toks:
+            if x.dep == "prt" and 0 <= x.head < len(toks) and toks[x.head].tag.startswith("VB"):
+                phrase = [toks[x.head].lemma.lower(), x.text.lower()]
+                out.update(m.value for m in LEXICON.find("subgoal", phrase) if m.end - m.start == 2)
+    return out
 
 
 def _subordinate_step(text: str, label: str, units: Sequence[Any]) -> str:
@@ -722,9 +787,22 @@ def _only_a_requirement(text: str, units: Sequence[Any]) -> bool:
     for u in units:
         toks = [t.text.lower() for t in u.tokens]
         roots = {t.i for t in u.tokens if t.head == t.i}
-        if any(roots & set(range(m.start, m.end)) for m in LEXICON.find("req", toks)):
-            return True
+        for m in requirement_mentions(toks):
+            span = set(range(m.start, m.end))
+            if roots & span:
+                return True
+            # "Keep all other tools away from the board", "put tools away after": the requirement is the verb's
+            # object and complement, and the verb has no other argument ("put one in" has "one").
+            for r in roots:
+                args = [t for t in u.tokens if t.head == r and t.i != r and t.dep not in _NOT_ARGUMENTS]
+                if args and all(t.i in span for t in args if t.dep not in ("advmod", "npadvmod")) and any(
+                        t.i in span for t in args if t.dep in ("dobj", "obj")):
+                    return True
     return False
+
+
+#: Dependents of a verb that are not its arguments (for :func:`_only_a_requirement`).
+_NOT_ARGUMENTS = frozenset({"punct", "prep", "cc", "aux", "intj", "mark", "discourse"})
 
 
 #: "put the power drill at the center, drill a hole ...": readying the next step's tool.
@@ -1001,12 +1079,12 @@ class Planner:
     def load(cls, workspace: Workspace | str | Path) -> Planner:
         """The planner with the models stored in ``workspace`` (raises :class:`ModelsMissing`)."""
         ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-        missing = [p.name for p in (detector_path(ws), weights_path(ws), knowledge_path(ws)) if not p.exists()]
+        models = Artifacts(ws).planner_models()  # detector, weights, knowledge: from_files' order
+        missing = [p.name for p in models if not p.exists()]
         if missing:
             raise ModelsMissing(f"no trained models in {ws.models} ({', '.join(missing)} missing): make them "
                                 "with `exeplan train` (or `exeplan reproduce`)")
-        return cls.from_files(detector_path(ws), weights_path(ws), knowledge_path(ws),
-                              parser=Parser(ws, progress=False))
+        return cls.from_files(*models, parser=Parser(ws, progress=False))
 
     @classmethod
     def from_files(cls, detector: str | Path, weights: str | Path, knowledge: str | Path,
@@ -1036,6 +1114,17 @@ class Planner:
             labels = [checked_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
             wished = _wishes(parsed)
             labels = [wished.get(u.key, lab) if lab == OTHER else lab for u, lab in zip(units, labels, strict=True)]
+        per_unit, part_units, pending = self._cut_units(parsed, labels)
+        if pending:
+            self._label_parts(pending, per_unit, part_units)
+        return [self._skeleton_of(p, rows, prow, wished)
+                for p, rows, prow in zip(parsed, per_unit, part_units, strict=True)]
+
+    def _cut_units(self, parsed: Sequence[ParsedInstruction], labels: Sequence[str]
+                   ) -> tuple[list[list[tuple[str, list[tuple[str, str]]]]], list[list[list[list[Any]]]],
+                              list[tuple[int, int, int, str]]]:
+        """Each unit cut where it may hold two steps (:meth:`skeletons`): its parts with the unit's label,
+        their parsed units, and the parts still to be labelled on their own."""
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
@@ -1057,89 +1146,95 @@ class Planner:
                 prow.append([[u] for _ in parts])
             per_unit.append(rows)
             part_units.append(prow)
-        if pending:
-            assert self.parser is not None
-            sub = self.parser.parse_instructions([t for *_, t in pending])
-            sub_units = [list(s.units) for s in sub]
-            flat = [u for us in sub_units for u in us]
-            sub_labels = self.detector.predict(flat) if flat else []
-            j = 0
-            for (pi, ui, pj, text), us in zip(pending, sub_units, strict=True):
-                got = sub_labels[j:j + len(us)]
-                j += len(us)
-                label = next((g for g in got if g in SUBGOALS), OTHER)
-                if self.keyword_check:
-                    label = checked_label(text, label, us)
-                # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
-                # conjunct of a step is one ("it has to be cleaned | and drilled first").
-                bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
-                if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
-                    before, before_label = per_unit[pi][ui][1][pj - 1]
-                    per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
-                if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
-                    label = OTHER  # "the hole is already there | and clean": the state goes on
-                if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
-                    label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
-                per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
-                part_units[pi][ui][pj] = us
-        out = []
-        for p, rows, prow in zip(parsed, per_unit, part_units, strict=True):
-            texts: list[str] = []
-            labs: list[str] = []
-            sents: list[int] = []
-            negs: list[bool] = []
-            off_board = not LEXICON.find("spot", p.text)
-            sentence_texts = split_sentences(p.text)
-            previous: Any = None
-            for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
-                # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
-                # before it (the pieces of one unit do so in the cutting above).
-                if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
-                        and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
-                        and _bare_conjunct_step(f"and {u.text}") is not None):
-                    texts[-1] = f"{texts[-1]} and {u.text}"
-                previous = u
-                if len(parts) > 1:
-                    glued, gunits = _glue(parts, pus)  # type: ignore[misc]
-                else:
-                    glued, gunits = parts, pus
-                # The pieces that name the step, parsed on their own: a statement of state glued to them
-                # ("Bottom right is dirty, so first clean with brush") does not veto the step.
-                pieces = [(t, pu) for (t, lab), pu in zip(parts, pus, strict=True) if lab in SUBGOALS] \
-                    if len(parts) > 1 else []
-                if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
-                    # (or the step a piece named in a unit the detector saw as a whole as Other:
-                    # "here are the steps: punch a small hole").
-                    glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
-                    gunits = [[u]]
-                else:
-                    pieces = []
-                for (text, lab), us in zip(glued, gunits, strict=True):
-                    # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
-                    # brush over it first" states the board, the brush is still the step.
-                    own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
-                           ] if len(glued) > 1 else []
-                    if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
-                            text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
-                                                                   for t, pu in [*pieces, *own]):
-                        lab = OTHER  # the planner's consistency check vetoes the detector's step
-                    if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
-                        lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
-                    texts.append(text)
-                    labs.append(lab)
-                    sents.append(u.sentence_index)
-                    # The parse's negation of the piece's own keyword ("No drilling is needed").
-                    negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
-                        negated_by_parse(x.tokens, lab) for x in us
-                        if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+        return per_unit, part_units, pending
+
+    def _label_parts(self, pending: Sequence[tuple[int, int, int, str]],
+                     per_unit: list[list[tuple[str, list[tuple[str, str]]]]],
+                     part_units: list[list[list[list[Any]]]]) -> None:
+        """Label the cut parts on their own (parsed anew, one detector call), in place (:meth:`skeletons`)."""
+        assert self.parser is not None
+        sub = self.parser.parse_instructions([t for *_, t in pending])
+        sub_units = [list(s.units) for s in sub]
+        flat = [u for us in sub_units for u in us]
+        sub_labels = self.detector.predict(flat) if flat else []
+        j = 0
+        for (pi, ui, pj, text), us in zip(pending, sub_units, strict=True):
+            got = sub_labels[j:j + len(us)]
+            j += len(us)
+            label = next((g for g in got if g in SUBGOALS), OTHER)
             if self.keyword_check:
-                texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
-                labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
-                texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
-                texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
-                negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
-            out.append(skeleton_from_labels(texts, labs, sents, negated=negs))
-        return out
+                label = checked_label(text, label, us)
+            # A piece without a keyword of its own is no step ("and keep the tools away"); a bare
+            # conjunct of a step is one ("it has to be cleaned | and drilled first").
+            bare = _bare_conjunct_step(text) if pj > 0 and per_unit[pi][ui][1][pj - 1][1] in SUBGOALS else None
+            if bare is not None and rank_of(text) != 1:  # "cleaned and drilled first": the cue is both's
+                before, before_label = per_unit[pi][ui][1][pj - 1]
+                per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
+            if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
+                label = OTHER  # "the hole is already there | and clean": the state goes on
+            if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
+                label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
+            per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
+            part_units[pi][ui][pj] = us
+
+    def _skeleton_of(self, p: ParsedInstruction, rows: list[tuple[str, list[tuple[str, str]]]],
+                     prow: list[list[list[Any]]], wished: Mapping[str, str]) -> Skeleton:
+        """One instruction's skeleton from its labelled parts (:meth:`skeletons`)."""
+        texts: list[str] = []
+        labs: list[str] = []
+        sents: list[int] = []
+        negs: list[bool] = []
+        off_board = not LEXICON.find("spot", p.text)
+        sentence_texts = split_sentences(p.text)
+        previous: Any = None
+        for u, (unit_label, parts), pus in zip(p.units, rows, prow, strict=True):
+            # "so clean and | drill first": a bare conjunct the parser cut off shares its cue with the step
+            # before it (the pieces of one unit do so in the cutting above).
+            if (self.keyword_check and len(parts) == 1 and labs and labs[-1] in SUBGOALS and rank_of(u.text) != 1
+                    and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
+                    and _bare_conjunct_step(f"and {u.text}") is not None):
+                texts[-1] = f"{texts[-1]} and {u.text}"
+            previous = u
+            if len(parts) > 1:
+                glued, gunits = _glue(parts, pus)  # type: ignore[misc]
+            else:
+                glued, gunits = parts, pus
+            # The pieces that name the step, parsed on their own: a statement of state glued to them
+            # ("Bottom right is dirty, so first clean with brush") does not veto the step.
+            pieces = [(t, pu) for (t, lab), pu in zip(parts, pus, strict=True) if lab in SUBGOALS] \
+                if len(parts) > 1 else []
+            if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
+                # (or the step a piece named in a unit the detector saw as a whole as Other:
+                # "here are the steps: punch a small hole").
+                glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
+                gunits = [[u]]
+            else:
+                pieces = []
+            for (text, lab), us in zip(glued, gunits, strict=True):
+                # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
+                # brush over it first" states the board, the brush is still the step.
+                own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
+                       ] if len(glued) > 1 else []
+                if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
+                        text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
+                                                               for t, pu in [*pieces, *own]):
+                    lab = OTHER  # the planner's consistency check vetoes the detector's step
+                if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
+                    lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
+                texts.append(text)
+                labs.append(lab)
+                sents.append(u.sentence_index)
+                # The parse's negation of the piece's own keyword ("No drilling is needed").
+                negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
+                    negated_by_parse(x.tokens, lab) for x in us
+                    if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+        if self.keyword_check:
+            texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
+            labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
+            texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
+            texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
+            negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
+        return skeleton_from_labels(texts, labs, sents, negated=negs)
 
     def task_of(self, skeleton: Skeleton) -> str | None:
         """``argmax_y W_y . phi(x)``; None when the instruction grounds no formula."""
@@ -1155,7 +1250,8 @@ class Planner:
         stated = self.interpreter.extract(skeleton, text)
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
-        kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events])
+        kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events],
+                    [e.sentence for e in skeleton.events])
         order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
         events = skeleton.events
         absorbed = {j for js in kept.values() for j in js}

@@ -27,7 +27,7 @@ from exeplan.annotation.data import current_labels, label_counts, read_labels, r
 from exeplan.annotation.parsing import Unit
 from exeplan.collection.sentences import split_sentences
 from exeplan.collection.store import CorpusStore
-from exeplan.dashboards.common import current_workspace, md_escape, mtimes, not_yet, show_table
+from exeplan.dashboards.common import md_escape, mtimes, produced, show_table, workspace_page
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.vocabulary import LABELS
 from exeplan.workspace import Workspace
@@ -47,7 +47,7 @@ def _units(root: str, key: tuple[tuple[str, int], ...]) -> tuple[dict[str, str],
     ws = Workspace(Path(root))
     instructions = store_instructions(ws, Parser(ws, progress=False))
     units = [u for ins in instructions for u in ins.units]
-    det_path = ws.models / "detector.json"
+    det_path = Artifacts(ws).planner_detector()
     detector = SubgoalDetector.load(det_path) if det_path.exists() else None
     order = uncertainty_order(units, detector)
     return {ins.instruction_id: ins.text for ins in instructions}, [units[k] for k in order]
@@ -93,12 +93,11 @@ def _undo(ws: Workspace) -> None:
 def labelling_section(ws: Workspace) -> None:
     st.subheader("Label units")
     store = CorpusStore(ws)
-    if not store.path("instructions").exists():
-        not_yet("the corpus store", "exeplan collection ingest FILE.csv")
+    if not produced(store.path("instructions"), "the corpus store", "exeplan collection ingest FILE.csv"):
         return
     st.session_state.setdefault("label.history", [])
     st.session_state.setdefault("label.skipped", [])
-    key = mtimes(store.path("instructions"), store.path("qc_flags"), ws.models / "detector.json")
+    key = mtimes(store.path("instructions"), store.path("qc_flags"), Artifacts(ws).planner_detector())
     texts, units = _units(str(ws.root), key)
     done = current_labels(ws)
     skipped = set(st.session_state["label.skipped"])
@@ -123,7 +122,7 @@ def labelling_section(ws: Workspace) -> None:
         st.markdown(md_escape(before) + f":violet-background[**{md_escape(unit.text)}**]" + md_escape(after))
         with st.expander("Whole instruction"):
             st.text(text)
-        det_path = ws.models / "detector.json"
+        det_path = Artifacts(ws).planner_detector()
         guess = _detector(str(det_path), mtimes(det_path)).predict([unit])[0] if det_path.exists() else None
         if guess is not None:
             st.caption(f"The trained detector says: {guess} (its button is preselected: Enter accepts it)")
@@ -194,8 +193,7 @@ def _svg_width(svg: str) -> int | None:
 def learning_curve_section(ws: Workspace) -> None:
     st.subheader("Self-training learning curve (Algorithm 1)")
     path = Artifacts(ws).table3_report()
-    if not path.exists():
-        not_yet("the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain")
+    if not produced(path, "the self-training report (reports/annotation_table3.json)", "exeplan annotate selftrain"):
         return
     report = json.loads(path.read_text(encoding="utf-8"))
     rows = [{"model": name, "unlabelled units added": n, "test precision": p}
@@ -215,9 +213,9 @@ def learning_curve_section(ws: Workspace) -> None:
 def _agreement(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, Any]:
     from exeplan.annotation.crowd_labels import agreement
 
-    ws = Workspace(Path(root))
-    answers = pd.read_parquet(ws.crowd / "label_answers.parquet")
-    agg_path = ws.store / "crowd_labels.parquet"
+    art = Artifacts(Workspace(Path(root)))
+    answers = pd.read_parquet(art.crowd_label_answers())
+    agg_path = art.crowd_labels()
     aggregated = None
     if agg_path.exists():
         agg = pd.read_parquet(agg_path)
@@ -227,11 +225,12 @@ def _agreement(root: str, key: tuple[tuple[str, int], ...]) -> dict[str, Any]:
 
 def agreement_section(ws: Workspace) -> None:
     st.subheader("Crowd label agreement")
-    answers = ws.crowd / "label_answers.parquet"
-    if not answers.exists():
-        not_yet("crowd labels (crowd/label_answers.parquet)", "exeplan annotate crowdlabel")
+    art = Artifacts(ws)
+    answers = art.crowd_label_answers()
+    where = answers.relative_to(ws.root).as_posix()
+    if not produced(answers, f"crowd labels ({where})", "exeplan annotate crowdlabel"):
         return
-    ag = _agreement(str(ws.root), mtimes(answers, ws.store / "crowd_labels.parquet"))
+    ag = _agreement(str(ws.root), mtimes(answers, art.crowd_labels()))
     c1, c2, c3 = st.columns(3)
     c1.metric("Krippendorff's alpha", f"{ag['alpha']:.3f}")
     c2.metric("answers", ag["n_answers"])
@@ -245,15 +244,8 @@ def agreement_section(ws: Workspace) -> None:
 
 
 def main() -> None:
-    ws = current_workspace()
-    st.title("Annotation")
-    tabs = st.tabs(["Labelling", "Learning curve", "Crowd agreement"])
-    with tabs[0]:
-        labelling_section(ws)
-    with tabs[1]:
-        learning_curve_section(ws)
-    with tabs[2]:
-        agreement_section(ws)
+    workspace_page("Annotation", {"Labelling": labelling_section, "Learning curve": learning_curve_section,
+                                  "Crowd agreement": agreement_section})
 
 
 if __name__ == "__main__":  # Streamlit runs the script as __main__; importing it runs nothing
