@@ -9,8 +9,8 @@ is ``W_y . phi(x)`` (eq. 8); the task is the argmax (eq. 7).
 
 :class:`PlanModel` is the structured model in the pystruct sense (``joint_feature``, ``inference``,
 ``loss_augmented_inference``, ``loss``); the learner that fits ``w`` lives in
-:mod:`exeplan.training.ssvm` and knows nothing of plans. MAP inference goes through a
-:class:`MapSolver`, so that enumeration (enough for 3 tasks) can later be replaced by DP or ILP.
+:mod:`exeplan.training.ssvm` and knows nothing of plans. MAP inference is an object of its own
+(:class:`EnumerationSolver`, enough for 3 tasks), which another with the same ``argmax`` can replace.
 
 The loss
 --------
@@ -48,7 +48,7 @@ import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -96,13 +96,7 @@ def phi(formulas_or_subgoals: Iterable[str]) -> FloatArray:
     return np.array([1.0 if f in names else 0.0 for f in FORMULAS])
 
 
-# --- MAP inference behind one interface ------------------------------------------------------------
-
-class MapSolver(Protocol):
-    """Finds the candidate output with the highest score. Enumeration today; DP or ILP later."""
-
-    def argmax(self, candidates: Sequence[Any], score: Callable[[Any], float]) -> Any: ...
-
+# --- MAP inference ----------------------------------------------------------------------------------
 
 @dataclass(frozen=True, slots=True)
 class EnumerationSolver:
@@ -126,7 +120,7 @@ class PlanModel:
     ----------
     tasks : sequence of str
         The candidate outputs (default: the three tasks, in canonical order).
-    solver : MapSolver, optional
+    solver : EnumerationSolver, optional
         The MAP inference method (default :class:`EnumerationSolver`).
 
     Attributes
@@ -143,9 +137,9 @@ class PlanModel:
     [1.0, 0.0, 0.0]
     """
 
-    def __init__(self, tasks: Sequence[str] = TASKS, solver: MapSolver | None = None) -> None:
+    def __init__(self, tasks: Sequence[str] = TASKS, solver: EnumerationSolver | None = None) -> None:
         self.tasks = tuple(tasks)
-        self.solver: MapSolver = solver if solver is not None else EnumerationSolver()
+        self.solver = solver if solver is not None else EnumerationSolver()
         self.n_formulas = len(FORMULAS)
         self.size_joint_feature = len(self.tasks) * self.n_formulas
         self.share_ = np.zeros((len(self.tasks), len(self.tasks)))
