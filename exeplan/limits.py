@@ -58,3 +58,15 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise ValueError(f"must be at least 1, got {value}")
     return value
+
+
+def share(text: str) -> float:
+    """An ``argparse`` type: a share between 0 and 1.
+
+    >>> share("0.25")
+    0.25
+    """
+    value = float(text)
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"must be between 0 and 1, got {value}")
+    return value

@@ -20,6 +20,7 @@ from exeplan.commands import (
     output_file,
     workspace_of,
 )
+from exeplan.limits import share
 
 
 def out_fields(report: object) -> dict[str, object]:
@@ -80,6 +81,9 @@ def _add_simulate(group: argparse._SubParsersAction) -> None:
     p.add_argument("--volunteers", type=int, default=20, metavar="N",
                    help="lab volunteers, 3 instructions each (default: 20; 0: no lab set)")
     p.add_argument("--seed", type=int, default=7, metavar="N", help="random seed (default: 7)")
+    p.add_argument("--styles", type=share, default=0.25, metavar="SHARE",
+                   help="share of honest workers who write in a style of their own (fragments, speech, "
+                        "non-native, goal statements; default: 0.25; 0: none)")
     add_report_arguments(p)  # --quiet: not every file written, only the summary
     p.set_defaults(func=_run_simulate)
 
@@ -94,7 +98,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
     if args.volunteers < 0:
         raise UserError("--volunteers must not be negative")
     report = simulate_crowd(workspace_of(args), workers=args.workers, instructions=args.instructions,
-                            seed=args.seed, volunteers=args.volunteers)
+                            seed=args.seed, volunteers=args.volunteers, styles=args.styles)
     out = Reporter(args)
     for name in report.files:
         out.detail(report.directory / name)

@@ -15,7 +15,7 @@ from exeplan.commands import (
     use_tracking_uri,
     workspace_of,
 )
-from exeplan.limits import positive_int
+from exeplan.limits import positive_int, share
 from exeplan.parallel import bar_enabled, default_jobs
 
 
@@ -27,6 +27,9 @@ def add_reproduce_settings(p: argparse.ArgumentParser, crowd_option: str = "--wo
     p.add_argument("--instructions", type=int, default=None,
                    help="plan-level instructions (default 3 per worker: 2400)")
     p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
+    p.add_argument("--styles", type=share, default=0.25, metavar="SHARE",
+                   help="share of the crowd's honest workers who write in a style of their own: fragments, "
+                        "speech, non-native, goal statements (default 0.25; 0: none)")
     p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
     p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
     p.add_argument("--bootstrap", type=int, default=1000,
@@ -64,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 
     ws = workspace_of(args)
     config = ReproduceConfig(seed=args.seed, workers=args.workers, instructions=args.instructions,
-                             volunteers=args.volunteers, n_unlabelled=args.n_unlabelled, C=args.C,
+                             volunteers=args.volunteers, styles=args.styles, n_unlabelled=args.n_unlabelled, C=args.C,
                              bootstrap=args.bootstrap, simulate=not args.no_simulate, huric=huric_setting(args))
     report = Reporter(args)
     report.log(f"exeplan reproduce: workspace {ws.root}, seed {config.seed}")

@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     use_tracking_uri(args)
     ws = workspace_of(args)
     config = ReproduceConfig(workers=args.crowd_workers, instructions=args.instructions, volunteers=args.volunteers,
-                             n_unlabelled=args.n_unlabelled, C=args.C, bootstrap=args.bootstrap,
+                             styles=args.styles, n_unlabelled=args.n_unlabelled, C=args.C, bootstrap=args.bootstrap,
                              simulate=not args.no_simulate, huric=huric_setting(args))
     report = Reporter(args)
     report.log(f"exeplan sweep: {len(set(args.seeds))} seeds in {ws.root} ({args.engine})")

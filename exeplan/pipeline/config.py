@@ -23,6 +23,9 @@ class ReproduceConfig:
         The one seed of the run (the crowd, the seed units, the bootstrap).
     workers, instructions, volunteers : int
         Sizes of the simulated crowd (``instructions`` default: 3 per worker) and of the lab set.
+    styles : float
+        Share of the crowd's honest workers with a writing style (fragments, speech, non-native, goal
+        statements; :mod:`exeplan.collection.crowd.styles`); 0: the crowd writes only as AMT workers did.
     n_seed, n_unlabelled, n_test : int
         Algorithm 1's sizes (the paper's 50 / 4000 / 50).
     selftrain_mode : str
@@ -42,6 +45,7 @@ class ReproduceConfig:
     workers: int = 800
     instructions: int | None = None
     volunteers: int = 20
+    styles: float = 0.25
     n_seed: int = 50
     n_unlabelled: int = 4000
     n_test: int = 50

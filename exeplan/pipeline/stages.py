@@ -94,7 +94,7 @@ def run_crowd(ctx: Context) -> str:
 
     c = ctx.config
     report = simulate_crowd(ctx.ws, workers=c.workers, instructions=c.instructions, seed=c.seed,
-                            volunteers=c.volunteers)
+                            volunteers=c.volunteers, styles=c.styles)
     return (f"{report.workers} workers, {report.instructions} instructions, "
             f"{c.volunteers * 3} lab instructions")
 
@@ -242,7 +242,7 @@ DERIVED: dict[str, Callable[[], Any]] = {"volunteers_lab": _volunteers_hash}
 #: The pipeline, in the order it runs (a topological order of the inputs and outputs).
 STAGES: tuple[Stage, ...] = (
     Stage("crowd", (), ("crowd batches", "crowd manifest", "crowd gold", "generated lab"),
-          ("seed", "workers", "instructions", "volunteers"), run_crowd,
+          ("seed", "workers", "instructions", "volunteers", "styles"), run_crowd,
           "the simulated crowd writes AMT batch CSVs, its gold and the generated lab set"),
     Stage("ingest", ("crowd batches",), ("store",), (), run_ingest,
           "the CSVs through ingest and quality control into the corpus store (Parquet)"),

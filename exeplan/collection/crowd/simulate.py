@@ -39,7 +39,8 @@ from exeplan.collection.crowd.phrasing import (
     TASK_PHRASES,
 )
 from exeplan.collection.crowd.scenarios import sample_plan, sample_world
-from exeplan.collection.crowd.streams import STREAM_CROWD, STREAM_LAB, stream_rng
+from exeplan.collection.crowd.streams import STREAM_CROWD, STREAM_LAB, STREAM_STYLES, stream_rng
+from exeplan.collection.crowd.styles import Style, sample_style, styled_answer
 from exeplan.collection.crowd.text import Sentence, SentenceBuilder, chance, pick
 from exeplan.collection.crowd.workers import Worker, sample_population
 from exeplan.collection.crowd.writer import AUTO_APPROVAL_DELAY_S, AssignmentRow, HitInfo, write_batch
@@ -51,6 +52,8 @@ PLAN_INPUTS: Final = ("task", "spot", "task_phrase")
 PLAN_ANSWERS: Final = ("instructions",)
 MES_INPUTS: Final = ("subgoal",)
 MES_ANSWERS: Final = MES_TYPES
+#: Share of honest workers who have a writing style of :mod:`~exeplan.collection.crowd.styles` (0: none).
+STYLE_SHARE: Final = 0.25
 #: Assignments per plan-level HIT (AMT's MaxAssignments).
 PLAN_MAX_ASSIGNMENTS: Final = 10
 MES_MAX_ASSIGNMENTS: Final = 6
@@ -83,6 +86,8 @@ class CrowdCorpus:
     instructions: tuple[dict[str, Any], ...]
     units: tuple[dict[str, Any], ...]  # gold_units rows (plus the sentence's normalised "pattern")
     mes_answers: tuple[dict[str, Any], ...]
+    #: each worker's writing style, in the order of ``workers`` (None: none)
+    styles: tuple[Style | None, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,11 +123,12 @@ class CrowdReport:
 
 # --- helpers -------------------------------------------------------------------------------------
 
-def _streams(seed: int, rng: np.random.Generator | None) -> tuple[np.random.Generator, np.random.Generator]:
+def _streams(seed: int, rng: np.random.Generator | None) -> tuple[np.random.Generator, ...]:
+    """The crowd's, the lab set's and the styles' generators (``spawn(3)``'s first two children are
+    ``spawn(2)``'s: the crowd and the lab set are those of a run without styles)."""
     if rng is not None:
-        a, b = rng.spawn(2)
-        return a, b
-    return stream_rng(seed, STREAM_CROWD), stream_rng(seed, STREAM_LAB)
+        return tuple(rng.spawn(3))
+    return stream_rng(seed, STREAM_CROWD), stream_rng(seed, STREAM_LAB), stream_rng(seed, STREAM_STYLES)
 
 
 def _counts(rng: np.random.Generator, workers: int, total: int) -> list[int]:
@@ -244,11 +250,30 @@ class _Crowd:
     start: datetime
     batch_id: int
     template_id: int
+    #: each worker's writing style (None: writes only as the crowd does) and the styles' own stream
+    styles: tuple[Style | None, ...] = ()
+    style_rng: np.random.Generator | None = None
+
+
+def _sample_styles(rng: np.random.Generator | None, pop: Sequence[Worker], share: float) -> tuple[Style | None, ...]:
+    """A style for about ``share`` of the honest workers (spammers have none), drawn from the style stream."""
+    if rng is None or share <= 0:
+        return tuple(None for _ in pop)
+    return tuple(sample_style(rng) if not w.is_spammer and chance(rng, share) else None for w in pop)
 
 
 def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: int | None = None,
-                   mes_hits_per_subgoal: int | None = None) -> CrowdCorpus:
-    """The whole simulated crowd in memory (see :func:`simulate_crowd` for the parameters)."""
+                   mes_hits_per_subgoal: int | None = None, *, styles: float = STYLE_SHARE,
+                   style_rng: np.random.Generator | None = None) -> CrowdCorpus:
+    """The whole simulated crowd in memory (see :func:`simulate_crowd` for the parameters).
+
+    ``style_rng`` is the styles' stream (default: a child spawned from ``rng``, which does not advance
+    ``rng``); with ``styles=0`` it is not used and the corpus is the one of a crowd without styles.
+    """
+    if not 0.0 <= styles <= 1.0:
+        raise ValueError(f"styles must be a share in [0, 1], not {styles!r}")
+    if styles > 0 and style_rng is None:
+        style_rng = rng.spawn(1)[0]
     n_instr = 3 * workers if instructions is None else instructions
     if workers < 1 or n_instr < workers:
         raise ValueError(f"need at least one worker and one instruction per worker "
@@ -259,12 +284,14 @@ def generate_crowd(rng: np.random.Generator, workers: int = 800, instructions: i
     start = datetime(2019, 6, 3, 15, 0, tzinfo=UTC) + timedelta(hours=int(rng.integers(0, 24 * 60)))
     batch_id = int(rng.integers(3_500_000, 4_500_000))
     template_id = int(rng.integers(800_000_000, 999_999_999))
-    crowd = _Crowd(rng, ids, pop, rates, start, batch_id, template_id)
+    crowd = _Crowd(rng, ids, pop, rates, start, batch_id, template_id,
+                   _sample_styles(style_rng if styles > 0 else None, pop, styles), style_rng)
     plan_batches, instr_rows, unit_rows = _plan_hits(crowd, workers, n_instr)
     per_sub = mes_hits_per_subgoal if mes_hits_per_subgoal is not None else max(1, round(workers / 16))
     mes_batches, mes_rows = _mes_hits(crowd, workers, per_sub)
     return CrowdCorpus(workers=tuple(pop), plan_batches=tuple(plan_batches), mes_batches=tuple(mes_batches),
-                       instructions=tuple(instr_rows), units=tuple(unit_rows), mes_answers=tuple(mes_rows))
+                       instructions=tuple(instr_rows), units=tuple(unit_rows), mes_answers=tuple(mes_rows),
+                       styles=crowd.styles)
 
 
 def _plan_hits(crowd: _Crowd, workers: int, n_instr: int) -> tuple[list[Any], list[dict[str, Any]],
@@ -320,8 +347,14 @@ def _plan_assignment(crowd: _Crowd, hit: HitInfo, wi: int, task: str, spot: str,
         mes: tuple[tuple[str, str, str], ...] = ()
     else:
         ans = compose_answer(rng, w.habits, plan, spot)
+        world_tools = ans.tools
+        style = crowd.styles[wi] if crowd.styles else None
+        if style is not None and crowd.style_rng is not None and chance(crowd.style_rng, style.use):
+            # The crowd's stream drew the answer as always (so the rest of the crowd does not change); the
+            # styled one replaces it and names only tools the world is drawn for.
+            ans = styled_answer(crowd.style_rng, style, plan, spot, ans.tools)
         text, sentences, mes, gold_plan = ans.text, ans.sentences, ans.mes, plan
-        world = sample_world(rng, plan, spot, ans.tools)
+        world = sample_world(rng, plan, spot, world_tools)
     status, after, feedback = _status(rng, w, reviewed)
     accept = hit.creation + timedelta(seconds=int(rng.exponential(8 * 3600)) % (6 * 86400))
     rates = crowd.rates[wi]
@@ -402,6 +435,13 @@ def _write_parquet(path: Path, rows: Sequence[dict[str, Any]], schema: pa.Schema
     atomic_write_with(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
 
 
+def _habits_json(w: Worker, style: Style | None) -> str:
+    """The worker's habits as JSON, with their writing style under ``"style"`` if they have one."""
+    if style is None:
+        return w.habits.to_json()
+    return json.dumps({**json.loads(w.habits.to_json()), "style": style.to_json()}, sort_keys=True)
+
+
 def write_crowd(corpus: CrowdCorpus, directory: Path) -> list[str]:
     """Write the batch CSVs and gold tables of ``corpus`` into ``directory``; returns the file names.
 
@@ -424,9 +464,10 @@ def write_crowd(corpus: CrowdCorpus, directory: Path) -> list[str]:
     _write_parquet(directory / "gold_instructions.parquet", corpus.instructions, GOLD_INSTRUCTIONS_SCHEMA)
     _write_parquet(directory / "gold_units.parquet", corpus.units, GOLD_UNITS_SCHEMA)
     _write_parquet(directory / "gold_mes_answers.parquet", corpus.mes_answers, GOLD_MES_SCHEMA)
+    styles = corpus.styles or tuple(None for _ in corpus.workers)
     _write_parquet(directory / "gold_workers.parquet",
-                   [{"worker_id": w.worker_id, "is_spammer": w.is_spammer, "habits_json": w.habits.to_json()}
-                    for w in corpus.workers], GOLD_WORKERS_SCHEMA)
+                   [{"worker_id": w.worker_id, "is_spammer": w.is_spammer, "habits_json": _habits_json(w, st)}
+                    for w, st in zip(corpus.workers, styles, strict=True)], GOLD_WORKERS_SCHEMA)
     written += ["gold_instructions.parquet", "gold_units.parquet", "gold_mes_answers.parquet",
                 "gold_workers.parquet"]
     return written
@@ -434,7 +475,8 @@ def write_crowd(corpus: CrowdCorpus, directory: Path) -> list[str]:
 
 def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int = 800,
                    instructions: int | None = None, seed: int = 7, rng: np.random.Generator | None = None,
-                   *, volunteers: int = 20, mes_hits_per_subgoal: int | None = None) -> CrowdReport:
+                   *, volunteers: int = 20, mes_hits_per_subgoal: int | None = None,
+                   styles: float = STYLE_SHARE) -> CrowdReport:
     """Simulate the crowd and write everything into ``WORKSPACE/crowd/`` (and the lab set).
 
     Parameters
@@ -453,6 +495,10 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
         Lab volunteers (3 instructions each); 0 writes no lab set.
     mes_hits_per_subgoal : int, optional
         MES-level HITs per sub-goal, 6 assignments each (default ``workers / 16``).
+    styles : float
+        Share of honest workers with a writing style of :mod:`~exeplan.collection.crowd.styles` (fragments,
+        speech, non-native, goal statements), drawn from a stream of their own; 0 writes the crowd of a run
+        without styles, byte for byte. The lab set does not depend on it.
 
     Returns
     -------
@@ -468,8 +514,9 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
 
     t0 = time.perf_counter()
     ws = workspace if isinstance(workspace, Workspace) else Workspace.resolve(workspace)
-    crowd_rng, lab_rng = _streams(seed, rng)
-    corpus = generate_crowd(crowd_rng, workers, instructions, mes_hits_per_subgoal)
+    crowd_rng, lab_rng, style_rng = _streams(seed, rng)
+    corpus = generate_crowd(crowd_rng, workers, instructions, mes_hits_per_subgoal, styles=styles,
+                            style_rng=style_rng)
     out = ws.crowd
     files = write_crowd(corpus, out)
     lab = generate_lab(lab_rng, volunteers) if volunteers else []
