@@ -84,10 +84,15 @@ def test_gold_subgoals_are_the_unit_labels_in_execution_order(corpus, units_by):
         if r["is_spam"]:
             assert r["subgoals"] == [] and r["mes"] == [] and not steps
             continue
-        assert sorted(u["step"] for u in steps) == list(range(len(r["subgoals"])))
-        assert [u["label"] for u in sorted(steps, key=lambda u: u["step"])] == r["subgoals"]
-        assert collections.Counter(u["label"] for u in steps) == collections.Counter(r["subgoals"])
-        mention = [u["step"] for u in steps]
+        # A step said twice (a writing style's repeat) has two units with its index and label; otherwise
+        # one unit per step.
+        by_step = {u["step"]: u["label"] for u in steps}
+        assert all(by_step[u["step"]] == u["label"] for u in steps)
+        assert sorted(by_step) == list(range(len(r["subgoals"])))
+        assert [by_step[i] for i in sorted(by_step)] == r["subgoals"]
+        if not any(u["template"].startswith("style/") for u in units_by[r["assignment_id"]]):
+            assert collections.Counter(u["label"] for u in steps) == collections.Counter(r["subgoals"])
+        mention = list(dict.fromkeys(u["step"] for u in steps))
         reversed_mentions += mention != sorted(mention)
         assert all(u["step"] == -1 for u in units_by[r["assignment_id"]] if u["label"] == OTHER)
     # Reversed order ("before you drill, wipe ...") is a habit of some, not an accident of one.
@@ -147,8 +152,8 @@ def test_gold_mes_are_canonical_and_what_the_text_states(corpus, units_by):
                 assert value in TOOLS_FOR[sg]
             else:
                 assert value in REQUIREMENTS
-        if r["is_spam"]:
-            continue
+        if r["is_spam"] or _styled(r):
+            continue  # styled answers say spots in shorthand and correct them: tests/test_crowd_styles.py
         found = set()
         for u in units_by[r["assignment_id"]]:
             if u["label"] != OTHER or u["template"] == "crowd/tool-sentence":
@@ -170,15 +175,21 @@ def test_mes_are_often_omitted(corpus):
     assert sum(bool(r["mes"]) for r in honest) / len(honest) > 0.6
 
 
+def _styled(r) -> bool:
+    """An answer written in a worker's style (``styles.py``) rather than as the crowd writes."""
+    return any(s.template.startswith("style/") for s in r["sentences"])
+
+
 def test_habits_show_up(corpus, units_by):
-    texts = [r["text"] for r in corpus.instructions if not r["is_spam"]]
+    # The crowd's habits, in the answers written as the crowd writes (a styled answer replaces one).
+    texts = [r["text"] for r in corpus.instructions if not r["is_spam"] and not _styled(r)]
     low = [t.lower() for t in texts]
     assert sum("\n" in t for t in texts) > 50  # one step per line (quoted newlines in the CSV)
     assert sum("please" in t for t in low) > 100
     assert sum(("thank" in t) or ("thanks" in t) for t in low) > 100
     assert sum(t.startswith(("before ", "prior to ")) or ", but first" in t or "before that" in t for t in low) > 30
     assert sum(("don't" in t) or ("do not" in t) or ("no need" in t) for t in low) > 50
-    assert sum("missing" in t or "on your arm" in t or "charged" in t for t in low) > 20
+    assert sum("missing" in t or "on your arm" in t or "charged" in t for t in low) > 15
     # Distractors use task keywords in other roles and are labelled Other.
     distractors = [u for us in units_by.values() for u in us if u["template"] == "crowd/distractor"]
     assert len(distractors) > 100 and all(u["label"] == OTHER for u in distractors)
