@@ -105,9 +105,12 @@ def sample_style(rng: np.random.Generator) -> Style:
     >>> s.kind in STYLE_KINDS and 0.4 <= s.use <= 1.0
     True
     """
+    # Waivers and false starts are Other clauses that hold a step's own words ("the screw is for
+    # tomorrow", "put a screw - no wait, ..."): rare, as in people's writing, so that the self-trained
+    # detectors do not learn that a bare step is Other.
     return Style(kind=pick(rng, STYLE_KINDS), use=0.4 + 0.6 * float(rng.beta(3.0, 2.0)),
-                 repeat=float(rng.beta(1.5, 7.0)), waiver=float(rng.beta(1.5, 5.0)),
-                 correction=float(rng.beta(1.2, 9.0)), false_start=float(rng.beta(1.2, 10.0)),
+                 repeat=float(rng.beta(1.5, 7.0)), waiver=float(rng.beta(1.2, 10.0)),
+                 correction=float(rng.beta(1.2, 9.0)), false_start=float(rng.beta(1.0, 30.0)),
                  p_tool=float(rng.beta(1.5, 3.0)))
 
 
@@ -192,8 +195,9 @@ _WAIVERS: Final = {
     INSTALL: ("the screw is for tomorrow", "no screw yet", "the screw comes later, not now",
               "leave the screw for the next shift"),
 }
-_TERSE_WAIVERS: Final = {CLEAN: ("no cleanup", "no cleaning", "leave dust"), DRILL: ("no drilling", "no hole"),
-                         INSTALL: ("no screw", "screw tmrw", "screw later")}
+#: (terse waivers say "no": a bare "screw later" would read as the step itself)
+_TERSE_WAIVERS: Final = {CLEAN: ("no cleanup", "no cleaning", "no cleanup needed"), DRILL: ("no drilling", "no hole"),
+                         INSTALL: ("no screw", "no screw yet", "no screw today")}
 _NN_WAIVERS: Final = {CLEAN: ("no need clean", "cleaning is for after, not now"),
                       DRILL: ("no need drill", "drill is for other day"),
                       INSTALL: ("no need screw", "screw is for tomorrow")}
