@@ -189,7 +189,7 @@ def test_habits_show_up(corpus, units_by):
     assert sum(("thank" in t) or ("thanks" in t) for t in low) > 100
     assert sum(t.startswith(("before ", "prior to ")) or ", but first" in t or "before that" in t for t in low) > 30
     assert sum(("don't" in t) or ("do not" in t) or ("no need" in t) for t in low) > 50
-    assert sum("missing" in t or "on your arm" in t or "charged" in t for t in low) > 15
+    assert sum("missing" in t or "on your arm" in t or "charged" in t for t in low) > 20
     # Distractors use task keywords in other roles and are labelled Other.
     distractors = [u for us in units_by.values() for u in us if u["template"] == "crowd/distractor"]
     assert len(distractors) > 100 and all(u["label"] == OTHER for u in distractors)

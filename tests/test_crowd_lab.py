@@ -16,7 +16,8 @@ def _norm(s: str) -> str:
 
 @pytest.fixture(scope="module")
 def training():
-    return generate_crowd(np.random.default_rng(np.random.SeedSequence([7, 0])))
+    # with writing styles (whatever the default share): they must not write the lab's sentences either
+    return generate_crowd(np.random.default_rng(np.random.SeedSequence([7, 0])), styles=0.25)
 
 
 @pytest.fixture(scope="module")

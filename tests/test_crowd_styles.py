@@ -71,7 +71,7 @@ def test_a_repeat_has_the_step_of_its_step(kind):
 @pytest.mark.parametrize("kind", STYLE_KINDS)
 def test_a_false_start_is_other_and_the_step_follows(kind):
     seen = 0
-    for plan, _spot, _tools, a in _answers(kind, false_start=1.0, repeat=0.0, correction=0.0, waiver=0.0):
+    for _plan, _spot, _tools, a in _answers(kind, false_start=1.0, repeat=0.0, correction=0.0, waiver=0.0):
         units = _units(a)
         others = [k for k, u in enumerate(units) if u.label == OTHER]
         # (a terse list under one spot phrase, "UR: sweep, drill", has no false start)

@@ -81,9 +81,9 @@ def _add_simulate(group: argparse._SubParsersAction) -> None:
     p.add_argument("--volunteers", type=int, default=20, metavar="N",
                    help="lab volunteers, 3 instructions each (default: 20; 0: no lab set)")
     p.add_argument("--seed", type=int, default=7, metavar="N", help="random seed (default: 7)")
-    p.add_argument("--styles", type=share, default=0.25, metavar="SHARE",
+    p.add_argument("--styles", type=share, default=0.0, metavar="SHARE",
                    help="share of honest workers who write in a style of their own (fragments, speech, "
-                        "non-native, goal statements; default: 0.25; 0: none)")
+                        "non-native, goal statements; default: 0, none; e.g. 0.25)")
     add_report_arguments(p)  # --quiet: not every file written, only the summary
     p.set_defaults(func=_run_simulate)
 

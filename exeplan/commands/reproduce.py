@@ -27,9 +27,9 @@ def add_reproduce_settings(p: argparse.ArgumentParser, crowd_option: str = "--wo
     p.add_argument("--instructions", type=int, default=None,
                    help="plan-level instructions (default 3 per worker: 2400)")
     p.add_argument("--volunteers", type=int, default=20, help="lab volunteers, 3 instructions each (default 20)")
-    p.add_argument("--styles", type=share, default=0.25, metavar="SHARE",
+    p.add_argument("--styles", type=share, default=0.0, metavar="SHARE",
                    help="share of the crowd's honest workers who write in a style of their own: fragments, "
-                        "speech, non-native, goal statements (default 0.25; 0: none)")
+                        "speech, non-native, goal statements (default 0: none; e.g. 0.25)")
     p.add_argument("--n-unlabelled", type=int, default=4000, help="Algorithm 1's unlabelled units (default 4000)")
     p.add_argument("--C", type=float, default=1.0, help="structural SVM trade-off C (default 1.0)")
     p.add_argument("--bootstrap", type=int, default=1000,

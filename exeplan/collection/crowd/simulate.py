@@ -52,8 +52,10 @@ PLAN_INPUTS: Final = ("task", "spot", "task_phrase")
 PLAN_ANSWERS: Final = ("instructions",)
 MES_INPUTS: Final = ("subgoal",)
 MES_ANSWERS: Final = MES_TYPES
-#: Share of honest workers who have a writing style of :mod:`~exeplan.collection.crowd.styles` (0: none).
-STYLE_SHARE: Final = 0.25
+#: Share of honest workers who have a writing style of :mod:`~exeplan.collection.crowd.styles` by default. 0:
+#: measured at 0.25 (seed 7), the styles cost the volunteers' lab set one instruction of 330 (executable and
+#: reaching the goal 0.958 -> 0.955) and the dev set two; ``--styles 0.25`` turns them on.
+STYLE_SHARE: Final = 0.0
 #: Assignments per plan-level HIT (AMT's MaxAssignments).
 PLAN_MAX_ASSIGNMENTS: Final = 10
 MES_MAX_ASSIGNMENTS: Final = 6
@@ -497,8 +499,8 @@ def simulate_crowd(workspace: Workspace | str | Path | None = None, workers: int
         MES-level HITs per sub-goal, 6 assignments each (default ``workers / 16``).
     styles : float
         Share of honest workers with a writing style of :mod:`~exeplan.collection.crowd.styles` (fragments,
-        speech, non-native, goal statements), drawn from a stream of their own; 0 writes the crowd of a run
-        without styles, byte for byte. The lab set does not depend on it.
+        speech, non-native, goal statements), drawn from a stream of their own; 0 (the default) writes the
+        crowd without styles, byte for byte. The lab set does not depend on it.
 
     Returns
     -------
