@@ -179,7 +179,7 @@ _GOALS_AFTER_DRILL: Final = {CLEAN: ("the chips have to go", "I want the shaving
                                        "the new hole needs a screw")}
 _IMP_VERBS: Final = {DRILL: ("drill a hole", "make a hole", "drill", "put a hole"),
                      CLEAN: ("clean the spot", "wipe the spot", "sweep the dust", "clean up", "wipe it down"),
-                     INSTALL: ("install a screw", "put a screw in", "insert a screw", "screw in a screw")}
+                     INSTALL: ("install a screw", "put in a screw", "insert a screw", "screw in a screw")}
 #: The second mention of a step said twice.
 _REPEATS: Final = {DRILL: ("please drill it", "just drill it", "drill it through", "drill it please"),
                    CLEAN: ("give it a good wipe", "make sure it's really clean", "wipe it properly",
