@@ -32,7 +32,7 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any, Final
 
@@ -439,9 +439,7 @@ class _Writer:
         rng = self.rng
         out: list[Sentence] = []
         n = len(self.steps)
-        for k, st in enumerate(self.steps):
-            b = SentenceBuilder("style/non-native")
-            self._open(b, st)
+        for k, st, b in self._sentence_per_step("style/non-native"):
             if n > 1 and chance(rng, 0.6):
                 b.lit(pick(rng, _NN_ORDER["first" if k == 0 else "last" if k == n - 1 else "then"]))
             closed = False
@@ -465,6 +463,13 @@ class _Writer:
             out.append(b.build(capitalise=True))
         return out, "\n" if any(not s.text.endswith((".", "!")) for s in out[:-1]) else " "
 
+    def _sentence_per_step(self, template: str) -> Iterator[tuple[int, _Step, SentenceBuilder]]:
+        """Each step with its index and a new sentence of ``template``, its unit opened."""
+        for k, st in enumerate(self.steps):
+            b = SentenceBuilder(template)
+            self._open(b, st)
+            yield k, st, b
+
     def _typo(self, text: str) -> str:
         """A light typo in one longer word of the step's verb phrase (never in its spot or tool)."""
         if not chance(self.rng, 0.3):
@@ -481,9 +486,7 @@ class _Writer:
         rng = self.rng
         out: list[Sentence] = []
         n = len(self.steps)
-        for k, st in enumerate(self.steps):
-            b = SentenceBuilder("style/goals")
-            self._open(b, st)
+        for k, st, b in self._sentence_per_step("style/goals"):
             if n > 1 and k and chance(rng, 0.7):
                 b.lit(pick(rng, ("then ", "after that ", "and then ", "finally " if k == n - 1 else "next ")))
             elif n > 1 and k == 0 and chance(rng, 0.4):
