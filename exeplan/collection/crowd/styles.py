@@ -387,12 +387,9 @@ class _Writer:
             if chance(rng, 0.15):
                 b.sep(".")
             sentences.append(b.build(capitalise=False))
-        waiver = self._waiver("terse")
-        if waiver:
-            b = SentenceBuilder("style/terse/waiver")
-            b.unit(OTHER)
-            b.lit(waiver)
-            sentences.append(b.build(capitalise=False))
+        waived = self._waiver_sentence("terse", "", capitalise=False)
+        if waived:
+            sentences.append(waived)
         return sentences, "\n"
 
     def speech(self) -> tuple[list[Sentence], str]:
@@ -454,14 +451,21 @@ class _Writer:
             self._tail(b, st, closed, " with ", ", ")
             b.sep(pick(rng, (".", ".", "", "!")))
             out.append(b.build(capitalise=chance(rng, 0.7)))
-        waiver = self._waiver("non-native")
-        if waiver:
-            b = SentenceBuilder("style/non-native/waiver")
-            b.unit(OTHER)
-            b.lit(waiver)
-            b.sep(".")
-            out.append(b.build(capitalise=True))
+        waived = self._waiver_sentence("non-native", ".")
+        if waived:
+            out.append(waived)
         return out, "\n" if any(not s.text.endswith((".", "!")) for s in out[:-1]) else " "
+
+    def _waiver_sentence(self, kind: str, end: str, *, capitalise: bool = True) -> Sentence | None:
+        """A waiver of a step the plan lacks as a sentence of its own (an ``Other`` unit), by the style's rate."""
+        waiver = self._waiver(kind)
+        if not waiver:
+            return None
+        b = SentenceBuilder(f"style/{kind}/waiver")
+        b.unit(OTHER)
+        b.lit(waiver)
+        b.sep(end)
+        return b.build(capitalise=capitalise)
 
     def _sentence_per_step(self, template: str) -> Iterator[tuple[int, _Step, SentenceBuilder]]:
         """Each step with its index and a new sentence of ``template``, its unit opened."""
@@ -515,13 +519,9 @@ class _Writer:
             self._tail(b, st, closed, " using the ", pick(rng, (" - ", ", ", " so ")))
             b.sep(".")
             out.append(b.build(capitalise=True))
-        waiver = self._waiver("goals")
-        if waiver:
-            b = SentenceBuilder("style/goals/waiver")
-            b.unit(OTHER)
-            b.lit(waiver)
-            b.sep(".")
-            out.insert(int(rng.integers(len(out) + 1)), b.build(capitalise=True))
+        waived = self._waiver_sentence("goals", ".")
+        if waived:
+            out.insert(int(rng.integers(len(out) + 1)), waived)
         return out, " "
 
 
