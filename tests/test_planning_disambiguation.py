@@ -19,6 +19,11 @@ C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's l
     # a "before that" opening its sentence goes before all the steps of the sentence before it ...
     (["After drilling the upper right", "put a screw in it.", "But first clean it."], [D, I, C], [0, 0, 1], (C, D, I)),
     (["Drill a hole", "and put a screw in.", "Before that, wipe the spot."], [D, I, C], [0, 0, 1], (C, D, I)),
+    # "before that" goes before the step mentioned just before it, wherever an earlier cue put that one
+    (["Install the screw at upper right firmly.", "Before that you have to drill,", "but first clean the dirt off."],
+     [I, D, C], [0, 1, 1], (C, D, I)),
+    (["Put a screw in.", "Before that drill a hole,", "but before that wipe the spot."], [I, D, C], [0, 1, 1],
+     (C, D, I)),
     # ... but only that sentence's: the sentence before it keeps its place
     (["Drill a hole.", "Put a screw in.", "Before that, wipe the spot."], [D, I, C], [0, 1, 2], (D, C, I)),
     (["Finally sweep the dust.", "First drill a hole", "then install a screw."], [C, D, I], [0, 1, 1], (D, I, C)),

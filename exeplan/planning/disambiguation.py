@@ -748,8 +748,13 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
     while i < len(order):
         before_that = cue_of(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
         if before_that and order[i - 1].position < order[i].position:
-            order[i - 1], order[i] = order[i], order[i - 1]
-            k, said = i - 1, order[i].sentence
+            # Before the step *mentioned* just before it, wherever an earlier cue has put that one ("Install the
+            # screw. Before that you have to drill, but first clean": clean, drill, install).
+            cur = order.pop(i)
+            just_before = max(e.position for e in order if e.position < cur.position)
+            k = min(i - 1, min(j for j, e in enumerate(order) if e.position == just_before))
+            order.insert(k, cur)
+            said = order[k + 1].sentence
             while (order[k].position in opens and k > 0 and order[k - 1].sentence == said
                    and order[k - 1].position < order[k].position and order[k].sentence == said + 1):
                 order[k - 1], order[k] = order[k], order[k - 1]
