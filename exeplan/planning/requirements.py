@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from exeplan.planning.memo import memoised
 from exeplan.planning.step_patterns import placeholders
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, Lexicon, Mention
@@ -34,11 +35,18 @@ def requirement_mentions(toks: Sequence[str], lexicon: Lexicon = LEXICON) -> lis
     file not inside one, in text order."""
     found = list(lexicon.find("req", list(toks)))
     taken = {i for m in found for i in range(m.start, m.end)}
-    for pattern, start, end in REQUIREMENTS.spans(toks):
-        if not taken & set(range(start, end)):
-            found.append(Mention("req", pattern["value"], " ".join(toks[start:end]), start, end))
-            taken.update(range(start, end))
+    for m in _phrase_mentions(tuple(toks)):
+        if not taken & set(range(m.start, m.end)):
+            found.append(m)
+            taken.update(range(m.start, m.end))
     return sorted(found, key=lambda m: m.start)
+
+
+@memoised
+def _phrase_mentions(toks: tuple[str, ...]) -> tuple[Mention, ...]:
+    """The pattern file's requirement phrases in ``toks`` (the planner asks about a clause several times)."""
+    return tuple(Mention("req", pattern["value"], " ".join(toks[start:end]), start, end)
+                 for pattern, start, end in REQUIREMENTS.spans(toks))
 
 
 __all__ = ["PATTERNS", "REQUIREMENTS", "requirement_mentions"]
