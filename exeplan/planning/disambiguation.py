@@ -291,6 +291,8 @@ def is_negated(text: str, label: str | None = None) -> bool:
         return bool(label) and bool(_NEGATION.search(opening) or _OMISSION.search(opening))
     own = [m for m in kws if m.value == label] if label else []
     mine = own or [m for m in kws if m.value == kws[0].value]
+    # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
+    mine = [m for m in mine if not _states_the_board(toks, m.start)] or mine
     previous_end = 0
     last_negated: int | None = None  # end of the last negated keyword
     for m in mine:
@@ -303,6 +305,21 @@ def is_negated(text: str, label: str | None = None) -> bool:
         last_negated = m.end
         previous_end = m.end
     return True
+
+
+#: Words before an adjective that make it a statement of the board ("it's clean", "looks clean already").
+_STATE_LINKS = frozenset({"is", "s", "its", "are", "was", "were", "looks", "look", "seems", "seem", "already",
+                          "still", "stays", "been", "quite", "pretty", "so", "very", "fairly", "totally"})
+
+
+def _states_the_board(toks: Sequence[str], k: int) -> bool:
+    """Whether the keyword at ``toks[k]`` is an adjective that states the board ("its clean", "is clean") rather
+    than a step ("clean it").
+
+    >>> _states_the_board(["its", "clean", "so", "drill"], 1), _states_the_board(["clean", "it"], 0)
+    (True, False)
+    """
+    return k > 0 and toks[k] == "clean" and toks[k - 1] in _STATE_LINKS
 
 
 #: The things a step makes, and words that say the board lacks one so far: "no hole yet", "still no screw".
@@ -487,6 +504,9 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     return cue, m.group(0).strip(), kws[0].value
 
 
+# Words after which "so" is a degree, not "therefore" ("it looks so clean", "make it so clean"): no cut there.
+_SO_IS_A_DEGREE_AFTER = ("is", "are", "was", "were", "be", "been", "'s", "look", "looks", "looked", "seem", "seems",
+                         "get", "gets", "got", "keep", "make", "it", "not", "very", "really", "and", "but", "or", "so")
 # Connectives that open a second step inside one parsed clause (the parser left them together).
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
@@ -496,7 +516,9 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
                     # "Bottom right is dirty, so clean it": the step after a statement of the board's state
-                    r"|(?<=,\s)so\s+(?:please\s+)?(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
+                    # and without the comma ("no hole so drill first"), unless "so" is a degree ("it's so clean")
+                    r"|(?:(?<=,\s)|" + "".join(rf"(?<!\b{w}\s)" for w in _SO_IS_A_DEGREE_AFTER) + r")so\s+(?:please\s+)?"
+                    r"(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
                     re.IGNORECASE)
 # "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so
 # that its negation drops only it.
@@ -804,6 +826,7 @@ def states_mes(text: str) -> bool:
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
 _BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
 ABSENT_BEFORE = frozenset({"no", "without"})
+_NOT_THERE = frozenset({"there", "here", "rack", "available", "around"})
 _LINKING_TO_ABSENT = _BE | frozenset({"seems", "seem", "appears", "appear", "looks", "to", "be", "have", "has",
                                       "been", "gone", "went", "got", "s"})
 
@@ -816,6 +839,12 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     >>> toks = words("the rag isn't there so use the cloth")
     >>> [said_absent(m, toks) for m in LEXICON.find("tool", toks)]
     [True, False]
+    >>> toks = words("I was going to say air hose but it's not on the rack, so use the rag")
+    >>> [said_absent(m, toks) for m in LEXICON.find("tool", toks)]
+    [True, False]
+    >>> toks = words("use the brush, it's not very dirty")
+    >>> [said_absent(m, toks) for m in LEXICON.find("tool", toks)]
+    [False]
     >>> toks = words("sweep it with the brush no the broom")
     >>> [m.value for m in corrected(LEXICON.find("tool", toks), toks)]
     ['broom']
@@ -823,6 +852,11 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
     after = toks[m.end:m.end + 3]  # words() splits "isn't" into "isn", "t"
     before = set(toks[max(0, m.start - 2):m.start])
     negated_be = bool(after) and after[0] in _BE and bool({"not", "t"} & set(after))
+    # "I was going to say air hose but it's not on the rack": the tool's absence said of a pronoun after it
+    k = m.end + (toks[m.end:m.end + 1] in (["but"], ["and"], ["though"]))
+    said_of_it = toks[k:k + 1] in (["it"], ["that"], ["they"]) and toks[k + 1:k + 2] in (["s"], ["is"], ["isn"])
+    negated_be = negated_be or (said_of_it and bool({"not", "t"} & set(toks[k + 1:k + 4]))
+                                and bool(_NOT_THERE & set(toks[k + 2:k + 6])))  # not "it's not dirty"
     # "the brush seems to be absent", "the rag appears to have gone missing": a linking verb before the word.
     linked = toks[m.end:m.end + 6]
     k = next((i for i, w in enumerate(linked) if w in ABSENT_WORDS), None)

@@ -46,6 +46,7 @@ class Rewrite:
     after: frozenset[str] = frozenset()
     before: frozenset[str] = frozenset()
     not_before: frozenset[str] = frozenset()
+    not_after: frozenset[str] = frozenset()  # "sweep w/ br": "br" is the brush there, not the bottom right
     spaced: bool = False  # only with a space on both sides ("dusty - clean it", not "upper-right")
     examples: tuple[str, ...] = ()
     counterexamples: tuple[str, ...] = ()
@@ -54,7 +55,8 @@ class Rewrite:
     def from_json(cls, d: dict[str, Any]) -> Rewrite:
         return cls(name=d["name"], tokens=tuple(d["tokens"]), to=d["to"], case=bool(d.get("case")),
                    after=frozenset(d.get("after", ())), before=frozenset(d.get("before", ())),
-                   not_before=frozenset(d.get("not_before", ())), spaced=bool(d.get("spaced")),
+                   not_before=frozenset(d.get("not_before", ())), not_after=frozenset(d.get("not_after", ())),
+                   spaced=bool(d.get("spaced")),
                    examples=tuple(d.get("examples", ())),
                    counterexamples=tuple(d.get("counterexamples", ())))
 
@@ -70,6 +72,8 @@ class Rewrite:
         prev = words[i - 1] if i > 0 else None
         nxt = words[i + n] if i + n < len(words) else None
         if self.after and not _fits(prev, self.after):
+            return False
+        if self.not_after and prev is not None and prev.lower() in self.not_after:
             return False
         if self.before and not _fits(nxt, self.before):
             return False
@@ -186,7 +190,11 @@ class ClauseBreaks:
             return frozenset((w,) for seq in seqs if seq[0] in table for w in table[seq[0]]) | frozenset(
                 tuple(seq) for seq in seqs if seq[0] not in table)
 
-        rules = tuple({**r, "tokens": sequences(r["tokens"])} for r in data["rules"])
+        def context(ws: list[str]) -> list[str]:  # "$STEP_BASE" in 'after': each of its words
+            return [x for w in ws for x in (table[w] if w in table else [w])]
+
+        rules = tuple({**r, "tokens": sequences(r["tokens"]),
+                       **{k: context(r[k]) for k in ("after", "not_after") if k in r}} for r in data["rules"])
         return cls(rules=rules, words_per_mark=int(data["words_per_mark"]))
 
     def _fires(self, rule: dict[str, Any], words: Sequence[str], i: int) -> bool:

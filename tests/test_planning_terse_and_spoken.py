@@ -1,0 +1,95 @@
+"""Kinds of phrasing from terse texting and spoken transcripts (blind set scratch8): lower-case spot shorthand,
+a "so" + step without its comma, a list of bare steps, the board's state said with a step's keyword, a tool said
+absent through a pronoun, and a spot left without its screw. Each kind: two texts it must take, one it must not."""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.disambiguation import is_negated, split_clause
+from exeplan.planning.normaliser import planner_normaliser
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"
+WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
+                   "upper-right": {"dirty": True, "hole": False, "screw": False},
+                   "bottom-right": {"dirty": True, "hole": False, "screw": False}},
+         "tools": ["brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+def _spots(plan) -> set[str]:  # type: ignore[no-untyped-def]
+    return {v for _, kind, v in plan.mentioned_mes if kind == "loc"}
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    ("br -> air hose, blow it clean", "bottom-right"),
+    ("drill hole br", "bottom-right"),
+    ("ur - cloth wipe", "upper-right"),
+    ("screw in @ ur. put driver back after", "upper-right"),
+    ("drill bottomright then clean up the chips", "bottom-right"),
+    ("clean up a right use the cloth", "upper-right"),
+])
+def test_lower_case_spot_shorthand_names_the_spot(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    assert _spots(planner.plan(text, WORLD)) == {spot}
+
+
+@pytest.mark.parametrize("text", ["when ur done, wipe the center", "clean ur tools after you drill the center",
+                                  "sweep the center w/ br"])
+def test_your_and_brush_are_no_spot(text: str) -> None:
+    fixed = planner_normaliser()(text)
+    assert "upper right" not in fixed and "bottom right" not in fixed
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    ("i don't see a hole there yet so drill first", ["i don't see a hole there yet", "so drill first"]),
+    ("its dirty and no hole so clean, drill", ["its dirty", "and no hole", "so clean", "drill"]),
+    ("it looks so clean already", ["it looks so clean already"]),  # "so" a degree: no cut
+])
+def test_so_and_a_step_opens_a_clause_without_its_comma(text: str, parts: list[str]) -> None:
+    assert split_clause(text) == parts
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("screw at bottom right its dirty no hole so clean drill screw in that order", (C, D, I)),
+    ("center dirty no hole so sweep drill then screw", (C, D, I)),
+    ("use the screw driver on the center then drill the upper right", (I, D)),  # a tool's name, not two steps
+])
+def test_a_list_of_bare_steps_in_an_unpunctuated_text(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "negated"), [
+    ("its clean i think so no need to clean first right?", True),
+    ("the spot is clean already, no need to clean it again", True),
+    ("make sure it is clean, clean it with the rag", False),
+])
+def test_a_state_said_with_the_keyword_is_no_mention_of_the_step(text: str, negated: bool) -> None:
+    assert is_negated(text, C) is negated
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    ("Clean the center. I was going to say air hose but it's not on the rack, so use the rag instead.", "rag"),
+    ("wipe the center, the brush but it isn't there, so the cloth", "cloth"),
+    ("wipe the center with the brush, it's not very dirty", "brush"),  # "it" is the spot: the brush stays
+])
+def test_a_tool_said_absent_through_a_pronoun_is_not_the_tool(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "tools": ["brush", "cloth", "rag", "driller", "screwdriver"]}
+    tools = {v for _, kind, v in planner.plan(text, world).mentioned_mes if kind == "tool"}
+    assert tools == {tool}
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Only the bottom right is left without a screw, so put one in there.", (I,)),
+    ("the center has no screw yet, put one in", (I,)),
+    ("drill the center, no screw needed", (D,)),
+])
+def test_a_spot_without_its_screw_asks_for_one(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {s: {"dirty": False, "hole": True, "screw": False} for s in WORLD["spots"]}}
+    if D in subgoals:
+        world = WORLD
+    assert planner.plan(text, world).subgoals == subgoals
