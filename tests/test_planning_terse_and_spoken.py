@@ -10,7 +10,7 @@ from planning_helpers import keyword_planner
 from exeplan.planning.disambiguation import is_negated, split_clause
 from exeplan.planning.normaliser import planner_normaliser
 
-C, D, I = "CleanSpot", "DrillHole", "InstallScrew"
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
 WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
                    "upper-right": {"dirty": True, "hole": False, "screw": False},
                    "bottom-right": {"dirty": True, "hole": False, "screw": False}},
@@ -93,3 +93,40 @@ def test_a_spot_without_its_screw_asks_for_one(planner, text: str, subgoals: tup
     if D in subgoals:
         world = WORLD
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill the center. Once it's done, do sweep away the bits and pieces with the sweeper.", (D, C)),
+    ("drill the center, then sweep the bits away", (D, C)),
+    ("clean the drill bit, then drill the center", (D,)),  # the bit of the drill: a tool, no clean
+])
+def test_bits_swept_away_are_debris(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill a hole in the middle. It's clean so you can go right ahead.", (D,)),
+    ("First drill a hole in the center, its already clean so go ahead.", (D,)),
+    ("Drill the center, it is clean, then clean it again after.", (D, C)),  # the clean of its own clause stays
+])
+def test_a_spot_said_clean_asks_for_no_clean(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Bottom right needs cleaning first and drilling since there is no hole, then put the screw in.", (C, D, I)),
+    ("the center needs cleaning and drilling because it is dirty, then a screw", (C, D, I)),
+    ("the center needs cleaning since it is dirty", (C,)),
+])
+def test_a_bare_conjunct_keeps_its_step_before_a_reason(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("Then put in a scru.", "Then put in a screw."),
+    ("scru in the center pls", "screw in the center please"),
+    ("scrub the center", "scrub the center"),
+])
+def test_screw_spelt_as_it_sounds(text: str, expected: str) -> None:
+    assert planner_normaliser()(text) == expected

@@ -292,7 +292,7 @@ def is_negated(text: str, label: str | None = None) -> bool:
     own = [m for m in kws if m.value == label] if label else []
     mine = own or [m for m in kws if m.value == kws[0].value]
     # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
-    mine = [m for m in mine if not _states_the_board(toks, m.start)] or mine
+    mine = [m for m in mine if not states_the_board(toks, m.start)] or mine
     previous_end = 0
     last_negated: int | None = None  # end of the last negated keyword
     for m in mine:
@@ -309,14 +309,14 @@ def is_negated(text: str, label: str | None = None) -> bool:
 
 #: Words before an adjective that make it a statement of the board ("it's clean", "looks clean already").
 _STATE_LINKS = frozenset({"is", "s", "its", "are", "was", "were", "looks", "look", "seems", "seem", "already",
-                          "still", "stays", "been", "quite", "pretty", "so", "very", "fairly", "totally"})
+                          "still", "stays", "been", "quite", "pretty", "very", "fairly", "totally"})
 
 
-def _states_the_board(toks: Sequence[str], k: int) -> bool:
+def states_the_board(toks: Sequence[str], k: int) -> bool:
     """Whether the keyword at ``toks[k]`` is an adjective that states the board ("its clean", "is clean") rather
     than a step ("clean it").
 
-    >>> _states_the_board(["its", "clean", "so", "drill"], 1), _states_the_board(["clean", "it"], 0)
+    >>> states_the_board(["its", "clean", "so", "drill"], 1), states_the_board(["clean", "it"], 0)
     (True, False)
     """
     return k > 0 and toks[k] == "clean" and toks[k - 1] in _STATE_LINKS
@@ -517,7 +517,8 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
                     # "Bottom right is dirty, so clean it": the step after a statement of the board's state
                     # and without the comma ("no hole so drill first"), unless "so" is a degree ("it's so clean")
-                    r"|(?:(?<=,\s)|" + "".join(rf"(?<!\b{w}\s)" for w in _SO_IS_A_DEGREE_AFTER) + r")so\s+(?:please\s+)?"
+                    r"|(?:(?<=,\s)|" + "".join(rf"(?<!\b{w}\s)" for w in _SO_IS_A_DEGREE_AFTER) + r")"
+                    r"so\s+(?:please\s+)?"
                     r"(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
                     re.IGNORECASE)
 # "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so

@@ -191,7 +191,7 @@ class ClauseBreaks:
                 tuple(seq) for seq in seqs if seq[0] not in table)
 
         def context(ws: list[str]) -> list[str]:  # "$STEP_BASE" in 'after': each of its words
-            return [x for w in ws for x in (table[w] if w in table else [w])]
+            return [x for w in ws for x in table.get(w, [w])]
 
         rules = tuple({**r, "tokens": sequences(r["tokens"]),
                        **{k: context(r[k]) for k in ("after", "not_after") if k in r}} for r in data["rules"])

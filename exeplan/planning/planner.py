@@ -64,6 +64,7 @@ from exeplan.planning.disambiguation import (
     skeleton_from_labels,
     split_clause,
     states_mes,
+    states_the_board,
 )
 from exeplan.planning.executability import assess
 from exeplan.planning.goals import wished_step
@@ -205,7 +206,10 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
 
 #: What a CleanSpot removes ("remove the dust"; "remove the tools" moves tools).
 _CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
-                          "particle", "powder", "grime", "crumb"})
+                          "particle", "powder", "grime", "crumb", "swarf", "crud", "gunk", "grit", "filing", "sawdust",
+                          "flake", "scrap", "fragment", "piece", "leftover"})
+#: Plurals that are debris although their singular is a part of a tool ("sweep away the bits", not "the drill bit").
+_DEBRIS_PLURALS = frozenset({"bits"})
 #: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent.
 _PATIENTS = _CLEAN_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
 #: What a step verb may take as its object besides the workcell's things ("wipe the chips", "do the rest").
@@ -266,6 +270,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     # robot); not "no hole yet, so make one first", which asks with a verb of its own.
     if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
         return "a statement of what the board lacks so far"
+    if _only_states_clean(text, label):
+        return "a statement that the spot is clean"
     for u in units:
         reason = _unit_distractor_reason(u, text, label)
         if reason is not None:
@@ -354,7 +360,8 @@ def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], t
 def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Sequence[Any]) -> str | None:
     """A cleaning or install verb whose objects are tools, or tools moved (:func:`distractor_reason`), or None."""
     # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
-    tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS for x in toks) \
+    tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS or x.text.lower() in _DEBRIS_PLURALS
+                                            for x in toks) \
         and not LEXICON.find("spot", text)
     # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
     # (but "sweep the bottom right with the brush, no, the broom" cleans the spot it names).
@@ -772,6 +779,30 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     return label
 
 
+#: Words that make "it's clean" a wish, a check or a condition rather than a statement of the board.
+_ASKS_FOR_CLEAN = frozenset({"sure", "ensure", "should", "must", "need", "needs", "want", "wants", "has", "have",
+                             "keep", "get", "make", "leave", "again", "until", "be", "stay", "stays", "if", "whether",
+                             "check", "like", "once", "when", "after", "before", "verify", "confirm", "d", "would",
+                             "ideally", "till", "untill", "til"})
+
+
+def _only_states_clean(text: str, label: str) -> bool:
+    """Whether a clean's every keyword states that the spot is clean ("It's clean so you can go right ahead",
+    "its already clean so go ahead"): a statement of the board, no step; not a wish or a check ("make sure it
+    is clean", "check that it's clean").
+
+    >>> _only_states_clean("its already clean so go ahead", "CleanSpot")
+    True
+    >>> _only_states_clean("make sure it is clean", "CleanSpot"), _only_states_clean("clean it", "CleanSpot")
+    (False, False)
+    """
+    if label != CLEAN:
+        return False
+    ws = words(text)
+    kws = LEXICON.find("subgoal", ws)
+    return bool(kws) and not _ASKS_FOR_CLEAN & set(ws) and all(states_the_board(ws, m.start) for m in kws)
+
+
 def _vetoed(text: str, sub: str, units: Sequence[Any]) -> bool:
     """Whether a step the clause names is negated or a distractor (a question, chit-chat, a state)."""
     return (is_negated(text, sub) or any(negated_by_parse(list(u.tokens), sub) for u in units)
@@ -911,6 +942,8 @@ def _bare_conjunct_step(text: str) -> str | None:
     ws = words(text)
     if len(ws) < 2 or ws[0] not in ("and", "or", "plus"):
         return None
+    # "and drilling since there is no hole": the reason after the step word is no part of the conjunct
+    ws = ws[:next((k for k, w in enumerate(ws) if k > 1 and w in _REASON_MARKS), len(ws))]
     content = [w for w in ws[1:] if w not in _CONJUNCT_FILLERS and not LEXICON.find("spot", [w])]
     if any(w in _STATE_WORDS for w in content):
         return None  # "the hole is already there | and clean": a state, not a step
@@ -1213,7 +1246,9 @@ class Planner:
             for (text, lab), us in zip(glued, gunits, strict=True):
                 # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
                 # brush over it first" states the board, the brush is still the step.
-                own = [(x.text, [x]) for x in us if len(us) > 1 and any(sub == lab for sub, _ in matched_steps([x]))
+                # (a bare step word is its step's unit too: "and drilling | since there is no hole")
+                own = [(x.text, [x]) for x in us if len(us) > 1 and (any(sub == lab for sub, _ in matched_steps([x]))
+                                                                     or _bare_conjunct_step(f"and {x.text}") == lab)
                        ] if len(glued) > 1 else []
                 if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
                         text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
