@@ -130,3 +130,24 @@ def test_a_bare_conjunct_keeps_its_step_before_a_reason(planner, text: str, subg
 ])
 def test_screw_spelt_as_it_sounds(text: str, expected: str) -> None:
     assert planner_normaliser()(text) == expected
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a goal describer's tool or thing standing for its step after "so" / "but"
+    ("Center needs a screw. No hole in the center yet so driller first, then screwdriver.", (D, I)),
+    ("The goal is a screw in the center. There's no hole there yet though, so a hole first and then the screwdriver.",
+     (D, I)),
+    ("The center is dirty, so a cloth over it first, then drill it.", (C, D)),
+    ("Drill the center so it holds a screw later.", (D,)),  # a purpose with its own subject: no step of its own
+])
+def test_a_tool_or_thing_after_so_names_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    ("No hole in the center yet so driller first", ["No hole in the center yet", "so driller first"]),
+    ("It looks ok to me but a quick pass with the broom", ["It looks ok to me", "but a quick pass with the broom"]),
+    ("drill it so it holds", ["drill it so it holds"]),  # "so" before a subject of its own: a purpose, no cut
+])
+def test_so_or_but_before_what_may_be_a_step_is_a_cut(text: str, parts: list[str]) -> None:
+    assert split_clause(text) == parts

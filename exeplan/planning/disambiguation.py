@@ -529,6 +529,14 @@ _BUT_NOT = re.compile(r",?\s+(?=but\s+(?:please\s+)?(?:do not|don'?t|never|no ne
 _BUT_STEP = re.compile(r",?\s+(?=but\s+(?:(?:you|we)\s+(?:gotta|have to|need to|must|should|will have to)\s+)?"
                        r"(?:please\s+)?(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r")\b)",
                        re.IGNORECASE)
+# "no hole yet so driller first", "it looks ok to me but a quick pass with the broom": "so" (not a degree, not "so
+# that") or "but" before what may be a step of its own, however it is said (a cut survives only between two steps).
+_SO_OR_BUT = re.compile(r"(?<!\band)(?<!\bor)" + "".join(rf"(?<!\b{w})" for w in _SO_IS_A_DEGREE_AFTER)
+                        # (not before a subject of its own: "so it holds", "but it's a bit dusty" give a purpose or
+                        # state the board, and cut off they would veto the step they are glued back to)
+                        + r",?\s+(?=(?:but|so)\s+(?!that\b|far\b|much\b|long\b|on\b|many\b|to\b|i\b|we\b|it\b"
+                        r"|its\b|it's\b|you\b|they\b|he\b|she\b|nothing\b|this\b|there\b|the\b))",
+                        re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -559,6 +567,7 @@ def split_clause(text: str) -> list[str]:
         cuts.add(lead.end())
     cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _SO_OR_BUT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_STEP.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)

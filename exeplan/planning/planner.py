@@ -1246,10 +1246,12 @@ class Planner:
             for (text, lab), us in zip(glued, gunits, strict=True):
                 # A glued piece is vetoed only by its own step's unit: "the spot is dirty now" glued to "so a
                 # brush over it first" states the board, the brush is still the step.
-                # (a bare step word is its step's unit too: "and drilling | since there is no hole")
-                own = [(x.text, [x]) for x in us if len(us) > 1 and (any(sub == lab for sub, _ in matched_steps([x]))
-                                                                     or _bare_conjunct_step(f"and {x.text}") == lab)
-                       ] if len(glued) > 1 else []
+                # (a bare step word is its step's unit too, and so is a unit with the step's keyword: "and drilling |
+                # since there is no hole", "I'd love a hole in the bottom right | but it's a bit dusty there")
+                own = [(x.text, [x]) for x in us if len(us) > 1 and (
+                    any(sub == lab for sub, _ in matched_steps([x])) or _bare_conjunct_step(f"and {x.text}") == lab
+                    or (any(m.value == lab for m in LEXICON.find("subgoal", x.text)) and not STATES.matches(x.text)))
+                ] if len(glued) > 1 else []  # (not "and has no hole": a state of the board)
                 if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
                         text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
                                                                for t, pu in [*pieces, *own]):
