@@ -268,6 +268,8 @@ SPOT_SIDE: Final = frozenset({"right", "righthand", "rightmost", "east"})
 #: Words that put a description off the board ("the lower left"): no spot is composed near them.
 _OFF_BOARD: Final = frozenset({"left", "lefthand", "leftmost", "west"})
 _SPOT_WINDOW: Final = 5
+#: Prepositions that make "the top" / "the bottom" after them a place.
+_AT_A_PLACE: Final = frozenset({"at", "on", "in", "into"})
 
 
 def composed_spots(toks: Sequence[str], taken: Sequence[bool] = ()) -> list[Mention]:
@@ -282,6 +284,8 @@ def composed_spots(toks: Sequence[str], taken: Sequence[bool] = ()) -> list[Ment
     ['upper-right']
     >>> composed_spots(words("wipe from the top down")), composed_spots(words("the lower left"))
     ([], [])
+    >>> [m.value for m in composed_spots(words("drill at the bottom... I mean"))]
+    ['bottom-right']
     """
     free = [not t for t in taken] if taken else [True] * len(toks)
     out: list[Mention] = []
@@ -294,6 +298,8 @@ def composed_spots(toks: Sequence[str], taken: Sequence[bool] = ()) -> list[Ment
             continue
         if i + 1 < len(toks) and toks[i + 1] in SPOT_HEADS and free[i + 1]:
             j = i + 1
+        elif i >= 2 and toks[i - 1] == "the" and toks[i - 2] in _AT_A_PLACE:
+            j = i  # "drill at the bottom": a coordinate as the place itself names the one spot there
         else:
             j = next((j for j in near if toks[j] in SPOT_SIDE and free[j]), -1)
             if j < 0:

@@ -151,3 +151,46 @@ def test_a_tool_or_thing_after_so_names_its_step(planner, text: str, subgoals: t
 ])
 def test_so_or_but_before_what_may_be_a_step_is_a_cut(text: str, parts: list[str]) -> None:
     assert split_clause(text) == parts
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    # a rambler names a tool, then says it is not there: no step's tool, wherever it was named
+    ("wipe the center with the cloth-- no the cloth's gone, uh, use the rag.", "rag"),
+    ("Clean the center. Use the br-- the broom's not there, use the sweeper then.", "sweeper"),
+    ("Sweep the center with the broom. Use nothing else unless the broom is not there.", "broom"),  # a condition
+    ("grab the brush and... actually no, the cloth is better. wipe the center with the cloth.", "cloth"),  # a repair
+])
+def test_a_tool_said_absent_anywhere_is_no_steps_tool(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "tools": ["brush", "rag", "sweeper", "driller", "screwdriver"]}
+    tools = {v for _, kind, v in planner.plan(text, world).mentioned_mes if kind == "tool"}
+    assert tools == {tool}
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a rambler's restart and summary: one drill, one clean
+    ("Drill at the bottom... the bottom right. Then clean up the dust after. Drill, then clean.", (D, C)),
+    ("Center's dirty. clean it first and then drill the hole. then clean again after, the chips, clean again",
+     (C, D, C)),
+    ("wipe the center, then wipe it again", (C, C)),  # "again" said once: another clean
+])
+def test_a_restated_step_is_one_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Clean the bottom right spot even if it looks ok.", (C,)),
+    ("wipe the bottom right even though it looks clean", (C,)),
+    ("wipe the bottom right if it is dirty", ()),  # a condition the clean board does not meet
+])
+def test_a_concession_is_no_condition(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "bottom-right": {"dirty": False, "hole": False, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("drill the center. I'd say sweep after but the sweeper's not there so forget it.", (D,)),
+    ("drill the center, then clean. actually hold off on the cleaning", (D,)),
+    ("drill the center. I'd say drill it slowly.", (D,)),  # a hedge that asks for the step
+])
+def test_a_hypothetical_or_held_off_step_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -22,7 +22,7 @@ False
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Final
+from typing import Any, Final
 
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import CLEAN, DRILL, INSTALL
@@ -39,9 +39,19 @@ AS_GIVEN: Final = "as given"
 BEFORE_THE_STEP: Final = "before the step"
 
 
+def _conditions(clause: str) -> list[dict[str, Any]]:
+    """The condition patterns a clause matches; none when it concedes ("even if it looks ok": asked anyway)."""
+    found = CONDITIONS.matches(clause)
+    return [] if any(p.get("kind") == "concession" for p in found) else found
+
+
 def conditional(clause: str) -> bool:
-    """Whether a clause makes its step depend on the board (a condition, a check, "already so")."""
-    return bool(CONDITIONS.matches(clause))
+    """Whether a clause makes its step depend on the board (a condition, a check, "already so").
+
+    >>> conditional("clean the center even if it looks ok")
+    False
+    """
+    return bool(_conditions(clause))
 
 
 def deciding_board(clause: str) -> str | None:
@@ -51,7 +61,7 @@ def deciding_board(clause: str) -> str | None:
     >>> deciding_board("clean up if needed"), deciding_board("it's already clean"), deciding_board("clean it")
     ('before the step', 'as given', None)
     """
-    found = CONDITIONS.matches(clause)
+    found = _conditions(clause)
     if not found:
         return None
     return BEFORE_THE_STEP if any(p.get("board") == BEFORE_THE_STEP for p in found) else AS_GIVEN

@@ -834,7 +834,7 @@ def states_mes(text: str) -> bool:
 #: Words that say, right after a tool, that it is not there to use ("the brush is missing", "the rag isn't
 #: there"), and the verbs "not" must follow for that ("with the brush, not the rag" is no absence).
 ABSENT_WORDS = frozenset({"missing", "gone", "absent", "broken", "unavailable"})
-_BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn"})
+_BE = frozenset({"is", "are", "was", "were", "isn", "aren", "wasn", "s"})  # "s": "the broom's not there"
 ABSENT_BEFORE = frozenset({"no", "without"})
 _NOT_THERE = frozenset({"there", "here", "rack", "available", "around"})
 _LINKING_TO_ABSENT = _BE | frozenset({"seems", "seem", "appears", "appear", "looks", "to", "be", "have", "has",

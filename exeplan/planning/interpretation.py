@@ -45,7 +45,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
-from exeplan.planning.disambiguation import Skeleton, corrected, unusable
+from exeplan.planning.disambiguation import ABSENT_BEFORE, Skeleton, corrected, said_absent, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
@@ -73,6 +73,23 @@ _COREF = re.compile(r"\b(?:there|it|same (?:spot|place|point|location)|that (?:s
 _CONDITIONAL = re.compile(r"\b(?:if|only when|only if|make sure|ensure|check that|check whether|as long as"
                           r"|provided|unless)\b")
 
+
+
+#: Words before a tool that make what follows a condition, not a statement ("unless the broom is not there").
+_IF_WORDS = frozenset({"if", "unless", "when", "case"})
+
+
+def _said_absent_anywhere(tools: Sequence[Mention], toks: Sequence[str]) -> frozenset[str]:
+    """The tools an instruction says are not there, anywhere in it ("wipe it with the cloth-- no the cloth's gone,
+    uh, use the rag", "no brush on the rack"): no step's tool. A "no" counts right before the tool and not just
+    after another tool ("grab the brush and... actually no, the cloth", "with the brush, no, the broom": repairs
+    that mean the tool), and nothing under a condition counts ("unless the broom is not there")."""
+    def no_right_before(m: Mention) -> bool:
+        return m.start > 0 and toks[m.start - 1] in ABSENT_BEFORE and not any(
+            0 <= m.start - o.end <= 3 for o in tools if o is not m)
+
+    return frozenset(m.value for m in tools if (said_absent(m, toks, repaired=True) or no_right_before(m))
+                     and not _IF_WORDS & set(toks[max(0, m.start - 3):m.start]))
 
 @dataclass(frozen=True, slots=True)
 class StatedStep:
@@ -212,10 +229,11 @@ class Interpreter:
         return self.knowledge.lexicon()
 
     # -- extraction ---------------------------------------------------------------------------------------
-    def stated_mes(self, subgoal: str, text: str, breaks: frozenset[int] = frozenset()
-                   ) -> tuple[MES, tuple[str, ...], str | None]:
+    def stated_mes(self, subgoal: str, text: str, breaks: frozenset[int] = frozenset(),
+                   absent: frozenset[str] = frozenset()) -> tuple[MES, tuple[str, ...], str | None]:
         """The MES ``text`` states for ``subgoal``, the stated types, and an unknown spot phrase if any
-        (``breaks``: the word indices where another of the step's clauses begins; no repair crosses one)."""
+        (``breaks``: the word indices where another of the step's clauses begins; no repair crosses one;
+        ``absent``: the tools the instruction says are not there, none of which is the step's tool)."""
         toks = words(text)
         lex = self.lexicon
         found = lex.find("spot", toks)
@@ -237,7 +255,8 @@ class Interpreter:
             return any(0 <= m.start - o.end <= 3 and not any(o.end <= b <= m.start for b in breaks)
                        for o in mentioned if o is not m)
 
-        tools = [m for m in corrected(mentioned, toks, breaks) if not unusable(m, toks, repairs(m))]
+        tools = [m for m in corrected(mentioned, toks, breaks)
+                 if not unusable(m, toks, repairs(m)) and m.value not in absent]
         tool = tools[0].value if tools else None
         if tool is None:
             taken_t = {i for m in lex.find("tool", toks) for i in range(m.start, m.end)}
@@ -267,8 +286,11 @@ class Interpreter:
         """What the text states for each instructed sub-goal, and the ``mentioned_mes`` triples."""
         steps = []
         triples: list[Triple] = []
+        text = full_text if full_text is not None else " ".join(e.text for e in skeleton.events)
+        toks = words(text)
+        absent = _said_absent_anywhere(self.lexicon.find("tool", toks), toks)
         for ev in skeleton.events:
-            mes, stated, unknown = self.stated_mes(ev.subgoal, ev.text, _clause_breaks(ev.texts))
+            mes, stated, unknown = self.stated_mes(ev.subgoal, ev.text, _clause_breaks(ev.texts), absent)
             coref = bool(_COREF.search(" ".join(words(ev.text))))
             steps.append(StatedStep(ev.subgoal, ev.text, mes, stated, unknown, coref))
             if mes.loc:
@@ -276,8 +298,6 @@ class Interpreter:
             if mes.tool:
                 triples.append((ev.subgoal, "tool", mes.tool))
             triples.extend((ev.subgoal, "req", r) for r in mes.req)
-        text = full_text if full_text is not None else " ".join(e.text for e in skeleton.events)
-        toks = words(text)
         spots_in_text = tuple(dict.fromkeys(m.value for m in self.lexicon.find("spot", toks)))
         hit = _UNKNOWN_SPOT.search(" ".join(toks))
         return Stated(steps=tuple(steps), mentioned_mes=tuple(dict.fromkeys(triples)),

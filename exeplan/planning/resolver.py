@@ -43,6 +43,8 @@ Examples
 >>> steps = ["DrillHole", "CleanSpot", "DrillHole", "CleanSpot"]  # "drill, then clean up after. drill then clean."
 >>> keep(steps, ["center"] * 4, World(), sentences=[0, 0, 1, 1]), keep(steps, ["center"] * 4, World())
 ({2: [0, 2], 3: [1, 3]}, {1: [1], 2: [0, 2], 3: [3]})
+>>> keep(steps, ["center"] * 4, World(), sentences=[0, 1, 2, 2])  # "drill it. then clean up after. drill, then clean"
+{2: [0, 2], 3: [1, 3]}
 >>> from exeplan.planning.conditions import AS_GIVEN
 >>> keep(["CleanSpot", "DrillHole"], ["center"] * 2, World(), conditional=[AS_GIVEN, None])  # "make sure it's clean"
 {1: [0, 1]}
@@ -144,6 +146,7 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
     with the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at
     its spot that come before it (what they state, a spot or a tool, is said of that step)."""
+    again = _restated_again(subgoals, spots, again, sentences)
     kept: dict[int, list[int]] = {}
     pending: list[int] = []  # mentions waiting for the step they belong to
     described: set[int] = set()  # of them, the descriptions of the board (any step at their spot takes them)
@@ -165,7 +168,10 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
             pending.append(i)
             described.add(i)
             continue
-        said_with = {j for j, m in done_at.items() if sentences is not None and sentences[m] == sentences[i] and m < i}
+        # (what was said after the first mention and before its repeat's sentence: "Drill at the bottom... the
+        # bottom right. Then clean up the dust after. Drill, then clean.")
+        said_with = {j for j, m in done_at.items()
+                     if sentences is not None and m < i and sentences[m] <= sentences[i] < sentences[j]}
         if _repeated_later(i, subgoals, spots, met, again, moved, said_with):
             pending.append(i)
             continue
@@ -173,6 +179,31 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
         kept[i] = [j for j in pending if spots[j] in (spot, None) and (j in described or subgoals[j] == sg)] + [i]
         pending = [j for j in pending if j not in kept[i]]
     return kept
+
+
+def _restated_again(subgoals: Sequence[str], spots: Sequence[str | None], again: Sequence[bool] | None,
+                    sentences: Sequence[int] | None) -> Sequence[bool] | None:
+    """The "again" marks, without those that restate an "again" said just before in the same sentence ("then clean
+    again after, the chips, clean again": one more clean, said twice), with nothing between that undoes it.
+
+    >>> _restated_again(["CleanSpot"] * 3, ["center"] * 3, [True, False, True], [0, 0, 0])
+    [True, False, False]
+    >>> _restated_again(["CleanSpot", "DrillHole", "CleanSpot"], ["center"] * 3, [True, False, True], [0, 0, 0])
+    [True, False, True]
+    """
+    if again is None or sentences is None:
+        return again
+    out = list(again)
+    for j in range(len(subgoals)):
+        if not again[j]:
+            continue
+        for k in range(j - 1, -1, -1):
+            if sentences[k] != sentences[j] or (spots[k] == spots[j] and subgoals[k] in _UNDONE_BY[subgoals[j]]):
+                break
+            if subgoals[k] == subgoals[j] and spots[k] == spots[j] and again[k]:
+                out[j] = False
+                break
+    return out
 
 
 def _repeat_of(i: int, subgoals: Sequence[str], spots: Sequence[str | None], met: Sequence[bool]) -> int | None:

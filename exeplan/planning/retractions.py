@@ -97,7 +97,7 @@ def _step_before(j: int, labels: Sequence[str], sentences: Sequence[int], out: S
 
 
 def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
-              out: Sequence[bool], own: bool = False) -> int | None:
+              out: Sequence[bool], own: bool = False, step_after: bool = False) -> int | None:
     """The clause whose step a deferral at word ``start`` of clause ``j`` puts off: its own, when the nearest
     step word before the deferral is its step's ("cleaning ... maybe later"); else, for a short clause of its own
     that names no spot ("maybe later"), the nearest step clause before it in its sentence or the last (not for a
@@ -108,6 +108,8 @@ def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], se
         # "the others can wait", "the upper right maybe later": the deferral speaks of another spot.
         between = toks[steps[-1][0] + 1:start] if steps else []
         other = bool(_OTHER_SPOTS & set(between)) or bool(LEXICON.find("spot", list(between)))
+        if not before and step_after:  # "hold off on the cleaning": a deferral by a verb, its step after it
+            return j if any(at > start and sub == labels[j] for at, sub in _subgoals_at(toks)) else None
         return j if before and before[-1] == labels[j] and not other else None
     if own or before or LEXICON.find("spot", list(toks)) or len(toks) > 6:
         return None  # "the center can wait": another spot, not a step
@@ -154,12 +156,17 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
         for pattern, start, end in _spans(j, texts, sentences):
             kind = pattern["kind"]
             if kind == "deferral":
-                k = _deferred(j, start, toks, labels, sentences, out, own=bool(pattern.get("own_step_only")))
+                k = _deferred(j, start, toks, labels, sentences, out, own=bool(pattern.get("own_step_only")),
+                              step_after=bool(pattern.get("step_after")))
                 if k is not None:
                     out[k] = True
+                if k == j and pattern.get("step_after") and j > 0:  # "then clean. actually hold off on the cleaning"
+                    named = _step_before(j - 1, labels, sentences, out, step=labels[j], anchor=j)
+                    if named is not None:
+                        out[named] = True
                 continue
-            if kind == "hypothetical":
-                k = _introduced(j, end, toks, labels, sentences)
+            if kind == "hypothetical":  # (its "span": the frame alone, "I'd say" of "I'd say sweep after but")
+                k = _introduced(j, start + int(pattern.get("span", end - start)), toks, labels, sentences)
                 if k is not None:
                     out[k] = True
                 continue
