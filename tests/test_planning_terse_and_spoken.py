@@ -194,3 +194,15 @@ def test_a_concession_is_no_condition(planner, text: str, subgoals: tuple) -> No
 ])
 def test_a_hypothetical_or_held_off_step_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a rambler's take-backs: "never mind, not now", "actually later", "no, X only" across a fragment sentence
+    ("put a screw in the bottom right. oh and also clean the center- no never mind, not now. just the screw", (I,)),
+    ("Center needs a screw, drill one first. then clean it, actually later, do the cleaning later", (D, I)),
+    ("make a hole in the center. drill, then clean it up after. or... no, drill only, leave the cleaning", (D,)),
+    ("drill the center. then clean out the dust, actually maybe skip that, no, clean it, better safe.", (D, C)),
+])
+def test_a_rambler_takes_a_step_back(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "bottom-right": {"dirty": False, "hole": True, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

@@ -72,7 +72,8 @@ def _cancels(step: str, rest: Sequence[str]) -> bool:
     tools = [m.start for m in LEXICON.find("tool", list(rest))]
     for pattern, start, end in RETRACTIONS.spans(text):
         kind = pattern["kind"]
-        if kind == "cancel" and not (pattern.get("not_after_tool") and any(at < start for at in tools)):
+        if kind == "cancel" and not (pattern.get("not_after_tool") and any(at < start for at in tools)) and not (
+                pattern.get("first_word") and start > 0):
             return True
         after = [sub for at, sub in keywords if at == end]
         if kind == "waiver" and step in after:
@@ -81,6 +82,11 @@ def _cancels(step: str, rest: Sequence[str]) -> bool:
         if kind == "restriction" and near and step not in near:
             return True
     return any(sub == step for _, sub in keywords) and is_negated(text, step)
+
+
+def _put_off_at_once(rest: Sequence[str]) -> bool:
+    """Whether the words after a take-back begin by putting the step off ("actually later, do the cleaning later")."""
+    return any(p.get("first_word") and start == 0 for p, start, _ in RETRACTIONS.spans(" ".join(rest)))
 
 
 #: Words for spots other than the step's: "the others can wait", "the rest can wait".
@@ -137,6 +143,27 @@ def _spans(j: int, texts: Sequence[str], sentences: Sequence[int]) -> list[tuple
     return found
 
 
+def _counting_fragments_out(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[int]:
+    """The sentence indices with a fragment of a sentence ("or...", "hmm.": two words at most, no step) counted as
+    part of the sentence after it, so that a take-back after it still reaches the step before it ("then clean it up
+    after. or... no, drill only").
+
+    >>> _counting_fragments_out(["drill", "then clean.", "or...", "no, drill only"], ["DrillHole", "CleanSpot", "Other",
+    ...                         "DrillHole"], [0, 1, 2, 3])
+    [0, 1, 2, 2]
+    """
+    members = {s: [k for k in range(len(texts)) if sentences[k] == s] for s in set(sentences)}
+    fragment = {s for s, ks in members.items()
+                if all(labels[k] not in SUBGOALS for k in ks) and sum(len(words(texts[k])) for k in ks) <= 2}
+    out, n, last = [], -1, None
+    for s in sentences:
+        if s != last:
+            n += 0 if last in fragment else 1
+            last = s
+        out.append(n)
+    return out
+
+
 def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[bool]:
     """For each clause of one instruction, whether its step is taken back by a repair after it.
 
@@ -151,6 +178,7 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
         True for a step clause a later take-back cancels (module docstring).
     """
     out = [False] * len(texts)
+    sentences = _counting_fragments_out(texts, labels, sentences)
     for j, text in enumerate(texts):
         toks = words(text)
         for pattern, start, end in _spans(j, texts, sentences):
@@ -196,6 +224,8 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                     out[named] = True
             elif (not rest and pattern.get("alone")) or _cancels(labels[i], rest):
                 out[i] = True
+                if j != i and labels[j] == labels[i] and _put_off_at_once(rest):
+                    out[j] = True  # "then clean it, actually later, do the cleaning later": the repeat is put off too
     return out
 
 
