@@ -180,6 +180,8 @@ def test_a_restated_step_is_one_step(planner, text: str, subgoals: tuple) -> Non
 @pytest.mark.parametrize(("text", "subgoals"), [
     ("Clean the bottom right spot even if it looks ok.", (C,)),
     ("wipe the bottom right even though it looks clean", (C,)),
+    ("Bottom right should be clean. I think it already is but it should be gone over with the rag anyway.", (C,)),
+    ("Bottom right should be clean. It looks ok to me but a quick pass with the broom, just to be sure.", (C,)),
     ("wipe the bottom right if it is dirty", ()),  # a condition the clean board does not meet
 ])
 def test_a_concession_is_no_condition(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]

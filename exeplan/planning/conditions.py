@@ -41,8 +41,12 @@ BEFORE_THE_STEP: Final = "before the step"
 
 def _conditions(clause: str) -> list[dict[str, Any]]:
     """The condition patterns a clause matches; none when it concedes ("even if it looks ok": asked anyway)."""
-    found = CONDITIONS.matches(clause)
-    return [] if any(p.get("kind") == "concession" for p in found) else found
+    return [] if concedes(clause) else CONDITIONS.matches(clause)
+
+
+def concedes(clause: str) -> bool:
+    """Whether a clause asks for its step whatever the board ("even if it looks ok", "anyway", "just to be sure")."""
+    return any(p.get("kind") == "concession" for p in CONDITIONS.matches(clause))
 
 
 def conditional(clause: str) -> bool:
@@ -74,4 +78,5 @@ def needed(subgoal: str, spot: str, world: World) -> bool:
     return {CLEAN: state.dirty, DRILL: not state.hole, INSTALL: not state.screw}.get(subgoal, True)
 
 
-__all__ = ["AS_GIVEN", "BEFORE_THE_STEP", "CONDITIONS", "PATTERNS", "conditional", "deciding_board", "needed"]
+__all__ = ["AS_GIVEN", "BEFORE_THE_STEP", "CONDITIONS", "PATTERNS", "concedes", "conditional", "deciding_board",
+           "needed"]

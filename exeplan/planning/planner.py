@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any
 from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
 from exeplan.collection.sentences import split_sentences
 from exeplan.pipeline.artifacts import Artifacts
-from exeplan.planning.conditions import CONDITIONS, conditional, deciding_board
+from exeplan.planning.conditions import CONDITIONS, concedes, conditional, deciding_board
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     REPAIR_WORDS,
@@ -1040,8 +1040,8 @@ def _conditional(event: Event) -> str | None:
     """Which board decides an event (:func:`~exeplan.planning.conditions.deciding_board`), if any: its own clause
     makes it conditional and no other clause of it asks for the step outright ("Verify the spot is clean"
     with "remove the chips using the brush" is a step)."""
-    if any(own_keywords(t) and not conditional(t) for t in event.texts[1:]):
-        return None
+    if any(own_keywords(t) and not conditional(t) for t in event.texts[1:]) or any(concedes(t) for t in event.texts):
+        return None  # (or one says it is asked for anyway: "... but it should be gone over with the rag anyway")
     return deciding_board(event.texts[0])
 
 
