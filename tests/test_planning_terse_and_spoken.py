@@ -208,3 +208,15 @@ def test_a_hypothetical_or_held_off_step_is_no_step(planner, text: str, subgoals
 def test_a_rambler_takes_a_step_back(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "bottom-right": {"dirty": False, "hole": True, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # the tool is all the writer says of a step no other clause asks for
+    ("Upper right is dirty. Use the rag since there is no cloth. Slowly, and do not clean the others until told.",
+     (C,)),
+    ("There is no hole at the center, so drill one first. Don't install it unless the hole is there. Then use the "
+     "screwdriver, slowly.", (D, I)),
+    ("Drill the center. Use the driller.", (D,)),  # the drill is asked for: its tool, no second step
+])
+def test_a_lone_tool_names_the_step_nothing_else_asks_for(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

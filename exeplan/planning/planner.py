@@ -876,6 +876,24 @@ def _with_tool_preparations(texts: Sequence[str], labels: Sequence[str], sentenc
     return out
 
 
+def _with_lone_tool_steps(texts: Sequence[str], labels: Sequence[str], negated: Sequence[bool]) -> list[str]:
+    """Labels in which a clause that only says which tool to use ("Use the rag since there is no cloth") names that
+    tool's step when no other clause asks for the step ("Upper right is dirty. Use the rag ... do not clean the
+    others"): the tool is all the writer says of it. A tool of two steps ("the drill") names neither."""
+    asked = {lab for lab, neg in zip(labels, negated, strict=True) if lab in SUBGOALS and not neg}
+    out = list(labels)
+    for k, (text, lab) in enumerate(zip(texts, labels, strict=True)):
+        steps = {s for m in LEXICON.find("tool", text) for s in SUBGOALS if m.value in TOOLS_FOR[s]}
+        if lab == OTHER and len(steps) == 1 and not steps & asked and _MES_USE.search(text.lower()) \
+                and not own_keywords(text) and states_mes(text):
+            out[k] = steps.pop()
+    return out
+
+
+#: A clause that says to use a tool ("Use the rag", "please use the brush").
+_MES_USE = re.compile(LEAD_HEAD + r"(?:please\s+)?use\b")
+
+
 #: Words that make a tool clause a step of its own again ("then use the vacuum again").
 _REPEATS = re.compile(r"\b(?:again|once more|one more time|a second time)\b")
 
@@ -1267,7 +1285,8 @@ class Planner:
                     if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
         if self.keyword_check:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
-            labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(texts, labs, negs), sents)
+            labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(
+                texts, _with_lone_tool_steps(texts, labs, negs), negs), sents)
             texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
             negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
