@@ -43,7 +43,7 @@ import difflib
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 from exeplan.planning.disambiguation import Skeleton, corrected, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
@@ -103,20 +103,35 @@ class Stated:
 def _fuzzy_mentions(category: str, values: Sequence[str], toks: list[str], lexicon: Lexicon,
                     taken: set[int]) -> list[tuple[int, str]]:
     """(word index, value) for misspelled single-word expressions of ``values`` among ``toks``."""
+    table = _fuzzy_table(category, tuple(values), lexicon)
+    names = tuple(table)
+    out = []
+    for i, w in enumerate(toks):
+        if i in taken or len(w) < 5 or w in _KNOWN_WORDS:
+            continue
+        close = _closest(w, names)
+        if close:
+            out.append((i, table[close[0]]))
+    return out
+
+
+@lru_cache(maxsize=256)
+def _fuzzy_table(category: str, values: tuple[str, ...], lexicon: Lexicon) -> dict[str, str]:
+    """The single words of five letters or more among the expressions of ``values`` -> their value (read only:
+    shared by the calls that ask for the same values)."""
     table: dict[str, str] = {}
     for v in values:
         for e in lexicon.expressions(category, v):
             ws = words(e)
             if len(ws) == 1 and len(ws[0]) >= 5:
                 table.setdefault(ws[0], v)
-    out = []
-    for i, w in enumerate(toks):
-        if i in taken or len(w) < 5 or w in _KNOWN_WORDS:
-            continue
-        close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
-        if close:
-            out.append((i, table[close[0]]))
-    return out
+    return table
+
+
+@lru_cache(maxsize=1 << 14)
+def _closest(word: str, names: tuple[str, ...]) -> tuple[str, ...]:
+    """``difflib.get_close_matches(word, names, n=1, cutoff=0.8)``, memoised (a pure function of its words)."""
+    return tuple(difflib.get_close_matches(word, list(names), n=1, cutoff=0.8))
 
 
 def _all_lexicon_words() -> frozenset[str]:

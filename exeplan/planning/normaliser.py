@@ -33,6 +33,9 @@ PATTERNS = Path(__file__).resolve().parent / "patterns" / "normalise.json"
 #: Context words with a meaning of their own: a text's or sentence's edge, and any alphabetic word.
 END, WORD = "END", "WORD"
 _SENTENCE_END = frozenset({".", "!", "?", "\n", ";"})
+#: Normalised texts a normaliser keeps: enough for a batch of
+#: ``Planner.plan_many``, a bound on a long-lived planner's memory.
+MEMO_SIZE = 4096
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +120,9 @@ class Normaliser:
         self._by_first: dict[str, list[Rewrite]] = {}
         for r in self.rules:
             self._by_first.setdefault(r.tokens[0].lower(), []).append(r)
+        # Texts already normalised (a pure function of the text): the planner reads each text twice, for the
+        # parse and for the interpretation. Bounded: emptied when full.
+        self._memo: dict[str, str] = {}
 
     def rewrite(self, text: str) -> str:
         """The text with the table's rewrites applied (no spelling correction)."""
@@ -150,10 +156,17 @@ class Normaliser:
         return "".join(out).strip()
 
     def __call__(self, text: str) -> str:
+        hit = self._memo.get(text)
+        if hit is not None:
+            return hit
         fixed = self.rewrite(text)
         if self.breaks is not None:
             fixed = self.breaks(fixed)
-        return self.spelling(fixed) if self.spelling is not None else fixed
+        fixed = self.spelling(fixed) if self.spelling is not None else fixed
+        if len(self._memo) >= MEMO_SIZE:
+            self._memo.clear()
+        self._memo[text] = fixed
+        return fixed
 
 
 BREAKS = Path(__file__).resolve().parent / "patterns" / "breaks.json"

@@ -41,6 +41,8 @@ from exeplan.vocabulary import LEXICON, WORKCELL_NOUNS, Lexicon, words
 
 _WORD = re.compile(r"[A-Za-z]+")
 _CATEGORIES = ("subgoal", "tool", "spot", "req")
+#: Corrected words a corrector keeps (:meth:`SpellingNormaliser.__call__`).
+MEMO_SIZE = 1 << 14
 
 
 @dataclass
@@ -111,8 +113,25 @@ class SpellingNormaliser:
         best = cands[0]
         return best.capitalize() if word[:1].isupper() else best
 
+    @cached_property
+    def _corrections(self) -> dict[str, str]:
+        """Words already corrected (:meth:`correct` is a pure function of the word): a text's words mostly
+        repeat the texts' before it. Bounded: emptied when full."""
+        return {}
+
     def __call__(self, text: str) -> str:
-        return _WORD.sub(lambda m: self.correct(m.group(0)), text)
+        memo = self._corrections
+        if len(memo) >= MEMO_SIZE:
+            memo.clear()
+
+        def fix(m: re.Match[str]) -> str:
+            word = m.group(0)
+            hit = memo.get(word)
+            if hit is None:
+                hit = memo[word] = self.correct(word)
+            return hit
+
+        return _WORD.sub(fix, text)
 
 
 #: The least frequency (share of running words) of a word that is never corrected.

@@ -90,9 +90,40 @@ class WordPatterns:
             matcher.add(str(k), [p["pattern"]])
         return vocab, matcher
 
+    @cached_property
+    def _required(self) -> tuple[tuple[frozenset[str], ...], ...] | None:
+        """Per pattern, the word sets of its tokens that must be there (no ``OP``, or ``"+"``) and name their
+        ``LOWER`` words: a text matched by the pattern has a word of each. None when a pattern has no such
+        token (then the matcher always runs)."""
+        out = []
+        for p in self.patterns:
+            sets = []
+            for spec in p["pattern"]:
+                value = spec.get("LOWER") if spec.get("OP") in (None, "+") else None
+                if isinstance(value, dict) and set(value) == {"IN"}:
+                    value = value["IN"]
+                if isinstance(value, str):
+                    value = [value]
+                if isinstance(value, list) and all(isinstance(v, str) for v in value):
+                    sets.append(frozenset(value))
+            if not sets:
+                return None
+            out.append(tuple(sorted(set(sets), key=len)))
+        return tuple(out)
+
+    def _may_match(self, toks: Sequence[str]) -> bool:
+        """False when no pattern can match these words (one of its required words missing: :attr:`_required`),
+        so the matcher, which would find nothing, is not run."""
+        required = self._required
+        if required is None:
+            return True
+        have = {t.lower() for t in toks}
+        return any(all(not have.isdisjoint(ws) for ws in sets) for sets in required)
+
     def warm(self) -> None:
         """Build the matcher now (it is otherwise built by the first match)."""
         self._matcher  # noqa: B018 - the cached property, computed
+        self._required  # noqa: B018
 
     def matches(self, text: str) -> list[dict[str, Any]]:
         """The patterns that match ``text`` (each once, in file order)."""
@@ -108,7 +139,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text) if isinstance(text, str) else list(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return []
         vocab, matcher = self._matcher
         return [(self.patterns[int(vocab.strings[key])], start, end)
@@ -119,7 +150,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return None
         vocab, matcher = self._matcher
         starts = [start for _, start, _ in matcher(Doc(vocab, words=toks))]
@@ -130,7 +161,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return ()
         vocab, matcher = self._matcher
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
