@@ -374,11 +374,14 @@ class Lexicon:
         found: list[Mention] = []
         phrases, index = self._phrases[category], self._by_first[category]
         # The same phrases in the same (longest-first) order as scanning them all, minus those that cannot match.
-        ranks = sorted({r for w in set(toks) for r in index.get(w, ())})
+        at: dict[str, list[int]] = {}  # word -> where it stands: a phrase is tried where its first word is
+        for i, w in enumerate(toks):
+            at.setdefault(w, []).append(i)
+        ranks = sorted({r for w in at for r in index.get(w, ())})
         for phrase, value, expr in (phrases[r] for r in ranks):
             n = len(phrase)
-            for i in range(len(toks) - n + 1):
-                if toks[i] == phrase[0] and tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
+            for i in at[phrase[0]]:
+                if tuple(toks[i : i + n]) == phrase and not any(taken[i : i + n]):
                     taken[i : i + n] = [True] * n
                     found.append(Mention(category, value, expr, i, i + n))
         if category == "spot":

@@ -73,3 +73,21 @@ DIRTY = {"spots": {"center": {"dirty": True}, "upper-right": {"dirty": True}}}
 ])
 def test_run_on_speech_is_read_clause_by_clause(text: str, world: dict | None, expected: tuple) -> None:
     assert keyword_planner().plan(text, world).subgoals == expected
+
+
+def test_a_normalised_text_is_kept_and_equal_to_a_fresh_normalisers_and_the_memo_is_bounded(monkeypatch) -> None:
+    import exeplan.planning.normaliser as normaliser
+
+    calls: list[str] = []
+
+    def spelling(t: str) -> str:
+        calls.append(t)
+        return t.replace("drll", "drill")
+
+    monkeypatch.setattr(normaliser, "MEMO_SIZE", 2)
+    norm = Normaliser(spelling=spelling)
+    assert norm("drll BR pls") == norm("drll BR pls") == Normaliser(spelling=spelling)("drll BR pls")
+    assert len(calls) == 2  # the second call was kept; the fresh normaliser computed it again
+    for text in ("um wipe ctr", "drill BR n screw", "clean the whole spot"):
+        norm(text)
+    assert len(norm._memo) <= 2

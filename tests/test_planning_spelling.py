@@ -49,3 +49,18 @@ def test_keyword_consistency_of_detector_labels() -> None:
     assert consistent_label("Wipe the spot", "CleanSpot") == "CleanSpot"
     assert consistent_label("Make an opening in the board", "DrillHole") == "DrillHole"  # no keyword: keep
     assert consistent_label("Thank you", "Other") == "Other"
+
+
+def test_the_corrected_words_kept_give_what_correct_gives_and_stay_bounded(monkeypatch) -> None:
+    import exeplan.planning.spelling as spelling
+
+    monkeypatch.setattr(spelling, "MEMO_SIZE", 4)
+    norm = SpellingNormaliser(known=lambda w: w in KNOWN)
+    text = "Put the screew in the holle, then sweap the upper right with the drillar; Drlil a hle"
+    first = norm(text)
+    assert first == "Put the screw in the hole, then sweep the upper right with the driller; Drill a hole"
+    assert norm(text) == first  # the kept words give the same text
+    assert norm("the holle") == "the hole"
+    assert len(norm._corrections) <= 4 + 2  # emptied when full (before a text): at most one text's words more
+    fresh = SpellingNormaliser(known=lambda w: w in KNOWN)
+    assert fresh(text) == first

@@ -14,6 +14,7 @@ from exeplan.planning.resolver import INSTRUMENTS
 from exeplan.planning.retractions import RETRACTIONS
 from exeplan.planning.spot_scope import STATES
 from exeplan.planning.word_patterns import WordPatterns
+from exeplan.vocabulary import words
 
 FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
          "goals": GOALS, "retractions": RETRACTIONS,
@@ -48,3 +49,36 @@ def test_every_pattern_file_of_the_language_path_is_tested() -> None:
     # steps.json (tests/test_planning_step_patterns.py), normalise.json and breaks.json have tests of their own.
     others = {"steps.json", "normalise.json", "breaks.json"}
     assert {p.name for p in here.glob("*.json")} == word_pattern_files | others
+
+
+def _matcher_spans(patterns: WordPatterns, text: str) -> list[tuple[str, int, int]]:
+    """The matcher's own matches, run whatever the words (what ``spans`` gave before its prefilter)."""
+    from spacy.tokens import Doc
+
+    toks = words(text)
+    if not toks:
+        return []
+    vocab, matcher = patterns._matcher
+    return [(patterns.patterns[int(vocab.strings[key])]["name"], s, e) for key, s, e in matcher(Doc(vocab, words=toks))]
+
+
+#: Every example and counterexample of every file, each text tried against every file's patterns.
+ALL_TEXTS = sorted({t for wp in FILES.values() for p in wp.patterns for t in (*p["examples"], *p["counterexamples"])})
+
+
+@pytest.mark.parametrize("patterns", FILES.values(), ids=list(FILES))
+def test_the_prefilter_skips_only_texts_the_matcher_matches_nothing_in(patterns: WordPatterns) -> None:
+    skipped = 0
+    for text in ALL_TEXTS:
+        want = _matcher_spans(patterns, text)
+        assert [(p["name"], s, e) for p, s, e in patterns.spans(text)] == want, text
+        assert patterns.tail(text) == (" ".join(words(text)[min(s for _, s, _ in want):]) if want else None), text
+        if not patterns._may_match(words(text)):
+            assert want == [], text
+            skipped += 1
+    assert skipped > 0  # the prefilter does skip texts (the other files' examples are mostly not this file's)
+
+
+def test_every_word_pattern_file_has_required_words() -> None:
+    # A file with a pattern without a required word would always run its matcher (the prefilter gives up).
+    assert all(wp._required is not None for wp in FILES.values())

@@ -148,3 +148,61 @@ def test_ik_memo_gives_the_fresh_solution_and_keeps_it_from_callers() -> None:
     assert np.array_equal(b.q, fresh.q) and (b.pos_err, b.rot_err) == (fresh.pos_err, fresh.rot_err)
     other = control.solve_ik(pos, quat, fresh.q)  # another starting point is another question
     assert np.array_equal(other.q, control._solve_ik(pos, quat, fresh.q, 80, 0.03, REST_Q).q)
+
+
+def _scanning_find(category: str, toks: list[str]) -> list:
+    """``Lexicon._find`` as it scanned every position for each phrase (the reference)."""
+    from exeplan.vocabulary import Mention, composed_spots
+
+    taken = [False] * len(toks)
+    found = []
+    phrases, index = LEXICON._phrases[category], LEXICON._by_first[category]
+    for phrase, value, expr in (phrases[r] for r in sorted({r for w in set(toks) for r in index.get(w, ())})):
+        n = len(phrase)
+        for i in range(len(toks) - n + 1):
+            if toks[i] == phrase[0] and tuple(toks[i:i + n]) == phrase and not any(taken[i:i + n]):
+                taken[i:i + n] = [True] * n
+                found.append(Mention(category, value, expr, i, i + n))
+    if category == "spot":
+        found.extend(composed_spots(toks, taken))
+    return sorted(found, key=lambda m: m.start)
+
+
+def test_lexicon_find_tries_phrases_where_their_first_word_is_and_finds_what_scanning_found() -> None:
+    from exeplan.collection.volunteers import read_split
+    from exeplan.vocabulary import words
+
+    texts = [r["text"] for r in read_split("dev")]
+    texts += ["the upper right upper right spot", "driller drilling machine drill", "bottom-right bottom right right"]
+    for text in texts:
+        toks = words(text)
+        for category in LEXICON.categories:
+            assert LEXICON._find(category, toks) == _scanning_find(category, toks), (category, text)
+
+
+def test_fuzzy_mentions_memo_gives_difflibs_close_matches() -> None:
+    import difflib
+
+    from exeplan.planning.interpretation import _KNOWN_WORDS, _closest, _fuzzy_mentions
+    from exeplan.vocabulary import SPOTS, TOOLS, words
+
+    def reference(category: str, values: tuple, toks: list[str], taken: set[int]) -> list:  # as it was
+        table: dict[str, str] = {}
+        for v in values:
+            for e in LEXICON.expressions(category, v):
+                ws = words(e)
+                if len(ws) == 1 and len(ws[0]) >= 5:
+                    table.setdefault(ws[0], v)
+        return [(i, table[c[0]]) for i, w in enumerate(toks) if i not in taken and len(w) >= 5
+                and w not in _KNOWN_WORDS and (c := difflib.get_close_matches(w, list(table), n=1, cutoff=0.8))]
+
+    names = ("center", "upper", "bottom", "middle")
+    for word in ("centre", "uper", "bottem", "midle", "zzzzz"):
+        assert list(_closest(word, names)) == difflib.get_close_matches(word, list(names), n=1, cutoff=0.8)
+    toks = ["drill", "the", "bottem", "rigth", "centr", "midle", "screwdriverr", "clooth", "brushh"]
+    for category, values in (("spot", SPOTS), ("tool", TOOLS)):
+        for taken in (set(), {4}, {5, 7}):
+            got = _fuzzy_mentions(category, values, toks, LEXICON, taken)
+            assert got == reference(category, tuple(values), toks, taken) == _fuzzy_mentions(
+                category, list(values), toks, LEXICON, taken)
+    assert _fuzzy_mentions("spot", SPOTS, toks, LEXICON, set()) == [(4, "center"), (5, "center")]

@@ -40,7 +40,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from itertools import islice
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -554,7 +554,11 @@ def _only_describes(subgoal: str, units: Sequence[Any]) -> bool:
 
 def _names_step(token: Any, subgoal: str) -> bool:
     """Whether a token is a word of ``subgoal`` (a keyword of the lexicon, inflected or not, or a tool verb)."""
-    word = token.text.lower()
+    return _word_names_step(token.text.lower(), subgoal)
+
+
+@lru_cache(maxsize=1 << 14)  # a pure function of the word: the checks ask it of every token of a clause
+def _word_names_step(word: str, subgoal: str) -> bool:
     base = base_keyword(word) or word
     return (any(m.value == subgoal for m in LEXICON.find("subgoal", [base]))
             or _TOOL_VERB_SUBGOAL.get(word) == subgoal)

@@ -91,11 +91,12 @@ class WordPatterns:
         return vocab, matcher
 
     @cached_property
-    def _required(self) -> tuple[tuple[frozenset[str], ...], ...] | None:
+    def _required(self) -> tuple[dict[str, list[int]], tuple[tuple[frozenset[str], ...], ...]] | None:
         """Per pattern, the word sets of its tokens that must be there (no ``OP``, or ``"+"``) and name their
-        ``LOWER`` words: a text matched by the pattern has a word of each. None when a pattern has no such
-        token (then the matcher always runs)."""
-        out = []
+        ``LOWER`` words, smallest first: a text matched by the pattern has a word of each. With an index: word
+        -> the patterns whose smallest set holds it. None when a pattern has no such token (then the matcher
+        always runs)."""
+        required = []
         for p in self.patterns:
             sets = []
             for spec in p["pattern"]:
@@ -108,17 +109,22 @@ class WordPatterns:
                     sets.append(frozenset(value))
             if not sets:
                 return None
-            out.append(tuple(sorted(set(sets), key=len)))
-        return tuple(out)
+            required.append(tuple(sorted(set(sets), key=lambda ws: (len(ws), sorted(ws)))))
+        index: dict[str, list[int]] = {}
+        for k, sets in enumerate(required):
+            for w in sets[0]:
+                index.setdefault(w, []).append(k)
+        return index, tuple(required)
 
     def _may_match(self, toks: Sequence[str]) -> bool:
         """False when no pattern can match these words (one of its required words missing: :attr:`_required`),
         so the matcher, which would find nothing, is not run."""
-        required = self._required
-        if required is None:
+        if self._required is None:
             return True
+        index, required = self._required
         have = {t.lower() for t in toks}
-        return any(all(not have.isdisjoint(ws) for ws in sets) for sets in required)
+        candidates = {k for w in have for k in index.get(w, ())}
+        return any(all(not have.isdisjoint(ws) for ws in required[k][1:]) for k in candidates)
 
     def warm(self) -> None:
         """Build the matcher now (it is otherwise built by the first match)."""
