@@ -102,3 +102,16 @@ def test_parse_cache_second_run_parses_nothing(tmp_path) -> None:
     p2.parse_instructions([*texts, "Then sweep the dust."])
     assert p2.n_parsed_ == 1
     assert len(list((ws.cache / "parse").glob("shard-*.parquet"))) == 2
+
+
+def test_fresh_rows_are_tuples_and_cut_the_same_units_as_the_caches_lists() -> None:
+    import json
+
+    from exeplan.annotation.parsing import _doc_rows, units_of_sentence
+
+    sentence = "Wipe the upper right spot, then drill a hole there and put a screw in."
+    rows = _doc_rows(load_model()(sentence))
+    assert rows and all(isinstance(r, tuple) and len(r) == 8 for r in rows)
+    cached = json.loads(json.dumps(rows))  # what the parse cache's JSON gives back: lists
+    assert units_of_sentence("a", 0, sentence, rows) == units_of_sentence("a", 0, sentence, cached)
+    assert [list(r) for r in rows] == cached

@@ -45,3 +45,15 @@ def test_a_terse_piece_of_a_step_shape_is_cut_off_as_a_step() -> None:
     planner = keyword_planner()
     assert planner.plan("center drill, clean up after with the rag").subgoals == ("DrillHole", "CleanSpot")
     assert planner.plan("upper right drill, then screw in").subgoals == ("DrillHole", "InstallScrew")
+
+
+def test_the_matches_are_kept_per_clause_tokens_whatever_the_instruction() -> None:
+    from exeplan.planning import step_patterns
+
+    a, b = Parser(progress=False).parse_instructions(["Then sweep the upper right spot."] * 2, ids=["x", "y"])
+    ua, ub = a.units[0], b.units[0]
+    assert ua != ub and ua.tokens == ub.tokens  # two instructions, the same clause
+    step_patterns._token_matches.cache_clear()
+    first = matched_steps([ua])
+    assert matched_steps([ub]) == first and first  # the second instruction's clause: the first's matches
+    assert step_patterns._token_matches.cache_info().misses == 1

@@ -472,8 +472,12 @@ def clause_root(group: Sequence[int], heads: Sequence[int], starts: Sequence[boo
 
 # --- the parser --------------------------------------------------------------------------------------
 
-def _doc_rows(doc: Any) -> list[list[Any]]:
-    """A spaCy doc as compact rows ``[text, lemma, tag, pos, dep, head, idx, whitespace]``."""
+def _doc_rows(doc: Any) -> list[Any]:
+    """A spaCy doc as compact rows ``(text, lemma, tag, pos, dep, head, idx, whitespace)``.
+
+    Tuples (the cache's JSON gives lists, read the same): the garbage collector stops tracking a tuple of
+    strings and numbers, so a corpus's rows do not make it walk the heap again and again.
+    """
     from spacy.attrs import DEP, HEAD, IDX, LEMMA, ORTH, POS, SPACY, TAG
     from spacy.parts_of_speech import NAMES
 
@@ -484,7 +488,7 @@ def _doc_rows(doc: Any) -> list[list[Any]]:
     a = doc.to_array([ORTH, LEMMA, TAG, POS, DEP, HEAD, IDX, SPACY])
     heads = (a[:, 5].astype("int64") + range(len(doc))).tolist()
     s = doc.vocab.strings
-    return [[s[o], s[lemma], s[tag], NAMES[pos], s[dep], h, idx, " " if space else ""]
+    return [(s[o], s[lemma], s[tag], NAMES[pos], s[dep], h, idx, " " if space else "")
             for (o, lemma, tag, pos, dep, _, idx, space), h in zip(a.tolist(), heads, strict=True)]
 
 

@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from exeplan.planning.word_patterns import blank_english, expand
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, words
@@ -163,9 +163,21 @@ def matched_steps(units: Sequence[Any]) -> list[tuple[str, str]]:
     return [m for u in units for m in _unit_matches(u)]
 
 
-@lru_cache(maxsize=1 << 14)  # the report's held-out set and lab sets: about 6000 clauses
 def _unit_matches(unit: Any) -> tuple[tuple[str, str], ...]:
-    """The matches in one parsed clause (memoised: the planner's checks ask about a clause several times)."""
+    """The matches in one parsed clause (memoised on its tokens, all they depend on: the planner's checks ask
+    about a clause several times, and the same clause recurs in other instructions)."""
+    return _token_matches(tuple(unit.tokens))
+
+
+class _Clause(NamedTuple):
+    """A clause as :func:`unit_doc` reads it: its tokens only."""
+
+    tokens: tuple[Any, ...]
+
+
+@lru_cache(maxsize=1 << 14)  # the report's held-out set and lab sets: about 6000 clauses
+def _token_matches(tokens: tuple[Any, ...]) -> tuple[tuple[str, str], ...]:
+    unit = _Clause(tokens)
     keywords = _step_words()
     if not any(t.text.lower() in keywords or t.text.lower() in _PATTERN_NOUNS for t in unit.tokens) and not \
             LEXICON.find("tool", [t.text.lower() for t in unit.tokens]):
