@@ -330,10 +330,9 @@ def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], t
     # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
     # imperative "be careful" is a VB).
     # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
-    # its verb for an adjective ("it's dirty so clean/JJ it").
-    slipped = bool(matched_steps([u]))
+    # its verb for an adjective ("it's dirty so clean/JJ it"). (Matched last: the other tests are cheaper.)
     if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
-            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
+            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not matched_steps([u])
             and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
                         and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
         return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
