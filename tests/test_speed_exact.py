@@ -206,3 +206,18 @@ def test_fuzzy_mentions_memo_gives_difflibs_close_matches() -> None:
             assert got == reference(category, tuple(values), toks, taken) == _fuzzy_mentions(
                 category, list(values), toks, LEXICON, taken)
     assert _fuzzy_mentions("spot", SPOTS, toks, LEXICON, set()) == [(4, "center"), (5, "center")]
+
+
+def test_the_fuzzy_tables_go_with_their_lexicon() -> None:
+    import gc
+
+    from exeplan.planning.interpretation import _FUZZY_TABLES, _fuzzy_mentions
+    from exeplan.vocabulary import SPOTS
+
+    lexicon = LEXICON.extended({"spot": {"center": ["centrepoint"]}})
+    assert _fuzzy_mentions("spot", SPOTS, ["centrpoint"], lexicon, set()) == [(0, "center")]
+    assert _fuzzy_mentions("spot", SPOTS, ["centrpoint"], LEXICON, set()) == []  # the other lexicon's table
+    n = len(_FUZZY_TABLES)
+    del lexicon
+    gc.collect()
+    assert len(_FUZZY_TABLES) == n - 1  # not kept alive by the memo

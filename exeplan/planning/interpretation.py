@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
@@ -115,16 +116,23 @@ def _fuzzy_mentions(category: str, values: Sequence[str], toks: list[str], lexic
     return out
 
 
-@lru_cache(maxsize=256)
+#: Per lexicon (held weakly: a planner's lexicon goes with it), ``(category, values)`` -> :func:`_fuzzy_table`.
+_FUZZY_TABLES: weakref.WeakKeyDictionary[Lexicon, dict[tuple[str, tuple[str, ...]], dict[str, str]]] = \
+    weakref.WeakKeyDictionary()
+
+
 def _fuzzy_table(category: str, values: tuple[str, ...], lexicon: Lexicon) -> dict[str, str]:
     """The single words of five letters or more among the expressions of ``values`` -> their value (read only:
-    shared by the calls that ask for the same values)."""
-    table: dict[str, str] = {}
-    for v in values:
-        for e in lexicon.expressions(category, v):
-            ws = words(e)
-            if len(ws) == 1 and len(ws[0]) >= 5:
-                table.setdefault(ws[0], v)
+    made once per lexicon and values, and shared by the calls that ask for them)."""
+    tables = _FUZZY_TABLES.setdefault(lexicon, {})
+    table = tables.get((category, values))
+    if table is None:
+        table = tables[(category, values)] = {}
+        for v in values:
+            for e in lexicon.expressions(category, v):
+                ws = words(e)
+                if len(ws) == 1 and len(ws[0]) >= 5:
+                    table.setdefault(ws[0], v)
     return table
 
 
