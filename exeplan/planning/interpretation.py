@@ -41,9 +41,10 @@ from __future__ import annotations
 
 import difflib
 import re
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 from exeplan.planning.disambiguation import ABSENT_BEFORE, Skeleton, corrected, said_absent, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
@@ -120,20 +121,42 @@ class Stated:
 def _fuzzy_mentions(category: str, values: Sequence[str], toks: list[str], lexicon: Lexicon,
                     taken: set[int]) -> list[tuple[int, str]]:
     """(word index, value) for misspelled single-word expressions of ``values`` among ``toks``."""
-    table: dict[str, str] = {}
-    for v in values:
-        for e in lexicon.expressions(category, v):
-            ws = words(e)
-            if len(ws) == 1 and len(ws[0]) >= 5:
-                table.setdefault(ws[0], v)
+    table = _fuzzy_table(category, tuple(values), lexicon)
+    names = tuple(table)
     out = []
     for i, w in enumerate(toks):
         if i in taken or len(w) < 5 or w in _KNOWN_WORDS:
             continue
-        close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
+        close = _closest(w, names)
         if close:
             out.append((i, table[close[0]]))
     return out
+
+
+#: Per lexicon (held weakly: a planner's lexicon goes with it), ``(category, values)`` -> :func:`_fuzzy_table`.
+_FUZZY_TABLES: weakref.WeakKeyDictionary[Lexicon, dict[tuple[str, tuple[str, ...]], dict[str, str]]] = \
+    weakref.WeakKeyDictionary()
+
+
+def _fuzzy_table(category: str, values: tuple[str, ...], lexicon: Lexicon) -> dict[str, str]:
+    """The single words of five letters or more among the expressions of ``values`` -> their value (read only:
+    made once per lexicon and values, and shared by the calls that ask for them)."""
+    tables = _FUZZY_TABLES.setdefault(lexicon, {})
+    table = tables.get((category, values))
+    if table is None:
+        table = tables[(category, values)] = {}
+        for v in values:
+            for e in lexicon.expressions(category, v):
+                ws = words(e)
+                if len(ws) == 1 and len(ws[0]) >= 5:
+                    table.setdefault(ws[0], v)
+    return table
+
+
+@lru_cache(maxsize=1 << 14)
+def _closest(word: str, names: tuple[str, ...]) -> tuple[str, ...]:
+    """``difflib.get_close_matches(word, names, n=1, cutoff=0.8)``, memoised (a pure function of its words)."""
+    return tuple(difflib.get_close_matches(word, list(names), n=1, cutoff=0.8))
 
 
 def _all_lexicon_words() -> frozenset[str]:

@@ -40,7 +40,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from itertools import islice
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -336,10 +336,9 @@ def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], t
     # as the main verb, with the keyword in its subject, describes a state; no step is asked for (an
     # imperative "be careful" is a VB).
     # A clause of a step's shape (patterns/steps.json) is no statement of state, though the tagger took
-    # its verb for an adjective ("it's dirty so clean/JJ it").
-    slipped = bool(matched_steps([u]))
+    # its verb for an adjective ("it's dirty so clean/JJ it"). (Matched last: the other tests are cheaper.)
     if (root.lemma.lower() in _LINKING and root.tag in ("VBZ", "VBP", "VBD")
-            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not slipped
+            and any(x.dep in ("nsubj", "expl") for x in kids) and not asked and not matched_steps([u])
             and not any(x.tag.startswith(("VB", "MD")) and x.i != root.i and x.dep != "acomp"
                         and not (x.dep == "conj" and x.lemma.lower() in _STATE_VERBS) for x in toks)):
         return "a statement of state"  # ("is missing", "are gone": a participle as the complement)
@@ -561,7 +560,11 @@ def _only_describes(subgoal: str, units: Sequence[Any]) -> bool:
 
 def _names_step(token: Any, subgoal: str) -> bool:
     """Whether a token is a word of ``subgoal`` (a keyword of the lexicon, inflected or not, or a tool verb)."""
-    word = token.text.lower()
+    return _word_names_step(token.text.lower(), subgoal)
+
+
+@lru_cache(maxsize=1 << 14)  # a pure function of the word: the checks ask it of every token of a clause
+def _word_names_step(word: str, subgoal: str) -> bool:
     base = base_keyword(word) or word
     return (any(m.value == subgoal for m in LEXICON.find("subgoal", [base]))
             or _TOOL_VERB_SUBGOAL.get(word) == subgoal)

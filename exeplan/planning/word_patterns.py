@@ -90,9 +90,46 @@ class WordPatterns:
             matcher.add(str(k), [p["pattern"]])
         return vocab, matcher
 
+    @cached_property
+    def _required(self) -> tuple[dict[str, list[int]], tuple[tuple[frozenset[str], ...], ...]] | None:
+        """Per pattern, the word sets of its tokens that must be there (no ``OP``, or ``"+"``) and name their
+        ``LOWER`` words, smallest first: a text matched by the pattern has a word of each. With an index: word
+        -> the patterns whose smallest set holds it. None when a pattern has no such token (then the matcher
+        always runs)."""
+        required = []
+        for p in self.patterns:
+            sets = []
+            for spec in p["pattern"]:
+                value = spec.get("LOWER") if spec.get("OP") in (None, "+") else None
+                if isinstance(value, dict) and set(value) == {"IN"}:
+                    value = value["IN"]
+                if isinstance(value, str):
+                    value = [value]
+                if isinstance(value, list) and all(isinstance(v, str) for v in value):
+                    sets.append(frozenset(value))
+            if not sets:
+                return None
+            required.append(tuple(sorted(set(sets), key=lambda ws: (len(ws), sorted(ws)))))
+        index: dict[str, list[int]] = {}
+        for k, sets in enumerate(required):
+            for w in sets[0]:
+                index.setdefault(w, []).append(k)
+        return index, tuple(required)
+
+    def _may_match(self, toks: Sequence[str]) -> bool:
+        """False when no pattern can match these words (one of its required words missing: :attr:`_required`),
+        so the matcher, which would find nothing, is not run."""
+        if self._required is None:
+            return True
+        index, required = self._required
+        have = {t.lower() for t in toks}
+        candidates = {k for w in have for k in index.get(w, ())}
+        return any(all(not have.isdisjoint(ws) for ws in required[k][1:]) for k in candidates)
+
     def warm(self) -> None:
         """Build the matcher now (it is otherwise built by the first match)."""
         self._matcher  # noqa: B018 - the cached property, computed
+        self._required  # noqa: B018
 
     def matches(self, text: str) -> list[dict[str, Any]]:
         """The patterns that match ``text`` (each once, in file order)."""
@@ -108,7 +145,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text) if isinstance(text, str) else list(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return []
         vocab, matcher = self._matcher
         return [(self.patterns[int(vocab.strings[key])], start, end)
@@ -119,7 +156,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return None
         vocab, matcher = self._matcher
         starts = [start for _, start, _ in matcher(Doc(vocab, words=toks))]
@@ -130,7 +167,7 @@ class WordPatterns:
         from spacy.tokens import Doc
 
         toks = words(text)
-        if not toks:
+        if not toks or not self._may_match(toks):
             return ()
         vocab, matcher = self._matcher
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
