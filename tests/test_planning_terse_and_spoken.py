@@ -220,3 +220,14 @@ def test_a_rambler_takes_a_step_back(planner, text: str, subgoals: tuple) -> Non
 ])
 def test_a_lone_tool_names_the_step_nothing_else_asks_for(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill the center. Oh, um, should I say clean it first? It's clean I think. So just drill it.", (D,)),
+    ("Could the center end up with a screw in it? It looks clean but has no hole so far.", (I,)),
+    ("center um drill the whole first and then screw it in", (D, I)),
+    ("drill the center, then wipe the whole thing", (D, C)),  # "the whole thing": no hole
+])
+def test_a_question_of_wording_so_far_and_the_whole(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

@@ -54,6 +54,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Any
 
 from exeplan.planning.memo import memoised
@@ -333,8 +334,11 @@ def missing_so_far(toks: Sequence[str]) -> bool:
 
     >>> missing_so_far(["no", "hole", "there", "yet"]), missing_so_far(["no", "hole", "needed"])
     (True, False)
+    >>> missing_so_far(["it", "has", "no", "hole", "so", "far"])
+    True
     """
-    return bool(_SO_FAR & set(toks)) and bool(_MADE_THINGS & set(toks)) and not any(
+    so_far = bool(_SO_FAR & set(toks)) or ("so", "far") in pairwise(toks)
+    return so_far and bool(_MADE_THINGS & set(toks)) and not any(
         LEXICON.find("subgoal", [w]) for w in toks if w not in _MADE_THINGS and w not in ("no", "not"))
 
 
