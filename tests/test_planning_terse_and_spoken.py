@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import keyword_planner
 
-from exeplan.planning.disambiguation import is_negated, split_clause
+from exeplan.planning.disambiguation import _events_of, is_negated, split_clause
 from exeplan.planning.normaliser import planner_normaliser
 
 C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
@@ -231,3 +231,28 @@ def test_a_lone_tool_names_the_step_nothing_else_asks_for(planner, text: str, su
 def test_a_question_of_wording_so_far_and_the_whole(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("clauses", "labels", "order"), [
+    # a step "after" one named before it comes right after that one, not after the steps said between
+    (["drill bottom right first", "then put screw", "dont forget clean after the drilling"], [D, I, C], [D, C, I]),
+    (["Drill the center", "then the screw", "clean up after drilling"], [D, I, C], [D, C, I]),
+    (["Install the screw after drilling the hole."], [I], [D, I]),  # the step named only in the fragment
+])
+def test_a_step_after_a_named_step_comes_right_after_it(clauses: list, labels: list, order: list) -> None:
+    events, *_ = _events_of(clauses, labels, [0] * len(clauses), None)
+    assert [e.subgoal for e in events] == order
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Drill the center. The drill shavings should be gone at the end too.", (D, C)),
+    ("The center should be clean - it may look ok but a pass with the brush won't hurt, slowly.", (C,)),
+    ("I need a screw installed at the center. Spot should be cleaned and drilled before hand.", None),
+])
+def test_a_goal_describers_debris_concession_and_beforehand(planner, text: str, subgoals: tuple | None) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
+    got = planner.plan(text, world).subgoals
+    if subgoals is None:  # the drill of the cut-off conjunct is found (its order is still the install's: issue 15)
+        assert D in got and I in got
+    else:
+        assert got == subgoals

@@ -693,6 +693,14 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
         k = _norm(text).find(fragment)
         rest = (text[:k] + text[k + len(fragment):]).strip(" ,;") if k >= 0 else text
         ev = Event(label, (rest or text,), sent[pos], pos)
+        # "drill it first then put the screw, dont forget clean after the drilling": a step after one named before
+        # comes right after it (the fragment is that step's), not after the steps said between
+        named = [k for k, e in enumerate(events) if e.subgoal == other] if cue == "after" else []
+        if named and label != other:
+            k = named[-1]
+            events[k] = Event(other, (*events[k].texts, fragment), events[k].sentence, events[k].position)
+            events.insert(k + 1, ev)
+            continue
         events.extend([sub, ev] if cue == "after" else [ev, sub])
     return events, dropped, extras, done_first
 

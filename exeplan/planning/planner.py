@@ -1248,6 +1248,13 @@ class Planner:
                     and rank_of(texts[-1]) == 1 and _joined_by_and(previous, u, sentence_texts)
                     and _bare_conjunct_step(f"and {u.text}") is not None):
                 texts[-1] = f"{texts[-1]} and {u.text}"
+            # "Spot should be cleaned | and drilled beforehand": a bare conjunct the parser cut off a step names its
+            # own step by its step word
+            bare = _bare_conjunct_step(f"and {u.text}") if (
+                self.keyword_check and unit_label == OTHER and len(parts) == 1 and labs and labs[-1] in SUBGOALS
+                and _joined_by_and(previous, u, sentence_texts)) else None
+            if bare is not None and bare != labs[-1]:
+                unit_label, parts = bare, [(parts[0][0], bare)]
             previous = u
             if len(parts) > 1:
                 glued, gunits = _glue(parts, pus)  # type: ignore[misc]
