@@ -445,7 +445,8 @@ def test_one_step_mentioned_twice_is_one_step(planner, text: str,  # type: ignor
     # A linking verb ("look", "seem", "appear" as well as "be") with a subject describes the board.
     ("Install a screw at the center. It looks clean.", (I,)),
     ("Put a screw in the upper right, the spot seems clean enough.", (I,)),
-    ("Could the upper right end up with a screw? It looks clean but has no hole so far.", (D, I)),  # no clean
+    # no clean, and "no hole so far" states the board, as "no hole yet" does: the drill is left to the robot
+    ("Could the upper right end up with a screw? It looks clean but has no hole so far.", (I,)),
     # With a modal or a wish it is a goal, and asks for its step.
     ("Drill the center. The spot should look clean after.", (D, C)),
 ])
