@@ -256,3 +256,13 @@ def test_a_goal_describers_debris_concession_and_beforehand(planner, text: str, 
         assert D in got and I in got
     else:
         assert got == subgoals
+
+
+@pytest.mark.parametrize(("text", "spot"), [
+    # the spot a step is aligned with is the term of a comparison, not its place
+    ("A screw at upper right, drill it first. Precisely, it has to line up with the one in the center.", "upper-right"),
+    ("Drill the upper right, matching the one at the center.", "upper-right"),
+    ("clean up the center", "center"),  # "clean up": no alignment
+])
+def test_a_spot_aligned_with_is_no_place(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    assert {v for _, kind, v in planner.plan(text, WORLD).mentioned_mes if kind == "loc"} == {spot}

@@ -188,6 +188,9 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     >>> [_compared(m, t) for t in (words("make it look like the center"), words("I'd like the center clean"))
     ...  for m in LEXICON.find("spot", t)]
     [True, False]
+    >>> [_compared(m, t) for t in (words("it has to line up with the one in the center"), words("clean up the center"))
+    ...  for m in LEXICON.find("spot", t)]
+    [True, False]
     """
     k = m.start - 1
     skipped: set[str] = set()
@@ -199,7 +202,14 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
         return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
     manner = k >= 1 and toks[k - 1] in ("way", "manner")
-    return k >= 0 and (toks[k] in _COMPARING or (toks[k] == "as" and (bool(skipped & _DONE) or manner)))
+    # ("it has to line up with the one in the center", "matching the one at the upper right": an alignment)
+    aligned = k >= 0 and (toks[k] in _ALIGNING or (toks[k] == "up" and k >= 1 and toks[k - 1] in _LINE))
+    return k >= 0 and (toks[k] in _COMPARING or aligned or (toks[k] == "as" and (bool(skipped & _DONE) or manner)))
+
+
+#: Verbs that align one spot's work with another's: the other spot is the term, not the place.
+_ALIGNING = frozenset({"match", "matches", "matching", "align", "aligned", "aligns", "aligning"})
+_LINE = frozenset({"line", "lines", "lined", "lining"})
 
 
 #: Words before a "like" that is the verb of a wish ("I'd like", "we would like", "I really like").
