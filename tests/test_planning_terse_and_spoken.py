@@ -266,3 +266,15 @@ def test_a_goal_describers_debris_concession_and_beforehand(planner, text: str, 
 ])
 def test_a_spot_aligned_with_is_no_place(planner, text: str, spot: str) -> None:  # type: ignore[no-untyped-def]
     assert {v for _, kind, v in planner.plan(text, WORLD).mentioned_mes if kind == "loc"} == {spot}
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a state wished for after the steps is read on the board they leave: drilling leaves chips
+    ("One hole at the center, with the drill. Afterwards the spot should be clean of shavings, the rag is fine.",
+     (D, C)),
+    ("Drill the center. The area should be clean again after that.", (D, C)),
+    ("The center should be clean.", ()),  # said of the board as it is: the center is clean already
+])
+def test_a_state_wished_for_afterwards_is_read_after_the_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

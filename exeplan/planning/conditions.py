@@ -40,8 +40,10 @@ BEFORE_THE_STEP: Final = "before the step"
 
 
 def _conditions(clause: str) -> list[dict[str, Any]]:
-    """The condition patterns a clause matches; none when it concedes ("even if it looks ok": asked anyway)."""
-    return [] if concedes(clause) else CONDITIONS.matches(clause)
+    """The condition patterns a clause matches (a timing pattern only with a condition); none when it concedes
+    ("even if it looks ok": asked anyway)."""
+    found = [] if concedes(clause) else CONDITIONS.matches(clause)
+    return found if any(p.get("kind") != "timing" for p in found) else []
 
 
 def concedes(clause: str) -> bool:
@@ -64,11 +66,14 @@ def deciding_board(clause: str) -> str | None:
 
     >>> deciding_board("clean up if needed"), deciding_board("it's already clean"), deciding_board("clean it")
     ('before the step', 'as given', None)
+    >>> deciding_board("afterwards it should be clean"), deciding_board("clean it afterwards")
+    ('before the step', None)
     """
     found = _conditions(clause)
     if not found:
         return None
-    return BEFORE_THE_STEP if any(p.get("board") == BEFORE_THE_STEP for p in found) else AS_GIVEN
+    after = any(p.get("board") == BEFORE_THE_STEP or p.get("kind") == "timing" for p in found)
+    return BEFORE_THE_STEP if after else AS_GIVEN
 
 
 def needed(subgoal: str, spot: str, world: World) -> bool:
