@@ -54,6 +54,8 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 from exeplan.planning.memo import memoised
@@ -61,6 +63,7 @@ from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
+from exeplan.planning.word_patterns import WordPatterns, anchor_words
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
 
@@ -186,76 +189,79 @@ _BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
 _FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
 _OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
 _OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
-# Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
-_NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
-                       r"not necessary to|should not|shouldn'?t|must not|mustn'?t|not|there is no|there'?s no|"
-                       r"there are no|no more|no reason to|unnecessary to|need not)\b")
-_REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b"
-                       r"|\bnot only\b")
-#: Verbs and phrases of omission or waiver before the keyword: "skip the cleaning", "leave out the
-#: drilling", "forget about the screw", "don't bother with", "without wiping", "never mind the dust".
-_OMISSION = re.compile(r"\b(?:skip|skips|skipping|skipped|omit|omits|omitting|leave out|leaving out|leave off|"
-                       r"forget about|forget the|forget it|don'?t bother(?: with| to)?|no need(?: to| for)?|"
-                       r"without|never mind|avoid|avoiding|refrain from|pass on|dispense with|do without|"
-                       r"no longer|rather than|instead of)\b")
-#: Waivers after the keyword: "the drilling is not needed", "a hole isn't required", "cleaning is
-#: unnecessary", "drilling can be skipped", "no cleaning needed", "clean up is not needed".
-_WAIVER_AFTER = re.compile(r"^(?:(?:up|off|out|down)\s+)?"
-                           r"(?:(?:step|part|stage|job|work|bit|itself|again|this time)\s+)?"
-                           r"(?:is|are|was|will be|would be|'s|isn'?t|aren'?t|won'?t be|"
-                           r"wouldn'?t be|can be|may be|should be)?\s*(?:not\s+|n't\s+|never\s+)?"
-                           r"(?:be\s+)?(?:needed|required|necessary|unnecessary|needless|wanted|"
-                           r"skipped|omitted|left out|dropped)\b")
-_NOT_IN_WAIVER = re.compile(r"\b(?:not|n'?t|never|no|isn'?t|aren'?t|won'?t|wouldn'?t)\b"
-                            r"|\b(?:unnecessary|needless|skipped|omitted|left out|"
-                            r"dropped)\b")
+#: Negations, omissions, waivers and reminders: what says a clause's step is not to be done (:func:`is_negated`,
+#: :func:`negated_by_parse`; the file's "about" says how each kind is read).
+NEGATION = WordPatterns(Path(__file__).resolve().parent / "patterns" / "negation.json")
 
 
 def _norm(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split())
 
 
-#: Words that may stand between an omission phrase and the keyword it governs ("skip the whole
-#: cleaning", "without any drilling"); anything else means the omission is about something else
-#: ("without delay, drill a hole").
-_GAP = frozenset({"the", "a", "an", "any", "all", "this", "that", "these", "those", "whole", "further", "first",
-                  "doing", "with", "about", "to", "of", "on", "your", "my", "our", "extra", "final", "step",
-                  "out", "off", "up", "it", "again", "more", "some"})
+@lru_cache(maxsize=1)
+def _negation_anchors() -> tuple[tuple[int, frozenset[str]], ...]:
+    """``(index, anchor words)`` of each pattern of :data:`NEGATION`
+    (:func:`~exeplan.planning.word_patterns.anchor_words`): a clause without one of its words has no match of it."""
+    anchors = []
+    for k, p in enumerate(NEGATION.patterns):
+        anchor = anchor_words(p["pattern"])
+        if anchor is None:
+            raise ValueError(f"{NEGATION.path}: pattern {p['name']!r} has no required word")
+        anchors.append((k, anchor))
+    return tuple(anchors)
 
 
-def _fix_contractions(text: str) -> str:
-    # words() splits "don't" into "don t"; put the apostrophe back for the patterns.
-    return re.sub(r"\b(don|doesn|shouldn|needn|isn|aren|won|wouldn|there|it) (t|s)\b", r"\1'\2", text)
+@lru_cache(maxsize=1 << 14)
+def _negation_spans(toks: tuple[str, ...]) -> tuple[tuple[str, int, int, bool, int], ...]:
+    """``(kind, start, end, negative, slot)`` of every match of :data:`NEGATION` in the words ``toks`` that may
+    count: the parts of a waiver only when the clause holds a word its chain can end with."""
+    here = set(toks)
+    # Most clauses hold none of the patterns' words: the few that may match are run one by one, not the lot.
+    which = [k for k, anchor in _negation_anchors() if not anchor.isdisjoint(here)]
+    patterns = NEGATION.patterns
+    if not any(patterns[k]["kind"] == "waiver" and patterns[k]["slot"] == 6 for k in which):
+        which = [k for k in which if patterns[k]["kind"] != "waiver"]
+    return tuple((p["kind"], start, end, bool(p.get("negative")), p.get("slot", 0))
+                 for p, start, end in NEGATION.spans_of(toks, which))
 
 
-#: A waived infinitive whose object is the keyword: "there is no reason to add a screw", "you don't
-#: have to create one hole", "it's not necessary to drive a screw in" (the verb is no keyword, so the
-#: negation stands further back than the few words the look-back reads).
-_WAIVED_INFINITIVE = re.compile(
-    r"\b(?:no need|no reason|not necessary|not needed|not required|unnecessary|needless|"
-    r"(?:do|does|did)(?: not|n't) (?:have|need)|(?:don|doesn|didn)'t (?:have|need)|need not|needn't)"
-    r" to (?:add|put|set|create|make|cut|drive|insert|place|open|punch|fix|mount|fasten|get|do|have)"
-    r"(?: (?:a|an|the|one|any|another|some|new|small|little|round|single|tiny|extra|second|more|in|up|off))*$")
+def _waiver_after(spans: Sequence[tuple[str, int, int, bool, int]], at: int, limit: int) -> bool | None:
+    """Whether a waiver starts at word ``at`` and ends by word ``limit`` (None: none does), and if so whether it
+    negates by itself ("is not needed", "unnecessary"; "needed" does not): a chain of waiver patterns, one of
+    each slot at most, in increasing slot order, ending with one of slot 6."""
+    parts = [(s, e, neg, slot) for kind, s, e, neg, slot in spans if kind == "waiver" and at <= s and e <= limit]
+    reached = {(at, 0, False)}  # (next word, last slot, negative so far)
+    while reached:
+        step = set()
+        for pos, last, negative in reached:
+            for s, e, neg, slot in parts:
+                if s == pos and slot > last:
+                    if slot == 6:
+                        return negative or neg
+                    step.add((e, slot, negative or neg))
+        reached = step
+    return None
 
 
 def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     """Whether the keyword at ``toks[start:end]`` is negated, looking back no further than ``floor``."""
-    head = _fix_contractions(" ".join(toks[max(floor, start - 4): start]))
+    spans = _negation_spans(tuple(toks))
     # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
-    if _NEGATION.search(head):
+    near = max(floor, start - 4)
+    if any(kind == "negation" and near <= s and e <= start for kind, s, e, _, _ in spans):
         return True
-    if _WAIVED_INFINITIVE.search(_fix_contractions(" ".join(toks[max(floor, start - 9): start]))):
+    # The negation of a waived infinitive ("there is no reason to add a screw") stands further back.
+    if any(kind == "waived infinitive" and max(floor, start - 9) <= s and e == start for kind, s, e, _, _ in spans):
         return True
-    om = list(_OMISSION.finditer(head))
-    if om and all(w in _GAP for w in head[om[-1].end():].split()):
+    # An omission runs up to the keyword through gap words only: "skip the whole cleaning", not "without
+    # delay, drill a hole".
+    if any(kind == "omission" and near <= s and e == start for kind, s, e, _, _ in spans):
         return True
-    tail = _fix_contractions(" ".join(toks[end:end + 7]))
-    waiver = _WAIVER_AFTER.search(tail)
+    waiver = _waiver_after(spans, end, end + 7)
     if waiver is None:
         return False
     # "no cleaning needed" / "the hole is not needed": the waiver needs a negation, or a word that is one.
-    before = " ".join(toks[max(floor, start - 2): start])
-    return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
+    return waiver or "no" in toks[max(floor, start - 2): start]
 
 
 @memoised
@@ -279,16 +285,15 @@ def is_negated(text: str, label: str | None = None) -> bool:
     >>> is_negated("without delay drill a hole", "DrillHole"), is_negated("no need to drill out a hole", "DrillHole")
     (False, True)
     """
-    t = _norm(text)
-    if _REMINDER.search(t) or missing_so_far(words(t)):
+    toks = words(_norm(text))
+    spans = _negation_spans(tuple(toks))
+    if any(kind == "reminder" for kind, *_ in spans) or missing_so_far(toks):
         return False
-    toks = words(t)
     kws = LEXICON.find("subgoal", toks)
     if not kws:
         # A clause the detector gave a sub-goal without a lexicon keyword ("don't bother with brushing"):
         # a negation or omission that opens it negates it.
-        opening = _fix_contractions(" ".join(toks[:4]))
-        return bool(label) and bool(_NEGATION.search(opening) or _OMISSION.search(opening))
+        return bool(label) and any(kind in ("negation", "omission") and e <= 4 for kind, _, e, _, _ in spans)
     own = [m for m in kws if m.value == label] if label else []
     mine = own or [m for m in kws if m.value == kws[0].value]
     previous_end = 0
@@ -321,13 +326,14 @@ def missing_so_far(toks: Sequence[str]) -> bool:
         LEXICON.find("subgoal", [w]) for w in toks if w not in _MADE_THINGS and w not in ("no", "not"))
 
 
-#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning").
-_OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "waive", "refrain"})
-_WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
-_REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
-#: A step the writer marks as optional is left to the robot, like a waived one (GUIDE: leave out what
-#: the text waives): "clean up dust after (optional)", "optional: brush off after", "optionally wipe it".
-_OPTIONAL_LEMMAS = frozenset({"optional", "optionally"})
+#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning"), words that waive
+#: their subject ("needed"), verbs of a reminder ("don't forget to clean"), and words that mark a step optional:
+#: it is left to the robot, like a waived one (GUIDE: leave out what the text waives): "clean up dust after
+#: (optional)", "optional: brush off after", "optionally wipe it".
+_OMISSION_LEMMAS = NEGATION.tables["$OMISSION_LEMMA"]
+_WAIVER_LEMMAS = NEGATION.tables["$WAIVER_LEMMA"]
+_REMINDER_LEMMAS = NEGATION.tables["$REMINDER"]
+_OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:

@@ -56,13 +56,33 @@ def expand(node: Any, table: Mapping[str, list[str]]) -> Any:
     return node
 
 
+def anchor_words(pattern: Sequence[Mapping[str, Any]]) -> frozenset[str] | None:
+    """The words one of which a text must hold for ``pattern`` (expanded) to match it: those of its first token
+    that is neither optional nor repeated, when that token is given by ``LOWER`` (None: no such token).
+
+    >>> sorted(anchor_words([{"LOWER": "no", "OP": "?"}, {"LOWER": {"IN": ["need", "reason"]}}]))
+    ['need', 'reason']
+    """
+    for token in pattern:
+        if token.get("OP") in ("?", "*"):
+            continue
+        lower = token.get("LOWER")
+        if isinstance(lower, str):
+            return frozenset({lower})
+        if isinstance(lower, Mapping) and set(lower) == {"IN"}:
+            return frozenset(lower["IN"])
+        return None
+    return None
+
+
 class WordPatterns:
     """The patterns of one file and a matcher over them.
 
     Parameters
     ----------
     path : Path
-        A JSON file ``{"about": ..., "patterns": [{"name", "pattern", "examples", "counterexamples", ...}]}``.
+        A JSON file ``{"about": ..., "patterns": [{"name", "pattern", "examples", "counterexamples", ...}]}``,
+        optionally with ``"tables"``: word lists its patterns' placeholders stand for (:attr:`tables`).
     placeholders : callable, optional
         Gives the word lists that placeholders in the patterns stand for (``"$TOOL"``:
         :func:`exeplan.planning.step_patterns.placeholders`); None: the patterns have none.
@@ -73,11 +93,22 @@ class WordPatterns:
         self.placeholders = placeholders
 
     @cached_property
+    def _data(self) -> dict[str, Any]:
+        return json.loads(self.path.read_text(encoding="utf-8"))
+
+    @cached_property
+    def tables(self) -> dict[str, frozenset[str]]:
+        """The file's own word lists (``"tables": {"$GAP": [...]}``): placeholders of its patterns, and word sets
+        its module reads as they are (lemmas, say)."""
+        return {k: frozenset(v) for k, v in self._data.get("tables", {}).items()}
+
+    @cached_property
     def patterns(self) -> tuple[dict[str, Any], ...]:
-        raw = json.loads(self.path.read_text(encoding="utf-8"))["patterns"]
-        if self.placeholders is None:
+        raw = self._data["patterns"]
+        # The file's own tables, then the callable's (which win on a clash).
+        table = {**self._data.get("tables", {}), **(self.placeholders() if self.placeholders is not None else {})}
+        if not table:
             return tuple(raw)
-        table = self.placeholders()
         return tuple({**p, "pattern": expand(p["pattern"], table)} for p in raw)
 
     @cached_property
@@ -114,6 +145,31 @@ class WordPatterns:
         return [(self.patterns[int(vocab.strings[key])], start, end)
                 for key, start, end in matcher(Doc(vocab, words=toks))]
 
+    @cached_property
+    def _matchers(self) -> tuple[Any, ...]:
+        from spacy.matcher import Matcher
+
+        vocab = self._matcher[0]
+        out = []
+        for p in self.patterns:
+            matcher = Matcher(vocab)
+            matcher.add("p", [p["pattern"]])
+            out.append(matcher)
+        return tuple(out)
+
+    def spans_of(self, toks: Sequence[str], which: Sequence[int]) -> list[tuple[dict[str, Any], int, int]]:
+        """``(pattern, start, end)`` of every match of the patterns numbered ``which`` (their indices in
+        :attr:`patterns`) over the words ``toks``, pattern by pattern: one small matcher each, for a caller that
+        knows most patterns cannot match (:func:`anchor_words`): the matcher's cost grows with its patterns."""
+        from spacy.tokens import Doc
+
+        if not toks or not which:
+            return []
+        vocab = self._matcher[0]
+        matchers = self._matchers
+        doc = Doc(vocab, words=list(toks))
+        return [(self.patterns[k], start, end) for k in which for _, start, end in matchers[k](doc)]
+
     def tail(self, text: str) -> str | None:
         """The text's words from the first match on ("so that should be sorted first"), else None."""
         from spacy.tokens import Doc
@@ -136,4 +192,4 @@ class WordPatterns:
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
 
 
-__all__ = ["WordPatterns", "blank_english", "expand"]
+__all__ = ["WordPatterns", "anchor_words", "blank_english", "expand"]
