@@ -122,33 +122,19 @@ _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|dire
 #:                 is to").
 #: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
 #:
-#: Phrases are regular expressions over the normalised clause (lower case, single spaces).
+#: The phrases of the first two are regular expressions over the normalised clause (lower case, single
+#: spaces); those of the other four are the names of the patterns of ``patterns/cues.json`` (:data:`CUES`).
 #: "it" that stands for the step just said ("before it", "after it"), not the subject of a passive clause
 #: that names a step ("before it's drilled", "once it is cleaned": a subordinate clause of that step).
+#: The order cues but the subordinate clauses' (the file's "about" says how each is read): :func:`order_cues`.
+CUES = WordPatterns(Path(__file__).resolve().parent / "patterns" / "cues.json")
 _IT_NOT_PASSIVE = r"it(?!\s*(?:'s|s|is|was|gets|got|has been|had been)\s+\w+(?:ed|en)\b)"
 CUE_TABLE: dict[str, tuple[str, ...]] = {
     "sub-before": ("before", "prior to", "until", "ahead of", "in preparation for", "in readiness for"),
     "sub-after": ("after", "once", "when", "whenever", "as soon as", "having", "following", "after you've",
                   "now that", "upon", "on completing", "on finishing"),
-    "before-that": (r"before (?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|you do so)",
-                    r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
-                    # "so it should be cleaned before": an adverb at the clause's end (not "like before"), or
-                    # before a modal ("make hole. before must be clean")
-                    r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
-                    r"before(?=\s+(?:it\s+)?(?:must|should|has to|have to|needs? to)\b)",
-                    "in advance", r"ahead of (?:that|this|time|it)", "earlier",
-                    # work-order style: "Drilling at centre. Prior cleaning of spot necessary."
-                    r"prior(?! to)"),
-    # "brush it off before anything else" comes before a step said "first" ("first drill a hole there").
-    "before-all": ("before anything else", "before everything else", "before all else", "before anything",
-                   "before everything", "first and foremost", "the very first thing"),
-    "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
-              "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
-              "initially"),
-    "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
-             "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
-             "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
-             "end by", "end with"),
+    **{meaning: tuple(p["name"] for p in CUES.patterns if p.get("meaning") == meaning)
+       for meaning in ("before-that", "before-all", "first", "last")},
 }
 
 
@@ -183,12 +169,80 @@ _AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|direct
                          r"(?!(?:" + "|".join(_CLAUSE_OPENERS) + r")\b)(?!\w+ing\b)[a-z]")
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|" + _IT_NOT_PASSIVE + r")\b)")
-_BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
-_FIRST = re.compile(r"\b(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
-_BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
-_FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
-_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
-_OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
+
+
+@lru_cache(maxsize=1)
+def _cue_anchors() -> tuple[tuple[int, frozenset[str]], ...]:
+    """``(index, anchor words)`` of each cue of :data:`CUES` (not its leads and exceptions, which matter only
+    next to a cue)."""
+    anchors = []
+    for k, p in enumerate(CUES.patterns):
+        if p["kind"] == "cue":
+            anchor = anchor_words(p["pattern"])
+            if anchor is None:
+                raise ValueError(f"{CUES.path}: pattern {p['name']!r} has no required word")
+            anchors.append((k, anchor))
+    return tuple(anchors)
+
+
+def _lead_ends(spans: Sequence[tuple[dict[str, Any], int, int]]) -> dict[int, frozenset[str] | None]:
+    """Where a clause's lead may end (the word a cue that opens the clause starts at), each with the meanings a
+    cue there may have (None: any): chains of lead patterns from the first word (``patterns/cues.json``)."""
+    leads = [(p, s, e) for p, s, e in spans if p["kind"] == "lead"]
+    states = {(0, 0, None)}  # (next word, last slot, meanings allowed next)
+    todo = list(states)
+    while todo:
+        pos, last, _ = todo.pop()
+        for p, s, e in leads:
+            if s == pos and (p["slot"] > last or (p["slot"] == last and p.get("repeat"))):
+                only = frozenset(p["only"]) if "only" in p else None
+                state = (e, p["slot"], only)
+                if state not in states:
+                    states.add(state)
+                    todo.append(state)
+    ends: dict[int, frozenset[str] | None] = {}
+    for pos, _, only in sorted(states, key=lambda state: state[2] is None):  # an unrestricted end last: it wins
+        before = ends.get(pos, frozenset())
+        ends[pos] = None if only is None else only | before if before is not None else None
+    return ends
+
+
+@memoised
+def order_cues(text: str) -> frozenset[str]:
+    """The meanings of the order cues of a clause (``patterns/cues.json``): ``before-that``, ``before-all``,
+    ``first``, ``last``, ``but-first``, ``do-that-first``, and ``opens-first`` / ``opens-last`` when a
+    ``first`` or ``before-all`` / a ``last`` cue opens the clause (after its lead: "Okay Baxter, first ...").
+
+    >>> sorted(order_cues("Okay, before anything else, drill a hole")), sorted(order_cues("like before"))
+    (['before-all', 'opens-first'], [])
+    >>> sorted(order_cues("but create a hole first")), sorted(order_cues("the first thing is to bore a hole"))
+    (['but-first', 'first'], ['first', 'opens-first'])
+    """
+    toks = words(text)
+    here = set(toks)
+    # Most clauses hold no cue word: only the cues whose words the clause holds are run, then what they need.
+    which = [k for k, anchor in _cue_anchors() if not anchor.isdisjoint(here)]
+    if not which:
+        return frozenset()
+    found = CUES.spans_of(toks, which)
+    unless = {u for p, _, _ in found for u in p.get("unless", ())}
+    if unless:
+        found += CUES.spans_of(toks, [k for k, p in enumerate(CUES.patterns) if p["name"] in unless])
+    exceptions = [(p["name"], s, e) for p, s, e in found if p["kind"] == "exception"]
+    cues = [(p, s, e) for p, s, e in found if p["kind"] == "cue"
+            and (p.get("at") != "start" or s == 0) and (p.get("at") != "end" or e == len(toks))
+            and not any(name in p.get("unless", ()) and es <= s and e <= ee for name, es, ee in exceptions)]
+    meanings = {p["meaning"] for p, _, _ in cues}
+    opening = [(p, s) for p, s, _ in cues if p["meaning"] in ("first", "before-all", "last")]
+    if opening:
+        later = any(s > 0 for _, s in opening)
+        ends = _lead_ends(CUES.spans_of(toks, [k for k, p in enumerate(CUES.patterns) if p["kind"] == "lead"])
+                          if later else [])
+        for p, s in opening:
+            allowed = ends.get(s, frozenset())
+            if allowed is None or p["meaning"] in allowed:
+                meanings.add("opens-last" if p["meaning"] == "last" else "opens-first")
+    return frozenset(meanings)
 #: Negations, omissions, waivers and reminders: what says a clause's step is not to be done (:func:`is_negated`,
 #: :func:`negated_by_parse`; the file's "about" says how each kind is read).
 NEGATION = WordPatterns(Path(__file__).resolve().parent / "patterns" / "negation.json")
@@ -425,14 +479,11 @@ def own_keywords(text: str) -> list[str]:
     return [m.value for m in LEXICON.find("subgoal", toks) if not set(range(m.start, m.end)) & in_tool]
 
 
-_BUT_FIRST = re.compile(r"^\W*but\b.*\bfirst\b")
-
-
 def cue_of(text: str) -> str | None:
     """The temporal cue a clause starts with: ``before``, ``after``, ``before-that`` or None."""
     t = _norm(text)
     # "..., but create a hole first": before the step just mentioned, not before every step.
-    if _BEFORE_THAT.search(t) or _BUT_FIRST.search(t):
+    if {"before-that", "but-first"} & order_cues(t):
         return "before-that"
     if _BEFORE_START.search(t):
         return "before"
@@ -441,22 +492,17 @@ def cue_of(text: str) -> str | None:
     return None
 
 
-#: A clause that sends the step before it to the front: "do that first", "that one first", "do it first".
-_DO_THAT_FIRST = re.compile(r"\b(?:do|doing)\s+(?:that|this|it)\s+(?:one\s+)?first\b"
-                            r"|^\W*(?:that|this)\s+(?:one\s+)?first\b")
-
-
 def rank_of(text: str) -> int:
     """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
     :data:`CUE_TABLE`)."""
-    t = _norm(text)
-    if _BUT_FIRST.search(t):
+    cues = order_cues(_norm(text))
+    if "but-first" in cues:
         return 1
-    if _FINALLY.search(t):
+    if "last" in cues:
         return 2
-    if _BEFORE_ALL.search(t):
+    if "before-all" in cues:
         return -1
-    if _FIRST.search(t):
+    if "first" in cues:
         return 0
     return 1
 
@@ -644,7 +690,7 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
     done_first: set[int] = set()  # clauses that put the step before them first ("..., do that first")
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
-            if _DO_THAT_FIRST.search(_norm(text)):
+            if "do-that-first" in order_cues(_norm(text)):
                 done_first.add(pos)
             if states_mes(text) or spot_context(text) is not None:
                 extras.append((pos, text, sent[pos]))
@@ -745,7 +791,7 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
     after_a_step = {e.position for e in order
-                    if _OPENS_FIRST.search(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
+                    if "opens-first" in order_cues(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
                     and any(o.sentence == e.sentence and o.position < e.position for o in order)}
     # A "before that" that opens its sentence goes before all the steps of the sentence before it ("After
     # drilling, put a screw in. But first clean it": clean, drill, install).
@@ -779,7 +825,7 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
     for i in range(1, len(order)):
         prev = order[i - 1]
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
-                and (_OPENS_FIRST.search(_norm(prev.texts[0])) or _OPENS_LAST.search(_norm(prev.texts[0])))):
+                and {"opens-first", "opens-last"} & order_cues(_norm(prev.texts[0]))):
             ranks[i] = ranks[i - 1]
     return [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
 
