@@ -63,7 +63,7 @@ from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
-from exeplan.planning.word_patterns import WordPatterns, anchor_words
+from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
 
@@ -172,17 +172,12 @@ _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _
 
 
 @lru_cache(maxsize=1)
-def _cue_anchors() -> tuple[tuple[int, frozenset[str]], ...]:
-    """``(index, anchor words)`` of each cue of :data:`CUES` (not its leads and exceptions, which matter only
-    next to a cue)."""
-    anchors = []
+def _cue_kinds() -> dict[str, tuple[int, ...]]:
+    """The indices of the patterns of :data:`CUES` by kind ("cue", "lead", "exception")."""
+    kinds: dict[str, list[int]] = {}
     for k, p in enumerate(CUES.patterns):
-        if p["kind"] == "cue":
-            anchor = anchor_words(p["pattern"])
-            if anchor is None:
-                raise ValueError(f"{CUES.path}: pattern {p['name']!r} has no required word")
-            anchors.append((k, anchor))
-    return tuple(anchors)
+        kinds.setdefault(p["kind"], []).append(k)
+    return {kind: tuple(ks) for kind, ks in kinds.items()}
 
 
 def _lead_ends(spans: Sequence[tuple[dict[str, Any], int, int]]) -> dict[int, frozenset[str] | None]:
@@ -218,26 +213,28 @@ def order_cues(text: str) -> frozenset[str]:
     >>> sorted(order_cues("but create a hole first")), sorted(order_cues("the first thing is to bore a hole"))
     (['but-first', 'first'], ['first', 'opens-first'])
     """
-    toks = words(text)
-    here = set(toks)
-    # Most clauses hold no cue word: only the cues whose words the clause holds are run, then what they need.
-    which = [k for k, anchor in _cue_anchors() if not anchor.isdisjoint(here)]
+    toks = CUES.tokens(text)  # words and marks: "before, it's clean" says no "before it"
+    # Most clauses hold no cue's words: only the cues whose words the clause holds are run, then what they need
+    # (the leads and exceptions matter only next to a cue).
+    kinds = _cue_kinds()
+    which = CUES.candidates(toks, kinds["cue"])
     if not which:
         return frozenset()
     found = CUES.spans_of(toks, which)
     unless = {u for p, _, _ in found for u in p.get("unless", ())}
     if unless:
-        found += CUES.spans_of(toks, [k for k, p in enumerate(CUES.patterns) if p["name"] in unless])
+        found += CUES.spans_of(toks, [k for k in kinds["exception"] if CUES.patterns[k]["name"] in unless])
     exceptions = [(p["name"], s, e) for p, s, e in found if p["kind"] == "exception"]
+    at_words = [k for k, tok in enumerate(toks) if tok[0].isalnum() or tok[0] == "_"]  # not the marks
+    first, last = (at_words[0], at_words[-1] + 1) if at_words else (0, 0)
     cues = [(p, s, e) for p, s, e in found if p["kind"] == "cue"
-            and (p.get("at") != "start" or s == 0) and (p.get("at") != "end" or e == len(toks))
+            and (p.get("at") != "start" or s == first) and (p.get("at") != "end" or e == last)
             and not any(name in p.get("unless", ()) and es <= s and e <= ee for name, es, ee in exceptions)]
     meanings = {p["meaning"] for p, _, _ in cues}
     opening = [(p, s) for p, s, _ in cues if p["meaning"] in ("first", "before-all", "last")]
     if opening:
         later = any(s > 0 for _, s in opening)
-        ends = _lead_ends(CUES.spans_of(toks, [k for k, p in enumerate(CUES.patterns) if p["kind"] == "lead"])
-                          if later else [])
+        ends = _lead_ends(CUES.spans_of(toks, CUES.candidates(toks, kinds["lead"])) if later else [])
         for p, s in opening:
             allowed = ends.get(s, frozenset())
             if allowed is None or p["meaning"] in allowed:
@@ -252,26 +249,12 @@ def _norm(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split())
 
 
-@lru_cache(maxsize=1)
-def _negation_anchors() -> tuple[tuple[int, frozenset[str]], ...]:
-    """``(index, anchor words)`` of each pattern of :data:`NEGATION`
-    (:func:`~exeplan.planning.word_patterns.anchor_words`): a clause without one of its words has no match of it."""
-    anchors = []
-    for k, p in enumerate(NEGATION.patterns):
-        anchor = anchor_words(p["pattern"])
-        if anchor is None:
-            raise ValueError(f"{NEGATION.path}: pattern {p['name']!r} has no required word")
-        anchors.append((k, anchor))
-    return tuple(anchors)
-
-
 @lru_cache(maxsize=1 << 14)
 def _negation_spans(toks: tuple[str, ...]) -> tuple[tuple[str, int, int, bool, int], ...]:
     """``(kind, start, end, negative, slot)`` of every match of :data:`NEGATION` in the words ``toks`` that may
     count: the parts of a waiver only when the clause holds a word its chain can end with."""
-    here = set(toks)
-    # Most clauses hold none of the patterns' words: the few that may match are run one by one, not the lot.
-    which = [k for k, anchor in _negation_anchors() if not anchor.isdisjoint(here)]
+    # Most clauses hold none of the patterns' words: the few that may match are run by a matcher of their own.
+    which = NEGATION.candidates(toks)
     patterns = NEGATION.patterns
     if not any(patterns[k]["kind"] == "waiver" and patterns[k]["slot"] == 6 for k in which):
         which = [k for k in which if patterns[k]["kind"] != "waiver"]

@@ -15,12 +15,16 @@ Examples
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping, Sequence
+import re
+from collections.abc import Callable, Collection, Mapping, Sequence
 from functools import cache, cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
 from exeplan.vocabulary import words
+
+#: Words and the other characters but spaces, one token each (a file's ``"tokens": "words and marks"``).
+_WORDS_AND_MARKS = re.compile(r"\w+|[^\w\s]")
 
 
 @cache
@@ -56,23 +60,24 @@ def expand(node: Any, table: Mapping[str, list[str]]) -> Any:
     return node
 
 
-def anchor_words(pattern: Sequence[Mapping[str, Any]]) -> frozenset[str] | None:
-    """The words one of which a text must hold for ``pattern`` (expanded) to match it: those of its first token
-    that is neither optional nor repeated, when that token is given by ``LOWER`` (None: no such token).
+def required_words(pattern: Sequence[Mapping[str, Any]]) -> tuple[frozenset[str], ...]:
+    """The word sets of ``pattern`` (expanded) a text must meet, each, for it to match: those of its tokens that
+    are neither optional nor repeated and are given by ``LOWER`` words.
 
-    >>> sorted(anchor_words([{"LOWER": "no", "OP": "?"}, {"LOWER": {"IN": ["need", "reason"]}}]))
-    ['need', 'reason']
+    >>> [sorted(w) for w in required_words([{"LOWER": "no", "OP": "?"}, {"LOWER": {"IN": ["need", "reason"]}},
+    ...                                     {"LOWER": {"REGEX": "^to"}}, {"LOWER": "do"}])]
+    [['need', 'reason'], ['do']]
     """
+    out = []
     for token in pattern:
+        lower = token.get("LOWER")
         if token.get("OP") in ("?", "*"):
             continue
-        lower = token.get("LOWER")
         if isinstance(lower, str):
-            return frozenset({lower})
-        if isinstance(lower, Mapping) and set(lower) == {"IN"}:
-            return frozenset(lower["IN"])
-        return None
-    return None
+            out.append(frozenset({lower}))
+        elif isinstance(lower, Mapping) and set(lower) == {"IN"}:
+            out.append(frozenset(lower["IN"]))
+    return tuple(out)
 
 
 class WordPatterns:
@@ -101,6 +106,20 @@ class WordPatterns:
         """The file's own word lists (``"tables": {"$GAP": [...]}``): placeholders of its patterns, and word sets
         its module reads as they are (lemmas, say)."""
         return {k: frozenset(v) for k, v in self._data.get("tables", {}).items()}
+
+    def tokens(self, text: str) -> list[str]:
+        """The tokens the file's patterns match: the text's words (:func:`exeplan.vocabulary.words`), or, in a file
+        with ``"tokens": "words and marks"``, its runs of word characters (letters, digits, "_") and each other
+        character but a space (a cue phrase does not run across a comma: "clean before, it's clean" says no
+        "before it").
+
+        >>> from exeplan.planning.disambiguation import CUES, NEGATION
+        >>> NEGATION.tokens("Before, it's done"), CUES.tokens("Before, it's done")
+        (['before', 'it', 's', 'done'], ['before', ',', 'it', "'", 's', 'done'])
+        """
+        if self._data.get("tokens") == "words and marks":
+            return _WORDS_AND_MARKS.findall(text.lower().replace("’", "'"))
+        return words(text)
 
     @cached_property
     def patterns(self) -> tuple[dict[str, Any], ...]:
@@ -138,7 +157,7 @@ class WordPatterns:
         over the given words (their indices, as the lexicon's)."""
         from spacy.tokens import Doc
 
-        toks = words(text) if isinstance(text, str) else list(text)
+        toks = self.tokens(text) if isinstance(text, str) else list(text)
         if not toks:
             return []
         vocab, matcher = self._matcher
@@ -146,35 +165,59 @@ class WordPatterns:
                 for key, start, end in matcher(Doc(vocab, words=toks))]
 
     @cached_property
-    def _matchers(self) -> tuple[Any, ...]:
+    def _required(self) -> tuple[tuple[frozenset[str], ...], ...]:
+        return tuple(required_words(p["pattern"]) for p in self.patterns)
+
+    @cached_property
+    def _index(self) -> tuple[dict[str, tuple[int, ...]], tuple[int, ...]]:
+        """Word -> the patterns whose first required word set holds it; and the patterns with none."""
+        index: dict[str, list[int]] = {}
+        free = []
+        for k, required in enumerate(self._required):
+            if not required:
+                free.append(k)
+            for w in (required[0] if required else ()):
+                index.setdefault(w, []).append(k)
+        return {w: tuple(ks) for w, ks in index.items()}, tuple(free)
+
+    def candidates(self, toks: Sequence[str], which: Collection[int] | None = None) -> list[int]:
+        """The indices of the patterns (of ``which``, default all) that may match the tokens ``toks``: those whose
+        required words (:func:`required_words`) they hold."""
+        here = set(toks)
+        index, free = self._index
+        found = set(free).union(*(index.get(w, ()) for w in here))
+        required = self._required
+        return sorted(k for k in found if (which is None or k in which)
+                      and all(not ws.isdisjoint(here) for ws in required[k][1:]))
+
+    @lru_cache(maxsize=1 << 10)  # noqa: B019 - one instance per pattern file, for the process's life
+    def _matcher_of(self, which: frozenset[int]) -> Any:
         from spacy.matcher import Matcher
 
-        vocab = self._matcher[0]
-        out = []
-        for p in self.patterns:
-            matcher = Matcher(vocab)
-            matcher.add("p", [p["pattern"]])
-            out.append(matcher)
-        return tuple(out)
+        matcher = Matcher(self._matcher[0])
+        for k in which:
+            matcher.add(str(k), [self.patterns[k]["pattern"]])
+        return matcher
 
-    def spans_of(self, toks: Sequence[str], which: Sequence[int]) -> list[tuple[dict[str, Any], int, int]]:
+    def spans_of(self, toks: Sequence[str], which: Collection[int]) -> list[tuple[dict[str, Any], int, int]]:
         """``(pattern, start, end)`` of every match of the patterns numbered ``which`` (their indices in
-        :attr:`patterns`) over the words ``toks``, pattern by pattern: one small matcher each, for a caller that
-        knows most patterns cannot match (:func:`anchor_words`): the matcher's cost grows with its patterns."""
+        :attr:`patterns`) over the tokens ``toks``, by a matcher of those patterns alone (one per set of
+        patterns, kept): for a caller that knows most patterns cannot match (:meth:`candidates`), since a
+        matcher's cost grows with its patterns."""
         from spacy.tokens import Doc
 
         if not toks or not which:
             return []
         vocab = self._matcher[0]
-        matchers = self._matchers
-        doc = Doc(vocab, words=list(toks))
-        return [(self.patterns[k], start, end) for k in which for _, start, end in matchers[k](doc)]
+        matcher = self._matcher_of(frozenset(which))
+        return [(self.patterns[int(vocab.strings[key])], start, end)
+                for key, start, end in matcher(Doc(vocab, words=list(toks)))]
 
     def tail(self, text: str) -> str | None:
         """The text's words from the first match on ("so that should be sorted first"), else None."""
         from spacy.tokens import Doc
 
-        toks = words(text)
+        toks = self.tokens(text)
         if not toks:
             return None
         vocab, matcher = self._matcher
@@ -185,11 +228,11 @@ class WordPatterns:
     def _matched(self, text: str) -> tuple[int, ...]:
         from spacy.tokens import Doc
 
-        toks = words(text)
+        toks = self.tokens(text)
         if not toks:
             return ()
         vocab, matcher = self._matcher
         return tuple(sorted({int(vocab.strings[key]) for key, _, _ in matcher(Doc(vocab, words=toks))}))
 
 
-__all__ = ["WordPatterns", "anchor_words", "blank_english", "expand"]
+__all__ = ["WordPatterns", "blank_english", "expand", "required_words"]
