@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from exeplan.planning.disambiguation import CUES, NEGATION, cue_of, is_negated, order_cues, rank_of
+from exeplan.planning.disambiguation import CUES, REMINDERS, cue_of, is_negated, order_cues, rank_of
 
 C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's letters)
 
@@ -90,6 +90,7 @@ def test_a_cue_opens_a_clause_after_its_lead(text: str, opens: set[str]) -> None
     ("do not clean afterwards", C, True),
     ("do not go over there and then clean", C, False),
     ("don't forget to clean", C, False),
+    ("don t forget to clean", C, True),  # words joined again (a take-back's rest): no apostrophe, no reminder
     ("never fail to wipe it", C, False),
 ])
 def test_negation(text: str, label: str, negated: bool) -> None:
@@ -99,5 +100,5 @@ def test_negation(text: str, label: str, negated: bool) -> None:
 def test_the_lemma_tables_are_the_files() -> None:
     from exeplan.planning import disambiguation
 
-    assert disambiguation._REMINDER_LEMMAS == NEGATION.tables["$REMINDER"] == {"forget", "fail", "neglect"}
+    assert disambiguation._REMINDER_LEMMAS == REMINDERS.tables["$REMINDER"] == {"forget", "fail", "neglect"}
     assert "skip" in disambiguation._OMISSION_LEMMAS and "optional" in disambiguation._OPTIONAL_LEMMAS

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from exeplan.planning.conditions import CONDITIONS
-from exeplan.planning.disambiguation import CUES, NEGATION
+from exeplan.planning.disambiguation import CUES, NEGATION, REMINDERS
 from exeplan.planning.goals import GOALS
 from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.repeats import REPEATS
@@ -19,7 +19,7 @@ from exeplan.planning.word_patterns import WordPatterns
 FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
          "goals": GOALS, "retractions": RETRACTIONS,
          "repeats": REPEATS, "requirements": REQUIREMENTS, "negation": NEGATION,
-         "cues": CUES}
+         "reminders": REMINDERS, "cues": CUES}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 

@@ -243,6 +243,9 @@ def order_cues(text: str) -> frozenset[str]:
 #: Negations, omissions, waivers and reminders: what says a clause's step is not to be done (:func:`is_negated`,
 #: :func:`negated_by_parse`; the file's "about" says how each kind is read).
 NEGATION = WordPatterns(Path(__file__).resolve().parent / "patterns" / "negation.json")
+#: Reminders, which keep their step ("don't forget to clean"), read over the clause's words and marks (its
+#: apostrophes: the words of a clause joined again, "don t forget", hold none).
+REMINDERS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "reminders.json")
 
 
 def _norm(text: str) -> str:
@@ -301,6 +304,12 @@ def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     return waiver or "no" in toks[max(floor, start - 2): start]
 
 
+def _reminds(text: str) -> bool:
+    """Whether the clause holds a reminder (:data:`REMINDERS`: "don't forget to clean")."""
+    toks = REMINDERS.tokens(text)
+    return bool(REMINDERS.spans_of(toks, REMINDERS.candidates(toks)))
+
+
 @memoised
 def is_negated(text: str, label: str | None = None) -> bool:
     """Whether the clause negates or waives its sub-goal: every keyword of ``label`` in it (of any
@@ -322,10 +331,11 @@ def is_negated(text: str, label: str | None = None) -> bool:
     >>> is_negated("without delay drill a hole", "DrillHole"), is_negated("no need to drill out a hole", "DrillHole")
     (False, True)
     """
-    toks = words(_norm(text))
-    spans = _negation_spans(tuple(toks))
-    if any(kind == "reminder" for kind, *_ in spans) or missing_so_far(toks):
+    t = _norm(text)
+    toks = words(t)
+    if _reminds(t) or missing_so_far(toks):
         return False
+    spans = _negation_spans(tuple(toks))
     kws = LEXICON.find("subgoal", toks)
     if not kws:
         # A clause the detector gave a sub-goal without a lexicon keyword ("don't bother with brushing"):
@@ -369,7 +379,7 @@ def missing_so_far(toks: Sequence[str]) -> bool:
 #: (optional)", "optional: brush off after", "optionally wipe it".
 _OMISSION_LEMMAS = NEGATION.tables["$OMISSION_LEMMA"]
 _WAIVER_LEMMAS = NEGATION.tables["$WAIVER_LEMMA"]
-_REMINDER_LEMMAS = NEGATION.tables["$REMINDER"]
+_REMINDER_LEMMAS = REMINDERS.tables["$REMINDER"]
 _OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 
 
