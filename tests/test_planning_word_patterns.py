@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from exeplan.planning.conditions import CONDITIONS
+from exeplan.planning.disambiguation import CUES, NEGATION, REMINDERS
 from exeplan.planning.goals import GOALS
 from exeplan.planning.planner import ANAPHORA
 from exeplan.planning.repeats import REPEATS
@@ -14,11 +15,11 @@ from exeplan.planning.resolver import INSTRUMENTS
 from exeplan.planning.retractions import RETRACTIONS
 from exeplan.planning.spot_scope import STATES
 from exeplan.planning.word_patterns import WordPatterns
-from exeplan.vocabulary import words
 
 FILES = {"conditions": CONDITIONS, "states": STATES, "instruments": INSTRUMENTS, "anaphora": ANAPHORA,
          "goals": GOALS, "retractions": RETRACTIONS,
-         "repeats": REPEATS, "requirements": REQUIREMENTS}
+         "repeats": REPEATS, "requirements": REQUIREMENTS, "negation": NEGATION,
+         "reminders": REMINDERS, "cues": CUES}
 CASES = [(name, p) for name, wp in FILES.items() for p in wp.patterns]
 
 
@@ -55,7 +56,7 @@ def _matcher_spans(patterns: WordPatterns, text: str) -> list[tuple[str, int, in
     """The matcher's own matches, run whatever the words (what ``spans`` gave before its prefilter)."""
     from spacy.tokens import Doc
 
-    toks = words(text)
+    toks = patterns.tokens(text)
     if not toks:
         return []
     vocab, matcher = patterns._matcher
@@ -72,13 +73,17 @@ def test_the_prefilter_skips_only_texts_the_matcher_matches_nothing_in(patterns:
     for text in ALL_TEXTS:
         want = _matcher_spans(patterns, text)
         assert [(p["name"], s, e) for p, s, e in patterns.spans(text)] == want, text
-        assert patterns.tail(text) == (" ".join(words(text)[min(s for _, s, _ in want):]) if want else None), text
-        if not patterns._may_match(words(text)):
+        toks = patterns.tokens(text)
+        assert patterns.tail(text) == (" ".join(toks[min(s for _, s, _ in want):]) if want else None), text
+        if not patterns._may_match(toks):
             assert want == [], text
             skipped += 1
-    assert skipped > 0  # the prefilter does skip texts (the other files' examples are mostly not this file's)
+    if all(patterns._required):  # (a file with a pattern of no required word runs its matcher on every text)
+        assert skipped > 0  # the prefilter does skip texts (the other files' examples are mostly not this file's)
 
 
 def test_every_word_pattern_file_has_required_words() -> None:
     # A file with a pattern without a required word would always run its matcher (the prefilter gives up).
-    assert all(wp._required is not None for wp in FILES.values())
+    # (but the cue file's lead slots: punctuation marks, list markers, adverbs in -ly match by shape, not by word)
+    free = {(name, wp.patterns[k]["name"]) for name, wp in FILES.items() for k, r in enumerate(wp._required) if not r}
+    assert free == {("cues", "marks"), ("cues", "list marker"), ("cues", "adverb in -ly")}

@@ -54,7 +54,9 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import pairwise
+from pathlib import Path
 from typing import Any
 
 from exeplan.planning.memo import memoised
@@ -62,6 +64,7 @@ from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
+from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
 
 
@@ -120,33 +123,19 @@ _LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|dire
 #:                 is to").
 #: ``last``        the step goes after every step without such a cue ("to wrap up", "last thing").
 #:
-#: Phrases are regular expressions over the normalised clause (lower case, single spaces).
+#: The phrases of the first two are regular expressions over the normalised clause (lower case, single
+#: spaces); those of the other four are the names of the patterns of ``patterns/cues.json`` (:data:`CUES`).
 #: "it" that stands for the step just said ("before it", "after it"), not the subject of a passive clause
 #: that names a step ("before it's drilled", "once it is cleaned": a subordinate clause of that step).
+#: The order cues but the subordinate clauses' (the file's "about" says how each is read): :func:`order_cues`.
+CUES = WordPatterns(Path(__file__).resolve().parent / "patterns" / "cues.json")
 _IT_NOT_PASSIVE = r"it(?!\s*(?:'s|s|is|was|gets|got|has been|had been)\s+\w+(?:ed|en)\b)"
 CUE_TABLE: dict[str, tuple[str, ...]] = {
     "sub-before": ("before", "prior to", "until", "ahead of", "in preparation for", "in readiness for"),
     "sub-after": ("after", "once", "when", "whenever", "as soon as", "having", "following", "after you've",
                   "now that", "upon", "on completing", "on finishing"),
-    "before-that": (r"before (?:that|this|" + _IT_NOT_PASSIVE + r"|doing so|you do that|doing that|you do so)",
-                    r"prior to (?:that|this|doing so|it)", "but first", r"first of all,? though", "beforehand",
-                    # "so it should be cleaned before": an adverb at the clause's end (not "like before"), or
-                    # before a modal ("make hole. before must be clean")
-                    r"(?<!like )(?<!as )(?<!than )before(?=\W*$)",
-                    r"before(?=\s+(?:it\s+)?(?:must|should|has to|have to|needs? to)\b)",
-                    "in advance", r"ahead of (?:that|this|time|it)", "earlier",
-                    # work-order style: "Drilling at centre. Prior cleaning of spot necessary."
-                    r"prior(?! to)"),
-    # "brush it off before anything else" comes before a step said "first" ("first drill a hole there").
-    "before-all": ("before anything else", "before everything else", "before all else", "before anything",
-                   "before everything", "first and foremost", "the very first thing"),
-    "first": ("first", "firstly", "first of all", "to begin", "to start", "begin by", "start by", "start with",
-              "begin with", "start off", "to kick off", "first thing", "for starters", "the very first", "first step",
-              "initially"),
-    "last": ("finally", "lastly", "last of all", "in the end", r"at the (?:very )?end", "at last", "to finish",
-             "as a last step", "last step", "last thing", "the very last", "to wrap up", r"wrap (?:it|things) up",
-             "to conclude", "to close", "final step", "as a final", "finish off by", "finish up by",
-             "end by", "end with"),
+    **{meaning: tuple(p["name"] for p in CUES.patterns if p.get("meaning") == meaning)
+       for meaning in ("before-that", "before-all", "first", "last")},
 }
 
 
@@ -181,82 +170,145 @@ _AFTERWARDS = re.compile(LEAD_HEAD + r"(?:right|just|immediately|straight|direct
                          r"(?!(?:" + "|".join(_CLAUSE_OPENERS) + r")\b)(?!\w+ing\b)[a-z]")
 _AFTER_START = re.compile(_LEAD + r"(?:" + _alternation("sub-after", {"after": _ADVERB_AFTER})
                           + r")\b(?!\s+(?:that|this|" + _IT_NOT_PASSIVE + r")\b)")
-_BEFORE_THAT = re.compile(r"\b(?:" + _alternation("before-that") + r")\b")
-_FIRST = re.compile(r"\b(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
-_BEFORE_ALL = re.compile(r"\b(?:" + _alternation("before-all") + r")\b")
-_FINALLY = re.compile(r"\b(?:" + _alternation("last") + r")\b")
-_OPENS_FIRST = re.compile(_LEAD + r"(?:the\s+)?(?:" + _alternation("before-all") + "|" + _alternation("first") + r")\b")
-_OPENS_LAST = re.compile(_LEAD + r"(?:" + _alternation("last") + r")\b")
-# Bare "no" is not a negation of the step ("make sure no dust remains"); "no need to" is.
-_NEGATION = re.compile(r"\b(?:do not|don'?t|doesn'?t|does not|never|no need to|no need for|needn'?t|"
-                       r"not necessary to|should not|shouldn'?t|must not|mustn'?t|not|there is no|there'?s no|"
-                       r"there are no|no more|no reason to|unnecessary to|need not)\b")
-_REMINDER = re.compile(r"\b(?:do not|don'?t|never) (?:forget|fail|neglect)\b|\bnot forget\b|\bno matter\b"
-                       r"|\bnot only\b")
-#: Verbs and phrases of omission or waiver before the keyword: "skip the cleaning", "leave out the
-#: drilling", "forget about the screw", "don't bother with", "without wiping", "never mind the dust".
-_OMISSION = re.compile(r"\b(?:skip|skips|skipping|skipped|omit|omits|omitting|leave out|leaving out|leave off|"
-                       r"forget about|forget the|forget it|don'?t bother(?: with| to)?|no need(?: to| for)?|"
-                       r"without|never mind|avoid|avoiding|refrain from|pass on|dispense with|do without|"
-                       r"no longer|rather than|instead of)\b")
-#: Waivers after the keyword: "the drilling is not needed", "a hole isn't required", "cleaning is
-#: unnecessary", "drilling can be skipped", "no cleaning needed", "clean up is not needed".
-_WAIVER_AFTER = re.compile(r"^(?:(?:up|off|out|down)\s+)?"
-                           r"(?:(?:step|part|stage|job|work|bit|itself|again|this time)\s+)?"
-                           r"(?:is|are|was|will be|would be|'s|isn'?t|aren'?t|won'?t be|"
-                           r"wouldn'?t be|can be|may be|should be)?\s*(?:not\s+|n't\s+|never\s+)?"
-                           r"(?:be\s+)?(?:needed|required|necessary|unnecessary|needless|wanted|"
-                           r"skipped|omitted|left out|dropped)\b")
-_NOT_IN_WAIVER = re.compile(r"\b(?:not|n'?t|never|no|isn'?t|aren'?t|won'?t|wouldn'?t)\b"
-                            r"|\b(?:unnecessary|needless|skipped|omitted|left out|"
-                            r"dropped)\b")
+
+
+@lru_cache(maxsize=1)
+def _cue_kinds() -> dict[str, tuple[int, ...]]:
+    """The indices of the patterns of :data:`CUES` by kind ("cue", "lead", "exception")."""
+    kinds: dict[str, list[int]] = {}
+    for k, p in enumerate(CUES.patterns):
+        kinds.setdefault(p["kind"], []).append(k)
+    return {kind: tuple(ks) for kind, ks in kinds.items()}
+
+
+def _lead_ends(spans: Sequence[tuple[dict[str, Any], int, int]]) -> dict[int, frozenset[str] | None]:
+    """Where a clause's lead may end (the word a cue that opens the clause starts at), each with the meanings a
+    cue there may have (None: any): chains of lead patterns from the first word (``patterns/cues.json``)."""
+    leads = [(p, s, e) for p, s, e in spans if p["kind"] == "lead"]
+    states = {(0, 0, None)}  # (next word, last slot, meanings allowed next)
+    todo = list(states)
+    while todo:
+        pos, last, _ = todo.pop()
+        for p, s, e in leads:
+            if s == pos and (p["slot"] > last or (p["slot"] == last and p.get("repeat"))):
+                only = frozenset(p["only"]) if "only" in p else None
+                state = (e, p["slot"], only)
+                if state not in states:
+                    states.add(state)
+                    todo.append(state)
+    ends: dict[int, frozenset[str] | None] = {}
+    for pos, _, only in sorted(states, key=lambda state: state[2] is None):  # an unrestricted end last: it wins
+        before = ends.get(pos, frozenset())
+        ends[pos] = None if only is None else only | before if before is not None else None
+    return ends
+
+
+@memoised
+def order_cues(text: str) -> frozenset[str]:
+    """The meanings of the order cues of a clause (``patterns/cues.json``): ``before-that``, ``before-all``,
+    ``first``, ``last``, ``but-first``, ``do-that-first``, and ``opens-first`` / ``opens-last`` when a
+    ``first`` or ``before-all`` / a ``last`` cue opens the clause (after its lead: "Okay Baxter, first ...").
+
+    >>> sorted(order_cues("Okay, before anything else, drill a hole")), sorted(order_cues("like before"))
+    (['before-all', 'opens-first'], [])
+    >>> sorted(order_cues("but create a hole first")), sorted(order_cues("the first thing is to bore a hole"))
+    (['but-first', 'first'], ['first', 'opens-first'])
+    """
+    toks = CUES.tokens(text)  # words and marks: "before, it's clean" says no "before it"
+    # Most clauses hold no cue's words: only the cues whose words the clause holds are run, then what they need
+    # (the leads and exceptions matter only next to a cue).
+    kinds = _cue_kinds()
+    which = CUES.candidates(toks, kinds["cue"])
+    if not which:
+        return frozenset()
+    found = CUES.spans_of(toks, which)
+    unless = {u for p, _, _ in found for u in p.get("unless", ())}
+    if unless:
+        found += CUES.spans_of(toks, [k for k in kinds["exception"] if CUES.patterns[k]["name"] in unless])
+    exceptions = [(p["name"], s, e) for p, s, e in found if p["kind"] == "exception"]
+    at_words = [k for k, tok in enumerate(toks) if tok[0].isalnum() or tok[0] == "_"]  # not the marks
+    first, last = (at_words[0], at_words[-1] + 1) if at_words else (0, 0)
+    cues = [(p, s, e) for p, s, e in found if p["kind"] == "cue"
+            and (p.get("at") != "start" or s == first) and (p.get("at") != "end" or e == last)
+            and not any(name in p.get("unless", ()) and es <= s and e <= ee for name, es, ee in exceptions)]
+    meanings = {p["meaning"] for p, _, _ in cues}
+    opening = [(p, s) for p, s, _ in cues if p["meaning"] in ("first", "before-all", "last")]
+    if opening:
+        later = any(s > 0 for _, s in opening)
+        ends = _lead_ends(CUES.spans_of(toks, CUES.candidates(toks, kinds["lead"])) if later else [])
+        for p, s in opening:
+            allowed = ends.get(s, frozenset())
+            if allowed is None or p["meaning"] in allowed:
+                meanings.add("opens-last" if p["meaning"] == "last" else "opens-first")
+    return frozenset(meanings)
+#: Negations, omissions, waivers and reminders: what says a clause's step is not to be done (:func:`is_negated`,
+#: :func:`negated_by_parse`; the file's "about" says how each kind is read).
+NEGATION = WordPatterns(Path(__file__).resolve().parent / "patterns" / "negation.json")
+#: Reminders, which keep their step ("don't forget to clean"), read over the clause's words and marks (its
+#: apostrophes: the words of a clause joined again, "don t forget", hold none).
+REMINDERS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "reminders.json")
 
 
 def _norm(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split())
 
 
-#: Words that may stand between an omission phrase and the keyword it governs ("skip the whole
-#: cleaning", "without any drilling"); anything else means the omission is about something else
-#: ("without delay, drill a hole").
-_GAP = frozenset({"the", "a", "an", "any", "all", "this", "that", "these", "those", "whole", "further", "first",
-                  "doing", "with", "about", "to", "of", "on", "your", "my", "our", "extra", "final", "step",
-                  "out", "off", "up", "it", "again", "more", "some"})
+@lru_cache(maxsize=1 << 14)
+def _negation_spans(toks: tuple[str, ...]) -> tuple[tuple[str, int, int, bool, int], ...]:
+    """``(kind, start, end, negative, slot)`` of every match of :data:`NEGATION` in the words ``toks`` that may
+    count: the parts of a waiver only when the clause holds a word its chain can end with."""
+    # Most clauses hold none of the patterns' words: the few that may match are run by a matcher of their own.
+    which = NEGATION.candidates(toks)
+    patterns = NEGATION.patterns
+    if not any(patterns[k]["kind"] == "waiver" and patterns[k]["slot"] == 6 for k in which):
+        which = [k for k in which if patterns[k]["kind"] != "waiver"]
+    return tuple((p["kind"], start, end, bool(p.get("negative")), p.get("slot", 0))
+                 for p, start, end in NEGATION.spans_of(toks, which))
 
 
-def _fix_contractions(text: str) -> str:
-    # words() splits "don't" into "don t"; put the apostrophe back for the patterns.
-    return re.sub(r"\b(don|doesn|shouldn|needn|isn|aren|won|wouldn|there|it) (t|s)\b", r"\1'\2", text)
-
-
-#: A waived infinitive whose object is the keyword: "there is no reason to add a screw", "you don't
-#: have to create one hole", "it's not necessary to drive a screw in" (the verb is no keyword, so the
-#: negation stands further back than the few words the look-back reads).
-_WAIVED_INFINITIVE = re.compile(
-    r"\b(?:no need|no reason|not necessary|not needed|not required|unnecessary|needless|"
-    r"(?:do|does|did)(?: not|n't) (?:have|need)|(?:don|doesn|didn)'t (?:have|need)|need not|needn't)"
-    r" to (?:add|put|set|create|make|cut|drive|insert|place|open|punch|fix|mount|fasten|get|do|have)"
-    r"(?: (?:a|an|the|one|any|another|some|new|small|little|round|single|tiny|extra|second|more|in|up|off))*$")
+def _waiver_after(spans: Sequence[tuple[str, int, int, bool, int]], at: int, limit: int) -> bool | None:
+    """Whether a waiver starts at word ``at`` and ends by word ``limit`` (None: none does), and if so whether it
+    negates by itself ("is not needed", "unnecessary"; "needed" does not): a chain of waiver patterns, one of
+    each slot at most, in increasing slot order, ending with one of slot 6."""
+    parts = [(s, e, neg, slot) for kind, s, e, neg, slot in spans if kind == "waiver" and at <= s and e <= limit]
+    reached = {(at, 0, False)}  # (next word, last slot, negative so far)
+    while reached:
+        step = set()
+        for pos, last, negative in reached:
+            for s, e, neg, slot in parts:
+                if s == pos and slot > last:
+                    if slot == 6:
+                        return negative or neg
+                    step.add((e, slot, negative or neg))
+        reached = step
+    return None
 
 
 def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     """Whether the keyword at ``toks[start:end]`` is negated, looking back no further than ``floor``."""
-    head = _fix_contractions(" ".join(toks[max(floor, start - 4): start]))
+    spans = _negation_spans(tuple(toks))
     # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
-    if _NEGATION.search(head):
+    near = max(floor, start - 4)
+    if any(kind == "negation" and near <= s and e <= start for kind, s, e, _, _ in spans):
         return True
-    if _WAIVED_INFINITIVE.search(_fix_contractions(" ".join(toks[max(floor, start - 9): start]))):
+    # The negation of a waived infinitive ("there is no reason to add a screw") stands further back.
+    if any(kind == "waived infinitive" and max(floor, start - 9) <= s and e == start for kind, s, e, _, _ in spans):
         return True
-    om = list(_OMISSION.finditer(head))
-    if om and all(w in _GAP for w in head[om[-1].end():].split()):
+    # An omission runs up to the keyword through gap words only: "skip the whole cleaning", not "without
+    # delay, drill a hole".
+    if any(kind == "omission" and near <= s and e == start for kind, s, e, _, _ in spans):
         return True
-    tail = _fix_contractions(" ".join(toks[end:end + 7]))
-    waiver = _WAIVER_AFTER.search(tail)
+    waiver = _waiver_after(spans, end, end + 7)
     if waiver is None:
         return False
     # "no cleaning needed" / "the hole is not needed": the waiver needs a negation, or a word that is one.
-    before = " ".join(toks[max(floor, start - 2): start])
-    return bool(_NOT_IN_WAIVER.search(waiver.group(0)) or re.search(r"\bno\b", before))
+    return waiver or "no" in toks[max(floor, start - 2): start]
+
+
+def _reminds(text: str) -> bool:
+    """Whether the clause holds a reminder (:data:`REMINDERS`: "don't forget to clean")."""
+    toks = REMINDERS.tokens(text)
+    return bool(REMINDERS.spans_of(toks, REMINDERS.candidates(toks)))
 
 
 @memoised
@@ -281,15 +333,15 @@ def is_negated(text: str, label: str | None = None) -> bool:
     (False, True)
     """
     t = _norm(text)
-    if _REMINDER.search(t) or missing_so_far(words(t)):
-        return False
     toks = words(t)
+    if _reminds(t) or missing_so_far(toks):
+        return False
+    spans = _negation_spans(tuple(toks))
     kws = LEXICON.find("subgoal", toks)
     if not kws:
         # A clause the detector gave a sub-goal without a lexicon keyword ("don't bother with brushing"):
         # a negation or omission that opens it negates it.
-        opening = _fix_contractions(" ".join(toks[:4]))
-        return bool(label) and bool(_NEGATION.search(opening) or _OMISSION.search(opening))
+        return bool(label) and any(kind in ("negation", "omission") and e <= 4 for kind, _, e, _, _ in spans)
     own = [m for m in kws if m.value == label] if label else []
     mine = own or [m for m in kws if m.value == kws[0].value]
     # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
@@ -342,13 +394,14 @@ def missing_so_far(toks: Sequence[str]) -> bool:
         LEXICON.find("subgoal", [w]) for w in toks if w not in _MADE_THINGS and w not in ("no", "not"))
 
 
-#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning").
-_OMISSION_LEMMAS = frozenset({"skip", "omit", "forget", "avoid", "bother", "waive", "refrain"})
-_WAIVER_LEMMAS = frozenset({"need", "require", "necessary", "needed", "required", "want", "unnecessary"})
-_REMINDER_LEMMAS = frozenset({"forget", "fail", "neglect"})
-#: A step the writer marks as optional is left to the robot, like a waived one (GUIDE: leave out what
-#: the text waives): "clean up dust after (optional)", "optional: brush off after", "optionally wipe it".
-_OPTIONAL_LEMMAS = frozenset({"optional", "optionally"})
+#: Verbs whose object is left out ("skip", "omit", "forget", "avoid", "leave the cleaning"), words that waive
+#: their subject ("needed"), verbs of a reminder ("don't forget to clean"), and words that mark a step optional:
+#: it is left to the robot, like a waived one (GUIDE: leave out what the text waives): "clean up dust after
+#: (optional)", "optional: brush off after", "optionally wipe it".
+_OMISSION_LEMMAS = NEGATION.tables["$OMISSION_LEMMA"]
+_WAIVER_LEMMAS = NEGATION.tables["$WAIVER_LEMMA"]
+_REMINDER_LEMMAS = REMINDERS.tables["$REMINDER"]
+_OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
@@ -440,14 +493,11 @@ def own_keywords(text: str) -> list[str]:
     return [m.value for m in LEXICON.find("subgoal", toks) if not set(range(m.start, m.end)) & in_tool]
 
 
-_BUT_FIRST = re.compile(r"^\W*but\b.*\bfirst\b")
-
-
 def cue_of(text: str) -> str | None:
     """The temporal cue a clause starts with: ``before``, ``after``, ``before-that`` or None."""
     t = _norm(text)
     # "..., but create a hole first": before the step just mentioned, not before every step.
-    if _BEFORE_THAT.search(t) or _BUT_FIRST.search(t):
+    if {"before-that", "but-first"} & order_cues(t):
         return "before-that"
     if _BEFORE_START.search(t):
         return "before"
@@ -456,22 +506,17 @@ def cue_of(text: str) -> str | None:
     return None
 
 
-#: A clause that sends the step before it to the front: "do that first", "that one first", "do it first".
-_DO_THAT_FIRST = re.compile(r"\b(?:do|doing)\s+(?:that|this|it)\s+(?:one\s+)?first\b"
-                            r"|^\W*(?:that|this)\s+(?:one\s+)?first\b")
-
-
 def rank_of(text: str) -> int:
     """-1 for a clause with a "before anything else" cue, 0 for a "first" cue, 2 for a "last" cue, else 1 (see
     :data:`CUE_TABLE`)."""
-    t = _norm(text)
-    if _BUT_FIRST.search(t):
+    cues = order_cues(_norm(text))
+    if "but-first" in cues:
         return 1
-    if _FINALLY.search(t):
+    if "last" in cues:
         return 2
-    if _BEFORE_ALL.search(t):
+    if "before-all" in cues:
         return -1
-    if _FIRST.search(t):
+    if "first" in cues:
         return 0
     return 1
 
@@ -674,7 +719,7 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
     done_first: set[int] = set()  # clauses that put the step before them first ("..., do that first")
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
-            if _DO_THAT_FIRST.search(_norm(text)):
+            if "do-that-first" in order_cues(_norm(text)):
                 done_first.add(pos)
             if states_mes(text) or spot_context(text) is not None:
                 extras.append((pos, text, sent[pos]))
@@ -783,7 +828,7 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
     after_a_step = {e.position for e in order
-                    if _OPENS_FIRST.search(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
+                    if "opens-first" in order_cues(_norm(e.texts[0])) and cue_of(e.texts[0]) is None
                     and any(o.sentence == e.sentence and o.position < e.position for o in order)}
     # A "before that" that opens its sentence goes before all the steps of the sentence before it ("After
     # drilling, put a screw in. But first clean it": clean, drill, install).
@@ -817,7 +862,7 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
     for i in range(1, len(order)):
         prev = order[i - 1]
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
-                and (_OPENS_FIRST.search(_norm(prev.texts[0])) or _OPENS_LAST.search(_norm(prev.texts[0])))):
+                and {"opens-first", "opens-last"} & order_cues(_norm(prev.texts[0]))):
             ranks[i] = ranks[i - 1]
     return [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
 
