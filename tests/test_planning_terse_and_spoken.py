@@ -278,3 +278,13 @@ def test_a_spot_aligned_with_is_no_place(planner, text: str, spot: str) -> None:
 def test_a_state_wished_for_afterwards_is_read_after_the_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "label", "negated"), [
+    ("Go to the center and brush the dirt away. thats it, no drilling or screws.", D, True),
+    ("thats it, no drilling or screws", I, True),  # the conjunct of the negated -ing form
+    ("Don't worry about the dirt on the top right.", C, True),
+    ("make sure no dust remains after you clean", C, False),  # "no" before a thing, no step
+])
+def test_no_before_a_steps_ing_form_and_dont_worry_about(text: str, label: str, negated: bool) -> None:
+    assert is_negated(text, label) is negated

@@ -296,7 +296,14 @@ def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
         return True
     # An omission runs up to the keyword through gap words only: "skip the whole cleaning", not "without
     # delay, drill a hole".
-    if any(kind == "omission" and near <= s and e == start for kind, s, e, _, _ in spans):
+    # (it may start a little further back, since it must end at the keyword: "don't worry about the dirt")
+    if any(kind == "omission" and max(floor, start - 6) <= s and e == start for kind, s, e, _, _ in spans):
+        return True
+    # "no drilling or screws": a "no" right before a step's -ing form (not before a thing: "no dust remains"), and
+    # the keyword joined to it
+    if any(kind == "negated gerund" and ((e == end and s == start - 1 and s >= floor)
+                                         or (e == start - 1 and e >= floor and toks[start - 1] in ("or", "nor")))
+           for kind, s, e, _, _ in spans):
         return True
     waiver = _waiver_after(spans, end, end + 7)
     if waiver is None:
