@@ -572,10 +572,8 @@ _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
                     # "Bottom right is dirty, so clean it": the step after a statement of the board's state
-                    # and without the comma ("no hole so drill first"), unless "so" is a degree ("it's so clean")
-                    r"|(?:(?<=,\s)|" + "".join(rf"(?<!\b{w}\s)" for w in _SO_IS_A_DEGREE_AFTER) + r")"
-                    r"so\s+(?:please\s+)?"
-                    r"(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
+                    # (without the comma, "no hole so drill first", the cut is _SO_OR_BUT's)
+                    r"|(?<=,\s)so\s+(?:please\s+)?(?:" + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r"))\b)",
                     re.IGNORECASE)
 # "scrub the surface but no need to drill": a negated or waived step after "but" is a unit of its own, so
 # that its negation drops only it.

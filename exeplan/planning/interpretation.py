@@ -46,6 +46,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 
+from exeplan.planning.conditions import conditional
 from exeplan.planning.disambiguation import ABSENT_BEFORE, Skeleton, corrected, said_absent, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.plans import MES, Step, Triple
@@ -76,10 +77,6 @@ _CONDITIONAL = re.compile(r"\b(?:if|only when|only if|make sure|ensure|check tha
 
 
 
-#: Words before a tool that make what follows a condition, not a statement ("unless the broom is not there").
-_IF_WORDS = frozenset({"if", "unless", "when", "case"})
-
-
 def _said_absent_anywhere(tools: Sequence[Mention], toks: Sequence[str]) -> frozenset[str]:
     """The tools an instruction says are not there, anywhere in it ("wipe it with the cloth-- no the cloth's gone,
     uh, use the rag", "no brush on the rack"): no step's tool. A "no" counts right before the tool and not just
@@ -90,7 +87,7 @@ def _said_absent_anywhere(tools: Sequence[Mention], toks: Sequence[str]) -> froz
             0 <= m.start - o.end <= 3 for o in tools if o is not m)
 
     return frozenset(m.value for m in tools if (said_absent(m, toks, repaired=True) or no_right_before(m))
-                     and not _IF_WORDS & set(toks[max(0, m.start - 3):m.start]))
+                     and not conditional(" ".join(toks[max(0, m.start - 3):m.start])))
 
 @dataclass(frozen=True, slots=True)
 class StatedStep:

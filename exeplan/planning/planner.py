@@ -887,14 +887,11 @@ def _with_lone_tool_steps(texts: Sequence[str], labels: Sequence[str], negated: 
     out = list(labels)
     for k, (text, lab) in enumerate(zip(texts, labels, strict=True)):
         steps = {s for m in LEXICON.find("tool", text) for s in SUBGOALS if m.value in TOOLS_FOR[s]}
-        if lab == OTHER and len(steps) == 1 and not steps & asked and _MES_USE.search(text.lower()) \
+        opening = [w for w in words(text) if w not in _LEAD_WORDS][:1]
+        if lab == OTHER and len(steps) == 1 and not steps & asked and opening == ["use"] \
                 and not own_keywords(text) and states_mes(text):
             out[k] = steps.pop()
     return out
-
-
-#: A clause that says to use a tool ("Use the rag", "please use the brush").
-_MES_USE = re.compile(LEAD_HEAD + r"(?:please\s+)?use\b")
 
 
 #: Words that make a tool clause a step of its own again ("then use the vacuum again").
