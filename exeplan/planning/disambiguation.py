@@ -13,7 +13,9 @@ Order rules, applied in this order:
    hole. Once the hole is drilled, ...") and is merged into it.
 2. "before that", "before doing so", "prior to that", "but first": the step goes before the previous
    step; so does a clause that opens with "first" after another step of its sentence ("Install a
-   screw, first of all wipe off the chips").
+   screw, first of all wipe off the chips"). The imperatives conjoined to a "before that" step go with it
+   ("..., but before that drill a hole and blow the chips off"). An "in between" step goes between the
+   last two steps said before it, in the order they are done.
 3. "first", "to begin", "start by" put a step before every step without such a cue, and "before anything
    else" before those too; "finally", "lastly", "in the end", "at last" after every step without one (a stable sort, so
    mention order decides the rest). A clause that opens with such a cue frames the rest of its
@@ -106,7 +108,8 @@ class Skeleton:
 _VOCATIVE = r"(?:(?:hey|hi|hello|okay|ok|so|alright|all right|right|um|uh|well|oh|there|baxter|robot)\b\W+)*"
 LEAD_HEAD = (r"^\W*" + _VOCATIVE + r"(?:(?:step\s*)?\d+\s*[-.):]*\s*)?\W*(?:and\s+|but\s+|then\s+|so\s+)?"
              r"(?:please\s+|kindly\s+)?")
-_LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly\s+)?"
+# "just after", "Finally, after": an adverb (and its comma) before the cue word
+_LEAD = LEAD_HEAD + r"(?:just\s+|only\s+|right\s+|exactly\s+|immediately\s+|directly\s+|\w+ly,?\s+)?"
 
 #: The temporal cue phrases and what they mean for execution order. One table, so that a new phrasing
 #: is a row, not a new rule:
@@ -709,6 +712,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     order = _rule1_subordinate_clauses(list(events))
     order = _with_subordinate_repeats_merged(order)
     order, after_a_step = _rule2_before_that(order)
+    order = _rule2_in_between(order)
     order = _rule3_first_and_finally(order, done_first, after_a_step)
     order = _attach(order, extras)
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
@@ -853,8 +857,52 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
                    and order[k - 1].position < order[k].position and order[k].sentence == said + 1):
                 order[k - 1], order[k] = order[k], order[k - 1]
                 k -= 1
+            if cue_of(cur.texts[0]) == "before-that":
+                i += _with_conjuncts(order, k)
         i += 1
     return order, after_a_step
+
+
+#: Words of a clause said after a moved step that put it after that step's place ("then", "again"): it is no
+#: conjunct of the step.
+_SEQUENCE_WORDS = frozenset({"then", "next", "after", "afterwards", "afterward", "later", "finally", "lastly", "again"})
+#: The verbs a conjoined imperative may open with besides the step verbs ("and put", "give it a wipe").
+_IMPERATIVES = STEP_VERBS | frozenset({"put", "make", "give", "get", "take", "use"})
+
+
+def _with_conjuncts(order: list[Event], k: int) -> int:
+    """Move the conjuncts of the "before that" step moved to ``k`` (the imperatives said right after it in its
+    sentence, with no cue or sequence word of their own) right after it: "Finally install a screw, but before that
+    drill a hole there and blow the chips off" does both before the screw; "..., but before that drill a hole,
+    then clean the spot" does not. Returns how many moved."""
+    cur, moved = order[k], 0
+    while True:
+        j = next((j for j, e in enumerate(order) if e.position == cur.position + moved + 1), None)
+        if j is None or order[j].sentence != cur.sentence:
+            return moved
+        text = _norm(order[j].texts[0])
+        ws = words(text)
+        while ws and ws[0] in ("and", "also", "please"):
+            ws = ws[1:]
+        if (not ws or ws[0] not in _IMPERATIVES or _SEQUENCE_WORDS & set(ws) or cue_of(text) is not None
+                or order_cues(text)):
+            return moved
+        conjunct = order.pop(j)
+        order.insert(order.index(cur) + moved + 1, conjunct)
+        moved += 1
+
+
+def _rule2_in_between(order: list[Event]) -> list[Event]:
+    """Rule 2b: an "in between" step goes between the last two steps said before it, in the order they are done
+    ("Install a screw after you drill the hole. In between wipe the chips away": drill, wipe, install)."""
+    for ev in [e for e in order if "in-between" in order_cues(_norm(e.texts[0]))]:
+        said_before = [j for j, e in enumerate(order) if e.position < ev.position]
+        if len(said_before) < 2:
+            continue
+        last = order[max(said_before)]  # done last of them: the step goes just before it
+        order.remove(ev)
+        order.insert(order.index(last), ev)
+    return order
 
 
 def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int]) -> list[Event]:

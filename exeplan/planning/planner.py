@@ -264,14 +264,14 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
     opening = " ".join(lead)
     if "?" in t and lead and lead[0] in _WH and not _REQUEST.search(opening):
         return "question"
+    if _only_states_clean(text, label):
+        return "a statement that the spot is clean or of the debris to come"
     if cue_of(text) is not None:
         return None
     # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
     # robot); not "no hole yet, so make one first", which asks with a verb of its own.
     if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
         return "a statement of what the board lacks so far"
-    if _only_states_clean(text, label):
-        return "a statement that the spot is clean"
     for u in units:
         reason = _unit_distractor_reason(u, text, label)
         if reason is not None:
@@ -791,19 +791,24 @@ _ASKS_FOR_CLEAN = frozenset({"sure", "ensure", "should", "must", "need", "needs"
 
 def _only_states_clean(text: str, label: str) -> bool:
     """Whether a clean's every keyword states that the spot is clean ("It's clean so you can go right ahead",
-    "its already clean so go ahead"): a statement of the board, no step; not a wish or a check ("make sure it
-    is clean", "check that it's clean").
+    "its already clean so go ahead") or names the debris to come ("after, there'll be chips"): a statement of
+    the board, no step; not a wish or a check ("make sure it is clean", "check that it's clean").
 
     >>> _only_states_clean("its already clean so go ahead", "CleanSpot")
     True
     >>> _only_states_clean("make sure it is clean", "CleanSpot"), _only_states_clean("clean it", "CleanSpot")
     (False, False)
+    >>> _only_states_clean("after, there'll be chips.", "CleanSpot")
+    True
     """
     if label != CLEAN:
         return False
     ws = words(text)
     kws = LEXICON.find("subgoal", ws)
-    return bool(kws) and not _ASKS_FOR_CLEAN & set(ws) and all(states_the_board(ws, m.start) for m in kws)
+    to_come = {k for p, s, e in STATES.spans(ws) if p["name"] == "debris to come" for k in range(s, e)}
+    stated = [m for m in kws if m.start not in to_come]
+    return bool(kws) and not (stated and _ASKS_FOR_CLEAN & set(ws)) and all(states_the_board(ws, m.start)
+                                                                            for m in stated)
 
 
 def _vetoed(text: str, sub: str, units: Sequence[Any]) -> bool:

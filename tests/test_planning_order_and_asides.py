@@ -1,0 +1,98 @@
+"""Kinds of phrasing from the blind set scratch11 (ramblers, supervisors, out-of-order writers, speech): a step
+"in between" two others, the conjuncts of a "before that" step, "before" of a comparison ("the same way you did
+before"), an adverb and its comma before a subordinate clause ("Finally, after drilling, ..."), the debris to
+come ("there'll be chips") as no step, and "id" / "ill" / "eh" of fast typing and speech. Each kind: two texts
+it must take, one it must not."""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.disambiguation import cue_of, order_cues
+from exeplan.planning.normaliser import planner_normaliser
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
+WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
+                   "upper-right": {"dirty": True, "hole": False, "screw": False},
+                   "bottom-right": {"dirty": True, "hole": False, "screw": False}},
+         "tools": ["air hose", "brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # "in between": between the last two steps said before it, in the order they are done
+    ("Install a screw in the upper-right after you drill the hole for it. In between wipe the chips away with "
+     "the rag.", (D, C, I)),
+    ("Drill a hole in the center and put a screw in, and wipe the chips in between.", (D, C, I)),
+    ("Drill a hole in the center, then put a screw in. Wipe the spot in between the holes.", (D, I, C)),  # a place
+])
+def test_a_step_in_between_goes_between_the_last_two(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # the imperatives conjoined to a "before that" step go before with it
+    ("Finally install a screw in the upper right, but before that drill a hole there and blow the chips off with "
+     "the air hose.", (D, C, I)),
+    ("Put a screw in the center. Before that, drill a hole and wipe it with the rag.", (D, C, I)),
+    ("Install a screw, but before that drill a hole, then clean the spot.", (D, I, C)),  # "then": after the screw
+])
+def test_the_conjuncts_of_a_before_that_step_go_with_it(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # "before" after a past verb compares with earlier work ("the same way you did before"): no order cue
+    ("Blow the center off with the air hose, then drill it. Afterwards clean it again the same way you did "
+     "before.", (C, D, C)),
+    ("Drill the center, then clean it with the brush you used before.", (D, C)),
+    ("Drill the center, wipe it before.", (C, D)),  # "before" at the clause's end: beforehand
+])
+def test_before_of_a_comparison_is_no_order_cue(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "cue"), [
+    ("Finally, after drilling", "after"),  # an adverb and its comma before a subordinate clause
+    ("Lastly, after the screw is in", "after"),
+    ("Finally clean it", None),
+])
+def test_an_adverb_and_its_comma_lead_a_subordinate_clause(text: str, cue: str | None) -> None:
+    assert cue_of(text) == cue
+
+
+def test_an_opening_finally_after_drilling_is_the_drill_said_before(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "Drill at the center spot. Finally, after drilling, brush the dust off the center."
+    assert planner.plan(text, WORLD).subgoals == (D, C)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # the debris to come is a reason, no step of its own
+    ("Get the bottom right one clean first, then put a hole in it with the drill and clean it again after, "
+     "there'll be chips.", (C, D, C)),
+    ("Drill the center, there will be some dust.", (D,)),
+    ("Drill the center, there is dust so wipe it", (D, C)),  # asked for
+])
+def test_the_debris_to_come_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("drill the center. id say clean it after but, eh, later.", (D,)),  # "id" is "I'd", "eh" a filler
+    ("drill the center. ill clean it myself later", (D,)),
+    ("drill the center. clean it after, eh, with the rag", (D, C)),
+])
+def test_contractions_without_apostrophe_and_fillers(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_in_between_opens_or_ends_its_clause() -> None:
+    assert "in-between" in order_cues("in between, clean it")
+    assert "in-between" in order_cues("and wipe the chips in between")
+    assert "in-between" not in order_cues("wipe the spot in between the holes")
+    assert planner_normaliser()("the id of the spot") == "the id of the spot"
