@@ -96,3 +96,30 @@ def test_in_between_opens_or_ends_its_clause() -> None:
     assert "in-between" in order_cues("and wipe the chips in between")
     assert "in-between" not in order_cues("wipe the spot in between the holes")
     assert planner_normaliser()("the id of the spot") == "the id of the spot"
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a waiver without an object of its own waives the step just named (scratch12: ramblers who offer a step and
+    # drop it in the same breath)
+    ("drill the center, then put a screw in. could clean after but dont bother", (D, I)),
+    ("center spot, first clean it, then drill. oh and clean after, well, skip that, not needed.", (C, D)),
+    ("drill the center. maybe clean again after drilling but skip that, not needed", (D,)),  # a subordinate clause
+    ("clean the center, then drill it. clean after, not needed", (C, D)),
+    ("drill the center. the upper right is dirty but dont bother with it.", (D,)),  # it has an object: the spot
+    ("drill the center and wipe it. dont bother with the bottom right", (D, C)),
+])
+def test_a_waiver_without_an_object_waives_the_step_just_named(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # "no" then another no, a "later" or a "not": a take-back; "later, not now" puts its step off; a restriction to
+    # another step takes back the step named after it too
+    ("drill the center, then screw it in. then clean i guess... no, no cleaning, just the two", (D, I)),
+    ("drill the center. oh and clean up after too, no, later, forget the cleanup for now", (D,)),
+    ("drill the center, then the screw. tidy up later, not now.", (D, I)),
+    ("drill the center. then screw? no just the hole for now, screw later", (D,)),
+    ("drill the center, no wait, just clean it", (C,)),  # the restricted step stays
+])
+def test_a_no_then_another_no_later_and_a_restriction(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -14,6 +14,9 @@ those). This component reads the repair and what follows it, by the patterns of 
 - *waives* the same step ("skip the cleaning", "leave the cleaning", or any negation of it), or
 - *restricts* the instruction to another step ("just clean it", "only the screw").
 
+A waiver without an object of its own ("could clean after but dont bother", "oh and clean after, well, skip
+that") waives the step just named.
+
 A *deferral* ("maybe later", "the screw is for tomorrow", "the cleaning can wait") puts a step off to
 another time: it is no step now either. A *hypothetical* ("i was gonna say clean it after but never mind", "I
 thought about sweeping it first") introduces a step the writer did not ask for. A take-back that says no by
@@ -78,10 +81,24 @@ def _cancels(step: str, rest: Sequence[str]) -> bool:
         after = [sub for at, sub in keywords if at == end]
         if kind == "waiver" and step in after:
             return True
-        near = [sub for at, sub in keywords if end <= at <= end + 3]
-        if kind == "restriction" and near and step not in near:
+        if kind == "restriction" and _restricts_away(step, end, keywords):
             return True
     return any(sub == step for _, sub in keywords) and is_negated(text, step)
+
+
+def _restricts_away(step: str, end: int, keywords: Sequence[tuple[int, str]]) -> bool:
+    """Whether a restriction ending at word ``end`` ("just", "only") names another step than ``step`` right after it."""
+    near = [sub for at, sub in keywords if end <= at <= end + 3]
+    return bool(near) and step not in near
+
+
+def _restricted_later(step: str, rest: Sequence[str]) -> bool:
+    """Whether the words after a take-back restrict the instruction to another step and name ``step`` only after
+    that ("no just the hole for now, screw later": the screw of the take-back's own clause goes too)."""
+    keywords = _subgoals_at(rest)
+    return any(p["kind"] == "restriction" and _restricts_away(step, end, keywords)
+               and any(at > end + 3 and sub == step for at, sub in keywords)
+               for p, _, end in RETRACTIONS.spans(" ".join(rest)))
 
 
 def _put_off_at_once(rest: Sequence[str]) -> bool:
@@ -120,6 +137,29 @@ def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], se
     if own or before or LEXICON.find("spot", list(toks)) or len(toks) > 6:
         return None  # "the center can wait": another spot, not a step
     return _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
+
+
+#: Words that may follow a waiver that has no object of its own ("skip that, not needed", "don't bother really").
+_AFTER_A_WAIVER = frozenset({"not", "needed", "necessary", "required", "really", "then", "now", "either", "too",
+                             "anyway", "ok", "okay", "thanks", "please", "for", "i", "think", "guess"})
+
+
+def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Sequence[str], labels: Sequence[str],
+                 sentences: Sequence[int], out: Sequence[bool]) -> list[int]:
+    """The clauses whose step a waiver without an object of its own, at words ``start:end`` of clause ``j``, waives
+    ("could clean after but dont bother", "oh and clean after, well, skip that"): the nearest step named before it
+    in its clause, else the nearest step clause before; in a subordinate clause, its main clause's step too ("maybe
+    clean again | after drilling but skip that"). None when it has an object ("never mind the dust", "don't
+    bother with the bottom right"): more than a few words of the waiver follow it in its clause."""
+    from exeplan.planning.disambiguation import cue_of
+
+    if not set(toks[end:]) <= _AFTER_A_WAIVER:
+        return []  # "dont bother with the bottom right", "never mind the dust": it waives what it names
+    if labels[j] in SUBGOALS and any(at < start and sub == labels[j] for at, sub in _subgoals_at(toks)):
+        main = j - 1 if j > 0 and sentences[j - 1] == sentences[j] and labels[j - 1] in SUBGOALS else None
+        return [j] + ([main] if main is not None and cue_of(texts[j]) in ("before", "after") else [])
+    before = _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
+    return [] if before is None else [before]
 
 
 def _introduced(j: int, end: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> int | None:
@@ -193,6 +233,10 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                     if named is not None:
                         out[named] = True
                 continue
+            if kind == "waived back":
+                for k in _waived_back(j, start, end, texts, toks, labels, sentences, out):
+                    out[k] = True
+                continue
             if kind == "hypothetical":  # (its "span": the frame alone, "I'd say" of "I'd say sweep after but")
                 k = _introduced(j, start + int(pattern.get("span", end - start)), toks, labels, sentences)
                 if k is not None:
@@ -224,7 +268,7 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                     out[named] = True
             elif (not rest and pattern.get("alone")) or _cancels(labels[i], rest):
                 out[i] = True
-                if j != i and labels[j] == labels[i] and _put_off_at_once(rest):
+                if j != i and labels[j] == labels[i] and (_put_off_at_once(rest) or _restricted_later(labels[i], rest)):
                     out[j] = True  # "then clean it, actually later, do the cleaning later": the repeat is put off too
     return out
 
