@@ -123,3 +123,14 @@ def test_a_waiver_without_an_object_waives_the_step_just_named(planner, text: st
 ])
 def test_a_no_then_another_no_later_and_a_restriction(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a plain mention in a later sentence restates the step said in a sequence before it (rule 2b)
+    ("Upper right needs a screw. So clean, then drill, then screw. clean it with the brush", (C, D, I)),
+    ("so clean, then drill, then screw. clean drill screw, on upper right.", (C, D, I)),
+    ("1. clean the center 2. drill a hole 3. clean it with the brush", (C, D, C)),  # the drill said apart
+    ("Clean the center, then drill. Clean up the chips with the brush.", (C, D, C)),  # debris: the clean after
+])
+def test_a_plain_mention_restates_a_step_said_in_a_sequence(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

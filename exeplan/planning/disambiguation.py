@@ -863,9 +863,9 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
     return order, after_a_step
 
 
-#: Words of a clause said after a moved step that put it after that step's place ("then", "again"): it is no
-#: conjunct of the step.
-_SEQUENCE_WORDS = frozenset({"then", "next", "after", "afterwards", "afterward", "later", "finally", "lastly", "again"})
+#: Words that put a clause's step in a sequence ("then screwdriver", "so driller first", "clean it later").
+SEQUENCE_WORDS = frozenset({"then", "first", "next", "after", "afterwards", "afterward", "finally", "last", "lastly",
+                            "before", "later"})
 #: The verbs a conjoined imperative may open with besides the step verbs ("and put", "give it a wipe").
 _IMPERATIVES = STEP_VERBS | frozenset({"put", "make", "give", "get", "take", "use"})
 
@@ -884,7 +884,7 @@ def _with_conjuncts(order: list[Event], k: int) -> int:
         ws = words(text)
         while ws and ws[0] in ("and", "also", "please"):
             ws = ws[1:]
-        if (not ws or ws[0] not in _IMPERATIVES or _SEQUENCE_WORDS & set(ws) or cue_of(text) is not None
+        if (not ws or ws[0] not in _IMPERATIVES or (SEQUENCE_WORDS | {"again"}) & set(ws) or cue_of(text) is not None
                 or order_cues(text)):
             return moved
         conjunct = order.pop(j)

@@ -52,6 +52,7 @@ from exeplan.planning.conditions import CONDITIONS, concedes, conditional, decid
 from exeplan.planning.disambiguation import (
     LEAD_HEAD,
     REPAIR_WORDS,
+    SEQUENCE_WORDS,
     STEP_VERBS,
     Event,
     Skeleton,
@@ -59,6 +60,7 @@ from exeplan.planning.disambiguation import (
     is_negated,
     missing_so_far,
     negated_by_parse,
+    order_cues,
     own_keywords,
     rank_of,
     skeleton_from_labels,
@@ -917,12 +919,20 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str], n
     named = {lab for text, lab, neg in zip(texts, labels, negated, strict=True)
              if lab in own_keywords(text) and not neg}
     return [OTHER if (lab in named and not own_keywords(text) and states_mes(text)
-                      and not _REPEATS.search(text.lower()) and not _SEQUENCE_WORDS & set(words(text))) else lab
+                      and not _REPEATS.search(text.lower()) and not SEQUENCE_WORDS & set(words(text))) else lab
             for text, lab in zip(texts, labels, strict=True)]
 
 
-#: Words that put a clause's step in a sequence ("then screwdriver", "so driller first").
-_SEQUENCE_WORDS = frozenset({"then", "first", "next", "after", "afterwards", "finally", "last", "lastly", "before"})
+
+
+def _says_no_order(text: str) -> bool:
+    """Whether a mention names its step by a keyword and says nothing of when it is done or that it is another one:
+    no "again", no sequence word or order cue, no debris (a clean of the chips is the one after the drilling). Such a
+    mention in a later sentence may restate a step said in a sequence before (:func:`exeplan.planning.resolver.keep`).
+    """
+    ws = set(words(text))
+    return (bool(own_keywords(text)) and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
+            and cue_of(text) is None and not order_cues(" ".join(text.lower().split())))
 
 
 #: Verbs too light to name a step on their own ("That's all.", "Okay, go ahead.", "do it now").
@@ -1319,7 +1329,7 @@ class Planner:
         spots = mention_spots([s.mes.loc for s in stated.steps], [e.position for e in skeleton.events])
         again = [bool(AGAIN_WORDS & set(words(e.text))) for e in skeleton.events]
         kept = keep(skeleton.subgoals, spots, world, again, [_conditional(e) for e in skeleton.events],
-                    [e.sentence for e in skeleton.events])
+                    [e.sentence for e in skeleton.events], [_says_no_order(e.text) for e in skeleton.events])
         order = drill_before_install([skeleton.subgoals[i] for i in kept], [spots[i] for i in kept])
         events = skeleton.events
         absorbed = {j for js in kept.values() for j in js}

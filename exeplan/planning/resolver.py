@@ -23,6 +23,9 @@ reported:
    already clean": :mod:`exeplan.planning.conditions`) is a step only when the board the writer sees (the
    world the sensor reported) needs it; otherwise it describes the board (what it states goes to the next
    step). A check after the steps that meet it ("clean it, then confirm it is clean") is a repeat (rule 2).
+2b. A mention in a later sentence that says nothing of when it is done restates the step of its sub-goal said
+   in a sequence before it, even across what undoes it, when that was said in the same sentence as the step: "So
+   clean, then drill, then screw. Clean it with the brush" is one clean, with the brush.
 4. An install put before a drill at the same spot runs after that drill, whatever the cues said: it needs
    the hole, and no drill goes where a screw is ("put a screw in the centre, oh, and drill the hole there").
 
@@ -142,10 +145,11 @@ def _met(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
 
 def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
          again: Sequence[bool] | None = None, conditional: Sequence[str | None] | None = None,
-         sentences: Sequence[int] | None = None) -> dict[int, list[int]]:
-    """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a), each
+         sentences: Sequence[int] | None = None, plain: Sequence[bool] | None = None) -> dict[int, list[int]]:
+    """The mentions (indices into the execution-ordered ``subgoals``) that are steps (rules 2, 3, 3a, 2b), each
     with the mentions it absorbs, in order: the repeats of the same step, and the descriptions of the board at
-    its spot that come before it (what they state, a spot or a tool, is said of that step)."""
+    its spot that come before it (what they state, a spot or a tool, is said of that step). ``plain`` marks the
+    mentions that say nothing of when their step is done (rule 2b)."""
     again = _restated_again(subgoals, spots, again, sentences)
     kept: dict[int, list[int]] = {}
     pending: list[int] = []  # mentions waiting for the step they belong to
@@ -163,7 +167,11 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
         j = _repeat_of(i, subgoals, spots, met)
         if j is not None and sentences[j] > sentences[i]:
             done_at[j] = i
+    restated = _restatements(subgoals, spots, met, sentences, plain)
     for i, sg in enumerate(subgoals):
+        if restated.get(i) in kept:
+            kept[restated[i]].append(i)
+            continue
         if met[i]:
             pending.append(i)
             described.add(i)
@@ -179,6 +187,35 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
         kept[i] = [j for j in pending if spots[j] in (spot, None) and (j in described or subgoals[j] == sg)] + [i]
         pending = [j for j in pending if j not in kept[i]]
     return kept
+
+
+def _restatements(subgoals: Sequence[str], spots: Sequence[str | None], met: Sequence[bool],
+                  sentences: Sequence[int] | None, plain: Sequence[bool] | None) -> dict[int, int]:
+    """Rule 2b: each mention that restates a step said in a sequence sentence before it (the index of that one).
+    A mention in a later sentence that says nothing of when it is done (``plain``: no "again", no sequence word,
+    no debris) restates the step of its sub-goal at its spot said before, when whatever undid that step between
+    them was said in that step's own sentence: "So clean, then drill, then screw. Clean it with the brush" is one
+    clean, with the brush; "1. clean 2. drill 3. clean with the brush" (the drill said apart) is two.
+
+    >>> subgoals, spots = ["CleanSpot", "DrillHole", "InstallScrew", "CleanSpot"], ["center"] * 4
+    >>> _restatements(subgoals, spots, [False] * 4, [0, 0, 0, 1], [True] * 4)
+    {3: 0}
+    >>> _restatements(subgoals, spots, [False] * 4, [0, 1, 2, 3], [True] * 4)
+    {}
+    """
+    if sentences is None or plain is None:
+        return {}
+    out: dict[int, int] = {}
+    for j, sg in enumerate(subgoals):
+        if not plain[j] or not _UNDONE_BY[sg] or met[j]:
+            continue
+        i = next((i for i in range(j - 1, -1, -1) if subgoals[i] == sg and spots[i] == spots[j] and not met[i]), None)
+        if i is None or sentences[i] >= sentences[j]:
+            continue
+        between = [k for k in range(i + 1, j) if spots[k] == spots[j] and subgoals[k] in _UNDONE_BY[sg]]
+        if between and all(sentences[k] == sentences[i] for k in between):
+            out[j] = i
+    return out
 
 
 def _restated_again(subgoals: Sequence[str], spots: Sequence[str | None], again: Sequence[bool] | None,
