@@ -134,3 +134,8 @@ def test_a_no_then_another_no_later_and_a_restriction(planner, text: str, subgoa
 ])
 def test_a_plain_mention_restates_a_step_said_in_a_sequence(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_a_waiver_after_a_hypothetical_waives_the_hypothetical_step_only(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "bottom right, drill a hole, bottom right. i was gonna say clean it first but it looks clean so skip that"
+    assert planner.plan(text, WORLD).subgoals == (D,)

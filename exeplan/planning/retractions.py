@@ -158,8 +158,10 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     if labels[j] in SUBGOALS and any(at < start and sub == labels[j] for at, sub in _subgoals_at(toks)):
         main = j - 1 if j > 0 and sentences[j - 1] == sentences[j] and labels[j - 1] in SUBGOALS else None
         return [j] + ([main] if main is not None and cue_of(texts[j]) in ("before", "after") else [])
-    before = _step_before(j - 1, labels, sentences, out, anchor=j) if j > 0 else None
-    return [] if before is None else [before]
+    # (the nearest step named before, even one already taken back: "i was gonna say clean it first but it looks
+    # clean so skip that" waives the clean the hypothetical took back, not the drill before it)
+    before = _step_before(j - 1, labels, sentences, [False] * len(out), anchor=j) if j > 0 else None
+    return [] if before is None or out[before] else [before]
 
 
 def _introduced(j: int, end: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> int | None:
