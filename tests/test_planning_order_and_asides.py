@@ -139,3 +139,24 @@ def test_a_plain_mention_restates_a_step_said_in_a_sequence(planner, text: str, 
 def test_a_waiver_after_a_hypothetical_waives_the_hypothetical_step_only(planner) -> None:  # type: ignore[no-untyped-def]
     text = "bottom right, drill a hole, bottom right. i was gonna say clean it first but it looks clean so skip that"
     assert planner.plan(text, WORLD).subgoals == (D,)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a tool verb's past and -ing forms name its step: a get-passive, a gerund (scratch12, goal describers)
+    ("The center needs a hole, but it's dirty, so ideally the surface gets brushed clean first. After that a hole "
+     "in the middle.", (C, D)),
+    ("A hole in the middle of the board. It's dirty there, so brushing it before the drilling makes sense.", (C, D)),
+    ("It gets dirty from the drilling. Drill the center.", (D,)),  # "gets" and a state: no step
+])
+def test_a_tool_verbs_forms_and_the_get_passive_name_the_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a list of tools and things without verbs: "then a hole", "rag first", "it'd be the sweeper first"
+    ("So the brush first, and then a hole in the center with the driller.", (C, D)),
+    ("Center needs a screw. So: rag first, then the driller, then the screw goes in.", (C, D, I)),
+    ("Drill the center, then the screw is already there.", (D,)),  # a statement of the board
+])
+def test_a_verbless_list_of_tools_and_things_names_its_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -569,7 +569,7 @@ def _names_step(token: Any, subgoal: str) -> bool:
 def _word_names_step(word: str, subgoal: str) -> bool:
     base = base_keyword(word) or word
     return (any(m.value == subgoal for m in LEXICON.find("subgoal", [base]))
-            or _TOOL_VERB_SUBGOAL.get(word) == subgoal)
+            or step_keywords().get(word) == subgoal)  # a tool verb, inflected or not ("brushed")
 
 
 def _foreign(noun: Any, toks: Sequence[Any]) -> bool:

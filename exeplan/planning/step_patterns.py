@@ -43,17 +43,24 @@ TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot"
 _PATTERN_NOUNS = frozenset({"hole", "holes", "screw", "screws", "chips", "dust", "debris", "dirt", "shavings", "mess",
                             "bits"})
 #: Past forms of step keywords that do not end in "-ed" ("swept"): no imperative opens with them.
-_IRREGULAR_PAST = frozenset({"swept", "bored", "got", "gotten"})
+_IRREGULAR_PAST = frozenset({"swept", "bored", "got", "gotten", "blown"})
 #: Words that may open an imperative ("and then please brush ...").
 LEAD_WORDS = frozenset({"and", "then", "but", "please", "kindly", "also", "after", "that", "this", "next", "now",
                         "finally", "lastly", "first", "firstly", "afterwards", "so", "just", "step", "last",
                         "second", "third", "to", "begin", "start", "with", "by", "followed", "okay", "ok"})
 
 
+#: The past and -ing forms of the tool verbs ("the surface gets brushed", "hosing it down"; not "brushes", a plural).
+_TOOL_VERB_FORMS: dict[str, str] = {
+    "brushed": "brush", "brushing": "brush", "vacuumed": "vacuum", "vacuuming": "vacuum", "hoovered": "hoover",
+    "hoovering": "hoover", "mopped": "mop", "mopping": "mop", "hosed": "hose", "hosing": "hose", "blown": "blow",
+    "blowing": "blow"}
+
+
 @cache
 def step_keywords() -> dict[str, str]:
-    """Single-word step keywords (the lexicon's, but its nouns, and the tool verbs) -> their sub-goal."""
-    out = dict(TOOL_VERB_SUBGOAL)
+    """Single-word step keywords (the lexicon's, but its nouns, the tool verbs and their forms) -> their sub-goal."""
+    out = dict(TOOL_VERB_SUBGOAL) | {form: TOOL_VERB_SUBGOAL[verb] for form, verb in _TOOL_VERB_FORMS.items()}
     for sg in SUBGOALS:
         for expr in LEXICON.expressions("subgoal", sg):
             ws = words(expr)
