@@ -160,3 +160,18 @@ def test_a_tool_verbs_forms_and_the_get_passive_name_the_step(planner, text: str
 ])
 def test_a_verbless_list_of_tools_and_things_names_its_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a step said to happen later with a subject of its own is the board's later use, no step now
+    ("Drill the center, so a part can be fixed there later.", (D,)),
+    ("Drill the center. The screw goes in later.", (D,)),
+    ("Drill the center, then clean it later.", (D, C)),  # an imperative: later in the sequence
+])
+def test_a_later_use_of_the_board_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_a_cut_off_before_and_a_tool_of_another_step_orders_the_step_before_it(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "screw in the center. drill first i guess. the, the drill first. oh and its dirty, so clean before the drill"
+    assert planner.plan(text, WORLD).subgoals == (C, D, I)

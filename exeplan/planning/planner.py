@@ -311,6 +311,10 @@ def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
     if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
             and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
         return "chit-chat (past tense)"
+    # "so a part can be fixed there later", "the dirt would get into any screw that goes in later": the board's use
+    # at another time, said of something else than the robot, is no step now
+    if not asked and _a_later_use(toks, label):
+        return "a later use of the board"
     # "because the screw that goes in later has to line up", "so that nothing gets into the hole": a reason or a
     # purpose with a subject of its own (not "so clean it", "so it can be drilled") asks for no step.
     if not asked and _gives_a_reason(root, toks, label):
@@ -397,6 +401,20 @@ _ASKING = frozenset({"make", "need", "want", "require", "get", "put", "create", 
 _REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz"})
 #: Subjects that are the robot addressed: "so you can drill it" asks for the step.
 _ROBOT_SUBJECTS = frozenset({"you", "u", "ya", "we"}) | _ADDRESSEE
+
+
+def _a_later_use(toks: Sequence[Any], label: str) -> bool:
+    """Whether the clause says its step happens later with a subject of its own ("so a part can be fixed there
+    later", "any screw that goes in later"; not the imperative "clean it later")."""
+    for x in toks:
+        if x.text.lower() not in ("later", "eventually") or x.dep != "advmod":
+            continue
+        verb = toks[x.head]
+        subjects = [c for c in toks if c.head == verb.i and c.i != verb.i and c.dep in ("nsubj", "nsubjpass")]
+        if subjects and (_names_step(verb, label) or any(_names_step(c, label) for c in subjects)
+                         or (verb.dep == "relcl" and _names_step(toks[verb.head], label))):
+            return True  # (the step's thing as the subject: "the screw goes in later")
+    return False
 
 
 def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
@@ -858,9 +876,13 @@ def _with_postposed_cues(texts: list[str], labels: list[str], sentences: list[in
     out: tuple[list[str], list[str], list[int], list[bool]] = ([], [], [], [])
     for text, label, sentence, neg in zip(texts, labels, sentences, negated, strict=True):
         ws = words(text)
+        # (a tool or spot it states is the step's; but a tool of another step stands for that step: "so clean |
+        # before the drill")
+        tool_steps = {sg for m in LEXICON.find("tool", ws) for sg in SUBGOALS if m.value in TOOLS_FOR[sg]}
         postposed = (label == OTHER and out[0] and out[1][-1] in SUBGOALS and not out[3][-1]
                      and out[2][-1] == sentence and 1 < len(ws) <= 5 and cue_of(text) in ("before", "after")
-                     and bool(LEXICON.find("subgoal", ws)) and not states_mes(text))  # (its tool or spot is the step's)
+                     and bool(LEXICON.find("subgoal", ws))
+                     and (not states_mes(text) or (bool(tool_steps) and out[1][-1] not in tool_steps)))
         if postposed:
             out[0][-1] = f"{out[0][-1]} {text}"
             continue
