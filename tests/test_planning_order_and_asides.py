@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import keyword_planner
 
-from exeplan.planning.disambiguation import cue_of, order_cues
+from exeplan.planning.disambiguation import cue_of, order_cues, split_clause
 from exeplan.planning.normaliser import planner_normaliser
 
 C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
@@ -175,3 +175,49 @@ def test_a_later_use_of_the_board_is_no_step(planner, text: str, subgoals: tuple
 def test_a_cut_off_before_and_a_tool_of_another_step_orders_the_step_before_it(planner) -> None:  # type: ignore[no-untyped-def]
     text = "screw in the center. drill first i guess. the, the drill first. oh and its dirty, so clean before the drill"
     assert planner.plan(text, WORLD).subgoals == (C, D, I)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a consequence ("otherwise ...", "that way ...") names no step (scratch13, goal describers)
+    ("The center is dirty, so clean it first, then drill, otherwise the bit just grinds the dirt into the surface.",
+     (C, D)),
+    ("The center is pretty dirty, so a wipe with the cloth before drilling, that way the hole comes out clean and in "
+     "the right place.", (C, D)),
+    ("Drill the center, otherwise clean it.", (D, C)),  # an imperative after "otherwise" is still asked for
+])
+def test_a_consequence_names_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a spot that has (has, 's got) the step's effect is described, not asked for; one that lacks it or gets it is
+    ("sweep the bottom right. bottom right, not the center, the center's got the hole. just sweep bottom right",
+     (C,)),
+    ("the center has a hole already, put a screw in it", (I,)),
+    ("the center should have a hole", (D,)),  # a wish
+])
+def test_what_a_spot_has_is_described_not_asked_for(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_a_spot_left_alone_gives_no_step_its_spot(planner) -> None:  # type: ignore[no-untyped-def]
+    text = ("drill bottom right. bottom right is dirty, sweep it first. upper right is dirty too but leave it. sweep, "
+            "then drill")
+    plan = planner.plan(text, WORLD)
+    assert plan.subgoals == (C, D)
+    assert {v for _, kind, v in plan.mentioned_mes if kind == "loc"} == {"bottom-right"}
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    # no cut inside a spot's name, nor before "first" and a reason
+    ("Use the rag on the upper right first since its dirty, then drill there.",
+     ["Use the rag on the upper right first since its dirty", "then drill there."]),
+    ("Install a screw, first drill a hole", ["Install a screw", "first drill a hole"]),
+])
+def test_no_cut_inside_a_spot_name_or_before_first_and_a_reason(text: str, parts: list) -> None:
+    assert split_clause(text) == parts
+
+
+def test_in_between_anywhere_but_before_a_thing() -> None:
+    assert "in-between" in order_cues("Maybe a brush in between to clear the chips.")
+    assert "in-between" not in order_cues("wipe in between both spots")

@@ -570,7 +570,8 @@ _SO_IS_A_DEGREE_AFTER = ("is", "are", "was", "were", "be", "been", "'s", "look",
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
                     # "broom it first, then drill", "air hose it first then drill": "first" ends the clause before
-                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b))"
+                    # (and so does "first" before a reason or a tool: "use the rag first since it's dirty")
+                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b|since\b|because\b|cause\b|with\b|as\b))"
                     r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
@@ -603,6 +604,10 @@ _LEADING_SUB = re.compile(_LEAD + r"(?:before|after|prior to|once|when|whenever|
                           r"[^,]*,", re.IGNORECASE)
 
 
+#: The words a spot's name puts before "right" ("upper right first": no cut before "right first").
+_SPOT_SIDES = (["upper"], ["lower"], ["bottom"], ["top"])
+
+
 def split_clause(text: str) -> list[str]:
     """Candidate cuts of a clause that may hold two steps: after a leading subordinate clause
     ("Prior to fixing a screw, cut a round hole") and before a connective that opens another step
@@ -631,6 +636,8 @@ def split_clause(text: str) -> list[str]:
     # "Here is what you need to do: drill a hole" (not the list marker of "Step 1: ...").
     cuts.update(m.end() for m in _COLON.finditer(text) if len(words(text[:m.start()])) >= 3 and m.end() < len(text))
     cuts.update(m.end() for m in _SEMICOLON.finditer(text) if m.start() > 0 and m.end() < len(text))
+    # (not inside a spot's name: "the upper | right first" is "the upper right, first")
+    cuts = {c for c in cuts if not (words(text[c:])[:1] == ["right"] and words(text[:c])[-1:] in _SPOT_SIDES)}
     if not cuts:
         return [text]
     parts, last = [], 0
@@ -1024,7 +1031,7 @@ def spot_context(text: str) -> str | None:
 
 
 #: Words of a spot left alone or for later: its clause gives no step its spot.
-_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow"})
+_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow", "leave"})  # "... too but leave it"
 
 
 #: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").

@@ -298,6 +298,8 @@ def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
         return "a recollection of earlier work"
     # "I will need you to drill" asks for a step: "you" as a subject or object keeps it.
     asked = any(x.text.lower() == "you" and x.dep in ("nsubj", "dobj", "nsubjpass") for x in toks)
+    if not asked and _states_what_a_spot_has(root, kids, label, toks):
+        return "a statement of what a spot has"
     other_time = any(x.text.lower() in _OTHER_TIME for x in toks)
     if aux & _FUTURE and not asked and ("i" in subj_words or ("we" in subj_words and other_time)):
         return "chit-chat (first person, future)"
@@ -398,9 +400,31 @@ def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Se
 #: Verbs that ask for a thing: "no hole yet, so make one first", "it will need one".
 _ASKING = frozenset({"make", "need", "want", "require", "get", "put", "create", "give", "add"})
 #: Conjunctions that open a reason: "because the screw that goes in later has to line up".
-_REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz"})
+_REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz", "otherwise"})  # (or else: a consequence)
 #: Subjects that are the robot addressed: "so you can drill it" asks for the step.
 _ROBOT_SUBJECTS = frozenset({"you", "u", "ya", "we"}) | _ADDRESSEE
+
+
+#: What a spot has that is a step's effect, by sub-goal ("the center's got the hole", "it has a screw").
+_EFFECT_NOUNS = {DRILL: frozenset({"hole", "holes"}), INSTALL: frozenset({"screw", "screws"})}
+
+
+def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Sequence[Any]) -> bool:
+    """Whether the clause says a spot has the step's effect already ("the center's got the hole", "the center has
+    a hole already"): have / got in the present or past, no modal ("should have a hole" is a wish), the effect as
+    its object and a spot or a pronoun as its subject."""
+    # (a spot that "gets a screw" is to get one: only "has" and "got" say it has one)
+    if label not in _EFFECT_NOUNS or root.tag not in ("VBZ", "VBD", "VBN") or not (
+            root.lemma.lower() == "have" or root.text.lower() == "got"):
+        return False
+    if any(x.tag == "MD" or x.dep == "neg" for x in kids):
+        return False
+    subject = [x for x in kids if x.dep == "nsubj"]
+    # (not "it has no hole": what a spot lacks may ask for the step)
+    has = any(x.dep == "dobj" and x.text.lower() in _EFFECT_NOUNS[label] and not any(
+        c.head == x.i and c.text.lower() in ("no", "any") for c in toks) for x in kids)
+    return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or bool(
+        LEXICON.find("spot", [x.text.lower()])) for x in subject)
 
 
 def _a_later_use(toks: Sequence[Any], label: str) -> bool:
@@ -437,7 +461,10 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
         for x in kids)
     purpose = "so" in marks and (any(x.text.lower() == "that" and x.dep == "mark" for x in kids) or (
         plain and not modal and not step_subject and root.lemma.lower() not in ("have", "need", "be")))
-    if not (marks & _REASON_MARKS or purpose):
+    # "that way the hole comes out clean": a consequence, said like a purpose
+    that_way = any(x.lemma.lower() == "way" and x.dep == "npadvmod" and any(
+        c.head == x.i and c.text.lower() in ("that", "this") for c in toks) for x in kids)
+    if not (marks & _REASON_MARKS or purpose or (that_way and plain and not modal)):
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
     if not subject or any(x.text.lower() in _ROBOT_SUBJECTS or LEXICON.find("tool", [x.text.lower()])
