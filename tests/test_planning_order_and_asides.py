@@ -221,3 +221,16 @@ def test_no_cut_inside_a_spot_name_or_before_first_and_a_reason(text: str, parts
 def test_in_between_anywhere_but_before_a_thing() -> None:
     assert "in-between" in order_cues("Maybe a brush in between to clear the chips.")
     assert "in-between" not in order_cues("wipe in between both spots")
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a take-back of a subordinate clause takes its main clause back too; a waiver without an object reaches no
+    # step of the sentence before it; "before" + an imperative is beforehand; "upright" where a spot goes
+    ("drill upper right. then drill. clean up after drilling? no leave that for later, just the drilling", (D,)),
+    ("screw in the bottom right hole. before, put away tools that not needed", (I,)),
+    ("pls drill the upright corner but before give it a clean with brsh, it is dirty like a pig", (C, D)),
+    ("drilling the uperight pls", (D,)),
+    ("keep the drill upright and drill the center", (D,)),
+])
+def test_subordinate_take_backs_beforehand_and_merged_spot_names(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -151,17 +151,26 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     in its clause, else the nearest step clause before; in a subordinate clause, its main clause's step too ("maybe
     clean again | after drilling but skip that"). None when it has an object ("never mind the dust", "don't
     bother with the bottom right"): more than a few words of the waiver follow it in its clause."""
-    from exeplan.planning.disambiguation import cue_of
-
     if not set(toks[end:]) <= _AFTER_A_WAIVER:
         return []  # "dont bother with the bottom right", "never mind the dust": it waives what it names
     if labels[j] in SUBGOALS and any(at < start and sub == labels[j] for at, sub in _subgoals_at(toks)):
-        main = j - 1 if j > 0 and sentences[j - 1] == sentences[j] and labels[j - 1] in SUBGOALS else None
-        return [j] + ([main] if main is not None and cue_of(texts[j]) in ("before", "after") else [])
-    # (the nearest step named before, even one already taken back: "i was gonna say clean it first but it looks
-    # clean so skip that" waives the clean the hypothetical took back, not the drill before it)
+        return _with_main_clause(j, texts, labels, sentences)
+    # (the nearest step named before in its sentence, even one already taken back: "i was gonna say clean it first
+    # but it looks clean so skip that" waives the clean the hypothetical took back, not the drill before it; not a
+    # step of the sentence before: "screw it in. before, put away tools that not needed")
     before = _step_before(j - 1, labels, sentences, [False] * len(out), anchor=j) if j > 0 else None
-    return [] if before is None or out[before] else [before]
+    if before is None or out[before] or sentences[before] != sentences[j]:
+        return []
+    return [before]
+
+
+def _with_main_clause(k: int, texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[int]:
+    """Clause ``k`` and, when it is a subordinate clause ("after drilling?"), the step clause right before it in its
+    sentence, its main clause ("clean up | after drilling? no leave that for later": the clean is taken back)."""
+    from exeplan.planning.disambiguation import cue_of
+
+    main = k - 1 if k > 0 and sentences[k - 1] == sentences[k] and labels[k - 1] in SUBGOALS else None
+    return [k] + ([main] if main is not None and cue_of(texts[k]) in ("before", "after") else [])
 
 
 def _introduced(j: int, end: int, toks: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> int | None:
@@ -269,7 +278,8 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
                 if named is not None:
                     out[named] = True
             elif (not rest and pattern.get("alone")) or _cancels(labels[i], rest):
-                out[i] = True
+                for k in _with_main_clause(i, texts, labels, sentences):
+                    out[k] = True
                 if j != i and labels[j] == labels[i] and (_put_off_at_once(rest) or _restricted_later(labels[i], rest)):
                     out[j] = True  # "then clean it, actually later, do the cleaning later": the repeat is put off too
     return out
