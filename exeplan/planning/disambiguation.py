@@ -900,8 +900,8 @@ def _with_conjuncts(order: list[Event], k: int) -> int:
 
 
 def _rule2_in_between(order: list[Event]) -> list[Event]:
-    """Rule 2b: an "in between" step goes between the last two steps said before it, in the order they are done
-    ("Install a screw after you drill the hole. In between wipe the chips away": drill, wipe, install)."""
+    """Rule 2 (in between): an "in between" step goes between the last two steps said before it, in the order they
+    are done ("Install a screw after you drill the hole. In between wipe the chips away": drill, wipe, install)."""
     for ev in [e for e in order if "in-between" in order_cues(_norm(e.texts[0]))]:
         said_before = [j for j, e in enumerate(order) if e.position < ev.position]
         if len(said_before) < 2:

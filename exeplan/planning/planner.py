@@ -972,8 +972,6 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str], n
             for text, lab in zip(texts, labels, strict=True)]
 
 
-
-
 def _says_no_order(text: str) -> bool:
     """Whether a mention names its step by a keyword and says nothing of when it is done or that it is another one:
     no "again", no sequence word or order cue, no debris (a clean of the chips is the one after the drilling). Such a

@@ -16,6 +16,9 @@ reported:
    A later mention that says it is another one ("wipe it again", "twice") is a step of its own. A mention done
    later undoes nothing where it was said: "clean it first, then drill. Clean, then drill" is one clean and
    one drill (the first drill is the second's, so nothing parts the two cleans).
+2b. A mention in a later sentence that says nothing of when it is done restates the step of its sub-goal said
+   in a sequence before it, even across what undoes it, when that was said in the same sentence as the step: "So
+   clean, then drill, then screw. Clean it with the brush" is one clean, with the brush.
 3. A drill where the world already has a hole, or an install where it already has a screw, cannot be a step
    (their effects cannot be undone): the text describes the board or states a condition the world has met.
    A clean of a clean spot is kept: people ask for one "anyway".
@@ -23,9 +26,6 @@ reported:
    already clean": :mod:`exeplan.planning.conditions`) is a step only when the board the writer sees (the
    world the sensor reported) needs it; otherwise it describes the board (what it states goes to the next
    step). A check after the steps that meet it ("clean it, then confirm it is clean") is a repeat (rule 2).
-2b. A mention in a later sentence that says nothing of when it is done restates the step of its sub-goal said
-   in a sequence before it, even across what undoes it, when that was said in the same sentence as the step: "So
-   clean, then drill, then screw. Clean it with the brush" is one clean, with the brush.
 4. An install put before a drill at the same spot runs after that drill, whatever the cues said: it needs
    the hole, and no drill goes where a screw is ("put a screw in the centre, oh, and drill the hole there").
 
