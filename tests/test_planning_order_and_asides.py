@@ -234,3 +234,18 @@ def test_in_between_anywhere_but_before_a_thing() -> None:
 ])
 def test_subordinate_take_backs_beforehand_and_merged_spot_names(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch14 (ramblers): a step asked as a question and then waived, "no" before a step's -ing form, the debris
+    # left where it is
+    ("install a screw at the center. drill a hole first, then install the screw. then clean up? eh, skip that.",
+     (D, I)),
+    ("drill the center, then put the screw in, then clean, no, cleaning can wait, just drill and screw.", (D, I)),
+    ("Drill the center. drill a hole in the middle spot, and I was gonna say clean up after but never mind, leave "
+     "the chips for now", (D,)),
+    ("drill the center and leave the brush on the rack, clean the chips after", (D, C)),  # a tool left: no waiver
+    ("clean the spot, no drilling needed", (C,)),
+])
+def test_a_question_waived_no_before_an_ing_form_and_debris_left(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -302,6 +302,9 @@ def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     # (it may start a little further back, since it must end at the keyword: "don't worry about the dirt")
     if any(kind == "omission" and max(floor, start - 6) <= s and e == start for kind, s, e, _, _ in spans):
         return True
+    # "leave the chips for now": debris left where it is is no clean
+    if any(kind == "left debris" and s <= start < e for kind, s, e, _, _ in spans):
+        return True
     # "no drilling or screws": a "no" right before a step's -ing form (not before a thing: "no dust remains"), and
     # the keyword joined to it
     if any(kind == "negated gerund" and ((e == end and s == start - 1 and s >= floor)

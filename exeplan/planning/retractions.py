@@ -157,9 +157,10 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
         return _with_main_clause(j, texts, labels, sentences)
     # (the nearest step named before in its sentence, even one already taken back: "i was gonna say clean it first
     # but it looks clean so skip that" waives the clean the hypothetical took back, not the drill before it; not a
-    # step of the sentence before: "screw it in. before, put away tools that not needed")
+    # step of the sentence before, "screw it in. before, put away tools that not needed", unless it was asked as a
+    # question: "then clean up? eh, skip that")
     before = _step_before(j - 1, labels, sentences, [False] * len(out), anchor=j) if j > 0 else None
-    if before is None or out[before] or sentences[before] != sentences[j]:
+    if before is None or out[before] or (sentences[before] != sentences[j] and not texts[before].rstrip().endswith("?")):
         return []
     return [before]
 
