@@ -160,7 +160,8 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     # step of the sentence before, "screw it in. before, put away tools that not needed", unless it was asked as a
     # question: "then clean up? eh, skip that")
     before = _step_before(j - 1, labels, sentences, [False] * len(out), anchor=j) if j > 0 else None
-    if before is None or out[before] or (sentences[before] != sentences[j] and not texts[before].rstrip().endswith("?")):
+    asked = texts[before].rstrip().endswith("?") if before is not None else False
+    if before is None or out[before] or (sentences[before] != sentences[j] and not asked):
         return []
     return [before]
 
