@@ -249,3 +249,20 @@ def test_subordinate_take_backs_beforehand_and_merged_spot_names(planner, text: 
 ])
 def test_a_question_waived_no_before_an_ing_form_and_debris_left(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def _tools(plan) -> set[str]:  # type: ignore[no-untyped-def]
+    return {v for _, kind, v in plan.mentioned_mes if kind == "tool"}
+
+
+@pytest.mark.parametrize(("text", "tool"), [
+    # a tool said missing again, the conjunct of a missing tool, a tool named only in a hypothetical: not the tool
+    ("clean bottom right with the cloth, oh no cloth there. use the rag then.", "rag"),
+    ("The bottom right spot being clean is the whole point. No broom or brush on the rack today, so the sweeper is "
+     "the obvious choice.", "sweeper"),
+    ("upper right needs cleaning. I was going to say brush but. air hose it.", "air hose"),
+    ("clean it first, wanted to say air hose but there's none so use the brush.", "brush"),
+    ("clean the center with the brush, no, the broom", "broom"),  # a repair names the tool meant
+])
+def test_a_missing_or_supposed_tool_is_not_the_steps_tool(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
+    assert _tools(planner.plan(text, WORLD)) == {tool}

@@ -79,15 +79,32 @@ _CONDITIONAL = re.compile(r"\b(?:if|only when|only if|make sure|ensure|check tha
 
 def _said_absent_anywhere(tools: Sequence[Mention], toks: Sequence[str]) -> frozenset[str]:
     """The tools an instruction says are not there, anywhere in it ("wipe it with the cloth-- no the cloth's gone,
-    uh, use the rag", "no brush on the rack"): no step's tool. A "no" counts right before the tool and not just
+    uh, use the rag", "no brush on the rack", "No broom or brush on the rack"), or names only in a hypothetical
+    ("I was going to say brush but. air hose it"): no step's tool. A "no" counts right before the tool and not just
     after another tool ("grab the brush and... actually no, the cloth", "with the brush, no, the broom": repairs
-    that mean the tool), and nothing under a condition counts ("unless the broom is not there")."""
+    that mean the tool; "with the cloth, oh no cloth there" says the same tool is missing), and nothing under a
+    condition counts ("unless the broom is not there")."""
     def no_right_before(m: Mention) -> bool:
         return m.start > 0 and toks[m.start - 1] in ABSENT_BEFORE and not any(
-            0 <= m.start - o.end <= 3 for o in tools if o is not m)
+            0 <= m.start - o.end <= 3 for o in tools if o is not m and o.value != m.value)
 
-    return frozenset(m.value for m in tools if (said_absent(m, toks, repaired=True) or no_right_before(m))
-                     and not conditional(" ".join(toks[max(0, m.start - 3):m.start])))
+    absent = [m for m in tools if (said_absent(m, toks, repaired=True) or no_right_before(m))
+              and not conditional(" ".join(toks[max(0, m.start - 3):m.start]))]
+    # "no broom or brush": the conjunct of a tool said absent by its "no"
+    absent += [m for m in tools if m.start > 1 and toks[m.start - 1] in ("or", "nor", "and") and any(
+        o.end == m.start - 1 and no_right_before(o) for o in tools)]
+    return frozenset(m.value for m in absent) | _only_supposed(tools, toks)
+
+
+def _only_supposed(tools: Sequence[Mention], toks: Sequence[str]) -> frozenset[str]:
+    """The tools named only in a hypothetical right before a "but" ("I was going to say brush but", "id say brush
+    but no brush there", "wanted to say air hose but there's none"): the writer did not ask for them."""
+    from exeplan.planning.retractions import RETRACTIONS
+
+    frames = [end for p, _, end in RETRACTIONS.spans(" ".join(toks)) if p["kind"] == "hypothetical"]
+    return frozenset(m.value for m in tools for end in frames
+                     if m.start - end <= 1 and "but" in toks[m.end:m.end + 3] and all(
+                         o.value == m.value for o in tools if o.start < m.start and o.end > end))
 
 @dataclass(frozen=True, slots=True)
 class StatedStep:
