@@ -266,3 +266,20 @@ def _tools(plan) -> set[str]:  # type: ignore[no-untyped-def]
 ])
 def test_a_missing_or_supposed_tool_is_not_the_steps_tool(planner, text: str, tool: str) -> None:  # type: ignore[no-untyped-def]
     assert _tools(planner.plan(text, WORLD)) == {tool}
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch15: "nothing needs cleaning", debris a spot is full of, "wouldnt hurt", a tool over it afterwards,
+    # "hit it with" a tool, "get it clean"
+    ("Put a screw in the center. Nothing needs cleaning there, just the screwdriver, slowly.", (I,)),
+    ("Drill the center, something needs cleaning there too", (D, C)),
+    ("drill at bottom right, but first do cleaning there, is full of dust", (C, D)),
+    ("The center looks fine already to me but a quick once-over with the rag wouldnt hurt.", (C,)),
+    ("A hole in the center of the board, thats the goal. The drill, and afterwards the air hose over it so the "
+     "center is free of chips.", (D, C)),
+    ("ctr dirty, hit it w the brush", (C,)),
+    ("Drill the center. The air hose should get it clean after.", (D, C)),
+])
+def test_nothing_needs_full_of_dust_and_light_verbs_with_a_tool(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

@@ -378,13 +378,21 @@ _STATE_LINKS = frozenset({"is", "s", "its", "are", "was", "were", "looks", "look
                           "still", "stays", "been", "quite", "pretty", "very", "fairly", "totally"})
 
 
+#: Words that make the debris after them a statement of the board ("full of dust", "covered in chips").
+_COVERED = frozenset({"full", "covered", "coated", "caked", "thick", "plastered"})
+
+
 def states_the_board(toks: Sequence[str], k: int) -> bool:
-    """Whether the keyword at ``toks[k]`` is an adjective that states the board ("its clean", "is clean") rather
-    than a step ("clean it").
+    """Whether the keyword at ``toks[k]`` is an adjective that states the board ("its clean", "is clean") or the
+    debris a spot is covered in ("is full of dust", "covered in chips") rather than a step ("clean it").
 
     >>> states_the_board(["its", "clean", "so", "drill"], 1), states_the_board(["clean", "it"], 0)
     (True, False)
+    >>> states_the_board(["is", "full", "of", "dust"], 3), states_the_board(["wipe", "the", "dust"], 2)
+    (True, False)
     """
+    if k > 1 and toks[k - 1] in ("of", "in", "with") and toks[k - 2] in _COVERED:
+        return True
     return k > 0 and toks[k] == "clean" and toks[k - 1] in _STATE_LINKS
 
 
@@ -573,8 +581,8 @@ _SO_IS_A_DEGREE_AFTER = ("is", "are", "was", "were", "be", "been", "'s", "look",
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
                     # "broom it first, then drill", "air hose it first then drill": "first" ends the clause before
-                    # (and so does "first" before a reason or a tool: "use the rag first since it's dirty")
-                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b|since\b|because\b|cause\b|with\b|as\b))"
+                    # (and so does "first" before a reason, a purpose or a tool: "use the rag first since it's dirty")
+                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b|since\b|because\b|cause\b|with\b|as\b|so\b|to\b))"
                     r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
@@ -1033,8 +1041,9 @@ def spot_context(text: str) -> str | None:
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
 
 
-#: Words of a spot left alone or for later: its clause gives no step its spot.
-_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow", "leave"})  # "... too but leave it"
+#: Words of a spot left alone or for later ("... too but leave it", "can stay as it is"): its clause gives no step
+#: its spot.
+_LEFT_ALONE = frozenset({"alone", "later", "ignore", "untouched", "tomorrow", "leave", "stay", "stays"})
 
 
 #: Words that may stand beside a spot's name in a clause that is only the name ("bottom right again.").

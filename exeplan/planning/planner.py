@@ -421,7 +421,9 @@ def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Se
         return False
     subject = [x for x in kids if x.dep == "nsubj"]
     # (not "it has no hole": what a spot lacks may ask for the step)
-    has = any(x.dep == "dobj" and x.text.lower() in _EFFECT_NOUNS[label] and not any(
+    # ("center already has its hole": no install either, the hole is what it has)
+    effect = _EFFECT_NOUNS[label] | (_EFFECT_NOUNS[DRILL] if any(x.text.lower() == "already" for x in kids) else set())
+    has = any(x.dep == "dobj" and x.text.lower() in effect and not any(
         c.head == x.i and c.text.lower() in ("no", "any") for c in toks) for x in kids)
     return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or bool(
         LEXICON.find("spot", [x.text.lower()])) for x in subject)
