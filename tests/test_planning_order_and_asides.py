@@ -283,3 +283,26 @@ def test_a_missing_or_supposed_tool_is_not_the_steps_tool(planner, text: str, to
 def test_nothing_needs_full_of_dust_and_light_verbs_with_a_tool(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch16: a plain restatement of a drill in a later sentence is the drill said before (rule 2b), and a
+    # sentence that names a step only as an anchor ("after drilling") is no step of its own
+    ("After you drill the bottom right hole, sweep the dust away. Drill slowly.", (D, C)),
+    ("Drill the center, then put the screw in. Drill it slowly.", (D, I)),
+    ("drill it, then clean up after. drill then clean", (D, C)),  # a summary stays one of each
+    ("Drill a hole bottom right, and then clean up the chips with the air hose. With the air hose, after drilling.",
+     (D, C)),
+])
+def test_a_plain_restatement_and_an_anchor_sentence(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_same_as_another_spots_one_compares_it_is_not_the_place(planner) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {"center": {"dirty": False, "hole": True, "screw": True},
+                                "upper-right": {"dirty": False, "hole": False, "screw": False},
+                                "bottom-right": {"dirty": False, "hole": True, "screw": False}}}
+    plan = planner.plan("Same as the center one, put a screw into the hole at bottom right. Firmly please.", world)
+    assert ("InstallScrew", "loc", "bottom-right") in plan.mentioned_mes
+    plan = planner.plan("Same as the bottom right this morning: clean it", world)  # a heading names the place
+    assert ("CleanSpot", "loc", "bottom-right") in plan.mentioned_mes

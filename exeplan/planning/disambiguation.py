@@ -553,6 +553,24 @@ _EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:
                             r"(driller|drill|screwdriver)\b")
 
 
+def _only_an_anchor(text: str, label: str) -> bool:
+    """Whether a clause names its step only inside a temporal fragment ("With the air hose, after drilling."): every
+    sub-goal keyword of the clause is in an "after/before + gerund" fragment of its own sub-goal.
+
+    >>> _only_an_anchor("With the air hose, after drilling.", "DrillHole")
+    True
+    >>> _only_an_anchor("drill after wiping", "DrillHole")
+    False
+    """
+    t = _norm(text)
+    m = _EMBEDDED.search(t)
+    if m is None:
+        return False
+    inside = LEXICON.find("subgoal", words(m.group(0)))
+    outside = LEXICON.find("subgoal", words(t[:m.start()] + " " + t[m.end():]))
+    return bool(inside) and not outside and all(k.value == label for k in inside)
+
+
 def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     """``(cue, fragment, sub-goal)`` of a step named inside a clause by "after/before + gerund", if any.
 
@@ -754,6 +772,13 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
         ev = Event(label, (text,), sent[pos], pos)
         if is_negated(text, label) or (negated is not None and negated[pos]):
             dropped.append(ev)
+            continue
+        alone = not any(lab in SUBGOALS and sent[k] == sent[pos] for k, lab in enumerate(labels) if k != pos)
+        if alone and _only_an_anchor(text, label) and any(e.subgoal == label for e in events):
+            # "Drill a hole, and then clean up the chips with the air hose. With the air hose, after drilling": in a
+            # sentence of its own, the step named before as the anchor of another; what it states goes to the step
+            # it fits
+            extras.append((pos, text, sent[pos]))
             continue
         embedded = _embedded(text, label)
         if embedded is None:

@@ -216,9 +216,12 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
         return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
     manner = k >= 1 and toks[k - 1] in ("way", "manner")
+    # "Same as the center one, put a screw into the hole at bottom right": another spot's thing, the term
+    other_ones = k >= 1 and toks[k - 1] == "same" and toks[m.end:m.end + 1] == ["one"]
     # ("it has to line up with the one in the center", "matching the one at the upper right": an alignment)
     aligned = k >= 0 and (toks[k] in _ALIGNING or (toks[k] == "up" and k >= 1 and toks[k - 1] in _LINE))
-    return k >= 0 and (toks[k] in _COMPARING or aligned or (toks[k] == "as" and (bool(skipped & _DONE) or manner)))
+    return k >= 0 and (toks[k] in _COMPARING or aligned
+                       or (toks[k] == "as" and (bool(skipped & _DONE) or manner or other_ones)))
 
 
 #: Verbs that align one spot's work with another's: the other spot is the term, not the place.

@@ -158,8 +158,10 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
     # A mention repeated later is done there, so it undoes nothing where it was said: in "clean it, then drill.
     # Clean, then drill" the first drill is the second's, and the two cleans are one (the lasting steps first:
     # nothing undoes a drill or an install, so whether they repeat needs no other answer).
+    # (a mention that restates an earlier one, rule 2b, is that one: no repeat that moves it)
+    restated = _restatements(subgoals, spots, met, sentences, plain)
     moved = {i for i in range(len(subgoals)) if not _UNDONE_BY[subgoals[i]]
-             and _repeated_later(i, subgoals, spots, met, again, set())}
+             and _repeated_later(i, subgoals, spots, met, again, set(restated))}
     # Where a moved mention is said again in a later sentence: that repeat is the step already done, so it undoes
     # nothing said with the first mention ("drill it, then clean up after. drill then clean": one drill, one clean).
     done_at: dict[int, int] = {}
@@ -167,10 +169,11 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
         j = _repeat_of(i, subgoals, spots, met)
         if j is not None and sentences[j] > sentences[i]:
             done_at[j] = i
-    restated = _restatements(subgoals, spots, met, sentences, plain)
     for i, sg in enumerate(subgoals):
-        if restated.get(i) in kept:
-            kept[restated[i]].append(i)
+        if restated.get(i) in kept:  # (with what waits for it at its spot, as a kept step takes it)
+            took = [j for j in pending if spots[j] in (spots[i], None) and (j in described or subgoals[j] == sg)]
+            kept[restated[i]].extend([*took, i])
+            pending = [j for j in pending if j not in took]
             continue
         if met[i]:
             pending.append(i)
@@ -180,7 +183,7 @@ def keep(subgoals: Sequence[str], spots: Sequence[str | None], world: World,
         # bottom right. Then clean up the dust after. Drill, then clean.")
         said_with = {j for j, m in done_at.items()
                      if sentences is not None and m < i and sentences[m] <= sentences[i] < sentences[j]}
-        if _repeated_later(i, subgoals, spots, met, again, moved, said_with):
+        if _repeated_later(i, subgoals, spots, met, again, moved | set(restated), said_with):
             pending.append(i)
             continue
         spot = spots[i]
@@ -207,12 +210,15 @@ def _restatements(subgoals: Sequence[str], spots: Sequence[str | None], met: Seq
         return {}
     out: dict[int, int] = {}
     for j, sg in enumerate(subgoals):
-        if not plain[j] or not _UNDONE_BY[sg] or met[j]:
+        if not plain[j] or met[j]:
             continue
         i = next((i for i in range(j - 1, -1, -1) if subgoals[i] == sg and spots[i] == spots[j] and not met[i]), None)
         if i is None or sentences[i] >= sentences[j]:
             continue
-        between = [k for k in range(i + 1, j) if spots[k] == spots[j] and subgoals[k] in _UNDONE_BY[sg]]
+        # (what undid a clean between; any step between for a drill or an install, which nothing undoes: "After you
+        # drill the bottom right hole, sweep the dust away. Drill slowly." is one drill, before the sweep)
+        between = [k for k in range(i + 1, j) if spots[k] == spots[j]
+                   and (subgoals[k] in _UNDONE_BY[sg] or not _UNDONE_BY[sg])]
         if between and all(sentences[k] == sentences[i] for k in between):
             out[j] = i
     return out
