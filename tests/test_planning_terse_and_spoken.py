@@ -247,15 +247,12 @@ def test_a_step_after_a_named_step_comes_right_after_it(clauses: list, labels: l
 @pytest.mark.parametrize(("text", "subgoals"), [
     ("Drill the center. The drill shavings should be gone at the end too.", (D, C)),
     ("The center should be clean - it may look ok but a pass with the brush won't hurt, slowly.", (C,)),
-    ("I need a screw installed at the center. Spot should be cleaned and drilled before hand.", None),
+    # the cue of a bare conjunct is its pair's too: both beforehand
+    ("I need a screw installed at the center. Spot should be cleaned and drilled before hand.", (C, D, I)),
 ])
-def test_a_goal_describers_debris_concession_and_beforehand(planner, text: str, subgoals: tuple | None) -> None:  # type: ignore[no-untyped-def]
+def test_a_goal_describers_debris_concession_and_beforehand(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": False, "screw": False}}}
-    got = planner.plan(text, world).subgoals
-    if subgoals is None:  # the drill of the cut-off conjunct is found (its order is still the install's: issue 15)
-        assert D in got and I in got
-    else:
-        assert got == subgoals
+    assert planner.plan(text, world).subgoals == subgoals
 
 
 @pytest.mark.parametrize(("text", "spot"), [

@@ -892,18 +892,37 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
             # Before the step *mentioned* just before it, wherever an earlier cue has put that one ("Install the
             # screw. Before that you have to drill, but first clean": clean, drill, install).
             cur = order.pop(i)
-            just_before = max(e.position for e in order if e.position < cur.position)
+            # ("Spot should be cleaned | and drilled before hand": the cue of a bare conjunct is its pair's too)
+            pair = [order.pop(i - 1)] if _shares_the_cue(order[i - 1], cur) else []
+            i -= len(pair)
+            first = pair[0] if pair else cur
+            just_before = max((e.position for e in order if e.position < first.position), default=None)
+            if just_before is None:  # nothing said before the pair: it stays
+                order[i:i] = [*pair, cur]
+                i += len(pair) + 1
+                continue
             k = min(i - 1, min(j for j, e in enumerate(order) if e.position == just_before))
-            order.insert(k, cur)
-            said = order[k + 1].sentence
-            while (order[k].position in opens and k > 0 and order[k - 1].sentence == said
+            order[k:k] = [*pair, cur]
+            said = order[k + len(pair) + 1].sentence
+            while (not pair and order[k].position in opens and k > 0 and order[k - 1].sentence == said
                    and order[k - 1].position < order[k].position and order[k].sentence == said + 1):
                 order[k - 1], order[k] = order[k], order[k - 1]
                 k -= 1
             if cue_of(cur.texts[0]) == "before-that":
-                i += _with_conjuncts(order, k)
+                i += _with_conjuncts(order, k + len(pair))
+            i += len(pair)
         i += 1
     return order, after_a_step
+
+
+def _shares_the_cue(prev: Event, cur: Event) -> bool:
+    """Whether the step said right before a "before that" clause that opens with "and" or a bare participle (the
+    parser may cut the "and" off) is its conjunct, with no cue of its own ("Spot should be cleaned | and drilled
+    before hand": both beforehand)."""
+    first = words(_norm(cur.texts[0]))[:1]
+    bare = first == ["and"] or (bool(first) and first[0].endswith("ed") and bool(LEXICON.find("subgoal", first)))
+    return (bare and prev.sentence == cur.sentence and prev.position == cur.position - 1
+            and cue_of(prev.texts[0]) is None and not order_cues(_norm(prev.texts[0])))
 
 
 #: Words that put a clause's step in a sequence ("then screwdriver", "so driller first", "clean it later").
