@@ -306,3 +306,10 @@ def test_same_as_another_spots_one_compares_it_is_not_the_place(planner) -> None
     assert ("InstallScrew", "loc", "bottom-right") in plan.mentioned_mes
     plan = planner.plan("Same as the bottom right this morning: clean it", world)  # a heading names the place
     assert ("CleanSpot", "loc", "bottom-right") in plan.mentioned_mes
+
+
+def test_what_im_after_is_a_wished_state(planner) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": True, "hole": True, "screw": False}}}
+    text = "what I'm after is the center spot looking spotless around its hole, since that's where the part seats."
+    assert planner.plan(text, world).subgoals == (C,)
+    assert planner.plan("what I'm after is a hole in the center", world).subgoals != (C,)
