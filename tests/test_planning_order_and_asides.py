@@ -313,3 +313,16 @@ def test_what_im_after_is_a_wished_state(planner) -> None:  # type: ignore[no-un
     text = "what I'm after is the center spot looking spotless around its hole, since that's where the part seats."
     assert planner.plan(text, world).subgoals == (C,)
     assert planner.plan("what I'm after is a hole in the center", world).subgoals != (C,)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch18: a spot that has dirt on it is described (the clean after the screw is no step); a tool as an
+    # adjective is still content ("so sweeper first"); "take off with" a tool; a heading, then "clean with"
+    ("botom right have dirt on it. first clean with the rag and then screw inside of the hole", (C, I)),
+    ("the center has dust on it, wipe it", (C,)),
+    ("upper right has dirt, take off with brush and then drill the hole", (C, D)),
+    ("center hole. The spot is dirty so sweeper first, then the driller, precisely.", (C, D)),
+    ("bottom right: clean with rag, drill a hole, then put the screw.", (C, D, I)),
+])
+def test_a_spot_that_has_dirt_and_tools_standing_for_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -406,17 +406,22 @@ _ROBOT_SUBJECTS = frozenset({"you", "u", "ya", "we"}) | _ADDRESSEE
 
 
 #: What a spot has that is a step's effect, by sub-goal ("the center's got the hole", "it has a screw").
-_EFFECT_NOUNS = {DRILL: frozenset({"hole", "holes"}), INSTALL: frozenset({"screw", "screws"})}
+_EFFECT_NOUNS = {DRILL: frozenset({"hole", "holes"}), INSTALL: frozenset({"screw", "screws"}),
+                 CLEAN: frozenset({"dirt", "dust", "debris", "chips", "shavings", "grime", "mess", "crap", "gunk"})}
 
 
 def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Sequence[Any]) -> bool:
     """Whether the clause says a spot has the step's effect already ("the center's got the hole", "the center has
-    a hole already"): have / got in the present or past, no modal ("should have a hole" is a wish), the effect as
-    its object and a spot or a pronoun as its subject."""
+    a hole already", "botom right have dirt on it": what the clean is for): have / got in the present or past, no
+    modal ("should have a hole" is a wish), the effect (or the debris) as its object, a spot or a pronoun as its
+    subject, and no verb of the step beside it ("the center has dust, wipe it")."""
     # (a spot that "gets a screw" is to get one: only "has" and "got" say it has one)
-    if label not in _EFFECT_NOUNS or root.tag not in ("VBZ", "VBD", "VBN") or not (
+    if label not in _EFFECT_NOUNS or root.tag not in ("VBZ", "VBD", "VBN", "VBP") or not (
             root.lemma.lower() == "have" or root.text.lower() == "got"):
         return False
+    if any(t.i != root.i and t.tag.startswith("VB") and _names_step(t, label) for t in toks) or any(
+            x.dep in ("conj", "parataxis", "xcomp", "ccomp", "advcl") for x in kids):
+        return False  # (a clause with more than the statement: "upper right has dirt, take off with brush")
     if any(x.tag == "MD" or x.dep == "neg" for x in kids):
         return False
     subject = [x for x in kids if x.dep == "nsubj"]
@@ -425,8 +430,9 @@ def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Se
     effect = _EFFECT_NOUNS[label] | (_EFFECT_NOUNS[DRILL] if any(x.text.lower() == "already" for x in kids) else set())
     has = any(x.dep == "dobj" and x.text.lower() in effect and not any(
         c.head == x.i and c.text.lower() in ("no", "any") for c in toks) for x in kids)
-    return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or bool(
-        LEXICON.find("spot", [x.text.lower()])) for x in subject)
+    spot_before = bool(LEXICON.find("spot", [t.text.lower() for t in toks if t.i < root.i]))  # "bottom right have"
+    return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or spot_before
+                                         for x in subject)
 
 
 def _a_later_use(toks: Sequence[Any], label: str) -> bool:
@@ -996,7 +1002,8 @@ def _has_content(text: str, units: Sequence[Any]) -> bool:
     elliptical = _elliptical_verb(text)
     return not toks or (elliptical is not None and elliptical not in _LIGHT_VERBS) or any(
         t.tag.startswith("NN") or (t.tag.startswith("VB") and t.lemma.lower() not in _LIGHT_VERBS)
-        or t.text.lower() in step_keywords() for t in toks)  # "Clean." (the tagger: an adjective) names its step
+        or t.text.lower() in step_keywords() for t in toks) or bool(  # "Clean." (the tagger: an adjective)
+        LEXICON.find("tool", words(text)))  # "so sweeper first" (the tagger: "sweeper" an adjective)
 
 
 #: Words a bare conjunct may have beside its step word: "and drilled first", "and a hole too".
