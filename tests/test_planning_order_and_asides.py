@@ -326,3 +326,14 @@ def test_what_im_after_is_a_wished_state(planner) -> None:  # type: ignore[no-un
 ])
 def test_a_spot_that_has_dirt_and_tools_standing_for_steps(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a remark on what debris does names no clean; a hole that is "the whole point" is asked for
+    ("The center should end up with a clean hole in it. It's dirty, so clean it first, then drill - debris would "
+     "throw the bit off.", (C, D)),
+    ("Drill the center. The dust should be gone after.", (D, C)),  # asked for
+    ("A hole in the center, nice and precise, thats the whole point of this board.", (D,)),
+])
+def test_a_remark_on_debris_and_the_whole_point(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -313,6 +313,8 @@ def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
     if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
             and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
         return "chit-chat (past tense)"
+    if not asked and _remarks_on_debris(root, kids, label):
+        return "a remark about the debris"
     # "so a part can be fixed there later", "the dirt would get into any screw that goes in later": the board's use
     # at another time, said of something else than the robot, is no step now
     if not asked and _a_later_use(toks, label):
@@ -433,6 +435,23 @@ def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Se
     spot_before = bool(LEXICON.find("spot", [t.text.lower() for t in toks if t.i < root.i]))  # "bottom right have"
     return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or spot_before
                                          for x in subject)
+
+
+#: Verbs that say what state the debris is to be in ("the dust should be gone", "no chips left").
+_STATE_VERBS = frozenset({"be", "need", "want", "go", "remain", "stay", "get", "leave"})
+#: Auxiliaries that ask for what they say of the debris ("the dust should be gone", "the chips will be cleared").
+_ASKING_AUX = frozenset({"should", "must", "need", "needs", "has", "have", "ought", "will", "'ll", "shall", "got",
+                         "to"})
+
+
+def _remarks_on_debris(root: Any, kids: Sequence[Any], label: str) -> bool:
+    """Whether a clause remarks on what debris does or would do ("debris would throw the bit off", "chips left
+    behind look sloppy"): debris as its subject, a verb that is no step nor asks for one; not "the dust should be
+    gone" or "no chips left" (a wish)."""
+    if label != CLEAN or _names_step(root, CLEAN) or root.lemma.lower() in _STATE_VERBS:
+        return False
+    subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass") and x.lemma.lower() in _CLEAN_NOUNS]
+    return bool(subject) and not any(x.text.lower() in _ASKING_AUX for x in kids if x.dep in ("aux", "auxpass"))
 
 
 def _a_later_use(toks: Sequence[Any], label: str) -> bool:
