@@ -337,3 +337,24 @@ def test_a_spot_that_has_dirt_and_tools_standing_for_steps(planner, text: str, s
 ])
 def test_a_remark_on_debris_and_the_whole_point(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch19: "no, dont" takes back; "actually do the cleaning later" puts its own step off too; a tool that
+    # "would be nice"; "a hole first with the driller"
+    ("screw at the center. theres no hole so first drill it, then screw. and clean it after too, or no, dont clean, "
+     "just drill and screw", (D, I)),
+    ("ok drill a hole at the center. then clean up after with the brush. actually do the cleaning later, just drill "
+     "for now", (D,)),
+    ("The end result I'm after is a screw in the center hole. The spot is a bit dirty, a brush beforehand would be "
+     "nice.", (C, I)),
+    ("Center should have a screw, but theres no hole yet, so a hole first with the driller and then the screw goes "
+     "in.", (D, I)),
+])
+def test_take_backs_a_nice_tool_and_a_hole_first_with_a_tool(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_a_tool_one_does_not_bother_looking_for_is_refused(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "Upper right needs cleaning. dont bother looking for the rag, just use the cloth and do it precisely"
+    assert _tools(planner.plan(text, WORLD)) == {"cloth"}

@@ -946,8 +946,11 @@ def _with_conjuncts(order: list[Event], k: int) -> int:
         ws = words(text)
         while ws and ws[0] in ("and", "also", "please"):
             ws = ws[1:]
-        if (not ws or ws[0] not in _IMPERATIVES or (SEQUENCE_WORDS | {"again"}) & set(ws) or cue_of(text) is not None
-                or order_cues(text)):
+        # ("but first drill, and after drilling clean the chips off": a conjunct done right after the moved step)
+        anchored = (_EMBEDDED.match(" ".join(ws)) is not None and (_embedded(text, order[j].subgoal) or ("",))[-1]
+                    == cur.subgoal)
+        if not anchored and (not ws or ws[0] not in _IMPERATIVES or (SEQUENCE_WORDS | {"again"}) & set(ws)
+                             or cue_of(text) is not None or order_cues(text)):
             return moved
         conjunct = order.pop(j)
         order.insert(order.index(cur) + moved + 1, conjunct)
@@ -1048,7 +1051,8 @@ def said_absent(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool
 
 #: Words before a tool that refuse it ("don't bother with the brush", "instead of the broom", "not the rag").
 REFUSED_BEFORE = frozenset({"bother", "skip", "instead", "rather", "avoid", "not"})
-_DETERMINERS = frozenset({"the", "a", "an", "your", "that", "this", "with", "of", "than"})
+_DETERMINERS = frozenset({"the", "a", "an", "your", "that", "this", "with", "of", "than",
+                          "looking", "searching", "for"})  # "dont bother looking for the rag"
 
 
 def unusable(m: Mention, toks: Sequence[str], repaired: bool = False) -> bool:

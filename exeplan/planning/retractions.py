@@ -101,8 +101,11 @@ def _restricted_later(step: str, rest: Sequence[str]) -> bool:
                for p, _, end in RETRACTIONS.spans(" ".join(rest)))
 
 
-def _put_off_at_once(rest: Sequence[str]) -> bool:
-    """Whether the words after a take-back begin by putting the step off ("actually later, do the cleaning later")."""
+def _put_off_at_once(rest: Sequence[str], step: str | None = None) -> bool:
+    """Whether the words after a take-back begin by putting the step off ("actually later, do the cleaning later"), or
+    name ``step`` and then "later" ("actually do the cleaning later, just drill for now")."""
+    if step is not None and any(sub == step and "later" in rest[at + 1:at + 4] for at, sub in _subgoals_at(rest)):
+        return True
     return any(p.get("first_word") and start == 0 for p, start, _ in RETRACTIONS.spans(" ".join(rest)))
 
 
@@ -282,7 +285,8 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
             elif (not rest and pattern.get("alone")) or _cancels(labels[i], rest):
                 for k in _with_main_clause(i, texts, labels, sentences):
                     out[k] = True
-                if j != i and labels[j] == labels[i] and (_put_off_at_once(rest) or _restricted_later(labels[i], rest)):
+                if j != i and labels[j] == labels[i] and (_put_off_at_once(rest, labels[i])
+                                                          or _restricted_later(labels[i], rest)):
                     out[j] = True  # "then clean it, actually later, do the cleaning later": the repeat is put off too
     return out
 
