@@ -947,8 +947,8 @@ def _with_conjuncts(order: list[Event], k: int) -> int:
         while ws and ws[0] in ("and", "also", "please"):
             ws = ws[1:]
         # ("but first drill, and after drilling clean the chips off": a conjunct done right after the moved step)
-        anchored = (_EMBEDDED.match(" ".join(ws)) is not None and (_embedded(text, order[j].subgoal) or ("",))[-1]
-                    == cur.subgoal)
+        embedded = _embedded(text, order[j].subgoal) if _EMBEDDED.match(" ".join(ws)) else None
+        anchored = embedded is not None and embedded[2] == cur.subgoal
         if not anchored and (not ws or ws[0] not in _IMPERATIVES or (SEQUENCE_WORDS | {"again"}) & set(ws)
                              or cue_of(text) is not None or order_cues(text)):
             return moved
