@@ -358,3 +358,24 @@ def test_take_backs_a_nice_tool_and_a_hole_first_with_a_tool(planner, text: str,
 def test_a_tool_one_does_not_bother_looking_for_is_refused(planner) -> None:  # type: ignore[no-untyped-def]
     text = "Upper right needs cleaning. dont bother looking for the rag, just use the cloth and do it precisely"
     assert _tools(planner.plan(text, WORLD)) == {"cloth"}
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch20 (texting, speech): drl, b4, "spots clean", "blast" with a tool, "in stall", "up her right", "brume"
+    ("drl btm rt", (D,)),
+    ("UR needs clean b4 drill. air hose then drl. slow", (C, D)),
+    ("drill top rt. spots clean so just go", (D,)),
+    ("blast BR w air hose", (C,)),
+    ("in stall a screw in the middle one the sent her the hole is already drilled", (I,)),
+])
+def test_texting_and_speech_shorthand(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": False, "hole": True, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals
+
+
+def test_up_her_right_and_brume(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner_normaliser()("drill up her right then clean it with the brume") == (
+        "drill upper right then clean it with the broom")
+    plan = planner.plan("drill up her right then clean it with the brume", WORLD)
+    assert ("CleanSpot", "tool", "broom") in plan.mentioned_mes
+    assert planner_normaliser()("pick up her brush") == "pick up her brush"

@@ -37,7 +37,7 @@ _NOUN_KEYWORDS = frozenset({"hole", "dirt", "debris", "chips", "shavings"})
 #: Tool names that are also verbs of a step, and the step.
 TOOL_VERB_SUBGOAL: dict[str, str] = {"brush": "CleanSpot", "vacuum": "CleanSpot", "hoover": "CleanSpot",
                                      "blow": "CleanSpot", "sweep": "CleanSpot", "mop": "CleanSpot",
-                                     "broom": "CleanSpot", "hose": "CleanSpot",
+                                     "broom": "CleanSpot", "hose": "CleanSpot", "blast": "CleanSpot",
                                      "drill": "DrillHole", "screw": "InstallScrew"}
 #: The nouns the patterns without a step keyword start from ("a hole drilled", "the chips cleared away").
 _PATTERN_NOUNS = frozenset({"hole", "holes", "screw", "screws", "chips", "dust", "debris", "dirt", "shavings", "mess",
