@@ -175,6 +175,8 @@ class Normaliser:
 
 BREAKS = Path(__file__).resolve().parent / "patterns" / "breaks.json"
 _MARKS = frozenset({".", ",", ";", ":", "!", "?", "-", "(", ")"})
+#: Who puts back the clause breaks (:class:`ClauseBreaks`); the planner's default is the first.
+BREAK_MODES = ("rules", "model", "both")
 
 
 @dataclass(frozen=True)
@@ -184,16 +186,25 @@ class ClauseBreaks:
     ("clean it drill it screw it in" -> "clean it, drill it, screw it in"), so that the parser and the clause
     cutter see the clauses a reader hears.
 
+    ``mode`` chooses who decides: the table's rules (``"rules"``), the model learned from the simulated
+    crowd's clause units (``"model"``, :func:`~exeplan.planning.clause_breaks.crowd_model`), or the rules and
+    then the model where the rules put no break (``"both"``).
+
     >>> ClauseBreaks.load()("upper right clean it drill it don't drill the center")
     "upper right, clean it, drill it. don't drill the center"
     """
 
     rules: tuple[dict[str, Any], ...]
     words_per_mark: int
+    mode: str = "rules"
+
+    def __post_init__(self) -> None:
+        if self.mode not in BREAK_MODES:
+            raise ValueError(f"clause break mode must be one of {', '.join(BREAK_MODES)}, not {self.mode!r}")
 
     @classmethod
     @cache
-    def load(cls, path: Path = BREAKS) -> ClauseBreaks:
+    def load(cls, path: Path = BREAKS, mode: str = "rules") -> ClauseBreaks:
         from exeplan.planning.step_patterns import placeholders
 
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -208,7 +219,7 @@ class ClauseBreaks:
 
         rules = tuple({**r, "tokens": sequences(r["tokens"]),
                        **{k: context(r[k]) for k in ("after", "not_after") if k in r}} for r in data["rules"])
-        return cls(rules=rules, words_per_mark=int(data["words_per_mark"]))
+        return cls(rules=rules, words_per_mark=int(data["words_per_mark"]), mode=mode)
 
     def _fires(self, rule: dict[str, Any], words: Sequence[str], i: int) -> bool:
         """Whether ``rule`` puts a break before token ``i``."""
@@ -226,6 +237,18 @@ class ClauseBreaks:
         alpha = sum(w.isalpha() for w in words)
         if sum(w in _MARKS for w in words) * self.words_per_mark >= max(alpha, 1):
             return text  # punctuated enough: the writer's own breaks stand
+        if self.mode == "model":
+            return self._model()(text)
+        text = self._by_rules(doc, words)
+        return self._model()(text) if self.mode == "both" else text
+
+    @staticmethod
+    def _model() -> Callable[[str], str]:
+        from exeplan.planning.clause_breaks import crowd_model
+
+        return crowd_model().breaks
+
+    def _by_rules(self, doc: Any, words: Sequence[str]) -> str:
         out: list[str] = []
         for i, tok in enumerate(doc):
             mark = next((r["insert"] for r in self.rules if self._fires(r, words, i)), None)
@@ -235,12 +258,14 @@ class ClauseBreaks:
         return "".join(out).strip()
 
 
-def planner_normaliser() -> Normaliser:
-    """The normaliser the planner reads every instruction with: the table's rewrites, then the misspelling
-    corrector over the English word list."""
+def planner_normaliser(breaks: str = BREAK_MODES[0]) -> Normaliser:
+    """The normaliser the planner reads every instruction with: the table's rewrites, the clause breaks of an
+    unpunctuated text (``breaks``: one of :data:`BREAK_MODES`), then the misspelling corrector over the English
+    word list."""
     from exeplan.planning.spelling import SpellingNormaliser, english_words
 
-    return Normaliser(spelling=SpellingNormaliser(english_words()), breaks=ClauseBreaks.load())
+    return Normaliser(spelling=SpellingNormaliser(english_words()), breaks=ClauseBreaks.load(mode=breaks))
 
 
-__all__ = ["BREAKS", "PATTERNS", "ClauseBreaks", "Normaliser", "Rewrite", "load_rules", "planner_normaliser"]
+__all__ = ["BREAKS", "BREAK_MODES", "PATTERNS", "ClauseBreaks", "Normaliser", "Rewrite", "load_rules",
+           "planner_normaliser"]

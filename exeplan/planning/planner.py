@@ -74,7 +74,7 @@ from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase
 from exeplan.planning.memo import memoised
 from exeplan.planning.mln import FormulaWeights, load_weights, phi
-from exeplan.planning.normaliser import Normaliser, planner_normaliser
+from exeplan.planning.normaliser import BREAK_MODES, Normaliser, planner_normaliser
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.resolver import (
@@ -1165,6 +1165,8 @@ class Planner:
         Check the detector's labels against the sub-goal keywords (:func:`consistent_label`).
     ambiguous_spot : {"ask", "first"}
         See :class:`~exeplan.planning.interpretation.Interpreter`.
+    clause_breaks : {"rules", "model", "both"}
+        Who puts back the clause breaks of an unpunctuated text (:class:`~exeplan.planning.normaliser.ClauseBreaks`).
 
     Examples
     --------
@@ -1180,6 +1182,7 @@ class Planner:
     method: str = "exeplan"
     keyword_check: bool = True
     ambiguous_spot: str = "ask"
+    clause_breaks: str = BREAK_MODES[0]
 
     def __post_init__(self) -> None:
         if self.parser is None:
@@ -1438,7 +1441,7 @@ class Planner:
     @cached_property
     def normalise(self) -> Normaliser:
         """The first component: shorthand, order signs, fillers, homophones, then misspellings."""
-        return planner_normaliser()
+        return planner_normaliser(self.clause_breaks)
 
     def disambiguate(self, texts: Sequence[str], ids: Sequence[str] | None = None) -> list[Skeleton]:
         """Normalisation, parsing, detection and ordering for instruction texts."""
