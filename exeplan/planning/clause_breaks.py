@@ -43,11 +43,16 @@ def _word_classes() -> dict[str, frozenset[str]]:
             "tool": frozenset(table["$TOOL"])}
 
 
+@cache
+def _tokenizer() -> Any:
+    from exeplan.planning.word_patterns import blank_english
+
+    return blank_english().tokenizer  # the normaliser's tokens (it imports this module: no import of it here)
+
+
 def _words(text: str) -> list[Any]:
     """The spaCy tokens of ``text`` that are words (marks and white space are the writer's breaks, no words)."""
-    from exeplan.planning.normaliser import _MARKS, _tokenizer
-
-    return [t for t in _tokenizer()(text) if not (t.is_punct or t.is_space or t.text in _MARKS)]
+    return [t for t in _tokenizer()(text) if not (t.is_punct or t.is_space)]
 
 
 def _int32(x: Any) -> Any:
@@ -162,8 +167,6 @@ class ClauseBreakModel:
     def breaks(self, text: str) -> str:
         """``text`` with a mark put before every word the model says opens a clause, where the writer put none
         (no mark, no line break) already."""
-        from exeplan.planning.normaliser import _tokenizer
-
         doc = _tokenizer()(text)
         word_idx = [t.i for t in _words(text)]
         if not word_idx:
