@@ -379,3 +379,14 @@ def test_up_her_right_and_brume(planner) -> None:  # type: ignore[no-untyped-def
     plan = planner.plan("drill up her right then clean it with the brume", WORLD)
     assert ("CleanSpot", "tool", "broom") in plan.mentioned_mes
     assert planner_normaliser()("pick up her brush") == "pick up her brush"
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    # a subordinate clause of a state, then the main clause's step verb without a comma: cut between them
+    ("and once the hole is in clean around it with the air hose", ["and once the hole is in", "clean around it with "
+                                                                   "the air hose"]),
+    ("once the hole is drilled put a screw in", ["once the hole is drilled", "put a screw in"]),
+    ("when it is clean enough drill", ["when it is clean enough drill"]),  # no step verb right after the state
+])
+def test_a_state_clause_then_its_main_verb_is_cut(text: str, parts: list) -> None:
+    assert split_clause(text) == parts

@@ -624,6 +624,10 @@ _SO_OR_BUT = re.compile(r"(?<!\band)(?<!\bor)" + "".join(rf"(?<!\b{w})" for w in
                         + r",?\s+(?=(?:but|so)\s+(?!that\b|far\b|much\b|long\b|on\b|many\b|to\b|i\b|we\b|it\b"
                         r"|its\b|it's\b|you\b|they\b|he\b|she\b|nothing\b|this\b|there\b|the\b))",
                         re.IGNORECASE)
+# "once the hole is in clean around it": a subordinate clause of a state, then the main clause's verb without a comma
+_AFTER_A_STATE = re.compile(r"\b(?:once|when|after|as soon as)\s+(?:the\s+\w+|it|that|this)\s+(?:is|are|'s|s)\s+"
+                            r"(?:in|done|made|drilled|finished|there|ready|cleaned|clean|gone)\b(?=\s+(?:"
+                            + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r")\b)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -658,6 +662,7 @@ def split_clause(text: str) -> list[str]:
         cuts.add(lead.end())
     cuts.update(m.start() for m in _SPLIT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
+    cuts.update(m.end() for m in _AFTER_A_STATE.finditer(text) if m.end() < len(text))
     cuts.update(m.start() for m in _SO_OR_BUT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_STEP.finditer(text) if m.start() > 0)
