@@ -390,3 +390,24 @@ def test_up_her_right_and_brume(planner) -> None:  # type: ignore[no-untyped-def
 ])
 def test_a_state_clause_then_its_main_verb_is_cut(text: str, parts: list) -> None:
     assert split_clause(text) == parts
+
+
+@pytest.mark.parametrize(("text", "hole", "subgoals"), [
+    # scratch21: "before though" at the end is beforehand; a purpose that states the end ("so the finished spot has a
+    # screw and no dust") names no step; debris "in the way of a screw later" names no screw; a tool needed first;
+    # a step "after" a named one keeps its place when a step of its own kind was said between
+    ("Install a screw at the center. Don't bother drilling, the hole's there. Wipe it off with the rag before though.",
+     True, (C, I)),
+    ("The centre already has its hole, it's just dirty. Ideally it gets brushed clean and then the screw goes in, so "
+     "the finished spot has a screw and no dust.", True, (C, I)),
+    ("The center should end up spotless. There's debris around that hole and it'll just get in the way of a screw "
+     "later. The air hose would be ideal here.", True, (C,)),
+    ("Center spot: the final look is a screw set into it. Since there isn't a hole yet, the driller is needed first, "
+     "then the screwdriver to set the screw.", False, (D, I)),
+    ("drill the center hole after cleaning it, its dirty. then finally clean again after the drilling", False,
+     (C, D, C)),
+])
+def test_beforehand_though_an_end_state_and_a_tool_needed_first(planner, text: str, hole: bool,  # type: ignore[no-untyped-def]
+                                                                 subgoals: tuple) -> None:
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": True, "hole": hole, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

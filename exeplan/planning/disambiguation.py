@@ -798,7 +798,9 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
         # "drill it first then put the screw, dont forget clean after the drilling": a step after one named before
         # comes right after it (the fragment is that step's), not after the steps said between
         named = [k for k, e in enumerate(events) if e.subgoal == other] if cue == "after" else []
-        if named and label != other:
+        # (unless a step of its own sub-goal was said between: "drill the center | after cleaning it. then finally clean
+        # again after the drilling" keeps the first clean where its own cue puts it)
+        if named and label != other and not any(e.subgoal == label for e in events[named[-1] + 1:]):
             k = named[-1]
             events[k] = Event(other, (*events[k].texts, fragment), events[k].sentence, events[k].position)
             events.insert(k + 1, ev)

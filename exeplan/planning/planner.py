@@ -462,9 +462,13 @@ def _a_later_use(toks: Sequence[Any], label: str) -> bool:
             continue
         verb = toks[x.head]
         subjects = [c for c in toks if c.head == verb.i and c.i != verb.i and c.dep in ("nsubj", "nsubjpass")]
+        # (the step's thing as the subject: "the screw goes in later"; in the way of it: "it'll get in the way of a
+        # screw later")
+        noun = any(t.tag.startswith("NN") and _names_step(t, label) and t.dep == "pobj" for t in toks)
         if subjects and (_names_step(verb, label) or any(_names_step(c, label) for c in subjects)
-                         or (verb.dep == "relcl" and _names_step(toks[verb.head], label))):
-            return True  # (the step's thing as the subject: "the screw goes in later")
+                         or (verb.dep == "relcl" and _names_step(toks[verb.head], label))
+                         or (noun and not any(c.text.lower() in _ROBOT_SUBJECTS for c in subjects))):
+            return True
     return False
 
 
@@ -486,8 +490,11 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
         LEXICON.find("subgoal", [x.text.lower()]))) and x.lemma.lower() not in ("hole", "screw", "dirt")
         for x in kids)
+    # ("so the finished spot has a screw and no dust": "have" with an object states the end, not "so it has to be")
+    has_object = root.lemma.lower() == "have" and any(x.dep == "dobj" for x in kids) and not any(
+        x.dep == "xcomp" for x in kids)
     purpose = "so" in marks and (any(x.text.lower() == "that" and x.dep == "mark" for x in kids) or (
-        plain and not modal and not step_subject and root.lemma.lower() not in ("have", "need", "be")))
+        plain and not modal and not step_subject and (root.lemma.lower() not in ("have", "need", "be") or has_object)))
     # "that way the hole comes out clean": a consequence, said like a purpose
     that_way = any(x.lemma.lower() == "way" and x.dep == "npadvmod" and any(
         c.head == x.i and c.text.lower() in ("that", "this") for c in toks) for x in kids)
@@ -497,7 +504,9 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     if not subject or any(x.text.lower() in _ROBOT_SUBJECTS or LEXICON.find("tool", [x.text.lower()])
                           for x in subject):
         return False
-    if any(x.tag.startswith("VB") and _names_step(x, label) for x in toks):
+    # (a step verb of a thing that is not ours keeps no reason a step: "since that's where the next part gets mounted")
+    if any(x.tag.startswith("VB") and _names_step(x, label) and not any(
+            c.head == x.i and c.dep in ("nsubjpass", "dobj") and _foreign(c, toks) for c in toks) for x in toks):
         return False
     return root.lemma.lower() not in _OBLIGATION and not any(x.lemma.lower() in _OBLIGATION for x in kids)
 
