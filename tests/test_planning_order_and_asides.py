@@ -411,3 +411,15 @@ def test_beforehand_though_an_end_state_and_a_tool_needed_first(planner, text: s
                                                                  subgoals: tuple) -> None:
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": True, "hole": hole, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "hole", "subgoals"), [
+    # scratch22: "a clean (surface) first" names the clean; "so" before a determiner cuts even after "it"
+    ("The center is dirty, so a clean surface first, then a hole.", False, (C, D)),
+    ("centre hole is a bit dirty around it so a clean first, then the screw in.", True, (C, I)),
+    ("so first a clean surface, after that a precise hole there", False, (C, D)),
+    ("drill a clean hole in the center", False, (D,)),  # a clean hole is a neat one
+])
+def test_a_clean_as_a_noun_with_its_cue(planner, text: str, hole: bool, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": True, "hole": hole, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals

@@ -628,6 +628,9 @@ _SO_OR_BUT = re.compile(r"(?<!\band)(?<!\bor)" + "".join(rf"(?<!\b{w})" for w in
 _AFTER_A_STATE = re.compile(r"\b(?:once|when|after|as soon as)\s+(?:the\s+\w+|it|that|this)\s+(?:is|are|'s|s)\s+"
                             r"(?:in|done|made|drilled|finished|there|ready|cleaned|clean|gone)\b(?=\s+(?:"
                             + "|".join(sorted(STEP_VERBS, key=len, reverse=True)) + r")\b)", re.IGNORECASE)
+# "dirty around it so a clean first": "so" before a determiner is "therefore", whatever stands before it (a degree
+# "so" comes before an adjective)
+_SO_A = re.compile(r"\s+(?=so\s+(?:a|an|one)\s)", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -664,6 +667,7 @@ def split_clause(text: str) -> list[str]:
     cuts.update(m.start() for m in _AND.finditer(text) if m.start() > 0)
     cuts.update(m.end() for m in _AFTER_A_STATE.finditer(text) if m.end() < len(text))
     cuts.update(m.start() for m in _SO_OR_BUT.finditer(text) if m.start() > 0)
+    cuts.update(m.start() for m in _SO_A.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_STEP.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)
