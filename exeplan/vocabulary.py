@@ -249,6 +249,15 @@ def words(text: str) -> list[str]:
     return _WORD.findall(text.lower())
 
 
+def word_spans(text: str) -> list[tuple[int, int]]:
+    """The character spans of :func:`words` in ``text`` (lower-case ``text``: the spans are its own).
+
+    >>> word_spans("after drilling, wipe")
+    [(0, 5), (6, 14), (16, 20)]
+    """
+    return [m.span() for m in _WORD.finditer(text.lower())]
+
+
 #: The things of the workcell a step may act on besides its spots ("wipe the surface", "drill the plate"): a
 #: step verb whose object is none of these (nor a spot, tool or dirt) is about something else ("wash the
 #: dishes"); the spelling corrector knows them too ("suurface").

@@ -54,7 +54,7 @@ Examples
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from itertools import pairwise
@@ -67,7 +67,7 @@ from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
 from exeplan.planning.word_patterns import WordPatterns
-from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, words
+from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, word_spans, words
 
 
 @dataclass(frozen=True, slots=True)
@@ -324,6 +324,17 @@ def _reminds(text: str) -> bool:
     return bool(REMINDERS.spans_of(toks, REMINDERS.candidates(toks)))
 
 
+def _negated_alternative(toks: Sequence[str], kws: Sequence[Mention], m: Mention) -> bool:
+    """Whether keyword ``m`` is the alternative of a negated keyword just before it, joined by "or" / "nor": "No
+    need to drill or clean", "don't drill or wipe it", "no drilling or cleaning needed" (the negation of the first
+    covers the second)."""
+    prev = [k for k in kws if k.end <= m.start]
+    if not prev or toks[prev[-1].end:m.start] not in (["or"], ["nor"], ["or", "to"], ["nor", "to"]):
+        return False
+    k = prev[-1]
+    return _negated_at(list(toks), k.start, k.end, max([0] + [j.end for j in kws if j.end <= k.start]))
+
+
 @memoised
 def is_negated(text: str, label: str | None = None) -> bool:
     """Whether the clause negates or waives its sub-goal: every keyword of ``label`` in it (of any
@@ -366,6 +377,8 @@ def is_negated(text: str, label: str | None = None) -> bool:
         neg = _negated_at(toks, m.start, m.end, floor)
         if not neg and last_negated is not None and m.start - last_negated <= 4:
             neg = True  # the object of the negated verb ("no need to drill out a small hole")
+        if not neg:
+            neg = _negated_alternative(toks, kws, m)
         if not neg:
             return False
         last_negated = m.end
@@ -553,13 +566,13 @@ _EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:
                             r"(driller|drill|screwdriver)\b")
 
 
-def _only_an_anchor(text: str, label: str) -> bool:
+def only_an_anchor(text: str, label: str) -> bool:
     """Whether a clause names its step only inside a temporal fragment ("With the air hose, after drilling."): every
     sub-goal keyword of the clause is in an "after/before + gerund" fragment of its own sub-goal.
 
-    >>> _only_an_anchor("With the air hose, after drilling.", "DrillHole")
+    >>> only_an_anchor("With the air hose, after drilling.", "DrillHole")
     True
-    >>> _only_an_anchor("drill after wiping", "DrillHole")
+    >>> only_an_anchor("drill after wiping", "DrillHole")
     False
     """
     t = _norm(text)
@@ -589,7 +602,22 @@ def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     if not kws or kws[0].value == label:
         return None
     cue = "before" if m.group(1) in ("before", "prior to", "ahead of", "until") else "after"
-    return cue, m.group(0).strip(), kws[0].value
+    return cue, _fragment_end(m.group(0), label).strip(), kws[0].value
+
+
+def _fragment_end(fragment: str, label: str) -> str:
+    """An "after/before + gerund" fragment up to the clause's own step, where the clause goes on without a comma:
+    "after drilling | wipe it", "after drilling | clean the chips off" (a keyword of the clause's own sub-goal after
+    the gerund opens the main clause).
+
+    >>> _fragment_end("after drilling clean the chips off", "CleanSpot")
+    'after drilling'
+    >>> _fragment_end("after drilling a hole", "InstallScrew")
+    'after drilling a hole'
+    """
+    spans = word_spans(fragment)
+    own = [k for k in LEXICON.find("subgoal", [fragment[a:b] for a, b in spans]) if k.value == label and k.start >= 2]
+    return fragment[:spans[own[0].start][0]].rstrip() if own else fragment
 
 
 # Words after which "so" is a degree, not "therefore" ("it looks so clean", "make it so clean"): no cut there.
@@ -752,25 +780,28 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
         raise ValueError("one label per unit")
     texts = _rejoin_adverbs(texts)
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
-    events, dropped, extras, done_first = _events_of(texts, labels, sent, negated)
+    events, dropped, extras, done_first, follows = _events_of(texts, labels, sent, negated)
     events = _with_continuations_merged(events)
     order = _rule1_subordinate_clauses(list(events))
     order = _with_subordinate_repeats_merged(order)
     order, after_a_step = _rule2_before_that(order)
     order = _rule2_in_between(order)
-    order = _rule3_first_and_finally(order, done_first, after_a_step)
+    order = _rule3_first_and_finally(order, done_first, after_a_step, follows)
     order = _attach(order, extras)
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
 
 
 def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
-               negated: Sequence[bool] | None) -> tuple[list[Event], list[Event], list[tuple[int, str, int]], set[int]]:
+               negated: Sequence[bool] | None
+               ) -> tuple[list[Event], list[Event], list[tuple[int, str, int]], set[int], dict[int, int]]:
     """The units' steps in text order, the negated ones dropped, the clauses that only state MES or a spot
-    (``extras``) and the clauses that put the step before them first (:func:`skeleton_from_labels`)."""
+    (``extras``), the clauses that put the step before them first, and the steps done right after a step
+    named before them (``follows``: position -> the named step's position) (:func:`skeleton_from_labels`)."""
     events: list[Event] = []
     dropped: list[Event] = []
     extras: list[tuple[int, str, int]] = []
     done_first: set[int] = set()  # clauses that put the step before them first ("..., do that first")
+    follows: dict[int, int] = {}  # "..., after drilling sweep it": the sweep is done right after the drill
     for pos, (text, label) in enumerate(zip(texts, labels, strict=True)):
         if label not in SUBGOALS:
             if "do-that-first" in order_cues(_norm(text)):
@@ -783,7 +814,7 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
             dropped.append(ev)
             continue
         alone = not any(lab in SUBGOALS and sent[k] == sent[pos] for k, lab in enumerate(labels) if k != pos)
-        if alone and _only_an_anchor(text, label) and any(e.subgoal == label for e in events):
+        if alone and only_an_anchor(text, label) and any(e.subgoal == label for e in events):
             # "Drill a hole, and then clean up the chips with the air hose. With the air hose, after drilling": in a
             # sentence of its own, the step named before as the anchor of another; what it states goes to the step
             # it fits
@@ -803,14 +834,17 @@ def _events_of(texts: Sequence[str], labels: Sequence[str], sent: Sequence[int],
         # comes right after it (the fragment is that step's), not after the steps said between
         named = [k for k, e in enumerate(events) if e.subgoal == other] if cue == "after" else []
         # (unless a step of its own sub-goal was said between: "drill the center | after cleaning it. then finally clean
-        # again after the drilling" keeps the first clean where its own cue puts it)
-        if named and label != other and not any(e.subgoal == label for e in events[named[-1] + 1:]):
+        # again after the drilling" keeps the first clean where its own cue puts it; one that its cue puts before the
+        # named step is not between: "Finally drill. Before that clean it. after drilling sweep")
+        if named and label != other and not any(e.subgoal == label and cue_of(e.texts[0]) != "before-that"
+                                                for e in events[named[-1] + 1:]):
             k = named[-1]
             events[k] = Event(other, (*events[k].texts, fragment), events[k].sentence, events[k].position)
             events.insert(k + 1, ev)
+            follows[ev.position] = events[k].position
             continue
         events.extend([sub, ev] if cue == "after" else [ev, sub])
-    return events, dropped, extras, done_first
+    return events, dropped, extras, done_first, follows
 
 
 def _with_continuations_merged(events: list[Event]) -> list[Event]:
@@ -981,8 +1015,10 @@ def _rule2_in_between(order: list[Event]) -> list[Event]:
     return order
 
 
-def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int]) -> list[Event]:
-    """Rule 3: "first" / "finally" (a stable sort by rank)."""
+def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int],
+                              follows: Mapping[int, int]) -> list[Event]:
+    """Rule 3: "first" / "finally" (a stable sort by rank); a step done right after a named one takes its rank
+    ("Finally drill the center. Before that clean it. after drilling sweep": clean, drill, sweep)."""
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
     # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
@@ -993,7 +1029,11 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
                 and {"opens-first", "opens-last"} & order_cues(_norm(prev.texts[0]))):
             ranks[i] = ranks[i - 1]
-    return [order[i] for i in sorted(range(len(order)), key=lambda i: (ranks[i], i))]
+    at = {e.position: i for i, e in reversed(list(enumerate(order)))}
+    anchor = {i: at[follows[e.position]] for i, e in enumerate(order)
+              if ranks[i] == 1 and follows.get(e.position) in at and at[follows[e.position]] != i}
+    keys = {i: (ranks[anchor[i]], anchor[i], 1 + i) if i in anchor else (ranks[i], i, 0) for i in range(len(order))}
+    return [order[i] for i in sorted(range(len(order)), key=keys.__getitem__)]
 
 
 # "For this use the soft brush", "You will need the drilling arm", "Do it slowly", "and keep the tools

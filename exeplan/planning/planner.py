@@ -60,6 +60,7 @@ from exeplan.planning.disambiguation import (
     is_negated,
     missing_so_far,
     negated_by_parse,
+    only_an_anchor,
     order_cues,
     own_keywords,
     rank_of,
@@ -1327,6 +1328,9 @@ class Planner:
                 label = OTHER  # "the hole is already there | and clean": the state goes on
             if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
                 label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
+            if pj > 0 and label in SUBGOALS and only_an_anchor(text, label) and per_unit[pi][ui][1][pj - 1][1] not in (
+                    label, OTHER):
+                label = OTHER  # "then clean again | after drilling": the anchor of the step before it, no step
             per_unit[pi][ui][1][pj] = (text, bare or (label if _names_a_step(text, us) else OTHER))
             part_units[pi][ui][pj] = us
 

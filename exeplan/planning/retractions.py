@@ -15,7 +15,8 @@ those). This component reads the repair and what follows it, by the patterns of 
 - *restricts* the instruction to another step ("just clean it", "only the screw").
 
 A waiver without an object of its own ("could clean after but dont bother", "oh and clean after, well, skip
-that") waives the step just named.
+that") waives the step just named; one whose object names a step by its place ("then clean again after... never
+mind the second clean") waives the nearest step of its sub-goal named before it.
 
 A *deferral* ("maybe later", "the screw is for tomorrow", "the cleaning can wait") puts a step off to
 another time: it is no step now either. A *hypothetical* ("i was gonna say clean it after but never mind", "I
@@ -154,7 +155,10 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     in its clause, else the nearest step clause before; in a subordinate clause, its main clause's step too ("maybe
     clean again | after drilling but skip that"). None when it has an object ("never mind the dust", "don't
     bother with the bottom right"): more than a few words of the waiver follow it in its clause."""
-    if not set(toks[end:]) <= _AFTER_A_WAIVER:
+    rest = list(toks[end:])
+    if rest[:2] in (["with", "that"], ["with", "it"], ["with", "this"], ["about", "that"], ["about", "it"]):
+        rest = rest[2:]  # "actually don't bother with that": an object that points back is none of its own
+    if not set(rest) <= _AFTER_A_WAIVER:
         return []  # "dont bother with the bottom right", "never mind the dust": it waives what it names
     if labels[j] in SUBGOALS and any(at < start and sub == labels[j] for at, sub in _subgoals_at(toks)):
         return _with_main_clause(j, texts, labels, sentences)
@@ -166,7 +170,8 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     asked = texts[before].rstrip().endswith("?") if before is not None else False
     if before is None or out[before] or (sentences[before] != sentences[j] and not asked):
         return []
-    return [before]
+    return _with_main_clause(before, texts, labels, sentences)  # ("then clean again | after drilling, actually don't
+    # bother with that": the clean too)
 
 
 def _with_main_clause(k: int, texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int]) -> list[int]:
@@ -252,6 +257,15 @@ def taken_back(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[
             if kind == "waived back":
                 for k in _waived_back(j, start, end, texts, toks, labels, sentences, out):
                     out[k] = True
+                continue
+            if kind == "waived by its place":  # "then clean again after... never mind the second clean"
+                for _, sub in _subgoals_at(toks[start:end])[:1]:
+                    # (the nearest one, even when already taken back: "and clean again after? no, skip the second
+                    # clean" keeps the first)
+                    said = [False] * len(out)
+                    named = _step_before(j - 1, labels, sentences, said, step=sub, anchor=j) if j else None
+                    if named is not None:
+                        out[named] = True
                 continue
             if kind == "hypothetical":  # (its "span": the frame alone, "I'd say" of "I'd say sweep after but")
                 k = _introduced(j, start + int(pattern.get("span", end - start)), toks, labels, sentences)

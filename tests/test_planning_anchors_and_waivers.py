@@ -1,0 +1,83 @@
+"""Kinds of phrasing from the blind sets scratch23 and scratch24 (ramblers and out-of-order writers): a step done
+"after" a named one keeps that place (its fragment ends where its own step begins, and it takes the named step's
+rank); an alternative of a negated step ("no need to drill or clean"); "but not now"; a waiver that names the
+step by its place ("never mind the second clean") or points back ("don't bother with that"); a fragment cut off
+a step that only anchors it ("then clean again | after drilling"); a stage of the job named by its step ("Last
+step is the screw"). Each kind: texts it must take, and one it must not."""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import keyword_planner
+
+from exeplan.planning.disambiguation import _fragment_end, is_negated, skeleton_from_labels
+
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
+WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
+                   "upper-right": {"dirty": True, "hole": False, "screw": False},
+                   "bottom-right": {"dirty": True, "hole": False, "screw": False}},
+         "tools": ["air hose", "brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.mark.parametrize(("clauses", "sentences", "subgoals"), [
+    # "after drilling" without a comma ends where the clause's own step begins: the clean is after the drill
+    ([("drill the center", D), ("put a screw in", I), ("and after drilling wipe it", C)], [0, 0, 0], (D, C, I)),
+    ([("screw in at bottom right.", I), ("but first drill", D), ("and after drilling clean the chips off", C)],
+     [0, 1, 1], (D, C, I)),
+    # a step done after a named one takes its rank: "finally" moves both
+    ([("Finally drill the center spot.", D), ("Before that you gotta clean it.", C),
+      ("after drilling sweep with the sweeper.", C)], [0, 1, 2], (C, D, C)),
+    ([("drill the center", D), ("put a screw in", I), ("and after that wipe it", C)], [0, 0, 0], (D, I, C)),
+])
+def test_a_step_after_a_named_one_keeps_that_place(clauses: list, sentences: list, subgoals: tuple) -> None:
+    skeleton = skeleton_from_labels([t for t, _ in clauses], [lab for _, lab in clauses], sentences)
+    assert skeleton.subgoals == subgoals
+
+
+def test_a_fragment_ends_at_the_clauses_own_step() -> None:
+    assert _fragment_end("after drilling clean the chips off", C) == "after drilling"
+    assert _fragment_end("after drilling wipe it", C) == "after drilling"
+    assert _fragment_end("after drilling a hole", I) == "after drilling a hole"  # the hole is the drill's
+
+
+@pytest.mark.parametrize(("text", "label", "negated"), [
+    ("No need to drill or clean.", C, True),
+    ("dont drill or wipe it", C, True),
+    ("no need to drill, just clean", C, False),
+    ("drill or clean it", C, False),
+])
+def test_the_alternative_of_a_negated_step_is_negated(text: str, label: str, negated: bool) -> None:
+    assert is_negated(text, label) is negated
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Install a screw into the center hole. No need to drill or clean.", (I,)),
+    ("clean the center. there's a hole there, you could put a screw in but not now, later. just clean it for now.",
+     (C,)),
+    # a waiver that names the step by its place waives the later one, not the first
+    ("center spot's dirty so clean that first. then drill the center. then clean again after... eh, nevermind "
+     "the second clean.", (C, D)),
+    ("drill upper right... its dirty so clean it before, with the brush, then drill, and clean again after? no, skip "
+     "the second clean", (C, D)),
+    # a waiver whose object points back is one without an object of its own
+    ("clean it first. then drill it. then clean again after drilling, actually don't bother with that.", (C, D)),
+    ("drill it, and wipe after, don't bother with it", (D,)),
+    ("clean it, drill it, dont bother with the center", (C, D)),  # an object of its own: another spot
+    ("clean that up first and then drill the whole there hang on honey not now mommy's busy", (C, D)),  # not to us
+])
+def test_waivers_deferrals_and_negated_alternatives(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    ("Last step is the screw at upper right. Before that it needs a hole drilled. Oh but first get the dirt off "
+     "with the rag.", (C, D, I)),
+    ("the first step is the hardest. drill the center", (D,)),
+])
+def test_a_stage_of_the_job_named_by_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
