@@ -1,9 +1,10 @@
 """Kinds of phrasing from the blind sets scratch23 and scratch24 (ramblers and out-of-order writers): a step done
 "after" a named one keeps that place (its fragment ends where its own step begins, and it takes the named step's
-rank); an alternative of a negated step ("no need to drill or clean"); "but not now"; a waiver that names the
-step by its place ("never mind the second clean") or points back ("don't bother with that"); a fragment cut off
-a step that only anchors it ("then clean again | after drilling"); a stage of the job named by its step ("Last
-step is the screw"). Each kind: texts it must take, and one it must not."""
+rank), and so does one done right before its main clause ("drill one first, after you have blown the dirt off");
+an alternative of a negated step ("no need to drill or clean"); "but not now"; a waiver that names the step by its
+place ("never mind the second clean") or points back ("don't bother with that"); a fragment cut off a step that
+only anchors it ("then clean again | after drilling"); a stage of the job named by its step ("Last step is the
+screw"). Each kind: texts it must take, and one it must not."""
 
 from __future__ import annotations
 
@@ -33,6 +34,13 @@ def planner():  # type: ignore[no-untyped-def]
     ([("Finally drill the center spot.", D), ("Before that you gotta clean it.", C),
       ("after drilling sweep with the sweeper.", C)], [0, 1, 2], (C, D, C)),
     ([("drill the center", D), ("put a screw in", I), ("and after that wipe it", C)], [0, 0, 0], (D, I, C)),
+    # an "after" clause after its main clause goes where a cue puts the main clause: both first
+    ([("screw in the center.", I), ("so drill one first", D), ("after you have blown the dirt off with the air hose.",
+                                                                C)], [0, 1, 1], (C, D, I)),
+    ([("put a screw in.", I), ("drill first", D), ("after you wipe it", C)], [0, 1, 1], (C, D, I)),
+    ([("bottom right - first sweep it with the broom", C), ("when its clean drill it.", D)], [0, 0], (C, D)),
+    ([("Install a screw in the upper-right", I), ("after you drill the hole for it.", D),
+      ("In between wipe the chips away with the rag.", C)], [0, 0, 1], (D, C, I)),  # no cue moves the screw
 ])
 def test_a_step_after_a_named_one_keeps_that_place(clauses: list, sentences: list, subgoals: tuple) -> None:
     skeleton = skeleton_from_labels([t for t, _ in clauses], [lab for _, lab in clauses], sentences)

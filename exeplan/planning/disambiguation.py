@@ -782,11 +782,11 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     sent = list(sentences) if sentences is not None else list(range(len(texts)))
     events, dropped, extras, done_first, follows = _events_of(texts, labels, sent, negated)
     events = _with_continuations_merged(events)
-    order = _rule1_subordinate_clauses(list(events))
+    order, precedes = _rule1_subordinate_clauses(list(events))
     order = _with_subordinate_repeats_merged(order)
     order, after_a_step = _rule2_before_that(order)
     order = _rule2_in_between(order)
-    order = _rule3_first_and_finally(order, done_first, after_a_step, follows)
+    order = _rule3_first_and_finally(order, done_first, after_a_step, follows, precedes)
     order = _attach(order, extras)
     return Skeleton(events=tuple(order), dropped=tuple(dropped))
 
@@ -866,9 +866,13 @@ def _with_continuations_merged(events: list[Event]) -> list[Event]:
     return merged
 
 
-def _rule1_subordinate_clauses(order: list[Event]) -> list[Event]:
-    """Rule 1: a subordinate clause ("before ...", "after ...") moves to its side of its main clause."""
+def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[int, int]]:
+    """Rule 1: a subordinate clause ("before ...", "after ...") moves to its side of its main clause; also the
+    "after" clauses moved before their main clause (position -> the main clause's position), whose steps go
+    wherever a later cue puts the main clause's ("drill one first, after you have blown the dirt off": both
+    first)."""
     # Rule 1: subordinate clauses within a sentence.
+    precedes: dict[int, int] = {}
     i = 0
     while i < len(order):
         ev = order[i]
@@ -886,10 +890,12 @@ def _rule1_subordinate_clauses(order: list[Event]) -> list[Event]:
                     order[i], order[j] = order[j], order[i]
                     moved = True
                 elif cue == "after" and main == k:
+                    if words(_norm(ev.texts[0]))[:1] == ["after"]:  # (not "when it's clean drill it": a main clause)
+                        precedes[ev.position] = order[k].position
                     order[i], order[k] = order[k], order[i]
                     moved = True
         i += 2 if moved else 1
-    return order
+    return order, precedes
 
 
 def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
@@ -1016,9 +1022,10 @@ def _rule2_in_between(order: list[Event]) -> list[Event]:
 
 
 def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_step: set[int],
-                              follows: Mapping[int, int]) -> list[Event]:
+                              follows: Mapping[int, int], precedes: Mapping[int, int]) -> list[Event]:
     """Rule 3: "first" / "finally" (a stable sort by rank); a step done right after a named one takes its rank
-    ("Finally drill the center. Before that clean it. after drilling sweep": clean, drill, sweep)."""
+    ("Finally drill the center. Before that clean it. after drilling sweep": clean, drill, sweep), and so does one
+    done right before its main clause's (rule 1)."""
     # Rule 3: "first" / "finally" (stable). A clause that *opens* with the cue frames the rest of its
     # sentence: "To wrap up, tighten a screw, then dust the spot" ends with both steps, in that order.
     # "sweep it with the sweeper, yeah, do that first": the step just before such a clause comes first.
@@ -1032,7 +1039,11 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
     at = {e.position: i for i, e in reversed(list(enumerate(order)))}
     anchor = {i: at[follows[e.position]] for i, e in enumerate(order)
               if ranks[i] == 1 and follows.get(e.position) in at and at[follows[e.position]] != i}
-    keys = {i: (ranks[anchor[i]], anchor[i], 1 + i) if i in anchor else (ranks[i], i, 0) for i in range(len(order))}
+    main = {i: at[precedes[e.position]] for i, e in enumerate(order) if ranks[i] == 1 and i not in anchor
+            and precedes.get(e.position) in at and at[precedes[e.position]] not in (i, *anchor)
+            and ranks[at[precedes[e.position]]] != 1}  # (only where a cue moves the main clause)
+    keys = {i: (ranks[anchor[i]], anchor[i], 1 + i) if i in anchor else (ranks[main[i]], main[i], i - len(order))
+            if i in main else (ranks[i], i, 0) for i in range(len(order))}
     return [order[i] for i in sorted(range(len(order)), key=keys.__getitem__)]
 
 
