@@ -89,3 +89,20 @@ def test_waivers_deferrals_and_negated_alternatives(planner, text: str, subgoals
 ])
 def test_a_stage_of_the_job_named_by_its_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "spots"), [
+    # scratch25: a repeat at another spot said as "the same way", "needs it too", "do the center too"
+    ("wipe the bottom right with the rag, then the upper right the same way", ("bottom-right", "upper-right")),
+    ("Clean off the center spot with a cloth, wipe it good. once thats done the upper right one needs it too.",
+     ("center", "upper-right")),
+    ("clean the bottom right, then do the center too", ("bottom-right", "center")),
+    # a comparison with work done at another spot is no repeat, and that spot is not the step's place
+    ("screw into the upper right hole, same way you did at bottom right last time", ("upper-right",)),
+    ("put a screw in the upper right hole, same as bottom right has", ("upper-right",)),
+])
+def test_a_repeat_at_another_spot_and_a_comparison(planner, text: str, spots: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "upper-right": {"dirty": True, "hole": True, "screw": False},
+                                "bottom-right": {"dirty": True, "hole": True, "screw": True}}}
+    plan = planner.plan(text, world)
+    assert tuple(s.mes.loc for s in plan.steps) == spots, plan.notice

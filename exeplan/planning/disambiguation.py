@@ -859,7 +859,8 @@ def _with_continuations_merged(events: list[Event]) -> list[Event]:
                 or _same_step(ev.texts[0])) and cue_of(ev.texts[0]) is None and not asks_to_repeat(ev.texts[0])
         if lone and prev is not None and prev.subgoal == ev.subgoal and prev.sentence == ev.sentence:
             merged[-1] = Event(prev.subgoal, (*prev.texts, *ev.texts), prev.sentence, prev.position)
-        elif lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence:
+        elif (lone and nxt is not None and nxt.subgoal == ev.subgoal and nxt.sentence == ev.sentence
+              and not asks_to_repeat(nxt.texts[0])):  # ("use the rag on it, then the upper one same way": two spots)
             events[idx + 1] = Event(nxt.subgoal, (*nxt.texts, *ev.texts), nxt.sentence, ev.position)
         else:
             merged.append(ev)

@@ -216,8 +216,10 @@ def _compared(m: Mention, toks: Sequence[str]) -> bool:
     if k >= 1 and toks[k] == "like" and toks[k - 1] in _WISHERS:
         return False  # "I'd like the bottom right clean": the verb of a wish, no comparison
     manner = k >= 1 and toks[k - 1] in ("way", "manner")
-    # "Same as the center one, put a screw into the hole at bottom right": another spot's thing, the term
-    other_ones = k >= 1 and toks[k - 1] == "same" and toks[m.end:m.end + 1] == ["one"]
+    # "Same as the center one, put a screw into the hole at bottom right": another spot's thing, the term (and
+    # "put a screw in it, same as bottom right has": what another spot has)
+    other_ones = k >= 1 and toks[k - 1] == "same" and toks[m.end:m.end + 1] in (
+        ["one"], ["has"], ["have"], ["had"], ["got"], ["does"], ["did"])
     # ("it has to line up with the one in the center", "matching the one at the upper right": an alignment)
     aligned = k >= 0 and (toks[k] in _ALIGNING or (toks[k] == "up" and k >= 1 and toks[k - 1] in _LINE))
     return k >= 0 and (toks[k] in _COMPARING or aligned

@@ -28,7 +28,10 @@ REPEATS = WordPatterns(PATTERNS)
 
 def asks_to_repeat(text: str) -> bool:
     """Whether a clause asks for the steps before it again at a spot it names."""
-    return bool(LEXICON.find("spot", text)) and not LEXICON.find("subgoal", text) and bool(REPEATS.matches(text))
+    if not LEXICON.find("spot", text) or LEXICON.find("subgoal", text):
+        return False
+    kinds = {p.get("kind") for p in REPEATS.matches(text)}
+    return bool(kinds) and "comparison" not in kinds  # ("same way you did at bottom right": a comparison)
 
 
 def with_repeats(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int], negated: Sequence[bool]
