@@ -15,7 +15,9 @@ patterns, the step resolver) is measured in the same loop: the same planner with
 spelling corrector alone, no pattern steps, no resolution) plans each instruction too, and
 ``language_ratio_p50`` is exePlan's p50 over that one's (target: at most 1.2). The planner's spaCy pipeline
 alone (``nlp.pipe`` on the sentences of the normalised text, what the planner hands spaCy) is timed in the
-same loop too: ``spacy_ratio_p50`` is exePlan's p50 over its (issue 16: at most 1.15).
+same loop too: ``spacy_ratio_p50`` is exePlan's p50 over its (issue 16: at most 1.15). So is the planner that
+cuts a clause's parts out of the one parse instead of parsing them again (``one_parse_spacy_ratio_p50``; not the
+default: see ``Planner.parts_parsed``).
 """
 
 from __future__ import annotations
@@ -55,17 +57,22 @@ def run(quick: bool = False) -> dict[str, Any]:
                       parser=Parser(progress=False))
     literal = LiteralPlanner()
     without = _without_new_components(loaded)
+    # The same planner with the cut parts of a clause cut out of the one parse instead of parsed again
+    # (``parts_parsed="span"``): the cost of the second parse, reported beside the default.
+    one_parse = Planner(detector=loaded.detector, weights=loaded.weights, knowledge=loaded.knowledge,
+                        parser=Parser(progress=False), parts_parsed="span")
     unseen = crowd(max(20, (n + 40) // 3 + 10), seed=1234)  # not the training crowd's seed
     items = [(i, t, json.loads(w)) for i, t, w in zip(unseen.ids, unseen.texts, unseen.worlds, strict=True)]
     warm, timed = items[:20], items[20:20 + n]
 
-    ours, base, ours_cpu, lean = [], [], [], []  # ours_cpu: this process's CPU time per call (one core's work)
+    ours, base, ours_cpu, lean, once = [], [], [], [], []  # ours_cpu: this process's CPU time per call (one core)
     spacy, spacy_cpu = [], []  # the planner's spaCy pipeline alone on the sentences it parses for that text
     nlp = planner.parser.nlp
     with threadpool_limits(1):
         for iid, text, world in warm:  # warm-up: spaCy, the spelling normaliser, first-call allocations
             planner.plan(text, world, id=iid)
             literal.plan(text, world, id=iid)
+            one_parse.plan(text, world, id=iid)
         progress(f"plan: warmed up; timing {len(timed)} instructions")
         c0, t_all = time.process_time(), time.perf_counter()
         for iid, text, world in timed:
@@ -77,6 +84,8 @@ def run(quick: bool = False) -> dict[str, Any]:
             with _no_pattern_steps():
                 without.plan(text + " ", world, id=iid)  # another text: no memo hit from the call before
             t3 = time.perf_counter()
+            one_parse.plan(text, world, id=iid)
+            once.append(time.perf_counter() - t3)
             sentences = split_sentences(planner.normalise(text))  # what the planner hands spaCy (not timed)
             t4, c4 = time.perf_counter(), time.process_time()
             for _ in nlp.pipe(sentences, batch_size=planner.parser.batch_size):
@@ -116,6 +125,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "spacy_cpu_p50_ms": round(spacy_cpu50, 3),
         "spacy_ratio_p50": round(p50 / spacy50, 3),
         "spacy_ratio_cpu_p50": round(cpu50 / spacy_cpu50, 3),
+        "one_parse_p50_ms": round(float(np.percentile(np.array(once) * 1000, 50)), 3),
+        "one_parse_spacy_ratio_p50": round(float(np.percentile(np.array(once) * 1000, 50)) / spacy50, 3),
         # Both planners' CPU time over their wall time: below 1 means the machine was busy.
         "cpu_share": round(cpu_all / wall_all, 3),
         "training_workspace": str(ws),

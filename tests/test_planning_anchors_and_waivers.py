@@ -106,3 +106,22 @@ def test_a_repeat_at_another_spot_and_a_comparison(planner, text: str, spots: tu
                                 "bottom-right": {"dirty": True, "hole": True, "screw": True}}}
     plan = planner.plan(text, world)
     assert tuple(s.mes.loc for s in plan.steps) == spots, plan.notice
+
+
+def test_parts_cut_out_of_the_one_parse_need_no_second_parse() -> None:
+    from dataclasses import replace
+
+    from exeplan.annotation.parsing import Parser
+
+    text = "Prior to fixing a screw, cut a round hole."  # one unit of the parser, cut in two
+    plans, calls = {}, {}
+    for mode in ("again", "span"):
+        parser = Parser(progress=False)
+        planner = replace(keyword_planner(), parser=parser, parts_parsed=mode)
+        seen: list[int] = []
+        parse = parser.parse_instructions
+        parser.parse_instructions = lambda texts, ids=None, _p=parse, _s=seen: _s.append(len(texts)) or _p(texts, ids)
+        plans[mode] = planner.plan(text, WORLD).subgoals
+        calls[mode] = len(seen)
+    assert plans["again"] == plans["span"] == (D, I)
+    assert calls == {"again": 2, "span": 1}  # the parts parsed again, or cut out of the one parse

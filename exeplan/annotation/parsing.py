@@ -658,6 +658,32 @@ def units_of_sentence(instruction_id: str, sentence_index: int, sentence: str,
     return units
 
 
+def sub_unit(unit: Unit, start: int, end: int) -> Unit | None:
+    """The tokens of ``unit`` that start within characters ``start:end`` of its text, as a unit of their own (a
+    clause cut out of the one parse, as :func:`units_of_sentence` cuts clauses out of a sentence): a head outside
+    the span hangs from the span's root, the token highest in the unit's tree. None for a span without a token.
+
+    >>> u = Parser(progress=False).parse_instructions(["Clean the spot, then drill it."])[0].units[0]
+    >>> [t.text for t in sub_unit(u, 0, 14).tokens], sub_unit(u, 0, 14).text
+    (['Clean', 'the', 'spot'], 'Clean the spot')
+    """
+    group = [t.i for t in unit.tokens if start <= t.idx < end]
+    if not group:
+        return None
+    heads = [t.head for t in unit.tokens]
+    words_only = [g for g in group if unit.tokens[g].pos != "PUNCT"] or group  # (a full stop roots no clause)
+    root = clause_root(words_only, heads, [False] * len(heads))
+    pos_in = {g: k for k, g in enumerate(group)}
+    first = unit.tokens[group[0]].idx
+    last = unit.tokens[group[-1]]
+    # (the root is the span's ROOT, as a parse of the span alone would call it)
+    tokens = tuple(Token(k, t.text, t.lemma, t.norm, t.tag, t.pos, "ROOT" if g == root else t.dep,
+                         pos_in[root] if g == root else pos_in.get(t.head, pos_in[root]), t.idx - first)
+                   for k, g in enumerate(group) for t in (unit.tokens[g],))
+    return Unit(unit.instruction_id, unit.sentence_index, unit.unit_index, unit.text[first:last.idx + len(last.text)],
+                tokens, unit.start + first)
+
+
 def normalised_text(text: str) -> str:
     """Lower-cased words joined by spaces: the form units and gold are matched on.
 

@@ -45,7 +45,7 @@ from itertools import islice
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from exeplan.annotation.parsing import ParsedInstruction, Parser, base_keyword
+from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit, base_keyword, sub_unit
 from exeplan.collection.sentences import split_sentences
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.conditions import CONDITIONS, concedes, conditional, deciding_board
@@ -1183,6 +1183,21 @@ def _world(world: WorldLike) -> World:
     return world if isinstance(world, World) else World.from_json(world)
 
 
+def _part_units(unit: Unit, parts: Sequence[str]) -> list[list[Unit]]:
+    """Each part of ``unit`` (:func:`split_clause`'s pieces of its text, in order) cut out of the unit's parse."""
+    out: list[list[Unit]] = []
+    at = 0
+    for part in parts:
+        start = unit.text.find(part, at)
+        if start < 0:  # (not a piece of the text: the unit itself stands for it)
+            out.append([unit])
+            continue
+        at = start + len(part)
+        piece = sub_unit(unit, start, at)
+        out.append([piece] if piece is not None else [])
+    return out
+
+
 @dataclass
 class Planner:
     """The exePlan planner.
@@ -1205,6 +1220,12 @@ class Planner:
         See :class:`~exeplan.planning.interpretation.Interpreter`.
     clause_breaks : {"rules", "model", "both"}
         Who puts back the clause breaks of an unpunctuated text (:class:`~exeplan.planning.normaliser.ClauseBreaks`).
+    parts_parsed : {"again", "span"}
+        How a clause cut into parts (:func:`split_clause`) is read: each part parsed again on its own (the
+        default), or cut out of the one parse of its sentence (:func:`~exeplan.annotation.parsing.sub_unit`; no
+        second spaCy run, about two thirds of the plan time). Measured on the volunteers' blind sets (2026-12-18),
+        "span" plans 9 of about 3,700 instructions differently, 7 of them worse (fragments of goal describers that
+        the sentence's parse attaches oddly), so "again" stays the default.
 
     Examples
     --------
@@ -1221,6 +1242,7 @@ class Planner:
     keyword_check: bool = True
     ambiguous_spot: str = "ask"
     clause_breaks: str = BREAK_MODES[0]
+    parts_parsed: str = "again"
 
     def __post_init__(self) -> None:
         if self.parser is None:
@@ -1268,20 +1290,22 @@ class Planner:
             labels = [checked_label(u.text, lab, [u]) for u, lab in zip(units, labels, strict=True)]
             wished = _wishes(parsed)
             labels = [wished.get(u.key, lab) if lab == OTHER else lab for u, lab in zip(units, labels, strict=True)]
-        per_unit, part_units, pending = self._cut_units(parsed, labels)
+        per_unit, part_units, pending, spans = self._cut_units(parsed, labels)
         if pending:
-            self._label_parts(pending, per_unit, part_units)
+            self._label_parts(pending, per_unit, part_units, spans)
         return [self._skeleton_of(p, rows, prow, wished)
                 for p, rows, prow in zip(parsed, per_unit, part_units, strict=True)]
 
     def _cut_units(self, parsed: Sequence[ParsedInstruction], labels: Sequence[str]
                    ) -> tuple[list[list[tuple[str, list[tuple[str, str]]]]], list[list[list[list[Any]]]],
-                              list[tuple[int, int, int, str]]]:
+                              list[tuple[int, int, int, str]], list[list[Unit]]]:
         """Each unit cut where it may hold two steps (:meth:`skeletons`): its parts with the unit's label,
-        their parsed units, and the parts still to be labelled on their own."""
+        their parsed units, the parts still to be labelled on their own, and each such part cut out of its unit's
+        parse (:func:`~exeplan.annotation.parsing.sub_unit`)."""
         per_unit: list[list[tuple[str, list[tuple[str, str]]]]] = []  # instruction -> units -> parts
         part_units: list[list[list[list[Any]]]] = []  # the parsed units of each part (the unit itself if uncut)
         pending: list[tuple[int, int, int, str]] = []
+        spans: list[list[Unit]] = []
         k = 0
         for pi, p in enumerate(parsed):
             rows: list[tuple[str, list[tuple[str, str]]]] = []
@@ -1296,19 +1320,23 @@ class Planner:
                 parts = split_clause(u.text) if maybe_steps else [u.text]
                 if len(parts) > 1:
                     pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
+                    spans.extend(_part_units(u, parts))
                 rows.append((label, [(t, label) for t in parts]))
                 prow.append([[u] for _ in parts])
             per_unit.append(rows)
             part_units.append(prow)
-        return per_unit, part_units, pending
+        return per_unit, part_units, pending, spans
 
     def _label_parts(self, pending: Sequence[tuple[int, int, int, str]],
                      per_unit: list[list[tuple[str, list[tuple[str, str]]]]],
-                     part_units: list[list[list[list[Any]]]]) -> None:
-        """Label the cut parts on their own (parsed anew, one detector call), in place (:meth:`skeletons`)."""
+                     part_units: list[list[list[list[Any]]]], spans: Sequence[list[Unit]]) -> None:
+        """Label the cut parts on their own (one detector call), in place (:meth:`skeletons`): each part cut out of
+        its unit's parse (``parts_parsed="span"``) or parsed anew (``"again"``)."""
         assert self.parser is not None
-        sub = self.parser.parse_instructions([t for *_, t in pending])
-        sub_units = [list(s.units) for s in sub]
+        if self.parts_parsed == "span":
+            sub_units = [list(us) for us in spans]
+        else:
+            sub_units = [list(s.units) for s in self.parser.parse_instructions([t for *_, t in pending])]
         flat = [u for us in sub_units for u in us]
         sub_labels = self.detector.predict(flat) if flat else []
         j = 0
