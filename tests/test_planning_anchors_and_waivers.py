@@ -125,3 +125,22 @@ def test_parts_cut_out_of_the_one_parse_need_no_second_parse() -> None:
         calls[mode] = len(seen)
     assert plans["again"] == plans["span"] == (D, I)
     assert calls == {"again": 2, "span": 1}  # the parts parsed again, or cut out of the one parse
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch25 and scratch26: "after" before an imperative is "afterwards" (non-native)
+    ("centre spot make hole, after give the dust a blow with air hose", (D, C)),
+    ("no hole yet on upper rihgt so first drill, after put screw and fix it firmly", (D, I)),  # not "no ... drill"
+    ("Fix a screw after drilling a hole.", (D, I)),  # a gerund: a subordinate clause
+    # a bare ">" between words is an arrow of a list
+    ("ur: drill > clean chips off > screw in", (D, C, I)),
+    ("clean ur first (broom) > drill > sweep chips after", (C, D, C)),
+    # "before" and a reason at the clause's end: beforehand
+    ("upper right drill but clean it before cause its dirty", (C, D)),
+    ("clean it before you drill", (C, D)),
+    # a tool's verb in a later sentence restates the step said with it ("so brush it")
+    ("br dirty, brush first then drill. no air hose tonite so brush it", (C, D)),
+    ("brush it first, then drill. then brush it again", (C, D, C)),  # "again": another one
+])
+def test_afterwards_arrows_beforehand_and_a_tool_verb_restated(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

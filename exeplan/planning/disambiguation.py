@@ -162,7 +162,8 @@ STEP_VERBS: frozenset[str] = frozenset(
 # "then right after wipe the chips": "after" as an adverb (afterwards) before an imperative opens no
 # subordinate clause ("after wiping", "after you wipe", "after the dust is gone" do).
 _ADVERB_AFTER = (r"after(?!\s*,?\s*(?:please\s+)?(?:"
-                 + "|".join(sorted(STEP_VERBS | {"put", "take", "make", "use", "go", "get"}, key=len, reverse=True))
+                 + "|".join(sorted(STEP_VERBS | {"put", "take", "make", "use", "go", "get", "give", "do", "fix"},
+                                   key=len, reverse=True))
                  + r")\b)")
 # "then right after pop a screw in": "right/just/immediately after" before a word that cannot open a
 # clause or a noun phrase (a pronoun, a determiner, a gerund) is "right afterwards", whatever the verb.
@@ -504,7 +505,9 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     # A conjunct shares the negation of the keyword it is coordinated with, of any sub-goal: "no drilling or
     # cleaning needed" waives both.
     conjoined = {m.start: negated(m.start) for m in kws if m.start < len(toks) and m.start not in flags}
-    return all(flags[k] or flags.get(toks[k].head, False)
+    # (a verb does not take the negation of the noun it hangs from: "no hole yet on upper right so first, drill",
+    # where the parser made "drill" an apposition of "hole")
+    return all(flags[k] or (flags.get(toks[k].head, False) and not toks[k].tag.startswith("VB"))
                or (toks[k].dep == "conj" and conjoined.get(toks[k].head, False)) for k in positions)
 
 def _marks_optional(token: Any, toks: Sequence[Any]) -> bool:

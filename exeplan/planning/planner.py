@@ -1015,7 +1015,11 @@ def _says_no_order(text: str) -> bool:
     mention in a later sentence may restate a step said in a sequence before (:func:`exeplan.planning.resolver.keep`).
     """
     ws = set(words(text))
-    return (bool(own_keywords(text)) and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
+    # (a tool's verb names its step too: "no air hose tonite so brush it")
+    ws_ = words(text)
+    named = own_keywords(text) or [w for w, nxt in zip(ws_, [*ws_[1:], ""], strict=True)
+                                   if w in _TOOL_VERBS and nxt in ("it", "them", "that", "there", "off", "out")]
+    return (bool(named) and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
             and cue_of(text) is None and not order_cues(" ".join(text.lower().split())))
 
 
