@@ -144,3 +144,16 @@ def test_parts_cut_out_of_the_one_parse_need_no_second_parse() -> None:
 ])
 def test_afterwards_arrows_beforehand_and_a_tool_verb_restated(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "spots"), [
+    # a repeat that names two spots is one repeat at each; one said from the spot before ("the one below it")
+    ("Give the center spot a once over with the cloth, then do the same on the upper right and bottom right ones",
+     ("center", "upper-right", "bottom-right")),
+    ("clean upper right with the sweeper. when your finished there do the one below it too.",
+     ("upper-right", "bottom-right")),
+    ("clean bottom right with the sweeper. then do the same to the one above it", ("bottom-right", "upper-right")),
+    ("clean the center with the sweeper. then do the one below it too", ("center",)),  # below the center: unknown
+])
+def test_a_repeat_at_two_spots_and_at_a_spot_said_from_another(planner, text: str, spots: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert tuple(s.mes.loc for s in planner.plan(text, WORLD).steps) == spots

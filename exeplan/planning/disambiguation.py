@@ -913,7 +913,7 @@ def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
     i = 0
     while i < len(order):
         ev = order[i]
-        if cue_of(ev.texts[0]) in ("before", "after"):
+        if cue_of(ev.texts[0]) in ("before", "after") and not asks_to_repeat(ev.texts[0]):  # (a repeat: another spot)
             for k in (i - 1, i + 1):
                 # Only across sentences: "After you clean the dust, clean the mess" is two steps.
                 if (0 <= k < len(order) and order[k].subgoal == ev.subgoal and order[k].sentence != ev.sentence
