@@ -27,7 +27,8 @@ REPEATS = WordPatterns(PATTERNS)
 
 
 #: The spot a step up or down the board's right side reaches from another (the upper right above the bottom right).
-_ON_THE_RIGHT: dict[str, dict[str, str]] = {"down": {"upper-right": "bottom-right"}, "up": {"bottom-right": "upper-right"}}
+_ON_THE_RIGHT: dict[str, dict[str, str]] = {"down": {"upper-right": "bottom-right"},
+                                            "up": {"bottom-right": "upper-right"}}
 
 
 def asks_to_repeat(text: str) -> bool:
