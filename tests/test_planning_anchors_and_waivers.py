@@ -157,3 +157,22 @@ def test_afterwards_arrows_beforehand_and_a_tool_verb_restated(planner, text: st
 ])
 def test_a_repeat_at_two_spots_and_at_a_spot_said_from_another(planner, text: str, spots: tuple) -> None:  # type: ignore[no-untyped-def]
     assert tuple(s.mes.loc for s in planner.plan(text, WORLD).steps) == spots
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch27 and scratch28: a tool's verb names its step, for a negation and beside a keyword said later
+    ("The center is dirty around the screw. Brush it off carefully and dont knock that screw.", (C,)),
+    ("dont brush it, just drill", (D,)),
+    ("1. Brush off the center spot. 2. Drill a hole at center with driller. 3. Brush away the chips after.",
+     (C, D, C)),
+    # a tool with its cue is a step in a sequence, not only the tool of another mention
+    ("The hole belongs in the upper right corner. Because there's grime on it, a rag over it beforehand, and the "
+     "shavings cleaned up after.", (C, D, C)),
+    ("Hole at bottom-right. It's dirty though, so sweeper beforehand.", (C, D)),
+    ("Center: driller, then screwdriver.", (D, I)),
+    # a list's numbers inside a sentence, and "scrue" as it sounds
+    ("install scrue at center. so: 1 clean with brush 2 drill hole 3 put screw with screwdriver", (C, D, I)),
+    ("drill 2 holes", (D,)),  # a count, no list
+])
+def test_tool_verbs_tools_with_cues_and_inline_lists(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

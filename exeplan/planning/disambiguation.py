@@ -66,6 +66,7 @@ from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
+from exeplan.planning.step_patterns import TOOL_VERB_SUBGOAL
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, word_spans, words
 
@@ -368,6 +369,8 @@ def is_negated(text: str, label: str | None = None) -> bool:
         # a negation or omission that opens it negates it.
         return bool(label) and any(kind in ("negation", "omission") and e <= 4 for kind, _, e, _, _ in spans)
     own = [m for m in kws if m.value == label] if label else []
+    if label and not own:  # "Brush it off carefully and dont knock that screw": the step's word is its tool's verb
+        own = [Mention("subgoal", label, w, k, k + 1) for k, w in enumerate(toks) if TOOL_VERB_SUBGOAL.get(w) == label]
     mine = own or [m for m in kws if m.value == kws[0].value]
     # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
     mine = [m for m in mine if not states_the_board(toks, m.start)] or mine
@@ -460,6 +463,9 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
         return False
     kws = LEXICON.find("subgoal", [t.text.lower() for t in toks])
     own = [m for m in kws if m.value == label] if label else []
+    if label and not own:  # (the step's word may be its tool's verb: "Brush it off and dont knock that screw")
+        own = [Mention("subgoal", label, t.text, t.i, t.i + 1) for t in toks
+               if t.tag.startswith("VB") and TOOL_VERB_SUBGOAL.get(t.text.lower()) == label]
     mine = own or [m for m in kws if kws and m.value == kws[0].value]
     positions = [m.start for m in mine if m.start < len(toks)]
     if not positions:

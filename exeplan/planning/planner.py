@@ -1004,9 +1004,27 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str], n
     # (a negated mention names no step: "Before drilling, brush it off. don't clean after" brushes)
     named = {lab for text, lab, neg in zip(texts, labels, negated, strict=True)
              if lab in own_keywords(text) and not neg}
-    return [OTHER if (lab in named and not own_keywords(text) and states_mes(text)
-                      and not _REPEATS.search(text.lower()) and not SEQUENCE_WORDS & set(words(text))) else lab
+    return [OTHER if (lab in named and not own_keywords(text) and states_mes(text) and not _tool_as_verb(text)
+                      and not _REPEATS.search(text.lower()) and not SEQUENCE_WORDS & set(words(text))
+                      and cue_of(text) is None) else lab  # ("a rag over it beforehand": in a sequence too)
             for text, lab in zip(texts, labels, strict=True)]
+
+
+#: Words after a tool's verb that make it the verb ("brush it", "Brush off the center spot", "sweep away the dust").
+_AFTER_A_TOOL_VERB = frozenset({"it", "them", "that", "there", "off", "out", "away", "down", "the", "this"})
+
+
+def _tool_as_verb(text: str) -> bool:
+    """Whether a tool's name is the verb of the clause: "no air hose tonite so brush it", "1. Brush off the center
+    spot"; not "use the brush" or "the brush is there".
+
+    >>> _tool_as_verb("1. Brush off the center spot."), _tool_as_verb("so brush it"), _tool_as_verb("use the brush")
+    (True, True, False)
+    """
+    ws = words(text)
+    return any(w in _TOOL_VERBS and nxt in _AFTER_A_TOOL_VERB and (k == 0 or ws[k - 1] in _LEAD_WORDS or ws[k - 1]
+                                                                   .isdigit())
+               for k, (w, nxt) in enumerate(zip(ws, [*ws[1:], ""], strict=True)))
 
 
 def _says_no_order(text: str) -> bool:
@@ -1016,10 +1034,8 @@ def _says_no_order(text: str) -> bool:
     """
     ws = set(words(text))
     # (a tool's verb names its step too: "no air hose tonite so brush it")
-    ws_ = words(text)
-    named = own_keywords(text) or [w for w, nxt in zip(ws_, [*ws_[1:], ""], strict=True)
-                                   if w in _TOOL_VERBS and nxt in ("it", "them", "that", "there", "off", "out")]
-    return (bool(named) and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
+    return (bool(own_keywords(text) or _tool_as_verb(text))
+            and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
             and cue_of(text) is None and not order_cues(" ".join(text.lower().split())))
 
 
