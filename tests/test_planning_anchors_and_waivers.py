@@ -176,3 +176,16 @@ def test_a_repeat_at_two_spots_and_at_a_spot_said_from_another(planner, text: st
 ])
 def test_tool_verbs_tools_with_cues_and_inline_lists(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a list of steps as nouns ("a clean up first, the drill", "a clean, a hole, and then the screw")
+    ("Upper right needs a screw eventually, but it's dirty and there is no hole. So a clean up first, the drill, then "
+     "the screw.", (C, D, I)),
+    ("so it would need a clean, a hole, and then the screw.", (C, D, I)),
+    ("the screw goes in the hole.", (I,)),  # the hole of a screw is no list item
+    # "sent her" before a word of a spot's is the center
+    ("sent her spot is dirty so clean it first", (C,)),
+])
+def test_steps_listed_as_nouns_and_sent_her(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
