@@ -189,3 +189,18 @@ def test_tool_verbs_tools_with_cues_and_inline_lists(planner, text: str, subgoal
 ])
 def test_steps_listed_as_nouns_and_sent_her(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch30 (a goal describer's three tranIC false positives): a later use "later on"; a "before that" step
+    # goes where a later "first" puts the step it precedes; a summary of the goal restates the steps asked for
+    ("The goal is a clean center so it's ready for a screw later on, the air hose would blow it out nicely.", (C,)),
+    ("Upper right should end up with a screw in it. There's no hole there yet so drilling comes first, and it's "
+     "dirty too, so a clean up before that.", (C, D, I)),
+    ("Finally the screw goes in the center, but before that clean it with the rag and drill a hole.", (C, D, I)),
+    ("The bottom right is dirty, so a wipe with the rag first, and then the screw. Final state: screw "
+     "seated, spot clean.", (C, I)),
+    ("Drill the center. Final state: hole drilled, spot clean.", (D, C)),  # the clean is asked only there
+])
+def test_a_goal_describers_later_use_before_that_and_summary(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

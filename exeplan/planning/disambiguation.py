@@ -793,7 +793,7 @@ def skeleton_from_labels(texts: Sequence[str], labels: Sequence[str],
     events = _with_continuations_merged(events)
     order, precedes = _rule1_subordinate_clauses(list(events))
     order = _with_subordinate_repeats_merged(order)
-    order, after_a_step = _rule2_before_that(order)
+    order, after_a_step = _rule2_before_that(order, precedes)
     order = _rule2_in_between(order)
     order = _rule3_first_and_finally(order, done_first, after_a_step, follows, precedes)
     order = _attach(order, extras)
@@ -935,8 +935,10 @@ def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
     return order
 
 
-def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
-    """Rule 2 ("before that", an opening "first" after a step); also the positions of those "first" clauses."""
+def _rule2_before_that(order: list[Event], precedes: dict[int, int]) -> tuple[list[Event], set[int]]:
+    """Rule 2 ("before that", an opening "first" after a step); also the positions of those "first" clauses. A
+    "before that" step is noted in ``precedes`` (position -> the step it goes right before), so that it goes
+    wherever a later cue puts that step ("drilling comes first, and it's dirty too, so a clean up before that")."""
     # Rule 2: "before that" moves a step before the step mentioned just before it. So does a clause that
     # opens with "first" after another step of its sentence: "Install a screw, (but) first of all wipe off
     # the chips" (the parser often leaves the "but" with the clause before).
@@ -970,6 +972,8 @@ def _rule2_before_that(order: list[Event]) -> tuple[list[Event], set[int]]:
                 order[k - 1], order[k] = order[k], order[k - 1]
                 k -= 1
             if cue_of(cur.texts[0]) == "before-that":
+                if k + len(pair) + 1 < len(order):
+                    precedes[cur.position] = order[k + len(pair) + 1].position
                 i += _with_conjuncts(order, k + len(pair))
             i += len(pair)
         i += 1
@@ -1051,7 +1055,7 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
               if ranks[i] == 1 and follows.get(e.position) in at and at[follows[e.position]] != i}
     main = {i: at[precedes[e.position]] for i, e in enumerate(order) if ranks[i] == 1 and i not in anchor
             and precedes.get(e.position) in at and at[precedes[e.position]] not in (i, *anchor)
-            and ranks[at[precedes[e.position]]] != 1}  # (only where a cue moves the main clause)
+            and ranks[at[precedes[e.position]]] < 1}  # (where a cue moves it first: "finally" moves it last anyway)
     keys = {i: (ranks[anchor[i]], anchor[i], 1 + i) if i in anchor else (ranks[main[i]], main[i], i - len(order))
             if i in main else (ranks[i], i, 0) for i in range(len(order))}
     return [order[i] for i in sorted(range(len(order)), key=keys.__getitem__)]

@@ -36,8 +36,18 @@ def wished_step(before: str, clause: str) -> str | None:
     """The step a wished state asks for when the wish ends in ``clause`` (``before`` is the clause before it in
     its sentence, or ""); None when there is none or the wishes disagree."""
     n_before = len(words(before))
-    found = {p["subgoal"] for p, _, end in GOALS.spans(f"{before} {clause}") if end > n_before}
+    found = {p["subgoal"] for p, _, end in GOALS.spans(f"{before} {clause}") if end > n_before and "subgoal" in p}
     return found.pop() if len(found) == 1 else None
 
 
-__all__ = ["GOALS", "PATTERNS", "wished_step"]
+def sums_up_the_goal(clause: str) -> bool:
+    """Whether a clause opens with a heading that sums up the goal ("Final state: screw seated", "end result: a
+    screw in the upper right").
+
+    >>> sums_up_the_goal("Final state: screw seated"), sums_up_the_goal("the final step is the screw")
+    (True, False)
+    """
+    return any(p.get("kind") == "summary" and start <= 1 for p, start, _ in GOALS.spans(clause))
+
+
+__all__ = ["GOALS", "PATTERNS", "sums_up_the_goal", "wished_step"]

@@ -70,7 +70,7 @@ from exeplan.planning.disambiguation import (
     states_the_board,
 )
 from exeplan.planning.executability import assess
-from exeplan.planning.goals import wished_step
+from exeplan.planning.goals import sums_up_the_goal, wished_step
 from exeplan.planning.interpretation import Interpreter, Stated
 from exeplan.planning.knowledge import KnowledgeBase
 from exeplan.planning.memo import memoised
@@ -462,6 +462,8 @@ def _a_later_use(toks: Sequence[Any], label: str) -> bool:
         if x.text.lower() not in ("later", "eventually") or x.dep != "advmod":
             continue
         verb = toks[x.head]
+        if verb.text.lower() == "on" and verb.head != verb.i:  # "so it's ready for a screw later on"
+            verb = toks[verb.head]
         subjects = [c for c in toks if c.head == verb.i and c.i != verb.i and c.dep in ("nsubj", "nsubjpass")]
         # (the step's thing as the subject: "the screw goes in later"; in the way of it: "it'll get in the way of a
         # screw later")
@@ -1151,6 +1153,21 @@ def _with_tool_notes_merged(skeleton: Skeleton) -> Skeleton:
 ANAPHORA = WordPatterns(Path(__file__).resolve().parent / "patterns" / "anaphora.json")
 
 
+def _with_goal_summaries_said(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
+                              negated: Sequence[bool]) -> list[str]:
+    """Labels in which the steps of a sentence that sums up the goal (:func:`~exeplan.planning.goals.sums_up_the_goal`:
+    "Final state: screw seated, spot clean") are no new steps where an earlier sentence asked for them: "a wipe with
+    the rag first, and then the screw. Final state: screw seated, spot clean" is one wipe and one screw."""
+    out = list(labels)
+    summing = {sentences[k] for k, text in enumerate(texts)
+               if (k == 0 or sentences[k - 1] != sentences[k]) and sums_up_the_goal(text)}
+    for k, (lab, sentence) in enumerate(zip(labels, sentences, strict=True)):
+        if sentence in summing and lab in SUBGOALS and any(
+                labels[j] == lab and not negated[j] and sentences[j] < sentence for j in range(k)):
+            out[k] = OTHER
+    return out
+
+
 def _with_anaphora_resolved(texts: list[str], labels: list[str], sentences: list[int], negated: list[bool]
                             ) -> tuple[list[str], list[str], list[int], list[bool]]:
     """Each clause without a step that asks for what a description needs (:data:`ANAPHORA`: "The spot is dirty
@@ -1448,6 +1465,7 @@ class Planner:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
             labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(
                 texts, _with_lone_tool_steps(texts, labs, negs), negs), sents)
+            labs = _with_goal_summaries_said(texts, labs, sents, negs)
             texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
             negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
