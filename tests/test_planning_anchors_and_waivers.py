@@ -204,3 +204,15 @@ def test_steps_listed_as_nouns_and_sent_her(planner, text: str, subgoals: tuple)
 ])
 def test_a_goal_describers_later_use_before_that_and_summary(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch29 and scratch30: "before," cut off the clause before it asks for no clean ("it's clean" states it)
+    ("Drill a hole at bottom right. no need to clean before, it's clean.", (D,)),
+    ("Drill a hole at bottom right. before, wipe it.", (C, D)),
+    # an imperative of the step before the subject of a relative clause is no past-tense chit-chat
+    ("drill bottom right, slowly. after that clean up the mess it made", (D, C)),
+    ("I drilled it yesterday", ()),
+])
+def test_a_cut_off_before_and_the_mess_it_made(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

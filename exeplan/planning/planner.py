@@ -311,8 +311,11 @@ def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
             and root.text.lower() not in STEP_VERBS)
     # "hole drilled first", "the chips cleared away": a thing the step acts on cannot be the agent, so the
     # form is a reduced passive (a goal: "... and the chips cleared away before the screw goes in").
+    # (not after an imperative of the step that the subject follows: "after that clean up the mess it made", which
+    # the parser rooted at "made")
+    ordered = any(_names_step(x, label) and x.tag.startswith("VB") and all(x.i < y.i for y in subj) for x in toks)
     if (past and any(x.i < root.i and x.dep == "nsubj" for x in subj) and not any(_addressed(x, toks) for x in subj)
-            and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj)):
+            and not asked and not any(x.lemma.lower() in _PATIENTS for x in subj) and not ordered):
         return "chit-chat (past tense)"
     if not asked and _remarks_on_debris(root, kids, label):
         return "a remark about the debris"
@@ -889,7 +892,9 @@ def _only_states_clean(text: str, label: str) -> bool:
     """
     if label != CLEAN:
         return False
-    ws = words(text)
+    head, _, rest = text.partition(",")
+    # ("no need to clean | before, it's clean": the adverb the parser cut off the clause before asks for nothing)
+    ws = words(rest) if rest and words(head) in (["before"], ["after"], ["beforehand"], ["afterwards"]) else words(text)
     kws = LEXICON.find("subgoal", ws)
     to_come = {k for p, s, e in STATES.spans(ws) if p["name"] == "debris to come" for k in range(s, e)}
     stated = [m for m in kws if m.start not in to_come]
