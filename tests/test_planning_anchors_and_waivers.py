@@ -216,3 +216,14 @@ def test_a_goal_describers_later_use_before_that_and_summary(planner, text: str,
 ])
 def test_a_cut_off_before_and_the_mess_it_made(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch31's tranIC false positive: "ignore the dirt" waives the clean
+    ("Screw a screw into the hole at upper right. No need to drill, the hole is already there. Ignore the dirt at the "
+     "bottom right.", (I,)),
+    ("ignore the screw and clean the center", (C,)),
+])
+def test_ignoring_the_dirt_is_no_clean(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**WORLD, "spots": {**WORLD["spots"], "upper-right": {"dirty": False, "hole": True, "screw": False}}}
+    assert planner.plan(text, world).subgoals == subgoals
