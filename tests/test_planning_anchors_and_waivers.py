@@ -227,3 +227,15 @@ def test_a_cut_off_before_and_the_mess_it_made(planner, text: str, subgoals: tup
 def test_ignoring_the_dirt_is_no_clean(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "upper-right": {"dirty": False, "hole": True, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch31 and scratch32: a gerund alone is a list's item; the "first" of a bare conjunct is its pair's too;
+    # "after" before a purpose or a reason is afterwards
+    ("It's dirty and undrilled at the moment, so the whole sequence: cleaning, drilling, then screwing in.", (C, D, I)),
+    ("It's dirty and has no hole yet, so cleaning and drilling have to happen first.", (C, D)),
+    ("The upper right is where the hole goes. Drilling, then a brush over it after so it's tidy.", (D, C)),
+    ("drilling is done", ()),
+])
+def test_gerunds_listed_a_shared_first_and_after_so(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

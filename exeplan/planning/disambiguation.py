@@ -162,7 +162,8 @@ STEP_VERBS: frozenset[str] = frozenset(
     if not w.endswith(("ed", "ing", "s")) and w not in _STEP_NOUNS and w not in ("swept", "got", "gotten"))
 # "then right after wipe the chips": "after" as an adverb (afterwards) before an imperative opens no
 # subordinate clause ("after wiping", "after you wipe", "after the dust is gone" do).
-_ADVERB_AFTER = (r"after(?!\s*,?\s*(?:please\s+)?(?:"
+_ADVERB_AFTER = (r"after(?!\s*(?:,|so\b|because\b|cause\b|since\b|too\b|though\b|$))"  # ("after so it's tidy")
+                 r"(?!\s*,?\s*(?:please\s+)?(?:"
                  + "|".join(sorted(STEP_VERBS | {"put", "take", "make", "use", "go", "get", "give", "do", "fix"},
                                    key=len, reverse=True))
                  + r")\b)")
@@ -1050,6 +1051,12 @@ def _rule3_first_and_finally(order: list[Event], done_first: set[int], after_a_s
         if (ranks[i] == 1 and ranks[i - 1] != 1 and prev.sentence == order[i].sentence
                 and {"opens-first", "opens-last"} & order_cues(_norm(prev.texts[0]))):
             ranks[i] = ranks[i - 1]
+    # ("so cleaning | and drilling have to happen first": the cue of a bare conjunct is its pair's too)
+    by_position = {e.position: k for k, e in enumerate(order)}
+    for i, e in enumerate(order):
+        k = by_position.get(e.position - 1)
+        if ranks[i] in (-1, 0) and k is not None and ranks[k] == 1 and _shares_the_cue(order[k], e):
+            ranks[k] = ranks[i]
     at = {e.position: i for i, e in reversed(list(enumerate(order)))}
     anchor = {i: at[follows[e.position]] for i, e in enumerate(order)
               if ranks[i] == 1 and follows.get(e.position) in at and at[follows[e.position]] != i}
