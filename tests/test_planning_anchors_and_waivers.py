@@ -239,3 +239,13 @@ def test_ignoring_the_dirt_is_no_clean(planner, text: str, subgoals: tuple) -> N
 ])
 def test_gerunds_listed_a_shared_first_and_after_so(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch33: a take-back reaches a step said by its tool's verb; the tool's name is no step word
+    ("upper right, drill a hole at the upper right. you could brush it after, actually nah skip that, just the hole",
+     (D,)),
+    ("clean upper right with the air hose oh wait there's no air hose use the broom", (C,)),
+])
+def test_a_take_back_of_a_step_said_by_its_tools_verb(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -42,7 +42,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from exeplan.planning.step_patterns import placeholders
+from exeplan.planning.step_patterns import placeholders, tool_verb_forms
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import LEXICON, SUBGOALS, words
 
@@ -52,8 +52,14 @@ RETRACTIONS = WordPatterns(PATTERNS, placeholders)
 
 
 def _subgoals_at(toks: Sequence[str]) -> list[tuple[int, str]]:
-    """``(start, sub-goal)`` of every step keyword in the words ``toks``."""
-    return [(m.start, m.value) for m in LEXICON.find("subgoal", list(toks))]
+    """``(start, sub-goal)`` of every step keyword in the words ``toks``, a tool's verb and its forms too ("you could
+    brush it after, actually nah skip that", "eh never mind the brushing")."""
+    found = [(m.start, m.value) for m in LEXICON.find("subgoal", list(toks))]
+    at = {k for k, _ in found}
+    verbs = tool_verb_forms()
+    # (a verb, not the tool's name: "brush it", "the brushing"; not "no air hose", "use the broom")
+    return sorted(found + [(k, verbs[w]) for k, w in enumerate(toks) if w in verbs and k not in at and (
+        w.endswith(("ing", "ed")) or toks[k + 1:k + 2] in (["it"], ["off"], ["them"], ["out"], ["away"], ["down"]))])
 
 
 def _waived(rest: Sequence[str]) -> str | None:

@@ -58,9 +58,15 @@ _TOOL_VERB_FORMS: dict[str, str] = {
 
 
 @cache
+def tool_verb_forms() -> dict[str, str]:
+    """The tool names that are verbs of a step and their forms ("brush", "brushing", "brushed") -> their sub-goal."""
+    return dict(TOOL_VERB_SUBGOAL) | {form: TOOL_VERB_SUBGOAL[verb] for form, verb in _TOOL_VERB_FORMS.items()}
+
+
+@cache
 def step_keywords() -> dict[str, str]:
     """Single-word step keywords (the lexicon's, but its nouns, the tool verbs and their forms) -> their sub-goal."""
-    out = dict(TOOL_VERB_SUBGOAL) | {form: TOOL_VERB_SUBGOAL[verb] for form, verb in _TOOL_VERB_FORMS.items()}
+    out = dict(tool_verb_forms())
     for sg in SUBGOALS:
         for expr in LEXICON.expressions("subgoal", sg):
             ws = words(expr)
@@ -226,4 +232,4 @@ def pattern_step(text: str, units: Sequence[Any], vetoed: Callable[[str, str, Se
 
 
 __all__ = ["LEAD_WORDS", "PATTERNS", "TOOL_VERB_SUBGOAL", "StepPattern", "load_patterns", "matched_steps", "nominals",
-           "pattern_step", "step_keywords", "unit_doc"]
+           "pattern_step", "step_keywords", "tool_verb_forms", "unit_doc"]
