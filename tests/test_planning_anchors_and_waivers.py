@@ -249,3 +249,14 @@ def test_gerunds_listed_a_shared_first_and_after_so(planner, text: str, subgoals
 ])
 def test_a_take_back_of_a_step_said_by_its_tools_verb(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals", "spot"), [
+    # scratch34: spots said with the words turned or as speech hears them; a non-native "after that you drill"
+    ("sweep the right down spot with broom", (C,), "bottom-right"),
+    ("the up or right spot is dirty clean it with the brush please", (C,), "upper-right"),
+    ("clean the down right spot with the brush, after that you drill, not too fast", (C, D), "bottom-right"),
+])
+def test_spots_turned_or_misheard_and_you_drill(planner, text: str, subgoals: tuple, spot: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, WORLD)
+    assert plan.subgoals == subgoals and plan.steps[0].mes.loc == spot
