@@ -260,3 +260,15 @@ def test_a_take_back_of_a_step_said_by_its_tools_verb(planner, text: str, subgoa
 def test_spots_turned_or_misheard_and_you_drill(planner, text: str, subgoals: tuple, spot: str) -> None:  # type: ignore[no-untyped-def]
     plan = planner.plan(text, WORLD)
     assert plan.subgoals == subgoals and plan.steps[0].mes.loc == spot
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch35: "don't bother, later" waives back; the spot's surface that has dirt states it
+    ("Clean the center first with the rag, then drill, then the screw goes in. You could clean again after drilling "
+     "too but don't bother, later.", (C, D, I)),
+    ("Center hole wanted. The surface has dirt on it which will throw the bit off, so the air hose beforehand.",
+     (C, D)),
+    ("Center hole wanted. The surface has dirt on it, clean it off first.", (C, D)),  # a step beside it
+])
+def test_dont_bother_later_and_a_surface_that_has_dirt(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals

@@ -437,8 +437,9 @@ def _states_what_a_spot_has(root: Any, kids: Sequence[Any], label: str, toks: Se
     has = any(x.dep == "dobj" and x.text.lower() in effect and not any(
         c.head == x.i and c.text.lower() in ("no", "any") for c in toks) for x in kids)
     spot_before = bool(LEXICON.find("spot", [t.text.lower() for t in toks if t.i < root.i]))  # "bottom right have"
+    # (or the spot's surface: "The surface has dirt on it which will throw the bit off")
     return has and bool(subject) and all(x.text.lower() in ("it", "that", "this", "one") or spot_before
-                                         for x in subject)
+                                         or x.text.lower() in WORKCELL_NOUNS for x in subject)
 
 
 #: Verbs that say what state the debris is to be in ("the dust should be gone", "no chips left").

@@ -151,7 +151,7 @@ def _deferred(j: int, start: int, toks: Sequence[str], labels: Sequence[str], se
 
 #: Words that may follow a waiver that has no object of its own ("skip that, not needed", "don't bother really").
 _AFTER_A_WAIVER = frozenset({"not", "needed", "necessary", "required", "really", "then", "now", "either", "too",
-                             "anyway", "ok", "okay", "thanks", "please", "for", "i", "think", "guess"})
+                             "anyway", "ok", "okay", "thanks", "please", "for", "i", "think", "guess", "later"})
 
 
 def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Sequence[str], labels: Sequence[str],
