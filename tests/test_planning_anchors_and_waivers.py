@@ -272,3 +272,14 @@ def test_spots_turned_or_misheard_and_you_drill(planner, text: str, subgoals: tu
 ])
 def test_dont_bother_later_and_a_surface_that_has_dirt(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_before_the_screw_anchors_a_step() -> None:
+    # scratch37's tranIC false positive: "before the screw" anchors the drill to the screw said before, as "before the
+    # driller" does (the resolver then merges the two screws: drill, wipe, screw)
+    skeleton = skeleton_from_labels(["Screw at top right.", "before the screw drill a hole",
+                                     "after drilling wipe the shavings away with the rag."], [I, D, C], [0, 1, 1])
+    assert skeleton.subgoals[-3:] == (D, C, I)
+    plain = skeleton_from_labels(["Screw at top right.", "drill a hole", "then wipe the shavings away."], [I, D, C],
+                                 [0, 1, 1])
+    assert plain.subgoals == (I, D, C)  # no anchor: text order

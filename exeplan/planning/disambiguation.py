@@ -573,7 +573,7 @@ _EMBEDDED = re.compile(r"\b(after|before|once|prior to|ahead of|following|until)
                        r"(?:any\s+|the\s+)?(\w+ing|\w+ed)\b[^,.;]*")
 # "so the cleaning before the driller": a tool standing for its step after a temporal preposition.
 _EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:the\s+|a\s+|your\s+)?"
-                            r"(driller|drill|screwdriver)\b")
+                            r"(driller|drill|screwdriver|screw)\b(?!\s+(?:it|in|the|a)\b)")  # "before the screw drill"
 
 
 def only_an_anchor(text: str, label: str) -> bool:
