@@ -283,3 +283,13 @@ def test_before_the_screw_anchors_a_step() -> None:
     plain = skeleton_from_labels(["Screw at top right.", "drill a hole", "then wipe the shavings away."], [I, D, C],
                                  [0, 1, 1])
     assert plain.subgoals == (I, D, C)  # no anchor: text order
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # scratch37: a goal describer's tool choices ("a rag would be my pick", "A cloth pass over the center")
+    ("upper right is dirty, a rag would be my pick", (C,)),
+    ("A cloth pass over the center, just so it's really clean", (C,)),
+    ("the rag is my favourite", ()),
+])
+def test_a_tool_as_my_pick_and_a_tool_pass(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == subgoals
