@@ -293,3 +293,12 @@ def test_before_the_screw_anchors_a_step() -> None:
 ])
 def test_a_tool_as_my_pick_and_a_tool_pass(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals
+
+
+def test_a_clause_left_without_words_plans() -> None:
+    # scratch39: "after drilling brush it again." once left an event that was only "." (the resolver's check of a
+    # tool's verb then raised on a clause without words)
+    from exeplan.planning.planner import _says_no_order, _tool_as_verb
+
+    assert not _tool_as_verb(".") and not _says_no_order(".")
+    assert _tool_as_verb("so brush it")

@@ -1028,11 +1028,13 @@ def _tool_as_verb(text: str) -> bool:
 
     >>> _tool_as_verb("1. Brush off the center spot."), _tool_as_verb("so brush it"), _tool_as_verb("use the brush")
     (True, True, False)
+    >>> _tool_as_verb("?!")
+    False
     """
     ws = words(text)
     return any(w in _TOOL_VERBS and nxt in _AFTER_A_TOOL_VERB and (k == 0 or ws[k - 1] in _LEAD_WORDS or ws[k - 1]
                                                                    .isdigit())
-               for k, (w, nxt) in enumerate(zip(ws, [*ws[1:], ""], strict=True)))
+               for k, (w, nxt) in enumerate(zip(ws, [*ws[1:], ""], strict=False)))  # (the last word has no next)
 
 
 def _says_no_order(text: str) -> bool:
