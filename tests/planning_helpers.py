@@ -24,6 +24,14 @@ class KeywordDetector:
         return out
 
 
+C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
+#: A board with every spot dirty and undrilled and every tool on the rack (the world the phrasing tests plan in).
+DIRTY_WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
+                         "upper-right": {"dirty": True, "hole": False, "screw": False},
+                         "bottom-right": {"dirty": True, "hole": False, "screw": False}},
+               "tools": ["air hose", "brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
+
+
 #: A weight table in the spirit of Fig. 9: each task's own sub-goal weighs most.
 WEIGHTS = FormulaWeights(table=(
     (0.05, 0.9, -0.3, 0.3, 0.4, 0.0, 0.0, -0.2, 0.0),   # drill

@@ -7,16 +7,12 @@ it must take, one it must not."""
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
+from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
 
 from exeplan.planning.disambiguation import cue_of, order_cues, split_clause
 from exeplan.planning.normaliser import planner_normaliser
 
-C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741 - the sub-goals by initial
-WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
-                   "upper-right": {"dirty": True, "hole": False, "screw": False},
-                   "bottom-right": {"dirty": True, "hole": False, "screw": False}},
-         "tools": ["air hose", "brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
+WORLD = DIRTY_WORLD
 
 
 @pytest.fixture(scope="module")
