@@ -47,8 +47,9 @@ def test_every_pattern_file_of_the_language_path_is_tested() -> None:
 
     here = Path(exeplan.planning.__file__).parent / "patterns"
     word_pattern_files = {wp.path.name for wp in FILES.values()}
-    # steps.json (tests/test_planning_step_patterns.py), normalise.json and breaks.json have tests of their own.
-    others = {"steps.json", "normalise.json", "breaks.json"}
+    # steps.json (tests/test_planning_step_patterns.py), normalise.json, breaks.json and refused.json
+    # (tests/test_planning_goals_restated.py) have tests of their own.
+    others = {"steps.json", "normalise.json", "breaks.json", "refused.json"}
     assert {p.name for p in here.glob("*.json")} == word_pattern_files | others
 
 

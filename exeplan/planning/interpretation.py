@@ -49,6 +49,7 @@ from functools import cached_property, lru_cache
 from exeplan.planning.conditions import conditional
 from exeplan.planning.disambiguation import ABSENT_BEFORE, Skeleton, corrected, said_absent, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
+from exeplan.planning.repairs import refused
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
     CLEAN,
@@ -292,6 +293,9 @@ class Interpreter:
         taken = {i for m in found for i in range(m.start, m.end)}
         spots = [m for m in found if not _compared(m, toks)]
         spots = corrected(spots, toks, breaks)
+        # (a spot refused or kept clear of is not the step's: "drill, and keep the tools away from the bottom right")
+        no = refused(spots, toks)
+        spots = [m for m in spots if m not in no]
         loc = spots[0].value if spots else None
         unknown = None
         if loc is None:

@@ -505,6 +505,15 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     # "that way the hole comes out clean": a consequence, said like a purpose
     that_way = any(x.lemma.lower() == "way" and x.dep == "npadvmod" and any(
         c.head == x.i and c.text.lower() in ("that", "this") for c in toks) for x in kids)
+    # "that order keeps the joint clean", "which keeps the spot clean": a consequence of what was said before, its
+    # subject a demonstrative (or "that order", "this way")
+    consequence = plain and not modal and root.tag == "VBZ" and not _names_step(root, label) and root.lemma.lower(
+        ) not in ("need", "want", "require", "mean", "involve", "take", "have", "be", "come", "go", "get") and any(
+        x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or (
+            x.lemma.lower() in ("order", "way", "sequence") and any(
+                c.head == x.i and c.text.lower() in ("that", "this") for c in toks))) for x in kids)
+    if consequence:
+        return True
     if not (marks & _REASON_MARKS or purpose or (that_way and plain and not modal)):
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass", "expl")]
@@ -634,7 +643,12 @@ _KEEP = frozenset({"keep", "stay", "leave", "steer", "stand", "remain", "hold", 
 
 
 def _keeps_clear(token: Any, toks: Sequence[Any]) -> bool:
-    """Whether "clear" says to keep away ("clear of the board", "keep clear"), not to clean."""
+    """Whether "clear" says to keep away ("clear of the board", "keep clear"), not to clean; or the step's word is
+    what to keep away from ("Keep tools away from the upper right screw", "clear of the hole")."""
+    prep = toks[token.head] if 0 <= token.head < len(toks) else token
+    if prep.text.lower() in ("from", "of") and 0 <= prep.head < len(toks) and toks[prep.head].text.lower() in (
+            "away", "clear"):
+        return True
     if token.text.lower() != "clear":
         return False
     after = toks[token.i + 1].text.lower() if token.i + 1 < len(toks) else ""
@@ -1162,18 +1176,54 @@ ANAPHORA = WordPatterns(Path(__file__).resolve().parent / "patterns" / "anaphora
 
 
 def _with_goal_summaries_said(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
-                              negated: Sequence[bool]) -> list[str]:
-    """Labels in which the steps of a sentence that sums up the goal (:func:`~exeplan.planning.goals.sums_up_the_goal`:
-    "Final state: screw seated, spot clean") are no new steps where an earlier sentence asked for them: "a wipe with
-    the rag first, and then the screw. Final state: screw seated, spot clean" is one wipe and one screw."""
+                              negated: Sequence[bool]) -> tuple[list[str], list[tuple[str, str]]]:
+    """Labels in which a sentence that states the goal names no new step where another sentence spells the step
+    out, and which goal statement restates which step's clause (goal text, step text).
+
+    A summary after the steps (:func:`~exeplan.planning.goals.sums_up_the_goal`: "a wipe with the rag first, and
+    then the screw. Final state: screw seated, spot clean" is one wipe and one screw), and a goal stated before
+    them (:func:`~exeplan.planning.goals.wished_step`: "A screw at upper right is the goal. There's no hole yet, so
+    drilling comes first, then the chips blown off, then the screwdriver" is one screw, the last step): the steps
+    spelled out keep their order, the goal statement only repeats one of them (and :func:`_with_goals_restated`
+    gives it to that step, for the spot it names)."""
     out = list(labels)
+    restated: list[tuple[str, str]] = []
     summing = {sentences[k] for k, text in enumerate(texts)
                if (k == 0 or sentences[k - 1] != sentences[k]) and sums_up_the_goal(text)}
+    # (a goal alone in its sentence: "Center spot should be cleaned and then have a hole drilled" is two steps)
+    stating = {k for k, (text, lab) in enumerate(zip(texts, labels, strict=True)) if lab in SUBGOALS and wished_step(
+        texts[k - 1] if k and sentences[k - 1] == sentences[k] else "", text) == lab and not any(
+        other in SUBGOALS and sentences[j] == sentences[k] for j, other in enumerate(labels) if j != k)}
     for k, (lab, sentence) in enumerate(zip(labels, sentences, strict=True)):
-        if sentence in summing and lab in SUBGOALS and any(
+        if lab not in SUBGOALS:
+            continue
+        if sentence in summing and any(
                 labels[j] == lab and not negated[j] and sentences[j] < sentence for j in range(k)):
             out[k] = OTHER
-    return out
+        elif k in stating and not negated[k]:
+            # (the step spelled out, not named as another's anchor: "After the drilling the dust should be cleared")
+            spelled = next((j for j in range(k + 1, len(labels)) if labels[j] == lab and not negated[j]
+                            and sentences[j] > sentence and j not in stating and sentences[j] not in summing
+                            and not only_an_anchor(texts[j], lab)), None)
+            if spelled is not None:
+                out[k] = OTHER
+                restated.append((texts[k], texts[spelled]))
+    return out, restated
+
+
+def _with_goals_restated(skeleton: Skeleton, restated: Sequence[tuple[str, str]]) -> Skeleton:
+    """The skeleton with each goal statement that a later step spells out (:func:`_with_goal_summaries_said`)
+    among that step's texts, after its own clause: "The bottom right should end up with a screw in it, same as the
+    center one. ... then screwdriver" is one screw, at the bottom right."""
+    events = list(skeleton.events)
+    for goal, own in restated:
+        target = next((i for i, e in enumerate(events) if e.texts[0] == own), None)
+        if target is None:
+            continue
+        for i, e in enumerate(events):
+            texts = tuple(t for t in e.texts if t != goal)
+            events[i] = Event(e.subgoal, (*texts, goal) if i == target else texts, e.sentence, e.position)
+    return Skeleton(events=tuple(events), dropped=skeleton.dropped)
 
 
 def _with_anaphora_resolved(texts: list[str], labels: list[str], sentences: list[int], negated: list[bool]
@@ -1473,10 +1523,11 @@ class Planner:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
             labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(
                 texts, _with_lone_tool_steps(texts, labs, negs), negs), sents)
-            labs = _with_goal_summaries_said(texts, labs, sents, negs)
+            labs, restated = _with_goal_summaries_said(texts, labs, sents, negs)
             texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
             negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
+            return _with_goals_restated(skeleton_from_labels(texts, labs, sents, negated=negs), restated)
         return skeleton_from_labels(texts, labs, sents, negated=negs)
 
     def task_of(self, skeleton: Skeleton) -> str | None:

@@ -7,8 +7,13 @@ share: which lexicon mentions a repair or a move to the next mention takes back.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
+from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import Mention
+
+#: Frames that refuse a spot or keep clear of it ("away from the | bottom right", "bottom right | isn't it").
+REFUSALS = WordPatterns(Path(__file__).resolve().parent / "patterns" / "refused.json")
 
 #: Words of a self-repair between two mentions: "the bottom-right... sorry, I mean the center".
 REPAIR_WORDS = frozenset({"sorry", "mean", "wait", "actually", "rather", "correction", "oops", "no"})
@@ -58,4 +63,18 @@ def corrected(mentions: Sequence[Mention], toks: Sequence[str], breaks: frozense
     return out
 
 
-__all__ = ["FOCUS_WORDS", "REPAIR_WORDS", "corrected"]
+def refused(mentions: Sequence[Mention], toks: Sequence[str]) -> list[Mention]:
+    """The spot mentions a frame of ``patterns/refused.json`` refuses or keeps clear of: the text does not put
+    its step there ("keep the tools away from the bottom right", "not the upper right, which has a hole").
+
+    >>> from exeplan.vocabulary import LEXICON, words
+    >>> toks = words("drill the center and keep the tools away from the bottom right")
+    >>> [m.value for m in refused(LEXICON.find("spot", toks), toks)]
+    ['bottom-right']
+    """
+    spans = REFUSALS.spans(list(toks)) if mentions else []
+    return [m for m in mentions if any((p["side"] == "before" and end == m.start)
+                                       or (p["side"] == "after" and start == m.end) for p, start, end in spans)]
+
+
+__all__ = ["FOCUS_WORDS", "REFUSALS", "REPAIR_WORDS", "corrected", "refused"]

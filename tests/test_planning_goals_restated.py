@@ -1,0 +1,106 @@
+"""Kinds of phrasing from the blind sets scratch40 to scratch42 (goal describers, supervisors, conditions writers): a
+goal stated before the steps that spell it out is one of those steps, not another ("A screw at upper right is the
+goal. ... then the screwdriver"), and gives that step its spot; a spot refused or kept clear of is not the step's
+("keep the tools away from the bottom right", "not the upper right", "the one at bottom right isn't it"), nor is a
+hole or screw to keep away from a step ("Keep tools away from the upper right screw"); a consequence said with a
+demonstrative subject asks for nothing ("that order keeps the joint clean"). Each kind: texts it must take, and one
+it must not."""
+
+from __future__ import annotations
+
+import pytest
+from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
+
+from exeplan.annotation.parsing import Parser
+from exeplan.planning.disambiguation import Event, Skeleton
+from exeplan.planning.planner import _with_goal_summaries_said, _with_goals_restated, distractor_reason
+from exeplan.planning.repairs import REFUSALS, refused
+from exeplan.vocabulary import LEXICON, OTHER, words
+
+
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    return keyword_planner()
+
+
+@pytest.fixture(scope="module")
+def parser() -> Parser:
+    return Parser(progress=False)
+
+
+GOAL = "A screw at upper right is the goal."
+
+
+@pytest.mark.parametrize(("texts", "labels", "sentences", "kept"), [
+    # a goal alone in its sentence, spelled out by a later step: that step, no new one
+    ([GOAL, "so drilling comes first", "then the screwdriver."], [I, D, I], [0, 1, 1], [OTHER, D, I]),
+    (["The center should have a hole in it.", "Center is clean", "so just drill"], [D, OTHER, D], [0, 1, 1],
+     [OTHER, OTHER, D]),
+    # not: a goal sharing its sentence with another step (both are steps), or a later mention that only anchors
+    (["Center spot should be cleaned", "and then have a hole drilled.", "The drill shavings should be gone too."],
+     [C, D, C], [0, 0, 1], [C, D, C]),
+    (["Upper right needs a hole.", "After the drilling", "clean it"], [D, D, C], [0, 1, 1], [D, D, C]),
+    # not: a goal no later sentence spells out
+    ([GOAL, "Use the screwdriver."], [I, OTHER], [0, 1], [I, OTHER]),
+])
+def test_a_goal_stated_before_its_steps_is_one_of_them(texts: list, labels: list, sentences: list,
+                                                       kept: list) -> None:
+    got, restated = _with_goal_summaries_said(texts, labels, sentences, [False] * len(texts))
+    assert got == kept
+    assert bool(restated) == (kept != labels)
+
+
+def test_the_goal_statement_goes_to_the_step_it_restates() -> None:
+    skeleton = Skeleton(events=(Event(D, ("so drilling comes first", GOAL), 1, 1),
+                                Event(I, ("then the screwdriver.",), 1, 2)), dropped=())
+    out = _with_goals_restated(skeleton, [(GOAL, "then the screwdriver.")])
+    assert [e.texts for e in out.events] == [("so drilling comes first",), ("then the screwdriver.", GOAL)]
+    assert _with_goals_restated(skeleton, [(GOAL, "not a step's clause")]) == skeleton
+
+
+def test_a_goal_first_plans_each_step_once_at_its_spot(planner) -> None:  # type: ignore[no-untyped-def]
+    world = {**DIRTY_WORLD, "spots": {**DIRTY_WORLD["spots"],
+                                      "upper-right": {"dirty": False, "hole": False, "screw": False}}}
+    plan = planner.plan("The upper right should end up with a screw in it. There's no hole there yet, so drill one "
+                        "first, and then put the screw in with the screwdriver.", world)
+    assert plan.subgoals == (D, I)
+    assert ("InstallScrew", "loc", "upper-right") in plan.mentioned_mes
+
+
+@pytest.mark.parametrize("pattern", REFUSALS.patterns, ids=[p["name"] for p in REFUSALS.patterns])
+def test_every_refusal_refuses_a_spot_in_its_examples_only(pattern: dict) -> None:
+    assert len(pattern["examples"]) >= 2 and pattern["counterexamples"]
+    for text in pattern["examples"]:
+        toks = words(text)
+        assert refused(LEXICON.find("spot", toks), toks), text
+        assert REFUSALS.match_one(pattern, text), text
+    for text in pattern["counterexamples"]:
+        toks = words(text)
+        assert not refused(LEXICON.find("spot", toks), toks), text
+
+
+@pytest.mark.parametrize(("text", "subgoal", "spot"), [
+    ("Center is clean so just drill, and keep the tools away from the bottom right while you work.", D, "center"),
+    ("Put a screw in the bottom right hole, not the upper right one.", I, "bottom-right"),
+    ("Drill a hole there, not at the center, at bottom right.", D, "bottom-right"),
+    ("The one at center isn't it, drill a hole at the bottom right.", D, "bottom-right"),
+])
+def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot: str) -> None:  # type: ignore[no-untyped-def]
+    plan = planner.plan(text, DIRTY_WORLD)
+    assert (subgoal, "loc", spot) in plan.mentioned_mes
+    assert [m for m in plan.mentioned_mes if m[1] == "loc"] == [(subgoal, "loc", spot)]
+
+
+@pytest.mark.parametrize(("text", "label", "vetoed"), [
+    ("Keep tools away from the upper right screw.", I, True),
+    ("and keep the tools away from the bottom right hole while you're at it.", D, True),
+    ("Keep the screw clear of the hole.", D, True),
+    ("drill it, then keep away from the screw", D, False),  # the drill is asked for
+    ("then the screw - that order keeps the joint clean.", C, True),
+    ("which keeps the spot clean", C, True),
+    ("which means a hole there first", D, False),  # an inference that asks for its step
+    ("that gets cleaned after", C, False),
+])
+def test_keeping_clear_and_consequences_are_no_steps(parser: Parser, text: str, label: str, vetoed: bool) -> None:
+    units = list(parser.parse_instructions([text])[0].units)
+    assert (distractor_reason(text, label, units) is not None) == vetoed
