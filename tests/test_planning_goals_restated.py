@@ -3,7 +3,9 @@ goal stated before the steps that spell it out is one of those steps, not anothe
 goal. ... then the screwdriver"), and gives that step its spot; a spot refused or kept clear of is not the step's
 ("keep the tools away from the bottom right", "not the upper right", "the one at bottom right isn't it"), nor is a
 hole or screw to keep away from a step ("Keep tools away from the upper right screw"); a consequence said with a
-demonstrative subject asks for nothing ("that order keeps the joint clean"). Each kind: texts it must take, and one
+demonstrative subject asks for nothing ("that order keeps the joint clean"), and a hole that comes first is a step
+("so a hole comes first"; steps.json also has "Hole first with the drill" and "then the screwdriver for the screw").
+Each kind: texts it must take, and one
 it must not."""
 
 from __future__ import annotations
@@ -100,6 +102,9 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     ("which keeps the spot clean", C, True),
     ("which means a hole there first", D, False),  # an inference that asks for its step
     ("that gets cleaned after", C, False),
+    # a hole or screw that comes in the sequence is its step; one that comes out some way is a purpose
+    ("so a hole comes first", D, False),
+    ("so the hole comes out clean", D, True),
 ])
 def test_keeping_clear_and_consequences_are_no_steps(parser: Parser, text: str, label: str, vetoed: bool) -> None:
     units = list(parser.parse_instructions([text])[0].units)

@@ -494,9 +494,13 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     modal = any(x.tag == "MD" or x.lemma.lower() in ("have", "need") for x in kids if x.dep in ("aux", "auxpass"))
     # ("so that comes first with the drill", "so drilling comes first": a step said as what comes, its subject
     # the step)
-    step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
-        LEXICON.find("subgoal", [x.text.lower()]))) and x.lemma.lower() not in ("hole", "screw", "dirt")
+    # (a hole or screw too when it comes in the sequence: "so a hole comes first", not "so the hole comes out clean")
+    in_sequence = root.lemma.lower() in ("come", "go") and any(
+        x.dep == "advmod" and x.text.lower() in SEQUENCE_WORDS
         for x in kids)
+    step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
+        LEXICON.find("subgoal", [x.text.lower()]))) and (
+        in_sequence or x.lemma.lower() not in ("hole", "screw", "dirt")) for x in kids)
     # ("so the finished spot has a screw and no dust": "have" with an object states the end, not "so it has to be")
     has_object = root.lemma.lower() == "have" and any(x.dep == "dobj" for x in kids) and not any(
         x.dep == "xcomp" for x in kids)
