@@ -109,3 +109,18 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
 def test_keeping_clear_and_consequences_are_no_steps(parser: Parser, text: str, label: str, vetoed: bool) -> None:
     units = list(parser.parse_instructions([text])[0].units)
     assert (distractor_reason(text, label, units) is not None) == vetoed
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # the piece that names the detector's step only says the board has it: the other piece's step is the unit's
+    ("center has a hole already so just screw it in slowly", (I,)),
+    ("upper right has hole already, only put the screw, no need drill", (I,)),
+    # not when the state calls for that step: "no hole there yet, which means drilling first"
+    ("No hole at the center yet, so drill it", (D,)),
+])
+def test_a_piece_that_only_states_the_board_names_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**DIRTY_WORLD, "spots": {**DIRTY_WORLD["spots"], "center": {"dirty": False, "hole": True, "screw": False},
+                                      "upper-right": {"dirty": False, "hole": True, "screw": False}}}
+    if subgoals == (D,):
+        world = DIRTY_WORLD
+    assert planner.plan(text, world).subgoals == subgoals

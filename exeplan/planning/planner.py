@@ -1496,7 +1496,14 @@ class Planner:
                 if len(parts) > 1 else []
             if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
                 # (or the step a piece named in a unit the detector saw as a whole as Other:
-                # "here are the steps: punch a small hole").
+                # "here are the steps: punch a small hole"; or the one step its pieces name when its other pieces
+                # only state that the board has what the unit's label would make: "center has a hole already | so
+                # just screw it in slowly" is a screw, not the drill the detector read in "hole")
+                named = {lab for _, lab in parts if lab in SUBGOALS}
+                if len(parts) > 1 and len(named) == 1 and unit_label in SUBGOALS and unit_label not in named and all(
+                        (calls := {m.get("state") for m in STATES.matches(t)}) and unit_label not in calls
+                        for t, lab in parts if lab not in SUBGOALS):
+                    unit_label = next(iter(named))
                 glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
                 gunits = [[u]]
             else:
