@@ -54,6 +54,13 @@ def test_a_fragment_ends_at_the_clauses_own_step() -> None:
     ("dont drill or wipe it", C, True),
     ("no need to drill, just clean", C, False),
     ("drill or clean it", C, False),
+    # the negated alternative may be the step's tool, and an article may follow "or"
+    ("dont bother with the brush or cleaning.", C, True),
+    ("no need for the air hose or a wipe", C, True),
+    ("use the brush or clean it with the rag", C, False),
+    # a negation that ends within the four words before the keyword, however far back it starts
+    ("no need to touch the screws at the other spots.", I, True),
+    ("don't drill, clean it", C, False),  # the negation is the drill's
 ])
 def test_the_alternative_of_a_negated_step_is_negated(text: str, label: str, negated: bool) -> None:
     assert is_negated(text, label) is negated

@@ -295,7 +295,7 @@ def _negated_at(toks: list[str], start: int, end: int, floor: int) -> bool:
     spans = _negation_spans(tuple(toks))
     # Only the few words before the keyword: "do not ... afterwards" negates, a far "not" does not.
     near = max(floor, start - 4)
-    if any(kind == "negation" and near <= s and e <= start for kind, s, e, _, _ in spans):
+    if any(kind == "negation" and near <= e <= start and s >= floor for kind, s, e, _, _ in spans):
         return True
     # The negation of a waived infinitive ("there is no reason to add a screw") stands further back.
     if any(kind == "waived infinitive" and max(floor, start - 9) <= s and e == start for kind, s, e, _, _ in spans):
@@ -331,11 +331,18 @@ def _negated_alternative(toks: Sequence[str], kws: Sequence[Mention], m: Mention
     """Whether keyword ``m`` is the alternative of a negated keyword just before it, joined by "or" / "nor": "No
     need to drill or clean", "don't drill or wipe it", "no drilling or cleaning needed" (the negation of the first
     covers the second)."""
-    prev = [k for k in kws if k.end <= m.start]
-    if not prev or toks[prev[-1].end:m.start] not in (["or"], ["nor"], ["or", "to"], ["nor", "to"]):
+    # (the negated one may be the step's tool: "don't bother with the brush or cleaning", "no need for the air hose
+    # or a wipe")
+    prev = sorted([k for k in [*kws, *LEXICON.find("tool", list(toks))] if k.end <= m.start], key=lambda k: k.end)
+    between = toks[prev[-1].end:m.start] if prev else []
+    if not between or between[0] not in ("or", "nor") or any(w not in _ALTERNATIVE_GAP for w in between[1:]):
         return False
     k = prev[-1]
     return _negated_at(list(toks), k.start, k.end, max([0] + [j.end for j in kws if j.end <= k.start]))
+
+
+#: Words between "or" and the alternative it joins to a negated step: "no need to drill or to clean", "or a wipe".
+_ALTERNATIVE_GAP = frozenset({"to", "a", "an", "the", "any"})
 
 
 @memoised
