@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
 
-from exeplan.planning.disambiguation import _fragment_end, is_negated, skeleton_from_labels
+from exeplan.planning.disambiguation import _fragment_end, is_negated, negated_by_parse, skeleton_from_labels
 
 WORLD = DIRTY_WORLD
 
@@ -64,6 +64,21 @@ def test_a_fragment_ends_at_the_clauses_own_step() -> None:
 ])
 def test_the_alternative_of_a_negated_step_is_negated(text: str, label: str, negated: bool) -> None:
     assert is_negated(text, label) is negated
+
+
+@pytest.mark.parametrize(("text", "negated"), [
+    # a noun past a comma or "so" does not take the negation of the noun the parser hung it from
+    ("No hole there yet, so a drill first.", False),
+    ("no need for a hole, the drill stays on the rack", False),
+    ("No drilling is needed", True),
+    ("do not drill a hole", True),
+    ("no drilling or cleaning needed", True),
+])
+def test_a_negation_does_not_cross_a_clause_break(text: str, negated: bool) -> None:
+    from exeplan.annotation.parsing import Parser
+
+    units = Parser(progress=False).parse_instructions([text])[0].units
+    assert all(negated_by_parse(u.tokens, D) is negated for u in units)
 
 
 @pytest.mark.parametrize(("text", "subgoals"), [

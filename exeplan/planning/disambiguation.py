@@ -520,8 +520,13 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     # cleaning needed" waives both.
     conjoined = {m.start: negated(m.start) for m in kws if m.start < len(toks) and m.start not in flags}
     # (a verb does not take the negation of the noun it hangs from: "no hole yet on upper right so first, drill",
-    # where the parser made "drill" an apposition of "hole")
-    return all(flags[k] or (flags.get(toks[k].head, False) and not toks[k].tag.startswith("VB"))
+    # where the parser made "drill" an apposition of "hole"; nor a noun past a comma or "so" from it: "No hole there
+    # yet, so a drill first")
+    def past_a_break(k: int) -> bool:
+        lo, hi = sorted((k, toks[k].head))
+        return any(t.text.lower() in (",", ";", "so", "then", "but") for t in toks[lo + 1:hi])
+
+    return all(flags[k] or (flags.get(toks[k].head, False) and not toks[k].tag.startswith("VB") and not past_a_break(k))
                or (toks[k].dep == "conj" and conjoined.get(toks[k].head, False)) for k in positions)
 
 def _marks_optional(token: Any, toks: Sequence[Any]) -> bool:
