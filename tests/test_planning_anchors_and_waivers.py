@@ -66,6 +66,19 @@ def test_the_alternative_of_a_negated_step_is_negated(text: str, label: str, neg
     assert is_negated(text, label) is negated
 
 
+@pytest.mark.parametrize(("text", "label", "negated"), [
+    # a step waived by name later in its clause is taken back where it was first said
+    ("and clean up aft- forget cleaning, later.", C, True),
+    ("clean it up after, actually skip the cleaning", C, True),
+    ("clean the center, no need to clean the upper right", C, False),  # another spot's
+    ("Bottom right needs cleaning first and drilling since there is no hole", D, False),  # the board, no waiver
+    ("Hole at center already exists - do not drill.", D, False),  # the hole states the board (no step word)
+    ("dont forget cleaning", C, False),  # a reminder
+])
+def test_a_step_waived_later_in_its_clause_is_negated(text: str, label: str, negated: bool) -> None:
+    assert is_negated(text, label) is negated
+
+
 @pytest.mark.parametrize(("text", "negated"), [
     # a noun past a comma or "so" does not take the negation of the noun the parser hung it from
     ("No hole there yet, so a drill first.", False),

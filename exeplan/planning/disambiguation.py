@@ -341,6 +341,25 @@ def _negated_alternative(toks: Sequence[str], kws: Sequence[Mention], m: Mention
     return _negated_at(list(toks), k.start, k.end, max([0] + [j.end for j in kws if j.end <= k.start]))
 
 
+def _waived_later(toks: Sequence[str], kws: Sequence[Mention], m: Mention) -> bool:
+    """Whether keyword ``m`` is waived by name later in its clause: a later keyword of its step is negated by a
+    negation or omission that begins after ``m``, and no other spot is named after it ("and clean up aft- forget
+    cleaning, later"; not "clean the center, no need to clean the upper right")."""
+    floor = m.end
+    if toks[m.start] in _MADE_THINGS:  # ("Hole at center already exists - do not drill": the hole states the board)
+        return False
+    for k in kws:
+        # (the step named again, not a thing of it: "drilling since there is no hole" states the board)
+        if k.start < floor or k.value != m.value or toks[k.start] in _MADE_THINGS:
+            continue
+        spans = [s for kind, s, e, _, _ in _negation_spans(tuple(toks)) if kind in ("negation", "omission")
+                 and floor <= s < k.start]
+        if spans and _negated_at(list(toks), k.start, k.end, floor) and not LEXICON.find(
+                "spot", list(toks[min(spans):])):
+            return True
+    return False
+
+
 #: Words between "or" and the alternative it joins to a negated step: "no need to drill or to clean", "or a wipe".
 _ALTERNATIVE_GAP = frozenset({"to", "a", "an", "the", "any"})
 
@@ -391,6 +410,8 @@ def is_negated(text: str, label: str | None = None) -> bool:
             neg = True  # the object of the negated verb ("no need to drill out a small hole")
         if not neg:
             neg = _negated_alternative(toks, kws, m)
+        if not neg:
+            neg = _waived_later(toks, kws, m)
         if not neg:
             return False
         last_negated = m.end
