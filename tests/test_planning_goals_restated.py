@@ -124,3 +124,16 @@ def test_a_piece_that_only_states_the_board_names_no_step(planner, text: str, su
     if subgoals == (D,):
         world = DIRTY_WORLD
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a hole or screw the step goes round describes the spot, whatever the tagger makes of "round"
+    ("center is filthy. sweeper over it, careful round the screw", (C,)),
+    ("br wipe down w cloth, careful round the hole", (C,)),
+    ("drill round the center", (D,)),  # no hole or screw: the drill is asked for
+])
+def test_a_hole_or_screw_to_go_round_names_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    world = {**DIRTY_WORLD, "spots": {s: {"dirty": True, "hole": True, "screw": True} for s in DIRTY_WORLD["spots"]}}
+    if subgoals == (D,):
+        world = DIRTY_WORLD
+    assert planner.plan(text, world).subgoals == subgoals

@@ -605,7 +605,8 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
         return True
     if token.lemma.lower() not in ("hole", "screw"):
         return False
-    if token.dep == "pobj" and head.text.lower() in _AROUND:
+    # (the tagger takes "round" for a noun or verb with the screw its object: "careful round the screw")
+    if token.dep in ("pobj", "dobj") and head.text.lower() in _AROUND:
         return True
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
            and x.dep in ("amod", "advmod") for x in toks):
