@@ -137,3 +137,16 @@ def test_a_hole_or_screw_to_go_round_names_no_step(planner, text: str, subgoals:
     if subgoals == (D,):
         world = DIRTY_WORLD
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    # "so the <tool>" opens the step the tool stands for, cut off the state before it
+    ("there is no hole there yet so the driller comes first",
+     ["there is no hole there yet", "so the driller comes first"]),
+    ("clean it so the brush goes over it", ["clean it", "so the brush goes over it"]),
+    ("it is dirty so the hole is not clean", ["it is dirty so the hole is not clean"]),  # no tool after "so the"
+])
+def test_so_the_tool_opens_a_step(text: str, parts: list) -> None:
+    from exeplan.planning.disambiguation import split_clause
+
+    assert split_clause(text) == parts

@@ -702,6 +702,7 @@ _AFTER_A_STATE = re.compile(r"\b(?:once|when|after|as soon as)\s+(?:the\s+\w+|it
 # "dirty around it so a clean first": "so" before a determiner is "therefore", whatever stands before it (a degree
 # "so" comes before an adjective)
 _SO_A = re.compile(r"\s+(?=so\s+(?:a|an|one)\s)", re.IGNORECASE)
+_SO_THE = re.compile(r"\s+so\s+the\s+", re.IGNORECASE)
 _AND = re.compile(r",?\s+and\s+(?!then\b)", re.IGNORECASE)
 _COLON = re.compile(r":\s*")
 _SEMICOLON = re.compile(r";\s*")
@@ -739,6 +740,9 @@ def split_clause(text: str) -> list[str]:
     cuts.update(m.end() for m in _AFTER_A_STATE.finditer(text) if m.end() < len(text))
     cuts.update(m.start() for m in _SO_OR_BUT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _SO_A.finditer(text) if m.start() > 0)
+    # "there is no hole yet so the drill first": "so" before the tool that stands for the step
+    cuts.update(m.start() for m in _SO_THE.finditer(text)
+                if m.start() > 0 and LEXICON.find("tool", words(text[m.end():])[:2]))
     cuts.update(m.start() for m in _BUT_NOT.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _BUT_STEP.finditer(text) if m.start() > 0)
     cuts.update(m.start() for m in _COMMA.finditer(text) if m.start() > 0)
