@@ -150,3 +150,13 @@ def test_so_the_tool_opens_a_step(text: str, parts: list) -> None:
     from exeplan.planning.disambiguation import split_clause
 
     assert split_clause(text) == parts
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a list after a heading word: its first item is a step too ("Ideally: clean, hole, screw")
+    ("The bottom right will eventually hold a screw. Its dirty and has no hole yet. Ideally: clean, hole, screw. "
+     "cloth for the cleaning.", (C, D, I)),
+    ("Plan: clean, drill, screw.", (C, D, I)),
+])
+def test_a_list_after_a_heading_word(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals

@@ -1145,8 +1145,10 @@ def _names_a_step(text: str, units: Sequence[Any]) -> bool:
     toks = [t for u in units for t in u.tokens]
     if matched_steps(units):  # a step's shape (patterns/steps.json): "center drill", "then drill"
         return True
-    # The tagger often takes an imperative first word for a noun ("Brush the spot"): count it as a verb.
-    lead = [t.text.lower() for t in toks if t.text[:1].isalpha() and t.text.lower() not in _LEAD_WORDS]
+    # The tagger often takes an imperative first word for a noun ("Brush the spot"): count it as a verb (the first
+    # after a heading: "Ideally: clean").
+    colon = max((k for k, t in enumerate(toks) if t.text == ":"), default=-1)
+    lead = [t.text.lower() for t in toks[colon + 1:] if t.text[:1].isalpha() and t.text.lower() not in _LEAD_WORDS]
     first = lead[0] if lead else ""
     # ... or, after a cue ("but first of all bore a hole"), a step verb the tagger took for a noun that
     # still governs an object.
