@@ -180,32 +180,42 @@ def test_lexicon_find_tries_phrases_where_their_first_word_is_and_finds_what_sca
             assert LEXICON._find(category, toks) == _scanning_find(category, toks), (category, text)
 
 
-def test_fuzzy_mentions_memo_gives_difflibs_close_matches() -> None:
-    import difflib
-
-    from exeplan.planning.interpretation import _KNOWN_WORDS, _closest, _fuzzy_mentions
+def test_fuzzy_mentions_are_the_one_fuzzy_matchers() -> None:
+    from exeplan.planning.interpretation import _fuzzy_mentions
+    from exeplan.planning.knowledge import PLANNING_LEXICON
+    from exeplan.planning.spelling import closest, known_words
     from exeplan.vocabulary import SPOTS, TOOLS, words
 
-    def reference(category: str, values: tuple, toks: list[str], taken: set[int]) -> list:  # as it was
+    def reference(category: str, values: tuple, toks: list[str], taken: set[int]) -> list:  # the matcher, word by word
         table: dict[str, str] = {}
         for v in values:
             for e in LEXICON.expressions(category, v):
                 ws = words(e)
-                if len(ws) == 1 and len(ws[0]) >= 5:
+                if len(ws) == 1 and ws[0].isalpha():
                     table.setdefault(ws[0], v)
-        return [(i, table[c[0]]) for i, w in enumerate(toks) if i not in taken and len(w) >= 5
-                and w not in _KNOWN_WORDS and (c := difflib.get_close_matches(w, list(table), n=1, cutoff=0.8))]
+        return [(i, table[c]) for i, w in enumerate(toks) if i not in taken and w not in known_words(PLANNING_LEXICON)
+                and (c := closest(w, tuple(table))) is not None]
 
-    names = ("center", "upper", "bottom", "middle")
-    for word in ("centre", "uper", "bottem", "midle", "zzzzz"):
-        assert list(_closest(word, names)) == difflib.get_close_matches(word, list(names), n=1, cutoff=0.8)
-    toks = ["drill", "the", "bottem", "rigth", "centr", "midle", "screwdriverr", "clooth", "brushh"]
+    toks = ["drill", "the", "bottem", "rigth", "centr", "midle", "screwdriverr", "clooth", "brushh", "clot"]
     for category, values in (("spot", SPOTS), ("tool", TOOLS)):
         for taken in (set(), {4}, {5, 7}):
             got = _fuzzy_mentions(category, values, toks, LEXICON, taken)
             assert got == reference(category, tuple(values), toks, taken) == _fuzzy_mentions(
                 category, list(values), toks, LEXICON, taken)
     assert _fuzzy_mentions("spot", SPOTS, toks, LEXICON, set()) == [(4, "center"), (5, "center")]
+    assert (9, "cloth") in _fuzzy_mentions("tool", TOOLS, toks, LEXICON, set())  # "clot": the dropped-letter rule
+
+
+def test_one_fuzzy_matcher_serves_the_language_path() -> None:
+    """Misspellings are read by one matcher (exeplan.planning.spelling.closest) everywhere: no other module of the
+    language path compares strings by similarity of its own."""
+    from pathlib import Path
+
+    import exeplan.planning
+
+    here = Path(exeplan.planning.__file__).parent
+    users = sorted(p.name for p in here.glob("*.py") if "difflib" in p.read_text(encoding="utf-8"))
+    assert users == ["spelling.py"]
 
 
 def test_the_fuzzy_tables_go_with_their_lexicon() -> None:

@@ -39,17 +39,17 @@ Examples
 
 from __future__ import annotations
 
-import difflib
 import re
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 from exeplan.planning.conditions import conditional
 from exeplan.planning.disambiguation import ABSENT_BEFORE, Skeleton, corrected, said_absent, unusable
 from exeplan.planning.knowledge import PLANNING_LEXICON, KnowledgeBase, extract, merge_actions
 from exeplan.planning.repairs import refused
+from exeplan.planning.spelling import closest, known_words
 from exeplan.plans import MES, Step, Triple
 from exeplan.vocabulary import (
     CLEAN,
@@ -135,16 +135,18 @@ class Stated:
 
 def _fuzzy_mentions(category: str, values: Sequence[str], toks: list[str], lexicon: Lexicon,
                     taken: set[int]) -> list[tuple[int, str]]:
-    """(word index, value) for misspelled single-word expressions of ``values`` among ``toks``."""
+    """(word index, value) for misspelled single-word expressions of ``values`` among ``toks`` (the one fuzzy
+    matcher, :func:`~exeplan.planning.spelling.closest`)."""
     table = _fuzzy_table(category, tuple(values), lexicon)
     names = tuple(table)
+    known = known_words(PLANNING_LEXICON)
     out = []
     for i, w in enumerate(toks):
-        if i in taken or len(w) < 5 or w in _KNOWN_WORDS:
+        if i in taken or w in known:
             continue
-        close = _closest(w, names)
-        if close:
-            out.append((i, table[close[0]]))
+        close = closest(w, names)
+        if close is not None:
+            out.append((i, table[close]))
     return out
 
 
@@ -154,8 +156,8 @@ _FUZZY_TABLES: weakref.WeakKeyDictionary[Lexicon, dict[tuple[str, tuple[str, ...
 
 
 def _fuzzy_table(category: str, values: tuple[str, ...], lexicon: Lexicon) -> dict[str, str]:
-    """The single words of five letters or more among the expressions of ``values`` -> their value (read only:
-    made once per lexicon and values, and shared by the calls that ask for them)."""
+    """The single words among the expressions of ``values`` -> their value (read only: made once per lexicon and
+    values, and shared by the calls that ask for them)."""
     tables = _FUZZY_TABLES.setdefault(lexicon, {})
     table = tables.get((category, values))
     if table is None:
@@ -163,32 +165,9 @@ def _fuzzy_table(category: str, values: tuple[str, ...], lexicon: Lexicon) -> di
         for v in values:
             for e in lexicon.expressions(category, v):
                 ws = words(e)
-                if len(ws) == 1 and len(ws[0]) >= 5:
+                if len(ws) == 1 and ws[0].isalpha():
                     table.setdefault(ws[0], v)
     return table
-
-
-@lru_cache(maxsize=1 << 14)
-def _closest(word: str, names: tuple[str, ...]) -> tuple[str, ...]:
-    """``difflib.get_close_matches(word, names, n=1, cutoff=0.8)``, memoised (a pure function of its words)."""
-    return tuple(difflib.get_close_matches(word, list(names), n=1, cutoff=0.8))
-
-
-def _all_lexicon_words() -> frozenset[str]:
-    out: set[str] = set()
-    for cat in PLANNING_LEXICON.categories:
-        for v in PLANNING_LEXICON.values(cat):
-            for e in PLANNING_LEXICON.expressions(cat, v):
-                out.update(words(e))
-    # Common words close to tool/spot words that are not misspellings of them.
-    out.update({"drilled", "drills", "driller", "screws", "screwed", "centered", "cleaner", "brushed",
-                "cloths", "brushes", "clothes", "clean", "close", "closer", "below", "rights", "slower",
-                "slowest", "bright", "lights", "corner", "center", "entire", "enter", "after", "later",
-                "rather", "other", "others", "tools", "brushing", "there", "where", "their", "these"})
-    return frozenset(out)
-
-
-_KNOWN_WORDS = _all_lexicon_words()
 
 
 #: Words before a spot that make it a comparison, not the step's place ("so it doesn't look like the center").

@@ -27,13 +27,11 @@ Examples
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -104,23 +102,27 @@ def extract(subgoal: str, mes_type: str, text: str | Sequence[str],
 
 
 def _fuzzy(subgoal: str, mes_type: str, toks: list[str], lexicon: Lexicon) -> list[Mention]:
-    """Close matches (misspellings) of single-word expressions, for words no expression matched."""
+    """Close matches (misspellings) of single-word expressions, for words no expression matched (the one fuzzy
+    matcher, :func:`~exeplan.planning.spelling.closest`)."""
+    from exeplan.planning.spelling import closest, known_words
+
     cat = CATEGORY_OF_TYPE[mes_type]
-    allowed = fitting_values(subgoal, mes_type)
-    table = {}
-    for v in allowed:
+    table: dict[str, str] = {}
+    for v in fitting_values(subgoal, mes_type):
         for e in lexicon.expressions(cat, v):
             ws = words(e)
-            if len(ws) == 1 and len(ws[0]) >= 4:
+            if len(ws) == 1 and ws[0].isalpha():
                 table.setdefault(ws[0], v)
+    names = tuple(table)
+    known = known_words(PLANNING_LEXICON)
     out = []
     for i, w in enumerate(toks):
         # A word the lexicon knows is no misspelling ("drill" is a verb, not a typo of "driller").
-        if len(w) < 4 or w in table or w in _known_words():
+        if w in table or w in known:
             continue
-        close = difflib.get_close_matches(w, list(table), n=1, cutoff=0.8)
-        if close:
-            out.append(Mention(cat, table[close[0]], w, i, i + 1))
+        close = closest(w, names)
+        if close is not None:
+            out.append(Mention(cat, table[close], w, i, i + 1))
     return out
 
 
@@ -154,19 +156,6 @@ def _new_tool_words(subgoal: str, toks: list[str], lexicon: Lexicon) -> list[Men
                                             for w in toks[start:end] for x in ew if len(x) >= 5):
                 return [Mention("tool", v, " ".join(toks[start:end]), start, end)]
     return []
-
-
-@cache
-def _known_words() -> frozenset[str]:
-    """Every word of every expression of the planning lexicon, and common inflections of keywords."""
-    out: set[str] = set()
-    for cat in PLANNING_LEXICON.categories:
-        for v in PLANNING_LEXICON.values(cat):
-            for e in PLANNING_LEXICON.expressions(cat, v):
-                out.update(words(e))
-    out.update({"drilled", "drills", "screws", "screwed", "cleaner", "brushed", "clothes", "centered",
-                "there", "where", "other", "others", "tools", "after", "later", "corner"})
-    return frozenset(out)
 
 
 def _subgoal_words() -> frozenset[str]:

@@ -6,7 +6,9 @@ the lexicon know none of these, so they are rewritten first, token by token, by 
 ``patterns/normalise.json``: a table of token sequences and what they stand for, with the contexts a rewrite
 needs (a previous or next token), and for every rule texts it must change and texts it must leave alone. The
 tokens are spaCy's (a blank English tokenizer: no model, no parse). Misspelt task words are then corrected by
-the one fuzzy matcher, :class:`~exeplan.planning.spelling.SpellingNormaliser`.
+:class:`~exeplan.planning.spelling.SpellingNormaliser` with the one fuzzy matcher of the language path
+(:func:`~exeplan.planning.spelling.closest`, which the MES extractor and the knowledge base read misspelt values
+with too).
 
 Examples
 --------

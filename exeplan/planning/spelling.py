@@ -35,7 +35,7 @@ import difflib
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cache, cached_property, lru_cache
 
 from exeplan.vocabulary import LEXICON, WORKCELL_NOUNS, Lexicon, words
 
@@ -43,6 +43,63 @@ _WORD = re.compile(r"[A-Za-z]+")
 _CATEGORIES = ("subgoal", "tool", "spot", "req")
 #: Corrected words a corrector keeps (:meth:`SpellingNormaliser.__call__`).
 MEMO_SIZE = 1 << 14
+#: The least ``difflib`` similarity of a misspelling to the word it stands for.
+CUTOFF = 0.85
+
+
+@lru_cache(maxsize=1 << 15)
+def closest(word: str, targets: tuple[str, ...], cutoff: float = CUTOFF) -> str | None:
+    """The one fuzzy matcher of the language path: the target ``word`` misspells, or None.
+
+    With the same first letter: for a word of four letters or more, the same letters with two swapped
+    ("drlil"), else the closest by ``difflib`` ratio >= ``cutoff``, else, for five letters or more, the one
+    target with one letter replaced when only one fits ("sweap"); for a word of three letters, the one
+    four-letter target with a letter dropped ("hle"). The normaliser corrects words with it
+    (:class:`SpellingNormaliser`), and the MES extractor and the knowledge base read stated values with it.
+
+    >>> closest("screew", ("screw", "sweep")), closest("sweap", ("screw", "sweep")), closest("hle", ("hole",))
+    ('screw', 'sweep', 'hole')
+    >>> closest("brush", ("broom",)) is None
+    True
+    """
+    low = word.lower()
+    if len(low) < 3:
+        return None
+    if len(low) == 3:
+        # Too short for a similarity ratio: only a dropped letter (not the first), and only when one word fits.
+        fits = {t for t in targets if len(t) == 4 and t[0] == low[0]
+                and any(t[:k] + t[k + 1:] == low for k in range(1, 4))}
+        return fits.pop() if len(fits) == 1 else None
+    # Two letters swapped keep every letter: accept those even below the cutoff.
+    swapped = [t for t in targets if len(t) == len(low) and t[0] == low[0] and sorted(t) == sorted(low)]
+    if swapped:
+        return swapped[0]
+    near = [t for t in difflib.get_close_matches(low, list(targets), n=3, cutoff=cutoff) if t[0] == low[0]]
+    if near:
+        return near[0]
+    if len(low) >= 5:  # a ratio of 0.8 is below the cutoff for five letters
+        fits = [t for t in targets if len(t) == len(low) and t[0] == low[0]
+                and sum(a != b for a, b in zip(t, low, strict=True)) == 1]
+        if len(fits) == 1:
+            return fits[0]
+    return None
+
+
+#: Common words close to a task word that are no misspelling of it ("drilled", "corner", "their").
+_NOT_MISSPELLINGS = frozenset({
+    "drilled", "drills", "driller", "screws", "screwed", "centered", "cleaner", "brushed", "cloths", "brushes",
+    "clothes", "clean", "close", "closer", "below", "rights", "slower", "slowest", "bright", "lights", "corner",
+    "center", "entire", "enter", "after", "later", "rather", "other", "others", "tools", "brushing", "there",
+    "where", "their", "these"})
+
+
+@cache
+def known_words(lexicon: Lexicon = LEXICON) -> frozenset[str]:
+    """The words no fuzzy match replaces: every word of every expression of ``lexicon``, and common words close
+    to task words (:data:`_NOT_MISSPELLINGS`)."""
+    out = {w for cat in lexicon.categories for v in lexicon.values(cat) for e in lexicon.expressions(cat, v)
+           for w in words(e)}
+    return frozenset(out | _NOT_MISSPELLINGS)
 
 
 @dataclass
@@ -61,7 +118,7 @@ class SpellingNormaliser:
 
     known: Callable[[str], bool]
     lexicon: Lexicon = field(default=LEXICON)
-    cutoff: float = 0.85
+    cutoff: float = CUTOFF
 
     @cached_property
     def targets(self) -> list[str]:
@@ -76,41 +133,17 @@ class SpellingNormaliser:
         return sorted(out)
 
     @cached_property
-    def _dropped_letter(self) -> dict[str, list[str]]:
-        """Three-letter spellings of the four-letter targets with one letter (not the first) dropped."""
-        out: dict[str, list[str]] = {}
-        for t in self.targets:
-            if len(t) == 4:
-                for k in range(1, 4):
-                    out.setdefault(t[:k] + t[k + 1:], []).append(t)
-        return out
-
-    def _one_replaced(self, low: str) -> list[str]:
-        """The one target of five letters or more that ``low`` spells with one letter (not the first) replaced
-        ("sweap": sweep), if exactly one fits; a ratio of 0.8 is below the cutoff for five letters."""
-        if len(low) < 5:
-            return []
-        fits = [t for t in self.targets if len(t) == len(low) and t[0] == low[0]
-                and sum(a != b for a, b in zip(t, low, strict=True)) == 1]
-        return fits if len(fits) == 1 else []
+    def _targets(self) -> tuple[str, ...]:
+        return tuple(self.targets)
 
     def correct(self, word: str) -> str:
-        """The correction of one word (itself when none applies)."""
+        """The correction of one word (itself when none applies): :func:`closest` among :attr:`targets`."""
         low = word.lower()
         if len(low) < 3 or low in self.targets or self.known(low):
             return word
-        if len(low) == 3:
-            # Too short for a similarity ratio: only a dropped letter, and only when one word fits.
-            cands = sorted(set(self._dropped_letter.get(low, ())))
-            cands = cands if len(cands) == 1 else []
-        else:
-            # Two letters swapped ("drlil") keep every letter: accept those even below the cutoff.
-            swapped = [t for t in self.targets if len(t) == len(low) and sorted(t) == sorted(low) and t[0] == low[0]]
-            cands = swapped or [t for t in difflib.get_close_matches(low, self.targets, n=3, cutoff=self.cutoff)
-                                if t[0] == low[0]] or self._one_replaced(low)
-        if not cands:
+        best = closest(low, self._targets, self.cutoff)
+        if best is None:
             return word
-        best = cands[0]
         return best.capitalize() if word[:1].isupper() else best
 
     @cached_property
