@@ -160,3 +160,24 @@ def test_so_the_tool_opens_a_step(text: str, parts: list) -> None:
 ])
 def test_a_list_after_a_heading_word(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "step"), [
+    # a hole ready for, waiting for or meant to take its screw asks for the screw (goals.json); one for later does not
+    ("The center hole is ready for its screw.", I),
+    ("The upper right hole is meant to take a screw, sitting flush with the surface.", I),
+    ("so the hole is ready for a screw later.", None),
+    ("the hole is not ready for a screw", None),
+])
+def test_a_hole_ready_for_its_screw_asks_for_it(text: str, step: str | None) -> None:
+    from exeplan.planning.goals import wished_step
+
+    assert wished_step("", text) == step
+
+
+def test_the_alternative_the_parser_cut_off_a_negation_is_negated(planner) -> None:  # type: ignore[no-untyped-def]
+    world = {**DIRTY_WORLD, "spots": {s: {"dirty": True, "hole": True, "screw": False} for s in DIRTY_WORLD["spots"]}}
+    text = "Clean the bottom right spot with the cloth, but don't bother with the hole or putting a screw in."
+    assert planner.plan(text, world).subgoals == (C,)
+    assert planner.plan("Clean the bottom right spot with the cloth, and then putting a screw in.", world).subgoals == (
+        C, I)

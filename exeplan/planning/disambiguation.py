@@ -360,8 +360,9 @@ def _waived_later(toks: Sequence[str], kws: Sequence[Mention], m: Mention) -> bo
     return False
 
 
-#: Words between "or" and the alternative it joins to a negated step: "no need to drill or to clean", "or a wipe".
-_ALTERNATIVE_GAP = frozenset({"to", "a", "an", "the", "any"})
+#: Words between "or" and the alternative it joins to a negated step: "no need to drill or to clean", "or a wipe",
+#: "don't bother with the hole or putting a screw in".
+_ALTERNATIVE_GAP = frozenset({"to", "a", "an", "the", "any", "putting", "doing", "making", "adding", "getting"})
 
 
 @memoised

@@ -16,6 +16,8 @@ Examples
 'DrillHole'
 >>> wished_step("", "the center is clean already") is None
 True
+>>> wished_step("", "so the hole is ready for a screw later") is None
+True
 """
 
 from __future__ import annotations
@@ -35,9 +37,16 @@ GOALS = WordPatterns(PATTERNS)
 def wished_step(before: str, clause: str) -> str | None:
     """The step a wished state asks for when the wish ends in ``clause`` (``before`` is the clause before it in
     its sentence, or ""); None when there is none or the wishes disagree."""
+    toks = words(f"{before} {clause}")
     n_before = len(words(before))
-    found = {p["subgoal"] for p, _, end in GOALS.spans(f"{before} {clause}") if end > n_before and "subgoal" in p}
+    # (a wish for later is no step now: "so the hole is ready for a screw later")
+    found = {p["subgoal"] for p, _, end in GOALS.spans(toks) if end > n_before and "subgoal" in p
+             and not _LATER & set(toks[end:end + 2])}
     return found.pop() if len(found) == 1 else None
+
+
+#: Words after a wish that put it off to another time.
+_LATER = frozenset({"later", "tomorrow", "eventually", "someday", "afterwards"})
 
 
 def sums_up_the_goal(clause: str) -> bool:

@@ -1119,12 +1119,16 @@ def _bare_conjunct_step(text: str) -> str | None:
     return subs.pop() if content and named and len(subs) == 1 else None
 
 
+def _gap(before: Any, unit: Any, sentences: Sequence[str]) -> list[str] | None:
+    """The words between two units of one sentence (None when they are not of one sentence)."""
+    if before is None or before.sentence_index != unit.sentence_index or unit.sentence_index >= len(sentences):
+        return None
+    return words(sentences[unit.sentence_index][before.start + len(before.text):unit.start])
+
+
 def _joined_by_and(before: Any, unit: Any, sentences: Sequence[str]) -> bool:
     """Whether two units of one sentence stand side by side with only "and" between them."""
-    if before is None or before.sentence_index != unit.sentence_index or unit.sentence_index >= len(sentences):
-        return False
-    gap = sentences[unit.sentence_index][before.start + len(before.text):unit.start]
-    return words(gap) in (["and"], ["or"])
+    return _gap(before, unit, sentences) in (["and"], ["or"])
 
 
 def _states_a_tool(toks: Sequence[Any]) -> bool:
@@ -1488,6 +1492,8 @@ class Planner:
                 and _joined_by_and(previous, u, sentence_texts)) else None
             if bare is not None and bare != labs[-1]:
                 unit_label, parts = bare, [(parts[0][0], bare)]
+            # "don't bother with the hole | or putting a screw in": the alternative the parser cut off a negation
+            alternative_of = texts[-1] if texts and _gap(previous, u, sentence_texts) in (["or"], ["nor"]) else None
             previous = u
             if len(parts) > 1:
                 glued, gunits = _glue(parts, pus)  # type: ignore[misc]
@@ -1532,7 +1538,9 @@ class Planner:
                 # The parse's negation of the piece's own keyword ("No drilling is needed").
                 negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
                     negated_by_parse(x.tokens, lab) for x in us
-                    if any(m.value == lab for m in LEXICON.find("subgoal", x.text)))))
+                    if any(m.value == lab for m in LEXICON.find("subgoal", x.text))) or (
+                    alternative_of is not None and is_negated(f"{alternative_of} or {text}", lab))))
+                alternative_of = None
         if self.keyword_check:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
             labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(
