@@ -167,6 +167,7 @@ def test_a_list_after_a_heading_word(planner, text: str, subgoals: tuple) -> Non
     ("The center hole is ready for its screw.", I),
     ("The upper right hole is meant to take a screw, sitting flush with the surface.", I),
     ("so the hole is ready for a screw later.", None),
+    ("ideally the chips are cleaned up afterwards so the board looks tidy.", C),  # afterwards: not another time
     ("the hole is not ready for a screw", None),
 ])
 def test_a_hole_ready_for_its_screw_asks_for_it(text: str, step: str | None) -> None:

@@ -46,7 +46,7 @@ def wished_step(before: str, clause: str) -> str | None:
 
 
 #: Words after a wish that put it off to another time.
-_LATER = frozenset({"later", "tomorrow", "eventually", "someday", "afterwards"})
+_LATER = frozenset({"later", "tomorrow", "eventually", "someday"})
 
 
 def sums_up_the_goal(clause: str) -> bool:
