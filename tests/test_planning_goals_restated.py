@@ -182,3 +182,8 @@ def test_the_alternative_the_parser_cut_off_a_negation_is_negated(planner) -> No
     assert planner.plan(text, world).subgoals == (C,)
     assert planner.plan("Clean the bottom right spot with the cloth, and then putting a screw in.", world).subgoals == (
         C, I)
+
+
+def test_a_question_to_oneself_asks_for_no_step(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "upper right: clean, drill, screw. no wait, do I need clean... yes clean it first, it's dirty"
+    assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D, I)
