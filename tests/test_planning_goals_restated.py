@@ -184,6 +184,9 @@ def test_the_alternative_the_parser_cut_off_a_negation_is_negated(planner) -> No
         C, I)
 
 
-def test_a_question_to_oneself_asks_for_no_step(planner) -> None:  # type: ignore[no-untyped-def]
-    text = "upper right: clean, drill, screw. no wait, do I need clean... yes clean it first, it's dirty"
-    assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D, I)
+def test_a_question_to_oneself_asks_for_no_step() -> None:
+    from exeplan.planning.retractions import taken_back
+
+    texts = ["clean it with the rag first", "then drill", "no wait, do I need clean...", "yes clean it first"]
+    assert taken_back(texts, [C, D, C, C], [0, 0, 1, 2]) == [False, False, True, False]
+    assert taken_back(["clean it", "then drill", "you need to clean it after"], [C, D, C], [0, 0, 1]) == [False] * 3
