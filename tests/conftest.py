@@ -21,6 +21,23 @@ os.environ.setdefault("HF_DATASETS_OFFLINE", "1")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 
+@pytest.fixture(scope="module")
+def planner():  # type: ignore[no-untyped-def]
+    """A planner with the keyword detector stand-in (:func:`planning_helpers.keyword_planner`): the phrasing tests
+    test planning, not the detector."""
+    from planning_helpers import keyword_planner
+
+    return keyword_planner()
+
+
+@pytest.fixture(scope="module")
+def parser():  # type: ignore[no-untyped-def]
+    """The real parser (the installed English model), without progress output."""
+    from exeplan.annotation.parsing import Parser
+
+    return Parser(progress=False)
+
+
 @pytest.fixture(scope="session")
 def small_workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     ws = tmp_path_factory.mktemp("small_workspace") / "ws"

@@ -20,11 +20,6 @@ from exeplan.annotation.parsing import Parser
 
 
 @pytest.fixture(scope="module")
-def parser() -> Parser:
-    return Parser(progress=False)
-
-
-@pytest.fixture(scope="module")
 def corpus(parser: Parser) -> tuple[list, list[str]]:
     return flat(parser)
 

@@ -8,11 +8,6 @@ from exeplan.annotation.parsing import Parser, base_keyword, load_model, model_p
 from exeplan.workspace import Workspace
 
 
-@pytest.fixture(scope="module")
-def parser() -> Parser:
-    return Parser(progress=False)
-
-
 def test_model_meta_matches_design_section_8() -> None:
     nlp = load_model()
     meta = nlp.meta

@@ -16,10 +16,6 @@ from exeplan.planning.disambiguation import _fragment_end, is_negated, negated_b
 WORLD = DIRTY_WORLD
 
 
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
-
 
 @pytest.mark.parametrize(("clauses", "sentences", "subgoals"), [
     # "after drilling" without a comma ends where the clause's own step begins: the clean is after the drill

@@ -6,7 +6,6 @@ The sentences are written for these tests (each kind with two or more wordings),
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.conditions import AS_GIVEN, BEFORE_THE_STEP, deciding_board, needed
 from exeplan.planning.resolver import keep
@@ -17,10 +16,6 @@ from exeplan.world import World
 
 DIRTY_CENTER = {"spots": {"center": {"dirty": True}}}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 def test_needed_reads_the_effect_of_each_step() -> None:

@@ -6,17 +6,11 @@ Sentences written for these tests (two or more wordings of each kind).
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.disambiguation import spot_context, states_mes
 from exeplan.vocabulary import CLEAN as C
 from exeplan.vocabulary import DRILL as D
 from exeplan.vocabulary import INSTALL as I
-
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize(("text", "expected"), [

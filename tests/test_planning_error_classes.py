@@ -7,7 +7,6 @@ for negations and distractors: what keeps them out here is the planner's own che
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import CUE_TABLE, is_negated, negated_by_parse, skeleton_from_labels
@@ -20,14 +19,6 @@ from exeplan.world import World
 C, D, I = "CleanSpot", "DrillHole", "InstallScrew"  # noqa: E741  (the paper's letters)
 
 
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
-
-
-@pytest.fixture(scope="module")
-def parser() -> Parser:
-    return Parser(progress=False)
 
 
 # --- 1. negated or waived sub-goals -----------------------------------------------------------------------

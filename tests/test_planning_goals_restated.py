@@ -11,24 +11,13 @@ it must not."""
 from __future__ import annotations
 
 import pytest
-from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
+from planning_helpers import DIRTY_WORLD, C, D, I
 
 from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
 from exeplan.planning.planner import _with_goal_summaries_said, _with_goals_restated, distractor_reason
 from exeplan.planning.repairs import REFUSALS, refused
 from exeplan.vocabulary import LEXICON, OTHER, words
-
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
-
-
-@pytest.fixture(scope="module")
-def parser() -> Parser:
-    return Parser(progress=False)
-
 
 GOAL = "A screw at upper right is the goal."
 

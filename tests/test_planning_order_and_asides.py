@@ -7,17 +7,13 @@ it must take, one it must not."""
 from __future__ import annotations
 
 import pytest
-from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
+from planning_helpers import DIRTY_WORLD, C, D, I
 
 from exeplan.planning.disambiguation import cue_of, order_cues, split_clause
 from exeplan.planning.normaliser import planner_normaliser
 
 WORLD = DIRTY_WORLD
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize(("text", "subgoals"), [

@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import json
 
-import pytest
-from planning_helpers import keyword_planner
-
 from exeplan.planning.literal import LiteralPlanner
 from exeplan.plans import Plan
 from exeplan.world import World
@@ -15,10 +12,6 @@ KEYS_5_1 = ["id", "method", "task", "subgoals", "formulas", "mentioned_mes", "st
             "executable", "notice", "world",
             "provenance"]  # beyond DESIGN 5.1: what made the plan (issue 19: the English model and its version)
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 def test_fig10_drill_install_clean(planner) -> None:  # type: ignore[no-untyped-def]

@@ -8,7 +8,6 @@ The sentences are written for these tests (each kind in two or more wordings), n
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.repeats import asks_to_repeat, with_repeats
 from exeplan.vocabulary import CLEAN as C
@@ -20,10 +19,6 @@ BOARD = {"spots": {"center": {"dirty": True, "hole": True, "screw": True},
                    "upper-right": {"dirty": True, "hole": False, "screw": False},
                    "bottom-right": {"dirty": True, "hole": True, "screw": False}}, "tools": TOOLS}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 def steps(plan) -> list[tuple[str, str | None]]:  # type: ignore[no-untyped-def]

@@ -7,7 +7,6 @@ any lab set.
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.resolver import keep, mention_spots
 from exeplan.vocabulary import CLEAN as C
@@ -18,10 +17,6 @@ from exeplan.world import World
 HOLE_AT_CENTER = {"spots": {"center": {"hole": True}}}
 SCREW_UPPER_RIGHT = {"spots": {"upper-right": {"dirty": True, "hole": True, "screw": True}}}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize(("text", "world", "expected"), [

@@ -6,7 +6,6 @@ The sentences are written for these tests (each kind in two or more wordings), n
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.retractions import taken_back
 from exeplan.vocabulary import CLEAN as C
@@ -15,10 +14,6 @@ from exeplan.vocabulary import INSTALL as I
 
 BARE = {"spots": {s: {"dirty": True} for s in ("center", "upper-right", "bottom-right")}}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize(("text", "subgoals"), [

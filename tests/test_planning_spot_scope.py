@@ -6,7 +6,6 @@ The sentences are written for these tests (each kind with two or more wordings),
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.spot_scope import STATES, described_steps, heading
 from exeplan.vocabulary import CLEAN as C
@@ -16,10 +15,6 @@ from exeplan.vocabulary import INSTALL as I
 DIRTY = {"spots": {"center": {"dirty": True}, "bottom-right": {"dirty": True}, "upper-right": {"dirty": True}}}
 DIRTY_HOLE = {"spots": {"center": {"dirty": True, "hole": True}}}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize("pattern", STATES.patterns, ids=lambda p: p["name"])

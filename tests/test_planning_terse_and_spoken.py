@@ -5,7 +5,6 @@ absent through a pronoun, and a spot left without its screw. Each kind: two text
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.planning.disambiguation import _events_of, is_negated, split_clause
 from exeplan.planning.normaliser import planner_normaliser
@@ -16,10 +15,6 @@ WORLD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
                    "bottom-right": {"dirty": True, "hole": False, "screw": False}},
          "tools": ["brush", "cloth", "rag", "driller", "screwdriver", "broom", "sweeper"]}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 def _spots(plan) -> set[str]:  # type: ignore[no-untyped-def]

@@ -13,7 +13,6 @@ The sentences are written for these tests (each kind in two or more wordings), n
 from __future__ import annotations
 
 import pytest
-from planning_helpers import keyword_planner
 
 from exeplan.vocabulary import CLEAN as C
 from exeplan.vocabulary import DRILL as D
@@ -24,10 +23,6 @@ BOARD = {"spots": {"center": {"dirty": True, "hole": False, "screw": False},
                    "upper-right": {"dirty": True, "hole": False, "screw": False},
                    "bottom-right": {"dirty": False, "hole": True, "screw": True}}, "tools": TOOLS}
 
-
-@pytest.fixture(scope="module")
-def planner():  # type: ignore[no-untyped-def]
-    return keyword_planner()
 
 
 @pytest.mark.parametrize(("text", "expected"), [
