@@ -15,7 +15,7 @@ from planning_helpers import DIRTY_WORLD, C, D, I
 
 from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
-from exeplan.planning.planner import _with_goal_summaries_said, _with_goals_restated, distractor_reason
+from exeplan.planning.planner import _with_goal_statements_said, _with_goals_restated, distractor_reason
 from exeplan.planning.repairs import REFUSALS, refused
 from exeplan.vocabulary import LEXICON, OTHER, words
 
@@ -36,7 +36,7 @@ GOAL = "A screw at upper right is the goal."
 ])
 def test_a_goal_stated_before_its_steps_is_one_of_them(texts: list, labels: list, sentences: list,
                                                        kept: list) -> None:
-    got, restated = _with_goal_summaries_said(texts, labels, sentences, [False] * len(texts))
+    got, restated = _with_goal_statements_said(texts, labels, sentences, [False] * len(texts))
     assert got == kept
     assert bool(restated) == (kept != labels)
 

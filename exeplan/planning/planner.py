@@ -1186,7 +1186,7 @@ def _with_tool_notes_merged(skeleton: Skeleton) -> Skeleton:
 ANAPHORA = WordPatterns(Path(__file__).resolve().parent / "patterns" / "anaphora.json")
 
 
-def _with_goal_summaries_said(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
+def _with_goal_statements_said(texts: Sequence[str], labels: Sequence[str], sentences: Sequence[int],
                               negated: Sequence[bool]) -> tuple[list[str], list[tuple[str, str]]]:
     """Labels in which a sentence that states the goal names no new step where another sentence spells the step
     out, and which goal statement restates which step's clause (goal text, step text).
@@ -1223,7 +1223,7 @@ def _with_goal_summaries_said(texts: Sequence[str], labels: Sequence[str], sente
 
 
 def _with_goals_restated(skeleton: Skeleton, restated: Sequence[tuple[str, str]]) -> Skeleton:
-    """The skeleton with each goal statement that a later step spells out (:func:`_with_goal_summaries_said`)
+    """The skeleton with each goal statement that a later step spells out (:func:`_with_goal_statements_said`)
     among that step's texts, after its own clause: "The bottom right should end up with a screw in it, same as the
     center one. ... then screwdriver" is one screw, at the bottom right."""
     events = list(skeleton.events)
@@ -1545,7 +1545,7 @@ class Planner:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
             labs = _with_tool_preparations(texts, _tool_mentions_of_named_steps(
                 texts, _with_lone_tool_steps(texts, labs, negs), negs), sents)
-            labs, restated = _with_goal_summaries_said(texts, labs, sents, negs)
+            labs, restated = _with_goal_statements_said(texts, labs, sents, negs)
             texts, labs, sents, negs = _with_anaphora_resolved(texts, labs, sents, negs)
             texts, labs, sents, negs = with_repeats(texts, labs, sents, negs)
             negs = [neg or back for neg, back in zip(negs, taken_back(texts, labs, sents), strict=True)]
