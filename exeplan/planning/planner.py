@@ -1126,6 +1126,28 @@ def _gap(before: Any, unit: Any, sentences: Sequence[str]) -> list[str] | None:
     return words(sentences[unit.sentence_index][before.start + len(before.text):unit.start])
 
 
+def _pieces_step(unit_label: str, parts: Sequence[tuple[str, str]]) -> str:
+    """The step of a unit whose cut pieces were labelled on their own and glued back (:meth:`Planner.skeletons`):
+    the unit's label, or the one step its pieces name when its other pieces only state that the board has what the
+    unit's label would make ("center has a hole already | so just screw it in slowly" is a screw, not the drill the
+    detector read in "hole")."""
+    named = {lab for _, lab in parts if lab in SUBGOALS}
+    if len(parts) > 1 and len(named) == 1 and unit_label in SUBGOALS and unit_label not in named and all(
+            (calls := {m.get("state") for m in STATES.matches(t)}) and unit_label not in calls
+            for t, lab in parts if lab not in SUBGOALS):
+        return next(iter(named))
+    return unit_label
+
+
+def _negated_piece(text: str, label: str, units: Sequence[Any], alternative_of: str | None = None) -> bool:
+    """Whether a step's piece is negated: by the text (:func:`is_negated`), by the parse of its own keyword's units
+    ("No drilling is needed"), or as the alternative the parser cut off a negation (``alternative_of``, the piece
+    before it across an "or": "don't bother with the hole | or putting a screw in")."""
+    return (is_negated(text, label) or any(negated_by_parse(x.tokens, label) for x in units
+                                           if any(m.value == label for m in LEXICON.find("subgoal", x.text)))
+            or (alternative_of is not None and is_negated(f"{alternative_of} or {text}", label)))
+
+
 def _joined_by_and(before: Any, unit: Any, sentences: Sequence[str]) -> bool:
     """Whether two units of one sentence stand side by side with only "and" between them."""
     return _gap(before, unit, sentences) in (["and"], ["or"])
@@ -1505,14 +1527,8 @@ class Planner:
                 if len(parts) > 1 else []
             if len(glued) == 1:  # no cut survived: the unit as the parser made it, with its label
                 # (or the step a piece named in a unit the detector saw as a whole as Other:
-                # "here are the steps: punch a small hole"; or the one step its pieces name when its other pieces
-                # only state that the board has what the unit's label would make: "center has a hole already | so
-                # just screw it in slowly" is a screw, not the drill the detector read in "hole")
-                named = {lab for _, lab in parts if lab in SUBGOALS}
-                if len(parts) > 1 and len(named) == 1 and unit_label in SUBGOALS and unit_label not in named and all(
-                        (calls := {m.get("state") for m in STATES.matches(t)}) and unit_label not in calls
-                        for t, lab in parts if lab not in SUBGOALS):
-                    unit_label = next(iter(named))
+                # "here are the steps: punch a small hole"; or the one step its pieces name: _pieces_step).
+                unit_label = _pieces_step(unit_label, parts)
                 glued = [(u.text, unit_label if unit_label in SUBGOALS else glued[0][1])]
                 gunits = [[u]]
             else:
@@ -1535,11 +1551,7 @@ class Planner:
                 texts.append(text)
                 labs.append(lab)
                 sents.append(u.sentence_index)
-                # The parse's negation of the piece's own keyword ("No drilling is needed").
-                negs.append(lab in SUBGOALS and (is_negated(text, lab) or any(
-                    negated_by_parse(x.tokens, lab) for x in us
-                    if any(m.value == lab for m in LEXICON.find("subgoal", x.text))) or (
-                    alternative_of is not None and is_negated(f"{alternative_of} or {text}", lab))))
+                negs.append(lab in SUBGOALS and _negated_piece(text, lab, us, alternative_of))
                 alternative_of = None
         if self.keyword_check:
             texts, labs, sents, negs = _with_postposed_cues(texts, labs, sents, negs)
