@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from exeplan.collection.volunteers import read_split, writer_kinds
-from exeplan.evaluation.evaluate import Gold, evaluate, evaluate_by, parse_gold, reaches_goal, read_gold
+from exeplan.evaluation.evaluate import Gold, disagreements, evaluate, evaluate_by, parse_gold, read_gold
 from exeplan.planning.planner import Planner
 from exeplan.vocabulary import FORMULAS, formulas_of
 from exeplan.workspace import Workspace
@@ -56,19 +56,6 @@ def _line(name: str, r: dict[str, Any]) -> str:
             f"executable {r['executable_proportion']:.3f}")
 
 
-def _errors(golds: list[Gold], plans: dict[str, Any]) -> list[dict[str, Any]]:
-    out = []
-    for g in golds:
-        p = plans[g.id]
-        stated = {tuple(x) for x in p.mentioned_mes}
-        reached = p.executable and reaches_goal(p, g)
-        if tuple(p.subgoals) != g.subgoals or not reached or stated != set(g.mes):
-            out.append({"id": g.id, "text": g.text, "gold": list(g.subgoals), "got": list(p.subgoals),
-                        "reached": reached, "notice": p.notice, "mes_missed": sorted(set(g.mes) - stated),
-                        "mes_extra": sorted(stated - set(g.mes))})
-    return out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--workspace", default="workspace")
@@ -101,7 +88,7 @@ def main() -> None:
                 print(f"  {f:<14} true positives {tp:>3}  false positives {fp:>2}  false negatives {fn:>2}")
         elif args.errors:
             Path(f"{args.errors}_{name}.jsonl").write_text(
-                "".join(json.dumps(e) + "\n" for e in _errors(golds, plans)), encoding="utf-8")
+                "".join(json.dumps(e) + "\n" for e in disagreements(golds, plans)), encoding="utf-8")
     if total[0]:
         print(f"scratch sets, all: n {total[0]}  exact {total[1] / total[0]:.3f}  reach {total[2] / total[0]:.3f}")
 

@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 from exeplan.collection.volunteers import read_split, writer_kinds
-from exeplan.evaluation.evaluate import evaluate, evaluate_by, parse_gold, reaches_goal
+from exeplan.evaluation.evaluate import disagreements, evaluate, evaluate_by, parse_gold
 from exeplan.evaluation.reproduce import BASELINE, practitioners_baseline
 from exeplan.planning.planner import Planner
 from exeplan.workspace import Workspace
@@ -49,15 +49,7 @@ def main() -> None:
                 for g, row in zip(golds, rows, strict=True)}
         print(_line(f"{BASELINE}, all", evaluate(golds, base)))
     if args.errors:
-        out = []
-        for g in golds:
-            p = plans[g.id]
-            stated = {tuple(x) for x in p.mentioned_mes}
-            reached = p.executable and reaches_goal(p, g)
-            if tuple(p.subgoals) != g.subgoals or not reached or stated != set(g.mes):
-                out.append({"id": g.id, "text": g.text, "gold": list(g.subgoals), "got": list(p.subgoals),
-                            "reached": reached, "notice": p.notice, "mes_missed": sorted(set(g.mes) - stated),
-                            "mes_extra": sorted(stated - set(g.mes))})
+        out = disagreements(golds, plans)
         args.errors.write_text("".join(json.dumps(o, ensure_ascii=False) + "\n" for o in out), encoding="utf-8")
         print(f"{len(out)} dev instructions with an error: {args.errors}")
 

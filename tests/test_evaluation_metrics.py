@@ -245,3 +245,19 @@ def test_evaluate_cli_by_writer_kind(tmp_path: Path) -> None:
     assert groups["terse operator"]["n"] == 1 and groups["terse operator"]["correct_executable_proportion"] == 1.0
     assert groups["unknown writer"]["executable_proportion"] == 0.0
     assert json.loads(out.read_text())["exact_subgoal_sequence"] == 0.5
+
+
+def test_disagreements_list_the_instructions_a_plan_gets_wrong(planner) -> None:  # type: ignore[no-untyped-def]
+    from exeplan.evaluation.evaluate import disagreements, parse_gold
+
+    world = {"spots": {s: {"dirty": False, "hole": False, "screw": False}
+                       for s in ("center", "upper-right", "bottom-right")}, "tools": ["driller", "brush"]}
+    right = {"id": "a", "text": "Drill a hole at the center.", "world": world,
+             "gold": {"task": "drill", "subgoals": ["DrillHole"], "mes": [["DrillHole", "loc", "center"]],
+                      "goal": {"spots": {"center": {"hole": True}}}}}
+    wrong = {**right, "id": "b", "gold": {**right["gold"], "subgoals": ["CleanSpot", "DrillHole"]}}
+    golds = [parse_gold(r) for r in (right, wrong)]
+    plans = {g.id: planner.plan(g.text, g.world, g.id) for g in golds}
+    rows = disagreements(golds, plans)
+    assert [r["id"] for r in rows] == ["b"]
+    assert rows[0]["got"] == ["DrillHole"] and rows[0]["reached"] is True and rows[0]["mes_missed"] == []

@@ -168,6 +168,22 @@ def evaluate(golds: Sequence[Gold], plans: Mapping[str, Plan | str]) -> dict[str
     }
 
 
+def disagreements(golds: Sequence[Gold], plans: Mapping[str, Plan]) -> list[dict[str, Any]]:
+    """One row per instruction whose plan differs from its gold in sub-goals, in reaching the goal or in the MES
+    the text states, for reading (``scripts/volunteers_dev.py``, ``scripts/blind_sets.py``; never on a lab set):
+    ``{"id", "text", "gold", "got", "reached", "notice", "mes_missed", "mes_extra"}``."""
+    out = []
+    for g in golds:
+        p = plans[g.id]
+        stated = {tuple(x) for x in p.mentioned_mes}
+        reached = p.executable and reaches_goal(p, g)
+        if tuple(p.subgoals) != g.subgoals or not reached or stated != set(g.mes):
+            out.append({"id": g.id, "text": g.text, "gold": list(g.subgoals), "got": list(p.subgoals),
+                        "reached": reached, "notice": p.notice, "mes_missed": sorted(set(g.mes) - stated),
+                        "mes_extra": sorted(stated - set(g.mes))})
+    return out
+
+
 #: What ``exeplan evaluate --by`` can group instructions by.
 GROUPINGS: tuple[str, ...] = ("writer", "task")
 
