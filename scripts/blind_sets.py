@@ -18,10 +18,9 @@ import argparse
 import json
 import re
 from pathlib import Path
-from typing import Any
 
 from exeplan.collection.volunteers import read_split, writer_kinds
-from exeplan.evaluation.evaluate import Gold, disagreements, evaluate, evaluate_by, parse_gold, read_gold
+from exeplan.evaluation.evaluate import Gold, disagreements, evaluate, evaluate_by, parse_gold, read_gold, summary_line
 from exeplan.planning.planner import Planner
 from exeplan.vocabulary import FORMULAS, formulas_of
 from exeplan.workspace import Workspace
@@ -48,14 +47,6 @@ def _golds(name: str, ws: Workspace) -> list[Gold]:
     return [parse_gold(json.loads(line), f"{path.name}:{k}") for k, line in enumerate(lines, 1) if line.strip()]
 
 
-def _line(name: str, r: dict[str, Any]) -> str:
-    f, t, m = r["formulas"]["Average"], r["plan_identification"]["Average"], r["mes_mapping"]["Average"]
-    return (f"{name:<24} n {r['n']:>4}  exact {r['exact_subgoal_sequence']:.3f}  reach "
-            f"{r['correct_executable_proportion']:.3f}  formulas {f['precision']:.3f}/{f['recall']:.3f}  plan "
-            f"{t['precision']:.3f}/{t['recall']:.3f}  MES {m['mes_precision']:.3f}/{m['mes_recall']:.3f}  "
-            f"executable {r['executable_proportion']:.3f}")
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--workspace", default="workspace")
@@ -71,14 +62,14 @@ def main() -> None:
         golds = _golds(name, ws)
         plans = {p.id: p for p in planner.plan_many([(g.id, g.text, g.world) for g in golds])}
         r = evaluate(golds, plans)
-        print(_line(name, r), flush=True)
+        print(summary_line(name, r), flush=True)
         if name.startswith("scratch"):
             total[0] += r["n"]
             total[1] += r["n"] * r["exact_subgoal_sequence"]
             total[2] += r["n"] * r["correct_executable_proportion"]
         if name == "lab":  # aggregates only
             for kind, rk in evaluate_by(golds, plans, "writer", writer_kinds()).items():
-                print("  " + _line(kind[:22], rk))
+                print("  " + summary_line(kind[:22], rk))
             for f in FORMULAS:
                 gold_has = [f in formulas_of(g.subgoals) for g in golds]
                 got_has = [f in formulas_of(plans[g.id].subgoals) for g in golds]

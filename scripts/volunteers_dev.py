@@ -16,18 +16,10 @@ import json
 from pathlib import Path
 
 from exeplan.collection.volunteers import read_split, writer_kinds
-from exeplan.evaluation.evaluate import disagreements, evaluate, evaluate_by, parse_gold
+from exeplan.evaluation.evaluate import disagreements, evaluate, evaluate_by, parse_gold, summary_line
 from exeplan.evaluation.reproduce import BASELINE, practitioners_baseline
 from exeplan.planning.planner import Planner
 from exeplan.workspace import Workspace
-
-
-def _line(name: str, r: dict) -> str:
-    f, t, m = r["formulas"]["Average"], r["plan_identification"]["Average"], r["mes_mapping"]["Average"]
-    return (f"{name:<34} n {r['n']:>3}  formulas {f['precision']:.3f}/{f['recall']:.3f}  plan {t['precision']:.3f}/"
-            f"{t['recall']:.3f}  MES {m['mes_precision']:.3f}/{m['mes_recall']:.3f}  exact "
-            f"{r['exact_subgoal_sequence']:.3f}  executable {r['executable_proportion']:.3f}  reaching the goal "
-            f"{r['correct_executable_proportion']:.3f}")
 
 
 def main() -> None:
@@ -40,14 +32,14 @@ def main() -> None:
     golds = [parse_gold(r, f"dev:{r['id']}") for r in read_split("dev")]
     planner = Planner.load(ws)
     plans = {p.id: p for p in planner.plan_many([(g.id, g.text, g.world) for g in golds])}
-    print(_line("exePlan, all", evaluate(golds, plans)))
+    print(summary_line("exePlan, all", evaluate(golds, plans), 34))
     for kind, r in evaluate_by(golds, plans, "writer", writer_kinds()).items():
-        print(_line(f"  {kind}", r))
+        print(summary_line(f"  {kind}", r, 34))
     if args.baseline:
         rows = practitioners_baseline(ws).labelled_clauses([g.text for g in golds])
         base = {g.id: planner.plan_clauses(row, g.text, g.world, g.id, method=BASELINE)
                 for g, row in zip(golds, rows, strict=True)}
-        print(_line(f"{BASELINE}, all", evaluate(golds, base)))
+        print(summary_line(f"{BASELINE}, all", evaluate(golds, base), 34))
     if args.errors:
         out = disagreements(golds, plans)
         args.errors.write_text("".join(json.dumps(o, ensure_ascii=False) + "\n" for o in out), encoding="utf-8")

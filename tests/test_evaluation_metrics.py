@@ -248,7 +248,7 @@ def test_evaluate_cli_by_writer_kind(tmp_path: Path) -> None:
 
 
 def test_disagreements_list_the_instructions_a_plan_gets_wrong(planner) -> None:  # type: ignore[no-untyped-def]
-    from exeplan.evaluation.evaluate import disagreements, parse_gold
+    from exeplan.evaluation.evaluate import disagreements, evaluate, parse_gold, summary_line
 
     world = {"spots": {s: {"dirty": False, "hole": False, "screw": False}
                        for s in ("center", "upper-right", "bottom-right")}, "tools": ["driller", "brush"]}
@@ -261,3 +261,5 @@ def test_disagreements_list_the_instructions_a_plan_gets_wrong(planner) -> None:
     rows = disagreements(golds, plans)
     assert [r["id"] for r in rows] == ["b"]
     assert rows[0]["got"] == ["DrillHole"] and rows[0]["reached"] is True and rows[0]["mes_missed"] == []
+    line = summary_line("both", evaluate(golds, plans))
+    assert line.startswith("both ") and "n    2" in line and "exact 0.500" in line and "reach 1.000" in line

@@ -168,6 +168,16 @@ def evaluate(golds: Sequence[Gold], plans: Mapping[str, Plan | str]) -> dict[str
     }
 
 
+def summary_line(name: str, result: Mapping[str, Any], width: int = 24) -> str:
+    """One line of :func:`evaluate`'s headline numbers for ``name``: exact sub-goal sequence, executable and reaching
+    the goal, formula detection, plan identification and MES mapping (precision / recall), executable share."""
+    f, t, m = result["formulas"]["Average"], result["plan_identification"]["Average"], result["mes_mapping"]["Average"]
+    return (f"{name:<{width}} n {result['n']:>4}  exact {result['exact_subgoal_sequence']:.3f}  reach "
+            f"{result['correct_executable_proportion']:.3f}  formulas {f['precision']:.3f}/{f['recall']:.3f}  plan "
+            f"{t['precision']:.3f}/{t['recall']:.3f}  MES {m['mes_precision']:.3f}/{m['mes_recall']:.3f}  "
+            f"executable {result['executable_proportion']:.3f}")
+
+
 def disagreements(golds: Sequence[Gold], plans: Mapping[str, Plan]) -> list[dict[str, Any]]:
     """One row per instruction whose plan differs from its gold in sub-goals, in reaching the goal or in the MES
     the text states, for reading (``scripts/volunteers_dev.py``, ``scripts/blind_sets.py``; never on a lab set):
