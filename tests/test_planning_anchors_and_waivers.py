@@ -33,6 +33,12 @@ WORLD = DIRTY_WORLD
     ([("bottom right - first sweep it with the broom", C), ("when its clean drill it.", D)], [0, 0], (C, D)),
     ([("Install a screw in the upper-right", I), ("after you drill the hole for it.", D),
       ("In between wipe the chips away with the rag.", C)], [0, 0, 1], (D, C, I)),  # no cue moves the screw
+    # a "before that" step goes before the step said before it, even when an "after drilling" step said later was
+    # put right after that one
+    ([("Drill bottom right.", D), ("But first sweep the dirt off it with the broom.", C),
+      ("After drilling clean it again.", C)], [0, 1, 2], (C, D, C)),
+    ([("Drill at bottom right.", D), ("Before that though clean it with the air hose since its dirty,", C),
+      ("and after drilling clean it again.", C)], [0, 1, 1], (C, D, C)),
 ])
 def test_a_step_after_a_named_one_keeps_that_place(clauses: list, sentences: list, subgoals: tuple) -> None:
     skeleton = skeleton_from_labels([t for t, _ in clauses], [lab for _, lab in clauses], sentences)

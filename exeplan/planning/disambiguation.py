@@ -990,7 +990,9 @@ def _rule2_before_that(order: list[Event], precedes: dict[int, int]) -> tuple[li
     i = 1
     while i < len(order):
         before_that = cue_of(order[i].texts[0]) == "before-that" or order[i].position in after_a_step
-        if before_that and order[i - 1].position < order[i].position:
+        # (a step said before it is done before it: not necessarily the one right before, which an "after drilling"
+        # may have put there: "Drill. But first sweep. After drilling clean it again": sweep, drill, clean)
+        if before_that and any(e.position < order[i].position for e in order[:i]):
             # Before the step *mentioned* just before it, wherever an earlier cue has put that one ("Install the
             # screw. Before that you have to drill, but first clean": clean, drill, install).
             cur = order.pop(i)
