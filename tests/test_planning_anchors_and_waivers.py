@@ -39,6 +39,11 @@ WORLD = DIRTY_WORLD
       ("After drilling clean it again.", C)], [0, 1, 2], (C, D, C)),
     ([("Drill at bottom right.", D), ("Before that though clean it with the air hose since its dirty,", C),
       ("and after drilling clean it again.", C)], [0, 1, 1], (C, D, C)),
+    # a clause that opens with "then" is a main clause after the one before it, whatever "once" or "after" it holds;
+    # without the "then" the "after" clause's step is done before its main clause
+    ([("brush it off", C), ("then once its clean screw a screw in that hole.", I)], [0, 0], (C, I)),
+    ([("drill the center", D), ("and then after it's drilled wipe it", C)], [0, 0], (D, C)),
+    ([("put a screw in", I), ("after you wipe it", C)], [0, 0], (C, I)),
 ])
 def test_a_step_after_a_named_one_keeps_that_place(clauses: list, sentences: list, subgoals: tuple) -> None:
     skeleton = skeleton_from_labels([t for t, _ in clauses], [lab for _, lab in clauses], sentences)

@@ -938,13 +938,20 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]
                     moved = True
-                elif cue == "after" and main == k:
+                elif cue == "after" and main == k and not _opens_with_then(ev.texts[0]):
                     if words(_norm(ev.texts[0]))[:1] == ["after"]:  # (not "when it's clean drill it": a main clause)
                         precedes[ev.position] = order[k].position
                     order[i], order[k] = order[k], order[i]
                     moved = True
         i += 2 if moved else 1
     return order, precedes
+
+
+def _opens_with_then(text: str) -> bool:
+    """Whether a clause opens with "then": its step comes after the one said before it, whatever "after" or "once"
+    clause it holds ("brush it off, then once it's clean screw a screw in": a main clause, not a subordinate one)."""
+    ws = words(_norm(text))
+    return ws[:1] == ["then"] or ws[:2] == ["and", "then"]
 
 
 def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
