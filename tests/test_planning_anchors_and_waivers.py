@@ -87,6 +87,18 @@ def test_a_step_waived_later_in_its_clause_is_negated(text: str, label: str, neg
 
 
 @pytest.mark.parametrize(("text", "negated"), [
+    # where the clause's step word only states the board ("it's clean already"), the step it could ask for is its
+    # tool's: negated with the tool; not when a pro-verb asks for the step
+    ("before, it's clean already, and don't bother with the brush after (there isn't one anyway).", True),
+    ("the spot looks clean, skip the rag", True),
+    ("It looks clean already but do it anyway, no need for the air hose", False),
+    ("it's clean already, so just the brush over it", False),
+])
+def test_a_negated_tool_waives_a_step_whose_word_states_the_board(text: str, negated: bool) -> None:
+    assert is_negated(text, C) is negated
+
+
+@pytest.mark.parametrize(("text", "negated"), [
     # a noun past a comma or "so" does not take the negation of the noun the parser hung it from
     ("No hole there yet, so a drill first.", False),
     ("no need for a hole, the drill stays on the rack", False),

@@ -401,7 +401,13 @@ def is_negated(text: str, label: str | None = None) -> bool:
         own = [Mention("subgoal", label, w, k, k + 1) for k, w in enumerate(toks) if TOOL_VERB_SUBGOAL.get(w) == label]
     mine = own or [m for m in kws if m.value == kws[0].value]
     # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
-    mine = [m for m in mine if not states_the_board(toks, m.start)] or mine
+    stated = [m for m in mine if not states_the_board(toks, m.start)]
+    if not stated and label and not _does_it(toks):
+        # "it's clean already, and don't bother with the brush": the step the clause could ask for is its tool's
+        # (not with a pro-verb asking for it: "It looks clean already but do it anyway, no need for the air hose")
+        stated = [Mention("subgoal", label, t.expression, t.start, t.end) for t in LEXICON.find("tool", toks)
+                  if t.value in TOOLS_FOR[label]]
+    mine = stated or mine
     previous_end = 0
     last_negated: int | None = None  # end of the last negated keyword
     for m in mine:
@@ -418,6 +424,12 @@ def is_negated(text: str, label: str | None = None) -> bool:
         last_negated = m.end
         previous_end = m.end
     return True
+
+
+def _does_it(toks: Sequence[str]) -> bool:
+    """Whether the clause asks for its step with a pro-verb ("do it anyway", "do that"), not negated ("don't do it")."""
+    return any(w == "do" and toks[k + 1:k + 2] in (["it"], ["that"], ["this"], ["so"])
+               and toks[k - 1:k] not in (["t"], ["not"], ["never"]) for k, w in enumerate(toks))
 
 
 #: Words before an adjective that make it a statement of the board ("it's clean", "looks clean already").
