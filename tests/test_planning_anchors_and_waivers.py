@@ -11,7 +11,13 @@ from __future__ import annotations
 import pytest
 from planning_helpers import DIRTY_WORLD, C, D, I, keyword_planner
 
-from exeplan.planning.disambiguation import _fragment_end, is_negated, negated_by_parse, skeleton_from_labels
+from exeplan.planning.disambiguation import (
+    _fragment_end,
+    is_negated,
+    negated_by_parse,
+    skeleton_from_labels,
+    step_after_an_anchor,
+)
 
 WORLD = DIRTY_WORLD
 
@@ -352,3 +358,19 @@ def test_a_clause_left_without_words_plans() -> None:
 
     assert not _tool_as_verb(".") and not _says_no_order(".")
     assert _tool_as_verb("so brush it")
+
+
+@pytest.mark.parametrize(("text", "label", "step"), [
+    # a clause that opens with a temporal fragment of one step and goes on with another's imperative names the other
+    ("and after cleaning drill the hole.", C, D),
+    ("after drilling a hole put the screw in", D, I),
+    ("before drilling the hole for the upper right screw", D, D),  # "the ... screw": a noun, no imperative
+    ("clean after drilling", C, C),  # the fragment does not open the clause
+])
+def test_the_step_after_an_anchor_is_the_clauses(text: str, label: str, step: str) -> None:
+    assert step_after_an_anchor(text, label) == step
+
+
+def test_an_anchor_with_the_detectors_label_does_not_hide_its_step(planner) -> None:  # type: ignore[no-untyped-def]
+    text = "Put a screw in the center. But first clean it, and after cleaning drill the hole."
+    assert planner.plan(text, WORLD).subgoals == (C, D, I)

@@ -640,6 +640,41 @@ def only_an_anchor(text: str, label: str) -> bool:
     return bool(inside) and not outside and all(k.value == label for k in inside)
 
 
+#: Words after which a step word is a noun ("the screw", "for a screw"), not an imperative.
+_BEFORE_A_NOUN = frozenset({"the", "a", "an", "this", "that", "your", "my", "our", "its", "each", "for", "of", "in",
+                            "on", "at", "to", "with", "into"})
+
+
+def step_after_an_anchor(text: str, label: str) -> str:
+    """The step of a clause that opens with a temporal fragment of ``label``'s step ("after cleaning") and goes on,
+    without a comma, with an imperative of another step: that other step, the fragment its anchor (the detector
+    often takes the gerund's).
+
+    >>> step_after_an_anchor("and after cleaning drill the hole.", "CleanSpot")
+    'DrillHole'
+    >>> step_after_an_anchor("after drilling a hole put the screw in", "DrillHole")
+    'InstallScrew'
+    >>> step_after_an_anchor("before drilling the hole for the upper right screw", "DrillHole")
+    'DrillHole'
+    """
+    t = _norm(text)
+    m = _EMBEDDED.search(t)
+    if m is None or words(t[:m.start()]) not in ([], ["and"], ["then"], ["but"], ["so"]):
+        return label
+    ws = words(m.group(0))
+    kws = LEXICON.find("subgoal", ws)
+    gerund = next((k for k in kws if k.expression == m.group(2)), None)
+    if gerund is None or gerund.value != label:
+        return label
+    spots_end = {m.end for m in LEXICON.find("spot", ws)}
+    # (a noun after a determiner, a preposition or a spot is no imperative: "before drilling the hole for the upper
+    # right screw")
+    verb = next((k for k in range(gerund.end, len(ws)) if ws[k] in _IMPERATIVES
+                 and ws[k - 1] not in _BEFORE_A_NOUN and k not in spots_end), None)
+    other = next((k for k in kws if verb is not None and k.start >= verb and k.value != label), None)
+    return other.value if other is not None else label
+
+
 def _embedded(text: str, label: str) -> tuple[str, str, str] | None:
     """``(cue, fragment, sub-goal)`` of a step named inside a clause by "after/before + gerund", if any.
 

@@ -68,6 +68,7 @@ from exeplan.planning.disambiguation import (
     split_clause,
     states_mes,
     states_the_board,
+    step_after_an_anchor,
 )
 from exeplan.planning.executability import assess
 from exeplan.planning.goals import sums_up_the_goal, wished_step
@@ -883,7 +884,7 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     detector took for Other; a clause without content (:func:`_has_content`) or only a requirement
     (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
-    label = _step_by_gerund(text, label, units)
+    label = step_after_an_anchor(text, _step_by_gerund(text, label, units))
     if label == OTHER:  # a fragment, a goal or a passive the detector never saw (patterns/steps.json)
         label = pattern_step(text, units, vetoed=_vetoed) or OTHER
     if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
