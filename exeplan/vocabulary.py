@@ -265,6 +265,11 @@ WORKCELL_NOUNS: Final = frozenset({"spot", "spots", "surface", "area", "board", 
                                    "part", "position", "point", "place", "location", "corner", "side", "hole", "holes",
                                    "screw", "screws", "center", "centre", "middle", "top", "bottom", "right"})
 
+#: Words that put a step in a sequence ("then screwdriver", "so driller first", "clean it later"): the order
+#: rules read them, and the spelling corrector knows them too ("befor", "aftr", "frist").
+ORDER_WORDS: Final = frozenset({"then", "first", "next", "after", "afterwards", "afterward", "finally", "last",
+                                "lastly", "before", "later"})
+
 #: The spot grammar (:func:`composed_spots`): each spot of the board by its one vertical coordinate (the board
 #: has one spot per height, so "the upper one", "nearest the bottom edge on the right", "right-hand side at the
 #: top" each name one spot), the words that make a coordinate a spot's name, and the side the spots are on.

@@ -35,6 +35,14 @@ def test_one_replaced_letter_is_corrected_in_longer_words_when_one_word_fits() -
     assert norm("drile it") == "drile it"  # one letter from "drill" and from "drive": no guess
 
 
+def test_misspelt_words_of_execution_order_are_corrected() -> None:
+    # the order rules read "before", "first", "then": a misspelt one loses the step it orders
+    norm = SpellingNormaliser(known=english_words())
+    assert norm("centre need clean befor drill") == "centre need clean before drill"
+    assert norm("frist wipe it, thn drill, aftr that a screw") == "first wipe it, then drill, after that a screw"
+    assert norm("a fist of dirt, more than that") == "a fist of dirt, more than that"  # English words stay
+
+
 def test_english_words_are_a_dictionary_not_the_parser_vocabulary() -> None:
     known = english_words()
     assert known("whole") and known("hole") and known("board")

@@ -68,7 +68,7 @@ from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
 from exeplan.planning.step_patterns import TOOL_VERB_SUBGOAL
 from exeplan.planning.word_patterns import WordPatterns
-from exeplan.vocabulary import LEXICON, SUBGOALS, TOOLS_FOR, Mention, formulas_of, word_spans, words
+from exeplan.vocabulary import LEXICON, ORDER_WORDS, SUBGOALS, TOOLS_FOR, Mention, formulas_of, word_spans, words
 
 
 @dataclass(frozen=True, slots=True)
@@ -1086,8 +1086,7 @@ def _shares_the_cue(prev: Event, cur: Event) -> bool:
 
 
 #: Words that put a clause's step in a sequence ("then screwdriver", "so driller first", "clean it later").
-SEQUENCE_WORDS = frozenset({"then", "first", "next", "after", "afterwards", "afterward", "finally", "last", "lastly",
-                            "before", "later"})
+SEQUENCE_WORDS = ORDER_WORDS
 #: The verbs a conjoined imperative may open with besides the step verbs ("and put", "give it a wipe").
 _IMPERATIVES = STEP_VERBS | frozenset({"put", "make", "give", "get", "take", "use"})
 

@@ -7,7 +7,8 @@ keyword defeats the keyword features of the detector and the lexicon. A word is 
   used at least once in a million; rarer ones, "hoe" or "sot" beside a task word, are more likely
   typos), and
 - it is close to one single-word expression of the lexicon's sub-goal, tool, spot or requirement
-  categories, or to a thing of the workcell (:data:`~exeplan.vocabulary.WORKCELL_NOUNS`: "suurface"):
+  categories, to a thing of the workcell (:data:`~exeplan.vocabulary.WORKCELL_NOUNS`: "suurface") or to a
+  word of execution order (:data:`~exeplan.vocabulary.ORDER_WORDS`: "befor", "frist"):
   ``difflib`` ratio >= ``cutoff`` (0.85), or the same letters with two swapped, or, for a word of five
   letters or more, one letter replaced when only one expression fits ("sweap", "scraw"), or, for a
   word of three letters, a four-letter expression with one letter dropped ("hle", "sot", "wie"); with
@@ -37,7 +38,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache, cached_property, lru_cache
 
-from exeplan.vocabulary import LEXICON, WORKCELL_NOUNS, Lexicon, words
+from exeplan.vocabulary import LEXICON, ORDER_WORDS, WORKCELL_NOUNS, Lexicon, words
 
 _WORD = re.compile(r"[A-Za-z]+")
 _CATEGORIES = ("subgoal", "tool", "spot", "req")
@@ -129,7 +130,7 @@ class SpellingNormaliser:
             for v in self.lexicon.values(cat):
                 for e in self.lexicon.expressions(cat, v):
                     out.update(w for w in words(e) if len(w) >= 4 and w.isalpha())
-        out.update(w for w in WORKCELL_NOUNS if len(w) >= 4)
+        out.update(w for w in WORKCELL_NOUNS | ORDER_WORDS if len(w) >= 4)
         return sorted(out)
 
     @cached_property
