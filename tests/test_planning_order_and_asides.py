@@ -159,6 +159,9 @@ def test_a_verbless_list_of_tools_and_things_names_its_steps(planner, text: str,
     ("Drill the center, so a part can be fixed there later.", (D,)),
     ("Drill the center. The screw goes in later.", (D,)),
     ("Drill the center, then clean it later.", (D, C)),  # an imperative: later in the sequence
+    # a purpose of the board or a part to come, in a modal passive, is its later use too
+    ("Center: the drill. Want a hole there so the board can be mounted.", (D,)),
+    ("Drill the center so that the bracket can be screwed on.", (D,)),
 ])
 def test_a_later_use_of_the_board_is_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == subgoals

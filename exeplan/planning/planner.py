@@ -460,9 +460,32 @@ def _remarks_on_debris(root: Any, kids: Sequence[Any], label: str) -> bool:
     return bool(subject) and not any(x.text.lower() in _ASKING_AUX for x in kids if x.dep in ("aux", "auxpass"))
 
 
+#: What a purpose may say the board is for, besides the task's spots, holes and screws ("so the board can be
+#: mounted", "so the bracket can be screwed on"): the board as a whole, or a part to come.
+_LATER_PARTS = frozenset({"board", "plate", "panel", "piece", "workpiece", "part", "bracket", "cover", "lid", "layer",
+                          "assembly", "frame", "unit", "shelf", "sign"})
+_MODALS = frozenset({"can", "could", "will", "would", "may", "might"})
+
+
+def _a_purpose_of_the_board(toks: Sequence[Any], label: str) -> bool:
+    """Whether the clause is a purpose ("so ...", "so that ...") whose step verb is a modal passive of the board or a
+    part to come ("so the board can be mounted"; not "so the spot can be drilled")."""
+    if not toks or toks[0].text.lower() != "so":
+        return False
+    for x in toks:
+        verb = toks[x.head]
+        if (x.dep == "nsubjpass" and x.lemma.lower() in _LATER_PARTS and _names_step(verb, label)
+                and any(c.head == verb.i and c.dep == "aux" and c.text.lower() in _MODALS for c in toks)):
+            return True
+    return False
+
+
 def _a_later_use(toks: Sequence[Any], label: str) -> bool:
     """Whether the clause says its step happens later with a subject of its own ("so a part can be fixed there
-    later", "any screw that goes in later"; not the imperative "clean it later")."""
+    later", "any screw that goes in later"; not the imperative "clean it later"), or is a purpose of the board
+    (:func:`_a_purpose_of_the_board`)."""
+    if _a_purpose_of_the_board(toks, label):
+        return True
     for x in toks:
         if x.text.lower() not in ("later", "eventually") or x.dep != "advmod":
             continue
