@@ -94,6 +94,10 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     # a hole or screw that comes in the sequence is its step; one that comes out some way is a purpose
     ("so a hole comes first", D, False),
     ("so the hole comes out clean", D, True),
+    # a purpose of the board or a part to come, in a modal passive, is a later use; the spot's is its step
+    ("so the board can be mounted.", I, True),
+    ("so that the bracket can be screwed on", I, True),
+    ("so the spot can be drilled", D, False),
 ])
 def test_keeping_clear_and_consequences_are_no_steps(parser: Parser, text: str, label: str, vetoed: bool) -> None:
     units = list(parser.parse_instructions([text])[0].units)
