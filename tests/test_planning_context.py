@@ -29,6 +29,9 @@ def test_states_mes(text: str, expected: bool) -> None:
     ("Bottom right again.", "heading"), ("the center spot now", "heading"),
     ("upper right is done, now the bottom right.", "spot"),
     ("Thank you.", None), ("The center and the upper right are dirty.", None), ("Is the center dirty?", None),
+    # a spot waived by a negation or omission is no step's
+    ("No need to bother with the center spot.", None), ("dont touch the center", None),
+    ("no need to do the upper right.", None),
 ])
 def test_spot_context(text: str, expected: str | None) -> None:
     assert spot_context(text) == expected

@@ -1256,13 +1256,24 @@ def spot_context(text: str) -> str | None:
     t = _norm(text)
     ws = words(t)
     spots = corrected(LEXICON.find("spot", ws), ws)  # "like the upper right, but on the bottom right"
-    if "?" in t or not spots or _LEFT_ALONE & set(ws):
-        return None  # a question, or a spot left alone ("the middle one is messy too but leave it alone")
+    if "?" in t or not spots or _LEFT_ALONE & set(ws) or all(_waived_spot(ws, m) for m in spots):
+        # a question, or a spot left alone ("the middle one is messy too but leave it alone", "No need to bother with
+        # the center spot")
+        return None
     if len({m.value for m in spots}) > 1 and not FOCUS_WORDS & set(ws[spots[0].end:spots[-1].start]):
         return None  # two spots and no "now" between them: not one step's ("the center and the upper right")
     if heading(text) is not None or not set(ws) - _SPOT_WORDS - {w for m in spots for w in ws[m.start:m.end]}:
         return "heading"  # "Sequence for bottom-right:", "bottom right again.": the steps under it are there
     return "repair" if ws and ws[0] in REPAIR_WORDS else "spot"  # "sorry, I mean ...", not "I'm sorry to say"
+
+
+def _waived_spot(ws: Sequence[str], spot: Mention) -> bool:
+    """Whether a negation or omission ends at most four words before ``spot`` with no step word between ("no need
+    to bother with the center spot", "don't touch the center"): the spot is waived, not described."""
+    between = LEXICON.find("subgoal", ws[:spot.start]) + LEXICON.find("tool", ws[:spot.start])
+    return any(kind in ("negation", "omission") and 0 <= spot.start - end <= 4
+               and not any(end <= k.start < spot.start for k in between)
+               for kind, _, end, _, _ in _negation_spans(tuple(ws)))
 
 
 #: Words of a spot left alone or for later ("... too but leave it", "can stay as it is"): its clause gives no step
