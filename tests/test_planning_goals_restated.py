@@ -98,6 +98,11 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     ("so the board can be mounted.", I, True),
     ("so that the bracket can be screwed on", I, True),
     ("so the spot can be drilled", D, False),
+    # a step said with a word of order, then a reason or purpose: what the reason states is not the clause's
+    ("driller first since no hole there yet", D, False),
+    ("So: brush first so the surface is clear", C, False),
+    ("no hole there yet", D, True),  # the statement alone
+    ("bottom right already got its screw last time, so now do upper right.", I, True),  # "last time": earlier work
 ])
 def test_keeping_clear_and_consequences_are_no_steps(parser: Parser, text: str, label: str, vetoed: bool) -> None:
     units = list(parser.parse_instructions([text])[0].units)

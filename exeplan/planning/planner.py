@@ -99,7 +99,18 @@ from exeplan.planning.step_patterns import (
 )
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.plans import Plan
-from exeplan.vocabulary import CLEAN, DRILL, INSTALL, LEXICON, OTHER, SUBGOALS, TOOLS_FOR, WORKCELL_NOUNS, words
+from exeplan.vocabulary import (
+    CLEAN,
+    DRILL,
+    INSTALL,
+    LEXICON,
+    ORDER_WORDS,
+    OTHER,
+    SUBGOALS,
+    TOOLS_FOR,
+    WORKCELL_NOUNS,
+    words,
+)
 from exeplan.workspace import Workspace
 from exeplan.world import World
 
@@ -270,7 +281,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         return "question"
     if _only_states_clean(text, label):
         return "a statement that the spot is clean or of the debris to come"
-    if cue_of(text) is not None:
+    if cue_of(text) is not None or _a_step_then_its_reason(text, label):
         return None
     # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
     # robot); not "no hole yet, so make one first", which asks with a verb of its own.
@@ -282,6 +293,24 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
             return reason
     return None
 
+
+
+#: Words that open a reason or a purpose after the step it is for ("driller first since no hole there yet").
+_REASON_WORDS = frozenset({"since", "because", "cause", "cuz", "as", "so"})
+
+
+def _a_step_then_its_reason(text: str, label: str) -> bool:
+    """Whether the clause says the step with a word of order, then a reason or purpose ("driller first since no hole
+    there yet", "So: brush first so the surface is clear"): what the reason states about the board is no statement of
+    the clause, which asks for the step."""
+    ws = words(text)
+    k = next((i for i, w in enumerate(ws) if i > 0 and w in _REASON_WORDS), None)
+    head = ws[:k]
+    # (not "last time": earlier work, "bottom right already got its screw last time, so now do upper right")
+    if k is None or not any(w in ORDER_WORDS and head[i + 1:i + 2] != ["time"] for i, w in enumerate(head)):
+        return False
+    return (any(m.value == label for m in LEXICON.find("subgoal", head))
+            or any(m.value in TOOLS_FOR[label] for m in LEXICON.find("tool", head)))
 
 
 def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
