@@ -11,6 +11,8 @@ from planning_helpers import DIRTY_WORLD, C, D, I
 
 from exeplan.planning.disambiguation import cue_of, order_cues, split_clause
 from exeplan.planning.normaliser import planner_normaliser
+from exeplan.planning.planner import _tool_mentions_of_named_steps
+from exeplan.vocabulary import OTHER
 
 WORLD = DIRTY_WORLD
 
@@ -418,3 +420,13 @@ def test_beforehand_though_an_end_state_and_a_tool_needed_first(planner, text: s
 def test_a_clean_as_a_noun_with_its_cue(planner, text: str, hole: bool, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     world = {**WORLD, "spots": {**WORLD["spots"], "center": {"dirty": True, "hole": hole, "screw": False}}}
     assert planner.plan(text, world).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("texts", "labels", "expected"), [
+    # a clause that only names a tool is no second step of a step named by its keyword, unless it is the first item
+    # of a list ("brush -> drill -> clean chips after": its place in the sequence is its own)
+    (["brush", "then drill", "then clean chips after"], [C, D, C], [C, D, C]),
+    (["drill the center", "then clean it", "use the brush"], [D, C, C], [D, C, OTHER]),
+])
+def test_a_tool_first_in_a_list_keeps_its_step(texts: list, labels: list, expected: list) -> None:
+    assert _tool_mentions_of_named_steps(texts, labels, [False] * len(texts)) == expected

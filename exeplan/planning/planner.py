@@ -1084,10 +1084,13 @@ def _tool_mentions_of_named_steps(texts: Sequence[str], labels: Sequence[str], n
     # (a negated mention names no step: "Before drilling, brush it off. don't clean after" brushes)
     named = {lab for text, lab, neg in zip(texts, labels, negated, strict=True)
              if lab in own_keywords(text) and not neg}
+    # (the first item of a list goes before the next's sequence word: "brush -> drill -> clean chips after")
+    listed = [k + 1 < len(texts) and labels[k + 1] not in (lab, OTHER)
+              and words(texts[k + 1])[:1] in (["then"], ["next"]) for k, lab in enumerate(labels)]
     return [OTHER if (lab in named and not own_keywords(text) and states_mes(text) and not _tool_as_verb(text)
                       and not _REPEATS.search(text.lower()) and not SEQUENCE_WORDS & set(words(text))
-                      and cue_of(text) is None) else lab  # ("a rag over it beforehand": in a sequence too)
-            for text, lab in zip(texts, labels, strict=True)]
+                      and cue_of(text) is None and not first_of_list) else lab  # ("a rag over it beforehand")
+            for text, lab, first_of_list in zip(texts, labels, listed, strict=True)]
 
 
 #: Words after a tool's verb that make it the verb ("brush it", "Brush off the center spot", "sweep away the dust").
