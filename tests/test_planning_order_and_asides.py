@@ -430,3 +430,12 @@ def test_a_clean_as_a_noun_with_its_cue(planner, text: str, hole: bool, subgoals
 ])
 def test_a_tool_first_in_a_list_keeps_its_step(texts: list, labels: list, expected: list) -> None:
     assert _tool_mentions_of_named_steps(texts, labels, [False] * len(texts)) == expected
+
+
+@pytest.mark.parametrize("text", [
+    # a clause that states a tool and goes on with "so" or "then" is cut: the tools after it stand for their steps
+    "The spot is dirty at the moment and the cloth seems to be missing, so the brush first and then the driller.",
+    "the rag is gone so the brush first, then the driller",
+])
+def test_a_tool_stated_then_the_tools_of_the_steps(planner, text: str) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, WORLD).subgoals == (C, D)

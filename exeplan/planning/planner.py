@@ -1499,8 +1499,11 @@ class Planner:
                 k += 1
                 # tools may stand for their steps ("air hose, then driller"): a unit of tools may hold two steps
                 # too, unless it states where a tool is ("Brush and rag are on the table")
+                # (or goes on, after stating one, with "so" or "then": "the cloth seems to be missing, so the brush
+                # first and then the driller")
                 maybe_steps = label in SUBGOALS or bool(LEXICON.find("subgoal", u.text)) or bool(
-                    LEXICON.find("tool", u.text) and not _states_a_tool(u.tokens))
+                    LEXICON.find("tool", u.text) and (not _states_a_tool(u.tokens)
+                                                      or any(t.text.lower() in ("so", "then") for t in u.tokens)))
                 parts = split_clause(u.text) if maybe_steps else [u.text]
                 if len(parts) > 1:
                     pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
