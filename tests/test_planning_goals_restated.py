@@ -188,3 +188,15 @@ def test_a_question_to_oneself_asks_for_no_step() -> None:
     texts = ["clean it with the rag first", "then drill", "no wait, do I need clean...", "yes clean it first"]
     assert taken_back(texts, [C, D, C, C], [0, 0, 1, 2]) == [False, False, True, False]
     assert taken_back(["clean it", "then drill", "you need to clean it after"], [C, D, C], [0, 0, 1]) == [False] * 3
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a unit cut into pieces whose step-naming pieces each state the board, the others asking for nothing, states
+    # the board, though its whole parse does not show it
+    ("The middle spot gets a hole. The dirt on the upper right isn't part of this, that can stay.", (D,)),
+    ("Drill the center one. it's clean so go right ahead, and keep the other tools out of the way while you do it.",
+     (D,)),
+    ("bottom right has dirt on it and that needs to go. brush isnt there so maybe the broom.", (C,)),  # it asks
+])
+def test_pieces_that_state_the_board_name_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals

@@ -313,6 +313,23 @@ def _a_step_then_its_reason(text: str, label: str) -> bool:
             or any(m.value in TOOLS_FOR[label] for m in LEXICON.find("tool", head)))
 
 
+#: The distractor reasons of a statement of the board (:func:`distractor_reason`).
+_STATEMENTS = frozenset({"a statement of state", "a statement of what a spot has", "a statement of what the board "
+                         "lacks so far", "a statement that the spot is clean or of the debris to come"})
+
+
+def _pieces_state_the_board(parts: Sequence[tuple[str, str]], pieces: Sequence[tuple[str, Any]], label: str) -> bool:
+    """Whether the pieces of a unit that name its step each state the board, and its other pieces name no step or
+    tool ("There's a hole in the upper right already, | the new one belongs at the bottom right"; "The dirt on the
+    upper right isn't part of this, | that can stay"): the unit states the board, though its whole parse does not
+    show it."""
+    named = {t for t, _ in pieces}
+    # (nor asks for anything: "bottom right has dust on it, | ideally that's all gone by the end")
+    return bool(pieces) and all(distractor_reason(t, label, pu) in _STATEMENTS for t, pu in pieces) and not any(
+        LEXICON.find("subgoal", t) or LEXICON.find("tool", t) or _ASKING_WORDS & set(words(t))
+        for t, _ in parts if t not in named)
+
+
 def _unit_distractor_reason(u: Any, text: str, label: str) -> str | None:
     """Why one parsed unit of ``text`` is no step ``label`` (:func:`distractor_reason`), or None."""
     toks = list(u.tokens)
@@ -477,6 +494,8 @@ _STATE_VERBS = frozenset({"be", "need", "want", "go", "remain", "stay", "get", "
 #: Auxiliaries that ask for what they say of the debris ("the dust should be gone", "the chips will be cleared").
 _ASKING_AUX = frozenset({"should", "must", "need", "needs", "has", "have", "ought", "will", "'ll", "shall", "got",
                          "to"})
+#: Words with which a clause asks for something ("that needs to go", "ideally that's all gone").
+_ASKING_WORDS = _ASKING | _ASKING_AUX | {"ideally", "gone", "please"}
 
 
 def _remarks_on_debris(root: Any, kids: Sequence[Any], label: str) -> bool:
@@ -1601,9 +1620,9 @@ class Planner:
                     any(sub == lab for sub, _ in matched_steps([x])) or _bare_conjunct_step(f"and {x.text}") == lab
                     or (any(m.value == lab for m in LEXICON.find("subgoal", x.text)) and not STATES.matches(x.text)))
                 ] if len(glued) > 1 else []  # (not "and has no hole": a state of the board)
-                if self.keyword_check and wished.get(u.key) != lab and distractor_reason(
-                        text, lab, us) is not None and not any(distractor_reason(t, lab, pu) is None
-                                                               for t, pu in [*pieces, *own]):
+                if self.keyword_check and wished.get(u.key) != lab and (distractor_reason(
+                        text, lab, us) is not None or _pieces_state_the_board(parts, pieces, lab)) and not any(
+                        distractor_reason(t, lab, pu) is None for t, pu in [*pieces, *own]):
                     lab = OTHER  # the planner's consistency check vetoes the detector's step
                 if self.keyword_check and lab in SUBGOALS and off_board and outside_the_workcell(us):
                     lab = OTHER  # "wash the dishes": no spot anywhere, and the object is no thing of ours
