@@ -171,15 +171,20 @@ _CORE_LEXICON: Final[dict[str, dict[str, tuple[str, ...]]]] = {
     "subgoal": {
         DRILL: ("drill", "drills", "drilled", "drilling", "bore", "bores", "bored", "boring", "perforate",
                 "perforated", "perforating", "make a hole", "punch a hole", "punch", "hole", "pierce", "pierced",
-                "piercing"),
+                "piercing", "punched", "punching"),
         CLEAN: ("clean", "cleans", "cleaned", "cleaning", "sweep", "sweeps", "swept", "sweeping", "wipe",
                 "wipes", "wiped", "wiping", "remove", "removes", "removed", "removing", "dust", "dusting",
                 "brush off", "blow", "blow off", "tidy", "clear", "clear away", "rub", "rubbing", "scrub",
                 "wash", "vacuum", "dirt", "debris", "chips", "shavings", "get rid of", "getting rid of",
-                "got rid of", "gotten rid of"),
+                "got rid of", "gotten rid of",
+                # the other forms of the verbs above ("the hole cleared out", "the area tidied afterwards")
+                "cleared", "clearing", "clears", "tidied", "tidying", "tidies", "blown", "blowing", "blows",
+                "scrubbed", "scrubbing", "vacuumed", "vacuuming", "rubbed", "dusted"),
         INSTALL: ("install", "installs", "installed", "installing", "screw", "screws", "screwed", "screwing",
                   "fasten", "fastens", "fastened", "fastening", "fix", "mount", "insert", "tighten",
-                  "drive in", "put in", "bolt"),
+                  "drive in", "put in", "bolt",
+                  # the other forms of the verbs above ("the screw tightened firmly")
+                  "mounted", "mounting", "inserted", "inserting", "tightened", "tightening", "bolted"),
     },
     "spot": {
         "center": ("center", "centre", "middle", "central", "the center spot", "centre point", "midpoint",

@@ -15,7 +15,12 @@ from planning_helpers import DIRTY_WORLD, C, D, I
 
 from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
-from exeplan.planning.planner import _with_goal_statements_said, _with_goals_restated, distractor_reason
+from exeplan.planning.planner import (
+    _with_goal_statements_said,
+    _with_goals_restated,
+    consistent_label,
+    distractor_reason,
+)
 from exeplan.planning.repairs import REFUSALS, refused
 from exeplan.vocabulary import LEXICON, OTHER, words
 
@@ -200,3 +205,27 @@ def test_a_question_to_oneself_asks_for_no_step() -> None:
 ])
 def test_pieces_that_state_the_board_name_no_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals
+
+
+
+@pytest.mark.parametrize(("word", "subgoal"), [
+    ("tidied", C), ("cleared", C), ("scrubbed", C), ("tightened", I), ("inserted", I), ("punched", D),
+])
+def test_the_forms_of_a_step_verb_are_its_keywords(word: str, subgoal: str) -> None:
+    assert [m.value for m in LEXICON.find("subgoal", [word])] == [subgoal]
+
+
+@pytest.mark.parametrize(("text", "label", "expected"), [
+    # elliptic passives of goal describers: the participle names the step, the hole is where it is done
+    ("I'd want the hole cleared out with the brush first", C, C),
+    ("and the area tidied afterwards with the air hose", C, C),
+])
+def test_an_elliptic_passive_names_its_step(parser: Parser, text: str, label: str, expected: str) -> None:
+    units = list(parser.parse_instructions([text])[0].units)
+    assert consistent_label(text, label, units) == expected
+
+
+def test_a_purpose_of_the_board_inside_its_clause_is_no_step(parser: Parser) -> None:
+    text = "a hole at the bottom right so the part can be mounted."
+    units = list(parser.parse_instructions([text])[0].units)
+    assert distractor_reason(text, I, units) == "a later use of the board"

@@ -518,12 +518,12 @@ _MODALS = frozenset({"can", "could", "will", "would", "may", "might"})
 def _a_purpose_of_the_board(toks: Sequence[Any], label: str) -> bool:
     """Whether the clause is a purpose ("so ...", "so that ...") whose step verb is a modal passive of the board or a
     part to come ("so the board can be mounted"; not "so the spot can be drilled")."""
-    if not toks or toks[0].text.lower() != "so":
-        return False
     for x in toks:
         verb = toks[x.head]
+        kids = [c for c in toks if c.head == verb.i and c.i != verb.i]
         if (x.dep == "nsubjpass" and x.lemma.lower() in _LATER_PARTS and _names_step(verb, label)
-                and any(c.head == verb.i and c.dep == "aux" and c.text.lower() in _MODALS for c in toks)):
+                and any(c.dep == "aux" and c.text.lower() in _MODALS for c in kids)
+                and any(c.text.lower() == "so" and c.i < x.i for c in [*kids, *toks[:1]])):
             return True
     return False
 
