@@ -103,6 +103,9 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     ("so the board can be mounted.", I, True),
     ("so that the bracket can be screwed on", I, True),
     ("so the spot can be drilled", D, False),
+    # a reason the parser rooted at its conjunction is read from its verb
+    ("since drilling leaves chips.", C, True),
+    ("since the drill leaves chips.", C, True),
     # a step said with a word of order, then a reason or purpose: what the reason states is not the clause's
     ("driller first since no hole there yet", D, False),
     ("So: brush first so the surface is clear", C, False),

@@ -555,9 +555,16 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     """Whether a clause is a reason ("because the screw that goes in later has to line up") or a purpose ("so
     that nothing gets into the hole later") that names the step only by a thing (no verb of the step), with a subject
     that is neither the robot addressed nor a tool ("so you can drill", "so the brush goes over it first" and "so
-    it has to be cleaned" ask for the step)."""
+    it has to be cleaned" ask for the step). A clause the parser rooted at its conjunction ("since drilling leaves
+    chips": "since" the root, "leaves" its complement) is read from its verb."""
+    conjunction = set()
+    if root.tag == "IN" and root.text.lower() in _REASON_MARKS:
+        verb = next((x for x in toks if x.head == root.i and x.dep in ("pcomp", "pobj") and x.tag.startswith("VB")),
+                    None)
+        if verb is not None:
+            conjunction, root = {root.text.lower()}, verb
     kids = [x for x in toks if x.head == root.i and x.i != root.i]
-    marks = {x.text.lower() for x in kids if x.dep in ("mark", "advmod") and x.i < root.i}
+    marks = {x.text.lower() for x in kids if x.dep in ("mark", "advmod") and x.i < root.i} | conjunction
     # ("so" alone mostly means "therefore": "it's dirty so clean it", "so the drill has to go first"; but with a
     # plain finite verb, no modal or "have to", it says what follows: "so the bit goes into a clean surface", "so
     # no chips are left behind")
