@@ -103,6 +103,9 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     ("so the board can be mounted.", I, True),
     ("so that the bracket can be screwed on", I, True),
     ("so the spot can be drilled", D, False),
+    # a later use said by a controlled verb: its subject is the controller's
+    ("It's meant to be clean for the screw later.", I, True),
+    ("It should be clean for the screw later.", I, True),
     # a reason the parser rooted at its conjunction is read from its verb
     ("since drilling leaves chips.", C, True),
     ("since the drill leaves chips.", C, True),

@@ -541,6 +541,8 @@ def _a_later_use(toks: Sequence[Any], label: str) -> bool:
         if verb.text.lower() == "on" and verb.head != verb.i:  # "so it's ready for a screw later on"
             verb = toks[verb.head]
         subjects = [c for c in toks if c.head == verb.i and c.i != verb.i and c.dep in ("nsubj", "nsubjpass")]
+        if not subjects and verb.dep == "xcomp":  # ("it's meant to be clean for the screw later": the controller's)
+            subjects = [c for c in toks if c.head == verb.head and c.dep in ("nsubj", "nsubjpass")]
         # (the step's thing as the subject: "the screw goes in later"; in the way of it: "it'll get in the way of a
         # screw later")
         noun = any(t.tag.startswith("NN") and _names_step(t, label) and t.dep == "pobj" for t in toks)
