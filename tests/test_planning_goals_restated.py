@@ -16,6 +16,7 @@ from planning_helpers import DIRTY_WORLD, C, D, I
 from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
 from exeplan.planning.planner import (
+    _continues_a_statement,
     _with_goal_statements_said,
     _with_goals_restated,
     consistent_label,
@@ -235,3 +236,14 @@ def test_a_purpose_of_the_board_inside_its_clause_is_no_step(parser: Parser) -> 
     text = "a hole at the bottom right so the part can be mounted."
     units = list(parser.parse_instructions([text])[0].units)
     assert distractor_reason(text, I, units) == "a later use of the board"
+
+
+@pytest.mark.parametrize(("text", "before", "continues"), [
+    # a word of state after a relative clause of state goes on with it: no clean is asked for
+    ("and clean.", "A screw in the center hole, which is already drilled", True),
+    ("and clean", "the upper right hole, that is drilled", True),
+    ("and clean it", "A screw in the center hole, which is already drilled", False),  # an imperative
+])
+def test_a_state_continues_a_relative_clause_of_state(parser: Parser, text: str, before: str, continues: bool) -> None:
+    units = list(parser.parse_instructions([before])[0].units)
+    assert _continues_a_statement(text, before, I, units) is continues

@@ -1176,10 +1176,18 @@ _CONJUNCT_FILLERS = frozenset({"a", "an", "the", "it", "one", "new", "fresh", "p
 
 def _continues_a_statement(text: str, before: str, before_label: str, before_units: Sequence[Any]) -> bool:
     """Whether a piece cut at "and" is only a word of state after a piece that states the board ("the hole is
-    already there | and clean"): the statement goes on, no step is asked."""
+    already there | and clean") or ends in a relative clause of state ("..., which is already drilled | and clean"):
+    the statement goes on, no step is asked."""
     ws = words(text)
     if len(ws) < 2 or ws[0] not in ("and", "or") or not set(ws[1:]) <= _STATE_WORDS | _CONJUNCT_FILLERS:
         return False
+    # (or a relative clause of state that ends the piece: "A screw in the center hole, which is already drilled |
+    # and clean")
+    said = words(before)
+    which = max((k for k, w in enumerate(said) if w in ("which", "that")), default=None)
+    if (which is not None and said[which + 1:which + 2] in (["is"], ["s"], ["are"], ["was"], ["were"])
+            and not {"it", "then", "please"} & set(ws)):  # (not an imperative: "and clean it")
+        return True
     return distractor_reason(before, before_label if before_label in SUBGOALS else CLEAN, before_units) is not None
 
 
