@@ -107,6 +107,10 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     # a later use said by a controlled verb: its subject is the controller's
     ("It's meant to be clean for the screw later.", I, True),
     ("It should be clean for the screw later.", I, True),
+    # a state after "once" or "when" says when the step after it is done
+    ("once it's clean drill a hole in it.", D, False),
+    ("when it is clean drill it", D, False),
+    ("once it's clean", C, True),  # the state alone
     # a reason the parser rooted at its conjunction is read from its verb
     ("since drilling leaves chips.", C, True),
     ("since the drill leaves chips.", C, True),

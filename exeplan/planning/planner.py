@@ -281,7 +281,7 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         return "question"
     if _only_states_clean(text, label):
         return "a statement that the spot is clean or of the debris to come"
-    if cue_of(text) is not None or _a_step_then_its_reason(text, label):
+    if cue_of(text) is not None or _a_step_then_its_reason(text, label) or _a_condition_then_its_step(text, label):
         return None
     # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
     # robot); not "no hole yet, so make one first", which asks with a verb of its own.
@@ -293,6 +293,16 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
             return reason
     return None
 
+
+
+def _a_condition_then_its_step(text: str, label: str) -> bool:
+    """Whether the clause opens with "once" or "when" and a state, then asks for the step ("once it's clean drill a
+    hole in it"): the state is when the step is done, not a statement of the clause."""
+    ws = words(text)
+    if ws[:1] not in (["once"], ["when"]) and ws[:3] != ["as", "soon", "as"]:
+        return False
+    own = [m for m in LEXICON.find("subgoal", ws) if m.value == label]
+    return bool(own) and not states_the_board(ws, own[-1].start)
 
 
 #: Words that open a reason or a purpose after the step it is for ("driller first since no hole there yet").
