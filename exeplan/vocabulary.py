@@ -410,6 +410,7 @@ class Lexicon:
                     taken[i : i + n] = [True] * n
                     found.append(Mention(category, value, expr, i, i + n))
         if category == "spot":
+            found = [m for m in found if not _within_a_spot(toks, m)]
             found.extend(composed_spots(toks, taken))
         return sorted(found, key=lambda m: m.start)
 
@@ -437,4 +438,23 @@ class Lexicon:
 
 
 #: The hand-written core lexicon; the single source of synonyms for every stage.
+#: What "the middle of ..." may be a place within ("drill it in the middle of the spot"): then no spot is named.
+_WITHIN_WHAT = frozenset({"spot", "it", "hole", "one"})
+
+
+def _within_a_spot(toks: Sequence[str], m: Mention) -> bool:
+    """Whether a one-word center mention is a place within a spot ("in the middle of the spot", "centre of it"), not
+    the center spot.
+
+    >>> _within_a_spot(words("drill it in the middle of the spot"), Mention("spot", "center", "middle", 4, 5))
+    True
+    """
+    if m.value != "center" or m.end - m.start != 1 or toks[m.end:m.end + 1] != ["of"]:
+        return False
+    rest = list(toks[m.end + 1:m.end + 3])
+    if rest[:1] in (["the"], ["this"], ["that"], ["its"]):
+        rest = rest[1:]
+    return bool(rest) and rest[0] in _WITHIN_WHAT
+
+
 LEXICON: Final[Lexicon] = Lexicon(_CORE_LEXICON)

@@ -251,3 +251,14 @@ def test_a_purpose_of_the_board_inside_its_clause_is_no_step(parser: Parser) -> 
 def test_a_state_continues_a_relative_clause_of_state(parser: Parser, text: str, before: str, continues: bool) -> None:
     units = list(parser.parse_instructions([before])[0].units)
     assert _continues_a_statement(text, before, I, units) is continues
+
+
+@pytest.mark.parametrize(("text", "spots"), [
+    # "the middle of the spot" is a place within a spot, not the center spot; "the middle of the board" is
+    ("Drill it precisely in the middle of the spot", []),
+    ("a hole drilled right in the middle of it", []),
+    ("drill the middle of the board", ["center"]),
+    ("drill the middle one", ["center"]),
+])
+def test_the_middle_of_a_spot_is_no_spot(text: str, spots: list) -> None:
+    assert [m.value for m in LEXICON.find("spot", words(text))] == spots
