@@ -17,6 +17,7 @@ from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
 from exeplan.planning.planner import (
     _continues_a_statement,
+    _step_before_its_reason,
     _with_goal_statements_said,
     _with_goals_restated,
     consistent_label,
@@ -262,3 +263,14 @@ def test_a_state_continues_a_relative_clause_of_state(parser: Parser, text: str,
 ])
 def test_the_middle_of_a_spot_is_no_spot(text: str, spots: list) -> None:
     assert [m.value for m in LEXICON.find("spot", words(text))] == spots
+
+
+@pytest.mark.parametrize(("text", "label", "step"), [
+    # one step named with a word of order before a reason or purpose naming another: the clause's step is the first
+    ("the cloth first so the screw seats flat.", I, C),
+    ("a quick pass with the brush first so the screw seats properly", I, C),
+    ("drill first so the screw has a hole", I, D),
+    ("the cloth first, then the screw", I, I),  # no reason: the label stands
+])
+def test_the_step_before_its_reason_is_the_clauses(text: str, label: str, step: str) -> None:
+    assert _step_before_its_reason(text, label) == step

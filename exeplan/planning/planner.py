@@ -309,18 +309,30 @@ def _a_condition_then_its_step(text: str, label: str) -> bool:
 _REASON_WORDS = frozenset({"since", "because", "cause", "cuz", "as", "so"})
 
 
-def _a_step_then_its_reason(text: str, label: str) -> bool:
-    """Whether the clause says the step with a word of order, then a reason or purpose ("driller first since no hole
-    there yet", "So: brush first so the surface is clear"): what the reason states about the board is no statement of
-    the clause, which asks for the step."""
+def _steps_before_a_reason(text: str) -> set[str]:
+    """The steps a clause names (by keyword or tool) with a word of order before a reason or purpose ("driller first
+    since no hole there yet", "So: brush first so the surface is clear", "the cloth first so the screw seats flat")."""
     ws = words(text)
     k = next((i for i, w in enumerate(ws) if i > 0 and w in _REASON_WORDS), None)
     head = ws[:k]
     # (not "last time": earlier work, "bottom right already got its screw last time, so now do upper right")
     if k is None or not any(w in ORDER_WORDS and head[i + 1:i + 2] != ["time"] for i, w in enumerate(head)):
-        return False
-    return (any(m.value == label for m in LEXICON.find("subgoal", head))
-            or any(m.value in TOOLS_FOR[label] for m in LEXICON.find("tool", head)))
+        return set()
+    return ({m.value for m in LEXICON.find("subgoal", head)}
+            | {s for m in LEXICON.find("tool", head) for s in SUBGOALS if m.value in TOOLS_FOR[s]})
+
+
+def _a_step_then_its_reason(text: str, label: str) -> bool:
+    """Whether the clause says the step with a word of order, then a reason or purpose (:func:`_steps_before_a_reason`):
+    what the reason states about the board is no statement of the clause, which asks for the step."""
+    return label in _steps_before_a_reason(text)
+
+
+def _step_before_its_reason(text: str, label: str) -> str:
+    """The step of a clause that names one step with a word of order before a reason or purpose naming another ("the
+    cloth first so the screw seats flat": the clean; the screw is the purpose's)."""
+    steps = _steps_before_a_reason(text) if label in SUBGOALS else set()
+    return steps.pop() if len(steps) == 1 else label
 
 
 #: The distractor reasons of a statement of the board (:func:`distractor_reason`).
@@ -974,7 +986,7 @@ def checked_label(text: str, label: str, units: Sequence[Any]) -> str:
     detector took for Other; a clause without content (:func:`_has_content`) or only a requirement
     (:func:`_only_a_requirement`) is Other."""
     label = _imperative_step(text, _subordinate_step(text, consistent_label(text, label, units), units), units)
-    label = step_after_an_anchor(text, _step_by_gerund(text, label, units))
+    label = _step_before_its_reason(text, step_after_an_anchor(text, _step_by_gerund(text, label, units)))
     if label == OTHER:  # a fragment, a goal or a passive the detector never saw (patterns/steps.json)
         label = pattern_step(text, units, vetoed=_vetoed) or OTHER
     if label in SUBGOALS and (not _has_content(text, units) or _only_a_requirement(text, units)):
