@@ -108,6 +108,9 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     # a later use said by a controlled verb: its subject is the controller's
     ("It's meant to be clean for the screw later.", I, True),
     ("It should be clean for the screw later.", I, True),
+    # a thing its step word describes, in the sequence, is the step
+    ("so a clean surface comes first", C, False),
+    ("so the surface comes out clean", C, True),  # a purpose
     # a state after "once" or "when" says when the step after it is done
     ("once it's clean drill a hole in it.", D, False),
     ("when it is clean drill it", D, False),

@@ -601,8 +601,10 @@ def _gives_a_reason(root: Any, toks: Sequence[Any], label: str) -> bool:
     in_sequence = root.lemma.lower() in ("come", "go") and any(
         x.dep == "advmod" and x.text.lower() in SEQUENCE_WORDS
         for x in kids)
+    # (or, in the sequence, a thing its step word describes: "so a clean surface comes first")
     step_subject = any(x.dep == "nsubj" and (x.text.lower() in ("that", "this", "which") or bool(
-        LEXICON.find("subgoal", [x.text.lower()]))) and (
+        LEXICON.find("subgoal", [x.text.lower()])) or (in_sequence and any(
+            c.head == x.i and c.dep == "amod" and LEXICON.find("subgoal", [c.text.lower()]) for c in toks))) and (
         in_sequence or x.lemma.lower() not in ("hole", "screw", "dirt")) for x in kids)
     # ("so the finished spot has a screw and no dust": "have" with an object states the end, not "so it has to be")
     has_object = root.lemma.lower() == "have" and any(x.dep == "dobj" for x in kids) and not any(
