@@ -108,6 +108,9 @@ def test_a_refused_spot_is_not_the_steps(planner, text: str, subgoal: str, spot:
     # a later use said by a controlled verb: its subject is the controller's
     ("It's meant to be clean for the screw later.", I, True),
     ("It should be clean for the screw later.", I, True),
+    # debris that has to go is asked to go; debris that does something is remarked on
+    ("The dirt there has to go first", C, False),
+    ("the dirt would throw the bit off", C, True),
     # a thing its step word describes, in the sequence, is the step
     ("so a clean surface comes first", C, False),
     ("so the surface comes out clean", C, True),  # a purpose

@@ -527,7 +527,10 @@ def _remarks_on_debris(root: Any, kids: Sequence[Any], label: str) -> bool:
     if label != CLEAN or _names_step(root, CLEAN) or root.lemma.lower() in _STATE_VERBS:
         return False
     subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass") and x.lemma.lower() in _CLEAN_NOUNS]
-    return bool(subject) and not any(x.text.lower() in _ASKING_AUX for x in kids if x.dep in ("aux", "auxpass"))
+    # ("the dirt there has to go first": an obligation, the parser's root "has")
+    obliged = root.lemma.lower() in ("have", "need", "get", "got") and any(x.dep == "xcomp" for x in kids)
+    return bool(subject) and not obliged and not any(x.text.lower() in _ASKING_AUX for x in kids
+                                                     if x.dep in ("aux", "auxpass"))
 
 
 #: What a purpose may say the board is for, besides the task's spots, holes and screws ("so the board can be
