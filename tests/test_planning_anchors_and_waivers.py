@@ -105,6 +105,17 @@ def test_a_negated_tool_waives_a_step_whose_word_states_the_board(text: str, neg
 
 
 @pytest.mark.parametrize(("text", "negated"), [
+    # no debris left after the work is a wish for the clean; no debris now states the board
+    ("and no leftover debris after.", False),
+    ("and no chips left behind", False),
+    ("No cleaning this time", True),
+])
+def test_no_debris_after_the_work_is_no_negation(parser, text: str, negated: bool) -> None:  # type: ignore[no-untyped-def]
+    units = list(parser.parse_instructions([text])[0].units)
+    assert negated_by_parse(list(units[0].tokens), C) is negated
+
+
+@pytest.mark.parametrize(("text", "negated"), [
     # a noun past a comma or "so" does not take the negation of the noun the parser hung it from
     ("No hole there yet, so a drill first.", False),
     ("no need for a hole, the drill stays on the rack", False),

@@ -484,6 +484,11 @@ _REMINDER_LEMMAS = REMINDERS.tables["$REMINDER"]
 _OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 
 
+#: Debris words, and the words after them that put "no debris" after the work ("no chips left", "no dust after").
+_DEBRIS = frozenset({"debris", "chips", "dust", "dirt", "shavings", "swarf", "mess"})
+_LEFT_AFTER = frozenset({"after", "afterwards", "afterward", "left", "behind", "remaining", "lying"})
+
+
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     """Whether the parse negates the sub-goal ``label`` in one clause (tokens with ``i``, ``text``,
     ``lemma``, ``tag``, ``dep``, ``head``; see :class:`exeplan.annotation.parsing.Token`).
@@ -546,6 +551,9 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
             if kw.dep == "dobj" and head_neg and head.tag.startswith("VB"):
                 return True
         if any(c.dep == "det" and c.text.lower() == "no" for c in children(k)):
+            # ("and no leftover debris after": no debris left when the work is done is a wish for the clean)
+            if kw.text.lower() in _DEBRIS and any(t.text.lower() in _LEFT_AFTER for t in toks[k + 1:k + 3]):
+                return False
             return head is kw or lemma in _WAIVER_LEMMAS or kw.dep in ("ROOT", "npadvmod")
         return False
 
