@@ -376,6 +376,7 @@ def test_a_clause_left_without_words_plans() -> None:
     ("and after cleaning drill the hole.", C, D),
     ("after drilling a hole put the screw in", D, I),
     ("before drilling the hole for the upper right screw", D, D),  # "the ... screw": a noun, no imperative
+    ("once it's drilled brush the chips off it again.", D, C),  # "once it's" + participle: an anchor too
     ("clean after drilling", C, C),  # the fragment does not open the clause
 ])
 def test_the_step_after_an_anchor_is_the_clauses(text: str, label: str, step: str) -> None:

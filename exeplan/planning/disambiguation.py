@@ -623,7 +623,8 @@ def rank_of(text: str) -> int:
 # The preposition or marker (spaCy: ``prep``/``mark`` heading an ``advcl`` or a gerund ``pcomp``/``pobj``)
 # and the verb it governs; "you've" and "you have" alike.
 _EMBEDDED = re.compile(r"\b(after|before|once|prior to|ahead of|following|until)\s+"
-                       r"(?:you'?ve\s+|we'?ve\s+|you\s+|we\s+)?(?:have\s+|are\s+|'ve\s+)?(?:been\s+)?"
+                       r"(?:you'?ve\s+|we'?ve\s+|you\s+|we\s+|it'?s\s+|it\s+is\s+|it\s+has\s+)?"
+                       r"(?:have\s+|are\s+|'ve\s+)?(?:been\s+)?"
                        r"(?:any\s+|the\s+)?(\w+ing|\w+ed)\b[^,.;]*")
 # "so the cleaning before the driller": a tool standing for its step after a temporal preposition.
 _EMBEDDED_TOOL = re.compile(r"\b(after|before|prior to|ahead of|following)\s+(?:the\s+|a\s+|your\s+)?"
