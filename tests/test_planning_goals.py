@@ -23,6 +23,9 @@ DIRTY = {"spots": {s: {"dirty": True} for s in ("center", "upper-right", "bottom
     ("", "the centre should end up with a screw", I),
     ("", "the centre is spotless already, I love it", None),  # a statement, no wish over the state
     ("", "I'd like to know if it has a hole", None),
+    # a wish inside another's span is a word of it: the hole is where the screw goes
+    ("", "A screw in the center hole is the goal here, nice and snug.", I),
+    ("", "A hole at the center is the goal", D),
 ])
 def test_the_wished_state_names_its_step(before: str, clause: str, step: str | None) -> None:
     assert wished_step(before, clause) == step

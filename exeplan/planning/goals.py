@@ -40,8 +40,13 @@ def wished_step(before: str, clause: str) -> str | None:
     toks = words(f"{before} {clause}")
     n_before = len(words(before))
     # (a wish for later is no step now: "so the hole is ready for a screw later")
-    found = {p["subgoal"] for p, _, end in GOALS.spans(toks) if end > n_before and "subgoal" in p
-             and not _LATER & set(toks[end:end + 2])}
+    spans = [(p["subgoal"], start, end) for p, start, end in GOALS.spans(toks) if end > n_before and "subgoal" in p
+             and not _LATER & set(toks[end:end + 2])]
+    # (a wish inside another's span is a word of it: "A screw in the center hole is the goal" wishes for the screw,
+    # the hole is where it goes)
+    spans = [(sub, s, e) for sub, s, e in spans
+             if not any(s2 < s and e <= e2 and sub2 != sub for sub2, s2, e2 in spans)]
+    found = {sub for sub, _, _ in spans}
     return found.pop() if len(found) == 1 else None
 
 
