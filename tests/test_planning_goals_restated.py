@@ -17,6 +17,7 @@ from exeplan.annotation.parsing import Parser
 from exeplan.planning.disambiguation import Event, Skeleton
 from exeplan.planning.planner import (
     _continues_a_statement,
+    _pieces_step,
     _step_before_its_reason,
     _with_goal_statements_said,
     _with_goals_restated,
@@ -280,3 +281,14 @@ def test_the_middle_of_a_spot_is_no_spot(text: str, spots: list) -> None:
 ])
 def test_the_step_before_its_reason_is_the_clauses(text: str, label: str, step: str) -> None:
     assert _step_before_its_reason(text, label) == step
+
+
+@pytest.mark.parametrize(("parts", "step"), [
+    # a unit whose other pieces state the board has the hole or waive the drill is its one named piece's step
+    ([("put a screw in the hole on the bottom right", I), ("it's already drilled", OTHER),
+      ("so no need to drill it again.", OTHER)], I),
+    ([("upper right has hole already", OTHER), ("only put the screw", I), ("no need drill", OTHER)], I),
+    ([("drill the center", D), ("and put a screw in later", OTHER)], D),  # the unit's own step
+])
+def test_pieces_that_waive_the_units_step_give_the_named_one(parts: list, step: str) -> None:
+    assert _pieces_step(D, parts) == step

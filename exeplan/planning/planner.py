@@ -1251,9 +1251,10 @@ def _pieces_step(unit_label: str, parts: Sequence[tuple[str, str]]) -> str:
     unit's label would make ("center has a hole already | so just screw it in slowly" is a screw, not the drill the
     detector read in "hole")."""
     named = {lab for _, lab in parts if lab in SUBGOALS}
+    # (or waive the unit's step: "put a screw in the hole | it's already drilled | so no need to drill it again")
     if len(parts) > 1 and len(named) == 1 and unit_label in SUBGOALS and unit_label not in named and all(
-            (calls := {m.get("state") for m in STATES.matches(t)}) and unit_label not in calls
-            for t, lab in parts if lab not in SUBGOALS):
+            ((calls := {m.get("state") for m in STATES.matches(t)}) and unit_label not in calls)
+            or is_negated(t, unit_label) for t, lab in parts if lab not in SUBGOALS):
         return next(iter(named))
     return unit_label
 
