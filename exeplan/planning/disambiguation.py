@@ -489,6 +489,12 @@ _DEBRIS = frozenset({"debris", "chips", "dust", "dirt", "shavings", "swarf", "me
 _LEFT_AFTER = frozenset({"after", "afterwards", "afterward", "left", "behind", "remaining", "lying"})
 
 
+def _no_debris_left(toks: Sequence[Any], k: int) -> bool:
+    """Whether token ``k`` is a debris word followed by a word that puts it after the work ("no chips left", "no
+    leftover debris after"): no debris left when the work is done is a wish for the clean, not a negation of it."""
+    return toks[k].text.lower() in _DEBRIS and any(t.text.lower() in _LEFT_AFTER for t in toks[k + 1:k + 3])
+
+
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
     """Whether the parse negates the sub-goal ``label`` in one clause (tokens with ``i``, ``text``,
     ``lemma``, ``tag``, ``dep``, ``head``; see :class:`exeplan.annotation.parsing.Token`).
@@ -551,8 +557,7 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
             if kw.dep == "dobj" and head_neg and head.tag.startswith("VB"):
                 return True
         if any(c.dep == "det" and c.text.lower() == "no" for c in children(k)):
-            # ("and no leftover debris after": no debris left when the work is done is a wish for the clean)
-            if kw.text.lower() in _DEBRIS and any(t.text.lower() in _LEFT_AFTER for t in toks[k + 1:k + 3]):
+            if _no_debris_left(toks, k):  # ("and no leftover debris after": a wish for the clean)
                 return False
             return head is kw or lemma in _WAIVER_LEMMAS or kw.dep in ("ROOT", "npadvmod")
         return False
