@@ -50,6 +50,10 @@ WORLD = DIRTY_WORLD
     ([("brush it off", C), ("then once its clean screw a screw in that hole.", I)], [0, 0], (C, I)),
     ([("drill the center", D), ("and then after it's drilled wipe it", C)], [0, 0], (D, C)),
     ([("put a screw in", I), ("after you wipe it", C)], [0, 0], (C, I)),
+    # so is one that opens with the completion of the step before it
+    ([("Drill a hole in the center", D), ("and when your done clean the chips off it with the air hose.", C)], [0, 0],
+     (D, C)),
+    ([("drill the center", D), ("once you're finished wipe it", C)], [0, 0], (D, C)),
 ])
 def test_a_step_after_a_named_one_keeps_that_place(clauses: list, sentences: list, subgoals: tuple) -> None:
     skeleton = skeleton_from_labels([t for t, _ in clauses], [lab for _, lab in clauses], sentences)

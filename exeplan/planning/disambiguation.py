@@ -1009,10 +1009,22 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
 
 
 def _opens_with_then(text: str) -> bool:
-    """Whether a clause opens with "then": its step comes after the one said before it, whatever "after" or "once"
-    clause it holds ("brush it off, then once it's clean screw a screw in": a main clause, not a subordinate one)."""
+    """Whether a clause opens with "then", or with the completion of the step before it ("and when you're done"): its
+    step comes after the one said before it, whatever "after" or "once" clause it holds ("brush it off, then once it's
+    clean screw a screw in", "Drill a hole and when your done clean the chips off": main clauses, not subordinate
+    ones)."""
     ws = words(_norm(text))
-    return ws[:1] == ["then"] or ws[:2] == ["and", "then"]
+    if ws[:1] == ["then"] or ws[:2] == ["and", "then"]:
+        return True
+    ws = ws[1:] if ws[:1] == ["and"] else ws
+    if ws[:1] not in (["when"], ["once"], ["after"]):
+        return False
+    rest = [w for w in ws[1:4] if w not in _COMPLETION_FILLERS]
+    return rest[:1] in (["done"], ["finished"], ["through"], ["complete"])
+
+
+#: Words between "when" and "done" in "when you're done", "once it is finished".
+_COMPLETION_FILLERS = frozenset({"you", "your", "re", "are", "it", "s", "is", "have", "ve", "we", "all"})
 
 
 def _with_subordinate_repeats_merged(order: list[Event]) -> list[Event]:
