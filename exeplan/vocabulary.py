@@ -270,6 +270,12 @@ WORKCELL_NOUNS: Final = frozenset({"spot", "spots", "surface", "area", "board", 
                                    "part", "position", "point", "place", "location", "corner", "side", "hole", "holes",
                                    "screw", "screws", "center", "centre", "middle", "top", "bottom", "right"})
 
+#: What a CleanSpot removes, by lemma ("remove the dust"; "remove the tools" moves tools): the planner's checks of
+#: debris read them ("the dirt would throw the bit off", "no chips left").
+DEBRIS_NOUNS: Final = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
+                                 "particle", "powder", "grime", "crumb", "swarf", "crud", "gunk", "grit", "filing",
+                                 "sawdust", "flake", "scrap", "fragment", "piece", "leftover"})
+
 #: Words that put a step in a sequence ("then screwdriver", "so driller first", "clean it later"): the order
 #: rules read them, and the spelling corrector knows them too ("befor", "aftr", "frist").
 ORDER_WORDS: Final = frozenset({"then", "first", "next", "after", "afterwards", "afterward", "finally", "last",

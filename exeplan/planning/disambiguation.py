@@ -68,7 +68,17 @@ from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
 from exeplan.planning.step_patterns import TOOL_VERB_SUBGOAL
 from exeplan.planning.word_patterns import WordPatterns
-from exeplan.vocabulary import LEXICON, ORDER_WORDS, SUBGOALS, TOOLS_FOR, Mention, formulas_of, word_spans, words
+from exeplan.vocabulary import (
+    DEBRIS_NOUNS,
+    LEXICON,
+    ORDER_WORDS,
+    SUBGOALS,
+    TOOLS_FOR,
+    Mention,
+    formulas_of,
+    word_spans,
+    words,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -484,15 +494,14 @@ _REMINDER_LEMMAS = REMINDERS.tables["$REMINDER"]
 _OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 
 
-#: Debris words, and the words after them that put "no debris" after the work ("no chips left", "no dust after").
-_DEBRIS = frozenset({"debris", "chips", "dust", "dirt", "shavings", "swarf", "mess"})
+#: Words after debris that put "no debris" after the work ("no chips left", "no dust after").
 _LEFT_AFTER = frozenset({"after", "afterwards", "afterward", "left", "behind", "remaining", "lying"})
 
 
 def _no_debris_left(toks: Sequence[Any], k: int) -> bool:
     """Whether token ``k`` is a debris word followed by a word that puts it after the work ("no chips left", "no
     leftover debris after"): no debris left when the work is done is a wish for the clean, not a negation of it."""
-    return toks[k].text.lower() in _DEBRIS and any(t.text.lower() in _LEFT_AFTER for t in toks[k + 1:k + 3])
+    return toks[k].lemma.lower() in DEBRIS_NOUNS and any(t.text.lower() in _LEFT_AFTER for t in toks[k + 1:k + 3])
 
 
 def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
@@ -999,7 +1008,7 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
                 if cue == "before" and main == j:
                     order[i], order[j] = order[j], order[i]
                     moved = True
-                elif cue == "after" and main == k and not _opens_with_then(ev.texts[0]):
+                elif cue == "after" and main == k and not _follows_the_step_before(ev.texts[0]):
                     if words(_norm(ev.texts[0]))[:1] == ["after"]:  # (not "when it's clean drill it": a main clause)
                         precedes[ev.position] = order[k].position
                     order[i], order[k] = order[k], order[i]
@@ -1008,7 +1017,7 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
     return order, precedes
 
 
-def _opens_with_then(text: str) -> bool:
+def _follows_the_step_before(text: str) -> bool:
     """Whether a clause opens with "then", or with the completion of the step before it ("and when you're done"): its
     step comes after the one said before it, whatever "after" or "once" clause it holds ("brush it off, then once it's
     clean screw a screw in", "Drill a hole and when your done clean the chips off": main clauses, not subordinate

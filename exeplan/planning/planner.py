@@ -101,6 +101,7 @@ from exeplan.planning.word_patterns import WordPatterns
 from exeplan.plans import Plan
 from exeplan.vocabulary import (
     CLEAN,
+    DEBRIS_NOUNS,
     DRILL,
     INSTALL,
     LEXICON,
@@ -219,14 +220,10 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
     return x.i + 1 < len(toks) and toks[x.i + 1].text == ","
 
 
-#: What a CleanSpot removes ("remove the dust"; "remove the tools" moves tools).
-_CLEAN_NOUNS = frozenset({"dust", "dirt", "debris", "chip", "chips", "shaving", "shavings", "mess", "residue",
-                          "particle", "powder", "grime", "crumb", "swarf", "crud", "gunk", "grit", "filing", "sawdust",
-                          "flake", "scrap", "fragment", "piece", "leftover"})
 #: Plurals that are debris although their singular is a part of a tool ("sweep away the bits", not "the drill bit").
 _DEBRIS_PLURALS = frozenset({"bits"})
 #: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent.
-_PATIENTS = _CLEAN_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
+_PATIENTS = DEBRIS_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
 #: What a step verb may take as its object besides the workcell's things ("wipe the chips", "do the rest").
 _STEP_OBJECTS = WORKCELL_NOUNS | _PATIENTS | {"one", "thing", "bit", "bits", "job", "step", "task", "work",
                                               "everything", "rest"}
@@ -305,8 +302,6 @@ def _a_condition_then_its_step(text: str, label: str) -> bool:
     return bool(own) and not states_the_board(ws, own[-1].start)
 
 
-#: Words that open a reason or a purpose after the step it is for ("driller first since no hole there yet").
-_REASON_WORDS = frozenset({"since", "because", "cause", "cuz", "as", "so"})
 
 
 def _steps_before_a_reason(text: str) -> set[str]:
@@ -442,7 +437,7 @@ def _state_reason(u: Any, root: Any, kids: Sequence[Any], subj: Sequence[Any], t
 def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Sequence[Any]) -> str | None:
     """A cleaning or install verb whose objects are tools, or tools moved (:func:`distractor_reason`), or None."""
     # A clean whose clause names neither dirt nor a spot may be about the tools, not the spot:
-    tools_only = label == CLEAN and not any(x.lemma.lower() in _CLEAN_NOUNS or x.text.lower() in _DEBRIS_PLURALS
+    tools_only = label == CLEAN and not any(x.lemma.lower() in DEBRIS_NOUNS or x.text.lower() in _DEBRIS_PLURALS
                                             for x in toks) \
         and not LEXICON.find("spot", text)
     # "I need to remove the tools on the surface", "clean the brush": cleaning a tool is no CleanSpot
@@ -476,6 +471,9 @@ def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Se
 _ASKING = frozenset({"make", "need", "want", "require", "get", "put", "create", "give", "add"})
 #: Conjunctions that open a reason: "because the screw that goes in later has to line up".
 _REASON_MARKS = frozenset({"because", "since", "cause", "cuz", "coz", "otherwise"})  # (or else: a consequence)
+#: Words that open a reason or a purpose after the step it is for ("driller first since no hole there yet", "brush
+#: first so the surface is clear").
+_REASON_WORDS = (_REASON_MARKS - {"otherwise"}) | {"as", "so"}
 #: Subjects that are the robot addressed: "so you can drill it" asks for the step.
 _ROBOT_SUBJECTS = frozenset({"you", "u", "ya", "we"}) | _ADDRESSEE
 
@@ -526,7 +524,7 @@ def _remarks_on_debris(root: Any, kids: Sequence[Any], label: str) -> bool:
     gone" or "no chips left" (a wish)."""
     if label != CLEAN or _names_step(root, CLEAN) or root.lemma.lower() in _STATE_VERBS:
         return False
-    subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass") and x.lemma.lower() in _CLEAN_NOUNS]
+    subject = [x for x in kids if x.dep in ("nsubj", "nsubjpass") and x.lemma.lower() in DEBRIS_NOUNS]
     # ("the dirt there has to go first": an obligation, the parser's root "has")
     obliged = root.lemma.lower() in ("have", "need", "get", "got") and any(x.dep == "xcomp" for x in kids)
     return bool(subject) and not obliged and not any(x.text.lower() in _ASKING_AUX for x in kids
@@ -1175,7 +1173,7 @@ def _says_no_order(text: str) -> bool:
     ws = set(words(text))
     # (a tool's verb names its step too: "no air hose tonite so brush it")
     return (bool(own_keywords(text) or _tool_as_verb(text))
-            and not (AGAIN_WORDS | SEQUENCE_WORDS | _CLEAN_NOUNS | _DEBRIS_PLURALS) & ws
+            and not (AGAIN_WORDS | SEQUENCE_WORDS | DEBRIS_NOUNS | _DEBRIS_PLURALS) & ws
             and cue_of(text) is None and not order_cues(" ".join(text.lower().split())))
 
 
