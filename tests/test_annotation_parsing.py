@@ -110,3 +110,24 @@ def test_fresh_rows_are_tuples_and_cut_the_same_units_as_the_caches_lists() -> N
     cached = json.loads(json.dumps(rows))  # what the parse cache's JSON gives back: lists
     assert units_of_sentence("a", 0, sentence, rows) == units_of_sentence("a", 0, sentence, cached)
     assert [list(r) for r in rows] == cached
+
+
+def test_gc_paused_restores_the_collector_however_the_block_ends() -> None:
+    import gc
+
+    from exeplan.annotation.parsing import gc_paused
+
+    assert gc.isenabled()
+    with gc_paused():
+        assert not gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError), gc_paused():
+        raise RuntimeError("boom")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with gc_paused():
+            pass
+        assert not gc.isenabled()  # a caller's own pause is left alone
+    finally:
+        gc.enable()

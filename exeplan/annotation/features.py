@@ -96,7 +96,7 @@ from sklearn import get_config
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.feature_extraction import DictVectorizer
 
-from exeplan.annotation.parsing import Token, Unit
+from exeplan.annotation.parsing import Token, Unit, gc_paused
 from exeplan.vocabulary import LEXICON, TASK_OF_SUBGOAL
 
 #: Readable names of the feature types (the paper's Fig. 7 shows these).
@@ -513,10 +513,11 @@ class UnitVectorizer(BaseEstimator, TransformerMixin):
             return None if m is None else m[1]
 
         out = []
-        for u, us, k in context:
-            spans, m = main[id(u)]
-            out.append(_tc_features(u, spans, m, candidate(us[k - 1]) if k > 0 else None,
-                                    candidate(us[k + 1]) if k + 1 < len(us) else None))
+        with gc_paused():
+            for u, us, k in context:
+                spans, m = main[id(u)]
+                out.append(_tc_features(u, spans, m, candidate(us[k - 1]) if k > 0 else None,
+                                        candidate(us[k + 1]) if k + 1 < len(us) else None))
         return out
 
     def fit(self, items: Sequence[Unit], y: object = None) -> UnitVectorizer:

@@ -57,8 +57,10 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import importlib.util
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
@@ -128,6 +130,24 @@ class ParsedInstruction:
     instruction_id: str
     text: str
     units: tuple[Unit, ...]
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a corpus's units or feature dicts are built.
+
+    Building them allocates hundreds of thousands of small objects and no reference cycle; each allocation
+    burst makes the collector walk every live token again (a third of the time of cutting a corpus into
+    units). Reference counting still frees everything; the collector is switched back on (if it was on)
+    however the block ends.
+    """
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
 
 
 # --- word normalisation ------------------------------------------------------------------------------
@@ -607,11 +627,12 @@ class Parser:
         flat = [s for ss in split for s in ss]
         rows = iter(self.parse_sentences(flat))
         out = []
-        for iid, text, sents in zip(ids, texts, split, strict=True):
-            units: list[Unit] = []
-            for si, sent in enumerate(sents):
-                units.extend(units_of_sentence(iid, si, sent, next(rows)))
-            out.append(ParsedInstruction(iid, text, tuple(units)))
+        with gc_paused():
+            for iid, text, sents in zip(ids, texts, split, strict=True):
+                units: list[Unit] = []
+                for si, sent in enumerate(sents):
+                    units.extend(units_of_sentence(iid, si, sent, next(rows)))
+                out.append(ParsedInstruction(iid, text, tuple(units)))
         return out
 
     def parse_store(self, workspace: Workspace | None = None) -> list[ParsedInstruction]:
