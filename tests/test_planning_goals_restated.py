@@ -292,3 +292,15 @@ def test_the_step_before_its_reason_is_the_clauses(text: str, label: str, step: 
 ])
 def test_pieces_that_waive_the_units_step_give_the_named_one(parts: list, step: str) -> None:
     assert _pieces_step(D, parts) == step
+
+
+@pytest.mark.parametrize(("text", "reason"), [
+    # the board's things taken together are the patient of an elliptic passive, not a past-tense agent
+    ("and everything cleaned up after drilling", None),
+    ("and everything swept off", None),
+    ("The last robot drilled too deep", "chit-chat (past tense)"),  # an agent of another time
+])
+def test_everything_as_the_patient_of_a_step(parser: Parser, text: str, reason: str | None) -> None:
+    units = list(parser.parse_instructions([text])[0].units)
+    label = D if "drilled" in text else C
+    assert distractor_reason(text, label, units) == reason

@@ -222,8 +222,10 @@ def _addressed(x: Any, toks: Sequence[Any]) -> bool:
 
 #: Plurals that are debris although their singular is a part of a tool ("sweep away the bits", not "the drill bit").
 _DEBRIS_PLURALS = frozenset({"bits"})
-#: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent.
-_PATIENTS = DEBRIS_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle"}
+#: What the steps act on: a subject of a step's participle that is one of these is its patient, not its agent
+#: ("the chips cleared", "everything cleaned up after drilling": the board's things taken together).
+_PATIENTS = DEBRIS_NOUNS | {"hole", "screw", "spot", "surface", "area", "board", "center", "centre", "middle",
+                            "everything", "all"}
 #: What a step verb may take as its object besides the workcell's things ("wipe the chips", "do the rest").
 _STEP_OBJECTS = WORKCELL_NOUNS | _PATIENTS | {"one", "thing", "bit", "bits", "job", "step", "task", "work",
                                               "everything", "rest"}
