@@ -120,6 +120,17 @@ def test_no_debris_after_the_work_is_no_negation(parser, text: str, negated: boo
 
 
 @pytest.mark.parametrize(("text", "negated"), [
+    # a hole the board lacks at the moment (the piece the planner cuts before "so ..."): a statement, no waiver
+    ("No hole there at the moment", False),
+    ("no screw in it right now", False),
+    ("No hole there", True),  # without a word of the present state, "no hole" waives the drill
+])
+def test_a_lack_at_the_moment_waives_no_step(parser, text: str, negated: bool) -> None:  # type: ignore[no-untyped-def]
+    units = list(parser.parse_instructions([text])[0].units)
+    assert negated_by_parse(list(units[0].tokens), I if "screw" in text else D) is negated
+
+
+@pytest.mark.parametrize(("text", "negated"), [
     # a noun past a comma or "so" does not take the negation of the noun the parser hung it from
     ("No hole there yet, so a drill first.", False),
     ("no need for a hole, the drill stays on the rack", False),

@@ -468,6 +468,8 @@ def states_the_board(toks: Sequence[str], k: int) -> bool:
 #: The things a step makes, and words that say the board lacks one so far: "no hole yet", "still no screw".
 _MADE_THINGS = frozenset({"hole", "holes", "screw", "screws"})
 _SO_FAR = frozenset({"yet", "still", "currently", "presently"})
+#: Two-word phrases of the present state ("it has no hole so far", "no hole there at the moment", "right now").
+_SO_FAR_PAIRS = frozenset({("so", "far"), ("the", "moment"), ("right", "now")})
 
 
 def missing_so_far(toks: Sequence[str]) -> bool:
@@ -476,10 +478,11 @@ def missing_so_far(toks: Sequence[str]) -> bool:
 
     >>> missing_so_far(["no", "hole", "there", "yet"]), missing_so_far(["no", "hole", "needed"])
     (True, False)
-    >>> missing_so_far(["it", "has", "no", "hole", "so", "far"])
-    True
+    >>> missing_so_far(["it", "has", "no", "hole", "so", "far"]), missing_so_far("no hole there at the moment".split())
+    (True, True)
     """
-    so_far = bool(_SO_FAR & set(toks)) or ("so", "far") in pairwise(toks)
+    pairs = set(pairwise(toks))
+    so_far = bool(_SO_FAR & set(toks)) or bool(_SO_FAR_PAIRS & pairs)
     return so_far and bool(_MADE_THINGS & set(toks)) and not any(
         LEXICON.find("subgoal", [w]) for w in toks if w not in _MADE_THINGS and w not in ("no", "not"))
 
