@@ -18,6 +18,7 @@ from exeplan.planning.disambiguation import (
     skeleton_from_labels,
     step_after_an_anchor,
 )
+from exeplan.planning.planner import distractor_reason
 
 WORLD = DIRTY_WORLD
 
@@ -401,3 +402,24 @@ def test_the_step_after_an_anchor_is_the_clauses(text: str, label: str, step: st
 def test_an_anchor_with_the_detectors_label_does_not_hide_its_step(planner) -> None:  # type: ignore[no-untyped-def]
     text = "Put a screw in the center. But first clean it, and after cleaning drill the hole."
     assert planner.plan(text, WORLD).subgoals == (C, D, I)
+
+
+@pytest.mark.parametrize(("text", "negated"), [
+    # "no hole yet" does not negate what follows from it: the drill after "so" is asked for
+    ("there's no hole there yet so the drill comes first", False),
+    ("there is no hole yet so the drill first", False),
+    ("no need to drill out a small hole", True),  # the object of the negated verb
+])
+def test_a_negation_stops_at_what_follows_from_it(text: str, negated: bool) -> None:
+    assert is_negated(text, D) is negated
+
+
+@pytest.mark.parametrize(("text", "reason"), [
+    # a lack so far, then its step by a pattern: the clause asks for the step
+    ("no hole yet so the driller comes first", None),
+    ("no hole there yet so the drill has to go first", None),
+    ("no hole there yet", "a statement of what the board lacks so far"),
+])
+def test_a_lack_then_what_follows_from_it(parser, text: str, reason: str | None) -> None:  # type: ignore[no-untyped-def]
+    units = list(parser.parse_instructions([text])[0].units)
+    assert distractor_reason(text, D, units) == reason

@@ -423,8 +423,11 @@ def is_negated(text: str, label: str | None = None) -> bool:
     for m in mine:
         floor = max([previous_end] + [k.end for k in kws if k.end <= m.start])
         neg = _negated_at(toks, m.start, m.end, floor)
-        if not neg and last_negated is not None and m.start - last_negated <= 4:
-            neg = True  # the object of the negated verb ("no need to drill out a small hole")
+        if (not neg and last_negated is not None and m.start - last_negated <= 4
+                and not CONSEQUENCE_WORDS & set(toks[last_negated:m.start])):
+            # the object of the negated verb ("no need to drill out a small hole"); not past what follows from
+            # it ("there's no hole there yet so the drill comes first")
+            neg = True
         if not neg:
             neg = _negated_alternative(toks, kws, m)
         if not neg:
@@ -467,6 +470,9 @@ def states_the_board(toks: Sequence[str], k: int) -> bool:
 
 #: The things a step makes, and words that say the board lacks one so far: "no hole yet", "still no screw".
 _MADE_THINGS = frozenset({"hole", "holes", "screw", "screws"})
+#: Words that open what follows from the clause before ("no hole yet so the drill comes first"): a negation
+#: before them does not reach past them.
+CONSEQUENCE_WORDS = frozenset({"so", "therefore", "hence", "thus"})
 _SO_FAR = frozenset({"yet", "still", "currently", "presently"})
 #: Two-word phrases of the present state ("it has no hole so far", "no hole there at the moment", "right now").
 _SO_FAR_PAIRS = frozenset({("so", "far"), ("the", "moment"), ("right", "now")})

@@ -50,6 +50,7 @@ from exeplan.collection.sentences import split_sentences
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.conditions import CONDITIONS, concedes, conditional, deciding_board
 from exeplan.planning.disambiguation import (
+    CONSEQUENCE_WORDS,
     LEAD_HEAD,
     REPAIR_WORDS,
     SEQUENCE_WORDS,
@@ -284,7 +285,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         return None
     # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
     # robot); not "no hole yet, so make one first", which asks with a verb of its own.
-    if missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens):
+    if (missing_so_far(words(text)) and not any(x.lemma.lower() in _ASKING for u in units for x in u.tokens)
+            and not _a_step_follows(units, label)):
         return "a statement of what the board lacks so far"
     for u in units:
         reason = _unit_distractor_reason(u, text, label)
@@ -292,6 +294,17 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
             return reason
     return None
 
+
+
+def _a_step_follows(units: Sequence[Any], label: str) -> bool:
+    """Whether what follows from the clause ("so ...") names the step by a pattern (patterns/steps.json): "no
+    hole yet so the driller comes first" states the lack and asks for the drill."""
+    for u in units:
+        marks = [t for t in u.tokens if t.text.lower() in CONSEQUENCE_WORDS and t.i > 0]
+        rest = sub_unit(u, marks[0].idx, len(u.text)) if marks else None
+        if rest is not None and any(sub == label for sub, _ in matched_steps([rest])):
+            return True
+    return False
 
 
 def _a_condition_then_its_step(text: str, label: str) -> bool:
