@@ -304,3 +304,18 @@ def test_everything_as_the_patient_of_a_step(parser: Parser, text: str, reason: 
     units = list(parser.parse_instructions([text])[0].units)
     label = D if "drilled" in text else C
     assert distractor_reason(text, label, units) == reason
+
+
+def test_a_step_judged_first_keeps_its_order_word() -> None:
+    from exeplan.planning.disambiguation import split_clause
+
+    # "first" before a judgement of the step is the step's adverb, no cut; before another step it ends the clause
+    assert split_clause("a brush over it first would be ideal, and a precise hole after.") == [
+        "a brush over it first would be ideal", "and a precise hole after."]
+    assert split_clause("broom it first, then drill") == ["broom it first", "then drill"]
+
+
+def test_a_tool_judged_first_and_a_step_noun_with_an_adjective_are_steps(planner) -> None:  # type: ignore[no-untyped-def]
+    text = ("the center needs a hole eventually. it's dirty though, a brush over it first would be ideal, "
+            "and a precise hole after.")
+    assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D)

@@ -750,8 +750,10 @@ _SO_IS_A_DEGREE_AFTER = ("is", "are", "was", "were", "be", "been", "'s", "look",
 _SPLIT = re.compile(r"(?<!\bbut)(?<!\band)(?<!\bso),?\s+(?=(?:but\s+|and\s+|so\s+)?(?:only\s+|just\s+|right\s+)?"
                     r"(?:before that|before this|before doing so"
                     # "broom it first, then drill", "air hose it first then drill": "first" ends the clause before
-                    # (and so does "first" before a reason, a purpose or a tool: "use the rag first since it's dirty")
-                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b|since\b|because\b|cause\b|with\b|as\b|so\b|to\b))"
+                    # (and so does "first" before a reason, a purpose or a tool: "use the rag first since it's dirty";
+                    # or before a judgement of it: "a brush over it first would be ideal")
+                    r"|first\b(?!\s*(?:[,.;!?]|$|then\b|and\b|there'?s\b|since\b|because\b|cause\b|with\b|as\b|so\b|to\b"
+                    r"|would\b|might\b))"
                     r"|once you|once the|after you|before you|when you|as soon as|prior to|after that"
                     r"|afterwards|then|next|followed by|(?:after|before|once|when)\s+(?:\w+ing|the|a)"
                     r"|as soon as|ahead of|at the (?:very )?end|to wrap up|last thing"
