@@ -319,3 +319,14 @@ def test_a_tool_judged_first_and_a_step_noun_with_an_adjective_are_steps(planner
     text = ("the center needs a hole eventually. it's dirty though, a brush over it first would be ideal, "
             "and a precise hole after.")
     assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # "tidy" said with the tools put away is the tools' tidiness, no clean after the screw (a tranIC kind)
+    ("Install a screw in the center. Afterwards no tools lying on the board, it should look tidy.", (I,)),
+    ("Install a screw in the center. And put the screwdriver back afterwards, I like a tidy bench.", (I,)),
+    ("Install a screw in the center. Put the screwdriver back and sweep the chips off after.", (I, C)),  # debris
+    ("Drill the center, and I'd like the area tidy again after.", (D, C)),  # no tools: the spot's tidiness
+])
+def test_tidy_with_the_tools_put_away_is_no_clean(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals

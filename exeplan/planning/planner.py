@@ -281,6 +281,8 @@ def distractor_reason(text: str, label: str, units: Sequence[Any]) -> str | None
         return "question"
     if _only_states_clean(text, label):
         return "a statement that the spot is clean or of the debris to come"
+    if label == CLEAN and _tidy_of_the_tools(text, units):
+        return "the tools' tidiness"
     if cue_of(text) is not None or _a_step_then_its_reason(text, label) or _a_condition_then_its_step(text, label):
         return None
     # "No hole there yet", "it doesn't have a hole yet": the board lacks it (the writer may leave the step to the
@@ -1233,6 +1235,21 @@ def _continues_a_statement(text: str, before: str, before_label: str, before_uni
 
 #: Step words that are also adjectives of the board's state ("there and clean", "and clear").
 _STATE_WORDS = frozenset({"clean", "clear", "tidy", "spotless"})
+#: Words that say where the tools go or must not be: "put the screwdriver back", "no tools lying on the board".
+_TOOLS_PUT_AWAY = frozenset({"back", "away", "lying", "around", "about", "left"})
+
+
+def _tidy_of_the_tools(text: str, units: Sequence[Any], before: str = "") -> bool:
+    """Whether a piece's only step word is the adjective "tidy", said with (or after) words that put the tools away
+    or say none may be lying around ("no tools lying on the board, it should look tidy", "put the screwdriver back
+    afterwards, | I like a tidy bench"): the tidiness is the tools', no clean of the spot (no debris is named)."""
+    ws = words(before) + words(text)
+    kws = LEXICON.find("subgoal", ws)
+    adjective = all(t.tag == "JJ" for u in units for t in u.tokens if t.text.lower() == "tidy")
+    if not kws or any(m.expression != "tidy" for m in kws) or not adjective or DEBRIS_NOUNS & set(ws):
+        return False
+    tools = bool({"tool", "tools"} & set(ws) or LEXICON.find("tool", ws))
+    return tools and bool(_TOOLS_PUT_AWAY & set(ws))
 
 
 def _bare_conjunct_step(text: str) -> str | None:
@@ -1434,7 +1451,7 @@ def _wishes(parsed: Sequence[ParsedInstruction]) -> dict[str, str]:
         for u in p.units:
             same = before is not None and before.sentence_index == u.sentence_index
             sub = wished_step(before.text if same and before is not None else "", u.text)
-            if sub is not None:
+            if sub is not None and not (sub == CLEAN and _tidy_of_the_tools(u.text, [u])):
                 out[u.key] = sub
             before = u
     return out
@@ -1618,6 +1635,8 @@ class Planner:
                 per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
             if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
                 label = OTHER  # "the hole is already there | and clean": the state goes on
+            if pj > 0 and _tidy_of_the_tools(text, us, " ".join(t for t, _ in per_unit[pi][ui][1][:pj])):
+                label = OTHER  # "no tools lying on the board, | it should look tidy": the tools' tidiness
             if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
                 label = OTHER  # "sweep it with the sweeper, no | the brush": a repair of the tool
             if pj > 0 and label in SUBGOALS and only_an_anchor(text, label) and per_unit[pi][ui][1][pj - 1][1] not in (
