@@ -423,3 +423,15 @@ def test_a_negation_stops_at_what_follows_from_it(text: str, negated: bool) -> N
 def test_a_lack_then_what_follows_from_it(parser, text: str, reason: str | None) -> None:  # type: ignore[no-untyped-def]
     units = list(parser.parse_instructions([text])[0].units)
     assert distractor_reason(text, D, units) == reason
+
+
+@pytest.mark.parametrize(("texts", "labels", "subgoals"), [
+    # a "before" clause opening its sentence goes after all of the sentence's main clauses
+    (["Before you put the screw in", "drill a hole there", "and brush off the chips"], [I, D, C], (D, C, I)),
+    (["Before you put the screw in at upper right", "drill a hole there", "brush off the chips", "after drilling."],
+     [I, D, C, D], (D, D, C, I)),  # (the anchor's drill is the first's: the resolver merges them)
+    # ... up to a main clause with a cue of its own
+    (["Before you drill", "wipe the spot", "then screw a screw in"], [D, C, I], (C, D, I)),
+])
+def test_an_opening_before_clause_goes_after_all_its_main_clauses(texts: list, labels: list, subgoals: tuple) -> None:
+    assert skeleton_from_labels(texts, labels, [0] * len(texts)).subgoals == subgoals

@@ -1017,8 +1017,13 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
             main = k if k is not None and not (order[k].subgoal == ev.subgoal and j is not None) else j
             if main is not None:
                 if cue == "before" and main == j:
-                    order[i], order[j] = order[j], order[i]
-                    moved = True
+                    # one that opens the sentence goes after all of the sentence's main clauses, up to one with a cue
+                    # or its own step ("Before you put the screw in, drill a hole there, and brush off the chips")
+                    last = _end_of_main_clauses(order, j, ev) if k is None else j
+                    order[i:last + 1] = [*order[i + 1:last + 1], ev]
+                    # (the main clauses' own cues are read next: "brush off the chips | after drilling")
+                    i = i if last > j else last + 1
+                    continue
                 elif cue == "after" and main == k and not _follows_the_step_before(ev.texts[0]):
                     if words(_norm(ev.texts[0]))[:1] == ["after"]:  # (not "when it's clean drill it": a main clause)
                         precedes[ev.position] = order[k].position
@@ -1026,6 +1031,19 @@ def _rule1_subordinate_clauses(order: list[Event]) -> tuple[list[Event], dict[in
                     moved = True
         i += 2 if moved else 1
     return order, precedes
+
+
+def _end_of_main_clauses(order: Sequence[Event], j: int, sub: Event) -> int:
+    """The last of the events from ``j`` on that a subordinate "before" clause opening their sentence governs: of
+    its sentence, of other steps than its own, without a cue of their own (:func:`_rule1_subordinate_clauses`)."""
+    last = j
+    while last + 1 < len(order) and order[last + 1].sentence == sub.sentence and order[last + 1].subgoal != sub.subgoal:
+        text = order[last + 1].texts[0]
+        anchor = only_an_anchor(text, order[last + 1].subgoal)  # ("brush off the chips | after drilling": the brush's)
+        if not anchor and (cue_of(text) is not None or SEQUENCE_WORDS & set(words(_norm(text))[:2])):
+            break
+        last += 1
+    return last
 
 
 def _follows_the_step_before(text: str) -> bool:
