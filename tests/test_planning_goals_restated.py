@@ -330,3 +330,26 @@ def test_a_tool_judged_first_and_a_step_noun_with_an_adjective_are_steps(planner
 ])
 def test_tidy_with_the_tools_put_away_is_no_clean(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "states"), [
+    # "has" asks for a clean only as "has to be clean" / "have it clean"; a hole the spot has is no clean of it
+    ("The upper right already has its hole and it's clean", True),
+    ("it has a hole and is clean", True),
+    ("it has to be clean", False),
+    ("have it clean before the screw", False),
+])
+def test_a_spot_that_has_its_hole_and_is_clean_states_the_board(text: str, states: bool) -> None:
+    from exeplan.planning.planner import _only_states_clean
+
+    assert _only_states_clean(text, C) is states
+
+
+@pytest.mark.parametrize(("text", "reason"), [
+    # a screw to keep away from, or clear of, is a place: no install
+    ("keep clear of the screw installed at bottom-right", "a spot described by its hole or screw"),
+    ("put the screw in the center", None),
+])
+def test_a_screw_to_keep_clear_of_is_a_place(parser: Parser, text: str, reason: str | None) -> None:
+    units = list(parser.parse_instructions([text])[0].units)
+    assert distractor_reason(text, I, units) == reason

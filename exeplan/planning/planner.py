@@ -41,7 +41,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
-from itertools import islice
+from itertools import islice, pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -731,6 +731,10 @@ def _describes_a_spot(token: Any, toks: Sequence[Any]) -> bool:
     # (the tagger takes "round" for a noun or verb with the screw its object: "careful round the screw")
     if token.dep in ("pobj", "dobj") and head.text.lower() in _AROUND:
         return True
+    # "keep tools away from the bottom right screw", "stay clear of the hole": a place to keep off
+    if token.dep == "pobj" and head.text.lower() in ("from", "of") and head.i > 0 and toks[head.i - 1].text.lower() in (
+            "away", "clear", "off"):
+        return True
     if any(x.head == token.i and x.i != token.i and x.text.lower() in _THERE_ALREADY
            and x.dep in ("amod", "advmod") for x in toks):
         return True
@@ -1038,11 +1042,16 @@ def _only_states_clean(text: str, label: str) -> bool:
     head, _, rest = text.partition(",")
     # ("no need to clean | before, it's clean": the adverb the parser cut off the clause before asks for nothing)
     ws = words(rest) if rest and words(head) in (["before"], ["after"], ["beforehand"], ["afterwards"]) else words(text)
-    kws = LEXICON.find("subgoal", ws)
+    kws = [m for m in LEXICON.find("subgoal", ws) if m.value == CLEAN]  # (a hole it has is no clean of it)
     to_come = {k for p, s, e in STATES.spans(ws) if p["name"] == "debris to come" for k in range(s, e)}
     stated = [m for m in kws if m.start not in to_come]
-    return bool(kws) and not (stated and _ASKS_FOR_CLEAN & set(ws)) and all(states_the_board(ws, m.start)
-                                                                            for m in stated)
+    # ("has"/"have" ask only as "has to be clean", "have it clean": not "already has its hole and it's clean")
+    asks = bool((_ASKS_FOR_CLEAN - _HAVE) & set(ws)) or any(w in _HAVE and nxt in ("to", "it")
+                                                           for w, nxt in pairwise(ws))
+    return bool(kws) and not (stated and asks) and all(states_the_board(ws, m.start) for m in stated)
+
+
+_HAVE = frozenset({"has", "have"})
 
 
 def _vetoed(text: str, sub: str, units: Sequence[Any]) -> bool:
