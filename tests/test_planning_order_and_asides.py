@@ -439,3 +439,13 @@ def test_a_tool_first_in_a_list_keeps_its_step(texts: list, labels: list, expect
 ])
 def test_a_tool_stated_then_the_tools_of_the_steps(planner, text: str) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, WORLD).subgoals == (C, D)
+
+
+@pytest.mark.parametrize(("text", "subgoals"), [
+    # a piece that only says a step is done again repeats the main step said before it, not its anchor's
+    ("Clean the center before drilling and again after.", (C, D, C)),
+    ("It's dirty, so the air hose on the center before the drill and again after.", (C, D, C)),
+    ("Clean the center before drilling.", (C, D)),
+])
+def test_again_after_repeats_the_main_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals

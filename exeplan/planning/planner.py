@@ -1248,6 +1248,16 @@ _STATE_WORDS = frozenset({"clean", "clear", "tidy", "spotless"})
 _TOOLS_PUT_AWAY = frozenset({"back", "away", "lying", "around", "about", "left"})
 
 
+#: Words a piece that only says a step again may have beside "again": "and again after", "then again afterwards".
+_AGAIN_FILLERS = ORDER_WORDS | {"and", "that", "too", "please", "once", "more", "it", "do", "the", "same"}
+
+
+def _only_again(text: str) -> bool:
+    """Whether a piece only says that a step is done again ("and again after", "then once more afterwards")."""
+    ws = words(text)
+    return bool(AGAIN_WORDS & set(ws) or {"once", "more"} <= set(ws)) and set(ws) <= _AGAIN_FILLERS | AGAIN_WORDS
+
+
 def _tidy_of_the_tools(text: str, units: Sequence[Any], before: str = "") -> bool:
     """Whether a piece's only step word is the adjective "tidy", said with (or after) words that put the tools away
     or say none may be lying around ("no tools lying on the board, it should look tidy", "put the screwdriver back
@@ -1644,6 +1654,10 @@ class Planner:
                 per_unit[pi][ui][1][pj - 1] = (f"{before} {text}", before_label)
             if pj > 0 and _continues_a_statement(text, *per_unit[pi][ui][1][pj - 1], part_units[pi][ui][pj - 1]):
                 label = OTHER  # "the hole is already there | and clean": the state goes on
+            if pj > 0 and label not in SUBGOALS and _only_again(text):
+                # "Clean it | before drilling | and again after": the step said again is the unit's main step
+                said = [piece for _, ps in per_unit[pi][:ui] for piece in ps] + per_unit[pi][ui][1][:pj]
+                bare = next((lab for t, lab in reversed(said) if lab in SUBGOALS and cue_of(t) is None), bare)
             if pj > 0 and _tidy_of_the_tools(text, us, " ".join(t for t, _ in per_unit[pi][ui][1][:pj])):
                 label = OTHER  # "no tools lying on the board, | it should look tidy": the tools' tidiness
             if pj > 0 and _only_a_tool(us) and repairs_a_tool(f"{per_unit[pi][ui][1][pj - 1][0]} {text}"):
