@@ -121,6 +121,16 @@ def test_no_debris_after_the_work_is_no_negation(parser, text: str, negated: boo
 
 
 @pytest.mark.parametrize(("text", "negated"), [
+    # a keyword hung from a negated verb that has a subject of its own takes none of its negation
+    ("upper right: one hole, slowly, i don't want the edge chipping", False),
+    ("a hole is not wanted", True),
+])
+def test_a_second_subject_takes_no_negation(parser, text: str, negated: bool) -> None:  # type: ignore[no-untyped-def]
+    units = list(parser.parse_instructions([text])[0].units)
+    assert negated_by_parse(list(units[0].tokens), D) is negated
+
+
+@pytest.mark.parametrize(("text", "negated"), [
     # a hole the board lacks at the moment (the piece the planner cuts before "so ..."): a statement, no waiver
     ("No hole there at the moment", False),
     ("no screw in it right now", False),

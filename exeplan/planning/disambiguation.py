@@ -560,7 +560,12 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
         # English puts the negation before its verb: "Drill a hole, not too fast" does not negate the drill.
         if any(c.dep == "neg" and c.i < k for c in children(k)) and kw.tag.startswith("VB"):
             return True
-        if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw:
+        # ("one hole, slowly, i don't want the edge chipping": a subject hung from a verb that has a subject of its
+        # own is no argument of it, and takes none of its negation)
+        second_subject = kw.dep in ("nsubj", "nsubjpass") and any(
+            c.dep in ("nsubj", "nsubjpass") and c.i != kw.i for c in kids_head)
+        if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw \
+                and not second_subject:
             head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
             if lemma in _OMISSION_LEMMAS and not head_neg:
                 return True
