@@ -353,3 +353,15 @@ def test_a_spot_that_has_its_hole_and_is_clean_states_the_board(text: str, state
 def test_a_screw_to_keep_clear_of_is_a_place(parser: Parser, text: str, reason: str | None) -> None:
     units = list(parser.parse_instructions([text])[0].units)
     assert distractor_reason(text, I, units) == reason
+
+
+@pytest.mark.parametrize(("text", "reason"), [
+    # a part mounted on the board later (a bracket, a cover) is its later use, no screw to install now
+    ("for mounting the bracket.", "a part mounted on the board later, no screw"),
+    ("since it's a mounting point for the cover.", "a part mounted on the board later, no screw"),
+    ("then mount the screw in the hole", None),
+    ("fix it in the hole", None),
+])
+def test_a_part_mounted_later_is_no_install(parser: Parser, text: str, reason: str | None) -> None:
+    units = list(parser.parse_instructions([text])[0].units)
+    assert distractor_reason(text, I, units) == reason

@@ -475,6 +475,8 @@ def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Se
             and any(o.dep == "dobj" and (o.lemma.lower() == "tool" or LEXICON.find("tool", [o.text.lower()]))
                     for o in kids)):
         return "the tools moved, not the spot cleaned"
+    if label == INSTALL and _mounts_a_part(toks):
+        return "a part mounted on the board later, no screw"
     if label == INSTALL and root.lemma.lower() in ("install", "mount", "fit", "attach", "put", "fix"):
         objs = [x for x in kids if x.dep == "dobj"]
         if objs and all(x.text.lower() in _PARTS for x in objs) and not any(
@@ -482,6 +484,31 @@ def _tool_reason(text: str, label: str, root: Any, kids: Sequence[Any], toks: Se
                 if x.dep in ("dobj", "pobj", "compound")):
             return "an install verb with a tool or part as object"
     return None
+
+
+#: Install verbs that take the part fixed to the board, not the screw ("for mounting the bracket").
+_MOUNT_VERBS = frozenset({"mount", "attach", "fit", "fix", "hang"})
+#: What such a verb may take that is still the screw: "mount it", "fit one in", "fix the bolt".
+_SCREWS = frozenset({"screw", "screws", "it", "one", "them", "bolt", "bolts", "fastener"})
+
+
+def _mounts_a_part(toks: Sequence[Any]) -> bool:
+    """Whether a clause's install words all mount a part on the board, not a screw: a mount verb whose object is
+    another thing ("for mounting the bracket"), or a mount word that only qualifies a noun ("since it's a mounting
+    point for the cover"): the board's later use."""
+    named = [x for x in toks if _names_step(x, INSTALL)]
+    if not named or any("screw" in x.text.lower() for x in named):
+        return False
+
+    def mounts(x: Any) -> bool:
+        if x.lemma.lower() not in _MOUNT_VERBS:
+            return False
+        if x.dep == "amod" and x.tag == "VBG":  # "a mounting point"
+            return True
+        objects = [o for o in toks if o.head == x.i and o.dep == "dobj"]
+        return bool(objects) and all(o.text.lower() not in _SCREWS and o.tag.startswith("NN") for o in objects)
+
+    return all(mounts(x) for x in named)
 
 
 #: Verbs that ask for a thing: "no hole yet, so make one first", "it will need one".
