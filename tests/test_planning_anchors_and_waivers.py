@@ -445,3 +445,14 @@ def test_a_lack_then_what_follows_from_it(parser, text: str, reason: str | None)
 ])
 def test_an_opening_before_clause_goes_after_all_its_main_clauses(texts: list, labels: list, subgoals: tuple) -> None:
     assert skeleton_from_labels(texts, labels, [0] * len(texts)).subgoals == subgoals
+
+
+def test_a_check_of_the_board_after_an_anchor_is_decided_by_the_world(planner) -> None:  # type: ignore[no-untyped-def]
+    # "before drilling ... | check that the spot is clean": the check opens the main clause, the world decides it
+    clean = {"spots": {"center": {"dirty": False, "hole": False, "screw": False},
+                       "upper-right": {"dirty": False, "hole": False, "screw": False},
+                       "bottom-right": {"dirty": False, "hole": False, "screw": False}},
+             "tools": ["air hose", "broom", "brush", "cloth", "driller", "rag", "screwdriver", "sweeper"]}
+    text = "Before drilling the upper right check that the spot is clean. Drill slowly."
+    assert planner.plan(text, clean).subgoals == (D,)
+    assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D)

@@ -742,10 +742,19 @@ def _fragment_end(fragment: str, label: str) -> str:
     'after drilling'
     >>> _fragment_end("after drilling a hole", "InstallScrew")
     'after drilling a hole'
+    >>> _fragment_end("before drilling the upper right check that the spot is clean", "CleanSpot")
+    'before drilling the upper right'
     """
     spans = word_spans(fragment)
-    own = [k for k in LEXICON.find("subgoal", [fragment[a:b] for a, b in spans]) if k.value == label and k.start >= 2]
-    return fragment[:spans[own[0].start][0]].rstrip() if own else fragment
+    ws = [fragment[a:b] for a, b in spans]
+    own = [k.start for k in LEXICON.find("subgoal", ws) if k.value == label and k.start >= 2]
+    # ("before drilling the upper right | check that the spot is clean": a check opens the main clause before it)
+    checks = [k for k in range(2, own[0]) if ws[k] in _CHECK_VERBS or ws[k:k + 2] == ["make", "sure"]] if own else []
+    return fragment[:spans[(checks or own)[0]][0]].rstrip() if own else fragment
+
+
+#: Verbs that open a check of the board ("check that it's clean", "verify the spot is clean").
+_CHECK_VERBS = frozenset({"check", "verify", "ensure", "confirm"})
 
 
 # Words after which "so" is a degree, not "therefore" ("it looks so clean", "make it so clean"): no cut there.
