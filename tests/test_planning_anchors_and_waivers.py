@@ -456,3 +456,26 @@ def test_a_check_of_the_board_after_an_anchor_is_decided_by_the_world(planner) -
     text = "Before drilling the upper right check that the spot is clean. Drill slowly."
     assert planner.plan(text, clean).subgoals == (D,)
     assert planner.plan(text, DIRTY_WORLD).subgoals == (C, D)
+
+
+@pytest.mark.parametrize(("texts", "labels", "taken"), [
+    # a waiver whose object is the step just named, by its word, takes that step back
+    (["put screw in", "then brush off-", "eh never mind the brushing, just the screw"], [I, C, "Other"],
+     [False, True, False]),
+    (["then put the screw in", "the cleaning can, hmm, don't bother with cleaning"], [I, C], [False, False]),
+    # ... but not the dirt it names ("never mind the dust, clean it" keeps the clean)
+    (["clean the center", "and never mind the dust, clean it"], [C, C], [False, False]),
+])
+def test_a_waiver_of_the_step_just_named_takes_it_back(texts: list, labels: list, taken: list) -> None:
+    from exeplan.planning.retractions import taken_back
+
+    assert taken_back(texts, labels, [0] * len(texts)) == taken
+
+
+@pytest.mark.parametrize(("text", "negated"), [
+    # a tool verb's step in its other forms is the step negated ("the brushing"), whatever the clause goes on with
+    ("never mind the brushing, just the screw", True),
+    ("brushing it off is fine, and the screw", False),
+])
+def test_a_tool_verbs_forms_are_its_step_when_negated(text: str, negated: bool) -> None:
+    assert is_negated(text, C) is negated

@@ -66,7 +66,7 @@ from exeplan.planning.repairs import FOCUS_WORDS, REPAIR_WORDS, corrected
 from exeplan.planning.repeats import asks_to_repeat
 from exeplan.planning.requirements import requirement_mentions
 from exeplan.planning.spot_scope import heading
-from exeplan.planning.step_patterns import TOOL_VERB_SUBGOAL
+from exeplan.planning.step_patterns import TOOL_VERB_SUBGOAL, tool_verb_forms
 from exeplan.planning.word_patterns import WordPatterns
 from exeplan.vocabulary import (
     DEBRIS_NOUNS,
@@ -408,7 +408,9 @@ def is_negated(text: str, label: str | None = None) -> bool:
         return bool(label) and any(kind in ("negation", "omission") and e <= 4 for kind, _, e, _, _ in spans)
     own = [m for m in kws if m.value == label] if label else []
     if label and not own:  # "Brush it off carefully and dont knock that screw": the step's word is its tool's verb
-        own = [Mention("subgoal", label, w, k, k + 1) for k, w in enumerate(toks) if TOOL_VERB_SUBGOAL.get(w) == label]
+        # (in any of its forms: "never mind the brushing, just the screw")
+        forms = tool_verb_forms()
+        own = [Mention("subgoal", label, w, k, k + 1) for k, w in enumerate(toks) if forms.get(w) == label]
     mine = own or [m for m in kws if m.value == kws[0].value]
     # "its clean i think so no need to clean": a keyword that states the board ("is clean") names no step
     stated = [m for m in mine if not states_the_board(toks, m.start)]

@@ -44,7 +44,7 @@ from typing import Any
 
 from exeplan.planning.step_patterns import placeholders, tool_verb_forms
 from exeplan.planning.word_patterns import WordPatterns
-from exeplan.vocabulary import LEXICON, SUBGOALS, words
+from exeplan.vocabulary import DEBRIS_NOUNS, LEXICON, SUBGOALS, words
 
 PATTERNS = Path(__file__).resolve().parent / "patterns" / "retractions.json"
 #: The repair phrases and what may follow them.
@@ -165,7 +165,15 @@ def _waived_back(j: int, start: int, end: int, texts: Sequence[str], toks: Seque
     if rest[:2] in (["with", "that"], ["with", "it"], ["with", "this"], ["about", "that"], ["about", "it"]):
         rest = rest[2:]  # "actually don't bother with that": an object that points back is none of its own
     if not set(rest) <= _AFTER_A_WAIVER:
-        return []  # "dont bother with the bottom right", "never mind the dust": it waives what it names
+        # "dont bother with the bottom right", "never mind the dust": it waives what it names; when that is the step
+        # just named by its word ("then brush off- eh never mind the brushing"), that step
+        named = [sub for at, sub in _subgoals_at(rest) if rest[at] not in DEBRIS_NOUNS  # ("never mind the dust")
+                 and (rest[:at] in ([], ["the"], ["that"], ["this"], ["any"], ["all"], ["with"], ["about"])
+                      or rest[:at] == ["with", "the"])]
+        before = _step_before(j - 1, labels, sentences, [False] * len(out), anchor=j) if j > 0 and named else None
+        if before is not None and labels[before] == named[0] and sentences[before] == sentences[j] and not out[before]:
+            return _with_main_clause(before, texts, labels, sentences)
+        return []
     if labels[j] in SUBGOALS and any(at < start and sub == labels[j] for at, sub in _subgoals_at(toks)):
         return _with_main_clause(j, texts, labels, sentences)
     # (the nearest step named before in its sentence, even one already taken back: "i was gonna say clean it first
