@@ -72,3 +72,10 @@ def test_the_corrected_words_kept_give_what_correct_gives_and_stay_bounded(monke
     assert len(norm._corrections) <= 4 + 2  # emptied when full (before a text): at most one text's words more
     fresh = SpellingNormaliser(known=lambda w: w in KNOWN)
     assert fresh(text) == first
+
+
+def test_common_words_below_the_frequency_cut_are_kept() -> None:
+    # "centered" is rarer in the word list than the cut, but no misspelling of "centre": no spot is named by it
+    normaliser = SpellingNormaliser(known=english_words())
+    assert normaliser("drill it precisely centered on the spot") == "drill it precisely centered on the spot"
+    assert normaliser("drill the centr") == "drill the centre"

@@ -88,7 +88,8 @@ def closest(word: str, targets: tuple[str, ...], cutoff: float = CUTOFF) -> str 
 
 #: Common words close to a task word that are no misspelling of it ("drilled", "corner", "their").
 _NOT_MISSPELLINGS = frozenset({
-    "drilled", "drills", "driller", "screws", "screwed", "centered", "cleaner", "brushed", "cloths", "brushes",
+    "drilled", "drills", "driller", "screws", "screwed", "centered", "centred", "centring", "centering", "cleaner",
+    "brushed", "cloths", "brushes",
     "clothes", "clean", "close", "closer", "below", "rights", "slower", "slowest", "bright", "lights", "corner",
     "center", "entire", "enter", "after", "later", "rather", "other", "others", "tools", "brushing", "there",
     "where", "their", "these"})
@@ -140,8 +141,8 @@ class SpellingNormaliser:
     def correct(self, word: str) -> str:
         """The correction of one word (itself when none applies): :func:`closest` among :attr:`targets`."""
         low = word.lower()
-        if len(low) < 3 or low in self.targets or self.known(low):
-            return word
+        if len(low) < 3 or low in self.targets or low in _NOT_MISSPELLINGS or self.known(low):
+            return word  # (a common word close to a task word: "centered on the spot" names no centre)
         best = closest(low, self._targets, self.cutoff)
         if best is None:
             return word
