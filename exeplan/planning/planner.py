@@ -1052,6 +1052,10 @@ _ASKS_FOR_CLEAN = frozenset({"sure", "ensure", "should", "must", "need", "needs"
                              "ideally", "till", "untill", "til"})
 
 
+#: "has"/"have", which ask for a clean only as "has to be clean" / "have it clean".
+_HAVE = frozenset({"has", "have"})
+
+
 def _only_states_clean(text: str, label: str) -> bool:
     """Whether a clean's every keyword states that the spot is clean ("It's clean so you can go right ahead",
     "its already clean so go ahead") or names the debris to come ("after, there'll be chips"): a statement of
@@ -1076,9 +1080,6 @@ def _only_states_clean(text: str, label: str) -> bool:
     asks = bool((_ASKS_FOR_CLEAN - _HAVE) & set(ws)) or any(w in _HAVE and nxt in ("to", "it")
                                                            for w, nxt in pairwise(ws))
     return bool(kws) and not (stated and asks) and all(states_the_board(ws, m.start) for m in stated)
-
-
-_HAVE = frozenset({"has", "have"})
 
 
 def _vetoed(text: str, sub: str, units: Sequence[Any]) -> bool:
