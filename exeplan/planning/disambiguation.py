@@ -509,6 +509,16 @@ _OPTIONAL_LEMMAS = NEGATION.tables["$OPTIONAL"]
 _LEFT_AFTER = frozenset({"after", "afterwards", "afterward", "left", "behind", "remaining", "lying"})
 
 
+#: Relations of a keyword to the verb or word whose negation or waiver it takes ("do not put a hole there").
+_ARGUMENT_DEPS = frozenset({"dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound"})
+
+
+def _a_second_subject(kw: Any, kids_head: Sequence[Any]) -> bool:
+    """Whether keyword ``kw`` is a subject the parser hung from a verb that has a subject of its own ("one hole,
+    slowly, i don't want the edge chipping"): no argument of that verb, so none of its negation is the keyword's."""
+    return kw.dep in ("nsubj", "nsubjpass") and any(c.dep in ("nsubj", "nsubjpass") and c.i != kw.i for c in kids_head)
+
+
 def _no_debris_left(toks: Sequence[Any], k: int) -> bool:
     """Whether token ``k`` is a debris word followed by a word that puts it after the work ("no chips left", "no
     leftover debris after"): no debris left when the work is done is a wish for the clean, not a negation of it."""
@@ -562,12 +572,7 @@ def negated_by_parse(tokens: Sequence[Any], label: str | None = None) -> bool:
         # English puts the negation before its verb: "Drill a hole, not too fast" does not negate the drill.
         if any(c.dep == "neg" and c.i < k for c in children(k)) and kw.tag.startswith("VB"):
             return True
-        # ("one hole, slowly, i don't want the edge chipping": a subject hung from a verb that has a subject of its
-        # own is no argument of it, and takes none of its negation)
-        second_subject = kw.dep in ("nsubj", "nsubjpass") and any(
-            c.dep in ("nsubj", "nsubjpass") and c.i != kw.i for c in kids_head)
-        if kw.dep in ("dobj", "pobj", "nsubjpass", "nsubj", "attr", "compound") and head is not kw \
-                and not second_subject:
+        if kw.dep in _ARGUMENT_DEPS and head is not kw and not _a_second_subject(kw, kids_head):
             head_neg = any(c.dep == "neg" and c.i < max(k, head.i) for c in kids_head)
             if lemma in _OMISSION_LEMMAS and not head_neg:
                 return True
