@@ -449,3 +449,24 @@ def test_a_tool_stated_then_the_tools_of_the_steps(planner, text: str) -> None: 
 ])
 def test_again_after_repeats_the_main_step(planner, text: str, subgoals: tuple) -> None:  # type: ignore[no-untyped-def]
     assert planner.plan(text, DIRTY_WORLD).subgoals == subgoals
+
+
+@pytest.mark.parametrize(("text", "main"), [
+    # a leading "before you ..." clause the writer gave no comma, which the parser made the root: the main clause
+    # starts at the first verb of another step below it (from its subtree's first word)
+    ("Before you drill the center clean it off with the rag", "the center clean it off with the rag"),
+    ("Before you can drill the hole you need to clean it", "you need to clean it"),
+    ("before you drill the hole make sure its clean", None),  # a check, no step verb
+])
+def test_an_unmarked_main_clause_after_a_leading_before(text: str, main: str | None) -> None:
+    from exeplan.annotation.parsing import Parser
+    from exeplan.planning.planner import _unmarked_main_clause
+
+    unit = Parser(progress=False).parse_instructions([text])[0].units[0]
+    at = _unmarked_main_clause(unit)
+    assert (unit.text[at:] if at is not None else None) == main
+
+
+def test_a_leading_before_clause_without_a_comma_orders_its_main_clause_first(planner) -> None:  # type: ignore[no-untyped-def]
+    assert planner.plan("Before you drill the center clean it off with the rag, then drill slowly.",
+                        DIRTY_WORLD).subgoals == (C, D)

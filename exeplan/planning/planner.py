@@ -1508,6 +1508,38 @@ def _world(world: WorldLike) -> World:
     return world if isinstance(world, World) else World.from_json(world)
 
 
+def _unmarked_main_clause(unit: Unit) -> int | None:
+    """Where the main clause starts in a unit the parser rooted at a leading "before/after you ..." clause, the
+    writer having given no comma ("Before you drill the center | clean it off with the rag", "Before you can drill
+    the hole | you need to clean it"): the first verb of another step below the root, from its subtree's first word
+    (a character offset into the unit's text), or None."""
+    toks = unit.tokens
+    root = toks[unit.root]
+    if not any(t.head == root.i and t.dep == "mark" and t.text.lower() in ("before", "after", "once") for t in toks):
+        return None
+    own = {m.value for m in LEXICON.find("subgoal", [root.text.lower()])}
+    for t in toks[root.i + 1:]:
+        other = {m.value for m in LEXICON.find("subgoal", [t.text.lower()])} - own
+        if own and other and t.tag.startswith("VB") and t.dep in ("ccomp", "xcomp", "conj", "dep"):
+            top = t  # the highest verb between it and the root's object ("the hole | you need to clean it")
+            while toks[top.head].tag.startswith("VB") and toks[top.head].i != root.i:
+                top = toks[toks[top.head].i]
+            first = min(x.i for x in toks if _in_subtree(x.i, top.i, toks))
+            return toks[first].idx if first > root.i else None
+    return None
+
+
+def _in_subtree(i: int, top: int, toks: Sequence[Any]) -> bool:
+    """Whether token ``i`` is ``top`` or below it in the unit's tree."""
+    for _ in range(len(toks)):
+        if i == top:
+            return True
+        if toks[i].head == i:
+            return False
+        i = toks[i].head
+    return False
+
+
 def _part_units(unit: Unit, parts: Sequence[str]) -> list[list[Unit]]:
     """Each part of ``unit`` (:func:`split_clause`'s pieces of its text, in order) cut out of the unit's parse."""
     out: list[list[Unit]] = []
@@ -1646,6 +1678,9 @@ class Planner:
                     LEXICON.find("tool", u.text) and (not _states_a_tool(u.tokens)
                                                       or any(t.text.lower() in ("so", "then") for t in u.tokens)))
                 parts = split_clause(u.text) if maybe_steps else [u.text]
+                main = _unmarked_main_clause(u) if maybe_steps else None
+                if main is not None and u.text.startswith(parts[0]) and main < len(parts[0]):
+                    parts = [u.text[:main].rstrip(" ,"), parts[0][main:], *parts[1:]]
                 if len(parts) > 1:
                     pending.extend((pi, len(rows), j, part) for j, part in enumerate(parts))
                     spans.extend(_part_units(u, parts))
