@@ -292,6 +292,16 @@ def _subtree(children: Sequence[Sequence[int]], i: int) -> list[int]:
     return sorted(out)
 
 
+def subtree_of(unit: Unit, i: int) -> list[int]:
+    """The indices of token ``i`` of ``unit`` and of every token below it in the unit's tree, in order.
+
+    >>> u = Parser(progress=False).parse_instructions(["Clean the spot"])[0].units[0]
+    >>> subtree_of(u, 2), subtree_of(u, 0)
+    ([1, 2], [0, 1, 2])
+    """
+    return _subtree(_children_of([t.head for t in unit.tokens]), i)
+
+
 def _children_of(heads: Sequence[int]) -> list[list[int]]:
     children: list[list[int]] = [[] for _ in heads]
     for i, h in enumerate(heads):

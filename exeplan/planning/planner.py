@@ -45,7 +45,7 @@ from itertools import islice, pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit, base_keyword, sub_unit
+from exeplan.annotation.parsing import ParsedInstruction, Parser, Unit, base_keyword, sub_unit, subtree_of
 from exeplan.collection.sentences import split_sentences
 from exeplan.pipeline.artifacts import Artifacts
 from exeplan.planning.conditions import CONDITIONS, concedes, conditional, deciding_board
@@ -1522,22 +1522,11 @@ def _unmarked_main_clause(unit: Unit) -> int | None:
         other = {m.value for m in LEXICON.find("subgoal", [t.text.lower()])} - own
         if own and other and t.tag.startswith("VB") and t.dep in ("ccomp", "xcomp", "conj", "dep"):
             top = t  # the highest verb between it and the root's object ("the hole | you need to clean it")
-            while toks[top.head].tag.startswith("VB") and toks[top.head].i != root.i:
-                top = toks[toks[top.head].i]
-            first = min(x.i for x in toks if _in_subtree(x.i, top.i, toks))
+            while toks[top.head].tag.startswith("VB") and top.head != root.i:
+                top = toks[top.head]
+            first = min(subtree_of(unit, top.i))
             return toks[first].idx if first > root.i else None
     return None
-
-
-def _in_subtree(i: int, top: int, toks: Sequence[Any]) -> bool:
-    """Whether token ``i`` is ``top`` or below it in the unit's tree."""
-    for _ in range(len(toks)):
-        if i == top:
-            return True
-        if toks[i].head == i:
-            return False
-        i = toks[i].head
-    return False
 
 
 def _part_units(unit: Unit, parts: Sequence[str]) -> list[list[Unit]]:
